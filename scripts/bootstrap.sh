@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Installs froxel and its test tools into .venv, and makes sure wgpu finds a GPU adapter.
+# Where it finds none, it installs Mesa's software Vulkan driver (lavapipe) when it can
+# (root + apt-get), and otherwise stops saying what to install.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PY=${PY:-python3}
+
+as_root() { if [ "$(id -u)" = 0 ]; then "$@"; elif command -v sudo >/dev/null; then sudo "$@"; else return 1; fi; }
+apt_install() {
+    command -v apt-get >/dev/null || return 1
+    as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -q "$@" >/dev/null 2>&1 || {
+        as_root apt-get update -q >/dev/null 2>&1 && \
+        as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -q "$@" >/dev/null
+    }
+}
+
+if ! command -v "$PY" >/dev/null; then
+    echo "bootstrap: $PY not found; install Python >= 3.11" >&2; exit 1
+fi
+"$PY" -c 'import sys; sys.exit(sys.version_info < (3, 11))' || {
+    echo "bootstrap: froxel needs Python >= 3.11 ($PY is $("$PY" --version))" >&2; exit 1; }
+if ! "$PY" -m venv --help >/dev/null 2>&1 || ! "$PY" -c 'import ensurepip' 2>/dev/null; then
+    apt_install python3-venv || { echo "bootstrap: install python3-venv" >&2; exit 1; }
+fi
+[ -x .venv/bin/python ] || "$PY" -m venv .venv
+.venv/bin/python -m pip install -q --upgrade pip >/dev/null
+.venv/bin/python -m pip install -q -e ".[dev,viewer]"
+
+probe='import wgpu, sys; sys.exit(0 if wgpu.gpu.enumerate_adapters_sync() else 1)'
+if ! XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-/tmp} .venv/bin/python -c "$probe" 2>/dev/null; then
+    echo "bootstrap: no GPU adapter; installing Mesa's lavapipe (mesa-vulkan-drivers)" >&2
+    if ! apt_install mesa-vulkan-drivers libvulkan1; then
+        echo "bootstrap: wgpu finds no Vulkan adapter. Install a GPU driver, or Mesa's software" \
+             "driver: sudo apt-get install mesa-vulkan-drivers libvulkan1" >&2
+        exit 1
+    fi
+    XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-/tmp} .venv/bin/python -c "$probe" || {
+        echo "bootstrap: still no adapter after installing lavapipe" >&2; exit 1; }
+fi
+echo "bootstrap: ready ($(XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-/tmp} .venv/bin/python -m froxel info | head -1 | sed 's/^ *//'))"

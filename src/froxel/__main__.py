@@ -1,0 +1,5 @@
+import sys
+
+from froxel.app.cli import main
+
+sys.exit(main())

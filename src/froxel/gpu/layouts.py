@@ -1,0 +1,244 @@
+"""Every struct shared by Python and WGSL, declared once.
+
+From each schema we derive the numpy dtype (explicit offsets, WGSL alignment rules) and the WGSL
+declaration written to ``shaders/generated/layouts.wgsl``. Nothing else states a size or offset.
+Capacities that shaders need are named constants emitted from here too.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+# (size, align, numpy format) of WGSL scalar, vector and matrix types
+# (WGSL spec, "Alignment and Size").
+_PRIMITIVES: dict[str, tuple[int, int, str | tuple[str, tuple[int, ...]]]] = {
+    "f32": (4, 4, "<f4"),
+    "u32": (4, 4, "<u4"),
+    "i32": (4, 4, "<i4"),
+    "vec2f": (8, 8, ("<f4", (2,))),
+    "vec3f": (12, 16, ("<f4", (3,))),
+    "vec4f": (16, 16, ("<f4", (4,))),
+    "vec2u": (8, 8, ("<u4", (2,))),
+    "vec4u": (16, 16, ("<u4", (4,))),
+    "vec4i": (16, 16, ("<i4", (4,))),
+    "mat4x4f": (64, 16, ("<f4", (4, 4))),
+}
+
+
+def _round_up(value: int, align: int) -> int:
+    return (value + align - 1) // align * align
+
+
+@dataclass(frozen=True)
+class Field:
+    name: str
+    type: str | Struct
+    count: int = 0  # > 0: fixed-size array of that many elements
+    doc: str = ""
+
+
+@dataclass(frozen=True)
+class Struct:
+    name: str
+    fields: tuple[Field, ...]
+    doc: str = ""
+    _offsets: tuple[int, ...] = field(init=False, repr=False, compare=False)
+    _size: int = field(init=False, repr=False, compare=False)
+    _align: int = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        offset, align, offsets = 0, 1, []
+        for f in self.fields:
+            size, a = _size_align(f)
+            offset = _round_up(offset, a)
+            offsets.append(offset)
+            offset += size
+            align = max(align, a)
+        object.__setattr__(self, "_offsets", tuple(offsets))
+        object.__setattr__(self, "_size", _round_up(offset, align))
+        object.__setattr__(self, "_align", align)
+
+    @property
+    def size(self) -> int:
+        return self._size
+
+    @property
+    def align(self) -> int:
+        return self._align
+
+    def offset(self, name: str) -> int:
+        for f, off in zip(self.fields, self._offsets, strict=True):
+            if f.name == name:
+                return off
+        raise KeyError(name)
+
+    @property
+    def dtype(self) -> np.dtype:
+        names, formats, offsets = [], [], []
+        for f, off in zip(self.fields, self._offsets, strict=True):
+            base = f.type.dtype if isinstance(f.type, Struct) else _PRIMITIVES[f.type][2]
+            fmt = (base, (f.count,)) if f.count else base
+            names.append(f.name)
+            formats.append(fmt)
+            offsets.append(off)
+        return np.dtype(
+            {"names": names, "formats": formats, "offsets": offsets, "itemsize": self.size}
+        )
+
+    def zeros(self, n: int | None = None) -> np.ndarray:
+        return np.zeros(() if n is None else (n,), dtype=self.dtype)
+
+    def wgsl(self) -> str:
+        lines = [f"// {self.doc}"] if self.doc else []
+        lines.append(f"struct {self.name} {{")
+        for f, off in zip(self.fields, self._offsets, strict=True):
+            t = f.type.name if isinstance(f.type, Struct) else f.type
+            t = f"array<{t}, {f.count}>" if f.count else t
+            comment = f"  // @{off}" + (f" {f.doc}" if f.doc else "")
+            lines.append(f"    {f.name}: {t},{comment}")
+        lines.append(f"}}  // {self.size} bytes")
+        return "\n".join(lines)
+
+
+def _size_align(f: Field) -> tuple[int, int]:
+    if isinstance(f.type, Struct):
+        size, align = f.type.size, f.type.align
+    else:
+        size, align = _PRIMITIVES[f.type][:2]
+    if f.count:
+        return _round_up(size, align) * f.count, align
+    return size, align
+
+
+def write_matrix(m: np.ndarray) -> np.ndarray:
+    """A row-major numpy 4x4 matrix as WGSL's column-major memory order."""
+    return np.ascontiguousarray(np.asarray(m, dtype=np.float32).T)
+
+
+# --- Capacities -----------------------------------------------------------------------------
+# Named constants emitted into WGSL. Light counts are runtime data (array length + count).
+CONSTANTS: dict[str, int] = {
+    "TEXTURE_BASE_COLOR": 0,
+    "TEXTURE_METALLIC_ROUGHNESS": 1,
+    "TEXTURE_NORMAL": 2,
+    "TEXTURE_OCCLUSION": 3,
+    "TEXTURE_EMISSIVE": 4,
+    "MATERIAL_TEXTURE_COUNT": 5,
+    "LIGHT_DIRECTIONAL": 0,
+    "LIGHT_POINT": 1,
+    "LIGHT_SPOT": 2,
+    "ALPHA_OPAQUE": 0,
+    "ALPHA_MASK": 1,
+    "ALPHA_BLEND": 2,
+}
+
+# --- Schemas --------------------------------------------------------------------------------
+
+FRAME = Struct(
+    "FrameUniforms",
+    (
+        Field("view", "mat4x4f", doc="world -> view (right handed, camera looks down -Z)"),
+        Field("proj", "mat4x4f", doc="view -> clip, reversed Z"),
+        Field("view_proj", "mat4x4f"),
+        Field("inv_view", "mat4x4f"),
+        Field("inv_proj", "mat4x4f"),
+        Field("inv_view_proj", "mat4x4f"),
+        Field("camera_position", "vec3f", doc="world space"),
+        Field("exposure", "f32", doc="pre-exposure: radiance targets hold radiance * exposure"),
+        Field("viewport", "vec4f", doc="width, height, 1/width, 1/height in pixels"),
+        Field("near", "f32", doc="view-space distance of the near plane"),
+        Field("far", "f32", doc="view-space distance of the far plane; 0 = infinite"),
+        Field("orthographic", "u32"),
+        Field("frame_index", "u32"),
+        Field("light_count", "u32", doc="all lights; directional ones come first"),
+        Field("directional_count", "u32"),
+        Field("time", "f32", doc="seconds"),
+        Field("light_cutoff", "f32", doc="lux below which a light without range is dropped"),
+    ),
+    doc="Per-view constants, bound at group 0 binding 0 by every pass.",
+)
+
+LIGHT = Struct(
+    "Light",
+    (
+        Field("position", "vec3f", doc="world space (point, spot)"),
+        Field("range", "f32", doc="glTF range; 0 = none given"),
+        Field(
+            "direction", "vec3f", doc="world space direction the light travels (spot, directional)"
+        ),
+        Field("kind", "u32", doc="LIGHT_DIRECTIONAL, LIGHT_POINT or LIGHT_SPOT"),
+        Field("color", "vec3f", doc="linear RGB"),
+        Field("intensity", "f32", doc="candela (point, spot) or lux (directional)"),
+        Field("spot_scale", "f32", doc="1 / max(cos(inner) - cos(outer), 0.001)"),
+        Field("spot_offset", "f32", doc="-cos(outer) * spot_scale"),
+        Field("influence_radius", "f32", doc="distance beyond which the light adds nothing"),
+        Field("_pad0", "f32"),
+    ),
+    doc="A punctual light in KHR_lights_punctual units.",
+)
+
+OBJECT = Struct(
+    "ObjectData",
+    (
+        Field("model", "mat4x4f", doc="object -> world"),
+        Field("normal_matrix", "mat4x4f", doc="inverse transpose of model (upper 3x3 used)"),
+        Field("material", "u32"),
+        Field("mirrored", "u32", doc="1 when the transform flips handedness (det < 0)"),
+        Field("_pad1", "u32"),
+        Field("_pad2", "u32"),
+    ),
+    doc="One drawn mesh instance; indexed by the draw's first_instance.",
+)
+
+TEXTURE_TRANSFORM = Struct(
+    "TextureTransform",
+    (
+        Field("row0", "vec3f", doc="KHR_texture_transform matrix, first row"),
+        Field("texcoord", "u32", doc="TEXCOORD_n set the texture reads"),
+        Field("row1", "vec3f"),
+        Field("_pad0", "u32"),
+    ),
+)
+
+MATERIAL = Struct(
+    "MaterialParams",
+    (
+        Field("base_color_factor", "vec4f", doc="linear RGBA"),
+        Field("emissive", "vec3f", doc="emissiveFactor * KHR_materials_emissive_strength"),
+        Field("metallic", "f32"),
+        Field("roughness", "f32", doc="perceptual roughness"),
+        Field("normal_scale", "f32"),
+        Field("occlusion_strength", "f32"),
+        Field("alpha_cutoff", "f32"),
+        Field("alpha_mode", "u32"),
+        Field("texture_mask", "u32", doc="bit TEXTURE_* set when that texture is present"),
+        Field("_pad0", "u32"),
+        Field("_pad1", "u32"),
+        Field("uv", TEXTURE_TRANSFORM, count=CONSTANTS["MATERIAL_TEXTURE_COUNT"]),
+    ),
+    doc="glTF metallic-roughness material; indexed by ObjectData.material.",
+)
+
+STRUCTS: tuple[Struct, ...] = (FRAME, LIGHT, OBJECT, TEXTURE_TRANSFORM, MATERIAL)
+
+GENERATED_WGSL = Path(__file__).resolve().parent.parent / "shaders" / "generated" / "layouts.wgsl"
+
+
+def generate_wgsl() -> str:
+    """The text of shaders/generated/layouts.wgsl."""
+    out = [
+        "// Generated from froxel/gpu/layouts.py by `python -m froxel.gpu.layouts`. Do not edit.",
+        "",
+    ]
+    out += [f"const {name}: u32 = {value}u;" for name, value in CONSTANTS.items()]
+    for s in STRUCTS:
+        out += ["", s.wgsl()]
+    return "\n".join(out) + "\n"
+
+
+if __name__ == "__main__":
+    GENERATED_WGSL.write_text(generate_wgsl())
+    print(f"wrote {GENERATED_WGSL}")

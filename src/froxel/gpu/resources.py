@@ -1,0 +1,239 @@
+"""Buffers, textures, uploads, readback and GPU mipmap generation."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import wgpu
+
+from froxel.errors import GpuError
+from froxel.gpu.shaders import ShaderCache
+
+BufferUsage = wgpu.BufferUsage
+TextureUsage = wgpu.TextureUsage
+ShaderStage = wgpu.ShaderStage
+
+# Bytes per texel and numpy element type of the formats froxel reads back.
+_FORMAT_INFO: dict[str, tuple[int, int, Any]] = {
+    # format: (channels, bytes per texel, numpy dtype)
+    "rgba8unorm": (4, 4, np.uint8),
+    "rgba8unorm-srgb": (4, 4, np.uint8),
+    "bgra8unorm": (4, 4, np.uint8),
+    "rgba16float": (4, 8, np.float16),
+    "rgba32float": (4, 16, np.float32),
+    "rg32float": (2, 8, np.float32),
+    "rg16float": (2, 4, np.float16),
+    "r32float": (1, 4, np.float32),
+    "r32uint": (1, 4, np.uint32),
+    "rg32uint": (2, 8, np.uint32),
+    "rgba32uint": (4, 16, np.uint32),
+    "depth32float": (1, 4, np.float32),
+}
+
+
+def texel_bytes(fmt: str) -> int:
+    return _FORMAT_INFO[fmt][1]
+
+
+def _allocation_error(what: str, nbytes: int, exc: Exception) -> GpuError:
+    return GpuError(f"could not allocate {what} ({nbytes / 2**20:.1f} MiB): {exc}")
+
+
+def create_buffer(
+    device: Any,
+    label: str,
+    usage: int,
+    *,
+    size: int | None = None,
+    data: np.ndarray | bytes | None = None,
+) -> Any:
+    """A buffer of ``size`` bytes, or holding ``data`` (padded to a multiple of 4 bytes)."""
+    if data is not None:
+        raw = data.tobytes() if isinstance(data, np.ndarray) else bytes(data)
+        nbytes = max(16, (len(raw) + 3) // 4 * 4)
+        try:
+            buf = device.create_buffer(label=label, size=nbytes, usage=usage | BufferUsage.COPY_DST)
+        except Exception as exc:
+            raise _allocation_error(f"buffer {label!r}", nbytes, exc) from exc
+        if raw:
+            device.queue.write_buffer(buf, 0, raw + b"\0" * ((-len(raw)) % 4))
+        return buf
+    nbytes = max(16, ((size or 0) + 3) // 4 * 4)
+    try:
+        return device.create_buffer(label=label, size=nbytes, usage=usage)
+    except Exception as exc:
+        raise _allocation_error(f"buffer {label!r}", nbytes, exc) from exc
+
+
+class GrowableBuffer:
+    """A storage buffer that is reallocated (doubling) when its contents outgrow it.
+
+    ``generation`` changes on every reallocation so bind groups that hold it know to rebuild;
+    pipelines never depend on its size.
+    """
+
+    def __init__(self, device: Any, label: str, usage: int, initial_bytes: int = 256) -> None:
+        self.device, self.label = device, label
+        self.usage = usage | BufferUsage.COPY_DST
+        self.buffer = create_buffer(device, label, self.usage, size=initial_bytes)
+        self.generation = 0
+
+    def ensure(self, nbytes: int) -> bool:
+        if nbytes <= self.buffer.size:
+            return False
+        self.buffer.destroy()
+        self.buffer = create_buffer(
+            self.device, self.label, self.usage, size=1 << max(8, math.ceil(math.log2(nbytes)))
+        )
+        self.generation += 1
+        return True
+
+    def write(self, data: np.ndarray) -> bool:
+        grew = self.ensure(max(16, data.nbytes))
+        if data.nbytes:
+            self.device.queue.write_buffer(self.buffer, 0, np.ascontiguousarray(data).tobytes())
+        return grew
+
+
+def create_texture(
+    device: Any,
+    label: str,
+    size: tuple[int, int],
+    fmt: str,
+    usage: int,
+    *,
+    mip_levels: int = 1,
+    layers: int = 1,
+) -> Any:
+    w, h = size
+    try:
+        return device.create_texture(
+            label=label,
+            size=(w, h, layers),
+            format=fmt,
+            usage=usage,
+            mip_level_count=mip_levels,
+        )
+    except Exception as exc:
+        nbytes = w * h * layers * _FORMAT_INFO.get(fmt, (4, 4, None))[1]
+        raise _allocation_error(f"texture {label!r} {w}x{h} {fmt}", nbytes, exc) from exc
+
+
+def mip_count(width: int, height: int) -> int:
+    return math.floor(math.log2(max(width, height))) + 1
+
+
+def read_texture(device: Any, texture: Any, *, mip_level: int = 0, layer: int = 0) -> np.ndarray:
+    """Copy a 2D texture (or one layer / mip of it) back as an HxWxC numpy array."""
+    fmt = str(texture.format)
+    channels, bpp, dtype = _FORMAT_INFO[fmt]
+    w = max(1, texture.width >> mip_level)
+    h = max(1, texture.height >> mip_level)
+    source = {"texture": texture, "mip_level": mip_level, "origin": (0, 0, layer)}
+    if fmt.startswith("depth"):
+        source["aspect"] = "depth-only"
+    data = device.queue.read_texture(source, {"offset": 0, "bytes_per_row": w * bpp}, (w, h, 1))
+    arr = np.frombuffer(data, dtype=dtype).reshape(h, w, channels)
+    return arr.copy()
+
+
+def read_buffer(device: Any, buffer: Any, dtype: Any, count: int | None = None) -> np.ndarray:
+    data = np.frombuffer(device.queue.read_buffer(buffer), dtype=dtype)
+    return (data if count is None else data[:count]).copy()
+
+
+@dataclass
+class MipGenerator:
+    """Fills mip levels 1..n of a 2D texture by repeated linear 2x downsampling on the GPU.
+
+    A render pass per level (sRGB formats cannot be storage textures); sampling an sRGB view and
+    writing an sRGB target keeps the filtering in linear space.
+    """
+
+    device: Any
+    shaders: ShaderCache
+
+    def __post_init__(self) -> None:
+        self._pipelines: dict[str, Any] = {}
+        self._sampler = self.device.create_sampler(
+            min_filter="linear",
+            mag_filter="linear",
+            address_mode_u="clamp-to-edge",
+            address_mode_v="clamp-to-edge",
+        )
+
+    def _pipeline(self, fmt: str) -> Any:
+        if fmt not in self._pipelines:
+            module = self.shaders.module(["fullscreen.wgsl", "mipmap.wgsl"])
+            self._pipelines[fmt] = self.device.create_render_pipeline(
+                label=f"mipmap {fmt}",
+                layout="auto",
+                vertex={"module": module, "entry_point": "vs_fullscreen"},
+                fragment={
+                    "module": module,
+                    "entry_point": "fs_downsample",
+                    "targets": [{"format": fmt}],
+                },
+                primitive={"topology": "triangle-list"},
+            )
+        return self._pipelines[fmt]
+
+    def generate(self, encoder: Any, texture: Any) -> None:
+        fmt = str(texture.format)
+        pipeline = self._pipeline(fmt)
+        layout = pipeline.get_bind_group_layout(0)
+        for level in range(1, texture.mip_level_count):
+            src = texture.create_view(base_mip_level=level - 1, mip_level_count=1)
+            dst = texture.create_view(base_mip_level=level, mip_level_count=1)
+            bind = self.device.create_bind_group(
+                layout=layout,
+                entries=[
+                    {"binding": 0, "resource": src},
+                    {"binding": 1, "resource": self._sampler},
+                ],
+            )
+            rp = encoder.begin_render_pass(
+                color_attachments=[
+                    {
+                        "view": dst,
+                        "load_op": "clear",
+                        "store_op": "store",
+                        "clear_value": (0, 0, 0, 0),
+                    }
+                ]
+            )
+            rp.set_pipeline(pipeline)
+            rp.set_bind_group(0, bind)
+            rp.draw(3)
+            rp.end()
+
+
+def upload_rgba8(
+    device: Any,
+    mips: MipGenerator,
+    pixels: np.ndarray,
+    *,
+    srgb: bool,
+    label: str,
+    generate_mips: bool = True,
+) -> Any:
+    """An RGBA8 image as a sampled texture with a full GPU-generated mip chain."""
+    h, w = pixels.shape[:2]
+    fmt = "rgba8unorm-srgb" if srgb else "rgba8unorm"
+    levels = mip_count(w, h) if generate_mips else 1
+    usage = TextureUsage.TEXTURE_BINDING | TextureUsage.COPY_DST | TextureUsage.RENDER_ATTACHMENT
+    tex = create_texture(device, label, (w, h), fmt, usage, mip_levels=levels)
+    device.queue.write_texture(
+        {"texture": tex, "mip_level": 0, "origin": (0, 0, 0)},
+        np.ascontiguousarray(pixels, dtype=np.uint8),
+        {"offset": 0, "bytes_per_row": w * 4, "rows_per_image": h},
+        (w, h, 1),
+    )
+    if levels > 1:
+        encoder = device.create_command_encoder(label=f"mips {label}")
+        mips.generate(encoder, tex)
+        device.queue.submit([encoder.finish()])
+    return tex

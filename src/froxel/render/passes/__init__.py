@@ -1,0 +1,1 @@
+"""One module per pass; each declares its I/O table and options."""

@@ -1,0 +1,32 @@
+"""Options shared by every pass that shades: BRDF model, diffuse model, HDR target format."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+from froxel.render.graph import PassOptions
+
+BRDF_MODELS = {"seed": 0, "gltf": 1, "gltf-ms": 2}
+DIFFUSE_MODELS = {"lambert": 0, "burley": 1}
+HDR_FORMATS = ("rgba16float", "rgba32float")
+
+
+@dataclass(frozen=True)
+class ShadingOptions(PassOptions):
+    brdf: Literal["seed", "gltf", "gltf-ms"] = "gltf-ms"
+    diffuse: Literal["lambert", "burley"] = "lambert"
+    hdr_format: Literal["rgba16float", "rgba32float"] = "rgba16float"
+
+    def __post_init__(self) -> None:
+        for name, value, allowed in (
+            ("brdf", self.brdf, BRDF_MODELS),
+            ("diffuse", self.diffuse, DIFFUSE_MODELS),
+            ("hdr_format", self.hdr_format, HDR_FORMATS),
+        ):
+            if value not in allowed:
+                raise ValueError(f"{name} must be one of {', '.join(allowed)}, not {value!r}")
+
+    @property
+    def constants(self) -> dict[str, int]:
+        return {"BRDF_MODEL": BRDF_MODELS[self.brdf], "DIFFUSE_MODEL": DIFFUSE_MODELS[self.diffuse]}

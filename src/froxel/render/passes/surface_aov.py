@@ -1,0 +1,58 @@
+"""Full-precision surface AOVs of the visible surface (float32), for outputs and tests."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from froxel.render.graph import Pass, Resources, Slot, SlotKind
+from froxel.render.mesh_draw import REVERSED_Z_DEPTH, MeshPipelines, draw_meshes
+
+if TYPE_CHECKING:
+    from froxel.render.frame import FrameContext
+    from froxel.render.shared import SharedResources
+
+_F32 = "rgba32float"
+
+
+class SurfaceAovPass(Pass):
+    inputs = ()
+    outputs = (
+        Slot("position_depth", SlotKind.COLOR, "world xyz, view depth", format=_F32),
+        Slot("normal", SlotKind.COLOR, "world shading normal, w = coverage", format=_F32),
+        Slot("base_color", SlotKind.COLOR, "linear base colour, alpha", format=_F32),
+        Slot("material", SlotKind.COLOR, "metallic, roughness, occlusion", format=_F32),
+        Slot("depth", SlotKind.DEPTH, "reversed-Z depth", format="depth32float"),
+    )
+
+    def setup(self, shared: SharedResources) -> None:
+        self.pipelines = MeshPipelines(
+            shared,
+            "surface aov",
+            ["surface_aov.wgsl"],
+            "fs_surface_aov",
+            targets=[{"format": _F32}] * 4,
+            depth_stencil=REVERSED_Z_DEPTH,
+            constants={},
+        )
+
+    def execute(self, ctx: FrameContext, res: Resources) -> None:
+        colors = [
+            {
+                "view": res.view(s.name),
+                "load_op": "clear",
+                "store_op": "store",
+                "clear_value": (0, 0, 0, 0),
+            }
+            for s in self.outputs[:4]
+        ]
+        rp = ctx.render_pass(
+            color_attachments=colors,
+            depth_stencil_attachment={
+                "view": res.view("depth"),
+                "depth_load_op": "clear",
+                "depth_store_op": "store",
+                "depth_clear_value": 0.0,
+            },
+        )
+        draw_meshes(rp, ctx.scene, self.pipelines)
+        rp.end()

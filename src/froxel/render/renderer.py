@@ -1,0 +1,230 @@
+"""The public Renderer: scene + camera -> images, HDR radiance and AOVs as numpy arrays."""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+from froxel.gpu.context import GpuContext, get_context
+from froxel.gpu.resources import read_texture
+from froxel.gpu.timers import GpuTimer
+from froxel.render.frame import FrameContext
+from froxel.render.gpu_scene import GpuScene
+from froxel.render.graph import CompiledGraph, RenderGraph, View
+from froxel.render.passes.options import ShadingOptions
+from froxel.render.passes.tonemap import TONEMAPPERS
+from froxel.render.shared import SharedResources, shared_resources
+from froxel.render.techniques import TECHNIQUES, GraphSettings, build_graph
+from froxel.scene.camera import frame_scene
+from froxel.scene.types import CameraView, Light, LightType, Scene
+
+DefaultLight = Literal["auto", "on", "off"]
+
+# The default light: a directional light of pi lux, so that a white Lambertian surface facing
+# it has radiance 1, arriving from above and behind the camera's right shoulder.
+DEFAULT_LIGHT_LUX = math.pi
+DEFAULT_LIGHT_FROM_CAMERA = np.array([0.4, 0.7, 0.6])  # camera space: right, up, back
+
+
+def exposure_scale(ev100: float) -> float:
+    """Lagarde & de Rousiers 2014, "Moving Frostbite to PBR", sec. 5.1: saturation-based
+    exposure, 1 / (1.2 * 2^EV100). EV 0 maps radiance 1.2 to 1; +1 EV halves the image."""
+    return 1.0 / (1.2 * 2.0**ev100)
+
+
+def default_light(camera: CameraView) -> tuple[Light, np.ndarray]:
+    towards = camera.world[:3, :3] @ DEFAULT_LIGHT_FROM_CAMERA
+    towards = towards / np.linalg.norm(towards)
+    from froxel.scene.builtin import directional_light_matrix
+
+    return (
+        Light(LightType.DIRECTIONAL, intensity=DEFAULT_LIGHT_LUX, name="default light"),
+        directional_light_matrix(towards),
+    )
+
+
+@dataclass
+class Frame:
+    """One rendered frame."""
+
+    image: np.ndarray  # (H, W, 4) uint8, sRGB, alpha = coverage
+    camera: CameraView
+    hdr: np.ndarray | None = None  # (H, W, 3) float32 linear radiance in scene units
+    aovs: dict[str, np.ndarray] = field(default_factory=dict)
+    gpu_times_ms: dict[str, float] = field(default_factory=dict)
+    cpu_time_ms: float = 0.0
+
+    def __array__(self, dtype: Any = None, copy: bool | None = None) -> np.ndarray:
+        return self.image if dtype is None else self.image.astype(dtype)
+
+
+class Renderer:
+    """Renders scenes headless. Settings are attributes; changing one rebuilds only the graph.
+
+    >>> r = Renderer(size=(256, 256), brdf="gltf-ms")
+    >>> frame = r.render(load_builtin("spheres"), hdr=True)
+    """
+
+    def __init__(
+        self,
+        size: tuple[int, int] = (640, 480),
+        *,
+        technique: str = "forward",
+        brdf: str = "gltf-ms",
+        diffuse: str = "lambert",
+        tonemap: str = "aces",
+        exposure: float = 0.0,
+        hdr_format: str = "rgba16float",
+        default_light: DefaultLight = "auto",
+        light_cutoff: float = 1e-4,
+        gpu: GpuContext | None = None,
+    ) -> None:
+        self.gpu = gpu or get_context()
+        self.shared: SharedResources = shared_resources(self.gpu)
+        self.size = size
+        self.technique = technique
+        self.brdf = brdf
+        self.diffuse = diffuse
+        self.tonemap = tonemap
+        self.exposure = exposure
+        self.hdr_format = hdr_format
+        self.default_light = default_light
+        self.light_cutoff = light_cutoff
+        self.timer = GpuTimer(self.gpu.device) if self.gpu.has_timestamps else None
+        self._graphs: dict[tuple[Any, ...], RenderGraph] = {}
+        self._gpu_scene: GpuScene | None = None
+        self._frame_index = 0
+        self._validate()
+
+    def _validate(self) -> None:
+        if self.technique not in TECHNIQUES:
+            raise ValueError(
+                f"technique must be one of {', '.join(TECHNIQUES)}, not {self.technique!r}"
+            )
+        if self.tonemap not in TONEMAPPERS:
+            raise ValueError(f"tonemap must be one of {', '.join(TONEMAPPERS)}")
+        if self.default_light not in ("auto", "on", "off"):
+            raise ValueError("default_light must be auto, on or off")
+        w, h = self.size
+        limit = self.gpu.limits.get("max-texture-dimension-2d", 8192)
+        if not (1 <= w <= limit and 1 <= h <= limit):
+            raise ValueError(f"size {w}x{h} is outside 1..{limit}")
+        ShadingOptions(self.brdf, self.diffuse, self.hdr_format)  # type: ignore[arg-type]
+
+    # --- scene upload --------------------------------------------------------------------
+    def gpu_scene(self, scene: Scene) -> GpuScene:
+        """The uploaded copy of ``scene``, reused while the scene object and version match."""
+        cached = self._gpu_scene
+        if (
+            cached is None
+            or cached.scene is not scene
+            or cached.version != scene.version
+            or cached.light_cutoff != self.light_cutoff
+        ):
+            cached = GpuScene(self.shared, scene, light_cutoff=self.light_cutoff)
+            self._gpu_scene = cached
+        return cached
+
+    def graph(self, aovs: bool = False) -> RenderGraph:
+        settings = GraphSettings(
+            ShadingOptions(self.brdf, self.diffuse, self.hdr_format),  # type: ignore[arg-type]
+            tonemap=self.tonemap,
+            with_aovs=aovs,
+        )
+        key = (self.technique, settings)
+        if key not in self._graphs:
+            self._graphs[key] = build_graph(self.technique, settings)
+        return self._graphs[key]
+
+    def camera_for(self, scene: Scene, camera: int | CameraView | None) -> CameraView:
+        if isinstance(camera, CameraView):
+            return camera
+        views = scene.camera_views()
+        if camera is not None:
+            if not 0 <= camera < len(views):
+                raise ValueError(f"scene has {len(views)} camera(s); --camera {camera} is not one")
+            return views[camera]
+        w, h = self.size
+        return views[0] if views else frame_scene(scene, w / h)
+
+    def _lights(self, scene: Scene, camera: CameraView) -> list[tuple[Light, np.ndarray]]:
+        lights = scene.light_instances()
+        if self.default_light == "on" or (self.default_light == "auto" and not lights):
+            lights = [*lights, default_light(camera)]
+        return lights
+
+    # --- rendering -----------------------------------------------------------------------
+    def render(
+        self,
+        scene: Scene,
+        *,
+        camera: int | CameraView | None = None,
+        hdr: bool = False,
+        aovs: bool = False,
+        time_s: float = 0.0,
+    ) -> Frame:
+        self._validate()
+        t0 = time.perf_counter()
+        cam = self.camera_for(scene, camera)
+        gscene = self.gpu_scene(scene)
+        gscene.set_lights(self._lights(scene, cam))
+        w, h = self.size
+        exposure = exposure_scale(self.exposure)
+        gscene.write_frame(
+            cam, (w, h), exposure=exposure, frame_index=self._frame_index, time=time_s
+        )
+        graph = self.graph(aovs)
+        compiled = graph.compile(self.gpu.device, View(w, h), self.shared)
+        times = self._encode_and_submit(gscene, graph, compiled)
+        cpu_ms = (time.perf_counter() - t0) * 1e3
+        device = self.gpu.device
+        frame = Frame(
+            image=read_texture(device, compiled.output("ldr")),
+            camera=cam,
+            gpu_times_ms=times,
+            cpu_time_ms=cpu_ms,
+        )
+        if hdr:
+            radiance = read_texture(device, compiled.output("radiance")).astype(np.float32)
+            frame.hdr = radiance[..., :3] / exposure
+        if aovs:
+            frame.aovs = _read_aovs(device, compiled)
+        return frame
+
+    def _encode_and_submit(
+        self, gscene: GpuScene, graph: RenderGraph, compiled: CompiledGraph
+    ) -> dict[str, float]:
+        device = self.gpu.device
+        encoder = device.create_command_encoder(label=f"frame {self._frame_index}")
+        ctx = FrameContext(device, encoder, self.shared, gscene, compiled.view, self.timer)
+        if self.timer is not None:
+            self.timer.begin_frame()
+        graph.execute(ctx, compiled)
+        if self.timer is not None:
+            self.timer.resolve(encoder)
+        device.queue.submit([encoder.finish()])
+        self._frame_index += 1
+        return self.timer.read() if self.timer is not None else {}
+
+
+def _read_aovs(device: Any, compiled: CompiledGraph) -> dict[str, np.ndarray]:
+    pd = read_texture(device, compiled.output("position_depth"))
+    normal = read_texture(device, compiled.output("normal"))
+    base = read_texture(device, compiled.output("base_color"))
+    mat = read_texture(device, compiled.output("material"))
+    covered = normal[..., 3] > 0.5
+    depth = np.where(covered, pd[..., 3], np.inf).astype(np.float32)
+    return {
+        "depth": depth,
+        "position": pd[..., :3],
+        "normal": normal[..., :3],
+        "base_color": base[..., :3],
+        "metallic": mat[..., 0],
+        "roughness": mat[..., 1],
+        "occlusion": mat[..., 2],
+        "coverage": covered,
+    }

@@ -1,0 +1,106 @@
+// Cook-Torrance microfacet BRDF terms and the models that compose them (docs/shading.md).
+// Which model runs is chosen per pipeline by overrides:
+//   BRDF_MODEL 0 "seed", 1 "gltf", 2 "gltf-ms";  DIFFUSE_MODEL 0 Lambert, 1 Burley.
+
+override BRDF_MODEL: u32 = 2u;
+override DIFFUSE_MODEL: u32 = 0u;
+
+// Walter et al. 2007, "Microfacet Models for Refraction through Rough Surfaces", eq. 33 (GGX)
+fn D_GGX(NoH: f32, a: f32) -> f32 {
+    let a2 = a * a;
+    let f = (NoH * a2 - NoH) * NoH + 1.0;
+    return a2 / (PI * f * f);
+}
+
+// Schlick 1994 approximation of Smith's G1 for GGX, with Karis 2013's k
+fn G_SchlickGGX(NoX: f32, k: f32) -> f32 {
+    return NoX / (NoX * (1.0 - k) + k);
+}
+
+// Karis 2013, "Real Shading in Unreal Engine 4": separable Smith, k = (roughness + 1)^2 / 8
+fn G_Smith(NoV: f32, NoL: f32, perceptual_roughness: f32) -> f32 {
+    let r = perceptual_roughness + 1.0;
+    let k = r * r / 8.0;
+    return G_SchlickGGX(NoV, k) * G_SchlickGGX(NoL, k);
+}
+
+// Heitz 2014, "Understanding the Masking-Shadowing Function", eq. 99; glTF 2.0 Appendix B.3.2.
+// V = G / (4 NoV NoL), height-correlated Smith for GGX.
+fn V_SmithGGXCorrelated(NoV: f32, NoL: f32, a: f32) -> f32 {
+    let a2 = a * a;
+    let GGXV = NoL * sqrt(NoV * NoV * (1.0 - a2) + a2);
+    let GGXL = NoV * sqrt(NoL * NoL * (1.0 - a2) + a2);
+    return 0.5 / (GGXV + GGXL);
+}
+
+// Schlick 1994, "An Inexpensive BRDF Model for Physically-based Rendering", eq. 15
+fn F_Schlick(VoH: f32, F0: vec3f) -> vec3f {
+    return F0 + (vec3f(1.0) - F0) * pow5(1.0 - VoH);
+}
+
+// Lambert diffuse, without the albedo.
+fn Fd_Lambert() -> f32 {
+    return INV_PI;
+}
+
+// Burley 2012, "Physically-Based Shading at Disney", sec. 5.3 (perceptual roughness)
+fn Fd_Burley(NoV: f32, NoL: f32, LoH: f32, perceptual_roughness: f32) -> f32 {
+    let f90 = 0.5 + 2.0 * perceptual_roughness * LoH * LoH;
+    let light_scatter = 1.0 + (f90 - 1.0) * pow5(1.0 - NoL);
+    let view_scatter = 1.0 + (f90 - 1.0) * pow5(1.0 - NoV);
+    return light_scatter * view_scatter * INV_PI;
+}
+
+// Diffuse dispatcher.
+fn diffuse(NoV: f32, NoL: f32, LoH: f32, perceptual_roughness: f32) -> f32 {
+    if (DIFFUSE_MODEL == 1u) {
+        return Fd_Burley(NoV, NoL, LoH, perceptual_roughness);
+    }
+    return Fd_Lambert();
+}
+
+// The "seed" model: F0 = mix(0.04, albedo, metalness), separable Smith,
+// kD = (1 - F)(1 - metalness), specular = D F G / max(4 NoV NoL, 0.001).
+fn brdf_seed(base_color: vec3f, metallic: f32, perceptual_roughness: f32,
+             NoV: f32, NoL: f32, NoH: f32, VoH: f32, LoH: f32) -> vec3f {
+    let a = perceptual_roughness * perceptual_roughness;
+    let F0 = mix(vec3f(0.04), base_color, metallic);
+    let F = F_Schlick(VoH, F0);
+    let specular = D_GGX(NoH, a) * F * G_Smith(NoV, NoL, perceptual_roughness)
+        / max(4.0 * NoV * NoL, 0.001);
+    let kD = (vec3f(1.0) - F) * (1.0 - metallic);
+    return kD * base_color * diffuse(NoV, NoL, LoH, perceptual_roughness) + specular;
+}
+
+// glTF 2.0 Appendix B.3.5: mix(fresnel_mix(0.04, diffuse, specular), conductor_fresnel, metallic).
+// energy_compensation scales the specular lobe for a unit F0 (1 for single scattering).
+fn brdf_gltf(base_color: vec3f, metallic: f32, perceptual_roughness: f32,
+             NoV: f32, NoL: f32, NoH: f32, VoH: f32, LoH: f32, E_ss: f32) -> vec3f {
+    let a = perceptual_roughness * perceptual_roughness;
+    let specular = V_SmithGGXCorrelated(NoV, NoL, a) * D_GGX(NoH, a);
+    let diffuse_brdf = base_color * diffuse(NoV, NoL, LoH, perceptual_roughness);
+    let F_dielectric = F_Schlick(VoH, vec3f(0.04));
+    let F_metal = F_Schlick(VoH, base_color);
+    let dielectric = mix(diffuse_brdf, vec3f(specular) * energy_compensation(vec3f(0.04), E_ss),
+                         F_dielectric);
+    let metal = specular * F_metal * energy_compensation(base_color, E_ss);
+    return mix(dielectric, metal, metallic);
+}
+
+// Turquin 2019, "Practical multiple scattering compensation for microfacet models", eq. 14:
+// scale the single-scattering lobe by 1 + F0 (1 - E_ss) / E_ss, E_ss its directional albedo.
+fn energy_compensation(F0: vec3f, E_ss: f32) -> vec3f {
+    if (BRDF_MODEL != 2u) {
+        return vec3f(1.0);
+    }
+    return vec3f(1.0) + F0 * (1.0 / E_ss - 1.0);
+}
+
+// The BRDF of the selected model, without the NoL cosine.
+fn brdf(base_color: vec3f, metallic: f32, perceptual_roughness: f32,
+        NoV: f32, NoL: f32, NoH: f32, VoH: f32, LoH: f32, E_ss: f32) -> vec3f {
+    if (BRDF_MODEL == 0u) {
+        return brdf_seed(base_color, metallic, perceptual_roughness, NoV, NoL, NoH, VoH, LoH);
+    }
+    return brdf_gltf(base_color, metallic, perceptual_roughness, NoV, NoL, NoH, VoH, LoH, E_ss);
+}

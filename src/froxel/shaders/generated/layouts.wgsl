@@ -1,0 +1,82 @@
+// Generated from froxel/gpu/layouts.py by `python -m froxel.gpu.layouts`. Do not edit.
+
+const TEXTURE_BASE_COLOR: u32 = 0u;
+const TEXTURE_METALLIC_ROUGHNESS: u32 = 1u;
+const TEXTURE_NORMAL: u32 = 2u;
+const TEXTURE_OCCLUSION: u32 = 3u;
+const TEXTURE_EMISSIVE: u32 = 4u;
+const MATERIAL_TEXTURE_COUNT: u32 = 5u;
+const LIGHT_DIRECTIONAL: u32 = 0u;
+const LIGHT_POINT: u32 = 1u;
+const LIGHT_SPOT: u32 = 2u;
+const ALPHA_OPAQUE: u32 = 0u;
+const ALPHA_MASK: u32 = 1u;
+const ALPHA_BLEND: u32 = 2u;
+
+// Per-view constants, bound at group 0 binding 0 by every pass.
+struct FrameUniforms {
+    view: mat4x4f,  // @0 world -> view (right handed, camera looks down -Z)
+    proj: mat4x4f,  // @64 view -> clip, reversed Z
+    view_proj: mat4x4f,  // @128
+    inv_view: mat4x4f,  // @192
+    inv_proj: mat4x4f,  // @256
+    inv_view_proj: mat4x4f,  // @320
+    camera_position: vec3f,  // @384 world space
+    exposure: f32,  // @396 pre-exposure: radiance targets hold radiance * exposure
+    viewport: vec4f,  // @400 width, height, 1/width, 1/height in pixels
+    near: f32,  // @416 view-space distance of the near plane
+    far: f32,  // @420 view-space distance of the far plane; 0 = infinite
+    orthographic: u32,  // @424
+    frame_index: u32,  // @428
+    light_count: u32,  // @432 all lights; directional ones come first
+    directional_count: u32,  // @436
+    time: f32,  // @440 seconds
+    light_cutoff: f32,  // @444 lux below which a light without range is dropped
+}  // 448 bytes
+
+// A punctual light in KHR_lights_punctual units.
+struct Light {
+    position: vec3f,  // @0 world space (point, spot)
+    range: f32,  // @12 glTF range; 0 = none given
+    direction: vec3f,  // @16 world space direction the light travels (spot, directional)
+    kind: u32,  // @28 LIGHT_DIRECTIONAL, LIGHT_POINT or LIGHT_SPOT
+    color: vec3f,  // @32 linear RGB
+    intensity: f32,  // @44 candela (point, spot) or lux (directional)
+    spot_scale: f32,  // @48 1 / max(cos(inner) - cos(outer), 0.001)
+    spot_offset: f32,  // @52 -cos(outer) * spot_scale
+    influence_radius: f32,  // @56 distance beyond which the light adds nothing
+    _pad0: f32,  // @60
+}  // 64 bytes
+
+// One drawn mesh instance; indexed by the draw's first_instance.
+struct ObjectData {
+    model: mat4x4f,  // @0 object -> world
+    normal_matrix: mat4x4f,  // @64 inverse transpose of model (upper 3x3 used)
+    material: u32,  // @128
+    mirrored: u32,  // @132 1 when the transform flips handedness (det < 0)
+    _pad1: u32,  // @136
+    _pad2: u32,  // @140
+}  // 144 bytes
+
+struct TextureTransform {
+    row0: vec3f,  // @0 KHR_texture_transform matrix, first row
+    texcoord: u32,  // @12 TEXCOORD_n set the texture reads
+    row1: vec3f,  // @16
+    _pad0: u32,  // @28
+}  // 32 bytes
+
+// glTF metallic-roughness material; indexed by ObjectData.material.
+struct MaterialParams {
+    base_color_factor: vec4f,  // @0 linear RGBA
+    emissive: vec3f,  // @16 emissiveFactor * KHR_materials_emissive_strength
+    metallic: f32,  // @28
+    roughness: f32,  // @32 perceptual roughness
+    normal_scale: f32,  // @36
+    occlusion_strength: f32,  // @40
+    alpha_cutoff: f32,  // @44
+    alpha_mode: u32,  // @48
+    texture_mask: u32,  // @52 bit TEXTURE_* set when that texture is present
+    _pad0: u32,  // @56
+    _pad1: u32,  // @60
+    uv: array<TextureTransform, 5>,  // @64
+}  // 224 bytes

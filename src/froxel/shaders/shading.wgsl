@@ -1,0 +1,34 @@
+// Direct lighting of a surface point: the BRDF of brdf.wgsl times the light's illuminance.
+
+struct Surface {
+    P: vec3f,                  // world position
+    N: vec3f,                  // world shading normal (after normal mapping, facing the viewer side)
+    V: vec3f,                  // unit vector towards the eye
+    base_color: vec3f,         // linear
+    alpha: f32,
+    metallic: f32,
+    perceptual_roughness: f32, // clamped to MIN_PERCEPTUAL_ROUGHNESS
+    occlusion: f32,
+    emissive: vec3f,           // emitted radiance
+}
+
+// Per-pixel terms that do not depend on the light.
+struct ShadingContext {
+    NoV: f32,
+    E_ss: f32,  // directional albedo of the single-scattering GGX lobe (split-sum LUT A + B)
+}
+
+// Exitant radiance from one light: f(V, L) E cos(theta_L) (rendering equation for a delta light).
+fn shade_light(s: Surface, c: ShadingContext, light: Light) -> vec3f {
+    let ls = sample_light(light, s.P);
+    let NoL = dot(s.N, ls.L);
+    if (NoL <= 0.0 || max3(ls.illuminance) <= 0.0) {
+        return vec3f(0.0);
+    }
+    let H = normalize(s.V + ls.L);
+    let NoH = saturate(dot(s.N, H));
+    let VoH = saturate(dot(s.V, H));
+    let f = brdf(s.base_color, s.metallic, s.perceptual_roughness, c.NoV, NoL, NoH, VoH, VoH,
+                 c.E_ss);
+    return f * ls.illuminance * NoL;
+}
