@@ -48,6 +48,20 @@ def default_light(camera: CameraView) -> tuple[Light, np.ndarray]:
 
 
 @dataclass
+class DrawnFrame:
+    """A submitted frame whose outputs are still on the GPU."""
+
+    compiled: CompiledGraph
+    camera: CameraView
+    exposure: float
+    gpu_times_ms: dict[str, float]
+    cpu_time_ms: float
+
+    def texture(self, name: str) -> Any:
+        return self.compiled.output(name)
+
+
+@dataclass
 class Frame:
     """One rendered frame."""
 
@@ -158,15 +172,16 @@ class Renderer:
         return lights
 
     # --- rendering -----------------------------------------------------------------------
-    def render(
+    def draw(
         self,
         scene: Scene,
         *,
         camera: int | CameraView | None = None,
-        hdr: bool = False,
         aovs: bool = False,
         time_s: float = 0.0,
-    ) -> Frame:
+    ) -> DrawnFrame:
+        """Encode and submit one frame without reading pixels back (viewers present
+        ``drawn.texture("ldr")`` themselves)."""
         self._validate()
         t0 = time.perf_counter()
         cam = self.camera_for(scene, camera)
@@ -180,19 +195,32 @@ class Renderer:
         graph = self.graph(aovs)
         compiled = graph.compile(self.gpu.device, View(w, h), self.shared)
         times = self._encode_and_submit(gscene, graph, compiled)
-        cpu_ms = (time.perf_counter() - t0) * 1e3
+        return DrawnFrame(compiled, cam, exposure, times, (time.perf_counter() - t0) * 1e3)
+
+    def render(
+        self,
+        scene: Scene,
+        *,
+        camera: int | CameraView | None = None,
+        hdr: bool = False,
+        aovs: bool = False,
+        time_s: float = 0.0,
+    ) -> Frame:
+        """Render one frame and read it back: the sRGB image, and on request linear HDR
+        radiance (scene units, before exposure) and the surface AOVs."""
+        drawn = self.draw(scene, camera=camera, aovs=aovs, time_s=time_s)
         device = self.gpu.device
         frame = Frame(
-            image=read_texture(device, compiled.output("ldr")),
-            camera=cam,
-            gpu_times_ms=times,
-            cpu_time_ms=cpu_ms,
+            image=read_texture(device, drawn.texture("ldr")),
+            camera=drawn.camera,
+            gpu_times_ms=drawn.gpu_times_ms,
+            cpu_time_ms=drawn.cpu_time_ms,
         )
         if hdr:
-            radiance = read_texture(device, compiled.output("radiance")).astype(np.float32)
-            frame.hdr = radiance[..., :3] / exposure
+            radiance = read_texture(device, drawn.texture("radiance")).astype(np.float32)
+            frame.hdr = radiance[..., :3] / drawn.exposure
         if aovs:
-            frame.aovs = _read_aovs(device, compiled)
+            frame.aovs = _read_aovs(device, drawn.compiled)
         return frame
 
     def _encode_and_submit(

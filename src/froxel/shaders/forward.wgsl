@@ -4,7 +4,7 @@
 fn fs_forward(in: MeshVaryings, @builtin(front_facing) front_facing: bool) -> @location(0) vec4f {
     let s = surface_from_mesh(in, front_facing);
     let c = shading_context(s);
-    var radiance = s.emissive;
+    var radiance = unlit_radiance(s, c);
     for (var i = 0u; i < frame.light_count; i++) {
         radiance += shade_light(s, c, lights[i]);
     }

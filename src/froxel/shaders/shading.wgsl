@@ -32,3 +32,9 @@ fn shade_light(s: Surface, c: ShadingContext, light: Light) -> vec3f {
                  c.E_ss);
     return f * ls.illuminance * NoL;
 }
+
+// Radiance that does not come from punctual lights: emission (and, with an environment,
+// image-based lighting). Every technique adds it once per pixel.
+fn unlit_radiance(s: Surface, c: ShadingContext) -> vec3f {
+    return s.emissive;
+}
