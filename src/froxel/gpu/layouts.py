@@ -133,6 +133,16 @@ CONSTANTS: dict[str, int] = {
     "ALPHA_OPAQUE": 0,
     "ALPHA_MASK": 1,
     "ALPHA_BLEND": 2,
+    # Slots of the light-culling statistics buffer (array<atomic<u32>, CULL_STAT_COUNT>).
+    "CULL_STAT_TOTAL": 0,  # light references in all cells (the list length needed)
+    "CULL_STAT_MAX": 1,  # most lights in one cell
+    "CULL_STAT_OVERFLOW": 2,  # references dropped because the list was too short
+    "CULL_STAT_CELLS": 3,  # cells with at least one light
+    "CULL_STAT_COUNT": 4,
+    # Workgroup sizes shared by kernels and their dispatch code.
+    "TILE_SIZE": 16,
+    "CLUSTER_WORKGROUP": 64,
+    "SCAN_WORKGROUP": 256,
 }
 
 # --- Schemas --------------------------------------------------------------------------------
@@ -222,7 +232,56 @@ MATERIAL = Struct(
     doc="glTF metallic-roughness material; indexed by ObjectData.material.",
 )
 
-STRUCTS: tuple[Struct, ...] = (FRAME, LIGHT, OBJECT, TEXTURE_TRANSFORM, MATERIAL)
+LIGHT_BOUNDS = Struct(
+    "LightBounds",
+    (
+        Field("center_vs", "vec3f", doc="view-space position"),
+        Field("radius", "f32", doc="influence radius; 0 = culled everywhere"),
+        Field("axis_vs", "vec3f", doc="view-space spot direction"),
+        Field("is_spot", "u32"),
+        Field("cos_outer", "f32"),
+        Field("sin_outer", "f32"),
+        Field("_pad0", "f32"),
+        Field("_pad1", "f32"),
+    ),
+    doc="A local light as the culling kernels see it, made per frame by light_setup.",
+)
+
+CLUSTER_BOUNDS = Struct(
+    "ClusterBounds",
+    (
+        Field("min_vs", "vec3f", doc="view-space AABB of the cluster"),
+        Field("_pad0", "f32"),
+        Field("max_vs", "vec3f"),
+        Field("_pad1", "f32"),
+    ),
+)
+
+LIGHT_GRID = Struct(
+    "LightGrid",
+    (
+        Field("dims", "vec4u", doc="cells in x, y, z (depth slices), and x * y * z"),
+        Field("tile_size", "vec2f", doc="pixels per cell in x and y"),
+        Field("slice_scale", "f32", doc="slice = log(view depth) * scale + bias"),
+        Field("slice_bias", "f32"),
+        Field("depth_near", "f32", doc="view depth where slice 0 starts"),
+        Field("depth_far", "f32", doc="view depth where the last slice starts to extend to inf"),
+        Field("capacity", "u32", doc="length of the light index list"),
+        Field("first_local", "u32", doc="index of the first point/spot light"),
+    ),
+    doc="A screen-space grid of light lists: tiles (one slice) or froxel clusters.",
+)
+
+STRUCTS: tuple[Struct, ...] = (
+    FRAME,
+    LIGHT,
+    OBJECT,
+    TEXTURE_TRANSFORM,
+    MATERIAL,
+    LIGHT_BOUNDS,
+    CLUSTER_BOUNDS,
+    LIGHT_GRID,
+)
 
 GENERATED_WGSL = Path(__file__).resolve().parent.parent / "shaders" / "generated" / "layouts.wgsl"
 

@@ -5,7 +5,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from froxel.render.graph import View
+from froxel.scene.types import CameraView
 
 if TYPE_CHECKING:
     from froxel.gpu.timers import GpuTimer
@@ -21,6 +24,8 @@ class FrameContext:
     scene: GpuScene
     view: View
     timer: GpuTimer | None = None
+    camera: CameraView | None = None
+    frame: np.ndarray | None = None  # the FrameUniforms record uploaded for this view
     node: str = ""  # the render-graph node being encoded, for timings
 
     def render_pass(self, **descriptor: Any) -> Any:

@@ -68,8 +68,10 @@ def light_influence_radius(light: Light, cutoff_lux: float) -> float:
 
 
 def pack_lights(lights: list[tuple[Light, np.ndarray]], cutoff_lux: float) -> np.ndarray:
-    """Lights in world space as the GPU ``Light`` array, directional ones first."""
-    ordered = sorted(lights, key=lambda lw: lw[0].type != LightType.DIRECTIONAL)
+    """Lights in world space as the GPU ``Light`` array: directional, then point, then spot
+    lights (culling skips the directional ones; light volumes draw one proxy per kind)."""
+    order = {LightType.DIRECTIONAL: 0, LightType.POINT: 1, LightType.SPOT: 2}
+    ordered = sorted(lights, key=lambda lw: order[lw[0].type])
     out = LIGHT.zeros(len(ordered))
     for i, (light, world) in enumerate(ordered):
         direction = -world[:3, 2]
@@ -250,6 +252,8 @@ class GpuScene:
         self.light_buffer.write(packed)
         self.light_count = len(packed)
         self.directional_count = int(np.sum(packed["kind"] == CONSTANTS["LIGHT_DIRECTIONAL"]))
+        self.point_count = int(np.sum(packed["kind"] == CONSTANTS["LIGHT_POINT"]))
+        self.spot_count = int(np.sum(packed["kind"] == CONSTANTS["LIGHT_SPOT"]))
         self.lights_array = packed
 
     def update_transforms(self) -> None:
@@ -282,6 +286,7 @@ class GpuScene:
                 )
         data = np.stack(objects) if objects else OBJECT.zeros(1)
         self.object_buffer.write(data)
+        self.bounds = self.scene.bounds()
         draws.sort(
             key=lambda d: (d.state.double_sided, d.state.mirrored, d.state.masked, d.material)
         )

@@ -41,10 +41,13 @@ class SlotKind(Enum):
 
 @dataclass(frozen=True)
 class View:
-    """What size-dependent resources depend on."""
+    """What the sizes of transient resources depend on: the viewport, and the capacities of
+    per-light buffers (powers of two, so they change rarely)."""
 
     width: int
     height: int
+    light_slots: int = 256  # local (point and spot) lights buffers are sized for
+    light_capacity: int = 1 << 16  # light references the per-cell light lists can hold
 
 
 @dataclass(frozen=True)
@@ -62,8 +65,11 @@ class Slot:
     # Textures: size relative to the view; buffers: bytes for a view.
     scale: float = 1.0
     buffer_size: Callable[[View], int] | None = None
-    # Texture layers (e.g. a cube has 6).
+    # Texture layers (e.g. a cube has 6) and view dimension.
     layers: int = 1
+    dimension: str = "2d"
+    # Never aliased with another resource: it keeps its contents from frame to frame.
+    persistent: bool = False
 
     def texture_size(self, view: View) -> tuple[int, int]:
         return max(1, round(view.width * self.scale)), max(1, round(view.height * self.scale))
@@ -151,13 +157,23 @@ class Pass:
         side = "output" if output else "input"
         raise KeyError(f"{type(self).__name__} has no {side} slot {name!r}")
 
+    def bound_slots(self) -> list[tuple[Slot, bool]]:
+        """(slot, is_output) of every row with a binding; an in-out resource is bound through
+        its output row, so its input row carries no binding."""
+        return [(s, False) for s in self.inputs if s.binding is not None] + [
+            (s, True) for s in self.outputs if s.binding is not None
+        ]
+
+    def io_layout(self, device: Any, label: str = "") -> Any:
+        """The group-1 bind group layout, derived from the I/O table."""
+        from froxel.gpu.pipelines import create_bind_group_layout
+
+        entries = [_layout_entry(s, out) for s, out in self.bound_slots()]
+        return create_bind_group_layout(device, label or type(self).__name__, entries)
+
     def io_bind_group(self, ctx: FrameContext, res: Resources, layout: Any) -> Any:
         """Group 1: every bound slot of the I/O table, in table order."""
-        slots = [
-            s
-            for s in (*self.inputs, *self.outputs)
-            if s.binding is not None and (s.name in res) and not (s.inout and s in self.outputs)
-        ]
+        slots = [s for s, _ in self.bound_slots() if s.name in res]
         key = (id(layout), *res.identity(tuple(s.name for s in slots)))
         if key not in self._bind_cache:
             entries = []
@@ -365,6 +381,43 @@ class RenderGraph:
             ctx.encoder.pop_debug_group()
 
 
+def _sample_type(fmt: str | None) -> str:
+    if fmt is None:
+        return "float"
+    if fmt.startswith("depth"):
+        return "depth"
+    if fmt.endswith("uint"):
+        return "uint"
+    if fmt.endswith("sint"):
+        return "sint"
+    if "32float" in fmt:
+        return "unfilterable-float"
+    return "float"
+
+
+def _layout_entry(s: Slot, output: bool) -> dict[str, Any]:
+    from froxel.gpu.pipelines import ShaderStage
+
+    compute_fragment = ShaderStage.COMPUTE | ShaderStage.FRAGMENT
+    entry: dict[str, Any] = {"binding": s.binding, "visibility": compute_fragment}
+    if s.kind == SlotKind.SAMPLED:
+        entry["texture"] = {"sample_type": _sample_type(s.format), "view_dimension": s.dimension}
+    elif s.kind == SlotKind.STORAGE:
+        entry["storage_texture"] = {
+            "access": "write-only",
+            "format": s.format,
+            "view_dimension": s.dimension,
+        }
+    elif s.kind == SlotKind.BUFFER:
+        entry["buffer"] = {"type": "storage" if output else "read-only-storage"}
+    elif s.kind == SlotKind.UNIFORM:
+        entry["buffer"] = {"type": "uniform"}
+        entry["visibility"] = compute_fragment | ShaderStage.VERTEX
+    else:
+        raise ValueError(f"slot {s.name!r} ({s.kind.value}) cannot be bound")
+    return entry
+
+
 def _check_format(node: str, slot: Slot, res: _Resource) -> None:
     if slot.format and res.slot.format and slot.format != res.slot.format:
         raise ValueError(
@@ -385,7 +438,11 @@ def _allocate(device: Any, view: View, resources: dict[str, _Resource]) -> int:
         else:
             size_2d = s.texture_size(view)
             key = ("texture", size_2d, s.format, res.usage, s.layers)
-        reuse = next((p for p in pool if p[0] == key and p[1] < res.first), None)
+        reuse = (
+            None
+            if s.persistent
+            else next((p for p in pool if p[0] == key and p[1] < res.first), None)
+        )
         if reuse is not None:
             pool.remove(reuse)
             res.obj, res.view = reuse[2], reuse[3]
@@ -397,7 +454,8 @@ def _allocate(device: Any, view: View, resources: dict[str, _Resource]) -> int:
             res.obj = create_texture(
                 device, res.key, (w, h), s.format or "rgba16float", res.usage, layers=s.layers
             )
-            res.view = res.obj.create_view(dimension="2d-array" if s.layers > 1 else "2d")
+            res.view = res.obj.create_view(dimension=s.dimension)
             total += w * h * s.layers * texel_bytes(s.format or "rgba16float")
-        pool.append((key, res.last, res.obj, res.view))
+        if not s.persistent:
+            pool.append((key, res.last, res.obj, res.view))
     return total

@@ -63,6 +63,7 @@ class MeshPipelines:
         depth_stencil: dict[str, Any],
         constants: Mapping[str, float | int | bool],
         io_layout: Any = None,
+        fragment_only_when_masked: bool = False,
     ) -> None:
         self.shared = shared
         self.label = label
@@ -71,6 +72,7 @@ class MeshPipelines:
         self.targets = targets
         self.depth_stencil = depth_stencil
         self.constants = constants
+        self.fragment_only_when_masked = fragment_only_when_masked
         self.layout = shared.device.create_pipeline_layout(
             bind_group_layouts=[
                 shared.scene_layout,
@@ -83,7 +85,9 @@ class MeshPipelines:
     def get(self, state: MaterialState) -> Any:
         if state not in self._pipelines:
             fragment = None
-            if self.fragment_entry is not None:
+            if self.fragment_entry is not None and (
+                state.masked or not self.fragment_only_when_masked
+            ):
                 fragment = {
                     "module": self.module,
                     "entry_point": self.fragment_entry,

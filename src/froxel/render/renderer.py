@@ -10,7 +10,8 @@ from typing import Any, Literal
 import numpy as np
 
 from froxel.gpu.context import GpuContext, get_context
-from froxel.gpu.resources import read_texture
+from froxel.gpu.layouts import CONSTANTS
+from froxel.gpu.resources import read_buffer, read_texture
 from froxel.gpu.timers import GpuTimer
 from froxel.render.frame import FrameContext
 from froxel.render.gpu_scene import GpuScene
@@ -23,6 +24,7 @@ from froxel.scene.camera import frame_scene
 from froxel.scene.types import CameraView, Light, LightType, Scene
 
 DefaultLight = Literal["auto", "on", "off"]
+CULL_STATS = CONSTANTS["CULL_STAT_COUNT"]
 
 # The default light: a directional light of pi lux, so that a white Lambertian surface facing
 # it has radiance 1, arriving from above and behind the camera's right shoulder.
@@ -55,7 +57,9 @@ class DrawnFrame:
     camera: CameraView
     exposure: float
     gpu_times_ms: dict[str, float]
-    cpu_time_ms: float
+    cpu_encode_ms: float  # encoding and submitting the command buffer
+    cull_stats: dict[str, int]  # light-list totals of culled techniques (else empty)
+    cpu_time_ms: float  # the whole draw() call, waiting for the GPU included
 
     def texture(self, name: str) -> Any:
         return self.compiled.output(name)
@@ -71,6 +75,7 @@ class Frame:
     aovs: dict[str, np.ndarray] = field(default_factory=dict)
     gpu_times_ms: dict[str, float] = field(default_factory=dict)
     cpu_time_ms: float = 0.0
+    cull_stats: dict[str, int] = field(default_factory=dict)
 
     def __array__(self, dtype: Any = None, copy: bool | None = None) -> np.ndarray:
         return self.image if dtype is None else self.image.astype(dtype)
@@ -112,6 +117,7 @@ class Renderer:
         self._graphs: dict[tuple[Any, ...], RenderGraph] = {}
         self._gpu_scene: GpuScene | None = None
         self._frame_index = 0
+        self._light_capacity = 1 << 16
         self._validate()
 
     def _validate(self) -> None:
@@ -189,13 +195,26 @@ class Renderer:
         gscene.set_lights(self._lights(scene, cam))
         w, h = self.size
         exposure = exposure_scale(self.exposure)
-        gscene.write_frame(
+        uniforms = gscene.write_frame(
             cam, (w, h), exposure=exposure, frame_index=self._frame_index, time=time_s
         )
         graph = self.graph(aovs)
-        compiled = graph.compile(self.gpu.device, View(w, h), self.shared)
-        times = self._encode_and_submit(gscene, graph, compiled)
-        return DrawnFrame(compiled, cam, exposure, times, (time.perf_counter() - t0) * 1e3)
+        local = gscene.light_count - gscene.directional_count
+        while True:
+            view = View(
+                w, h, light_slots=_pow2(max(local, 64)), light_capacity=self._light_capacity
+            )
+            compiled = graph.compile(self.gpu.device, view, self.shared)
+            times, cpu_ms = self._encode_and_submit(gscene, graph, compiled, cam, uniforms)
+            stats = _read_cull_stats(self.gpu.device, compiled)
+            # Light lists too short for this frame: grow them and draw it again.
+            if stats and stats["overflow"] > 0:
+                self._light_capacity = _pow2(stats["total"])
+                continue
+            break
+        return DrawnFrame(
+            compiled, cam, exposure, times, cpu_ms, stats, (time.perf_counter() - t0) * 1e3
+        )
 
     def render(
         self,
@@ -215,6 +234,7 @@ class Renderer:
             camera=drawn.camera,
             gpu_times_ms=drawn.gpu_times_ms,
             cpu_time_ms=drawn.cpu_time_ms,
+            cull_stats=drawn.cull_stats,
         )
         if hdr:
             radiance = read_texture(device, drawn.texture("radiance")).astype(np.float32)
@@ -224,19 +244,51 @@ class Renderer:
         return frame
 
     def _encode_and_submit(
-        self, gscene: GpuScene, graph: RenderGraph, compiled: CompiledGraph
-    ) -> dict[str, float]:
+        self,
+        gscene: GpuScene,
+        graph: RenderGraph,
+        compiled: CompiledGraph,
+        camera: CameraView,
+        uniforms: np.ndarray,
+    ) -> tuple[dict[str, float], float]:
+        """Encode the graph and submit it; returns GPU ms per node (timestamps, read back
+        after the GPU finishes) and the CPU ms spent encoding and submitting."""
+        t0 = time.perf_counter()
         device = self.gpu.device
         encoder = device.create_command_encoder(label=f"frame {self._frame_index}")
-        ctx = FrameContext(device, encoder, self.shared, gscene, compiled.view, self.timer)
+        ctx = FrameContext(
+            device,
+            encoder,
+            self.shared,
+            gscene,
+            compiled.view,
+            self.timer,
+            camera=camera,
+            frame=uniforms,
+        )
         if self.timer is not None:
             self.timer.begin_frame()
         graph.execute(ctx, compiled)
         if self.timer is not None:
             self.timer.resolve(encoder)
         device.queue.submit([encoder.finish()])
+        cpu_ms = (time.perf_counter() - t0) * 1e3
         self._frame_index += 1
-        return self.timer.read() if self.timer is not None else {}
+        return (self.timer.read() if self.timer is not None else {}), cpu_ms
+
+
+def _pow2(n: int) -> int:
+    return 1 << max(0, math.ceil(math.log2(max(n, 1))))
+
+
+def _read_cull_stats(device: Any, compiled: CompiledGraph) -> dict[str, int]:
+    if "cull_stats" not in compiled.outputs:
+        return {}
+    raw = read_buffer(device, compiled.output("cull_stats"), np.uint32, CULL_STATS)
+    return {
+        name: int(raw[CONSTANTS[f"CULL_STAT_{name.upper()}"]])
+        for name in ("total", "max", "overflow", "cells")
+    }
 
 
 def _read_aovs(device: Any, compiled: CompiledGraph) -> dict[str, np.ndarray]:

@@ -1,7 +1,7 @@
 """Techniques: each is a short graph wired from the same passes.
 
 Every graph produces the outputs ``radiance`` (pre-exposed HDR) and ``ldr`` (tonemapped sRGB);
-``with_aovs`` adds the full-precision surface outputs.
+culled techniques add ``cull_stats``; ``with_aovs`` adds the full-precision surface outputs.
 """
 
 from __future__ import annotations
@@ -10,12 +10,21 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from froxel.render.graph import RenderGraph
+from froxel.render.passes.cluster_bounds import ClusterBoundsPass
+from froxel.render.passes.cluster_cull import ClusterCullPass
+from froxel.render.passes.deferred_lighting import DeferredLightingPass
+from froxel.render.passes.depth_prepass import DepthPrepass
 from froxel.render.passes.forward import ForwardPass
+from froxel.render.passes.gbuffer import GBufferPass
+from froxel.render.passes.light_setup import LightSetupPass
+from froxel.render.passes.light_volumes import LightVolumesPass
 from froxel.render.passes.options import ShadingOptions
 from froxel.render.passes.surface_aov import SurfaceAovPass
+from froxel.render.passes.tile_cull import TileCullPass
 from froxel.render.passes.tonemap import TonemapPass
 
 AOV_OUTPUTS = ("position_depth", "normal", "base_color", "material")
+LIST_EDGES = ("grid", "cell_ranges", "cell_lights")
 
 
 @dataclass(frozen=True)
@@ -23,12 +32,127 @@ class GraphSettings:
     shading: ShadingOptions
     tonemap: str = "aces"
     with_aovs: bool = False
+    cluster_grid: tuple[int, int, int] = (16, 9, 24)
+
+
+def _shading(s: GraphSettings) -> dict[str, str]:
+    return {
+        "brdf": s.shading.brdf,
+        "diffuse": s.shading.diffuse,
+        "hdr_format": s.shading.hdr_format,
+    }
+
+
+def _lists(source: str, grid_source: str | None = None) -> dict[str, str]:
+    edges = {name: f"{source}.{name}" for name in LIST_EDGES}
+    if grid_source is not None:
+        edges["grid"] = f"{grid_source}.grid"
+    return edges
+
+
+def _tiles(g: RenderGraph, depth: str) -> None:
+    g.add("light_setup", LightSetupPass())
+    g.add("tile_cull", TileCullPass(), depth=depth, light_bounds="light_setup.light_bounds")
+    g.output("cull_stats", "tile_cull.cull_stats")
+
+
+def _clusters(g: RenderGraph, s: GraphSettings) -> None:
+    g.add("light_setup", LightSetupPass())
+    g.add("cluster_bounds", ClusterBoundsPass({"grid": s.cluster_grid}))
+    g.add(
+        "cluster_cull",
+        ClusterCullPass({"grid": s.cluster_grid}),
+        grid="cluster_bounds.grid",
+        cluster_bounds="cluster_bounds.cluster_bounds",
+        light_bounds="light_setup.light_bounds",
+    )
+    g.output("cull_stats", "cluster_cull.cull_stats")
 
 
 def forward(s: GraphSettings) -> RenderGraph:
     g = RenderGraph()
-    g.add("forward", ForwardPass(s.shading))
+    g.add("forward", ForwardPass(_shading(s)))
     return _finish(g, s, "forward.radiance")
+
+
+def forward_plus(s: GraphSettings) -> RenderGraph:
+    g = RenderGraph()
+    g.add("depth_prepass", DepthPrepass())
+    _tiles(g, "depth_prepass.depth")
+    g.add(
+        "forward",
+        ForwardPass({**_shading(s), "lights": "culled", "depth_prepass": True}),
+        depth="depth_prepass.depth",
+        **_lists("tile_cull"),
+    )
+    return _finish(g, s, "forward.radiance")
+
+
+def clustered_forward(s: GraphSettings) -> RenderGraph:
+    g = RenderGraph()
+    _clusters(g, s)
+    g.add(
+        "forward",
+        ForwardPass({**_shading(s), "lights": "culled"}),
+        **_lists("cluster_cull", "cluster_bounds"),
+    )
+    return _finish(g, s, "forward.radiance")
+
+
+def _gbuffer(g: RenderGraph) -> dict[str, str]:
+    g.add("gbuffer", GBufferPass())
+    return {"depth": "gbuffer.depth", "gbuffer": "gbuffer.gbuffer"}
+
+
+def deferred(s: GraphSettings) -> RenderGraph:
+    g = RenderGraph()
+    surface = _gbuffer(g)
+    g.add("deferred_lighting", DeferredLightingPass({**_shading(s), "lights": "all"}), **surface)
+    return _finish(g, s, "deferred_lighting.radiance")
+
+
+def deferred_volumes(s: GraphSettings) -> RenderGraph:
+    g = RenderGraph()
+    surface = _gbuffer(g)
+    g.add(
+        "directional_lighting",
+        DeferredLightingPass({**_shading(s), "lights": "directional"}),
+        **surface,
+    )
+    g.add(
+        "light_volumes",
+        LightVolumesPass(_shading(s)),
+        depth_test="gbuffer.depth",
+        radiance="directional_lighting.radiance",
+        **surface,
+    )
+    return _finish(g, s, "light_volumes.radiance")
+
+
+def tiled(s: GraphSettings) -> RenderGraph:
+    g = RenderGraph()
+    surface = _gbuffer(g)
+    _tiles(g, "gbuffer.depth")
+    g.add(
+        "deferred_lighting",
+        DeferredLightingPass({**_shading(s), "lights": "culled"}),
+        **surface,
+        **_lists("tile_cull"),
+    )
+    return _finish(g, s, "deferred_lighting.radiance")
+
+
+def clustered(s: GraphSettings) -> RenderGraph:
+    g = RenderGraph()
+    surface = _gbuffer(g)
+    _clusters(g, s)
+    g.add(
+        "deferred_lighting",
+        DeferredLightingPass({**_shading(s), "lights": "culled"}),
+        **surface,
+        **_lists("cluster_cull", "cluster_bounds"),
+    )
+    return _finish(g, s, "deferred_lighting.radiance")
 
 
 def _finish(g: RenderGraph, s: GraphSettings, radiance: str) -> RenderGraph:
@@ -44,6 +168,12 @@ def _finish(g: RenderGraph, s: GraphSettings, radiance: str) -> RenderGraph:
 
 TECHNIQUES: dict[str, Callable[[GraphSettings], RenderGraph]] = {
     "forward": forward,
+    "deferred": deferred,
+    "deferred-volumes": deferred_volumes,
+    "tiled": tiled,
+    "clustered": clustered,
+    "forward-plus": forward_plus,
+    "clustered-forward": clustered_forward,
 }
 
 

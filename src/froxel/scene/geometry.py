@@ -190,3 +190,88 @@ def cylinder(radius: float = 0.5, height: float = 1.0, segments: int = 32) -> Pr
     return _primitive(
         np.concatenate(p_list), np.concatenate(n_list), np.concatenate(uv_list), np.array(idx)
     )
+
+
+def icosphere(subdivisions: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices (on the unit sphere) and triangle indices of a subdivided icosahedron."""
+    t = (1.0 + 5.0**0.5) / 2.0
+    verts = [
+        (-1, t, 0),
+        (1, t, 0),
+        (-1, -t, 0),
+        (1, -t, 0),
+        (0, -1, t),
+        (0, 1, t),
+        (0, -1, -t),
+        (0, 1, -t),
+        (t, 0, -1),
+        (t, 0, 1),
+        (-t, 0, -1),
+        (-t, 0, 1),
+    ]
+    v = [np.array(p, float) / np.linalg.norm(p) for p in verts]
+    faces = [
+        (0, 11, 5),
+        (0, 5, 1),
+        (0, 1, 7),
+        (0, 7, 10),
+        (0, 10, 11),
+        (1, 5, 9),
+        (5, 11, 4),
+        (11, 10, 2),
+        (10, 7, 6),
+        (7, 1, 8),
+        (3, 9, 4),
+        (3, 4, 2),
+        (3, 2, 6),
+        (3, 6, 8),
+        (3, 8, 9),
+        (4, 9, 5),
+        (2, 4, 11),
+        (6, 2, 10),
+        (8, 6, 7),
+        (9, 8, 1),
+    ]
+    for _ in range(subdivisions):
+        cache: dict[tuple[int, int], int] = {}
+
+        def midpoint(a: int, b: int, cache: dict[tuple[int, int], int] = cache) -> int:
+            key = (min(a, b), max(a, b))
+            if key not in cache:
+                m = v[a] + v[b]
+                v.append(m / np.linalg.norm(m))
+                cache[key] = len(v) - 1
+            return cache[key]
+
+        new_faces = []
+        for a, b, c in faces:
+            ab, bc, ca = midpoint(a, b), midpoint(b, c), midpoint(c, a)
+            new_faces += [(a, ab, ca), (b, bc, ab), (c, ca, bc), (ab, bc, ca)]
+        faces = new_faces
+    return np.array(v), np.array(faces, dtype=np.uint32)
+
+
+def circumscribe(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Scale a convex mesh around the origin so that it contains the unit sphere: every face
+    plane ends up at distance >= 1 (a proxy drawn for a light must cover all it lights)."""
+    tri = vertices[faces.astype(np.int64)]
+    n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    distance = np.abs(np.einsum("ij,ij->i", n, tri[:, 0]))
+    return vertices / distance.min()
+
+
+def cone(segments: int = 16) -> tuple[np.ndarray, np.ndarray]:
+    """A closed cone with its apex at the origin, opening along -Z, length 1 and a base
+    polygon that circumscribes the unit circle (so the true cone fits inside)."""
+    ang = np.linspace(0.0, 2 * np.pi, segments, endpoint=False)
+    r = 1.0 / np.cos(np.pi / segments)
+    rim = np.stack([np.cos(ang) * r, np.sin(ang) * r, -np.ones_like(ang)], axis=1)
+    verts = np.vstack([[0.0, 0.0, 0.0], rim, [0.0, 0.0, -1.0]])
+    base = segments + 1
+    faces = []
+    for i in range(segments):
+        a, b = 1 + i, 1 + (i + 1) % segments
+        faces.append((0, a, b))
+        faces.append((base, b, a))
+    return verts, np.array(faces, dtype=np.uint32)

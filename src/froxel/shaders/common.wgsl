@@ -12,6 +12,10 @@ fn saturate(x: f32) -> f32 {
     return clamp(x, 0.0, 1.0);
 }
 
+fn saturate3(c: vec3f) -> vec3f {
+    return clamp(c, vec3f(0.0), vec3f(1.0));
+}
+
 fn pow5(x: f32) -> f32 {
     let x2 = x * x;
     return x2 * x2 * x;

@@ -1,5 +1,5 @@
 // Group 0, shared by every pass: the view, the lights, the drawn objects and their materials,
-// and the split-sum LUT.
+// and the split-sum LUT; plus the view-geometry helpers every pass uses.
 
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;
 @group(0) @binding(1) var<storage, read> lights: array<Light>;
@@ -7,20 +7,6 @@
 @group(0) @binding(3) var<storage, read> materials: array<MaterialParams>;
 @group(0) @binding(4) var dfg_lut: texture_2d<f32>;
 @group(0) @binding(5) var clamp_sampler: sampler;
-
-// Split-sum LUT (docs/shading.md): rg = glTF (height-correlated Smith) scale and bias,
-// ba = seed (separable Smith, k = a / 2). Texel centres sit at (NoV, perceptual roughness).
-fn dfg_lookup(NoV: f32, perceptual_roughness: f32) -> vec4f {
-    return textureSampleLevel(dfg_lut, clamp_sampler, vec2f(NoV, perceptual_roughness), 0.0);
-}
-
-fn shading_context(s: Surface) -> ShadingContext {
-    var c: ShadingContext;
-    c.NoV = max(dot(s.N, s.V), 1e-4);
-    let dfg = dfg_lookup(c.NoV, s.perceptual_roughness);
-    c.E_ss = max(dfg.x + dfg.y, 1e-4);
-    return c;
-}
 
 // The view vector towards the eye (orthographic cameras look along -Z of the view).
 fn view_vector(P: vec3f) -> vec3f {

@@ -18,6 +18,20 @@ struct ShadingContext {
     E_ss: f32,  // directional albedo of the single-scattering GGX lobe (split-sum LUT A + B)
 }
 
+// Split-sum LUT (docs/shading.md): rg = glTF (height-correlated Smith) scale and bias,
+// ba = seed (separable Smith, k = a / 2). Texel centres sit at (NoV, perceptual roughness).
+fn dfg_lookup(NoV: f32, perceptual_roughness: f32) -> vec4f {
+    return textureSampleLevel(dfg_lut, clamp_sampler, vec2f(NoV, perceptual_roughness), 0.0);
+}
+
+fn shading_context(s: Surface) -> ShadingContext {
+    var c: ShadingContext;
+    c.NoV = max(dot(s.N, s.V), 1e-4);
+    let dfg = dfg_lookup(c.NoV, s.perceptual_roughness);
+    c.E_ss = max(dfg.x + dfg.y, 1e-4);
+    return c;
+}
+
 // Exitant radiance from one light: f(V, L) E cos(theta_L) (rendering equation for a delta light).
 fn shade_light(s: Surface, c: ShadingContext, light: Light) -> vec3f {
     let ls = sample_light(light, s.P);

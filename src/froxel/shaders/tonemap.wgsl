@@ -42,9 +42,6 @@ fn tonemap_pbr_neutral(color_in: vec3f) -> vec3f {
     return mix(color, vec3f(new_peak), g);
 }
 
-fn saturate3(c: vec3f) -> vec3f {
-    return clamp(c, vec3f(0.0), vec3f(1.0));
-}
 
 fn tonemap(color: vec3f) -> vec3f {
     if (TONEMAP == 1u) {

@@ -1,47 +1,78 @@
-"""Forward shading: meshes rasterised with every light evaluated per fragment."""
+"""Forward shading: meshes rasterised and lit per fragment, by every light or by the light
+lists of a tile/cluster grid (forward+, clustered forward)."""
 
 from __future__ import annotations
 
-import dataclasses
-from typing import TYPE_CHECKING
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Literal
 
 from froxel.render.graph import Pass, Resources, Slot, SlotKind
 from froxel.render.mesh_draw import REVERSED_Z_DEPTH, MeshPipelines, draw_meshes
+from froxel.render.passes.light_lists import list_inputs
 from froxel.render.passes.options import ShadingOptions
 
 if TYPE_CHECKING:
     from froxel.render.frame import FrameContext
     from froxel.render.shared import SharedResources
 
+DEPTH = "depth32float"
+
+
+@dataclass(frozen=True)
+class ForwardOptions(ShadingOptions):
+    lights: Literal["all", "culled"] = "all"
+    # Depth comes from a pre-pass: test against it (greater-equal), never write it.
+    depth_prepass: bool = False
+
 
 class ForwardPass(Pass):
-    inputs = ()
-    outputs = (
-        Slot("radiance", SlotKind.COLOR, "pre-exposed linear radiance", format="rgba16float"),
-        Slot("depth", SlotKind.DEPTH, "reversed-Z depth", format="depth32float"),
-    )
-    Options = ShadingOptions
-    options: ShadingOptions
+    Options = ForwardOptions
+    options: ForwardOptions
 
-    def __init__(self, options: ShadingOptions | dict | None = None) -> None:
+    def __init__(self, options: ForwardOptions | dict | None = None) -> None:
         super().__init__(options)
-        self.outputs = (
-            dataclasses.replace(ForwardPass.outputs[0], format=self.options.hdr_format),
-            ForwardPass.outputs[1],
+        o = self.options
+        radiance = Slot(
+            "radiance", SlotKind.COLOR, "pre-exposed linear radiance", format=o.hdr_format
         )
+        depth_out = Slot(
+            "depth", SlotKind.DEPTH, "reversed-Z depth", format=DEPTH, inout=o.depth_prepass
+        )
+        inputs: tuple[Slot, ...] = list_inputs() if o.lights == "culled" else ()
+        if o.depth_prepass:
+            inputs += (Slot("depth", SlotKind.DEPTH, "pre-pass depth", format=DEPTH),)
+        self.inputs = inputs
+        self.outputs = (radiance, depth_out)
 
     def setup(self, shared: SharedResources) -> None:
+        o = self.options
+        culled = o.lights == "culled"
+        self.layout = self.io_layout(shared.device) if culled else None
+        depth = dict(REVERSED_Z_DEPTH)
+        if o.depth_prepass:
+            depth.update(depth_write_enabled=False, depth_compare="greater-equal")
+        lights = ["light_grid.wgsl", "lights_culled.wgsl"] if culled else ["lights_all.wgsl"]
         self.pipelines = MeshPipelines(
             shared,
-            "forward",
-            ["forward.wgsl"],
+            f"forward ({o.lights})",
+            [*lights, "forward.wgsl"],
             "fs_forward",
-            targets=[{"format": self.options.hdr_format}],
-            depth_stencil=REVERSED_Z_DEPTH,
-            constants=self.options.constants,
+            targets=[{"format": o.hdr_format}],
+            depth_stencil=depth,
+            constants=o.constants,
+            io_layout=self.layout,
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:
+        if self.options.depth_prepass:
+            depth = {"view": res.view("depth"), "depth_load_op": "load", "depth_store_op": "store"}
+        else:
+            depth = {
+                "view": res.view("depth"),
+                "depth_load_op": "clear",
+                "depth_store_op": "store",
+                "depth_clear_value": 0.0,
+            }
         rp = ctx.render_pass(
             color_attachments=[
                 {
@@ -51,12 +82,8 @@ class ForwardPass(Pass):
                     "clear_value": (0, 0, 0, 0),
                 }
             ],
-            depth_stencil_attachment={
-                "view": res.view("depth"),
-                "depth_load_op": "clear",
-                "depth_store_op": "store",
-                "depth_clear_value": 0.0,
-            },
+            depth_stencil_attachment=depth,
         )
-        draw_meshes(rp, ctx.scene, self.pipelines)
+        io = self.io_bind_group(ctx, res, self.layout) if self.layout else None
+        draw_meshes(rp, ctx.scene, self.pipelines, io)
         rp.end()

@@ -1,0 +1,114 @@
+"""The froxel grid: screen tiles x exponential depth slices, and each cluster's view-space
+AABB. The AABB kernel reruns only when the projection, size or depth range changes."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from froxel.gpu.layouts import CLUSTER_BOUNDS
+from froxel.render.compute import SCENE_LIBRARY, ComputeKernel
+from froxel.render.graph import Pass, PassOptions, Resources, Slot, SlotKind, View
+from froxel.render.passes.light_lists import grid_slot, pack_grid
+
+if TYPE_CHECKING:
+    from froxel.render.frame import FrameContext
+    from froxel.render.shared import SharedResources
+
+
+@dataclass(frozen=True)
+class ClusterOptions(PassOptions):
+    """Grid dimensions: tiles across, tiles down, depth slices."""
+
+    grid: tuple[int, int, int] = (16, 9, 24)
+
+    def __post_init__(self) -> None:
+        if len(self.grid) != 3 or min(self.grid) < 1 or math.prod(self.grid) > 1 << 20:
+            raise ValueError(f"cluster grid must be three positive counts, not {self.grid}")
+        object.__setattr__(self, "grid", tuple(int(v) for v in self.grid))
+
+    def cells(self, view: View) -> int:
+        return math.prod(self.grid)
+
+
+def depth_range(ctx: FrameContext) -> tuple[float, float]:
+    """The slices' depth range: from the camera's near plane to the scene's farthest point,
+    both rounded out to powers of two so that moving the camera rarely changes them."""
+    assert ctx.camera is not None
+    near = max(ctx.camera.camera.znear, 1e-4)
+    far = near * 1024.0
+    bounds = ctx.scene.bounds
+    if bounds is not None:
+        lo, hi = bounds
+        corners = np.array(
+            [[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+        )
+        view = np.linalg.inv(ctx.camera.world)
+        depth = -(corners @ view.T)[:, 2]
+        far = max(float(depth.max()), near * 2.0)
+    if ctx.camera.camera.zfar is not None:
+        far = min(far, ctx.camera.camera.zfar)
+    far = 2.0 ** math.ceil(math.log2(max(far, near * 2.0)))
+    near = max(2.0 ** math.floor(math.log2(near)), far / 65536.0)
+    return near, far
+
+
+class ClusterBoundsPass(Pass):
+    Options = ClusterOptions
+    options: ClusterOptions
+
+    def __init__(self, options: ClusterOptions | dict | None = None) -> None:
+        super().__init__(options)
+        cells = math.prod(self.options.grid)
+        self.outputs = (
+            grid_slot("froxel clusters"),
+            Slot(
+                "cluster_bounds",
+                SlotKind.BUFFER,
+                "view-space AABB per cluster",
+                binding=0,
+                persistent=True,
+                buffer_size=lambda v: CLUSTER_BOUNDS.size * cells,
+            ),
+        )
+        self._key: tuple[Any, ...] | None = None
+
+    def setup(self, shared: SharedResources) -> None:
+        self.layout = self.io_layout(shared.device)
+        self.kernel = ComputeKernel(
+            shared,
+            "cluster bounds",
+            [*SCENE_LIBRARY, "culling.wgsl", "light_grid.wgsl", "cluster_bounds.wgsl"],
+            "cs_cluster_bounds",
+            self.layout,
+        )
+
+    def execute(self, ctx: FrameContext, res: Resources) -> None:
+        assert ctx.frame is not None
+        gx, gy, gz = self.options.grid
+        w, h = ctx.view.width, ctx.view.height
+        near, far = depth_range(ctx)
+        grid = pack_grid(
+            (gx, gy, gz),
+            (w / gx, h / gy),
+            near,
+            far,
+            ctx.view.light_capacity,
+            ctx.scene.directional_count,
+        )
+        ctx.device.queue.write_buffer(res.buffer("grid"), 0, grid.tobytes())
+        key = (ctx.frame["proj"].tobytes(), w, h, near, far, id(res.buffer("cluster_bounds")))
+        if key == self._key:
+            return
+        self._key = key
+        cp = ctx.compute_pass()
+        self.kernel.dispatch(
+            cp,
+            ctx.scene.bind_group,
+            self.io_bind_group(ctx, res, self.layout),
+            (gx * gy * gz + 63) // 64,
+        )
+        cp.end()

@@ -1,0 +1,84 @@
+"""Deferred lighting (compute): G-buffer surfaces lit by every light, by the directional
+lights only (light volumes add the rest), or by their tile/cluster light list."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Literal
+
+from froxel.render.compute import SHADING_LIBRARY, ComputeKernel
+from froxel.render.graph import Pass, Resources, Slot, SlotKind
+from froxel.render.passes.gbuffer import GBUFFER_FORMAT
+from froxel.render.passes.light_lists import list_inputs
+from froxel.render.passes.options import ShadingOptions
+
+if TYPE_CHECKING:
+    from froxel.render.frame import FrameContext
+    from froxel.render.shared import SharedResources
+
+LIGHT_LOOPS = {
+    "all": ["lights_all.wgsl"],
+    "directional": ["lights_directional.wgsl"],
+    "culled": ["light_grid.wgsl", "lights_culled.wgsl"],
+}
+
+
+@dataclass(frozen=True)
+class DeferredLightingOptions(ShadingOptions):
+    lights: Literal["all", "directional", "culled"] = "all"
+
+
+class DeferredLightingPass(Pass):
+    Options = DeferredLightingOptions
+    options: DeferredLightingOptions
+
+    def __init__(self, options: DeferredLightingOptions | dict | None = None) -> None:
+        super().__init__(options)
+        o = self.options
+        if o.lights not in LIGHT_LOOPS:
+            raise ValueError(f"lights must be one of {', '.join(LIGHT_LOOPS)}")
+        self.inputs = (
+            Slot("depth", SlotKind.SAMPLED, "reversed-Z depth", format="depth32float", binding=0),
+            Slot("gbuffer", SlotKind.SAMPLED, "packed surface", format=GBUFFER_FORMAT, binding=1),
+            *(list_inputs() if o.lights == "culled" else ()),
+        )
+        self.outputs = (
+            Slot(
+                "radiance",
+                SlotKind.STORAGE,
+                "pre-exposed linear radiance",
+                format=o.hdr_format,
+                binding=7,
+            ),
+        )
+
+    def setup(self, shared: SharedResources) -> None:
+        o = self.options
+        self.layout = self.io_layout(shared.device)
+        sources = [
+            *SHADING_LIBRARY,
+            "packing.wgsl",
+            "gbuffer_codec.wgsl",
+            *LIGHT_LOOPS[o.lights],
+            f"radiance_{o.hdr_format}.wgsl",
+            "deferred_lighting.wgsl",
+        ]
+        self.kernel = ComputeKernel(
+            shared,
+            f"deferred lighting ({o.lights})",
+            sources,
+            "cs_deferred_lighting",
+            self.layout,
+            o.constants,
+        )
+
+    def execute(self, ctx: FrameContext, res: Resources) -> None:
+        cp = ctx.compute_pass()
+        self.kernel.dispatch(
+            cp,
+            ctx.scene.bind_group,
+            self.io_bind_group(ctx, res, self.layout),
+            (ctx.view.width + 7) // 8,
+            (ctx.view.height + 7) // 8,
+        )
+        cp.end()

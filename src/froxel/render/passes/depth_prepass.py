@@ -1,0 +1,41 @@
+"""Depth pre-pass: scene depth only (alpha-tested materials run a fragment stage)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from froxel.render.graph import Pass, Resources, Slot, SlotKind
+from froxel.render.mesh_draw import REVERSED_Z_DEPTH, MeshPipelines, draw_meshes
+
+if TYPE_CHECKING:
+    from froxel.render.frame import FrameContext
+    from froxel.render.shared import SharedResources
+
+
+class DepthPrepass(Pass):
+    outputs = (Slot("depth", SlotKind.DEPTH, "reversed-Z depth", format="depth32float"),)
+
+    def setup(self, shared: SharedResources) -> None:
+        self.pipelines = MeshPipelines(
+            shared,
+            "depth pre-pass",
+            ["depth_prepass.wgsl"],
+            "fs_alpha_test",
+            targets=[],
+            depth_stencil=REVERSED_Z_DEPTH,
+            constants={},
+            fragment_only_when_masked=True,
+        )
+
+    def execute(self, ctx: FrameContext, res: Resources) -> None:
+        rp = ctx.render_pass(
+            color_attachments=[],
+            depth_stencil_attachment={
+                "view": res.view("depth"),
+                "depth_load_op": "clear",
+                "depth_store_op": "store",
+                "depth_clear_value": 0.0,
+            },
+        )
+        draw_meshes(rp, ctx.scene, self.pipelines)
+        rp.end()

@@ -1,0 +1,53 @@
+// The G-buffer: one rgba32uint texel (16 bytes) per pixel, next to reversed-Z depth32float.
+//   x: base colour, sRGB-encoded 8:8:8, then metallic 8   (pack4x8unorm)
+//   y: octahedral normal 16:16                              (pack2x16unorm)
+//   z: perceptual roughness 16, occlusion 8, reserved 8
+//   w: emitted radiance, shared-exponent RGB9E5
+// World position is reconstructed from depth. docs/deferred.md compares the layout's bytes with
+// the seed's.
+
+// EXT_texture_shared_exponent, "Encoding": RGB9E5 with 9-bit mantissas and a 5-bit exponent.
+fn pack_rgb9e5(rgb: vec3f) -> u32 {
+    let max_value = 65408.0;  // (2^9 - 1) / 2^9 * 2^(31 - 15)
+    let c = clamp(rgb, vec3f(0.0), vec3f(max_value));
+    let max_c = max3(c);
+    var exp_shared = max(-16.0, floor(log2(max(max_c, 1e-30)))) + 16.0;
+    var scale = exp2(exp_shared - 15.0 - 9.0);
+    if (floor(max_c / scale + 0.5) >= 512.0) {
+        exp_shared += 1.0;
+        scale *= 2.0;
+    }
+    let m = vec3u(floor(c / scale + 0.5));
+    return (u32(exp_shared) << 27u) | (m.b << 18u) | (m.g << 9u) | m.r;
+}
+
+fn unpack_rgb9e5(v: u32) -> vec3f {
+    let scale = exp2(f32(v >> 27u) - 15.0 - 9.0);
+    return vec3f(f32(v & 511u), f32((v >> 9u) & 511u), f32((v >> 18u) & 511u)) * scale;
+}
+
+fn gbuffer_encode(s: Surface) -> vec4u {
+    return vec4u(
+        pack4x8unorm(vec4f(linear_to_srgb(saturate3(s.base_color)), s.metallic)),
+        pack2x16unorm(oct_encode(s.N)),
+        (pack2x16unorm(vec2f(s.perceptual_roughness, 0.0)) & 0xffffu)
+            | (u32(round(saturate(s.occlusion) * 255.0)) << 16u),
+        pack_rgb9e5(s.emissive),
+    );
+}
+
+// The surface at world position P from its G-buffer texel.
+fn gbuffer_decode(g: vec4u, P: vec3f) -> Surface {
+    var s: Surface;
+    let c = unpack4x8unorm(g.x);
+    s.base_color = srgb_to_linear(c.rgb);
+    s.metallic = c.a;
+    s.N = oct_decode(unpack2x16unorm(g.y));
+    s.perceptual_roughness = max(unpack2x16unorm(g.z & 0xffffu).x, MIN_PERCEPTUAL_ROUGHNESS);
+    s.occlusion = f32((g.z >> 16u) & 255u) / 255.0;
+    s.emissive = unpack_rgb9e5(g.w);
+    s.alpha = 1.0;
+    s.P = P;
+    s.V = view_vector(P);
+    return s;
+}

@@ -1,0 +1,36 @@
+// Exclusive prefix sum of the cells' light counts into list offsets (one workgroup; each lane
+// sums a contiguous chunk, then the chunk sums are scanned in shared memory).
+
+var<workgroup> chunk_sums: array<u32, SCAN_WORKGROUP>;
+
+@compute @workgroup_size(SCAN_WORKGROUP)
+fn cs_scan(@builtin(local_invocation_index) lane: u32) {
+    let n = grid.dims.w;
+    let chunk = (n + SCAN_WORKGROUP - 1u) / SCAN_WORKGROUP;
+    let begin = min(lane * chunk, n);
+    let end = min(begin + chunk, n);
+    var sum = 0u;
+    for (var i = begin; i < end; i++) {
+        sum += cell_ranges[i].y;
+    }
+    chunk_sums[lane] = sum;
+    workgroupBarrier();
+    // Hillis-Steele inclusive scan of the chunk sums.
+    for (var stride = 1u; stride < SCAN_WORKGROUP; stride <<= 1u) {
+        var add = 0u;
+        if (lane >= stride) {
+            add = chunk_sums[lane - stride];
+        }
+        workgroupBarrier();
+        chunk_sums[lane] += add;
+        workgroupBarrier();
+    }
+    var offset = chunk_sums[lane] - sum;
+    for (var i = begin; i < end; i++) {
+        cell_ranges[i].x = offset;
+        offset += cell_ranges[i].y;
+    }
+    if (lane == SCAN_WORKGROUP - 1u) {
+        atomicStore(&cull_stats[CULL_STAT_TOTAL], chunk_sums[lane]);
+    }
+}
