@@ -141,7 +141,7 @@ CONSTANTS: dict[str, int] = {
     "CULL_STAT_COUNT": 4,
     # Workgroup sizes shared by kernels and their dispatch code.
     "TILE_SIZE": 16,
-    "CLUSTER_WORKGROUP": 64,
+    "CULL_WORKGROUP": 64,
     "SCAN_WORKGROUP": 256,
 }
 
@@ -257,6 +257,12 @@ CLUSTER_BOUNDS = Struct(
     ),
 )
 
+COLUMN_PLANES = Struct(
+    "ColumnPlanes",
+    (Field("planes", "vec4f", count=4, doc="view-space side planes (n.xyz, d), normals inward"),),
+    doc="The four side planes of one screen tile's frustum (shared by its depth slices).",
+)
+
 LIGHT_GRID = Struct(
     "LightGrid",
     (
@@ -280,6 +286,7 @@ STRUCTS: tuple[Struct, ...] = (
     MATERIAL,
     LIGHT_BOUNDS,
     CLUSTER_BOUNDS,
+    COLUMN_PLANES,
     LIGHT_GRID,
 )
 

@@ -11,20 +11,19 @@ from dataclasses import dataclass
 
 from froxel.render.graph import RenderGraph
 from froxel.render.passes.cluster_bounds import ClusterBoundsPass
-from froxel.render.passes.cluster_cull import ClusterCullPass
 from froxel.render.passes.deferred_lighting import DeferredLightingPass
 from froxel.render.passes.depth_prepass import DepthPrepass
 from froxel.render.passes.forward import ForwardPass
 from froxel.render.passes.gbuffer import GBufferPass
+from froxel.render.passes.light_cull import LightCullPass
 from froxel.render.passes.light_setup import LightSetupPass
 from froxel.render.passes.light_volumes import LightVolumesPass
 from froxel.render.passes.options import ShadingOptions
 from froxel.render.passes.surface_aov import SurfaceAovPass
-from froxel.render.passes.tile_cull import TileCullPass
+from froxel.render.passes.tile_bounds import TileBoundsPass
 from froxel.render.passes.tonemap import TonemapPass
 
 AOV_OUTPUTS = ("position_depth", "normal", "base_color", "material")
-LIST_EDGES = ("grid", "cell_ranges", "cell_lights")
 
 
 @dataclass(frozen=True)
@@ -43,30 +42,35 @@ def _shading(s: GraphSettings) -> dict[str, str]:
     }
 
 
-def _lists(source: str, grid_source: str | None = None) -> dict[str, str]:
-    edges = {name: f"{source}.{name}" for name in LIST_EDGES}
-    if grid_source is not None:
-        edges["grid"] = f"{grid_source}.grid"
-    return edges
+def _lists(bounds: str) -> dict[str, str]:
+    return {
+        "grid": f"{bounds}.grid",
+        "cell_ranges": "light_cull.cell_ranges",
+        "cell_lights": "light_cull.cell_lights",
+    }
+
+
+def _cull(g: RenderGraph, bounds: str, grid: tuple[int, int, int] | None) -> None:
+    g.add("light_setup", LightSetupPass())
+    g.add(
+        "light_cull",
+        LightCullPass({"grid": grid}),
+        grid=f"{bounds}.grid",
+        cell_bounds=f"{bounds}.cell_bounds",
+        column_planes=f"{bounds}.column_planes",
+        light_bounds="light_setup.light_bounds",
+    )
+    g.output("cull_stats", "light_cull.cull_stats")
 
 
 def _tiles(g: RenderGraph, depth: str) -> None:
-    g.add("light_setup", LightSetupPass())
-    g.add("tile_cull", TileCullPass(), depth=depth, light_bounds="light_setup.light_bounds")
-    g.output("cull_stats", "tile_cull.cull_stats")
+    g.add("tile_bounds", TileBoundsPass(), depth=depth)
+    _cull(g, "tile_bounds", None)
 
 
 def _clusters(g: RenderGraph, s: GraphSettings) -> None:
-    g.add("light_setup", LightSetupPass())
     g.add("cluster_bounds", ClusterBoundsPass({"grid": s.cluster_grid}))
-    g.add(
-        "cluster_cull",
-        ClusterCullPass({"grid": s.cluster_grid}),
-        grid="cluster_bounds.grid",
-        cluster_bounds="cluster_bounds.cluster_bounds",
-        light_bounds="light_setup.light_bounds",
-    )
-    g.output("cull_stats", "cluster_cull.cull_stats")
+    _cull(g, "cluster_bounds", s.cluster_grid)
 
 
 def forward(s: GraphSettings) -> RenderGraph:
@@ -83,7 +87,7 @@ def forward_plus(s: GraphSettings) -> RenderGraph:
         "forward",
         ForwardPass({**_shading(s), "lights": "culled", "depth_prepass": True}),
         depth="depth_prepass.depth",
-        **_lists("tile_cull"),
+        **_lists("tile_bounds"),
     )
     return _finish(g, s, "forward.radiance")
 
@@ -94,7 +98,7 @@ def clustered_forward(s: GraphSettings) -> RenderGraph:
     g.add(
         "forward",
         ForwardPass({**_shading(s), "lights": "culled"}),
-        **_lists("cluster_cull", "cluster_bounds"),
+        **_lists("cluster_bounds"),
     )
     return _finish(g, s, "forward.radiance")
 
@@ -137,7 +141,7 @@ def tiled(s: GraphSettings) -> RenderGraph:
         "deferred_lighting",
         DeferredLightingPass({**_shading(s), "lights": "culled"}),
         **surface,
-        **_lists("tile_cull"),
+        **_lists("tile_bounds"),
     )
     return _finish(g, s, "deferred_lighting.radiance")
 
@@ -150,7 +154,7 @@ def clustered(s: GraphSettings) -> RenderGraph:
         "deferred_lighting",
         DeferredLightingPass({**_shading(s), "lights": "culled"}),
         **surface,
-        **_lists("cluster_cull", "cluster_bounds"),
+        **_lists("cluster_bounds"),
     )
     return _finish(g, s, "deferred_lighting.radiance")
 

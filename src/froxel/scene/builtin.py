@@ -9,7 +9,7 @@ import numpy as np
 
 from froxel.errors import AssetError
 from froxel.scene.camera import look_at
-from froxel.scene.geometry import box, plane, uv_sphere
+from froxel.scene.geometry import box, cylinder, plane, uv_sphere
 from froxel.scene.transforms import translation, trs
 from froxel.scene.types import Camera, Light, LightType, Material, Mesh, Node, Primitive, Scene
 
@@ -147,6 +147,173 @@ def cornell() -> Scene:
     return scene
 
 
+# Lights of a many-light scene overlap so that about this many reach a typical point.
+LIGHTS_PER_POINT = 24.0
+MAX_LIGHT_RADIUS = 12.0
+
+
+def scatter_lights(
+    scene: Scene,
+    n: int,
+    *,
+    seed: int = 7,
+    region: tuple[np.ndarray, np.ndarray] | None = None,
+    spot_fraction: float = 0.25,
+) -> list[int]:
+    """Add ``n`` coloured point and spot lights at random (deterministic from ``seed``) in
+    ``region`` (default: the scene's bounds). Each has a range chosen so that about
+    LIGHTS_PER_POINT lights overlap anywhere, and an intensity so that together they give
+    roughly pi lux. Returns the new light nodes."""
+    if n <= 0:
+        return []
+    if region is None:
+        bounds = scene.bounds()
+        lo, hi = bounds if bounds is not None else (np.full(3, -5.0), np.full(3, 5.0))
+        region = (np.asarray(lo, float), np.asarray(hi, float) + np.array([0.0, 1.0, 0.0]))
+    lo, hi = (np.asarray(v, float) for v in region)
+    rng = np.random.default_rng(seed)
+    volume = float(np.prod(np.maximum(hi - lo, 1e-3)))
+    radius = min(MAX_LIGHT_RADIUS, (LIGHTS_PER_POINT * volume / (n * 4.0 / 3.0 * np.pi)) ** (1 / 3))
+    # Illuminance at half the range is I / (r/2)^2 * (1 - 1/16) (KHR window); LIGHTS_PER_POINT
+    # such lights should add up to about pi lux.
+    intensity = np.pi / LIGHTS_PER_POINT * (radius / 2) ** 2 / (1 - 1 / 16)
+    positions = lo + rng.random((n, 3)) * (hi - lo)
+    hues = rng.random(n)
+    spots = rng.random(n) < spot_fraction
+    nodes = []
+    for i in range(n):
+        r, g, b = (float(c) for c in _hue(hues[i]))
+        color = (r, g, b)
+        if spots[i]:
+            outer = float(rng.uniform(np.radians(25), np.radians(55)))
+            light = Light(
+                LightType.SPOT,
+                color=color,
+                intensity=intensity * 2.0,
+                range=radius,
+                inner_cone_angle=outer * 0.6,
+                outer_cone_angle=outer,
+                name=f"spot {i}",
+            )
+            down = np.array([rng.normal(0, 0.4), -1.0, rng.normal(0, 0.4)])
+            matrix = look_at(positions[i], positions[i] + down)
+        else:
+            light = Light(
+                LightType.POINT, color=color, intensity=intensity, range=radius, name=f"point {i}"
+            )
+            matrix = translation(positions[i])
+        nodes.append(_add_light(scene, light, matrix))
+    return nodes
+
+
+def _hue(h: float) -> np.ndarray:
+    """A saturated colour of hue h in [0, 1), with max component 1."""
+    k = (np.array([5.0, 3.0, 1.0]) + h * 6.0) % 6.0
+    return 1.0 - 0.8 * np.clip(np.minimum(k, 4.0 - k), 0.0, 1.0)
+
+
+def animate_lights(scene: Scene, nodes: list[int], seed: int = 7) -> None:
+    """Make ``scene.animate(t)`` move the given light nodes on small horizontal circles."""
+    rng = np.random.default_rng(seed + 1)
+    base = {i: scene.nodes[i].matrix.copy() for i in nodes}
+    phase = rng.random(len(nodes)) * 2 * np.pi
+    speed = rng.uniform(0.3, 1.0, len(nodes))
+
+    def animate(t: float) -> None:
+        for k, i in enumerate(nodes):
+            m = base[i].copy()
+            a = phase[k] + speed[k] * t
+            m[:3, 3] += (0.8 * np.cos(a), 0.0, 0.8 * np.sin(a))
+            scene.nodes[i].matrix = m
+
+    scene.animate = animate
+
+
+def lights(n: int = 256, seed: int = 7) -> Scene:
+    """A hall for many-light techniques: a 40 m floor, a grid of columns, spheres of varied
+    materials, an emissive strip and a dim directional moonlight, with ``n`` animated coloured
+    point and spot lights (see scatter_lights)."""
+    scene = Scene(name="lights")
+    rng = np.random.default_rng(seed)
+    floor = Material(
+        name="floor",
+        base_color_factor=(0.6, 0.6, 0.6, 1.0),
+        metallic_factor=0.0,
+        roughness_factor=0.6,
+    )
+    _add_mesh(scene, plane(40.0, 40.0, uv_scale=8.0), floor, np.eye(4), name="floor")
+    column = cylinder(0.35, 4.0, 24)
+    stone = Material(
+        name="column",
+        base_color_factor=(0.8, 0.78, 0.74, 1.0),
+        metallic_factor=0.0,
+        roughness_factor=0.7,
+    )
+    sphere = uv_sphere(0.6, 32, 16)
+    for i in range(6):
+        for j in range(6):
+            x, z = -15.0 + 6.0 * i, -15.0 + 6.0 * j
+            _add_mesh(
+                scene,
+                Primitive(
+                    column.positions,
+                    column.indices,
+                    column.normals,
+                    column.tangents,
+                    list(column.texcoords),
+                ),
+                stone,
+                translation((x, 0.0, z)),
+                name=f"column {i} {j}",
+            )
+            r, g, b = (float(c) for c in 0.3 + 0.7 * rng.random(3))
+            mat = Material(
+                name=f"sphere {i} {j}",
+                base_color_factor=(r, g, b, 1.0),
+                metallic_factor=float(rng.random() < 0.4),
+                roughness_factor=float(rng.uniform(0.15, 0.9)),
+            )
+            _add_mesh(
+                scene,
+                Primitive(
+                    sphere.positions,
+                    sphere.indices,
+                    sphere.normals,
+                    sphere.tangents,
+                    list(sphere.texcoords),
+                ),
+                mat,
+                translation((x + 3.0, 0.6, z + 3.0)),
+                name=f"sphere {i} {j}",
+            )
+    glow = Material(
+        name="emissive strip",
+        base_color_factor=(0.1, 0.1, 0.1, 1.0),
+        metallic_factor=0.0,
+        roughness_factor=0.5,
+        emissive_factor=(0.2, 0.6, 1.0),
+        emissive_strength=3.0,
+    )
+    _add_mesh(
+        scene, box((30.0, 0.08, 0.3)), glow, translation((0.0, 0.04, 0.0)), name="emissive strip"
+    )
+    _add_light(
+        scene,
+        Light(LightType.DIRECTIONAL, color=(0.6, 0.7, 1.0), intensity=0.15, name="moon"),
+        directional_light_matrix(np.array([0.3, 1.0, 0.2])),
+    )
+    nodes = scatter_lights(
+        scene, n, seed=seed, region=(np.array([-19.0, 0.3, -19.0]), np.array([19.0, 3.8, 19.0]))
+    )
+    animate_lights(scene, nodes, seed)
+    _add_camera(
+        scene,
+        Camera(yfov=math.radians(55.0), znear=0.1, name="overview"),
+        look_at(np.array([-21.0, 7.0, 21.0]), np.array([2.0, 0.0, -2.0])),
+    )
+    return scene
+
+
 def _quat_x(angle: float) -> tuple[float, float, float, float]:
     return (math.sin(angle / 2), 0.0, 0.0, math.cos(angle / 2))
 
@@ -162,11 +329,19 @@ def _quat_z(angle: float) -> tuple[float, float, float, float]:
 BUILTIN_SCENES: dict[str, Callable[[], Scene]] = {
     "spheres": spheres,
     "cornell": cornell,
+    "lights": lights,
 }
 
 
-def load_builtin(name: str) -> Scene:
+def load_builtin(name: str, *, lights: int | None = None, seed: int = 7) -> Scene:
+    """A built-in scene; ``lights`` sets the light count of builtin:lights, or scatters that
+    many extra lights over any other scene."""
     if name not in BUILTIN_SCENES:
         known = ", ".join(sorted(BUILTIN_SCENES))
         raise AssetError(f"no built-in scene {name!r} (have: {known})", path=f"builtin:{name}")
-    return BUILTIN_SCENES[name]()
+    if name == "lights":
+        return globals()["lights"](256 if lights is None else lights, seed)
+    scene = BUILTIN_SCENES[name]()
+    if lights:
+        animate_lights(scene, scatter_lights(scene, lights, seed=seed), seed)
+    return scene

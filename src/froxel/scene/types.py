@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from enum import StrEnum
 from pathlib import Path
@@ -184,6 +184,8 @@ class Scene:
     source: Path | None = None
     # Changes whenever geometry or materials change, so a GPU upload knows to redo itself.
     version: int = 0
+    # Optional procedural animation: sets node transforms for a time in seconds.
+    animate: Callable[[float], None] | None = None
 
     def add_node(self, node: Node, *, root: bool = True) -> int:
         self.nodes.append(node)

@@ -4,7 +4,7 @@
 @group(1) @binding(8) var<uniform> grid: LightGrid;
 
 // Exponential depth slice of a view depth (Olsson et al. 2012, "Clustered Deferred and Forward
-// Shading", eq. 3), clamped to the grid.
+// Shading", sec. 4.1), clamped to the grid.
 fn depth_slice(view_depth: f32) -> u32 {
     if (grid.dims.z <= 1u) {
         return 0u;

@@ -1,29 +1,114 @@
-// Light lists of grid cells: cell_ranges[c] = (offset into cell_lights, count).
-// Counting and writing share one kernel body; WRITE_LISTS selects the pass.
+// Light lists of grid cells, built light by light: each local light finds the block of cells
+// its bounds project to, tests each of them exactly, and
+//   count pass (WRITE_LISTS false): adds 1 to each touched cell's count;
+//   scan (scan.wgsl):               turns counts into offsets and zeroes the counts;
+//   write pass (WRITE_LISTS true):  claims the next entry of each touched cell's list.
+// Work grows with the cells each light touches, not cells x lights. Within a cell the order of
+// lights depends on scheduling; shading sums them, so results differ only by float rounding.
 
 override WRITE_LISTS: bool = false;
 
-@group(1) @binding(9) var<storage, read_write> cell_ranges: array<vec2u>;
+struct CellRange {
+    offset: u32,
+    count: atomic<u32>,
+}
+
+@group(1) @binding(1) var<storage, read> light_bounds: array<LightBounds>;
+@group(1) @binding(2) var<storage, read> cell_bounds: array<ClusterBounds>;
+@group(1) @binding(3) var<storage, read> column_planes: array<ColumnPlanes>;
+@group(1) @binding(9) var<storage, read_write> cell_ranges: array<CellRange>;
 @group(1) @binding(10) var<storage, read_write> cell_lights: array<u32>;
 @group(1) @binding(11) var<storage, read_write> cull_stats: array<atomic<u32>, CULL_STAT_COUNT>;
 
-// Store light `local` as entry n of cell c (write pass), counting references that do not fit.
-fn emit_light(c: u32, n: u32, local: u32) {
-    let at = cell_ranges[c].x + n;
-    if (at < grid.capacity) {
-        cell_lights[at] = local + grid.first_local;
-    } else {
-        atomicAdd(&cull_stats[CULL_STAT_OVERFLOW], 1u);
-    }
+struct CellBlock {
+    lo: vec3u,
+    hi: vec3u,  // inclusive
+    empty: bool,
 }
 
-// Count pass bookkeeping for one cell's final count.
-fn finish_cell(c: u32, count: u32) {
-    if (!WRITE_LISTS) {
-        cell_ranges[c].y = count;
-        atomicMax(&cull_stats[CULL_STAT_MAX], count);
-        if (count > 0u) {
-            atomicAdd(&cull_stats[CULL_STAT_CELLS], 1u);
+// The cells a light's sphere can reach: its depth range in slices, and the tiles its
+// view-space box projects to (all tiles when the box crosses the near plane).
+fn light_cell_block(b: LightBounds) -> CellBlock {
+    var block: CellBlock;
+    let depth = -b.center_vs.z;
+    block.empty = b.radius <= 0.0 || depth + b.radius < frame.near;
+    block.lo = vec3u(0u, 0u, depth_slice(max(depth - b.radius, 0.0)));
+    block.hi = vec3u(grid.dims.xy - vec2u(1u), depth_slice(depth + b.radius));
+    if (frame.orthographic != 0u || depth - b.radius > frame.near) {
+        var lo = vec2f(3.0e38);
+        var hi = vec2f(-3.0e38);
+        for (var i = 0u; i < 8u; i++) {
+            let corner = b.center_vs + b.radius * vec3f(select(-1.0, 1.0, (i & 1u) != 0u),
+                                                         select(-1.0, 1.0, (i & 2u) != 0u),
+                                                         select(-1.0, 1.0, (i & 4u) != 0u));
+            let clip = frame.proj * vec4f(corner, 1.0);
+            let px = pixel_from_ndc(clip.xy / clip.w);
+            lo = min(lo, px);
+            hi = max(hi, px);
+        }
+        if (hi.x < 0.0 || hi.y < 0.0 || lo.x > frame.viewport.x || lo.y > frame.viewport.y) {
+            block.empty = true;
+        }
+        let max_tile = vec2f(grid.dims.xy - vec2u(1u));
+        block.lo = vec3u(vec2u(clamp(floor(lo / grid.tile_size), vec2f(0.0), max_tile)),
+                         block.lo.z);
+        block.hi = vec3u(vec2u(clamp(floor(hi / grid.tile_size), vec2f(0.0), max_tile)),
+                         block.hi.z);
+    }
+    return block;
+}
+
+// Exact (conservative) test of a light against one cell.
+fn light_touches_cell(b: LightBounds, cell: vec3u) -> bool {
+    let box = cell_bounds[cell_index(cell)];
+    if (box.min_vs.x > box.max_vs.x
+            || !sphere_intersects_aabb(b.center_vs, b.radius, box.min_vs, box.max_vs)) {
+        return false;
+    }
+    let column = column_planes[cell.y * grid.dims.x + cell.x];
+    for (var i = 0u; i < 4u; i++) {
+        if (sphere_outside_plane(b.center_vs, b.radius, column.planes[i])) {
+            return false;
+        }
+    }
+    if (b.is_spot != 0u) {
+        let c = (box.min_vs + box.max_vs) * 0.5;
+        let r = length(box.max_vs - box.min_vs) * 0.5;
+        return cone_may_touch_sphere(b.center_vs, b.axis_vs, b.radius, b.cos_outer, b.sin_outer,
+                                     c, r);
+    }
+    return true;
+}
+
+@compute @workgroup_size(CULL_WORKGROUP)
+fn cs_light_cull(@builtin(global_invocation_id) id: vec3u) {
+    let local = id.x;
+    if (local >= frame.light_count - frame.directional_count) {
+        return;
+    }
+    let b = light_bounds[local];
+    let block = light_cell_block(b);
+    if (block.empty) {
+        return;
+    }
+    for (var z = block.lo.z; z <= block.hi.z; z++) {
+        for (var y = block.lo.y; y <= block.hi.y; y++) {
+            for (var x = block.lo.x; x <= block.hi.x; x++) {
+                let cell = vec3u(x, y, z);
+                if (!light_touches_cell(b, cell)) {
+                    continue;
+                }
+                let c = cell_index(cell);
+                let n = atomicAdd(&cell_ranges[c].count, 1u);
+                if (WRITE_LISTS) {
+                    let at = cell_ranges[c].offset + n;
+                    if (at < grid.capacity) {
+                        cell_lights[at] = local + grid.first_local;
+                    } else {
+                        atomicAdd(&cull_stats[CULL_STAT_OVERFLOW], 1u);
+                    }
+                }
+            }
         }
     }
 }

@@ -24,7 +24,8 @@ fn vs_light_volume(@location(0) p: vec3f, @builtin(instance_index) index: u32) -
         let x = normalize(cross(helper, z));
         let y = cross(z, x);
         let r = light.influence_radius;
-        world = light.position + (x * p.x * tan_outer + y * p.y * tan_outer - z * p.z) * r;
+        // (x, -y, -z) keeps the proxy's handedness, so its winding (and culling) survives.
+        world = light.position + (x * p.x * tan_outer - y * p.y * tan_outer - z * p.z) * r;
     } else {
         world = light.position + p * light.influence_radius;
     }

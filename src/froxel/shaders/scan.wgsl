@@ -1,5 +1,6 @@
 // Exclusive prefix sum of the cells' light counts into list offsets (one workgroup; each lane
-// sums a contiguous chunk, then the chunk sums are scanned in shared memory).
+// sums a contiguous chunk, then the chunk sums are scanned in shared memory). Counts are set
+// back to 0 for the write pass, which counts them up again while placing lights.
 
 var<workgroup> chunk_sums: array<u32, SCAN_WORKGROUP>;
 
@@ -10,10 +11,17 @@ fn cs_scan(@builtin(local_invocation_index) lane: u32) {
     let begin = min(lane * chunk, n);
     let end = min(begin + chunk, n);
     var sum = 0u;
+    var most = 0u;
+    var cells = 0u;
     for (var i = begin; i < end; i++) {
-        sum += cell_ranges[i].y;
+        let count = atomicLoad(&cell_ranges[i].count);
+        sum += count;
+        most = max(most, count);
+        cells += u32(count > 0u);
     }
     chunk_sums[lane] = sum;
+    atomicMax(&cull_stats[CULL_STAT_MAX], most);
+    atomicAdd(&cull_stats[CULL_STAT_CELLS], cells);
     workgroupBarrier();
     // Hillis-Steele inclusive scan of the chunk sums.
     for (var stride = 1u; stride < SCAN_WORKGROUP; stride <<= 1u) {
@@ -27,8 +35,10 @@ fn cs_scan(@builtin(local_invocation_index) lane: u32) {
     }
     var offset = chunk_sums[lane] - sum;
     for (var i = begin; i < end; i++) {
-        cell_ranges[i].x = offset;
-        offset += cell_ranges[i].y;
+        let count = atomicLoad(&cell_ranges[i].count);
+        cell_ranges[i].offset = offset;
+        atomicStore(&cell_ranges[i].count, 0u);
+        offset += count;
     }
     if (lane == SCAN_WORKGROUP - 1u) {
         atomicStore(&cull_stats[CULL_STAT_TOTAL], chunk_sums[lane]);

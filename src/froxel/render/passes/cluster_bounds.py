@@ -9,10 +9,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from froxel.gpu.layouts import CLUSTER_BOUNDS
-from froxel.render.compute import SCENE_LIBRARY, ComputeKernel
-from froxel.render.graph import Pass, PassOptions, Resources, Slot, SlotKind, View
-from froxel.render.passes.light_lists import grid_slot, pack_grid
+from froxel.render.compute import ComputeKernel
+from froxel.render.graph import Pass, PassOptions, Resources, View
+from froxel.render.passes.light_lists import GRID_LIBRARY, bounds_outputs, pack_grid
 
 if TYPE_CHECKING:
     from froxel.render.frame import FrameContext
@@ -62,18 +61,8 @@ class ClusterBoundsPass(Pass):
 
     def __init__(self, options: ClusterOptions | dict | None = None) -> None:
         super().__init__(options)
-        cells = math.prod(self.options.grid)
-        self.outputs = (
-            grid_slot("froxel clusters"),
-            Slot(
-                "cluster_bounds",
-                SlotKind.BUFFER,
-                "view-space AABB per cluster",
-                binding=0,
-                persistent=True,
-                buffer_size=lambda v: CLUSTER_BOUNDS.size * cells,
-            ),
-        )
+        gx, gy, gz = self.options.grid
+        self.outputs = bounds_outputs(lambda v: gx * gy * gz, lambda v: gx * gy, persistent=True)
         self._key: tuple[Any, ...] | None = None
 
     def setup(self, shared: SharedResources) -> None:
@@ -81,7 +70,7 @@ class ClusterBoundsPass(Pass):
         self.kernel = ComputeKernel(
             shared,
             "cluster bounds",
-            [*SCENE_LIBRARY, "culling.wgsl", "light_grid.wgsl", "cluster_bounds.wgsl"],
+            [*GRID_LIBRARY, "cluster_bounds.wgsl"],
             "cs_cluster_bounds",
             self.layout,
         )
@@ -100,7 +89,7 @@ class ClusterBoundsPass(Pass):
             ctx.scene.directional_count,
         )
         ctx.device.queue.write_buffer(res.buffer("grid"), 0, grid.tobytes())
-        key = (ctx.frame["proj"].tobytes(), w, h, near, far, id(res.buffer("cluster_bounds")))
+        key = (ctx.frame["proj"].tobytes(), w, h, near, far, id(res.buffer("cell_bounds")))
         if key == self._key:
             return
         self._key = key

@@ -1,45 +1,69 @@
-"""What tiled and clustered light culling share: the I/O rows of a light grid's lists, the
-prefix-sum kernel that turns counts into offsets, and the grid uniform."""
+"""What tiled and clustered shading share: the light grid uniform, the I/O rows of cell bounds
+and light lists, and sizes derived from the view."""
 
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
+from collections.abc import Callable
 
 import numpy as np
 
-from froxel.gpu.layouts import CONSTANTS, LIGHT_BOUNDS, LIGHT_GRID
-from froxel.render.compute import SCENE_LIBRARY, ComputeKernel
+from froxel.gpu.layouts import CLUSTER_BOUNDS, COLUMN_PLANES, CONSTANTS, LIGHT_BOUNDS, LIGHT_GRID
+from froxel.render.compute import SCENE_LIBRARY
 from froxel.render.graph import Slot, SlotKind, View
-
-if TYPE_CHECKING:
-    from froxel.render.frame import FrameContext
-    from froxel.render.graph import Resources
-    from froxel.render.shared import SharedResources
 
 STAT_COUNT = CONSTANTS["CULL_STAT_COUNT"]
 TILE_SIZE = CONSTANTS["TILE_SIZE"]
 
-LIST_LIBRARY: tuple[str, ...] = (
-    *SCENE_LIBRARY,
-    "culling.wgsl",
-    "light_grid.wgsl",
-    "light_lists.wgsl",
-)
+GRID_LIBRARY: tuple[str, ...] = (*SCENE_LIBRARY, "culling.wgsl", "light_grid.wgsl")
+
+CellCount = Callable[[View], int]
 
 
 def light_bounds_bytes(view: View) -> int:
     return LIGHT_BOUNDS.size * view.light_slots
 
 
-def grid_slot(description: str) -> Slot:
-    return Slot(
-        "grid", SlotKind.UNIFORM, description, binding=8, buffer_size=lambda v: LIGHT_GRID.size
+def tile_dims(view: View) -> tuple[int, int]:
+    return math.ceil(view.width / TILE_SIZE), math.ceil(view.height / TILE_SIZE)
+
+
+def tile_count(view: View) -> int:
+    x, y = tile_dims(view)
+    return x * y
+
+
+def bounds_outputs(cells: CellCount, columns: CellCount, *, persistent: bool) -> tuple[Slot, ...]:
+    """The rows a cell-bounds pass (tiles or clusters) writes."""
+    return (
+        Slot(
+            "grid",
+            SlotKind.UNIFORM,
+            "the light grid",
+            binding=8,
+            buffer_size=lambda v: LIGHT_GRID.size,
+        ),
+        Slot(
+            "cell_bounds",
+            SlotKind.BUFFER,
+            "view-space box of each cell",
+            binding=2,
+            persistent=persistent,
+            buffer_size=lambda v: CLUSTER_BOUNDS.size * cells(v),
+        ),
+        Slot(
+            "column_planes",
+            SlotKind.BUFFER,
+            "side planes of each tile column",
+            binding=3,
+            persistent=persistent,
+            buffer_size=lambda v: COLUMN_PLANES.size * columns(v),
+        ),
     )
 
 
-def list_outputs(cells: Any) -> tuple[Slot, ...]:
-    """The rows every culling pass writes; ``cells(view)`` is its number of grid cells."""
+def list_outputs(cells: CellCount) -> tuple[Slot, ...]:
+    """The rows the light-culling pass writes."""
     return (
         Slot(
             "cell_ranges",
@@ -74,10 +98,6 @@ def list_inputs() -> tuple[Slot, ...]:
     )
 
 
-def tile_dims(view: View) -> tuple[int, int]:
-    return math.ceil(view.width / TILE_SIZE), math.ceil(view.height / TILE_SIZE)
-
-
 def pack_grid(
     dims: tuple[int, int, int],
     tile_size: tuple[float, float],
@@ -99,22 +119,3 @@ def pack_grid(
     g["capacity"] = capacity
     g["first_local"] = first_local
     return g
-
-
-class ListScan:
-    """Counts -> exclusive offsets over all cells (one workgroup), and the stats reset."""
-
-    def __init__(self, shared: SharedResources, io_layout: Any) -> None:
-        self.kernel = ComputeKernel(
-            shared, "light list scan", [*LIST_LIBRARY, "scan.wgsl"], "cs_scan", io_layout
-        )
-
-    @staticmethod
-    def reset_stats(ctx: FrameContext, res: Resources) -> None:
-        # Counters are reset from the host before the dispatches, never inside a kernel.
-        ctx.device.queue.write_buffer(
-            res.buffer("cull_stats"), 0, np.zeros(STAT_COUNT, np.uint32).tobytes()
-        )
-
-    def dispatch(self, cp: Any, scene_group: Any, io_group: Any) -> None:
-        self.kernel.dispatch(cp, scene_group, io_group, 1)
