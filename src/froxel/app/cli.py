@@ -56,17 +56,28 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
         help="add a directional light of pi lux over the camera's shoulder "
         "(auto: only when the scene has no lights)",
     )
+    p.add_argument(
+        "--lights",
+        type=int,
+        default=None,
+        metavar="N",
+        help="builtin:lights with N lights, or N coloured lights scattered over any other scene",
+    )
     p.add_argument("--debug", action="store_true", help="show Python tracebacks")
 
 
-def load_scene(spec: str) -> object:
+def load_scene(spec: str, lights: int | None = None) -> object:
     from froxel.scene import load_builtin
 
     if spec.startswith("builtin:"):
-        return load_builtin(spec.split(":", 1)[1])
+        return load_builtin(spec.split(":", 1)[1], lights=lights)
+    from froxel.scene.builtin import animate_lights, scatter_lights
     from froxel.scene.gltf import load_gltf
 
-    return load_gltf(spec)
+    scene = load_gltf(spec)
+    if lights:
+        animate_lights(scene, scatter_lights(scene, lights))
+    return scene
 
 
 def _renderer(args: argparse.Namespace) -> object:
@@ -88,7 +99,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     from froxel.render.renderer import Renderer
     from froxel.scene.types import Scene
 
-    scene = load_scene(args.scene)
+    scene = load_scene(args.scene, args.lights)
     assert isinstance(scene, Scene)
     renderer = _renderer(args)
     assert isinstance(renderer, Renderer)
@@ -123,9 +134,38 @@ def cmd_info(args: argparse.Namespace) -> int:
     return 0
 
 
+def _int_list(text: str) -> list[int]:
+    try:
+        return [int(v) for v in text.split(",") if v]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected numbers like 1,64,1024, not {text!r}") from None
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    from froxel.app.bench import format_table, run_bench, to_json
+    from froxel.io import write_json
+
+    techniques = [t.strip() for t in args.techniques.split(",") if t.strip()]
+    results, meta = run_bench(
+        args.scene,
+        techniques,
+        args.lights,
+        args.size,
+        frames=args.frames,
+        warmup=args.warmup,
+        animate=args.animate,
+        max_seconds=args.max_seconds,
+    )
+    if args.json:
+        write_json(args.json, to_json(results, meta))
+    print(format_table(results, meta))
+    return 0
+
+
 COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
     "render": cmd_render,
     "info": cmd_info,
+    "bench": cmd_bench,
 }
 
 
@@ -149,6 +189,25 @@ def build_parser() -> argparse.ArgumentParser:
         help="also write depth, position, normal, base_color, metallic, "
         "roughness, occlusion as .npy plus PNG previews",
     )
+
+    from froxel.render.techniques import TECHNIQUES
+
+    bench = sub.add_parser("bench", help="time every technique x light count on the GPU")
+    bench.add_argument("--scene", default="builtin:lights")
+    bench.add_argument("--techniques", default=",".join(TECHNIQUES))
+    bench.add_argument("--lights", type=_int_list, default=[1, 64, 1024, 16384, 65536])
+    bench.add_argument("--size", type=_size, default=(1920, 1080), metavar="WxH")
+    bench.add_argument("--frames", type=int, default=60)
+    bench.add_argument("--warmup", type=int, default=10)
+    bench.add_argument("--animate", action="store_true", help="move the lights every frame")
+    bench.add_argument(
+        "--max-seconds",
+        type=float,
+        default=30.0,
+        help="stop measuring a combination after this long (>= 3 frames)",
+    )
+    bench.add_argument("--json", metavar="FILE", default=None)
+    bench.add_argument("--debug", action="store_true")
 
     info = sub.add_parser("info", help="show the GPU adapter, features and limits")
     info.add_argument("--json", action="store_true")

@@ -69,26 +69,31 @@ def light_influence_radius(light: Light, cutoff_lux: float) -> float:
 
 def pack_lights(lights: list[tuple[Light, np.ndarray]], cutoff_lux: float) -> np.ndarray:
     """Lights in world space as the GPU ``Light`` array: directional, then point, then spot
-    lights (culling skips the directional ones; light volumes draw one proxy per kind)."""
+    lights (culling skips the directional ones; light volumes draw one proxy per kind).
+    Vectorised: tens of thousands of lights are packed every frame when they move."""
     order = {LightType.DIRECTIONAL: 0, LightType.POINT: 1, LightType.SPOT: 2}
     ordered = sorted(lights, key=lambda lw: order[lw[0].type])
     out = LIGHT.zeros(len(ordered))
-    for i, (light, world) in enumerate(ordered):
-        direction = -world[:3, 2]
-        n = np.linalg.norm(direction)
-        direction = direction / n if n > 0 else np.array([0.0, 0.0, -1.0])
-        cos_outer = math.cos(light.outer_cone_angle)
-        cos_inner = math.cos(light.inner_cone_angle)
-        scale = 1.0 / max(cos_inner - cos_outer, 0.001)
-        out[i]["position"] = world[:3, 3]
-        out[i]["range"] = light.range if light.range and light.range > 0 else 0.0
-        out[i]["direction"] = direction
-        out[i]["kind"] = _LIGHT_KIND[light.type]
-        out[i]["color"] = light.color
-        out[i]["intensity"] = light.intensity
-        out[i]["spot_scale"] = scale
-        out[i]["spot_offset"] = -cos_outer * scale
-        out[i]["influence_radius"] = min(light_influence_radius(light, cutoff_lux), 3.0e38)
+    if not ordered:
+        return out
+    worlds = np.stack([w for _, w in ordered])
+    direction = -worlds[:, :3, 2]
+    norm = np.linalg.norm(direction, axis=1, keepdims=True)
+    direction = np.where(norm > 0, direction / np.where(norm > 0, norm, 1.0), [0.0, 0.0, -1.0])
+    cos_outer = np.cos([lt.outer_cone_angle for lt, _ in ordered])
+    cos_inner = np.cos([lt.inner_cone_angle for lt, _ in ordered])
+    scale = 1.0 / np.maximum(cos_inner - cos_outer, 0.001)
+    out["position"] = worlds[:, :3, 3]
+    out["range"] = [lt.range if lt.range and lt.range > 0 else 0.0 for lt, _ in ordered]
+    out["direction"] = direction
+    out["kind"] = [_LIGHT_KIND[lt.type] for lt, _ in ordered]
+    out["color"] = [lt.color for lt, _ in ordered]
+    out["intensity"] = [lt.intensity for lt, _ in ordered]
+    out["spot_scale"] = scale
+    out["spot_offset"] = -cos_outer * scale
+    out["influence_radius"] = np.minimum(
+        [light_influence_radius(lt, cutoff_lux) for lt, _ in ordered], 3.0e38
+    )
     return out
 
 

@@ -211,7 +211,14 @@ class CompiledGraph:
     view: View
     order: list[tuple[_Node, Resources]]
     outputs: dict[str, _Resource]
-    allocated_bytes: int
+    resource_bytes: dict[str, int]  # "pass.slot" -> bytes of each resource allocated for it
+
+    @property
+    def allocated_bytes(self) -> int:
+        return sum(self.resource_bytes.values())
+
+    def bytes_written_by(self, node: str) -> int:
+        return sum(b for k, b in self.resource_bytes.items() if k.split(".")[0] == node)
 
     def output(self, name: str) -> Any:
         return self.outputs[name].obj
@@ -426,10 +433,10 @@ def _check_format(node: str, slot: Slot, res: _Resource) -> None:
         )
 
 
-def _allocate(device: Any, view: View, resources: dict[str, _Resource]) -> int:
+def _allocate(device: Any, view: View, resources: dict[str, _Resource]) -> dict[str, int]:
     """Create transient resources, reusing one whose lifetime ended before the next began."""
     pool: list[tuple[tuple[Any, ...], int, Any, Any]] = []  # (key, free after, obj, view)
-    total = 0
+    allocated: dict[str, int] = {}
     for res in sorted((r for r in resources.values() if r.obj is None), key=lambda r: r.first):
         s = res.slot
         if s.kind in (SlotKind.BUFFER, SlotKind.UNIFORM):
@@ -448,14 +455,14 @@ def _allocate(device: Any, view: View, resources: dict[str, _Resource]) -> int:
             res.obj, res.view = reuse[2], reuse[3]
         elif s.kind in (SlotKind.BUFFER, SlotKind.UNIFORM):
             res.obj = create_buffer(device, res.key, res.usage | BufferUsage.COPY_DST, size=size)
-            total += res.obj.size
+            allocated[res.key] = int(res.obj.size)
         else:
             w, h = s.texture_size(view)
             res.obj = create_texture(
                 device, res.key, (w, h), s.format or "rgba16float", res.usage, layers=s.layers
             )
             res.view = res.obj.create_view(dimension=s.dimension)
-            total += w * h * s.layers * texel_bytes(s.format or "rgba16float")
+            allocated[res.key] = w * h * s.layers * texel_bytes(s.format or "rgba16float")
         if not s.persistent:
             pool.append((key, res.last, res.obj, res.view))
-    return total
+    return allocated

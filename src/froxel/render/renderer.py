@@ -185,14 +185,18 @@ class Renderer:
         camera: int | CameraView | None = None,
         aovs: bool = False,
         time_s: float = 0.0,
+        update_lights: bool = True,
     ) -> DrawnFrame:
         """Encode and submit one frame without reading pixels back (viewers present
-        ``drawn.texture("ldr")`` themselves)."""
+        ``drawn.texture("ldr")`` themselves). ``update_lights`` False keeps the lights of the
+        previous frame of this scene (benchmarks of static lights)."""
         self._validate()
         t0 = time.perf_counter()
         cam = self.camera_for(scene, camera)
+        fresh = self._gpu_scene is None or self._gpu_scene.scene is not scene
         gscene = self.gpu_scene(scene)
-        gscene.set_lights(self._lights(scene, cam))
+        if update_lights or fresh:
+            gscene.set_lights(self._lights(scene, cam))
         w, h = self.size
         exposure = exposure_scale(self.exposure)
         uniforms = gscene.write_frame(

@@ -1,0 +1,200 @@
+"""``froxel bench``: every technique x light count in one process, timed per pass on the GPU.
+
+GPU times come from timestamp queries around each render-graph pass (median and p95 over the
+measured frames, after a warm-up); where the adapter has no timestamps, whole frames are timed
+on the CPU instead and the report says so. CPU time is the encoding and submission of a frame.
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+import time
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+from froxel.render.renderer import Renderer
+from froxel.render.techniques import TECHNIQUES
+from froxel.scene.builtin import load_builtin
+from froxel.scene.types import Scene
+
+# Passes that build surfaces rather than light them; everything else but post-processing
+# counts as lighting + culling. In forward techniques the forward pass does both (raster and
+# lighting) and is counted as lighting.
+GEOMETRY_PASSES = frozenset({"gbuffer", "depth_prepass"})
+POST_PASSES = frozenset({"tonemap", "surface_aov", "background"})
+GBUFFER_PASSES = frozenset({"gbuffer"})
+
+
+@dataclass
+class Stat:
+    median: float
+    p95: float
+
+    @classmethod
+    def of(cls, values: Sequence[float]) -> Stat:
+        if not values:
+            return cls(math.nan, math.nan)
+        return cls(float(statistics.median(values)), float(np.percentile(values, 95)))
+
+
+@dataclass
+class BenchResult:
+    technique: str
+    lights: int
+    frames: int
+    gpu_total_ms: Stat
+    lighting_culling_ms: Stat
+    cpu_encode_ms: Stat
+    passes_ms: dict[str, Stat]
+    gbuffer_bytes: int
+    transient_bytes: int
+    cull_stats: dict[str, int] = field(default_factory=dict)
+
+
+def _lighting_culling(times: dict[str, float]) -> float:
+    return sum(v for k, v in times.items() if k not in GEOMETRY_PASSES | POST_PASSES)
+
+
+def bench_scene(scene_spec: str, lights: int) -> Scene:
+    """The scene of one benchmark row: builtin:NAME with ``lights`` lights."""
+    if not scene_spec.startswith("builtin:"):
+        from froxel.scene.builtin import animate_lights, scatter_lights
+        from froxel.scene.gltf import load_gltf
+
+        scene = load_gltf(scene_spec)
+        animate_lights(scene, scatter_lights(scene, lights))
+        return scene
+    return load_builtin(scene_spec.split(":", 1)[1], lights=lights)
+
+
+def run_bench(
+    scene_spec: str = "builtin:lights",
+    techniques: Sequence[str] = tuple(TECHNIQUES),
+    light_counts: Sequence[int] = (1, 64, 1024),
+    size: tuple[int, int] = (1920, 1080),
+    frames: int = 60,
+    warmup: int = 10,
+    animate: bool = False,
+    progress: bool = True,
+    max_seconds: float = 30.0,
+) -> tuple[list[BenchResult], dict[str, Any]]:
+    """``max_seconds`` bounds each combination's measured frames (at least 3 are kept), so a
+    brute-force technique at 65,536 lights does not take the whole run."""
+    unknown = [t for t in techniques if t not in TECHNIQUES]
+    if unknown:
+        raise ValueError(f"unknown technique(s) {', '.join(unknown)}; have {', '.join(TECHNIQUES)}")
+    renderer = Renderer(size=size, tonemap="aces")
+    has_timestamps = renderer.timer is not None
+    results: list[BenchResult] = []
+    bar = tqdm(
+        total=len(light_counts) * len(techniques) * (frames + warmup),
+        unit="frame",
+        disable=not progress,
+        desc="bench",
+    )
+    for n in light_counts:
+        scene = bench_scene(scene_spec, n)
+        for technique in techniques:
+            renderer.technique = technique
+            gpu_totals: list[float] = []
+            lc: list[float] = []
+            cpu: list[float] = []
+            per_pass: dict[str, list[float]] = {}
+            drawn = None
+            started = time.perf_counter()
+            for i in range(warmup + frames):
+                if len(gpu_totals) >= 3 and time.perf_counter() - started > max_seconds:
+                    bar.update(warmup + frames - i)
+                    break
+                t = i / 60.0
+                if animate and scene.animate is not None:
+                    scene.animate(t)
+                drawn = renderer.draw(scene, time_s=t, update_lights=animate or i == 0)
+                bar.update()
+                if i < warmup:
+                    continue
+                times = drawn.gpu_times_ms if has_timestamps else {"frame": drawn.cpu_time_ms}
+                gpu_totals.append(sum(times.values()))
+                lc.append(_lighting_culling(times))
+                cpu.append(drawn.cpu_encode_ms)
+                for k, v in times.items():
+                    per_pass.setdefault(k, []).append(v)
+            assert drawn is not None
+            gbuffer = sum(drawn.compiled.bytes_written_by(p) for p in GBUFFER_PASSES)
+            results.append(
+                BenchResult(
+                    technique=technique,
+                    lights=n,
+                    frames=frames,
+                    gpu_total_ms=Stat.of(gpu_totals),
+                    lighting_culling_ms=Stat.of(lc),
+                    cpu_encode_ms=Stat.of(cpu),
+                    passes_ms={k: Stat.of(v) for k, v in per_pass.items()},
+                    gbuffer_bytes=gbuffer,
+                    transient_bytes=drawn.compiled.allocated_bytes,
+                    cull_stats=drawn.cull_stats,
+                )
+            )
+    bar.close()
+    meta = {
+        "adapter": renderer.gpu.describe()["adapter"],
+        "backend": renderer.gpu.describe()["backend"],
+        "size": list(size),
+        "frames": frames,
+        "warmup": warmup,
+        "max_seconds": max_seconds,
+        "scene": scene_spec,
+        "animate": animate,
+        "timing": "gpu timestamps"
+        if has_timestamps
+        else "CPU wall clock per frame (adapter has no timestamp queries)",
+    }
+    return results, meta
+
+
+def ratios(results: list[BenchResult], baseline: str = "deferred") -> dict[str, dict[str, float]]:
+    """Lighting+culling speed-up of each technique over ``baseline``, per light count."""
+    out: dict[str, dict[str, float]] = {}
+    for n in sorted({r.lights for r in results}):
+        base = next((r for r in results if r.lights == n and r.technique == baseline), None)
+        if base is None:
+            continue
+        out[str(n)] = {
+            r.technique: base.lighting_culling_ms.median / r.lighting_culling_ms.median
+            for r in results
+            if r.lights == n and r.lighting_culling_ms.median > 0
+        }
+    return out
+
+
+def format_table(results: list[BenchResult], meta: dict[str, Any]) -> str:
+    w, h = meta["size"]
+    lines = [
+        f"froxel bench: {meta['scene']} at {w}x{h} on {meta['adapter']} ({meta['backend']}), "
+        f"up to {meta['frames']} frames after {meta['warmup']} warm-up; {meta['timing']}",
+        f"{'technique':<18}{'lights':>7}{'frames':>7}{'GPU ms':>10}{'p95':>10}{'light+cull':>11}"
+        f"{'CPU ms':>8}{'G-buf MB':>9}  per pass (median ms)",
+    ]
+    for r in results:
+        passes = ", ".join(f"{k} {v.median:.3f}" for k, v in r.passes_ms.items())
+        lines.append(
+            f"{r.technique:<18}{r.lights:>7}{r.frames:>7}{r.gpu_total_ms.median:>10.3f}"
+            f"{r.gpu_total_ms.p95:>10.3f}"
+            f"{r.lighting_culling_ms.median:>11.3f}{r.cpu_encode_ms.median:>8.2f}"
+            f"{r.gbuffer_bytes / 1e6:>9.1f}  {passes}"
+        )
+    rat = ratios(results)
+    if rat:
+        lines.append("lighting+culling speed-up over deferred:")
+        for n, row in rat.items():
+            lines.append(f"  {n:>6} lights: " + ", ".join(f"{k} {v:.1f}x" for k, v in row.items()))
+    return "\n".join(lines)
+
+
+def to_json(results: list[BenchResult], meta: dict[str, Any]) -> dict[str, Any]:
+    return {"meta": meta, "results": [asdict(r) for r in results], "ratios": ratios(results)}
