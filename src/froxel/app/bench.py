@@ -107,8 +107,12 @@ def run_bench(
             per_pass: dict[str, list[float]] = {}
             drawn = None
             started = time.perf_counter()
+            warm = 0
             for i in range(warmup + frames):
-                if len(gpu_totals) >= 3 and time.perf_counter() - started > max_seconds:
+                elapsed = time.perf_counter() - started
+                if i < warmup and warm >= 1 and elapsed > max_seconds / 4:
+                    continue  # warm-up cut short: a slow combination
+                if i >= warmup and len(gpu_totals) >= 3 and elapsed > max_seconds:
                     bar.update(warmup + frames - i)
                     break
                 t = i / 60.0
@@ -117,6 +121,7 @@ def run_bench(
                 drawn = renderer.draw(scene, time_s=t, update_lights=animate or i == 0)
                 bar.update()
                 if i < warmup:
+                    warm += 1
                     continue
                 times = drawn.gpu_times_ms if has_timestamps else {"frame": drawn.cpu_time_ms}
                 gpu_totals.append(sum(times.values()))
