@@ -7,10 +7,10 @@ culled techniques add ``cull_stats``; ``with_aovs`` adds the full-precision surf
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from froxel.render.graph import RenderGraph
-from froxel.render.passes.cluster_bounds import ClusterBoundsPass
+from froxel.render.passes.cluster_bounds import ClusterBoundsPass, ClusterOptions
 from froxel.render.passes.deferred_lighting import DeferredLightingPass
 from froxel.render.passes.depth_prepass import DepthPrepass
 from froxel.render.passes.forward import ForwardPass
@@ -31,7 +31,7 @@ class GraphSettings:
     shading: ShadingOptions
     tonemap: str = "aces"
     with_aovs: bool = False
-    cluster_grid: tuple[int, int, int] = (16, 9, 24)
+    clusters: ClusterOptions = field(default_factory=ClusterOptions)
 
 
 def _shading(s: GraphSettings) -> dict[str, str]:
@@ -50,11 +50,11 @@ def _lists(bounds: str) -> dict[str, str]:
     }
 
 
-def _cull(g: RenderGraph, bounds: str, grid: tuple[int, int, int] | None) -> None:
+def _cull(g: RenderGraph, bounds: str, clusters: ClusterOptions | None) -> None:
     g.add("light_setup", LightSetupPass())
     g.add(
         "light_cull",
-        LightCullPass({"grid": grid}),
+        LightCullPass({"clusters": clusters}),
         grid=f"{bounds}.grid",
         cell_bounds=f"{bounds}.cell_bounds",
         column_planes=f"{bounds}.column_planes",
@@ -69,8 +69,8 @@ def _tiles(g: RenderGraph, depth: str) -> None:
 
 
 def _clusters(g: RenderGraph, s: GraphSettings) -> None:
-    g.add("cluster_bounds", ClusterBoundsPass({"grid": s.cluster_grid}))
-    _cull(g, "cluster_bounds", s.cluster_grid)
+    g.add("cluster_bounds", ClusterBoundsPass(s.clusters))
+    _cull(g, "cluster_bounds", s.clusters)
 
 
 def forward(s: GraphSettings) -> RenderGraph:

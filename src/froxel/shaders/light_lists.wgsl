@@ -80,9 +80,12 @@ fn light_touches_cell(b: LightBounds, cell: vec3u) -> bool {
     return true;
 }
 
+// One workgroup per light; its lanes share out the light's block of cells, so a light that
+// covers the whole screen costs no more latency than a small one.
 @compute @workgroup_size(CULL_WORKGROUP)
-fn cs_light_cull(@builtin(global_invocation_id) id: vec3u) {
-    let local = id.x;
+fn cs_light_cull(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) groups: vec3u,
+                 @builtin(local_invocation_index) lane: u32) {
+    let local = wg.y * groups.x + wg.x;
     if (local >= frame.light_count - frame.directional_count) {
         return;
     }
@@ -91,23 +94,22 @@ fn cs_light_cull(@builtin(global_invocation_id) id: vec3u) {
     if (block.empty) {
         return;
     }
-    for (var z = block.lo.z; z <= block.hi.z; z++) {
-        for (var y = block.lo.y; y <= block.hi.y; y++) {
-            for (var x = block.lo.x; x <= block.hi.x; x++) {
-                let cell = vec3u(x, y, z);
-                if (!light_touches_cell(b, cell)) {
-                    continue;
-                }
-                let c = cell_index(cell);
-                let n = atomicAdd(&cell_ranges[c].count, 1u);
-                if (WRITE_LISTS) {
-                    let at = cell_ranges[c].offset + n;
-                    if (at < grid.capacity) {
-                        cell_lights[at] = local + grid.first_local;
-                    } else {
-                        atomicAdd(&cull_stats[CULL_STAT_OVERFLOW], 1u);
-                    }
-                }
+    let extent = block.hi - block.lo + vec3u(1u);
+    let cells = extent.x * extent.y * extent.z;
+    for (var k = lane; k < cells; k += CULL_WORKGROUP) {
+        let cell = block.lo + vec3u(k % extent.x, (k / extent.x) % extent.y,
+                                    k / (extent.x * extent.y));
+        if (!light_touches_cell(b, cell)) {
+            continue;
+        }
+        let c = cell_index(cell);
+        let n = atomicAdd(&cell_ranges[c].count, 1u);
+        if (WRITE_LISTS) {
+            let at = cell_ranges[c].offset + n;
+            if (at < grid.capacity) {
+                cell_lights[at] = local + grid.first_local;
+            } else {
+                atomicAdd(&cull_stats[CULL_STAT_OVERFLOW], 1u);
             }
         }
     }

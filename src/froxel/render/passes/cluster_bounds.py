@@ -20,17 +20,31 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class ClusterOptions(PassOptions):
-    """Grid dimensions: tiles across, tiles down, depth slices."""
+    """The froxel grid: square screen tiles of ``tile_size`` pixels, ``slices`` depth slices."""
 
-    grid: tuple[int, int, int] = (16, 9, 24)
+    tile_size: int = 32
+    slices: int = 32
 
     def __post_init__(self) -> None:
-        if len(self.grid) != 3 or min(self.grid) < 1 or math.prod(self.grid) > 1 << 20:
-            raise ValueError(f"cluster grid must be three positive counts, not {self.grid}")
-        object.__setattr__(self, "grid", tuple(int(v) for v in self.grid))
+        if not (4 <= self.tile_size <= 4096 and 1 <= self.slices <= 256):
+            raise ValueError(
+                f"cluster tile_size must be 4..4096 px and slices 1..256, not "
+                f"{self.tile_size}, {self.slices}"
+            )
+
+    def dims(self, view: View) -> tuple[int, int, int]:
+        return (
+            math.ceil(view.width / self.tile_size),
+            math.ceil(view.height / self.tile_size),
+            self.slices,
+        )
 
     def cells(self, view: View) -> int:
-        return math.prod(self.grid)
+        return math.prod(self.dims(view))
+
+    def columns(self, view: View) -> int:
+        x, y, _ = self.dims(view)
+        return x * y
 
 
 def depth_range(ctx: FrameContext) -> tuple[float, float]:
@@ -61,8 +75,8 @@ class ClusterBoundsPass(Pass):
 
     def __init__(self, options: ClusterOptions | dict | None = None) -> None:
         super().__init__(options)
-        gx, gy, gz = self.options.grid
-        self.outputs = bounds_outputs(lambda v: gx * gy * gz, lambda v: gx * gy, persistent=True)
+        o = self.options
+        self.outputs = bounds_outputs(o.cells, o.columns, persistent=True)
         self._key: tuple[Any, ...] | None = None
 
     def setup(self, shared: SharedResources) -> None:
@@ -77,19 +91,14 @@ class ClusterBoundsPass(Pass):
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:
         assert ctx.frame is not None
-        gx, gy, gz = self.options.grid
-        w, h = ctx.view.width, ctx.view.height
+        dims = self.options.dims(ctx.view)
         near, far = depth_range(ctx)
+        size = float(self.options.tile_size)
         grid = pack_grid(
-            (gx, gy, gz),
-            (w / gx, h / gy),
-            near,
-            far,
-            ctx.view.light_capacity,
-            ctx.scene.directional_count,
+            dims, (size, size), near, far, ctx.view.light_capacity, ctx.scene.directional_count
         )
         ctx.device.queue.write_buffer(res.buffer("grid"), 0, grid.tobytes())
-        key = (ctx.frame["proj"].tobytes(), w, h, near, far, id(res.buffer("cell_bounds")))
+        key = (ctx.frame["proj"].tobytes(), ctx.view, near, far, id(res.buffer("cell_bounds")))
         if key == self._key:
             return
         self._key = key
@@ -98,6 +107,6 @@ class ClusterBoundsPass(Pass):
             cp,
             ctx.scene.bind_group,
             self.io_bind_group(ctx, res, self.layout),
-            (gx * gy * gz + 63) // 64,
+            (math.prod(dims) + 63) // 64,
         )
         cp.end()

@@ -4,32 +4,31 @@ buffer, so transparent surfaces can use them too."""
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from froxel.gpu.layouts import CONSTANTS
 from froxel.render.compute import ComputeKernel
 from froxel.render.graph import Pass, PassOptions, Resources, Slot, SlotKind, View
+from froxel.render.passes.cluster_bounds import ClusterOptions
 from froxel.render.passes.light_lists import GRID_LIBRARY, STAT_COUNT, list_outputs, tile_count
 
 if TYPE_CHECKING:
     from froxel.render.frame import FrameContext
     from froxel.render.shared import SharedResources
 
-WORKGROUP = CONSTANTS["CULL_WORKGROUP"]
+MAX_GROUPS = 65535
 
 
 @dataclass(frozen=True)
 class LightCullOptions(PassOptions):
-    """``grid`` None: 16x16-pixel tiles; else the cluster grid (tiles across, down, slices)."""
+    """``clusters`` None: 16x16-pixel tiles; else the cluster grid's options."""
 
-    grid: tuple[int, int, int] | None = None
+    clusters: ClusterOptions | None = None
 
     def cells(self, view: View) -> int:
-        return tile_count(view) if self.grid is None else math.prod(self.grid)
+        return tile_count(view) if self.clusters is None else self.clusters.cells(view)
 
 
 class LightCullPass(Pass):
@@ -70,12 +69,14 @@ class LightCullPass(Pass):
         ctx.device.queue.write_buffer(
             res.buffer("cull_stats"), 0, np.zeros(STAT_COUNT, np.uint32).tobytes()
         )
+        # One workgroup per local light, in rows of at most 65535 (the dispatch limit).
         local = ctx.scene.light_count - ctx.scene.directional_count
-        groups = (local + WORKGROUP - 1) // WORKGROUP
+        gx = min(local, MAX_GROUPS)
+        gy = (local + MAX_GROUPS - 1) // MAX_GROUPS
         io = self.io_bind_group(ctx, res, self.layout)
         scene = ctx.scene.bind_group
         cp = ctx.compute_pass()
-        self.count.dispatch(cp, scene, io, groups)
+        self.count.dispatch(cp, scene, io, gx, gy)
         self.scan.dispatch(cp, scene, io, 1)
-        self.write.dispatch(cp, scene, io, groups)
+        self.write.dispatch(cp, scene, io, gx, gy)
         cp.end()
