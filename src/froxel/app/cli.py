@@ -1,4 +1,4 @@
-"""The ``froxel`` command line: render, info (and the commands later issues add)."""
+"""The ``froxel`` command line: render, view, info (and the commands later issues add)."""
 
 from __future__ import annotations
 
@@ -107,6 +107,21 @@ def cmd_render(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_view(args: argparse.Namespace) -> int:
+    from froxel.app.viewer import ViewerOptions, run_window
+    from froxel.render.renderer import Renderer
+
+    renderer = _renderer(args)
+    assert isinstance(renderer, Renderer)
+    options = ViewerOptions(
+        camera=args.camera,
+        frames=args.frames,
+        screenshot=None if args.screenshot is None else Path(args.screenshot),
+        hdr_screenshot=args.hdr_screenshot,
+    )
+    return run_window(args.scene, renderer, options, vsync=not args.no_vsync)
+
+
 def cmd_info(args: argparse.Namespace) -> int:
     from froxel.gpu.context import get_context
 
@@ -125,6 +140,7 @@ def cmd_info(args: argparse.Namespace) -> int:
 
 COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
     "render": cmd_render,
+    "view": cmd_view,
     "info": cmd_info,
 }
 
@@ -148,6 +164,29 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="also write depth, position, normal, base_color, metallic, "
         "roughness, occlusion as .npy plus PNG previews",
+    )
+
+    view = sub.add_parser("view", help="open a window and render the scene interactively")
+    add_render_options(view)
+    view.add_argument("--no-vsync", action="store_true", help="render as fast as possible")
+    view.add_argument(
+        "--frames",
+        type=int,
+        default=None,
+        metavar="N",
+        help="close after N frames (for tests and scripts)",
+    )
+    view.add_argument(
+        "--screenshot",
+        metavar="FILE",
+        default=None,
+        help="where F12 / P save the shown image (PNG, without the overlay); with --frames, "
+        "the last frame is saved there",
+    )
+    view.add_argument(
+        "--hdr-screenshot",
+        action="store_true",
+        help="save linear radiance (float32 .npy, same name) with every screenshot",
     )
 
     info = sub.add_parser("info", help="show the GPU adapter, features and limits")

@@ -296,7 +296,9 @@ class RenderGraph:
                     key = node.edges[slot.name]
                     if key not in resources:
                         islot, obj = self._imports[src_node]
-                        resources[key] = _Resource(key, islot, obj=obj, first=-1)
+                        texture = islot.kind not in (SlotKind.BUFFER, SlotKind.UNIFORM)
+                        tview = obj.create_view() if texture else None
+                        resources[key] = _Resource(key, islot, obj=obj, view=tview, first=-1)
                 else:
                     key = writes[(src_node, src_slot)]
                 res = resources[key]
