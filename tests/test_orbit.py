@@ -97,7 +97,9 @@ def test_pan_moves_the_target_depth_point_with_the_cursor(camera):
     world_point = ctl.target + before.world[:3, 0] * 0.4 - before.world[:3, 1] * 0.25
     grabbed = to_pixels(before, world_point)
     ctl.pan(30.0, -12.0, H)
-    np.testing.assert_allclose(to_pixels(ctl.view(), world_point), grabbed + [30.0, -12.0], atol=1e-6)
+    np.testing.assert_allclose(
+        to_pixels(ctl.view(), world_point), grabbed + np.array([30.0, -12.0]), atol=1e-6
+    )
     # Panning keeps the orientation.
     np.testing.assert_allclose(ctl.view().world[:3, :3], before.world[:3, :3], atol=1e-12)
 

@@ -26,7 +26,7 @@ from froxel.io import write_npy, write_png
 from froxel.render.frame import FrameContext
 from froxel.render.passes.options import BRDF_MODELS, DIFFUSE_MODELS
 from froxel.render.passes.tonemap import TONEMAPPERS
-from froxel.render.present import DEBUG_VIEWS, DebugView, DebugViewRunner, Presenter
+from froxel.render.present import DEBUG_VIEWS, DebugViewRunner, Presenter
 from froxel.render.renderer import DrawnFrame, Renderer
 from froxel.render.techniques import AOV_OUTPUTS, TECHNIQUES
 from froxel.scene.orbit import FlyController, OrbitController
@@ -152,7 +152,8 @@ class LightRig:
     def __init__(self, scene: Scene) -> None:
         self.scene = scene
         self.pivot, _ = scene_center_radius(scene)
-        self._lights: list[tuple[int, int, np.ndarray, np.ndarray]] = []  # node, light, local, parent
+        # (node index, light index, local matrix, parent's world matrix)
+        self._lights: list[tuple[int, int, np.ndarray, np.ndarray]] = []
         for inst in scene.walk():
             node = scene.nodes[inst.node]
             if node.light is not None:
@@ -308,6 +309,7 @@ class Viewer:
             return False
         try:
             scene = self.loader(spec)
+            self.renderer.gpu_scene(scene)  # upload now, so a GPU-side failure is caught too
         except (FroxelError, OSError, ValueError) as exc:
             self.show_error(f"could not load {spec}: {exc}")
             return False
@@ -456,7 +458,9 @@ class Viewer:
         written = [write_png(path, image[..., :3])]
         if self.options.hdr_screenshot:
             radiance = read_texture(device, self.last.texture("radiance")).astype(np.float32)
-            written.append(write_npy(path.with_suffix(".npy"), radiance[..., :3] / self.last.exposure))
+            written.append(
+                write_npy(path.with_suffix(".npy"), radiance[..., :3] / self.last.exposure)
+            )
         for p in written:
             print(f"wrote {p}")
         return written
@@ -618,7 +622,9 @@ def view(
     if canvas is None:
         from rendercanvas.auto import RenderCanvas
 
-        canvas = RenderCanvas(size=renderer_settings.get("size", (640, 480)), update_mode="continuous")
+        canvas = RenderCanvas(
+            size=renderer_settings.get("size", (640, 480)), update_mode="continuous"
+        )
     renderer = Renderer(**renderer_settings)
     return Viewer(canvas, loaded, renderer, options, loader=_loader())
 
@@ -654,7 +660,7 @@ def run_window(
         print(f"froxel view: {error}", file=sys.stderr)
     canvas = RenderCanvas(
         size=renderer.size,
-        title=f"froxel - {spec}",
+        title=f"froxel - {spec} - $fps FPS",
         update_mode="continuous" if vsync else "fastest",
         max_fps=1000,
         vsync=vsync,

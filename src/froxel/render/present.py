@@ -139,4 +139,3 @@ class Presenter:
         rp.set_bind_group(0, self._bind[1])
         rp.draw(3)
         rp.end()
-

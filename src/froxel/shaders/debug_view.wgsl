@@ -15,8 +15,9 @@ override SCALE: f32 = 1.0;
 @group(0) @binding(1) var display: texture_storage_2d<rgba8unorm, write>;
 @group(0) @binding(2) var source_uint: texture_2d<u32>;
 
-// Mikhailov 2019, "Turbo, An Improved Rainbow Colormap for Visualization" (Google AI blog);
-// degree-6 polynomial fit by Ruofei Du (Shadertoy 3lBXR3, 2019). Output is display sRGB.
+// Mikhailov 2019, "Turbo, An Improved Rainbow Colormap for Visualization" (Google AI blog).
+// Polynomial approximation by Ruofei Du, Copyright 2019 Google LLC, Apache-2.0 (gist
+// mikhailov-work/0d177465a8151eb6ede1768d51d476c7). Output is display sRGB.
 fn turbo(x_in: f32) -> vec3f {
     let x = saturate(x_in);
     let v4 = vec4f(1.0, x, x * x, x * x * x);

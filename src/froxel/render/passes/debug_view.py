@@ -75,7 +75,11 @@ class DebugViewPass(Pass):
             compute={
                 "module": module,
                 "entry_point": "cs_debug_view_uint" if o.sample_kind == "uint" else "cs_debug_view",
-                "constants": {"MAPPING": MAPPINGS[o.mapping], "CHANNEL": o.channel, "SCALE": o.scale},
+                "constants": {
+                    "MAPPING": MAPPINGS[o.mapping],
+                    "CHANNEL": o.channel,
+                    "SCALE": o.scale,
+                },
             },
         )
 
