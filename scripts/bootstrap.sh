@@ -38,4 +38,10 @@ if ! XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-/tmp} .venv/bin/python -c "$probe" 2>/de
     XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-/tmp} .venv/bin/python -c "$probe" || {
         echo "bootstrap: still no adapter after installing lavapipe" >&2; exit 1; }
 fi
+# The viewer's window tests need a virtual X server, and glfw the X client libraries.
+if ! command -v Xvfb >/dev/null; then
+    apt_install xvfb libx11-6 libx11-xcb1 libxrandr2 libxinerama1 libxcursor1 libxi6 libxext6 \
+        libxrender1 || echo "bootstrap: no Xvfb (apt-get install xvfb); the viewer's window" \
+        "tests will skip unless a DISPLAY is set" >&2
+fi
 echo "bootstrap: ready ($(XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-/tmp} .venv/bin/python -m froxel info | head -1 | sed 's/^ *//'))"

@@ -556,3 +556,17 @@ def test_window_events_and_resize(display):
     assert report["size"] == [80, 56]
     assert report["sizes"][-1] == [80, 56]
     assert report["sizes"][1] == [96, 64]
+
+
+def test_window_without_a_display_says_so():
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    env |= {"PYTHONPATH": str(SRC), "XDG_RUNTIME_DIR": "/tmp"}
+    result = subprocess.run(
+        [sys.executable, "-m", "froxel", "view", "builtin:spheres", "--frames", "1"],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert result.returncode == 1
+    assert "needs a display" in result.stderr

@@ -111,6 +111,8 @@ def cmd_view(args: argparse.Namespace) -> int:
     from froxel.app.viewer import ViewerOptions, run_window
     from froxel.render.renderer import Renderer
 
+    if args.frames is not None and args.frames < 1:
+        raise ValueError(f"--frames must be at least 1, not {args.frames}")
     renderer = _renderer(args)
     assert isinstance(renderer, Renderer)
     options = ViewerOptions(

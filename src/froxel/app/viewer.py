@@ -648,6 +648,7 @@ def run_window(
     vsync: bool = True,
 ) -> int:
     """``froxel view``: a glfw window until Esc, the window's close button or ``frames``."""
+    _require_display()
     from rendercanvas.glfw import RenderCanvas, loop
 
     loader = _loader()
@@ -669,3 +670,19 @@ def run_window(
     loop.run()
     viewer.lights.restore()
     return 0
+
+
+def _require_display() -> None:
+    """Fail with a clear message where glfw has no display (glfw would abort the process)."""
+    import warnings
+
+    import glfw
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", glfw.GLFWError)
+        if glfw.init():
+            return
+    raise FroxelError(
+        "froxel view needs a display and glfw found none: set DISPLAY (X11) or "
+        "WAYLAND_DISPLAY, or run under a virtual one: xvfb-run froxel view ..."
+    )
