@@ -277,7 +277,7 @@ class Viewer:
         self._shown: Any = None  # the display texture of the last frame
         self._revert: tuple[str, Any] | None = None
         self._screenshot_wanted: Path | None = None
-        self._time = time.perf_counter()
+        self._start = self._time = time.perf_counter()
         self.scene = scene
         self._start_scene(scene, self.options.camera)
         self.overlay = Overlay(self) if self.options.overlay else None
@@ -396,7 +396,7 @@ class Viewer:
         self.input.viewport = (w, h)
         self.input.update(dt)
         self.lights.advance(dt)
-        drawn, image = self._render()
+        drawn, image = self._render(now - self._start)
         surface = self.context.get_current_texture()
         device = self.gpu.device
         encoder = device.create_command_encoder(label="viewer")
@@ -431,13 +431,13 @@ class Viewer:
         if last_frame:
             self.canvas.close()
 
-    def _render(self) -> tuple[DrawnFrame, Any]:
+    def _render(self, time_s: float) -> tuple[DrawnFrame, Any]:
         """Draw the scene; if that fails after a settings change, revert it and show why."""
         debug = DEBUG_VIEWS.get(self.debug_view or "")
         aovs = debug is not None and debug.output in AOV_OUTPUTS
         view = self.input.view()
         try:
-            drawn = self.renderer.draw(self.scene, camera=view, aovs=aovs)
+            drawn = self.renderer.draw(self.scene, camera=view, aovs=aovs, time_s=time_s)
         except (FroxelError, ValueError) as exc:
             if self._revert is None:
                 raise
@@ -445,7 +445,7 @@ class Viewer:
             self._revert = None
             setattr(self.renderer, name, old)
             self.show_error(f"{name}: {exc}")
-            drawn = self.renderer.draw(self.scene, camera=view, aovs=aovs)
+            drawn = self.renderer.draw(self.scene, camera=view, aovs=aovs, time_s=time_s)
         self._revert = None
         return drawn, drawn.texture("ldr")
 
@@ -481,7 +481,8 @@ class Overlay:
 
     def __init__(self, viewer: Viewer) -> None:
         from imgui_bundle import imgui
-        from wgpu.utils.imgui import ImguiRenderer
+
+        from froxel.gpu.overlay import ImguiRenderer
 
         self.imgui = imgui
         self.viewer = viewer
