@@ -555,7 +555,7 @@ def test_window_events_and_resize(display):
     assert np.linalg.norm(eyes[-1] - eyes[0]) > 0.1  # the drawn camera moved
     assert report["size"] == [80, 56]
     assert report["sizes"][-1] == [80, 56]
-    assert report["sizes"][1] == [96, 64]
+    assert report["sizes"][4] == [96, 64]  # the size asked for, before the resize
 
 
 def test_window_without_a_display_says_so():
