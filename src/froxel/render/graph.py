@@ -46,7 +46,7 @@ class View:
 
     width: int
     height: int
-    light_slots: int = 256  # local (point and spot) lights buffers are sized for
+    light_slots: int = 64  # local (point and spot) lights buffers are sized for (pow2, >= 64)
     light_capacity: int = 1 << 16  # light references the per-cell light lists can hold
 
 
@@ -319,7 +319,9 @@ class RenderGraph:
                     key = node.edges[slot.name]
                     if key not in resources:
                         islot, obj = self._imports[src_node]
-                        resources[key] = _Resource(key, islot, obj=obj, first=-1)
+                        texture = islot.kind not in (SlotKind.BUFFER, SlotKind.UNIFORM)
+                        tview = obj.create_view() if texture else None
+                        resources[key] = _Resource(key, islot, obj=obj, view=tview, first=-1)
                 else:
                     key = writes[(src_node, src_slot)]
                 res = resources[key]
