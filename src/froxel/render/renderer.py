@@ -76,6 +76,7 @@ class Frame:
     gpu_times_ms: dict[str, float] = field(default_factory=dict)
     cpu_time_ms: float = 0.0
     cull_stats: dict[str, int] = field(default_factory=dict)
+    debug: dict[str, np.ndarray] = field(default_factory=dict)
 
     def __array__(self, dtype: Any = None, copy: bool | None = None) -> np.ndarray:
         return self.image if dtype is None else self.image.astype(dtype)
@@ -149,11 +150,12 @@ class Renderer:
             self._gpu_scene = cached
         return cached
 
-    def graph(self, aovs: bool = False) -> RenderGraph:
+    def graph(self, aovs: bool = False, debug: bool = False) -> RenderGraph:
         settings = GraphSettings(
             ShadingOptions(self.brdf, self.diffuse, self.hdr_format),  # type: ignore[arg-type]
             tonemap=self.tonemap,
             with_aovs=aovs,
+            with_debug=debug,
         )
         key = (self.technique, settings)
         if key not in self._graphs:
@@ -184,6 +186,7 @@ class Renderer:
         *,
         camera: int | CameraView | None = None,
         aovs: bool = False,
+        debug: bool = False,
         time_s: float = 0.0,
         update_lights: bool = True,
     ) -> DrawnFrame:
@@ -202,7 +205,7 @@ class Renderer:
         uniforms = gscene.write_frame(
             cam, (w, h), exposure=exposure, frame_index=self._frame_index, time=time_s
         )
-        graph = self.graph(aovs)
+        graph = self.graph(aovs, debug)
         local = gscene.light_count - gscene.directional_count
         while True:
             view = View(
@@ -227,11 +230,14 @@ class Renderer:
         camera: int | CameraView | None = None,
         hdr: bool = False,
         aovs: bool = False,
+        debug: bool = False,
         time_s: float = 0.0,
     ) -> Frame:
         """Render one frame and read it back: the sRGB image, and on request linear HDR
-        radiance (scene units, before exposure) and the surface AOVs."""
-        drawn = self.draw(scene, camera=camera, aovs=aovs, time_s=time_s)
+        radiance (scene units, before exposure), the surface AOVs, and ``debug`` views (the
+        decoded G-buffer layers and per-pixel light-list lengths, where the technique has
+        them)."""
+        drawn = self.draw(scene, camera=camera, aovs=aovs, debug=debug, time_s=time_s)
         device = self.gpu.device
         frame = Frame(
             image=read_texture(device, drawn.texture("ldr")),
@@ -245,6 +251,12 @@ class Renderer:
             frame.hdr = radiance[..., :3] / drawn.exposure
         if aovs:
             frame.aovs = _read_aovs(device, drawn.compiled)
+        if debug:
+            frame.debug = {
+                name: read_texture(device, drawn.texture(name))
+                for name in drawn.compiled.outputs
+                if name.startswith("gbuffer.") or name == "light_count"
+            }
         return frame
 
     def _encode_and_submit(

@@ -15,6 +15,7 @@ from froxel.render.passes.deferred_lighting import DeferredLightingPass
 from froxel.render.passes.depth_prepass import DepthPrepass
 from froxel.render.passes.forward import ForwardPass
 from froxel.render.passes.gbuffer import GBufferPass
+from froxel.render.passes.gbuffer_debug import GBUFFER_LAYERS, GBufferDebugPass, LightCountPass
 from froxel.render.passes.light_cull import LightCullPass
 from froxel.render.passes.light_setup import LightSetupPass
 from froxel.render.passes.light_volumes import LightVolumesPass
@@ -31,6 +32,8 @@ class GraphSettings:
     shading: ShadingOptions
     tonemap: str = "aces"
     with_aovs: bool = False
+    # G-buffer layers decoded to float, and the light-count heat map of culled techniques.
+    with_debug: bool = False
     clusters: ClusterOptions = field(default_factory=ClusterOptions)
 
 
@@ -61,6 +64,9 @@ def _cull(g: RenderGraph, bounds: str, clusters: ClusterOptions | None) -> None:
         light_bounds="light_setup.light_bounds",
     )
     g.output("cull_stats", "light_cull.cull_stats")
+    g.output("light_grid", f"{bounds}.grid")
+    g.output("cell_ranges", "light_cull.cell_ranges")
+    g.output("cell_lights", "light_cull.cell_lights")
 
 
 def _tiles(g: RenderGraph, depth: str) -> None:
@@ -76,7 +82,7 @@ def _clusters(g: RenderGraph, s: GraphSettings) -> None:
 def forward(s: GraphSettings) -> RenderGraph:
     g = RenderGraph()
     g.add("forward", ForwardPass(_shading(s)))
-    return _finish(g, s, "forward.radiance")
+    return _finish(g, s, "forward.radiance", "forward.depth")
 
 
 def forward_plus(s: GraphSettings) -> RenderGraph:
@@ -89,7 +95,7 @@ def forward_plus(s: GraphSettings) -> RenderGraph:
         depth="depth_prepass.depth",
         **_lists("tile_bounds"),
     )
-    return _finish(g, s, "forward.radiance")
+    return _finish(g, s, "forward.radiance", "forward.depth", lists="tile_bounds")
 
 
 def clustered_forward(s: GraphSettings) -> RenderGraph:
@@ -100,7 +106,7 @@ def clustered_forward(s: GraphSettings) -> RenderGraph:
         ForwardPass({**_shading(s), "lights": "culled"}),
         **_lists("cluster_bounds"),
     )
-    return _finish(g, s, "forward.radiance")
+    return _finish(g, s, "forward.radiance", "forward.depth", lists="cluster_bounds")
 
 
 def _gbuffer(g: RenderGraph) -> dict[str, str]:
@@ -112,7 +118,7 @@ def deferred(s: GraphSettings) -> RenderGraph:
     g = RenderGraph()
     surface = _gbuffer(g)
     g.add("deferred_lighting", DeferredLightingPass({**_shading(s), "lights": "all"}), **surface)
-    return _finish(g, s, "deferred_lighting.radiance")
+    return _finish(g, s, "deferred_lighting.radiance", gbuffer=surface)
 
 
 def deferred_volumes(s: GraphSettings) -> RenderGraph:
@@ -130,7 +136,7 @@ def deferred_volumes(s: GraphSettings) -> RenderGraph:
         radiance="directional_lighting.radiance",
         **surface,
     )
-    return _finish(g, s, "light_volumes.radiance")
+    return _finish(g, s, "light_volumes.radiance", gbuffer=surface)
 
 
 def tiled(s: GraphSettings) -> RenderGraph:
@@ -143,7 +149,7 @@ def tiled(s: GraphSettings) -> RenderGraph:
         **surface,
         **_lists("tile_bounds"),
     )
-    return _finish(g, s, "deferred_lighting.radiance")
+    return _finish(g, s, "deferred_lighting.radiance", gbuffer=surface, lists="tile_bounds")
 
 
 def clustered(s: GraphSettings) -> RenderGraph:
@@ -156,10 +162,18 @@ def clustered(s: GraphSettings) -> RenderGraph:
         **surface,
         **_lists("cluster_bounds"),
     )
-    return _finish(g, s, "deferred_lighting.radiance")
+    return _finish(g, s, "deferred_lighting.radiance", gbuffer=surface, lists="cluster_bounds")
 
 
-def _finish(g: RenderGraph, s: GraphSettings, radiance: str) -> RenderGraph:
+def _finish(
+    g: RenderGraph,
+    s: GraphSettings,
+    radiance: str,
+    depth: str | None = None,
+    gbuffer: dict[str, str] | None = None,
+    lists: str | None = None,
+) -> RenderGraph:
+    """Tonemapping and the optional outputs every technique offers."""
     g.add("tonemap", TonemapPass({"tonemap": s.tonemap}), hdr=radiance)
     g.output("radiance", radiance)
     g.output("ldr", "tonemap.ldr")
@@ -167,6 +181,20 @@ def _finish(g: RenderGraph, s: GraphSettings, radiance: str) -> RenderGraph:
         g.add("surface_aov", SurfaceAovPass())
         for name in AOV_OUTPUTS:
             g.output(name, f"surface_aov.{name}")
+    if s.with_debug:
+        if gbuffer is not None:
+            g.add("gbuffer_debug", GBufferDebugPass(), **gbuffer)
+            for layer in GBUFFER_LAYERS:
+                g.output(f"gbuffer.{layer}", f"gbuffer_debug.{layer}")
+        if lists is not None:
+            g.add(
+                "light_count",
+                LightCountPass(),
+                depth=gbuffer["depth"] if gbuffer else depth or "",
+                grid=f"{lists}.grid",
+                cell_ranges="light_cull.cell_ranges",
+            )
+            g.output("light_count", "light_count.light_count")
     return g
 
 

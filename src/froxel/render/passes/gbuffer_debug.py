@@ -1,0 +1,104 @@
+"""Debug views of the G-buffer: its layers decoded to float (shaders/gbuffer_debug.wgsl), and
+the number of lights each pixel's tile or cluster lists (shaders/light_count.wgsl)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from froxel.render.compute import SCENE_LIBRARY, SHADING_LIBRARY, ComputeKernel
+from froxel.render.graph import Pass, Resources, Slot, SlotKind
+from froxel.render.passes.gbuffer import GBUFFER_FORMAT
+from froxel.render.passes.light_lists import list_inputs
+
+if TYPE_CHECKING:
+    from froxel.render.frame import FrameContext
+    from froxel.render.shared import SharedResources
+
+_F32 = "rgba32float"
+_DEPTH = Slot("depth", SlotKind.SAMPLED, "reversed-Z depth", format="depth32float", binding=0)
+
+GBUFFER_LAYERS = ("albedo_metallic", "normal_roughness", "position_depth", "emissive_occlusion")
+
+
+def _dispatch(ctx: FrameContext, kernel: ComputeKernel, io: object) -> None:
+    cp = ctx.compute_pass()
+    kernel.dispatch(
+        cp, ctx.scene.bind_group, io, (ctx.view.width + 7) // 8, (ctx.view.height + 7) // 8
+    )
+    cp.end()
+
+
+class GBufferDebugPass(Pass):
+    inputs = (
+        _DEPTH,
+        Slot("gbuffer", SlotKind.SAMPLED, "packed surface", format=GBUFFER_FORMAT, binding=1),
+    )
+    outputs = (
+        Slot(
+            "albedo_metallic",
+            SlotKind.STORAGE,
+            "decoded base colour, metallic",
+            format=_F32,
+            binding=2,
+        ),
+        Slot(
+            "normal_roughness",
+            SlotKind.STORAGE,
+            "decoded normal, roughness",
+            format=_F32,
+            binding=3,
+        ),
+        Slot(
+            "position_depth",
+            SlotKind.STORAGE,
+            "world position from depth, view depth",
+            format=_F32,
+            binding=4,
+        ),
+        Slot(
+            "emissive_occlusion",
+            SlotKind.STORAGE,
+            "decoded emission, occlusion",
+            format=_F32,
+            binding=5,
+        ),
+    )
+
+    def setup(self, shared: SharedResources) -> None:
+        self.layout = self.io_layout(shared.device)
+        self.kernel = ComputeKernel(
+            shared,
+            "g-buffer debug",
+            [*SHADING_LIBRARY, "packing.wgsl", "gbuffer_codec.wgsl", "gbuffer_debug.wgsl"],
+            "cs_gbuffer_debug",
+            self.layout,
+        )
+
+    def execute(self, ctx: FrameContext, res: Resources) -> None:
+        _dispatch(ctx, self.kernel, self.io_bind_group(ctx, res, self.layout))
+
+
+class LightCountPass(Pass):
+    inputs = (_DEPTH, *(s for s in list_inputs() if s.name != "cell_lights"))
+    outputs = (
+        Slot(
+            "light_count",
+            SlotKind.STORAGE,
+            "lights in the pixel's list",
+            format="r32float",
+            binding=7,
+        ),
+    )
+
+    def setup(self, shared: SharedResources) -> None:
+        self.layout = self.io_layout(shared.device)
+        self.kernel = ComputeKernel(
+            shared,
+            "light count",
+            [*SCENE_LIBRARY, "light_grid.wgsl", "light_count.wgsl"],
+            "cs_light_count",
+            self.layout,
+        )
+
+    def execute(self, ctx: FrameContext, res: Resources) -> None:
+        _dispatch(ctx, self.kernel, self.io_bind_group(ctx, res, self.layout))
