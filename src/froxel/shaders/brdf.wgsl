@@ -6,9 +6,11 @@ override BRDF_MODEL: u32 = 2u;
 override DIFFUSE_MODEL: u32 = 0u;
 
 // Walter et al. 2007, "Microfacet Models for Refraction through Rough Surfaces", eq. 33 (GGX)
+// Precision: 1 + NoH^2 (a^2 - 1) cancels in f32 as NoH -> 1 (D off by 0.6 % at roughness 0.045);
+// the same value as (1 - NoH)(1 + NoH) + (NoH a)^2 adds two non-negative terms instead.
 fn D_GGX(NoH: f32, a: f32) -> f32 {
     let a2 = a * a;
-    let f = (NoH * a2 - NoH) * NoH + 1.0;
+    let f = (1.0 - NoH) * (1.0 + NoH) + NoH * NoH * a2;
     return a2 / (PI * f * f);
 }
 
