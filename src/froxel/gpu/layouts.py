@@ -109,7 +109,13 @@ def _size_align(f: Field) -> tuple[int, int]:
     else:
         size, align = _PRIMITIVES[f.type][:2]
     if f.count:
-        return _round_up(size, align) * f.count, align
+        if size % align:
+            # numpy packs a subarray of (3,)-vectors at a 12-byte stride, WGSL at 16.
+            raise ValueError(
+                f"field {f.name!r}: array<{f.type}> has a padded {_round_up(size, align)}-byte "
+                "stride that a numpy dtype cannot express; use vec4 elements"
+            )
+        return size * f.count, align
     return size, align
 
 
