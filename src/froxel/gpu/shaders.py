@@ -39,7 +39,7 @@ class ComposedSource:
 
     def listing(self, around: int, context: int = 3) -> str:
         lines = self.code.split("\n")
-        lo, hi = max(1, around - context), min(len(lines), around + context)
+        lo, hi = max(1, around - context), min(len(self.origins), around + context)
         rows = []
         for n in range(lo, hi + 1):
             name, local = self.locate(n)
@@ -71,6 +71,9 @@ def compose(sources: Sequence[Source]) -> ComposedSource:
 
 
 _LOCATION = re.compile(r"wgsl:(\d+):(\d+)")
+# The gutter of naga's code frames (" 47 │ fn D_GGX(..."), in composed line numbers; secondary
+# labels (e.g. the second definition of a redefined name) are only located there.
+_GUTTER = re.compile(r"^(\s*)(\d+)( +│)", re.M)
 
 
 def _remap(message: str, composed: ComposedSource) -> str:
@@ -82,7 +85,13 @@ def _remap(message: str, composed: ComposedSource) -> str:
         name, local = composed.locate(line)
         return f"{name}:{local}:{m.group(2)}"
 
-    text = _LOCATION.sub(sub, message)
+    def gutter(m: re.Match[str]) -> str:
+        line = int(m.group(2))
+        lines_seen.append(line)
+        name, local = composed.locate(line)
+        return f"{m.group(1)}{name}:{local}{m.group(3)}"
+
+    text = _GUTTER.sub(gutter, _LOCATION.sub(sub, message))
     for line in dict.fromkeys(lines_seen):
         text += "\n" + composed.listing(line)
     return text
