@@ -266,7 +266,7 @@ def assert_images_close(
 
     scale = max(float(np.abs(expected[mask]).max()), 1e-30)
     diff = np.abs(np.asarray(actual, np.float64) - expected).max(axis=-1)
-    diff_img = np.zeros(diff.shape + (3,))
+    diff_img = np.zeros((*diff.shape, 3))
     peak = max(float(diff[mask].max()), 1e-30)
     diff_img[...] = (np.where(mask, diff, 0.0) / peak)[..., None]
     diff_img[~mask] = (0.0, 0.0, 0.3)

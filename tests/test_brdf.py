@@ -86,7 +86,9 @@ def cosines(NoV: np.ndarray, NoL: np.ndarray, phi: np.ndarray) -> dict[str, np.n
 
 
 def geometry_grid() -> dict[str, np.ndarray]:
-    NoV, NoL, phi = (np.array(v) for v in zip(*itertools.product(COSINES, COSINES, AZIMUTHS)))
+    NoV, NoL, phi = (
+        np.array(v) for v in zip(*itertools.product(COSINES, COSINES, AZIMUTHS), strict=True)
+    )
     g = cosines(NoV, NoL, phi)
     # NoH -> 1 from below in float32 steps, at a grazing and a normal view.
     noh = 1.0 - np.array([0.0, 2**-24, 2**-23, 2**-20, 1e-5, 1e-4, 1e-3])
@@ -221,7 +223,7 @@ def projected_ndf_nodes(*, float32_nodes: bool) -> tuple[np.ndarray, np.ndarray]
 
 @pytest.mark.parametrize("perceptual_roughness", ROUGHNESS)
 def test_ggx_projected_area_is_one(shared, perceptual_roughness: float) -> None:
-    """int D(h) (n.h) dw_h = 1 (Walter 2007, eq. 4): the microfacets' projected area is the
+    """int D(h) (n.h) dw_h = 1 (Walter 2007, sec. 3): the microfacets' projected area is the
     macro-surface's. The twin on a fine float64 grid; the GPU's D_GGX on float32 cosines, whose
     quadrature must equal the twin's on the same nodes, and 1 up to that grid's discretisation
     (nodes 6e-8 apart against a lobe 2e-6 wide at roughness 0.045: 1.4e-4)."""
@@ -367,3 +369,15 @@ def test_doc_names_only_existing_functions() -> None:
     twin_names = doc_functions("twin")
     missing = sorted(twin_names - twins)
     assert not missing, f"docs/shading.md names twins that do not exist: {missing}"
+
+
+def test_doc_python_references_resolve() -> None:
+    """Dotted froxel.* names in docs/shading.md import and exist."""
+    import importlib
+
+    names = set(re.findall(r"\bfroxel(?:\.[A-Za-z_]\w*)+", DOC.read_text()))
+    assert names, "docs/shading.md names no froxel functions"
+    for dotted in sorted(names):
+        module_name, _, attr = dotted.rpartition(".")
+        module = importlib.import_module(module_name)
+        assert hasattr(module, attr), dotted

@@ -131,7 +131,7 @@ def test_world_from_depth_matches_rasterised_position(shared) -> None:
     """A depth buffer and the surface AOVs of the same raster: world_from_depth(depth, uv) at
     each pixel centre recovers the interpolated world position. The bound is float32 depth
     precision: reversed Z keeps relative distance error near 2^-24, amplified by the f32
-    inverse view-projection to ~1e-5 of the distance."""
+    inverse view-projection to ~1e-6 of the distance (5e-6 allowed)."""
     w, h = 96, 72
     scene = load_builtin("spheres")
     camera = scene.camera_views()[0]
@@ -158,7 +158,7 @@ def test_world_from_depth_matches_rasterised_position(shared) -> None:
     P_aov = pd[..., :3][covered].astype(np.float64)
     distance = np.linalg.norm(P_aov - camera.position, axis=-1)
     err = np.linalg.norm(out[:, :3] - P_aov, axis=-1)
-    assert np.all(err <= 2e-5 * distance), float((err / distance).max())
+    assert np.all(err <= 5e-6 * distance), float((err / distance).max())
     np.testing.assert_allclose(out[:, 3], pd[..., 3][covered], rtol=2e-5)
     # The float64 twin from the same (f32) inverse matrix agrees with the shader.
     inv_view_proj = frame["inv_view_proj"].reshape(4, 4).T.astype(np.float64)

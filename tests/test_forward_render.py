@@ -154,7 +154,7 @@ def terminator_pixels(scene: Scene, aov: dict[str, np.ndarray], margin: float = 
     near = np.zeros(aov["coverage"].shape, bool)
     for lt, w in scene.light_instances():
         L, _ = ref.sample_light(ref.PunctualLight.from_scene(lt, w), aov["position"])
-        near |= aov["coverage"] & np.abs(np.sum(L * aov["normal"], axis=-1)) < margin
+        near |= aov["coverage"] & (np.abs(np.sum(L * aov["normal"], axis=-1)) < margin)
     return near
 
 

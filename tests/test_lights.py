@@ -384,8 +384,8 @@ def test_light_without_range_is_inverse_square_within_cutoff(renderer, lut, arti
     influence_radius = sqrt(I max(color) / cutoff) (10 m here, with a cut-off raised to 0.02 lux
     to make it visible). Per pixel: the twin of that falloff within 1e-3, and pure inverse square
     within the cut-off, i.e. 0 <= L_inverse_square - L <= f cutoff NoL."""
-    I, cutoff = 2.0, 0.02
-    light = (Light(LightType.POINT, intensity=I), translation((0.5, 1.0, 0.0)))
+    intensity, cutoff = 2.0, 0.02
+    light = (Light(LightType.POINT, intensity=intensity), translation((0.5, 1.0, 0.0)))
     saved = renderer.light_cutoff
     renderer.light_cutoff = cutoff
     try:
@@ -417,7 +417,7 @@ def test_light_without_range_is_inverse_square_within_cutoff(renderer, lut, arti
     inverse_square = ref.shade(surface, [infinite], model="gltf", diffuse_model="lambert", lut=lut)
     d = np.linalg.norm(aov["position"] - light[1][:3, 3], axis=-1)
     NoL = (1.0 - aov["position"][..., 1]) / d
-    E_inverse_square = I / d**2
+    E_inverse_square = intensity / d**2
     f = inverse_square / (E_inverse_square * NoL)[..., None]
     slack = 1e-5 * inverse_square
     assert np.all(hdr <= inverse_square + slack)

@@ -220,7 +220,7 @@ def test_format_mismatch_is_an_error(shared) -> None:
     g.add("one", Fill())
     g.add("reader", HalfFloatReader(), a="one.out")
     g.output("result", "reader.out")
-    with pytest.raises(ValueError, match="wants rgba16float, but one.out is rgba32float"):
+    with pytest.raises(ValueError, match=r"wants rgba16float, but one\.out is rgba32float"):
         g.compile(shared.device, VIEW, shared)
 
 

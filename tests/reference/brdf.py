@@ -37,13 +37,13 @@ def D_GGX(NoH: np.ndarray, a: np.ndarray) -> np.ndarray:
 
 
 def G_SchlickGGX(NoX: np.ndarray, k: np.ndarray) -> np.ndarray:
-    """Schlick 1994, eq. 19 (G1 = v / (v - k v + k)), as Karis 2013 uses it for GGX."""
+    """Schlick 1994, G1 = v / (v - k v + k), as Karis 2013 uses it for GGX."""
     v = np.asarray(NoX, np.float64)
     return v / (v * (1.0 - k) + k)
 
 
 def G_Smith(NoV: np.ndarray, NoL: np.ndarray, perceptual_roughness: np.ndarray) -> np.ndarray:
-    """Karis 2013, "Real Shading in Unreal Engine 4", eq. 4: separable Smith with Schlick's G1
+    """Karis 2013, "Real Shading in Unreal Engine 4": separable Smith with Schlick's G1
     and k = alpha / 2 for the remapped alpha = ((roughness + 1) / 2)^2 (analytic lights)."""
     alpha = ((np.asarray(perceptual_roughness, np.float64) + 1.0) / 2.0) ** 2
     k = alpha / 2.0
@@ -51,7 +51,7 @@ def G_Smith(NoV: np.ndarray, NoL: np.ndarray, perceptual_roughness: np.ndarray) 
 
 
 def smith_lambda_ggx(NoX: np.ndarray, a: np.ndarray) -> np.ndarray:
-    """Heitz 2014, "Understanding the Masking-Shadowing Function", eq. 72:
+    """Heitz 2014, "Understanding the Masking-Shadowing Function", the GGX Lambda:
     Lambda(w) = (-1 + sqrt(1 + a^2 tan^2(theta))) / 2."""
     c = np.asarray(NoX, np.float64)
     tan2 = _sin2(c) / (c * c)
@@ -80,7 +80,7 @@ def Fd_Lambert() -> float:
 def Fd_Burley(
     NoV: np.ndarray, NoL: np.ndarray, LoH: np.ndarray, perceptual_roughness: np.ndarray
 ) -> np.ndarray:
-    """Burley 2012, "Physically-Based Shading at Disney", sec. 5.3, eq. 5 (without the albedo):
+    """Burley 2012, "Physically-Based Shading at Disney", sec. 5.3 (without the albedo):
     (1 + (F_D90 - 1)(1 - cos theta_l)^5)(1 + (F_D90 - 1)(1 - cos theta_v)^5) / pi with
     F_D90 = 0.5 + 2 roughness cos^2(theta_d); Disney's roughness is the perceptual one."""
     fd90 = 0.5 + 2.0 * np.asarray(perceptual_roughness, np.float64) * np.asarray(LoH) ** 2
@@ -133,8 +133,8 @@ def brdf_seed(
 
 
 def energy_compensation(F0: np.ndarray, E_ss: np.ndarray) -> np.ndarray:
-    """Turquin 2019, "Practical multiple scattering compensation for microfacet models",
-    eq. 14-15: f_ms = f_ss (1 + F0 (1 - E_ss) / E_ss), E_ss the single-scattering directional
+    """Turquin 2019, "Practical multiple scattering compensation for microfacet models":
+    f_ms = f_ss (1 + F0 (1 - E_ss) / E_ss), E_ss the single-scattering directional
     albedo for F = 1. (The shader returns 1 for models other than gltf-ms; see brdf_gltf.)"""
     E = np.asarray(E_ss, np.float64)[..., None]
     return 1.0 + np.asarray(F0, np.float64) * (1.0 - E) / E

@@ -15,7 +15,8 @@ REVERSE_DEPTH = np.array(
 
 
 def perspective_forward_z(yfov: float, aspect: float, znear: float, zfar: float) -> np.ndarray:
-    """Right-handed perspective to depth [0, 1] (near -> 0, far -> 1), like D3DXMatrixPerspectiveFovRH."""
+    """Right-handed perspective to depth [0, 1] (near -> 0, far -> 1), as
+    D3DXMatrixPerspectiveFovRH (transposed to column vectors)."""
     f = 1.0 / math.tan(yfov / 2.0)
     return np.array(
         [
@@ -62,7 +63,7 @@ def project(view_proj: np.ndarray, P: np.ndarray) -> np.ndarray:
     """World points (..., 3) to normalised device coordinates (..., 3): x, y in [-1, 1]
     (y up), depth in [0, 1]."""
     P = np.asarray(P, np.float64)
-    h = np.concatenate([P, np.ones(P.shape[:-1] + (1,))], axis=-1) @ np.asarray(view_proj).T
+    h = np.concatenate([P, np.ones((*P.shape[:-1], 1))], axis=-1) @ np.asarray(view_proj).T
     return h[..., :3] / h[..., 3:4]
 
 
