@@ -23,7 +23,9 @@ import pytest
 
 from froxel.gpu.resources import read_texture
 from froxel.gpu.shaders import SHADER_DIR
+from froxel.render.gpu_scene import GpuScene
 from froxel.render.passes.options import BRDF_MODELS, DIFFUSE_MODELS
+from froxel.scene.types import Scene
 from tests.harness import SHADING_LIBRARY, map_rows
 from tests.reference import brdf as ref
 
@@ -154,7 +156,9 @@ def test_ggx_at_normal_incidence_and_minimum_roughness(shared) -> None:
     np.testing.assert_allclose(out[0], 1.0 / (math.pi * alpha**2), rtol=RTOL)
 
 
-@pytest.mark.parametrize(("model", "diffuse_model"), itertools.product(BRDF_MODELS, DIFFUSE_MODELS))
+@pytest.mark.parametrize(
+    ("model", "diffuse_model"), list(itertools.product(BRDF_MODELS, DIFFUSE_MODELS))
+)
 def test_models_match_twins(shared, lut, model: str, diffuse_model: str) -> None:
     r = material_rows(lut)
     args = np.column_stack(
@@ -203,6 +207,41 @@ def test_gltf_dielectric_white_furnace_is_fresnel_weighted() -> None:
     np.testing.assert_allclose(f, expected, rtol=1e-12)
     # V_SmithGGXCorrelated at normal incidence is 1/4 (G2 = 1) for every roughness.
     np.testing.assert_allclose(ref.V_SmithGGXCorrelated(1.0, 1.0, np.array(ROUGHNESS)), 0.25)
+
+
+E_SS: tuple[str, str] = (
+    "test_brdf_e_ss.wgsl",
+    """\
+// a.x: NoV, a.y: perceptual roughness
+fn under_test(x: HarnessArgs) -> HarnessResult {
+    var s: Surface;
+    s.N = vec3f(0.0, 0.0, 1.0);
+    s.V = normalize(vec3f(sqrt(max(1.0 - x.a.x * x.a.x, 0.0)), 0.0, x.a.x));
+    s.perceptual_roughness = x.a.y;
+    let c = shading_context(s);
+    var r: HarnessResult;
+    r.a = vec4f(c.NoV, c.E_ss, dfg_lookup(x.a.x, x.a.y).xy);
+    return r;
+}
+""",
+)
+
+
+def test_e_ss_lookup_matches_bilinear_twin(shared, lut) -> None:
+    """shading_context's E_ss is the LUT's A + B, filtered bilinearly at (NoV, roughness) with
+    texel centres at (i + 0.5) / size and clamped at the edges, as E_ss_from_lut assumes (the
+    gltf-ms twins of every other test rely on it). 2e-4 allows GPUs that quantise filter
+    weights to 8 bits; lavapipe filters in float."""
+    NoV = f32(np.concatenate([np.linspace(0.0, 1.0, 67), [1e-4, 1e-3, 0.5 / 128, 127.5 / 128]]))
+    pr = f32(np.linspace(ref.MIN_PERCEPTUAL_ROUGHNESS, 1.0, 13))
+    NoV, pr = (g.ravel() for g in np.meshgrid(NoV, pr))
+    out = map_rows(
+        shared, SHADING_LIBRARY, E_SS, np.column_stack([NoV, pr]), scene=GpuScene(shared, Scene())
+    ).astype(np.float64)
+    np.testing.assert_allclose(out[:, 0], np.maximum(NoV, 1e-4), atol=1e-6)
+    dfg = ref.sample_bilinear(lut, NoV, pr)
+    np.testing.assert_allclose(out[:, 2:4], dfg[:, :2], atol=2e-4)
+    np.testing.assert_allclose(out[:, 1], ref.E_ss_from_lut(lut, out[:, 0], pr), atol=2e-4)
 
 
 # --- Properties -----------------------------------------------------------------------------
@@ -286,13 +325,13 @@ def directional_albedo(
 @pytest.mark.parametrize("pr", FURNACE_ROUGHNESS)
 def test_gltf_ms_white_furnace(shared, lut, pr: float) -> None:
     """Turquin 2019's point: with E_ss from the split-sum LUT, a white metal reflects all the
-    light at every roughness and view angle. 3 % covers the LUT's own error (1024 samples,
-    128^2 texels, float16), which another test bounds."""
+    light at every roughness and view angle. 2.5 % covers the LUT's own error (1024 samples,
+    128^2 texels, float16; 1.6 % seen here), which another engineer's test bounds."""
     for NoV in FURNACE_NOV:
         gpu = directional_albedo(shared, lut, "gltf-ms", NoV, pr, on_gpu=True)
         twin = directional_albedo(shared, lut, "gltf-ms", NoV, pr, on_gpu=False)
         assert abs(gpu - twin) < 1e-4 * twin
-        assert abs(gpu - 1.0) < 0.03, f"gltf-ms albedo {gpu:.4f} at NoV {NoV}, roughness {pr}"
+        assert abs(gpu - 1.0) < 0.025, f"gltf-ms albedo {gpu:.4f} at NoV {NoV}, roughness {pr}"
 
 
 # The directional albedo of a white metal without compensation (twin, 256x128 quadrature), as

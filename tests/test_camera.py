@@ -127,6 +127,7 @@ fn under_test(x: HarnessArgs) -> HarnessResult {
 )
 
 
+@pytest.mark.image
 def test_world_from_depth_matches_rasterised_position(shared) -> None:
     """A depth buffer and the surface AOVs of the same raster: world_from_depth(depth, uv) at
     each pixel centre recovers the interpolated world position. The bound is float32 depth

@@ -16,6 +16,8 @@ from froxel.scene.builtin import load_builtin
 from tests.reference import camera as ref_camera
 from tests.reference import tonemap as ref_tonemap
 
+pytestmark = pytest.mark.image
+
 SIZE = 192
 SPHERE_RADIUS = 0.4
 REC709 = np.array([0.2126, 0.7152, 0.0722])

@@ -41,6 +41,8 @@ from tests.harness import (
 )
 from tests.reference import lights as ref
 
+pytestmark = pytest.mark.image
+
 SIZE = (80, 64)
 # 1e-3 relative per pixel; pixels darker than FLOOR of the image's peak compare absolutely.
 RTOL = 1e-3
@@ -338,13 +340,20 @@ def test_alpha_mask_discards_below_cutoff(renderer) -> None:
 
 
 @pytest.mark.parametrize(
-    ("tangent_normal", "scale"),
-    [((0.5, 0.0, 0.866), 1.0), ((0.0, 0.6, 0.8), 1.0), ((-0.3, -0.4, 0.866), 0.5)],
+    ("tangent_normal", "scale", "mirrored"),
+    [
+        ((0.5, 0.0, 0.866), 1.0, False),
+        ((0.0, 0.6, 0.8), 1.0, False),
+        ((-0.3, -0.4, 0.866), 0.5, False),
+        ((0.5, 0.6, 0.624), 1.0, True),
+    ],
 )
-def test_normal_map_tilts_the_shading_normal(renderer, tangent_normal, scale) -> None:
+def test_normal_map_tilts_the_shading_normal(renderer, tangent_normal, scale, mirrored) -> None:
     """glTF 3.7.2.1 / 3.9.3: a tangent-space normal (+X along +u, +Y up in the image, i.e.
     towards -v) tilts the shading normal by the mesh's tangent frame. quad_xy's frame is
-    T = +X, B = +Y, N = +Z; the node rotates it by 30 degrees about Z."""
+    T = +X, B = +Y, N = +Z; the node rotates it by 30 degrees about Z. Mirrored (x scaled by
+    -1 first) the texture is mirrored with the mesh: T becomes -X while B stays +Y, which the
+    vertex stage gets by flipping the tangent's handedness."""
     renderer.brdf, renderer.diffuse = "gltf-ms", "lambert"
     n = np.asarray(tangent_normal, float)
     texel = np.round((n / np.linalg.norm(n) * 0.5 + 0.5) * 255).astype(np.uint8)
@@ -353,13 +362,34 @@ def test_normal_map_tilts_the_shading_normal(renderer, tangent_normal, scale) ->
     scene.textures.append(Texture(0))
     material = Material(normal_texture=TextureRef(0, scale=scale), metallic_factor=0.0)
     q = (0.0, 0.0, math.sin(math.radians(15)), math.cos(math.radians(15)))
-    add_mesh(scene, quad_xy(4.0, 4.0), material, trs(r=q))
+    mirror = np.diag([-1.0, 1.0, 1.0]) if mirrored else np.eye(3)
+    add_mesh(scene, quad_xy(4.0, 4.0), material, trs(r=q, s=np.diag(mirror)))
     add_light(scene, *FRONT_LIGHT)
     front = orthographic_view((0.0, 0.0, 4.0), (0.0, 0.0, 0.0), 1.0, up=(0.0, 1.0, 0.0))
     aov = renderer.render(scene, camera=front, aovs=True).aovs
     assert aov["coverage"].all()
     decoded = (texel / 255.0 * 2.0 - 1.0) * np.array([scale, scale, 1.0])
-    expected = quaternion_matrix(q) @ (decoded / np.linalg.norm(decoded))
+    expected = quaternion_matrix(q) @ mirror @ (decoded / np.linalg.norm(decoded))
     np.testing.assert_allclose(
         aov["normal"], np.broadcast_to(expected, aov["normal"].shape), atol=2e-6
     )
+
+
+def test_non_uniform_scale_transforms_normals_by_inverse_transpose(renderer) -> None:
+    """A unit sphere scaled to an ellipsoid (1.2, 0.6, 1): its normals are the inverse transpose
+    of the scale applied to the sphere's, i.e. proportional to (x / 1.44, y / 0.36, z) at a
+    surface point (x, y, z), not the scaled normals (which would be proportional to (x, y, z))."""
+    renderer.brdf, renderer.diffuse = "gltf-ms", "lambert"
+    scene = Scene()
+    add_mesh(scene, uv_sphere(1.0, 96, 48), Material(), trs(s=(1.2, 0.6, 1.0)))
+    add_light(scene, *FRONT_LIGHT)
+    front = orthographic_view((0.0, 0.0, 4.0), (0.0, 0.0, 0.0), 1.0, up=(0.0, 1.0, 0.0))
+    aov = renderer.render(scene, camera=front, aovs=True).aovs
+    inner = eroded(aov["coverage"], 2)
+    assert inner.sum() > 1500
+    P = aov["position"][inner]
+    analytic = P / np.array([1.44, 0.36, 1.0])
+    analytic /= np.linalg.norm(analytic, axis=-1, keepdims=True)
+    cos = np.sum(analytic * aov["normal"][inner], axis=-1)
+    # Interpolated vertex normals of a 96 x 48 tessellation stay within ~3 degrees here.
+    assert cos.min() > math.cos(math.radians(3.0)), math.degrees(math.acos(cos.min()))

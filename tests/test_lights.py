@@ -220,6 +220,7 @@ def render_lit_plane(
 WHITE_ROUGH = Material(base_color_factor=(1, 1, 1, 1), metallic_factor=0.0, roughness_factor=1.0)
 
 
+@pytest.mark.image
 def test_directional_light_on_white_plane(renderer, lut) -> None:
     """E lux straight onto a white dielectric, seen along the normal (orthographic, so every
     pixel has the same V): radiance is the twin's f E everywhere. The surface is almost
@@ -255,6 +256,7 @@ def test_directional_light_on_white_plane(renderer, lut) -> None:
     assert renderer.exposure == 0.0 and exposure_scale(0.0) == pytest.approx(1 / 1.2)
 
 
+@pytest.mark.image
 def test_oblique_directional_light(renderer, lut, artifacts) -> None:
     """Light 60 degrees off the normal: the cosine halves the irradiance; smooth coloured metal
     and rough dielectric halves of the view agree with the twin per pixel."""
@@ -290,6 +292,7 @@ PLANE_MATERIAL = Material(
 )
 
 
+@pytest.mark.image
 def test_point_light_inverse_square_and_range(renderer, lut, artifacts) -> None:
     """A 10 cd point light with range 3 at 1.5 m over a plane: every pixel's radiance is the
     twin's f E cos at that pixel's AOV position (1/d^2 times KHR's window), and the window
@@ -324,6 +327,7 @@ def test_point_light_inverse_square_and_range(renderer, lut, artifacts) -> None:
     assert NoL[lit].min() > 0
 
 
+@pytest.mark.image
 def test_spot_light_cone(renderer, lut, artifacts) -> None:
     """A spot pointing down: full intensity inside the inner cone, KHR's smooth squared falloff
     to the outer cone, nothing outside it; per pixel against the twin."""
@@ -379,6 +383,7 @@ def test_spot_light_cone(renderer, lut, artifacts) -> None:
     np.testing.assert_allclose(hdr[inside], as_point[inside], rtol=1e-3)
 
 
+@pytest.mark.image
 def test_light_without_range_is_inverse_square_within_cutoff(renderer, lut, artifacts) -> None:
     """A point light without range: froxel subtracts the cut-off so the light ends at
     influence_radius = sqrt(I max(color) / cutoff) (10 m here, with a cut-off raised to 0.02 lux

@@ -144,6 +144,7 @@ def cell_interiors() -> tuple[np.ndarray, np.ndarray]:
     return np.where(inside, index, -1), outside
 
 
+@pytest.mark.image
 @pytest.mark.parametrize(
     ("tonemap", "ev"), [("none", 0.0), ("aces", 0.0), ("aces", 1.0), ("neutral", -1.5)]
 )
@@ -172,6 +173,7 @@ def test_tonemap_pass_image_within_one_lsb(renderer, ramp_scene, tonemap: str, e
     assert expected.min() <= 8 and expected.max() >= 250
 
 
+@pytest.mark.image
 def test_radiance_target_holds_pre_exposed_radiance(renderer, ramp_scene) -> None:
     """The HDR target stores radiance x exposure_scale(EV); frame.hdr divides it back."""
     renderer.exposure = 2.0
