@@ -274,9 +274,10 @@ def assert_images_close(
         write_png(artifacts / f"{name}-{suffix}.png", np.clip(img * 255 + 0.5, 0, 255))
     write_png(artifacts / f"{name}-diff.png", np.clip(diff_img * 255 + 0.5, 0, 255))
     worst = np.unravel_index(np.argmax(np.where(mask, err, -1)), err.shape)
+    x, y = int(worst[1]), int(worst[0])
     raise AssertionError(
         f"{name}: {int(bad.sum())} of {int(mask.sum())} pixels differ by more than {rtol:g} "
-        f"(worst {float(err[worst]):.3g} at pixel {worst[::-1]}: actual "
+        f"(worst {float(err[worst]):.3g} at pixel x={x} y={y}: actual "
         f"{np.asarray(actual)[worst]}, expected {np.asarray(expected)[worst]}); "
         f"diff images in {artifacts}"
     )

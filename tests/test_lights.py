@@ -115,9 +115,10 @@ def test_sample_light_matches_twin(shared) -> None:
             continue
         d2 = np.sum((twin.position - P) ** 2, axis=1)
         att = ref.distance_attenuation(d2, twin.range, twin.influence_radius)
-        # The window 1 - (d / range)^4 cancels in f32 near the range: absolute error there is
-        # ~1e-7 of the unwindowed 1/d^2.
-        np.testing.assert_allclose(out[:, 3], att, rtol=2e-5, atol=0.0 + 0.0, err_msg="att")
+        # The window 1 - (d / range)^4 (and 1/d^2 - 1/R^2) cancels in f32 near the range:
+        # allow 1e-6 of the unwindowed 1/d^2 on top of the relative error.
+        att_err = np.abs(out[:, 3] - att)
+        assert np.all(att_err <= 2e-5 * att + 1e-6 / d2), f"distance_attenuation of light {index}"
         cos_gap = math.cos(twin.inner_cone_angle) - math.cos(twin.outer_cone_angle)
         spot_scale = 1.0 / max(cos_gap, 0.001)
         # t = cd * scale + offset: f32 cancellation of ~1e-7 * scale in t.
@@ -252,14 +253,15 @@ def test_directional_light_on_white_plane(renderer, lut) -> None:
     np.testing.assert_allclose(frame.hdr, twin, rtol=1e-5)
     # Against the Lambertian E / pi: the stated 3 % of the dielectric Fresnel, no more.
     assert np.all(np.abs(frame.hdr / (E / math.pi) - 1.0) < 0.031)
-    # frame.hdr is scene-referred: the pre-exposed target divided by exposure_scale(0) = 1/1.2.
+    # The target held radiance x exposure_scale(0) = 1 / 1.2; frame.hdr matching the twin shows
+    # it was divided back (scene-referred radiance).
     assert renderer.exposure == 0.0 and exposure_scale(0.0) == pytest.approx(1 / 1.2)
 
 
 @pytest.mark.image
 def test_oblique_directional_light(renderer, lut, artifacts) -> None:
-    """Light 60 degrees off the normal: the cosine halves the irradiance; smooth coloured metal
-    and rough dielectric halves of the view agree with the twin per pixel."""
+    """Light 60 degrees off the normal (the cosine halves the irradiance) on a rough dielectric
+    and on a coloured metal of roughness 0.4: per pixel equal to the twin."""
     light = (
         Light(LightType.DIRECTIONAL, color=(1.0, 0.9, 0.7), intensity=3.0),
         light_matrix((0, 0, 0), (math.sin(math.pi / 3), -math.cos(math.pi / 3), 0.0)),
@@ -317,7 +319,8 @@ def test_point_light_inverse_square_and_range(renderer, lut, artifacts) -> None:
     d = np.linalg.norm(aov["position"] - light[1][:3, 3], axis=-1)
     assert (d > 3.001).sum() > 100, "the test plane must extend past the light's range"
     assert np.all(hdr[d > 3.0 + 1e-4] == 0.0) and np.all(hdr[d < 3.0 - 1e-4].max(-1) > 0.0)
-    # Inverse square: E d^2 / NoL is the window alone, 1 - (d / range)^4, at every lit pixel.
+    # The twin's illuminance is the inverse square times KHR's window and nothing else, so the
+    # match above is a match to I / d^2 (1 - (d / range)^4) at every lit pixel.
     NoL = (light[1][1, 3] - aov["position"][..., 1]) / d
     E_twin = ref.sample_light(ref.PunctualLight.from_scene(*light), aov["position"])[1]
     lit = d < 2.9
