@@ -10,9 +10,13 @@ import numpy as np
 import pytest
 
 from froxel.gpu.layouts import (
+    CLUSTER_BOUNDS,
+    COLUMN_PLANES,
     FRAME,
     GENERATED_WGSL,
     LIGHT,
+    LIGHT_BOUNDS,
+    LIGHT_GRID,
     MATERIAL,
     OBJECT,
     STRUCTS,
@@ -155,6 +159,14 @@ ROUND_TRIP: tuple[str, str] = (
 @group(1) @binding(8) var<uniform> frame_in: FrameUniforms;
 @group(1) @binding(9) var<storage, read_write> frame_out: array<FrameUniforms>;
 @group(1) @binding(10) var<storage, read_write> matrix_out: array<vec4f>;
+@group(1) @binding(11) var<storage, read> bounds_in: array<LightBounds>;
+@group(1) @binding(12) var<storage, read_write> bounds_out: array<LightBounds>;
+@group(1) @binding(13) var<storage, read> cluster_in: array<ClusterBounds>;
+@group(1) @binding(14) var<storage, read_write> cluster_out: array<ClusterBounds>;
+@group(1) @binding(15) var<storage, read> planes_in: array<ColumnPlanes>;
+@group(1) @binding(16) var<storage, read_write> planes_out: array<ColumnPlanes>;
+@group(1) @binding(17) var<storage, read> grid_in: array<LightGrid>;
+@group(1) @binding(18) var<storage, read_write> grid_out: array<LightGrid>;
 
 @compute @workgroup_size(1)
 fn round_trip(@builtin(global_invocation_id) id: vec3u) {
@@ -211,6 +223,33 @@ fn round_trip(@builtin(global_invocation_id) id: vec3u) {
         tricky_out[i].inner[k].w = tricky_in[i].inner[k].w;
     }
     tricky_out[i].z = tricky_in[i].z;
+
+    bounds_out[i].center_vs = bounds_in[i].center_vs;
+    bounds_out[i].radius = bounds_in[i].radius;
+    bounds_out[i].axis_vs = bounds_in[i].axis_vs;
+    bounds_out[i].is_spot = bounds_in[i].is_spot;
+    bounds_out[i].cos_outer = bounds_in[i].cos_outer;
+    bounds_out[i].sin_outer = bounds_in[i].sin_outer;
+    bounds_out[i]._pad0 = bounds_in[i]._pad0;
+    bounds_out[i]._pad1 = bounds_in[i]._pad1;
+
+    cluster_out[i].min_vs = cluster_in[i].min_vs;
+    cluster_out[i]._pad0 = cluster_in[i]._pad0;
+    cluster_out[i].max_vs = cluster_in[i].max_vs;
+    cluster_out[i]._pad1 = cluster_in[i]._pad1;
+
+    for (var k = 0u; k < 4u; k++) {
+        planes_out[i].planes[k] = planes_in[i].planes[k];
+    }
+
+    grid_out[i].dims = grid_in[i].dims;
+    grid_out[i].tile_size = grid_in[i].tile_size;
+    grid_out[i].slice_scale = grid_in[i].slice_scale;
+    grid_out[i].slice_bias = grid_in[i].slice_bias;
+    grid_out[i].depth_near = grid_in[i].depth_near;
+    grid_out[i].depth_far = grid_in[i].depth_far;
+    grid_out[i].capacity = grid_in[i].capacity;
+    grid_out[i].first_local = grid_in[i].first_local;
 
     if (i == 0u) {
         frame_out[0].view = frame_in.view;
@@ -291,6 +330,10 @@ def test_gpu_round_trip_of_every_field(shared) -> None:
         "ObjectData",
         "TextureTransform",
         "MaterialParams",
+        "LightBounds",
+        "ClusterBounds",
+        "ColumnPlanes",
+        "LightGrid",
     }
     # Every field of every struct appears in the kernel (TextureTransform through uv[t]).
     kernel = ROUND_TRIP[1]
@@ -299,6 +342,10 @@ def test_gpu_round_trip_of_every_field(shared) -> None:
         (OBJECT, "object"),
         (MATERIAL, "material"),
         (TRICKY, "tricky"),
+        (LIGHT_BOUNDS, "bounds"),
+        (CLUSTER_BOUNDS, "cluster"),
+        (COLUMN_PLANES, "planes"),
+        (LIGHT_GRID, "grid"),
     ):
         for f in struct.fields:
             assert f"{prefix}_out[i].{f.name}" in kernel, (struct.name, f.name)
@@ -310,7 +357,16 @@ def test_gpu_round_trip_of_every_field(shared) -> None:
     rng = np.random.default_rng(11)
     n = 3
     inputs, masks = {}, {}
-    for binding, struct in ((0, LIGHT), (2, OBJECT), (4, MATERIAL), (6, TRICKY)):
+    for binding, struct in (
+        (0, LIGHT),
+        (2, OBJECT),
+        (4, MATERIAL),
+        (6, TRICKY),
+        (11, LIGHT_BOUNDS),
+        (13, CLUSTER_BOUNDS),
+        (15, COLUMN_PLANES),
+        (17, LIGHT_GRID),
+    ):
         inputs[binding], masks[binding + 1] = random_records(struct, n, rng)
     frame, frame_mask = random_records(FRAME, 1, rng)
     masks[9] = frame_mask

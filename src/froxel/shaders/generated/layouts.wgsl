@@ -12,6 +12,14 @@ const LIGHT_SPOT: u32 = 2u;
 const ALPHA_OPAQUE: u32 = 0u;
 const ALPHA_MASK: u32 = 1u;
 const ALPHA_BLEND: u32 = 2u;
+const CULL_STAT_TOTAL: u32 = 0u;
+const CULL_STAT_MAX: u32 = 1u;
+const CULL_STAT_OVERFLOW: u32 = 2u;
+const CULL_STAT_CELLS: u32 = 3u;
+const CULL_STAT_COUNT: u32 = 4u;
+const TILE_SIZE: u32 = 16u;
+const CULL_WORKGROUP: u32 = 64u;
+const SCAN_WORKGROUP: u32 = 256u;
 
 // Per-view constants, bound at group 0 binding 0 by every pass.
 struct FrameUniforms {
@@ -80,3 +88,39 @@ struct MaterialParams {
     _pad1: u32,  // @60
     uv: array<TextureTransform, 5>,  // @64
 }  // 224 bytes
+
+// A local light as the culling kernels see it, made per frame by light_setup.
+struct LightBounds {
+    center_vs: vec3f,  // @0 view-space position
+    radius: f32,  // @12 influence radius; 0 = culled everywhere
+    axis_vs: vec3f,  // @16 view-space spot direction
+    is_spot: u32,  // @28
+    cos_outer: f32,  // @32
+    sin_outer: f32,  // @36
+    _pad0: f32,  // @40
+    _pad1: f32,  // @44
+}  // 48 bytes
+
+struct ClusterBounds {
+    min_vs: vec3f,  // @0 view-space AABB of the cluster
+    _pad0: f32,  // @12
+    max_vs: vec3f,  // @16
+    _pad1: f32,  // @28
+}  // 32 bytes
+
+// The four side planes of one screen tile's frustum (shared by its depth slices).
+struct ColumnPlanes {
+    planes: array<vec4f, 4>,  // @0 view-space side planes (n.xyz, d), normals inward
+}  // 64 bytes
+
+// A screen-space grid of light lists: tiles (one slice) or froxel clusters.
+struct LightGrid {
+    dims: vec4u,  // @0 cells in x, y, z (depth slices), and x * y * z
+    tile_size: vec2f,  // @16 pixels per cell in x and y
+    slice_scale: f32,  // @24 slice = log(view depth) * scale + bias
+    slice_bias: f32,  // @28
+    depth_near: f32,  // @32 view depth where slice 0 starts
+    depth_far: f32,  // @36 view depth where the last slice starts to extend to inf
+    capacity: u32,  // @40 length of the light index list
+    first_local: u32,  // @44 index of the first point/spot light
+}  // 48 bytes
