@@ -101,6 +101,7 @@ class Renderer:
         hdr_format: str = "rgba16float",
         default_light: DefaultLight = "auto",
         light_cutoff: float = 1e-4,
+        light_list_capacity: int = 1 << 16,
         gpu: GpuContext | None = None,
     ) -> None:
         self.gpu = gpu or get_context()
@@ -118,7 +119,9 @@ class Renderer:
         self._graphs: dict[tuple[Any, ...], RenderGraph] = {}
         self._gpu_scene: GpuScene | None = None
         self._frame_index = 0
-        self._light_capacity = 1 << 16
+        # Entries of the tile/cluster light lists; grows (and the frame is redrawn) whenever a
+        # frame needs more.
+        self.light_list_capacity = light_list_capacity
         self._validate()
 
     def _validate(self) -> None:
@@ -209,14 +212,14 @@ class Renderer:
         local = gscene.light_count - gscene.directional_count
         while True:
             view = View(
-                w, h, light_slots=_pow2(max(local, 64)), light_capacity=self._light_capacity
+                w, h, light_slots=_pow2(max(local, 64)), light_capacity=self.light_list_capacity
             )
             compiled = graph.compile(self.gpu.device, view, self.shared)
             times, cpu_ms = self._encode_and_submit(gscene, graph, compiled, cam, uniforms)
             stats = _read_cull_stats(self.gpu.device, compiled)
             # Light lists too short for this frame: grow them and draw it again.
             if stats and stats["overflow"] > 0:
-                self._light_capacity = _pow2(stats["total"])
+                self.light_list_capacity = _pow2(stats["total"])
                 continue
             break
         return DrawnFrame(
@@ -250,7 +253,7 @@ class Renderer:
             radiance = read_texture(device, drawn.texture("radiance")).astype(np.float32)
             frame.hdr = radiance[..., :3] / drawn.exposure
         if aovs:
-            frame.aovs = _read_aovs(device, drawn.compiled)
+            frame.aovs = read_aovs(device, drawn.compiled)
         if debug:
             frame.debug = {
                 name: read_texture(device, drawn.texture(name))
@@ -307,7 +310,7 @@ def _read_cull_stats(device: Any, compiled: CompiledGraph) -> dict[str, int]:
     }
 
 
-def _read_aovs(device: Any, compiled: CompiledGraph) -> dict[str, np.ndarray]:
+def read_aovs(device: Any, compiled: CompiledGraph) -> dict[str, np.ndarray]:
     pd = read_texture(device, compiled.output("position_depth"))
     normal = read_texture(device, compiled.output("normal"))
     base = read_texture(device, compiled.output("base_color"))
