@@ -104,7 +104,13 @@ def cmd_render(args: argparse.Namespace) -> int:
     renderer = _renderer(args)
     assert isinstance(renderer, Renderer)
     want_aovs = args.aov_dir is not None
-    frame = renderer.render(scene, camera=args.camera, hdr=args.hdr_out is not None, aovs=want_aovs)
+    frame = renderer.render(
+        scene,
+        camera=args.camera,
+        hdr=args.hdr_out is not None,
+        aovs=want_aovs,
+        debug=args.debug_views is not None,
+    )
     out = write_png(args.output, frame.image[..., :3])
     print(f"wrote {out} ({frame.image.shape[1]}x{frame.image.shape[0]})")
     if args.hdr_out is not None:
@@ -115,6 +121,17 @@ def cmd_render(args: argparse.Namespace) -> int:
 
         for path in write_aovs(Path(args.aov_dir), frame.aovs):
             print(f"wrote {path}")
+    if args.debug_views is not None:
+        from froxel.app.aov import write_debug_views
+
+        written = write_debug_views(Path(args.debug_views), frame.debug)
+        if not written:
+            print(f"{args.technique} has no G-buffer or light lists to show")
+        for path in written:
+            print(f"wrote {path}")
+        if "light_count" in frame.debug:
+            peak = int(frame.debug["light_count"].max())
+            print(f"light_count.png: black = 0 lights, red = {peak} lights per pixel")
     return 0
 
 
@@ -206,6 +223,13 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="also write depth, position, normal, base_color, metallic, "
         "roughness, occlusion as .npy plus PNG previews",
+    )
+    render.add_argument(
+        "--debug-views",
+        metavar="DIR",
+        default=None,
+        help="also write the technique's G-buffer layers (deferred techniques) and "
+        "light-count heat map (tiled/clustered) as PNGs",
     )
 
     from froxel.render.techniques import TECHNIQUES
