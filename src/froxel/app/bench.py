@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from froxel.render.renderer import Renderer
+from froxel.render.renderer import DrawnFrame, Renderer
 from froxel.render.techniques import TECHNIQUES
 from froxel.scene.builtin import load_builtin
 from froxel.scene.types import Scene
@@ -28,6 +28,7 @@ from froxel.scene.types import Scene
 GEOMETRY_PASSES = frozenset({"gbuffer", "depth_prepass"})
 POST_PASSES = frozenset({"tonemap", "surface_aov", "background"})
 GBUFFER_PASSES = frozenset({"gbuffer"})
+BATCH = 8  # frames in flight between waits (the timer's ring must hold them)
 
 
 @dataclass
@@ -105,37 +106,51 @@ def run_bench(
             lc: list[float] = []
             cpu: list[float] = []
             per_pass: dict[str, list[float]] = {}
-            drawn = None
             started = time.perf_counter()
-            warm = 0
-            for i in range(warmup + frames):
-                elapsed = time.perf_counter() - started
-                if i < warmup and warm >= 1 and elapsed > max_seconds / 4:
-                    continue  # warm-up cut short: a slow combination
-                if i >= warmup and len(gpu_totals) >= 3 and elapsed > max_seconds:
-                    bar.update(warmup + frames - i)
-                    break
-                t = i / 60.0
-                if animate and scene.animate is not None:
-                    scene.animate(t)
-                drawn = renderer.draw(scene, time_s=t, update_lights=animate or i == 0)
+            done = 0
+            # Warm-up frames wait for the GPU one by one (they also grow the light lists).
+            # Measured frames go in batches that keep the GPU busy so its clocks stay up: an
+            # idle gap after every frame lets the driver fall back to idle clocks.
+            drawn = None
+            for i in range(warmup):
+                if i >= 1 and time.perf_counter() - started > max_seconds / 4:
+                    break  # warm-up cut short: a slow combination
+                drawn = renderer.draw(scene, time_s=i / 60.0, update_lights=animate or i == 0)
+                done += 1
                 bar.update()
-                if i < warmup:
-                    warm += 1
-                    continue
-                times = drawn.gpu_times_ms if has_timestamps else {"frame": drawn.cpu_time_ms}
-                gpu_totals.append(sum(times.values()))
-                lc.append(_lighting_culling(times))
-                cpu.append(drawn.cpu_encode_ms)
-                for k, v in times.items():
-                    per_pass.setdefault(k, []).append(v)
+            while len(gpu_totals) < frames:
+                if len(gpu_totals) >= 3 and time.perf_counter() - started > max_seconds:
+                    break
+                batch: list[DrawnFrame] = []
+                for _ in range(min(BATCH, frames - len(gpu_totals) - len(batch))):
+                    t = (warmup + len(gpu_totals) + len(batch)) / 60.0
+                    if animate and scene.animate is not None:
+                        scene.animate(t)
+                    batch.append(
+                        renderer.draw(
+                            scene, time_s=t, update_lights=animate, sync=not has_timestamps
+                        )
+                    )
+                for drawn in batch:
+                    renderer.collect(drawn)
+                    if drawn.cull_stats.get("overflow"):  # moving lights outgrew the lists
+                        renderer.light_list_capacity = 1 << drawn.cull_stats["total"].bit_length()
+                    times = drawn.gpu_times_ms if has_timestamps else {"frame": drawn.cpu_time_ms}
+                    gpu_totals.append(sum(times.values()))
+                    lc.append(_lighting_culling(times))
+                    cpu.append(drawn.cpu_encode_ms)
+                    for k, v in times.items():
+                        per_pass.setdefault(k, []).append(v)
+                done += len(batch)
+                bar.update(len(batch))
+            bar.update(warmup + frames - done)
             assert drawn is not None
             gbuffer = sum(drawn.compiled.bytes_written_by(p) for p in GBUFFER_PASSES)
             results.append(
                 BenchResult(
                     technique=technique,
                     lights=n,
-                    frames=frames,
+                    frames=len(gpu_totals),
                     gpu_total_ms=Stat.of(gpu_totals),
                     lighting_culling_ms=Stat.of(lc),
                     cpu_encode_ms=Stat.of(cpu),

@@ -269,7 +269,11 @@ class Viewer:
         self.context.configure(device=self.gpu.device, format=surface_format)
         self.presenter = Presenter(renderer.shared, surface_format)
         self.debug_runner = DebugViewRunner(renderer.shared)
-        self.timer = GpuTimer(self.gpu.device, capacity=4) if self.gpu.has_timestamps else None
+        self.timer = (
+            GpuTimer(self.gpu.device, passes_per_frame=4, ring=1)
+            if self.gpu.has_timestamps
+            else None
+        )
         self.stats = FrameStats()
         self.debug_view: str | None = None
         self.frames_drawn = 0

@@ -60,6 +60,7 @@ class DrawnFrame:
     cpu_encode_ms: float  # encoding and submitting the command buffer
     cull_stats: dict[str, int]  # light-list totals of culled techniques (else empty)
     cpu_time_ms: float  # the whole draw() call, waiting for the GPU included
+    timer_ticket: int | None = None
 
     def texture(self, name: str) -> Any:
         return self.compiled.output(name)
@@ -192,10 +193,13 @@ class Renderer:
         debug: bool = False,
         time_s: float = 0.0,
         update_lights: bool = True,
+        sync: bool = True,
     ) -> DrawnFrame:
         """Encode and submit one frame without reading pixels back (viewers present
         ``drawn.texture("ldr")`` themselves). ``update_lights`` False keeps the lights of the
-        previous frame of this scene (benchmarks of static lights)."""
+        previous frame of this scene (benchmarks of static lights). With ``sync`` False the
+        call returns without waiting for the GPU; :meth:`collect` reads the frame's timings
+        later (light lists are then not grown for that frame)."""
         self._validate()
         t0 = time.perf_counter()
         cam = self.camera_for(scene, camera)
@@ -215,16 +219,25 @@ class Renderer:
                 w, h, light_slots=_pow2(max(local, 64)), light_capacity=self.light_list_capacity
             )
             compiled = graph.compile(self.gpu.device, view, self.shared)
-            times, cpu_ms = self._encode_and_submit(gscene, graph, compiled, cam, uniforms)
-            stats = _read_cull_stats(self.gpu.device, compiled)
+            ticket, cpu_ms = self._encode_and_submit(gscene, graph, compiled, cam, uniforms)
+            drawn = DrawnFrame(compiled, cam, exposure, {}, cpu_ms, {}, 0.0, ticket)
+            if not sync:
+                return drawn
+            self.collect(drawn)
             # Light lists too short for this frame: grow them and draw it again.
-            if stats and stats["overflow"] > 0:
-                self.light_list_capacity = _pow2(stats["total"])
+            if drawn.cull_stats and drawn.cull_stats["overflow"] > 0:
+                self.light_list_capacity = _pow2(drawn.cull_stats["total"])
                 continue
-            break
-        return DrawnFrame(
-            compiled, cam, exposure, times, cpu_ms, stats, (time.perf_counter() - t0) * 1e3
-        )
+            drawn.cpu_time_ms = (time.perf_counter() - t0) * 1e3
+            return drawn
+
+    def collect(self, drawn: DrawnFrame) -> DrawnFrame:
+        """Wait for a frame drawn with ``sync=False`` and fill in its GPU timings and light-list
+        statistics. Frames must be collected before ``timer.ring`` newer ones are drawn."""
+        if self.timer is not None and drawn.timer_ticket is not None:
+            drawn.gpu_times_ms = self.timer.read(drawn.timer_ticket)
+        drawn.cull_stats = _read_cull_stats(self.gpu.device, drawn.compiled)
+        return drawn
 
     def render(
         self,
@@ -269,9 +282,9 @@ class Renderer:
         compiled: CompiledGraph,
         camera: CameraView,
         uniforms: np.ndarray,
-    ) -> tuple[dict[str, float], float]:
-        """Encode the graph and submit it; returns GPU ms per node (timestamps, read back
-        after the GPU finishes) and the CPU ms spent encoding and submitting."""
+    ) -> tuple[int | None, float]:
+        """Encode the graph and submit it; returns the frame's timer ticket and the CPU ms spent
+        encoding and submitting."""
         t0 = time.perf_counter()
         device = self.gpu.device
         encoder = device.create_command_encoder(label=f"frame {self._frame_index}")
@@ -285,15 +298,14 @@ class Renderer:
             camera=camera,
             frame=uniforms,
         )
-        if self.timer is not None:
-            self.timer.begin_frame()
+        ticket = self.timer.begin_frame() if self.timer is not None else None
         graph.execute(ctx, compiled)
         if self.timer is not None:
             self.timer.resolve(encoder)
         device.queue.submit([encoder.finish()])
         cpu_ms = (time.perf_counter() - t0) * 1e3
         self._frame_index += 1
-        return (self.timer.read() if self.timer is not None else {}), cpu_ms
+        return ticket, cpu_ms
 
 
 def _pow2(n: int) -> int:
