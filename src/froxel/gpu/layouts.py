@@ -148,7 +148,6 @@ CONSTANTS: dict[str, int] = {
     # Workgroup sizes shared by kernels and their dispatch code.
     "TILE_SIZE": 16,
     "CULL_WORKGROUP": 64,
-    "SCAN_WORKGROUP": 256,
 }
 
 # --- Schemas --------------------------------------------------------------------------------

@@ -2,6 +2,9 @@
 // sums a contiguous chunk, then the chunk sums are scanned in shared memory). Counts are set
 // back to 0 for the write pass, which counts them up again while placing lights.
 
+// As many lanes as the device allows in one workgroup (one workgroup scans every cell).
+override SCAN_WORKGROUP: u32 = 256u;
+
 var<workgroup> chunk_sums: array<u32, SCAN_WORKGROUP>;
 
 @compute @workgroup_size(SCAN_WORKGROUP)

@@ -56,8 +56,15 @@ class LightCullPass(Pass):
             self.layout,
             {"WRITE_LISTS": False},
         )
+        # One workgroup scans every cell: give it as many lanes as the device allows.
+        lanes = min(1024, shared.gpu.limits.get("max-compute-invocations-per-workgroup", 256))
         self.scan = ComputeKernel(
-            shared, "light list scan", [*lists, "scan.wgsl"], "cs_scan", self.layout
+            shared,
+            "light list scan",
+            [*lists, "scan.wgsl"],
+            "cs_scan",
+            self.layout,
+            {"SCAN_WORKGROUP": lanes},
         )
         self.write = ComputeKernel(
             shared, "light cull (write)", lists, "cs_light_cull", self.layout, {"WRITE_LISTS": True}

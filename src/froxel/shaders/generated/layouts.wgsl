@@ -19,7 +19,6 @@ const CULL_STAT_CELLS: u32 = 3u;
 const CULL_STAT_COUNT: u32 = 4u;
 const TILE_SIZE: u32 = 16u;
 const CULL_WORKGROUP: u32 = 64u;
-const SCAN_WORKGROUP: u32 = 256u;
 
 // Per-view constants, bound at group 0 binding 0 by every pass.
 struct FrameUniforms {
