@@ -100,6 +100,9 @@ def run_bench(
     )
     for n in light_counts:
         scene = bench_scene(scene_spec, n)
+        # Resolved once: finding the camera walks every node (tens of thousands of light nodes
+        # here), CPU work that would otherwise starve the GPU between frames.
+        camera = renderer.camera_for(scene, None)
         for technique in techniques:
             renderer.technique = technique
             gpu_totals: list[float] = []
@@ -115,7 +118,9 @@ def run_bench(
             for i in range(warmup):
                 if i >= 1 and time.perf_counter() - started > max_seconds / 4:
                     break  # warm-up cut short: a slow combination
-                drawn = renderer.draw(scene, time_s=i / 60.0, update_lights=animate or i == 0)
+                drawn = renderer.draw(
+                    scene, camera=camera, time_s=i / 60.0, update_lights=animate or i == 0
+                )
                 done += 1
                 bar.update()
             while len(gpu_totals) < frames:
@@ -138,7 +143,7 @@ def run_bench(
                     times = drawn.gpu_times_ms if has_timestamps else {"frame": drawn.cpu_time_ms}
                     gpu_totals.append(sum(times.values()))
                     lc.append(_lighting_culling(times))
-                    cpu.append(drawn.cpu_encode_ms)
+                    cpu.append(drawn.cpu_time_ms)
                     for k, v in times.items():
                         per_pass.setdefault(k, []).append(v)
                 done += len(batch)

@@ -59,7 +59,7 @@ class DrawnFrame:
     gpu_times_ms: dict[str, float]
     cpu_encode_ms: float  # encoding and submitting the command buffer
     cull_stats: dict[str, int]  # light-list totals of culled techniques (else empty)
-    cpu_time_ms: float  # the whole draw() call, waiting for the GPU included
+    cpu_time_ms: float  # the whole draw() call (waiting for the GPU included when sync)
     timer_ticket: int | None = None
 
     def texture(self, name: str) -> Any:
@@ -220,7 +220,9 @@ class Renderer:
             )
             compiled = graph.compile(self.gpu.device, view, self.shared)
             ticket, cpu_ms = self._encode_and_submit(gscene, graph, compiled, cam, uniforms)
-            drawn = DrawnFrame(compiled, cam, exposure, {}, cpu_ms, {}, 0.0, ticket)
+            drawn = DrawnFrame(
+                compiled, cam, exposure, {}, cpu_ms, {}, (time.perf_counter() - t0) * 1e3, ticket
+            )
             if not sync:
                 return drawn
             self.collect(drawn)
