@@ -46,6 +46,12 @@ class UnsupportedError(AssetError):
     """A valid asset that needs a feature froxel does not have (a required extension, say)."""
 
 
+class AssetWarning(UserWarning):
+    """An asset was loaded with a repair or with a feature ignored (an unsupported optional
+    extension, a non-finite normal regenerated, a factor clamped); the message names the file
+    and the JSON pointer."""
+
+
 class GpuError(FroxelError):
     """The GPU refused or lost work: validation, out of memory, device lost, no adapter."""
 

@@ -1,0 +1,100 @@
+"""PNG and JPEG decoding for untrusted assets, with Pillow, inside resource limits.
+
+The image's declared size is read from its header (Pillow opens lazily) and checked against the
+limits before any pixel is decoded, so a decompression bomb (a small file claiming a huge image)
+is refused unread. Pillow's own global bomb check (``Image.MAX_IMAGE_PIXELS``) is left alone;
+ours replaces it for these calls.
+"""
+
+from __future__ import annotations
+
+import io
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from froxel.errors import AssetError
+from froxel.scene.limits import DEFAULT_LIMITS, Limits
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+JPEG_SIGNATURE = b"\xff\xd8\xff"
+MIME_TYPES = {"image/png": "PNG", "image/jpeg": "JPEG"}
+
+
+def sniff_format(data: bytes | memoryview) -> str | None:
+    """``"PNG"`` or ``"JPEG"`` from the file's signature, else None."""
+    head = bytes(data[:8])
+    if head.startswith(PNG_SIGNATURE):
+        return "PNG"
+    if head.startswith(JPEG_SIGNATURE):
+        return "JPEG"
+    return None
+
+
+def decode_image(
+    data: bytes | memoryview,
+    *,
+    limits: Limits = DEFAULT_LIMITS,
+    path: str | Path | None = None,
+    pointer: str | None = None,
+) -> np.ndarray:
+    """Decodes a PNG or JPEG to (H, W, 4) uint8 RGBA, row 0 at the top.
+
+    Colour-space data (ICC profiles, gamma chunks) is ignored, as glTF requires; 16-bit
+    channels keep their high byte. Raises AssetError naming ``path`` and ``pointer`` when the
+    data is not PNG/JPEG, claims a size beyond ``limits``, or does not decode.
+    """
+    from PIL import Image
+
+    def fail(message: str) -> AssetError:
+        return AssetError(message, path=path, pointer=pointer)
+
+    kind = sniff_format(data)
+    if kind is None:
+        raise fail("image is neither PNG nor JPEG (bad signature)")
+    try:
+        with warnings.catch_warnings():
+            # Our limits below replace Pillow's global decompression-bomb warning.
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            img = Image.open(io.BytesIO(bytes(data)), formats=[kind])
+    except Image.DecompressionBombError as exc:
+        raise fail(f"image declares too many pixels: {exc}") from None
+    except Exception as exc:  # Pillow raises assorted types on malformed headers
+        raise fail(f"unreadable {kind} header: {exc}") from None
+    with img:
+        width, height = img.size
+        if width < 1 or height < 1:
+            raise fail(f"image has no pixels ({width}x{height})")
+        if max(width, height) > limits.max_image_dimension:
+            raise fail(
+                f"image is {width}x{height}; the limit is {limits.max_image_dimension} "
+                "pixels a side (Limits.max_image_dimension)"
+            )
+        if width * height > limits.max_image_pixels:
+            raise fail(
+                f"image is {width}x{height} = {width * height} pixels; the limit is "
+                f"{limits.max_image_pixels} (Limits.max_image_pixels)"
+            )
+        try:
+            img.load()
+            pixels = _rgba8(img)
+        except Exception as exc:  # truncated or corrupt data: OSError, ValueError, SyntaxError...
+            raise fail(f"corrupt {kind} data: {exc}") from None
+    if pixels.shape != (height, width, 4):
+        raise fail(f"decoded image has shape {pixels.shape}, expected ({height}, {width}, 4)")
+    return pixels
+
+
+def _rgba8(img: object) -> np.ndarray:
+    """Pillow image -> contiguous (H, W, 4) uint8. 16-bit grey (modes "I;16*", "I") keeps its
+    high byte, since Pillow's RGBA conversion would clip it; every other mode goes through
+    Pillow's own conversion."""
+    from PIL import Image
+
+    assert isinstance(img, Image.Image)
+    if img.mode.startswith("I"):
+        grey = (np.clip(np.asarray(img).astype(np.int64), 0, 65535) >> 8).astype(np.uint8)
+        alpha = np.full_like(grey, 255)
+        return np.ascontiguousarray(np.stack([grey, grey, grey, alpha], axis=-1))
+    return np.ascontiguousarray(np.asarray(img.convert("RGBA"), dtype=np.uint8))
