@@ -433,9 +433,12 @@ def _check_depth(ctx: LoadContext, root: Any) -> None:
 
 
 # --- files, URIs, buffers -------------------------------------------------------------------
-def read_regular_file(ctx: LoadContext, path: Path, max_bytes: int, pointer: str | None) -> bytes:
-    """The bytes of a regular file of at most ``max_bytes``. Opened non-blocking and checked
-    with fstat, so a FIFO or device named by a hostile URI can neither hang nor stream forever."""
+def read_regular_file(
+    ctx: LoadContext, path: Path, max_bytes: int, pointer: str | None, *, prefix: bool = False
+) -> bytes:
+    """The bytes of a regular file of at most ``max_bytes`` (with ``prefix``, a longer file
+    gives its first ``max_bytes``). Opened non-blocking and checked with fstat, so a FIFO or a
+    device named by a hostile URI can neither hang the loader nor stream forever."""
     flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0)
     try:
         fd = os.open(path, flags)
@@ -445,9 +448,10 @@ def read_regular_file(ctx: LoadContext, path: Path, max_bytes: int, pointer: str
         info = os.fstat(fd)
         if not stat.S_ISREG(info.st_mode):
             raise ctx.error(f"{path} is not a regular file", pointer)
-        if info.st_size > max_bytes:
+        if info.st_size > max_bytes and not prefix:
             raise ctx.error(f"{path} is {info.st_size} bytes; the limit is {max_bytes}", pointer)
-        chunks, remaining = [], max_bytes + 1
+        # One byte more than allowed tells a file that grew while being read.
+        chunks, remaining = [], max_bytes + (0 if prefix else 1)
         while remaining > 0:
             chunk = os.read(fd, min(remaining, 1 << 24))
             if not chunk:
@@ -474,24 +478,27 @@ class UriResolver:
         self.base_dir = base_dir.resolve()
         self.allowed = [Path(p).resolve() for p in allow_paths]
 
-    def read(self, uri: str, pointer: str, max_bytes: int) -> bytes:
+    def read(self, uri: str, pointer: str, max_bytes: int, *, prefix: bool = False) -> bytes:
+        """At most ``max_bytes`` from ``uri``; with ``prefix`` longer data is cut to that size
+        (a buffer needs only its declared byteLength), else it is an error."""
         if uri.startswith("data:"):
-            return self._data_uri(uri, pointer, max_bytes)
+            return self._data_uri(uri, pointer, max_bytes, prefix)
         path = self.local_path(uri, pointer)
-        return read_regular_file(self.ctx, path, max_bytes, pointer)
+        return read_regular_file(self.ctx, path, max_bytes, pointer, prefix=prefix)
 
-    def _data_uri(self, uri: str, pointer: str, max_bytes: int) -> bytes:
+    def _data_uri(self, uri: str, pointer: str, max_bytes: int, prefix: bool) -> bytes:
         header, sep, payload = uri[5:].partition(",")
         if not sep or not header.endswith(";base64"):
             raise self.ctx.error("only base64 data: URIs are supported", pointer)
-        if len(payload) // 4 * 3 > max_bytes:
+        if prefix:  # decode only the quads that cover the first max_bytes bytes
+            payload = payload[: (max_bytes + 2) // 3 * 4]
+        size = len(payload) * 3 // 4 - payload[-2:].count("=")
+        if size > max_bytes:
             raise self.ctx.error(
-                f"data: URI decodes to about {len(payload) // 4 * 3} bytes; the limit is "
-                f"{max_bytes}",
-                pointer,
+                f"data: URI decodes to {size} bytes; the limit is {max_bytes}", pointer
             )
         try:
-            return base64.b64decode(payload, validate=True)
+            return base64.b64decode(payload, validate=True)[:max_bytes]
         except (binascii.Error, ValueError) as exc:
             raise self.ctx.error(f"invalid base64 in data: URI: {exc}", pointer) from None
 
@@ -544,6 +551,16 @@ class UriResolver:
         )
 
 
+@dataclass(frozen=True)
+class ViewSpan:
+    """A validated bufferView: ``length`` bytes at ``offset`` in ``buffer``."""
+
+    buffer: int
+    offset: int
+    length: int
+    stride: int | None
+
+
 class BufferStore:
     """The buffers' bytes, read on first use. Declared sizes are checked up front, before
     anything is read or allocated."""
@@ -583,6 +600,26 @@ class BufferStore:
                 raise b.error("buffer has no uri (only a .glb's first buffer may omit it)")
             self.lengths.append(length)
 
+    def span(self, view: JsonNode) -> ViewSpan:
+        """A bufferView's byte range, checked to lie inside its buffer."""
+        buffer = view.index("buffer", len(self.nodes), "buffers", required=True)
+        assert buffer is not None
+        offset = view.integer("byteOffset", 0)
+        length = view.integer("byteLength", lo=1)
+        if offset + length > self.lengths[buffer]:
+            raise view.error(
+                f"bytes {offset}..{offset + length} lie outside buffer {buffer} "
+                f"({self.lengths[buffer]} bytes)",
+                "byteLength",
+            )
+        stride = view.maybe_integer("byteStride", lo=4, hi=252)
+        if stride is not None and stride % 4:
+            raise view.error(f"byteStride {stride} is not a multiple of 4", "byteStride")
+        return ViewSpan(buffer, offset, length, stride)
+
+    def view_bytes(self, span: ViewSpan) -> memoryview:
+        return self.get(span.buffer)[span.offset : span.offset + span.length]
+
     def get(self, index: int) -> memoryview:
         if index not in self._data:
             self._data[index] = self._load(index)
@@ -591,7 +628,8 @@ class BufferStore:
     def _load(self, index: int) -> memoryview:
         node, length = self.nodes[index], self.lengths[index]
         if node.has("uri"):
-            data = memoryview(self.resolver.read(node.string("uri"), node.at("uri"), length))
+            uri = node.string("uri")
+            data = memoryview(self.resolver.read(uri, node.at("uri"), length, prefix=True))
             source = "its uri"
         else:
             assert self.glb_bin is not None
@@ -738,7 +776,7 @@ class AccessorReader:
                 raise node.error("byteOffset needs a bufferView", "byteOffset")
             data = np.zeros(shape, dtype)  # glTF 3.6.2.3: no bufferView means zeros
         else:
-            data = self._view_slice(view, offset, shape, dtype, node.at("byteOffset"), strided=True)
+            data = self._view_slice(view, offset, shape, dtype, node.pointer, strided=True)
         sparse = node.child("sparse")
         if sparse is not None:
             data = self._apply_sparse(sparse, data, info)
@@ -750,50 +788,37 @@ class AccessorReader:
         offset: int,
         shape: tuple[int, int],
         dtype: np.dtype[Any],
-        offset_pointer: str,
+        reader: str,
         *,
         strided: bool,
     ) -> np.ndarray:
         """``shape`` elements read from a bufferView at ``offset``, bounds-checked first."""
         view = self.views[view_index]
-        buffer = view.index("buffer", len(self.buffers.nodes), "buffers", required=True)
-        assert buffer is not None
-        view_offset = view.integer("byteOffset", 0)
-        view_length = view.integer("byteLength", lo=1)
-        buffer_length = self.buffers.lengths[buffer]
-        if view_offset + view_length > buffer_length:
-            raise view.error(
-                f"bytes {view_offset}..{view_offset + view_length} lie outside buffer {buffer} "
-                f"({buffer_length} bytes)",
-                "byteLength",
-            )
+        span = self.buffers.span(view)
         count, components = shape
         element = components * dtype.itemsize
-        stride = view.maybe_integer("byteStride", lo=4, hi=252)
-        if stride is not None:
+        stride = element
+        if span.stride is not None:
             if not strided:
                 raise view.error("byteStride is not allowed on this bufferView", "byteStride")
-            if stride % 4:
-                raise view.error(f"byteStride {stride} is not a multiple of 4", "byteStride")
-            if stride < element:
+            if span.stride < element:
                 raise view.error(
-                    f"byteStride {stride} is smaller than the element size {element}", "byteStride"
+                    f"byteStride {span.stride} is smaller than the element size {element}",
+                    "byteStride",
                 )
-        else:
-            stride = element
+            stride = span.stride
         end = offset + stride * (count - 1) + element
-        if end > view_length:
+        if end > span.length:
             raise self.ctx.error(
-                f"accessor reads bytes {offset}..{end} of bufferView {view_index}, which has "
-                f"{view_length}",
-                offset_pointer,
+                f"reads bytes {offset}..{end} of bufferView {view_index}, which has {span.length}",
+                reader,
             )
-        data = self.buffers.get(buffer)
+        data = self.buffers.view_bytes(span)
         array = np.ndarray(
             shape,
             dtype=dtype,
             buffer=data,
-            offset=view_offset + offset,
+            offset=offset,
             strides=(stride, dtype.itemsize),
         )
         return array.copy()
@@ -818,7 +843,7 @@ class AccessorReader:
                 idx_node.integer("byteOffset", 0),
                 (count, 1),
                 COMPONENT_DTYPES[idx_type],
-                idx_node.at("byteOffset"),
+                idx_node.pointer,
                 strided=False,
             )
             .reshape(-1)
@@ -829,7 +854,7 @@ class AccessorReader:
             val_node.integer("byteOffset", 0),
             (count, info.components),
             base.dtype,
-            val_node.at("byteOffset"),
+            val_node.pointer,
             strided=False,
         )
         if indices.size > 1 and not np.all(np.diff(indices) > 0):
@@ -1000,18 +1025,7 @@ class MaterialReader:
         view_index = node.index("bufferView", len(self.views), "bufferViews")
         assert view_index is not None
         node.choice("mimeType", ("image/png", "image/jpeg"))
-        view = self.views[view_index]
-        buffer = view.index("buffer", len(self.buffers.nodes), "buffers", required=True)
-        assert buffer is not None
-        start = view.integer("byteOffset", 0)
-        length = view.integer("byteLength", lo=1)
-        if start + length > self.buffers.lengths[buffer]:
-            raise view.error(
-                f"bytes {start}..{start + length} lie outside buffer {buffer} "
-                f"({self.buffers.lengths[buffer]} bytes)",
-                "byteLength",
-            )
-        return self.buffers.get(buffer)[start : start + length]
+        return self.buffers.view_bytes(self.buffers.span(self.views[view_index]))
 
 
 def texture_transform_matrix(
@@ -1134,7 +1148,8 @@ class MeshReader:
                 )
         if mode == MODE_TRIANGLES and indices.size % 3:
             raise node.error(
-                f"{indices.size} triangle-list indices is not a multiple of 3", "indices"
+                f"{indices.size} triangle-list vertices is not a multiple of 3",
+                "indices" if index_accessor is not None else None,
             )
         indices = triangle_list(indices, mode)
         if indices.size == 0:
