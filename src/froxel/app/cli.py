@@ -56,17 +56,25 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
         help="add a directional light of pi lux over the camera's shoulder "
         "(auto: only when the scene has no lights)",
     )
+    p.add_argument(
+        "--allow-path",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="let the glTF file's URIs read files inside DIR too (repeatable; by default only "
+        "its own folder is readable, and remote URIs are always refused)",
+    )
     p.add_argument("--debug", action="store_true", help="show Python tracebacks")
 
 
-def load_scene(spec: str) -> object:
+def load_scene(spec: str, allow_paths: Sequence[str] = ()) -> object:
     from froxel.scene import load_builtin
 
     if spec.startswith("builtin:"):
         return load_builtin(spec.split(":", 1)[1])
     from froxel.scene.gltf import load_gltf
 
-    return load_gltf(spec)
+    return load_gltf(spec, allow_paths=allow_paths)
 
 
 def _renderer(args: argparse.Namespace) -> object:
@@ -88,7 +96,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     from froxel.render.renderer import Renderer
     from froxel.scene.types import Scene
 
-    scene = load_scene(args.scene)
+    scene = load_scene(args.scene, args.allow_path)
     assert isinstance(scene, Scene)
     renderer = _renderer(args)
     assert isinstance(renderer, Renderer)

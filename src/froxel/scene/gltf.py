@@ -1322,13 +1322,13 @@ class NodeReader:
         self.counts = counts
 
     def read(self) -> list[Node]:
-        nodes = [self._node(n) for n in self.json]
-        self._check_forest(nodes)
-        return nodes
+        # The structure first: a hostile hierarchy fails before any matrix is built.
+        children = [n.indices("children", len(self.json), "nodes") for n in self.json]
+        self._check_forest(children)
+        return [self._node(n, c) for n, c in zip(self.json, children, strict=True)]
 
-    def _node(self, node: JsonNode) -> Node:
-        out = Node(name=node.string("name", ""), matrix=node_matrix(node))
-        out.children = node.indices("children", len(self.json), "nodes")
+    def _node(self, node: JsonNode, children: list[int]) -> Node:
+        out = Node(name=node.string("name", ""), matrix=node_matrix(node), children=children)
         out.mesh = node.index("mesh", self.counts["meshes"], "meshes")
         out.camera = node.index("camera", self.counts["cameras"], "cameras")
         lights = node.extension("KHR_lights_punctual")
@@ -1338,25 +1338,27 @@ class NodeReader:
             node.warn("skins are not supported; meshes are drawn in their bind pose", once="skin")
         return out
 
-    def _check_forest(self, nodes: list[Node]) -> None:
-        parent = [-1] * len(nodes)
-        for p, node in enumerate(nodes):
-            for k, child in enumerate(node.children):
+    def _check_forest(self, children: list[list[int]]) -> None:
+        parent = [-1] * len(children)
+        for p, kids in enumerate(children):
+            for k, child in enumerate(kids):
                 where = self.json[p].at("children") + f"/{k}"
                 if child == p:
                     raise self.ctx.error(f"node {p} is its own child", where)
+                if parent[child] == p:
+                    raise self.ctx.error(f"node {p} lists child {child} twice", where)
                 if parent[child] != -1:
                     raise self.ctx.error(
                         f"node {child} has two parents (nodes {parent[child]} and {p})", where
                     )
                 parent[child] = p
-        depth = [0] * len(nodes)
-        stack = [i for i in range(len(nodes)) if parent[i] == -1]
+        depth = [0] * len(children)
+        stack = [i for i in range(len(children)) if parent[i] == -1]
         for i in stack:
             depth[i] = 1
         while stack:
             p = stack.pop()
-            for child in nodes[p].children:
+            for child in children[p]:
                 depth[child] = depth[p] + 1
                 if depth[child] > self.ctx.limits.max_node_depth:
                     raise self.ctx.error(
@@ -1365,7 +1367,7 @@ class NodeReader:
                         self.json[child].pointer,
                     )
                 stack.append(child)
-        unreached = [i for i in range(len(nodes)) if depth[i] == 0]
+        unreached = [i for i in range(len(children)) if depth[i] == 0]
         if unreached:  # every node of a forest is reached from a root: these hang off a cycle
             seen, i = set(), unreached[0]
             while i not in seen:
@@ -1406,6 +1408,8 @@ def node_matrix(node: JsonNode) -> np.ndarray:
             raise node.error("matrix is not affine (its last row is not 0, 0, 0, 1)", "matrix")
         m[3] = (0.0, 0.0, 0.0, 1.0)
         return m
+    if not any(node.has(k) for k in ("translation", "rotation", "scale")):
+        return np.eye(4)
     t = node.numbers("translation", 3, (0.0, 0.0, 0.0))
     r = node.numbers("rotation", 4, (0.0, 0.0, 0.0, 1.0))
     s = node.numbers("scale", 3, (1.0, 1.0, 1.0))
