@@ -721,6 +721,17 @@ CASES["matrix_not_affine"] = Hostile(
     setter("nodes/0/matrix", [1, 0, 0, 0.5, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]), "/nodes/0/matrix"
 )
 CASES["rotation_overflows"] = Hostile(setter("nodes/0/rotation", [1e308, 1e308, 0, 1]), "/nodes/0")
+CASES["world_matrix_overflows"] = Hostile(
+    lambda t: mutated(
+        t,
+        lambda d: (
+            d["nodes"].append({"children": [0], "scale": [1e200, 1, 1]}),
+            set_in(d, "nodes/0/scale", [1e200, 1, 1]),
+            set_in(d, "scenes/0/nodes", [1]),
+        ),
+    ),
+    "/nodes/0",
+)
 CASES["emissive_strength_negative"] = Hostile(
     setter("materials/0/extensions", {"KHR_materials_emissive_strength": {"emissiveStrength": -2}}),
     "/materials/0/extensions/KHR_materials_emissive_strength/emissiveStrength",

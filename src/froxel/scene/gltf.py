@@ -90,6 +90,7 @@ ACCESSOR_COMPONENTS = {
     "MAT4": 16,
 }
 
+FLOAT32_MAX = float(np.finfo(np.float32).max)
 MODE_TRIANGLES, MODE_TRIANGLE_STRIP, MODE_TRIANGLE_FAN = 4, 5, 6
 
 # glTF 3.8.3 sampler enums -> WebGPU names.
@@ -1377,6 +1378,16 @@ class NodeReader:
                 f"the node hierarchy has a cycle through node {i}", self.json[i].pointer
             )
 
+    def check_world_matrices(self, scene: Scene) -> None:
+        """Finite local matrices can still multiply to an overflow; the GPU gets float32."""
+        for inst in scene.walk():
+            if not np.all(np.abs(inst.world) <= FLOAT32_MAX):
+                raise self.ctx.error(
+                    "the world matrix overflows float32 (its ancestors' transforms multiply to "
+                    "a value beyond 3.4e38)",
+                    self.json[inst.node].pointer,
+                )
+
     def roots(self, root: JsonNode, nodes: list[Node]) -> tuple[list[int], str]:
         """The nodes of the default scene (else scene 0, else every parentless node)."""
         scenes = root.objects("scenes", max_items=self.ctx.limits.max_array_items)
@@ -1519,6 +1530,7 @@ def load_gltf(
     scene.nodes = reader.read()
     scene.roots, scene_name = reader.roots(root, scene.nodes)
     scene.name = scene_name or scene.name
+    reader.check_world_matrices(scene)
     if root.has("animations"):
         root.warn("animations are not supported; the scene is static", "animations")
     return scene
