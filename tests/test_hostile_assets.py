@@ -725,8 +725,8 @@ CASES["world_matrix_overflows"] = Hostile(
     lambda t: mutated(
         t,
         lambda d: (
-            d["nodes"].append({"children": [0], "scale": [1e200, 1, 1]}),
-            set_in(d, "nodes/0/scale", [1e200, 1, 1]),
+            d["nodes"].append({"children": [0], "scale": [1e30, 1, 1]}),
+            set_in(d, "nodes/0/scale", [1e30, 1, 1]),
             set_in(d, "scenes/0/nodes", [1]),
         ),
     ),
