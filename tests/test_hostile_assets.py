@@ -721,6 +721,9 @@ CASES["matrix_not_affine"] = Hostile(
     setter("nodes/0/matrix", [1, 0, 0, 0.5, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]), "/nodes/0/matrix"
 )
 CASES["rotation_overflows"] = Hostile(setter("nodes/0/rotation", [1e308, 1e308, 0, 1]), "/nodes/0")
+CASES["translation_beyond_float32"] = Hostile(
+    setter("nodes/0/translation", [1e39, 0, 0]), "/nodes/0/translation/0"
+)
 CASES["world_matrix_overflows"] = Hostile(
     lambda t: mutated(
         t,

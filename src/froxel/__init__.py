@@ -1,14 +1,22 @@
 """froxel: a real-time, physically based rendering engine for Python on wgpu."""
 
-from froxel.errors import AssetError, FroxelError, GpuError, ShaderError, UnsupportedError
+from froxel.errors import (
+    AssetError,
+    AssetWarning,
+    FroxelError,
+    GpuError,
+    ShaderError,
+    UnsupportedError,
+)
 from froxel.render.renderer import Frame, Renderer, exposure_scale
-from froxel.scene import Scene, load_builtin
+from froxel.scene import Limits, Scene, load_builtin, load_gltf
 from froxel.scene.types import Camera, CameraView, Light, LightType, Material
 
 __version__ = "0.1.0"
 
 __all__ = [
     "AssetError",
+    "AssetWarning",
     "Camera",
     "CameraView",
     "Frame",
@@ -16,6 +24,7 @@ __all__ = [
     "GpuError",
     "Light",
     "LightType",
+    "Limits",
     "Material",
     "Renderer",
     "Scene",
@@ -23,4 +32,5 @@ __all__ = [
     "UnsupportedError",
     "exposure_scale",
     "load_builtin",
+    "load_gltf",
 ]

@@ -1,6 +1,8 @@
 """Pure scene data: no GPU. Scenes come from glTF files or built-in generators."""
 
 from froxel.scene.builtin import BUILTIN_SCENES, load_builtin
+from froxel.scene.gltf import load_gltf
+from froxel.scene.limits import Limits
 from froxel.scene.types import (
     AlphaMode,
     Camera,
@@ -26,6 +28,7 @@ __all__ = [
     "Image",
     "Light",
     "LightType",
+    "Limits",
     "Material",
     "Mesh",
     "Node",
@@ -35,4 +38,5 @@ __all__ = [
     "Texture",
     "TextureRef",
     "load_builtin",
+    "load_gltf",
 ]

@@ -70,6 +70,8 @@ GLB_CHUNK_HEADER_BYTES = 8
 CHUNK_JSON = 0x4E4F534A
 CHUNK_BIN = 0x004E4942
 
+FLOAT32_MAX = float(np.finfo(np.float32).max)
+
 # glTF 3.6.2.2 accessor component types, little endian.
 COMPONENT_DTYPES: dict[int, np.dtype[Any]] = {
     5120: np.dtype("<i1"),
@@ -80,6 +82,8 @@ COMPONENT_DTYPES: dict[int, np.dtype[Any]] = {
     5126: np.dtype("<f4"),
 }
 INDEX_COMPONENT_TYPES = frozenset({5121, 5123, 5125})
+# glTF 3.11: a normalized integer c means c / (2^bits - 1), or max(c / (2^(bits-1) - 1), -1).
+NORMALIZED_DIVISORS = {5120: 127.0, 5121: 255.0, 5122: 32767.0, 5123: 65535.0}
 ACCESSOR_COMPONENTS = {
     "SCALAR": 1,
     "VEC2": 2,
@@ -90,7 +94,6 @@ ACCESSOR_COMPONENTS = {
     "MAT4": 16,
 }
 
-FLOAT32_MAX = float(np.finfo(np.float32).max)
 MODE_TRIANGLES, MODE_TRIANGLE_STRIP, MODE_TRIANGLE_FAN = 4, 5, 6
 
 # glTF 3.8.3 sampler enums -> WebGPU names.
@@ -286,7 +289,9 @@ class JsonNode:
             return None
         x = _finite_number(value)
         if x is None:
-            raise self.error(f"expected a finite number, found {_describe(value)}", key)
+            raise self.error(
+                f"expected a number within float32 range, found {_describe(value)}", key
+            )
         if x < lo or x > hi or (lo_exclusive and x == lo):
             low = f"({lo}" if lo_exclusive else f"[{lo}"
             raise self.error(f"{x} is outside {low}, {hi}]", key)
@@ -304,7 +309,8 @@ class JsonNode:
             x = _finite_number(v)
             if x is None:
                 raise self.ctx.error(
-                    f"expected a finite number, found {_describe(v)}", f"{self.at(key)}/{k}"
+                    f"expected a number within float32 range, found {_describe(v)}",
+                    f"{self.at(key)}/{k}",
                 )
             out.append(x)
         return tuple(out)
@@ -357,13 +363,14 @@ def _integral(value: Any) -> int | None:
 
 
 def _finite_number(value: Any) -> float | None:
+    """A JSON number as float when it is finite in float32, the precision the GPU gets."""
     if isinstance(value, bool) or not isinstance(value, int | float):
         return None
     try:
         x = float(value)
     except OverflowError:  # an integer literal beyond float range
         return None
-    return x if math.isfinite(x) else None
+    return x if abs(x) <= FLOAT32_MAX else None
 
 
 def _describe(value: Any) -> str:
@@ -413,10 +420,9 @@ def _parse_json(ctx: LoadContext, data: bytes | memoryview, offset: int = 0) -> 
     except ValueError as exc:  # e.g. an integer with more digits than Python converts
         raise ctx.error(f"invalid JSON: {exc}", offset=offset if offset else None) from None
     _check_depth(ctx, root)
-    node = JsonNode(ctx, root, "")
     if not isinstance(root, dict):
         raise ctx.error(f"the glTF document must be a JSON object, not {_json_type(root)}")
-    return node
+    return JsonNode(ctx, root, "")
 
 
 def _check_depth(ctx: LoadContext, root: Any) -> None:
@@ -435,12 +441,21 @@ def _check_depth(ctx: LoadContext, root: Any) -> None:
 
 # --- files, URIs, buffers -------------------------------------------------------------------
 def read_regular_file(
-    ctx: LoadContext, path: Path, max_bytes: int, pointer: str | None, *, prefix: bool = False
+    ctx: LoadContext,
+    path: Path,
+    max_bytes: int,
+    pointer: str | None,
+    *,
+    prefix: bool = False,
+    follow_symlinks: bool = True,
 ) -> bytes:
     """The bytes of a regular file of at most ``max_bytes`` (with ``prefix``, a longer file
     gives its first ``max_bytes``). Opened non-blocking and checked with fstat, so a FIFO or a
-    device named by a hostile URI can neither hang the loader nor stream forever."""
+    device named by a hostile URI can neither hang the loader nor stream forever. Without
+    ``follow_symlinks`` a link swapped in after the path was resolved is not followed."""
     flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0)
+    if not follow_symlinks:
+        flags |= getattr(os, "O_NOFOLLOW", 0)
     try:
         fd = os.open(path, flags)
     except OSError as exc:
@@ -484,8 +499,10 @@ class UriResolver:
         (a buffer needs only its declared byteLength), else it is an error."""
         if uri.startswith("data:"):
             return self._data_uri(uri, pointer, max_bytes, prefix)
-        path = self.local_path(uri, pointer)
-        return read_regular_file(self.ctx, path, max_bytes, pointer, prefix=prefix)
+        path = self.local_path(uri, pointer)  # symlinks already resolved and checked
+        return read_regular_file(
+            self.ctx, path, max_bytes, pointer, prefix=prefix, follow_symlinks=False
+        )
 
     def _data_uri(self, uri: str, pointer: str, max_bytes: int, prefix: bool) -> bytes:
         header, sep, payload = uri[5:].partition(",")
@@ -578,7 +595,7 @@ class BufferStore:
         self.glb_bin = glb_bin
         self.resolver = resolver
         self._data: dict[int, memoryview] = {}
-        self.lengths = []
+        self.lengths: list[int] = []
         total = 0
         for i, b in enumerate(buffers):
             length = b.integer("byteLength", lo=1)
@@ -864,25 +881,16 @@ class AccessorReader:
             raise idx_node.error(
                 f"sparse index {int(indices.max())} is out of range (accessor count {info.count})"
             )
-        out = base.copy()
-        out[indices] = values
-        return out
+        base[indices] = values  # base is this accessor's own fresh array
+        return base
 
 
 def dequantize(raw: np.ndarray, component_type: int, normalized: bool) -> np.ndarray:
-    """Accessor values as float32; normalized integers per glTF 3.11 (signed: max(c / max, -1))."""
+    """Accessor values as float32, normalized integers mapped per glTF 3.11."""
     if not normalized:
         return raw.astype(np.float32)
-    x = raw.astype(np.float64)
-    if component_type == 5120:
-        x = np.maximum(x / 127.0, -1.0)
-    elif component_type == 5121:
-        x = x / 255.0
-    elif component_type == 5122:
-        x = np.maximum(x / 32767.0, -1.0)
-    elif component_type == 5123:
-        x = x / 65535.0
-    return x.astype(np.float32)
+    x = raw.astype(np.float64) / NORMALIZED_DIVISORS[component_type]
+    return np.maximum(x, -1.0).astype(np.float32)
 
 
 # --- materials, textures, images ------------------------------------------------------------
