@@ -3,14 +3,17 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import re
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from froxel.errors import AssetError, AssetWarning, UnsupportedError
-from froxel.scene.gltf import load_gltf
+from froxel.scene.gltf import SUPPORTED_EXTENSIONS, load_gltf
 from froxel.scene.limits import Limits
 from froxel.scene.types import AlphaMode, LightType
 from tests.gltf_builder import (
@@ -674,3 +677,28 @@ def test_names_are_read(tmp_path):
     scene = load_gltf(b.write_gltf(tmp_path / "n.gltf"))
     assert scene.meshes[0].name == "tri" and scene.nodes[0].name == "root"
     assert scene.source == tmp_path / "n.gltf"
+
+
+DOCS = Path(__file__).resolve().parents[1] / "docs" / "gltf.md"
+
+
+def _documented_size(text: str) -> int:
+    text = text.split("(")[0].strip().replace(",", "")
+    units = {"GiB": 2**30, "MiB": 2**20}
+    number, _, unit = text.partition(" ")
+    if "^" in number:
+        base, exponent = number.split("^")
+        return int(base) ** int(exponent)
+    return int(number) * units.get(unit, 1)
+
+
+def test_docs_list_every_limit_with_its_default():
+    rows = re.findall(r"^\| `(max_\w+)` \| ([^|]+) \|", DOCS.read_text(), flags=re.M)
+    documented = {name: _documented_size(default) for name, default in rows}
+    defaults = {f.name: f.default for f in dataclasses.fields(Limits)}
+    assert documented == defaults
+
+
+def test_docs_name_every_supported_extension():
+    text = DOCS.read_text()
+    assert all(f"`{name}`" in text for name in SUPPORTED_EXTENSIONS)

@@ -666,6 +666,18 @@ CASES["image_pixels_over_custom_limit"] = Hostile(
     "/images/0",
     Limits(max_image_pixels=1000),
 )
+CASES["images_over_total_pixel_budget"] = Hostile(
+    lambda t: mutated(
+        t,
+        lambda d: (
+            d["textures"].append({"source": 1}),
+            d["images"].append(dict(d["images"][0])),  # the same pixels, a second image
+            d["materials"].append({"emissiveTexture": {"index": 1}}),
+        ),
+    ),
+    "/images/1",
+    Limits(max_total_image_pixels=6),  # the 2x2 image fits, a second one does not
+)
 CASES["image_corrupt_idat"] = Hostile(
     with_image(crafted_png(16, 16, b"not zlib data")), "/images/0"
 )

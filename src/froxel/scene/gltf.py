@@ -919,6 +919,7 @@ class MaterialReader:
         self.materials = root.objects("materials", max_items=limits.max_array_items)
         self._texture_index: dict[int, int] = {}
         self._image_index: dict[int, int] = {}
+        self._pixels_left = limits.max_total_image_pixels
 
     def read_all(self) -> list[Material]:
         return [self.material(m) for m in self.materials]
@@ -1017,8 +1018,13 @@ class MaterialReader:
             node = self.images[index]
             data = self._image_bytes(node)
             pixels = decode_image(
-                data, limits=self.ctx.limits, path=self.ctx.path, pointer=node.pointer
+                data,
+                limits=self.ctx.limits,
+                pixels_left=self._pixels_left,
+                path=self.ctx.path,
+                pointer=node.pointer,
             )
+            self._pixels_left -= pixels.shape[0] * pixels.shape[1]
             self.scene.images.append(Image(pixels, node.string("name", "")))
             self._image_index[index] = len(self.scene.images) - 1
         return self._image_index[index]

@@ -36,14 +36,16 @@ def decode_image(
     data: bytes | memoryview,
     *,
     limits: Limits = DEFAULT_LIMITS,
+    pixels_left: int | None = None,
     path: str | Path | None = None,
     pointer: str | None = None,
 ) -> np.ndarray:
     """Decodes a PNG or JPEG to (H, W, 4) uint8 RGBA, row 0 at the top.
 
     Colour-space data (ICC profiles, gamma chunks) is ignored, as glTF requires; 16-bit
-    channels keep their high byte. Raises AssetError naming ``path`` and ``pointer`` when the
-    data is not PNG/JPEG, claims a size beyond ``limits``, or does not decode.
+    channels keep their high byte. ``pixels_left`` is what remains of a caller's total pixel
+    budget. Raises AssetError naming ``path`` and ``pointer`` when the data is not PNG/JPEG,
+    claims a size beyond ``limits`` or the budget, or does not decode.
     """
     from PIL import Image
 
@@ -75,6 +77,11 @@ def decode_image(
             raise fail(
                 f"image is {width}x{height} = {width * height} pixels; the limit is "
                 f"{limits.max_image_pixels} (Limits.max_image_pixels)"
+            )
+        if pixels_left is not None and width * height > pixels_left:
+            raise fail(
+                f"image is {width}x{height}; the images before it leave {pixels_left} of "
+                f"Limits.max_total_image_pixels = {limits.max_total_image_pixels}"
             )
         try:
             img.load()

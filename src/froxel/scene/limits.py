@@ -37,8 +37,9 @@ class Limits:
             header before decoding, so a decompression bomb is refused unread.
         max_image_dimension: width or height of one image (8192, the WebGPU default limit
             on 2D textures).
-        max_array_items: entries of any other top-level array (materials, meshes, accessors,
-            ...) (1,000,000).
+        max_total_image_pixels: pixels over all decoded images (2^28: 1 GiB as RGBA8).
+        max_array_items: entries of any other array (materials, meshes, accessors, ...)
+            (100,000); JSON objects cost Python far more memory than their text.
     """
 
     max_file_bytes: int = 1 * GIB
@@ -55,7 +56,8 @@ class Limits:
     max_textures: int = 1_024
     max_image_pixels: int = 2**26
     max_image_dimension: int = 8_192
-    max_array_items: int = 1_000_000
+    max_total_image_pixels: int = 2**28
+    max_array_items: int = 100_000
 
     def __post_init__(self) -> None:
         for f in fields(self):
