@@ -214,6 +214,21 @@ def test_percent_encoded_uri(tmp_path):
     assert load_gltf(path).meshes[0].primitives[0].vertex_count == 4
 
 
+def test_backslash_uri_and_uppercase_data_scheme(tmp_path):
+    b = quad_scene()
+    b.image(png_bytes(np.full((1, 1, 4), 9, np.uint8)), embed="file")
+    b.add("textures", {"source": 0})
+    b.material(emissiveTexture={"index": 0})
+    path = b.write_gltf(tmp_path / "q.gltf", embed=True)
+    (tmp_path / "tex").mkdir()
+    (tmp_path / "image0.png").rename(tmp_path / "tex" / "image0.png")
+    doc = path.read_text().replace('"image0.png"', '"tex\\\\image0.png"')
+    doc = doc.replace('"data:', '"DATA:')
+    path.write_text(doc)
+    assert "tex\\\\image0.png" in doc and '"DATA:' in doc
+    np.testing.assert_array_equal(load_gltf(path).images[0].pixels, 9)
+
+
 def test_missing_normals_become_flat_normals(tmp_path):
     # Two triangles of a bent quad: +Z facing and a face tilted about the x axis.
     positions = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 1]], np.float32)

@@ -508,10 +508,7 @@ CASES["image_data_uri_over_limit"] = Hostile(
 
 # --- hierarchy --------------------------------------------------------------------------------
 CASES["node_cycle"] = Hostile(
-    lambda t: mutated(
-        t,
-        lambda d: (d["nodes"].extend([{"children": [2]}, {"children": [1]}]),),
-    ),
+    lambda t: mutated(t, lambda d: d["nodes"].extend([{"children": [2]}, {"children": [1]}])),
     "cycle through node",
 )
 CASES["node_is_its_own_child"] = Hostile(setter("nodes/0/children", [0]), "/nodes/0/children/0")
@@ -564,6 +561,7 @@ CASES["uri_percent_encoded_escape"] = Hostile(
 CASES["uri_deep_parent_escape"] = Hostile(
     with_buffer_uri("a/../../../../../../etc/passwd"), "/buffers/0/uri"
 )
+CASES["uri_backslash_escape"] = Hostile(with_buffer_uri("..\\secret.bin", secret), "/buffers/0/uri")
 CASES["uri_absolute_path"] = Hostile(with_buffer_uri("/etc/passwd"), "/buffers/0/uri")
 CASES["uri_windows_drive"] = Hostile(with_buffer_uri("C:/Windows/win.ini"), "/buffers/0/uri")
 CASES["uri_file_scheme"] = Hostile(with_buffer_uri("file:///etc/passwd"), "/buffers/0/uri")

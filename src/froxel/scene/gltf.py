@@ -497,7 +497,7 @@ class UriResolver:
     def read(self, uri: str, pointer: str, max_bytes: int, *, prefix: bool = False) -> bytes:
         """At most ``max_bytes`` from ``uri``; with ``prefix`` longer data is cut to that size
         (a buffer needs only its declared byteLength), else it is an error."""
-        if uri.startswith("data:"):
+        if uri[:5].lower() == "data:":  # URI schemes are case-insensitive
             return self._data_uri(uri, pointer, max_bytes, prefix)
         path = self.local_path(uri, pointer)  # symlinks already resolved and checked
         return read_regular_file(
@@ -535,7 +535,8 @@ class UriResolver:
                 raise self.ctx.error("file: URIs naming another host are refused", pointer)
             target = Path(self._unquote(parts.path, pointer))
             return self._inside_allowed(target, pointer, uri, relative=False)
-        path_text = self._unquote(urllib.parse.urlsplit(uri).path, pointer)
+        # Backslashes, which Windows exporters write, separate folders too ("..\\x" is refused).
+        path_text = self._unquote(urllib.parse.urlsplit(uri).path, pointer).replace("\\", "/")
         if not path_text:
             raise self.ctx.error("empty URI", pointer)
         candidate = Path(path_text)
