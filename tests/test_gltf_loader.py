@@ -229,6 +229,17 @@ def test_backslash_uri_and_uppercase_data_scheme(tmp_path):
     np.testing.assert_array_equal(load_gltf(path).images[0].pixels, 9)
 
 
+def test_accessor_min_max_are_not_trusted(tmp_path):
+    b = quad_scene()
+    b.doc["accessors"][0]["min"] = [0, 0, 0]  # wrong: the quad reaches -1
+    b.doc["accessors"][0]["max"] = [1e30, 5, 5]
+    scene = load_gltf(b.write_gltf(tmp_path / "q.gltf"))
+    np.testing.assert_array_equal(scene.meshes[0].primitives[0].positions, QUAD_POSITIONS)
+    lo, hi = scene.bounds()
+    np.testing.assert_array_equal(lo, [-1, -1, 0])
+    np.testing.assert_array_equal(hi, [1, 1, 0])
+
+
 def test_missing_normals_become_flat_normals(tmp_path):
     # Two triangles of a bent quad: +Z facing and a face tilted about the x axis.
     positions = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 1]], np.float32)

@@ -81,9 +81,9 @@ def hostile(
     return register
 
 
-def mutated(tmp: Path, mutate: Callable[[dict], object], b: GltfBuilder | None = None) -> Path:
-    """The base asset (or ``b``) as .gltf + .bin, its JSON edited by ``mutate``."""
-    path = (b or base()).write_gltf(tmp / "asset.gltf")
+def mutated(tmp: Path, mutate: Callable[[dict], object]) -> Path:
+    """The base asset as .gltf + .bin, its JSON edited by ``mutate``."""
+    path = base().write_gltf(tmp / "asset.gltf")
     doc = json.loads(path.read_text())
     mutate(doc)
     path.write_text(json.dumps(doc))
@@ -100,10 +100,9 @@ def glb_file(tmp: Path, data: bytes) -> Path:
     return raw_json(tmp, data, "asset.glb")
 
 
-def glb_layout(data: bytes) -> tuple[int, int]:
-    """(JSON chunk length, offset of the BIN chunk header) of a GLB."""
-    json_length = struct.unpack_from("<I", data, 12)[0]
-    return json_length, 20 + json_length
+def bin_chunk_offset(data: bytes) -> int:
+    """Where a GLB's BIN chunk header starts: after the header and the JSON chunk."""
+    return 20 + struct.unpack_from("<I", data, 12)[0]
 
 
 def with_length(data: bytes) -> bytes:
@@ -172,7 +171,11 @@ def with_image(data: bytes, mime: str = "image/png") -> Callable[[Path], Path]:
     return build
 
 
-def with_buffer_uri(uri: str, tmp_setup: Callable[[Path], None] | None = None):
+def with_buffer_uri(
+    uri: str, tmp_setup: Callable[[Path], None] | None = None
+) -> Callable[[Path], Path]:
+    """The asset in tmp/model with buffer 0 at ``uri``; ``tmp_setup`` prepares tmp itself."""
+
     def build(tmp: Path) -> Path:
         model = tmp / "model"
         model.mkdir()
@@ -193,7 +196,7 @@ def secret(tmp: Path) -> None:
 
 # --- GLB container -----------------------------------------------------------------------
 BASE_GLB = base().glb_bytes()
-BASE_JSON_LENGTH, BASE_BIN_HEADER = glb_layout(BASE_GLB)
+BASE_BIN_HEADER = bin_chunk_offset(BASE_GLB)
 PADDED_JSON = json.dumps(base().document(None)).encode()
 PADDED_JSON += b" " * (-len(PADDED_JSON) % 4)
 PADDED_BIN = bytes(base().bin) + b"\0" * (-len(base().bin) % 4)
