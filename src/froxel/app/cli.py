@@ -63,10 +63,18 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
         metavar="N",
         help="builtin:lights with N lights, or N coloured lights scattered over any other scene",
     )
+    p.add_argument(
+        "--allow-path",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="let the glTF file's URIs read files inside DIR too (repeatable; by default only "
+        "its own folder is readable, and remote URIs are always refused)",
+    )
     p.add_argument("--debug", action="store_true", help="show Python tracebacks")
 
 
-def load_scene(spec: str, lights: int | None = None) -> object:
+def load_scene(spec: str, lights: int | None = None, allow_paths: Sequence[str] = ()) -> object:
     from froxel.scene import load_builtin
 
     if spec.startswith("builtin:"):
@@ -74,7 +82,7 @@ def load_scene(spec: str, lights: int | None = None) -> object:
     from froxel.scene.builtin import animate_lights, scatter_lights
     from froxel.scene.gltf import load_gltf
 
-    scene = load_gltf(spec)
+    scene = load_gltf(spec, allow_paths=allow_paths)
     if lights:
         animate_lights(scene, scatter_lights(scene, lights))
     return scene
@@ -99,7 +107,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     from froxel.render.renderer import Renderer
     from froxel.scene.types import Scene
 
-    scene = load_scene(args.scene, args.lights)
+    scene = load_scene(args.scene, args.lights, args.allow_path)
     assert isinstance(scene, Scene)
     renderer = _renderer(args)
     assert isinstance(renderer, Renderer)
@@ -149,7 +157,14 @@ def cmd_view(args: argparse.Namespace) -> int:
         screenshot=None if args.screenshot is None else Path(args.screenshot),
         hdr_screenshot=args.hdr_screenshot,
     )
-    return run_window(args.scene, renderer, options, vsync=not args.no_vsync, lights=args.lights)
+    return run_window(
+        args.scene,
+        renderer,
+        options,
+        vsync=not args.no_vsync,
+        lights=args.lights,
+        allow_paths=args.allow_path,
+    )
 
 
 def cmd_info(args: argparse.Namespace) -> int:

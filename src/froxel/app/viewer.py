@@ -12,7 +12,7 @@ import math
 import sys
 import time
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -634,11 +634,11 @@ def view(
     return Viewer(canvas, loaded, renderer, options, loader=_loader())
 
 
-def _loader(lights: int | None = None) -> SceneLoader:
+def _loader(lights: int | None = None, allow_paths: Sequence[str] = ()) -> SceneLoader:
     from froxel.app.cli import load_scene
 
     def load(spec: str) -> Scene:
-        scene = load_scene(spec, lights)
+        scene = load_scene(spec, lights, allow_paths)
         assert isinstance(scene, Scene)
         return scene
 
@@ -652,6 +652,7 @@ def run_window(
     *,
     vsync: bool = True,
     lights: int | None = None,
+    allow_paths: Sequence[str] = (),
 ) -> int:
     """``froxel view``: a glfw window until Esc, the window's close button or ``frames``.
     ``lights`` is the --lights option (builtin:lights count, or lights scattered over any
@@ -659,7 +660,7 @@ def run_window(
     _require_display()
     from rendercanvas.glfw import RenderCanvas, loop
 
-    loader = _loader(lights)
+    loader = _loader(lights, allow_paths)
     error = None
     try:
         scene = loader(spec)

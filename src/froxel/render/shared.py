@@ -94,6 +94,7 @@ class SharedResources:
         self.empty_layout = create_bind_group_layout(self.device, "empty", [])
         self.empty_bind_group = self.device.create_bind_group(layout=self.empty_layout, entries=[])
         self._samplers: dict[tuple[Any, ...], Any] = {}
+        self._software = gpu.info.get("adapter_type") == "CPU"
         self.clamp_sampler = self.device.create_sampler(
             label="clamp linear",
             min_filter="linear",
@@ -132,8 +133,9 @@ class SharedResources:
                 lod_max_clamp=32.0 if mip else 0.0,
                 address_mode_u=spec.wrap_s,
                 address_mode_v=spec.wrap_t,
-                # Anisotropy needs all-linear filtering (WebGPU).
-                max_anisotropy=16 if linear and mip else 1,
+                # Anisotropy needs all-linear filtering (WebGPU); software rasterisers (lavapipe)
+                # take ~150x longer to sample with it, so they go without.
+                max_anisotropy=16 if linear and mip and not self._software else 1,
             )
         return self._samplers[key]
 
