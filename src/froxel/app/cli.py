@@ -28,6 +28,7 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
     from froxel.render.passes.options import BRDF_MODELS, DIFFUSE_MODELS
     from froxel.render.passes.tonemap import TONEMAPPERS
     from froxel.render.techniques import TECHNIQUES
+    from froxel.scene.environment import Background, Environment
 
     p.add_argument("scene", help="a .gltf or .glb file, or builtin:NAME (spheres, cornell, ...)")
     p.add_argument("--size", type=_size, default=(640, 480), metavar="WxH")
@@ -54,7 +55,34 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
         choices=["auto", "on", "off"],
         default="auto",
         help="add a directional light of pi lux over the camera's shoulder "
-        "(auto: only when the scene has no lights)",
+        "(auto: only when the scene has no lights and --env is none)",
+    )
+    p.add_argument(
+        "--env",
+        default="sky",
+        metavar="SPEC",
+        help=f"environment light: {Environment.SPEC_HELP} (default: the procedural sky)",
+    )
+    p.add_argument(
+        "--env-intensity",
+        type=float,
+        default=1.0,
+        metavar="X",
+        help="scale of the environment's radiance (and the sky's sun)",
+    )
+    p.add_argument(
+        "--env-rotation",
+        type=float,
+        default=0.0,
+        metavar="DEG",
+        help="turn the environment about +Y by DEG degrees",
+    )
+    p.add_argument(
+        "--background",
+        type=Background.parse,
+        default=Background(),
+        metavar="MODE",
+        help=f"{Background.SPEC_HELP}: what shows where no surface is (default: env)",
     )
     p.add_argument("--debug", action="store_true", help="show Python tracebacks")
 
@@ -80,6 +108,10 @@ def _renderer(args: argparse.Namespace) -> object:
         tonemap=args.tonemap,
         exposure=args.exposure,
         default_light=args.default_light,
+        env=args.env,
+        env_intensity=args.env_intensity,
+        env_rotation=args.env_rotation,
+        background=args.background,
     )
 
 
@@ -94,7 +126,9 @@ def cmd_render(args: argparse.Namespace) -> int:
     assert isinstance(renderer, Renderer)
     want_aovs = args.aov_dir is not None
     frame = renderer.render(scene, camera=args.camera, hdr=args.hdr_out is not None, aovs=want_aovs)
-    out = write_png(args.output, frame.image[..., :3])
+    # Compositing needs the coverage alpha; otherwise the image is opaque RGB.
+    transparent = renderer.background.mode == "transparent"
+    out = write_png(args.output, frame.image if transparent else frame.image[..., :3])
     print(f"wrote {out} ({frame.image.shape[1]}x{frame.image.shape[0]})")
     if args.hdr_out is not None:
         assert frame.hdr is not None
@@ -135,7 +169,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     render = sub.add_parser("render", help="render a scene to an image")
     add_render_options(render)
-    render.add_argument("-o", "--output", required=True, help="output PNG")
+    render.add_argument(
+        "-o", "--output", required=True, help="output PNG (RGBA with --background transparent)"
+    )
     render.add_argument(
         "--hdr-out",
         metavar="FILE",

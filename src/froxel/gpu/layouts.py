@@ -133,6 +133,10 @@ CONSTANTS: dict[str, int] = {
     "ALPHA_OPAQUE": 0,
     "ALPHA_MASK": 1,
     "ALPHA_BLEND": 2,
+    "BACKGROUND_ENVIRONMENT": 0,
+    "BACKGROUND_COLOR": 1,
+    "BACKGROUND_TRANSPARENT": 2,
+    "CUBE_FACES": 6,
 }
 
 # --- Schemas --------------------------------------------------------------------------------
@@ -222,7 +226,68 @@ MATERIAL = Struct(
     doc="glTF metallic-roughness material; indexed by ObjectData.material.",
 )
 
-STRUCTS: tuple[Struct, ...] = (FRAME, LIGHT, OBJECT, TEXTURE_TRANSFORM, MATERIAL)
+ENVIRONMENT = Struct(
+    "EnvironmentUniforms",
+    (
+        Field("rotation", "mat4x4f", doc="world -> environment-map directions (about +Y)"),
+        Field("intensity", "f32", doc="scale of the map's radiance"),
+        Field("max_lod", "f32", doc="prefiltered mip of perceptual roughness 1 (levels - 1)"),
+        Field("enabled", "u32", doc="1 when an environment lights the scene"),
+        Field("background", "u32", doc="BACKGROUND_ENVIRONMENT, _COLOR or _TRANSPARENT"),
+        Field("background_color", "vec3f", doc="linear radiance of a colour background"),
+        Field("sun_cos_radius", "f32", doc="cosine of the sun disk's angular radius; > 1: none"),
+        Field("sun_direction", "vec3f", doc="world-space unit vector towards the sun"),
+        Field("_pad0", "f32"),
+        Field("sun_radiance", "vec3f", doc="radiance of the sun disk drawn in the background"),
+        Field("_pad1", "f32"),
+    ),
+    doc="Image-based lighting and background, bound at group 0 binding 6 (docs/ibl.md).",
+)
+
+PREFILTER_LEVEL = Struct(
+    "PrefilterLevel",
+    (
+        Field("perceptual_roughness", "f32", doc="of this mip level: level / (levels - 1)"),
+        Field("source_size", "f32", doc="face size of the source cube's mip 0"),
+        Field("_pad0", "f32"),
+        Field("_pad1", "f32"),
+    ),
+    doc="One mip level of the GGX-prefiltered radiance cube.",
+)
+
+ATMOSPHERE = Struct(
+    "AtmosphereParams",
+    (
+        Field("sun_direction", "vec3f", doc="environment-space unit vector towards the sun"),
+        Field("sun_illuminance", "f32", doc="lux at the top of the atmosphere"),
+        Field("rayleigh_scattering", "vec3f", doc="per km at sea level"),
+        Field("rayleigh_scale_height", "f32", doc="km"),
+        Field("mie_scattering", "vec3f", doc="per km at sea level, aerosol density applied"),
+        Field("mie_scale_height", "f32", doc="km"),
+        Field("mie_absorption", "vec3f", doc="per km at sea level, aerosol density applied"),
+        Field("mie_g", "f32", doc="Cornette-Shanks asymmetry"),
+        Field("ozone_absorption", "vec3f", doc="per km at the layer's peak"),
+        Field("ozone_center", "f32", doc="km above ground"),
+        Field("ground_albedo", "vec3f"),
+        Field("ozone_half_width", "f32", doc="km"),
+        Field("ground_radius", "f32", doc="km"),
+        Field("top_radius", "f32", doc="km"),
+        Field("observer_altitude", "f32", doc="km above ground"),
+        Field("_pad0", "f32"),
+    ),
+    doc="A single-scattering atmosphere (Bruneton 2017, Hillaire 2020 parameters).",
+)
+
+STRUCTS: tuple[Struct, ...] = (
+    FRAME,
+    LIGHT,
+    OBJECT,
+    TEXTURE_TRANSFORM,
+    MATERIAL,
+    ENVIRONMENT,
+    PREFILTER_LEVEL,
+    ATMOSPHERE,
+)
 
 GENERATED_WGSL = Path(__file__).resolve().parent.parent / "shaders" / "generated" / "layouts.wgsl"
 

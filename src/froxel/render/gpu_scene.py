@@ -13,8 +13,9 @@ from typing import Any
 
 import numpy as np
 
-from froxel.gpu.layouts import CONSTANTS, FRAME, LIGHT, MATERIAL, OBJECT, write_matrix
+from froxel.gpu.layouts import CONSTANTS, ENVIRONMENT, FRAME, LIGHT, MATERIAL, OBJECT, write_matrix
 from froxel.gpu.resources import BufferUsage, GrowableBuffer, create_buffer, upload_rgba8
+from froxel.render.ibl import GpuEnvironment
 from froxel.render.mesh_draw import MaterialState
 from froxel.render.shared import ATTRIBUTE_FLOATS, MATERIAL_TEXTURES, SRGB_TEXTURES, SharedResources
 from froxel.scene.camera import orthonormalize, projection
@@ -148,6 +149,14 @@ class GpuScene:
         self.frame_buffer = create_buffer(
             device, "frame uniforms", BufferUsage.UNIFORM | BufferUsage.COPY_DST, size=FRAME.size
         )
+        self.environment_buffer = create_buffer(
+            device,
+            "environment uniforms",
+            BufferUsage.UNIFORM | BufferUsage.COPY_DST,
+            data=ENVIRONMENT.zeros(),
+        )
+        self.environment: GpuEnvironment = shared.black_environment
+        self._environment_generation = 0
         storage = BufferUsage.STORAGE | BufferUsage.COPY_DST
         self.light_buffer = GrowableBuffer(device, "lights", storage, LIGHT.size * 16)
         self.object_buffer = GrowableBuffer(device, "objects", storage, OBJECT.size * 16)
@@ -156,7 +165,7 @@ class GpuScene:
         self.directional_count = 0
         self.update_lights()
         self.update_transforms()
-        self._bind_generation: tuple[int, int] = (-1, -1)
+        self._bind_generation: tuple[int, int, int] = (-1, -1, -1)
         self.bind_group: Any = None
         self._rebind()
 
@@ -287,8 +296,20 @@ class GpuScene:
         )
         self.draws = draws
 
+    def set_environment(self, environment: GpuEnvironment, uniforms: np.ndarray) -> None:
+        """Light the scene with precomputed environment maps (render/ibl.py); ``uniforms`` is
+        the frame's EnvironmentUniforms record."""
+        if environment is not self.environment:
+            self.environment = environment
+            self._environment_generation += 1
+        self.shared.device.queue.write_buffer(self.environment_buffer, 0, uniforms.tobytes())
+
     def _rebind(self) -> None:
-        generation = (self.light_buffer.generation, self.object_buffer.generation)
+        generation = (
+            self.light_buffer.generation,
+            self.object_buffer.generation,
+            self._environment_generation,
+        )
         if generation == self._bind_generation:
             return
         self._bind_generation = generation
@@ -301,6 +322,9 @@ class GpuScene:
                 {"binding": 3, "resource": {"buffer": self.material_buffer}},
                 {"binding": 4, "resource": self.shared.dfg_lut.create_view()},
                 {"binding": 5, "resource": self.shared.clamp_sampler},
+                {"binding": 6, "resource": {"buffer": self.environment_buffer}},
+                {"binding": 7, "resource": self.environment.irradiance_view},
+                {"binding": 8, "resource": self.environment.prefiltered_view},
             ],
         )
 

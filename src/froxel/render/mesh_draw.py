@@ -21,6 +21,7 @@ MESH_LIBRARY: tuple[str, ...] = (
     "brdf.wgsl",
     "lights.wgsl",
     "shading.wgsl",
+    "ibl.wgsl",
     "scene_bindings.wgsl",
     "mesh.wgsl",
 )

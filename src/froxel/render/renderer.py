@@ -15,11 +15,19 @@ from froxel.gpu.timers import GpuTimer
 from froxel.render.frame import FrameContext
 from froxel.render.gpu_scene import GpuScene
 from froxel.render.graph import CompiledGraph, RenderGraph, View
+from froxel.render.ibl import (
+    EnvironmentCache,
+    GpuEnvironment,
+    IblSettings,
+    environment_uniforms,
+    sun_light_direction,
+)
 from froxel.render.passes.options import ShadingOptions
 from froxel.render.passes.tonemap import TONEMAPPERS
 from froxel.render.shared import SharedResources, shared_resources
 from froxel.render.techniques import TECHNIQUES, GraphSettings, build_graph
 from froxel.scene.camera import frame_scene
+from froxel.scene.environment import Background, Environment
 from froxel.scene.types import CameraView, Light, LightType, Scene
 
 DefaultLight = Literal["auto", "on", "off"]
@@ -79,7 +87,12 @@ class Frame:
 class Renderer:
     """Renders scenes headless. Settings are attributes; changing one rebuilds only the graph.
 
-    >>> r = Renderer(size=(256, 256), brdf="gltf-ms")
+    The environment (``env``: an :class:`Environment`, a spec such as ``"sky"``,
+    ``"studio.exr"``, ``"uniform:1,1,1"``, or ``None``/``"none"``) lights the scene and, with
+    ``background="env"``, is drawn behind it; ``env_intensity`` scales its radiance and
+    ``env_rotation`` turns it about +Y (degrees). Its maps are precomputed once and cached.
+
+    >>> r = Renderer(size=(256, 256), brdf="gltf-ms", env="sky")
     >>> frame = r.render(load_builtin("spheres"), hdr=True)
     """
 
@@ -95,6 +108,11 @@ class Renderer:
         hdr_format: str = "rgba16float",
         default_light: DefaultLight = "auto",
         light_cutoff: float = 1e-4,
+        env: Environment | str | None = "sky",
+        env_intensity: float = 1.0,
+        env_rotation: float = 0.0,
+        background: Background | str = "env",
+        ibl: IblSettings | None = None,
         gpu: GpuContext | None = None,
     ) -> None:
         self.gpu = gpu or get_context()
@@ -108,11 +126,37 @@ class Renderer:
         self.hdr_format = hdr_format
         self.default_light = default_light
         self.light_cutoff = light_cutoff
+        self.env = env  # the setter parses specs
+        self.env_intensity = env_intensity
+        self.env_rotation = env_rotation
+        self.background = background
+        self.ibl = ibl or IblSettings()
+        self.environments = EnvironmentCache(self.shared)
         self.timer = GpuTimer(self.gpu.device) if self.gpu.has_timestamps else None
         self._graphs: dict[tuple[Any, ...], RenderGraph] = {}
         self._gpu_scene: GpuScene | None = None
         self._frame_index = 0
         self._validate()
+
+    @property
+    def env(self) -> Environment:
+        return self._env
+
+    @env.setter
+    def env(self, value: Environment | str | None) -> None:
+        self._env = Environment.coerce(value)
+
+    @property
+    def background(self) -> Background:
+        return self._background
+
+    @background.setter
+    def background(self, value: Background | str) -> None:
+        self._background = Background.coerce(value)
+
+    def environment_maps(self) -> GpuEnvironment:
+        """The precomputed maps of ``env`` (computed now unless cached)."""
+        return self.environments.get(self.env, self.ibl)
 
     def _validate(self) -> None:
         if self.technique not in TECHNIQUES:
@@ -123,6 +167,10 @@ class Renderer:
             raise ValueError(f"tonemap must be one of {', '.join(TONEMAPPERS)}")
         if self.default_light not in ("auto", "on", "off"):
             raise ValueError("default_light must be auto, on or off")
+        if not (math.isfinite(self.env_intensity) and self.env_intensity >= 0.0):
+            raise ValueError(f"env_intensity must be finite and >= 0, not {self.env_intensity}")
+        if not math.isfinite(self.env_rotation):
+            raise ValueError("env_rotation must be finite")
         w, h = self.size
         limit = self.gpu.limits.get("max-texture-dimension-2d", 8192)
         if not (1 <= w <= limit and 1 <= h <= limit):
@@ -166,10 +214,28 @@ class Renderer:
         return views[0] if views else frame_scene(scene, w / h)
 
     def _lights(self, scene: Scene, camera: CameraView) -> list[tuple[Light, np.ndarray]]:
+        """The scene's lights, the sky's sun, and the default light: with ``auto`` only when
+        the scene has no lights and no environment lights it."""
         lights = scene.light_instances()
-        if self.default_light == "on" or (self.default_light == "auto" and not lights):
+        if self.default_light == "on" or (
+            self.default_light == "auto" and not lights and not self.env.lights_scene
+        ):
             lights = [*lights, default_light(camera)]
-        return lights
+        sun = self._sun_light()
+        return lights if sun is None else [*lights, sun]
+
+    def _sun_light(self) -> tuple[Light, np.ndarray] | None:
+        towards = sun_light_direction(self.env, self.env_rotation)
+        sky = self.env.sky_model
+        if towards is None or sky is None:
+            return None
+        color, lux = sky.sun_light()
+        if max(color) <= 0.0 or lux <= 0.0:
+            return None  # below the horizon
+        from froxel.scene.builtin import directional_light_matrix
+
+        light = Light(LightType.DIRECTIONAL, color, lux * self.env_intensity, name="sky sun")
+        return light, directional_light_matrix(towards)
 
     # --- rendering -----------------------------------------------------------------------
     def draw(
@@ -186,6 +252,17 @@ class Renderer:
         t0 = time.perf_counter()
         cam = self.camera_for(scene, camera)
         gscene = self.gpu_scene(scene)
+        maps = self.environment_maps()
+        gscene.set_environment(
+            maps,
+            environment_uniforms(
+                self.env,
+                maps,
+                intensity=self.env_intensity,
+                rotation=self.env_rotation,
+                background=self.background,
+            ),
+        )
         gscene.set_lights(self._lights(scene, cam))
         w, h = self.size
         exposure = exposure_scale(self.exposure)

@@ -1,10 +1,11 @@
 """Per-device resources every renderer shares: bind group layouts of the scene (group 0) and
-materials (group 2), the vertex layout, samplers, default textures and the split-sum LUT."""
+materials (group 2), the vertex layout, samplers, default textures, the split-sum LUT (cached on
+disk, render/ibl.py) and the black "no environment" maps."""
 
 from __future__ import annotations
 
 from dataclasses import astuple
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -13,6 +14,9 @@ from froxel.gpu.pipelines import ALL_STAGES, ShaderStage, create_bind_group_layo
 from froxel.gpu.resources import MipGenerator, upload_rgba8
 from froxel.gpu.shaders import ShaderCache
 from froxel.scene.types import Sampler
+
+if TYPE_CHECKING:
+    from froxel.render.ibl import GpuEnvironment
 
 # Vertex buffers: 0 = positions, 1 = the other attributes, interleaved.
 POSITION_STRIDE = 12
@@ -80,7 +84,17 @@ class SharedResources:
         self.scene_layout = create_bind_group_layout(
             self.device,
             "scene (group 0)",
-            [_uniform(0), _storage(1), _storage(2), _storage(3), _texture(4), _sampler(5)],
+            [
+                _uniform(0),
+                _storage(1),
+                _storage(2),
+                _storage(3),
+                _texture(4),
+                _sampler(5),
+                _uniform(6),  # environment (image-based lighting, background)
+                _texture(7, dimension="cube"),  # irradiance
+                _texture(8, dimension="cube"),  # prefiltered radiance
+            ],
         )
         self.material_layout = create_bind_group_layout(
             self.device,
@@ -110,7 +124,8 @@ class SharedResources:
             "occlusion": self._solid((255, 255, 255, 255), srgb=False),
             "emissive": self._solid((255, 255, 255, 255), srgb=True),
         }
-        self.dfg_lut = self._compute_dfg_lut()
+        self.dfg_lut = self._dfg_lut()
+        self.black_environment = self._black_environment()
 
     def _solid(self, rgba: tuple[int, int, int, int], *, srgb: bool) -> Any:
         pixels = np.array(rgba, dtype=np.uint8).reshape(1, 1, 4)
@@ -137,10 +152,15 @@ class SharedResources:
             )
         return self._samplers[key]
 
-    def _compute_dfg_lut(self) -> Any:
-        from froxel.render.passes.dfg_lut import compute_dfg_lut
+    def _dfg_lut(self) -> Any:
+        from froxel.render.ibl import load_or_compute_dfg_lut
 
-        return compute_dfg_lut(self, DFG_LUT_SIZE)
+        return load_or_compute_dfg_lut(self, DFG_LUT_SIZE)
+
+    def _black_environment(self) -> GpuEnvironment:
+        from froxel.render.ibl import GpuEnvironment
+
+        return GpuEnvironment.black(self.device)
 
 
 _shared: dict[int, SharedResources] = {}

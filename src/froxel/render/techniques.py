@@ -1,7 +1,7 @@
 """Techniques: each is a short graph wired from the same passes.
 
-Every graph produces the outputs ``radiance`` (pre-exposed HDR) and ``ldr`` (tonemapped sRGB);
-``with_aovs`` adds the full-precision surface outputs.
+Every graph produces the outputs ``radiance`` (pre-exposed HDR, with the background where no
+surface is) and ``ldr`` (tonemapped sRGB); ``with_aovs`` adds the full-precision surface outputs.
 """
 
 from __future__ import annotations
@@ -10,6 +10,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from froxel.render.graph import RenderGraph
+from froxel.render.passes.background import BackgroundPass
 from froxel.render.passes.forward import ForwardPass
 from froxel.render.passes.options import ShadingOptions
 from froxel.render.passes.surface_aov import SurfaceAovPass
@@ -31,7 +32,14 @@ def forward(s: GraphSettings) -> RenderGraph:
     return _finish(g, s, "forward.radiance")
 
 
-def _finish(g: RenderGraph, s: GraphSettings, radiance: str) -> RenderGraph:
+def _finish(
+    g: RenderGraph, s: GraphSettings, radiance: str, depth: str | None = None
+) -> RenderGraph:
+    """Background, tonemapping and outputs after the lit ``radiance``; ``depth`` (default: the
+    ``depth`` slot of the pass that wrote the radiance) tells where no surface was drawn."""
+    depth = depth or f"{radiance.partition('.')[0]}.depth"
+    g.add("background", BackgroundPass(s.shading), radiance=radiance, depth=depth)
+    radiance = "background.radiance"
     g.add("tonemap", TonemapPass({"tonemap": s.tonemap}), hdr=radiance)
     g.output("radiance", radiance)
     g.output("ldr", "tonemap.ldr")

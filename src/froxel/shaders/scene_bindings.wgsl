@@ -1,5 +1,5 @@
 // Group 0, shared by every pass: the view, the lights, the drawn objects and their materials,
-// and the split-sum LUT.
+// the split-sum LUT, and the environment (irradiance and prefiltered radiance cubes).
 
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;
 @group(0) @binding(1) var<storage, read> lights: array<Light>;
@@ -7,11 +7,32 @@
 @group(0) @binding(3) var<storage, read> materials: array<MaterialParams>;
 @group(0) @binding(4) var dfg_lut: texture_2d<f32>;
 @group(0) @binding(5) var clamp_sampler: sampler;
+@group(0) @binding(6) var<uniform> environment: EnvironmentUniforms;
+@group(0) @binding(7) var irradiance_map: texture_cube<f32>;
+@group(0) @binding(8) var prefiltered_map: texture_cube<f32>;
 
 // Split-sum LUT (docs/shading.md): rg = glTF (height-correlated Smith) scale and bias,
 // ba = seed (separable Smith, k = a / 2). Texel centres sit at (NoV, perceptual roughness).
 fn dfg_lookup(NoV: f32, perceptual_roughness: f32) -> vec4f {
     return textureSampleLevel(dfg_lut, clamp_sampler, vec2f(NoV, perceptual_roughness), 0.0);
+}
+
+// A world-space direction in the environment map's frame (the map turns about +Y).
+fn environment_direction(d: vec3f) -> vec3f {
+    return (environment.rotation * vec4f(d, 0.0)).xyz;
+}
+
+// Irradiance (lux) on a surface facing N.
+fn sample_irradiance(N: vec3f) -> vec3f {
+    let E = textureSampleLevel(irradiance_map, clamp_sampler, environment_direction(N), 0.0);
+    return E.rgb * environment.intensity;
+}
+
+// GGX-prefiltered radiance around direction R; mip level = perceptual roughness * max_lod.
+fn sample_prefiltered(R: vec3f, perceptual_roughness: f32) -> vec3f {
+    let lod = perceptual_roughness * environment.max_lod;
+    let L = textureSampleLevel(prefiltered_map, clamp_sampler, environment_direction(R), lod);
+    return L.rgb * environment.intensity;
 }
 
 fn shading_context(s: Surface) -> ShadingContext {

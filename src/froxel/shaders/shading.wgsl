@@ -33,8 +33,8 @@ fn shade_light(s: Surface, c: ShadingContext, light: Light) -> vec3f {
     return f * ls.illuminance * NoL;
 }
 
-// Radiance that does not come from punctual lights: emission (and, with an environment,
-// image-based lighting). Every technique adds it once per pixel.
+// Radiance that does not come from punctual lights: emission and image-based lighting
+// (ibl.wgsl). Every technique adds it once per pixel.
 fn unlit_radiance(s: Surface, c: ShadingContext) -> vec3f {
-    return s.emissive;
+    return s.emissive + ibl_radiance(s, c);
 }

@@ -13,6 +13,10 @@ if TYPE_CHECKING:
     from froxel.render.shared import SharedResources
 
 
+# The shader files of the LUT, in composition order (their text keys the LUT's disk cache).
+SOURCES = ("common.wgsl", "brdf.wgsl", "sampling.wgsl", "dfg_lut.wgsl")
+
+
 @dataclass(frozen=True)
 class DfgLutOptions(PassOptions):
     sample_count: int = 1024
@@ -35,9 +39,7 @@ class DfgLutPass(Pass):
     options: DfgLutOptions
 
     def setup(self, shared: SharedResources) -> None:
-        module = shared.shaders.module(
-            ["common.wgsl", "brdf.wgsl", "sampling.wgsl", "dfg_lut.wgsl"], "dfg_lut.wgsl"
-        )
+        module = shared.shaders.module(SOURCES, "dfg_lut.wgsl")
         self.pipeline = create_compute_pipeline(
             shared.device,
             "dfg lut",

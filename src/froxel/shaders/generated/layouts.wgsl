@@ -12,6 +12,10 @@ const LIGHT_SPOT: u32 = 2u;
 const ALPHA_OPAQUE: u32 = 0u;
 const ALPHA_MASK: u32 = 1u;
 const ALPHA_BLEND: u32 = 2u;
+const BACKGROUND_ENVIRONMENT: u32 = 0u;
+const BACKGROUND_COLOR: u32 = 1u;
+const BACKGROUND_TRANSPARENT: u32 = 2u;
+const CUBE_FACES: u32 = 6u;
 
 // Per-view constants, bound at group 0 binding 0 by every pass.
 struct FrameUniforms {
@@ -80,3 +84,46 @@ struct MaterialParams {
     _pad1: u32,  // @60
     uv: array<TextureTransform, 5>,  // @64
 }  // 224 bytes
+
+// Image-based lighting and background, bound at group 0 binding 6 (docs/ibl.md).
+struct EnvironmentUniforms {
+    rotation: mat4x4f,  // @0 world -> environment-map directions (about +Y)
+    intensity: f32,  // @64 scale of the map's radiance
+    max_lod: f32,  // @68 prefiltered mip of perceptual roughness 1 (levels - 1)
+    enabled: u32,  // @72 1 when an environment lights the scene
+    background: u32,  // @76 BACKGROUND_ENVIRONMENT, _COLOR or _TRANSPARENT
+    background_color: vec3f,  // @80 linear radiance of a colour background
+    sun_cos_radius: f32,  // @92 cosine of the sun disk's angular radius; > 1: none
+    sun_direction: vec3f,  // @96 world-space unit vector towards the sun
+    _pad0: f32,  // @108
+    sun_radiance: vec3f,  // @112 radiance of the sun disk drawn in the background
+    _pad1: f32,  // @124
+}  // 128 bytes
+
+// One mip level of the GGX-prefiltered radiance cube.
+struct PrefilterLevel {
+    perceptual_roughness: f32,  // @0 of this mip level: level / (levels - 1)
+    source_size: f32,  // @4 face size of the source cube's mip 0
+    _pad0: f32,  // @8
+    _pad1: f32,  // @12
+}  // 16 bytes
+
+// A single-scattering atmosphere (Bruneton 2017, Hillaire 2020 parameters).
+struct AtmosphereParams {
+    sun_direction: vec3f,  // @0 environment-space unit vector towards the sun
+    sun_illuminance: f32,  // @12 lux at the top of the atmosphere
+    rayleigh_scattering: vec3f,  // @16 per km at sea level
+    rayleigh_scale_height: f32,  // @28 km
+    mie_scattering: vec3f,  // @32 per km at sea level, aerosol density applied
+    mie_scale_height: f32,  // @44 km
+    mie_absorption: vec3f,  // @48 per km at sea level, aerosol density applied
+    mie_g: f32,  // @60 Cornette-Shanks asymmetry
+    ozone_absorption: vec3f,  // @64 per km at the layer's peak
+    ozone_center: f32,  // @76 km above ground
+    ground_albedo: vec3f,  // @80
+    ozone_half_width: f32,  // @92 km
+    ground_radius: f32,  // @96 km
+    top_radius: f32,  // @100 km
+    observer_altitude: f32,  // @104 km above ground
+    _pad0: f32,  // @108
+}  // 112 bytes

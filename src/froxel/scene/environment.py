@@ -1,0 +1,554 @@
+"""The light that surrounds a scene: an equirectangular HDR map, a procedural sky, a constant
+radiance, or nothing; and what is drawn behind the scene (docs/ibl.md).
+
+Pure data and CPU code, no GPU. Conventions (glTF: +Y up, right handed):
+
+- Equirectangular maps: ``u = 0.5`` looks down -Z (where a default glTF camera looks), ``u``
+  grows towards +X (to the right of that view), ``u = 0 = 1`` is +Z; ``v = 0`` is +Y (up),
+  ``v = 0.5`` the horizon, ``v = 1`` is -Y. See :func:`equirect_direction`.
+- Compass for the sky: north is -Z, east is +X; azimuths are degrees clockwise from north.
+- Radiance is in the same units as light output (a directional light's lux): ``uniform:1,1,1``
+  is radiance 1 from every direction, so irradiance is pi.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import re
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any, ClassVar, Literal
+
+import numpy as np
+
+from froxel.errors import AssetError, UnsupportedError
+
+EnvironmentKind = Literal["file", "image", "sky", "uniform", "none"]
+BackgroundMode = Literal["env", "color", "transparent"]
+
+# Largest finite float16: cube maps are stored as rgba16float.
+HALF_MAX = 65504.0
+
+
+# --- equirectangular mapping ----------------------------------------------------------------
+def equirect_direction(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Unit directions (..., 3) of equirect coordinates (u right, v down, both in [0, 1])."""
+    phi = (np.asarray(u, float) - 0.5) * 2.0 * np.pi
+    theta = np.asarray(v, float) * np.pi
+    s = np.sin(theta)
+    return np.stack([s * np.sin(phi), np.cos(theta), -s * np.cos(phi)], axis=-1)
+
+
+def direction_equirect(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The inverse of :func:`equirect_direction`: (u, v) of unit directions (..., 3)."""
+    d = np.asarray(d, float)
+    u = 0.5 + np.arctan2(d[..., 0], -d[..., 2]) / (2.0 * np.pi)
+    v = np.arccos(np.clip(d[..., 1], -1.0, 1.0)) / np.pi
+    return u, v
+
+
+def rotation_y(degrees: float) -> np.ndarray:
+    """3x3 rotation by ``degrees`` about +Y (right-hand rule: +X turns towards -Z)."""
+    c, s = math.cos(math.radians(degrees)), math.sin(math.radians(degrees))
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def compass_direction(elevation_deg: float, azimuth_deg: float) -> np.ndarray:
+    """Unit vector towards a point ``elevation`` above the horizon, ``azimuth`` clockwise from
+    north (-Z) towards east (+X)."""
+    el, az = math.radians(elevation_deg), math.radians(azimuth_deg)
+    return np.array([math.cos(el) * math.sin(az), math.sin(el), -math.cos(el) * math.cos(az)])
+
+
+# --- HDR image files ------------------------------------------------------------------------
+def load_equirect(path: str | Path) -> np.ndarray:
+    """An equirectangular HDR map as float32 linear RGB (H, W, 3), row 0 at the top.
+
+    Radiance ``.hdr`` (RGBE) and OpenEXR ``.exr``. Negative values (lossy EXR codecs make
+    them) become 0 and +inf becomes the largest float16; a broken, truncated or non-2:1 file
+    raises :class:`AssetError` naming it.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise AssetError("no such environment file", path=p)
+    suffix = p.suffix.lower()
+    if suffix == ".hdr":
+        rgb = read_rgbe(p)
+    elif suffix == ".exr":
+        rgb = read_exr(p)
+    else:
+        raise UnsupportedError("environment maps must be .hdr (Radiance RGBE) or .exr", path=p)
+    if np.isnan(rgb).any():
+        raise AssetError("image holds NaN values", path=p)
+    h, w = rgb.shape[:2]
+    if h < 1 or abs(w / h - 2.0) > 0.02:
+        raise UnsupportedError(f"expected an equirectangular (2:1) panorama, got {w}x{h}", path=p)
+    return np.clip(rgb, 0.0, HALF_MAX).astype(np.float32)
+
+
+def read_exr(path: Path) -> np.ndarray:
+    """RGB of an OpenEXR file (channels RGB, RGBA, R/G/B or luminance Y) via OpenEXR 3."""
+    import OpenEXR
+
+    try:
+        with OpenEXR.File(str(path)) as f:
+            channels = f.channels()
+            if "RGB" in channels or "RGBA" in channels:
+                pixels = np.asarray(channels.get("RGB", channels.get("RGBA")).pixels)[..., :3]
+            elif all(c in channels for c in "RGB"):
+                pixels = np.stack([np.asarray(channels[c].pixels) for c in "RGB"], axis=-1)
+            elif "Y" in channels:
+                pixels = np.repeat(np.asarray(channels["Y"].pixels)[..., None], 3, axis=-1)
+            else:
+                names = ", ".join(sorted(channels)) or "none"
+                raise UnsupportedError(f"no RGB or Y channels (has {names})", path=path)
+            return np.asarray(pixels, dtype=np.float32)
+    except (RuntimeError, ValueError, OSError, KeyError) as exc:
+        raise AssetError(f"cannot read OpenEXR image: {exc}", path=path) from exc
+
+
+_RESOLUTION = re.compile(rb"^([-+])([XY]) (\d+) ([-+])([XY]) (\d+)$")
+
+
+def read_rgbe(path: Path) -> np.ndarray:
+    """Decode a Radiance RGBE (.hdr) file: header, then flat, old-RLE or new-RLE scanlines.
+
+    Written here rather than taken from a library: Pillow has no Radiance reader, imageio's
+    needs FreeImage (a binary downloaded at run time), and OpenCV or imagecodecs would add tens
+    of MB for one small format. Being ours, it is strict and reports the byte where a file
+    goes wrong (Ward, "Real Pixels", Graphics Gems II, and Radiance's color.c).
+    """
+    data = path.read_bytes()
+    if not data.startswith(b"#?"):
+        raise AssetError("not a Radiance HDR file (no '#?' signature)", path=path, offset=0)
+    pos, exposure = 0, 1.0
+    while True:
+        end = data.find(b"\n", pos)
+        if end < 0:
+            raise AssetError("truncated header (no resolution line)", path=path, offset=pos)
+        line = data[pos:end].strip()
+        pos = end + 1
+        if not line:
+            break
+        if line.startswith(b"FORMAT="):
+            fmt = line[7:].decode("latin-1")
+            if fmt != "32-bit_rle_rgbe":
+                raise UnsupportedError(f"pixel format {fmt!r} (only RGBE)", path=path)
+        elif line.startswith(b"EXPOSURE="):
+            try:
+                exposure *= float(line[9:])
+            except ValueError:
+                raise AssetError("bad EXPOSURE value", path=path, offset=pos) from None
+    end = data.find(b"\n", pos)
+    m = _RESOLUTION.match(data[pos : end if end >= 0 else len(data)].strip())
+    if m is None or m.group(2) == m.group(5):
+        raise AssetError("bad resolution line", path=path, offset=pos)
+    pos = end + 1
+    rows, cols = int(m.group(3)), int(m.group(6))
+    if not (0 < rows <= 65536 and 0 < cols <= 65536):
+        raise AssetError(f"implausible size {cols}x{rows}", path=path, offset=pos)
+    raw = np.frombuffer(data, dtype=np.uint8)
+    rgbe = np.empty((rows, cols, 4), dtype=np.uint8)
+    for y in range(rows):
+        pos = _read_scanline(raw, pos, rgbe[y], path, y)
+    # Row/column order: "-Y H +X W" is top-to-bottom, left-to-right; others are flips or the
+    # transpose of it.
+    if m.group(2) == b"X":
+        rgbe = rgbe.transpose(1, 0, 2)
+    y_sign, x_sign = (m.group(1), m.group(4)) if m.group(2) == b"Y" else (m.group(4), m.group(1))
+    if y_sign == b"+":
+        rgbe = rgbe[::-1]
+    if x_sign == b"-":
+        rgbe = rgbe[:, ::-1]
+    e = rgbe[..., 3].astype(np.int32)
+    scale = np.where(e > 0, np.ldexp(1.0, e - 136), 0.0)
+    return ((rgbe[..., :3] + 0.5) * scale[..., None] / exposure).astype(np.float32)
+
+
+def _read_scanline(raw: np.ndarray, pos: int, out: np.ndarray, path: Path, y: int) -> int:
+    width = out.shape[0]
+    n = raw.size
+
+    def fail(why: str, at: int) -> AssetError:
+        return AssetError(f"scanline {y}: {why}", path=path, offset=at)
+
+    if pos + 4 > n:
+        raise fail("truncated (file ends)", pos)
+    if 8 <= width < 0x8000 and raw[pos] == 2 and raw[pos + 1] == 2 and raw[pos + 2] < 0x80:
+        # New run-length encoding: each of the four channels coded separately.
+        if (int(raw[pos + 2]) << 8 | int(raw[pos + 3])) != width:
+            raise fail("run-length scanline width does not match the image", pos)
+        pos += 4
+        for c in range(4):
+            x = 0
+            while x < width:
+                if pos >= n:
+                    raise fail("truncated (file ends inside a run)", pos)
+                count = int(raw[pos])
+                if count > 128:
+                    count -= 128
+                    if x + count > width or pos + 1 >= n:
+                        raise fail("run overflows the scanline or the file", pos)
+                    out[x : x + count, c] = raw[pos + 1]
+                    pos += 2
+                else:
+                    if count == 0 or x + count > width or pos + 1 + count > n:
+                        raise fail("literal run is empty or overflows", pos)
+                    out[x : x + count, c] = raw[pos + 1 : pos + 1 + count]
+                    pos += 1 + count
+                x += count
+        return pos
+    # Flat pixels, where (1, 1, 1, n) repeats the previous pixel (old run-length encoding).
+    x, shift = 0, 0
+    while x < width:
+        if pos + 4 > n:
+            raise fail("truncated (file ends)", pos)
+        px = raw[pos : pos + 4]
+        pos += 4
+        if px[0] == 1 and px[1] == 1 and px[2] == 1:
+            if x == 0:
+                raise fail("repeat marker with no pixel before it", pos - 4)
+            count = int(px[3]) << shift
+            if x + count > width:
+                raise fail("repeat overflows the scanline", pos - 4)
+            out[x : x + count] = out[x - 1]
+            x += count
+            shift += 8
+        else:
+            out[x] = px
+            x += 1
+            shift = 0
+    return pos
+
+
+# --- procedural sky -------------------------------------------------------------------------
+# Earth's atmosphere as Bruneton 2017 and Hillaire 2020 model it (lengths in km, coefficients
+# per km at sea level, linear sRGB primaries).
+EARTH_RADIUS_KM = 6360.0
+ATMOSPHERE_TOP_KM = 6460.0
+RAYLEIGH_SCATTERING = (5.802e-3, 13.558e-3, 33.1e-3)
+RAYLEIGH_SCALE_HEIGHT_KM = 8.0
+MIE_SCATTERING = 3.996e-3
+MIE_ABSORPTION = 4.40e-3
+MIE_SCALE_HEIGHT_KM = 1.2
+MIE_ASYMMETRY = 0.8
+OZONE_ABSORPTION = (0.650e-3, 1.881e-3, 0.085e-3)
+OZONE_CENTER_KM = 25.0  # tent-shaped layer: density 1 at 25 km, 0 at 10 and 40 km
+OZONE_HALF_WIDTH_KM = 15.0
+# Sun: illuminance at the top of the atmosphere (solar constant 1361 W/m^2 at ~94 lm/W) and
+# its angular radius.
+SOLAR_ILLUMINANCE_LUX = 128000.0
+SUN_ANGULAR_RADIUS = math.radians(0.2667)
+# The default sky is the physical one scaled by 2^-15, so that EV 0 shows it as a camera at
+# EV100 15 (the "sunny 16" exposure) shows real daylight. Sky(sun_illuminance=
+# SOLAR_ILLUMINANCE_LUX) with --exposure 15 gives the same image in physical units.
+DEFAULT_SKY_SCALE = 2.0**-15
+
+
+@dataclass(frozen=True)
+class Sky:
+    """A clear-sky atmosphere (single Rayleigh + Mie scattering, ozone absorption) around an
+    observer near the ground, lit by the sun; the sun itself becomes a directional light.
+
+    ``turbidity`` is Linke's: (Rayleigh + aerosol) / Rayleigh vertical optical depth at 550 nm;
+    1 is an aerosol-free sky, 2 a clear day, 4-6 haze.
+    """
+
+    sun_elevation: float = 40.0  # degrees above the horizon
+    sun_azimuth: float = 215.0  # degrees clockwise from north (-Z) towards east (+X)
+    turbidity: float = 2.0
+    ground_albedo: float = 0.3
+    sun_illuminance: float = SOLAR_ILLUMINANCE_LUX * DEFAULT_SKY_SCALE  # lux, top of atmosphere
+    observer_altitude_km: float = 0.2
+    sun: bool = True  # add the sun as a directional light
+
+    def __post_init__(self) -> None:
+        if not -90.0 <= self.sun_elevation <= 90.0:
+            raise ValueError(f"sun elevation must be in -90..90 degrees, not {self.sun_elevation}")
+        if self.turbidity < 1.0:
+            raise ValueError(f"turbidity must be at least 1, not {self.turbidity}")
+        if not 0.0 <= self.ground_albedo <= 1.0:
+            raise ValueError("ground albedo must be in 0..1")
+        if self.sun_illuminance < 0.0:
+            raise ValueError("sun illuminance must not be negative")
+        top = ATMOSPHERE_TOP_KM - EARTH_RADIUS_KM
+        if not 0.0 <= self.observer_altitude_km < top:
+            raise ValueError(f"observer altitude must be in 0..{top} km")
+
+    @classmethod
+    def at_time(
+        cls, hour: float, *, latitude: float = 45.0, day_of_year: int = 172, **kwargs: Any
+    ) -> Sky:
+        """The sky at a local solar time (hours, 12 = noon) on a day of the year and latitude
+        (degrees north)."""
+        elevation, azimuth = solar_position(hour, latitude, day_of_year)
+        return cls(sun_elevation=elevation, sun_azimuth=azimuth, **kwargs)
+
+    @property
+    def sun_direction(self) -> np.ndarray:
+        """Unit vector towards the sun in environment space."""
+        return compass_direction(self.sun_elevation, self.sun_azimuth)
+
+    @property
+    def aerosol_density(self) -> float:
+        """Mie density relative to the reference atmosphere, from the turbidity."""
+        tau_rayleigh = RAYLEIGH_SCATTERING[1] * RAYLEIGH_SCALE_HEIGHT_KM
+        tau_mie = (MIE_SCATTERING + MIE_ABSORPTION) * MIE_SCALE_HEIGHT_KM
+        return (self.turbidity - 1.0) * tau_rayleigh / tau_mie
+
+    def sun_transmittance(self, steps: int = 256) -> np.ndarray:
+        """RGB transmittance of the atmosphere from the observer towards the sun's centre."""
+        r0 = EARTH_RADIUS_KM + self.observer_altitude_km
+        mu = float(self.sun_direction[1])
+        # The sun is hidden when its ray meets the ground.
+        if mu < 0.0 and r0 * r0 * (mu * mu - 1.0) + EARTH_RADIUS_KM**2 >= 0.0:
+            return np.zeros(3)
+        length = -r0 * mu + math.sqrt(r0 * r0 * (mu * mu - 1.0) + ATMOSPHERE_TOP_KM**2)
+        t = (np.arange(steps) + 0.5) / steps * length
+        altitude = np.sqrt(r0 * r0 + t * t + 2.0 * r0 * mu * t) - EARTH_RADIUS_KM
+        extinction = self.extinction(altitude)
+        return np.exp(-extinction.sum(axis=0) * (length / steps))
+
+    def extinction(self, altitude_km: np.ndarray) -> np.ndarray:
+        """Extinction coefficients (N, 3) per km at the given altitudes."""
+        h = np.asarray(altitude_km, float)[:, None]
+        rayleigh = np.exp(-h / RAYLEIGH_SCALE_HEIGHT_KM) * np.asarray(RAYLEIGH_SCATTERING)
+        mie = (
+            np.exp(-h / MIE_SCALE_HEIGHT_KM)
+            * self.aerosol_density
+            * (MIE_SCATTERING + MIE_ABSORPTION)
+        )
+        ozone = np.maximum(0.0, 1.0 - np.abs(h - OZONE_CENTER_KM) / OZONE_HALF_WIDTH_KM)
+        return rayleigh + mie + ozone * np.asarray(OZONE_ABSORPTION)
+
+    def sun_light(self) -> tuple[tuple[float, float, float], float]:
+        """Colour (the transmittance) and illuminance (lux) of the sun at the observer."""
+        t = self.sun_transmittance()
+        return (float(t[0]), float(t[1]), float(t[2])), self.sun_illuminance
+
+    def sun_disk_radiance(self) -> np.ndarray:
+        """Radiance of the sun's disk (the sun's illuminance spread over its solid angle)."""
+        solid_angle = 2.0 * math.pi * (1.0 - math.cos(SUN_ANGULAR_RADIUS))
+        return self.sun_transmittance() * self.sun_illuminance / solid_angle
+
+
+def solar_position(hour: float, latitude: float, day_of_year: int) -> tuple[float, float]:
+    """Sun elevation and azimuth (degrees, azimuth clockwise from north) at a local solar time.
+
+    Declination after Cooper 1969, "The absorption of radiation in solar stills"; the hour angle
+    is 15 degrees per hour from solar noon.
+    """
+    decl = math.radians(23.44) * math.sin(2.0 * math.pi * (284 + day_of_year) / 365.0)
+    h = math.radians(15.0 * (hour - 12.0))
+    lat = math.radians(latitude)
+    east = -math.cos(decl) * math.sin(h)
+    north = math.cos(lat) * math.sin(decl) - math.sin(lat) * math.cos(decl) * math.cos(h)
+    up = math.sin(lat) * math.sin(decl) + math.cos(lat) * math.cos(decl) * math.cos(h)
+    elevation = math.degrees(math.asin(max(-1.0, min(1.0, up))))
+    azimuth = math.degrees(math.atan2(east, north)) % 360.0
+    return elevation, azimuth
+
+
+# --- the environment ------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Environment:
+    """Where the light that no lamp emits comes from. Build with the class methods, or
+    :meth:`parse` a command-line spec.
+
+    ``intensity`` and ``rotation`` are not part of it: they are renderer settings applied when
+    the precomputed maps are sampled, so changing them costs no precomputation.
+    """
+
+    kind: EnvironmentKind
+    path: Path | None = None
+    image: np.ndarray | None = field(default=None, compare=False, repr=False)
+    radiance: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    sky_model: Sky | None = None
+    name: str = ""
+    _digest: str = field(default="", compare=True, repr=False)
+
+    SPEC_HELP: ClassVar[str] = (
+        "FILE.hdr | FILE.exr | sky[:elevation=DEG,azimuth=DEG,turbidity=T,albedo=A,"
+        "illuminance=LUX,sun=on|off] | sky:time=HOURS[,latitude=DEG,day=N] | uniform:R,G,B | none"
+    )
+
+    @classmethod
+    def from_file(cls, path: str | Path) -> Environment:
+        p = Path(path)
+        if not p.is_file():
+            raise AssetError("no such environment file", path=p)
+        return cls("file", path=p, name=p.name)
+
+    @classmethod
+    def from_image(cls, pixels: np.ndarray, name: str = "image") -> Environment:
+        """An in-memory equirectangular map (H, W, 3) of linear radiance."""
+        rgb = np.ascontiguousarray(np.asarray(pixels, dtype=np.float32)[..., :3])
+        if rgb.ndim != 3 or rgb.shape[1] != 2 * rgb.shape[0]:
+            raise ValueError(f"an equirect image must be (H, 2H, 3), not {rgb.shape}")
+        digest = hashlib.sha256(rgb.tobytes() + repr(rgb.shape).encode()).hexdigest()
+        return cls("image", image=rgb, name=name, _digest=digest)
+
+    @classmethod
+    def uniform(cls, r: float, g: float, b: float) -> Environment:
+        if min(r, g, b) < 0.0:
+            raise ValueError("uniform radiance must not be negative")
+        return cls("uniform", radiance=(float(r), float(g), float(b)), name=f"uniform:{r},{g},{b}")
+
+    @classmethod
+    def sky(cls, sky: Sky | None = None, **params: Any) -> Environment:
+        """A procedural sky: ``Environment.sky(sun_elevation=20)`` or ``sky(Sky.at_time(17))``."""
+        model = sky if sky is not None else Sky(**params)
+        if sky is not None and params:
+            model = replace(sky, **params)
+        return cls("sky", sky_model=model, name="sky")
+
+    @classmethod
+    def none(cls) -> Environment:
+        return cls("none", name="none")
+
+    @classmethod
+    def coerce(cls, value: Environment | str | None) -> Environment:
+        if isinstance(value, Environment):
+            return value
+        return cls.none() if value is None else cls.parse(value)
+
+    @classmethod
+    def parse(cls, spec: str) -> Environment:
+        """``FILE.hdr``, ``FILE.exr``, ``sky``, ``sky:elevation=20,azimuth=90``,
+        ``sky:time=17.5,latitude=48``, ``uniform:R,G,B`` or ``none``."""
+        text = spec.strip()
+        if text == "none":
+            return cls.none()
+        if text.startswith("uniform:"):
+            values = _floats(text[8:], 3, "uniform:R,G,B")
+            return cls.uniform(*values)
+        if text == "sky" or text.startswith("sky:"):
+            return cls.sky(_parse_sky(text[4:]))
+        if Path(text).suffix.lower() in (".hdr", ".exr"):
+            return cls.from_file(text)
+        raise ValueError(f"environment must be {cls.SPEC_HELP}; not {spec!r}")
+
+    @property
+    def lights_scene(self) -> bool:
+        """Whether it lights the scene (then no default light is added)."""
+        return self.kind != "none"
+
+    def source_key(self) -> str:
+        """Identifies the radiance this environment holds: the content hash of a file or
+        image, the sky's parameters, or the constant."""
+        if self.kind == "file":
+            assert self.path is not None
+            return "file:" + _file_digest(self.path)
+        if self.kind == "image":
+            return "image:" + self._digest
+        if self.kind == "sky":
+            assert self.sky_model is not None
+            # The sun light is not part of the sky map.
+            return "sky:" + repr(replace(self.sky_model, sun=True))
+        if self.kind == "uniform":
+            return "uniform:" + repr(self.radiance)
+        return "none"
+
+    def equirect(self) -> np.ndarray:
+        """The equirectangular radiance map of a file or image environment."""
+        if self.kind == "file":
+            assert self.path is not None
+            return load_equirect(self.path)
+        if self.kind == "image":
+            assert self.image is not None
+            return self.image
+        if self.kind == "uniform":
+            return np.broadcast_to(np.asarray(self.radiance, np.float32), (2, 4, 3)).copy()
+        raise ValueError(f"a {self.kind} environment has no equirect image")
+
+
+_SKY_KEYS = {
+    "elevation": "sun_elevation",
+    "azimuth": "sun_azimuth",
+    "turbidity": "turbidity",
+    "albedo": "ground_albedo",
+    "illuminance": "sun_illuminance",
+    "altitude": "observer_altitude_km",
+}
+_TIME_KEYS = {"time", "latitude", "day"}
+
+
+def _parse_sky(text: str) -> Sky:
+    params: dict[str, Any] = {}
+    time_params: dict[str, float] = {}
+    for item in filter(None, (s.strip() for s in text.split(","))):
+        key, sep, value = item.partition("=")
+        if not sep:
+            raise ValueError(f"sky parameter {item!r} must look like key=value")
+        if key == "sun":
+            if value not in ("on", "off"):
+                raise ValueError("sky parameter sun must be on or off")
+            params["sun"] = value == "on"
+            continue
+        if key not in _SKY_KEYS and key not in _TIME_KEYS:
+            known = ", ".join([*_SKY_KEYS, *sorted(_TIME_KEYS), "sun"])
+            raise ValueError(f"unknown sky parameter {key!r} (known: {known})")
+        try:
+            number = float(value)
+        except ValueError:
+            raise ValueError(f"sky parameter {key} must be a number, not {value!r}") from None
+        if key in _TIME_KEYS:
+            time_params[key] = number
+        else:
+            params[_SKY_KEYS[key]] = number
+    if time_params:
+        if "time" not in time_params:
+            raise ValueError("sky latitude/day need time=HOURS")
+        if "sun_elevation" in params or "sun_azimuth" in params:
+            raise ValueError("give either time= or elevation=/azimuth=, not both")
+        return Sky.at_time(
+            time_params["time"],
+            latitude=time_params.get("latitude", 45.0),
+            day_of_year=int(time_params.get("day", 172)),
+            **params,
+        )
+    return Sky(**params)
+
+
+def _floats(text: str, count: int, form: str) -> tuple[float, ...]:
+    try:
+        values = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        values = ()
+    if len(values) != count:
+        raise ValueError(f"expected {form}, not {text!r}")
+    return values
+
+
+def _file_digest(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+@dataclass(frozen=True)
+class Background:
+    """What covers pixels no surface covers: the environment, a colour (linear radiance), or
+    nothing (alpha 0, for compositing)."""
+
+    mode: BackgroundMode = "env"
+    color: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    SPEC_HELP: ClassVar[str] = "env | color:R,G,B | transparent"
+
+    @classmethod
+    def parse(cls, spec: str) -> Background:
+        text = spec.strip()
+        if text in ("env", "transparent"):
+            return cls(text)  # type: ignore[arg-type]
+        if text.startswith("color:"):
+            r, g, b = _floats(text[6:], 3, "color:R,G,B")
+            return cls("color", (r, g, b))
+        raise ValueError(f"background must be {cls.SPEC_HELP}; not {spec!r}")
+
+    @classmethod
+    def coerce(cls, value: Background | str) -> Background:
+        return value if isinstance(value, Background) else cls.parse(value)

@@ -1,0 +1,65 @@
+// Image-based lighting: the split-sum approximation (Karis 2013, "Real Shading in Unreal
+// Engine 4") of the environment's light reflected by the surface, per BRDF_MODEL
+// (docs/ibl.md). Diffuse uses the irradiance cube E (lux): a Lambertian surface reflects
+// albedo E / pi. Specular uses the GGX-prefiltered radiance at LOD = roughness * max_lod times
+// the directional albedo F0 A + B of the split-sum LUT. Occlusion scales both: it only ever
+// applies to indirect light.
+
+// Karis 2013 and LearnOpenGL "Diffuse irradiance": Schlick's Fresnel with F90 limited by
+// roughness, the seed model's approximation of Fresnel averaged over the specular lobe.
+fn F_SchlickRoughness(NoV: f32, F0: vec3f, perceptual_roughness: f32) -> vec3f {
+    return F0 + (max(vec3f(1.0 - perceptual_roughness), F0) - F0) * pow5(1.0 - NoV);
+}
+
+// Directional albedo of the specular lobe, split into single scattering (F0 A + B) and the
+// multiple scattering it misses: Fdez-Aguera 2019, "A Multiple-Scattering Microfacet Model for
+// Real-Time Image-based Lighting" (Favg = F0 + (1 - F0) / 21 is Schlick's hemispherical mean).
+struct SpecularAlbedo {
+    single: vec3f,    // FssEss
+    multiple: vec3f,  // Fms Ems
+}
+
+fn specular_albedo_ms(F0: vec3f, A: f32, B: f32) -> SpecularAlbedo {
+    let FssEss = F0 * A + B;
+    let Ems = 1.0 - (A + B);
+    let Favg = F0 + (vec3f(1.0) - F0) / 21.0;
+    let Fms = FssEss * Favg / (vec3f(1.0) - Ems * Favg);
+    return SpecularAlbedo(FssEss, Fms * Ems);
+}
+
+// Radiance reflected towards the eye from the environment.
+fn ibl_radiance(s: Surface, c: ShadingContext) -> vec3f {
+    if (environment.enabled == 0u) {
+        return vec3f(0.0);
+    }
+    let R = reflect(-s.V, s.N);
+    let diffuse_radiance = sample_irradiance(s.N) * INV_PI;  // reflected by a white Lambertian
+    let specular_radiance = sample_prefiltered(R, s.perceptual_roughness);
+    let dfg = dfg_lookup(c.NoV, s.perceptual_roughness);
+    var reflected: vec3f;
+    if (BRDF_MODEL == 0u) {
+        // Seed: kD = (1 - F)(1 - metallic), specular = prefiltered (F A + B), separable-Smith LUT.
+        let F0 = mix(vec3f(0.04), s.base_color, s.metallic);
+        let F = F_SchlickRoughness(c.NoV, F0, s.perceptual_roughness);
+        let kD = (vec3f(1.0) - F) * (1.0 - s.metallic);
+        reflected = kD * s.base_color * diffuse_radiance + specular_radiance * (F * dfg.z + dfg.w);
+    } else if (BRDF_MODEL == 1u) {
+        // glTF: fresnel_mix(0.04, diffuse, specular) mixed with the metal lobe by metallic.
+        let dielectric_albedo = 0.04 * dfg.x + dfg.y;
+        let dielectric = mix(s.base_color * diffuse_radiance, specular_radiance,
+                             vec3f(dielectric_albedo));
+        let metal = specular_radiance * (s.base_color * dfg.x + dfg.y);
+        reflected = mix(dielectric, metal, s.metallic);
+    } else {
+        // glTF with Fdez-Aguera's multiple scattering: the multiply scattered energy is
+        // treated as diffuse, and the diffuse lobe gets what the specular lobe leaves.
+        let d = specular_albedo_ms(vec3f(0.04), dfg.x, dfg.y);
+        let m = specular_albedo_ms(s.base_color, dfg.x, dfg.y);
+        let kD = vec3f(1.0) - d.single - d.multiple;
+        let dielectric = d.single * specular_radiance
+                       + (d.multiple + kD * s.base_color) * diffuse_radiance;
+        let metal = m.single * specular_radiance + m.multiple * diffuse_radiance;
+        reflected = mix(dielectric, metal, s.metallic);
+    }
+    return reflected * s.occlusion;
+}
