@@ -249,8 +249,8 @@ PREFILTER_LEVEL = Struct(
     (
         Field("perceptual_roughness", "f32", doc="of this mip level: level / (levels - 1)"),
         Field("source_size", "f32", doc="face size of the source cube's mip 0"),
+        Field("sample_count", "u32", doc="GGX samples per texel"),
         Field("_pad0", "f32"),
-        Field("_pad1", "f32"),
     ),
     doc="One mip level of the GGX-prefiltered radiance cube.",
 )

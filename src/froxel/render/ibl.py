@@ -107,7 +107,8 @@ class IblSettings:
     irradiance_size: int = 32
     irradiance_source_size: int = 32
     min_face_size: int = 8  # the smallest prefiltered mip (roughness 1)
-    prefilter_samples: int = 128
+    prefilter_samples: int = 128  # per texel of mip 1, x4 per further level ...
+    prefilter_max_samples: int = 4096  # ... up to this
     sky_view_steps: int = 32
     sky_light_steps: int = 16
 
@@ -338,7 +339,11 @@ class IblPrecompute:
         stages.append(
             _Stage(
                 "prefilter",
-                self._pass(PrefilterPass, sample_count=settings.prefilter_samples),
+                self._pass(
+                    PrefilterPass,
+                    sample_count=settings.prefilter_samples,
+                    max_samples=settings.prefilter_max_samples,
+                ),
                 Resources({"source": source, "prefiltered": prefiltered}, {}),
             )
         )

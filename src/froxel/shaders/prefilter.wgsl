@@ -3,8 +3,9 @@
 //   sum L(l) NoL / sum NoL  over l = reflect(-V, h), h ~ D_GGX(a = r^2) NoH,
 // reading each sample from the source mip whose texel solid angle matches the sample's
 // (Colbert & Krivanek 2007, GPU Gems 3 ch. 20), so bright small lights do not alias.
+// level.sample_count grows with roughness (render/passes/prefilter.py): wide lobes need more.
 
-override SAMPLE_COUNT: u32 = 128u;
+override LOD_BIAS: f32 = 0.5;
 
 @group(0) @binding(0) var source: texture_cube<f32>;
 @group(0) @binding(1) var source_sampler: sampler;
@@ -22,11 +23,11 @@ fn orthonormal_basis(n: vec3f) -> mat3x3f {
 }
 
 // Colbert & Krivanek 2007, GPU Gems 3 ch. 20, eq. 13: the source LOD whose texels subtend the
-// solid angle 1 / (n pdf) of one sample, with their bias of one level.
+// solid angle 1 / (n pdf) of one sample, plus LOD_BIAS (theirs is one level).
 fn prefilter_source_lod(pdf: f32, sample_count: u32, source_size: f32) -> f32 {
     let omega_sample = 1.0 / (f32(sample_count) * pdf + 1e-6);
     let omega_texel = 4.0 * PI / (6.0 * source_size * source_size);
-    return max(0.5 * log2(omega_sample / omega_texel) + 1.0, 0.0);
+    return max(0.5 * log2(omega_sample / omega_texel) + LOD_BIAS, 0.0);
 }
 
 @compute @workgroup_size(8, 8, 1)
@@ -40,15 +41,16 @@ fn cs_prefilter(@builtin(global_invocation_id) id: vec3u) {
     let a = level.perceptual_roughness * level.perceptual_roughness;
     var sum = vec3f(0.0);
     var weight = 0.0;
-    for (var i = 0u; i < SAMPLE_COUNT; i++) {
-        let H = basis * importance_sample_ggx(hammersley(i, SAMPLE_COUNT), a);
+    let n = level.sample_count;
+    for (var i = 0u; i < n; i++) {
+        let H = basis * importance_sample_ggx(hammersley(i, n), a);
         let NoH = saturate(dot(N, H));
         let L = 2.0 * NoH * H - N;
         let NoL = dot(N, L);
         if (NoL > 0.0) {
             // pdf(L) = D(h) NoH / (4 VoH), and VoH = NoH when V = N.
             let pdf = D_GGX(NoH, a) * 0.25;
-            let lod = prefilter_source_lod(pdf, SAMPLE_COUNT, level.source_size);
+            let lod = prefilter_source_lod(pdf, n, level.source_size);
             sum += textureSampleLevel(source, source_sampler, L, lod).rgb * NoL;
             weight += NoL;
         }

@@ -67,17 +67,23 @@ fn distance_to_ground(h: f32, mu: f32) -> f32 {
 }
 
 // Beer-Lambert transmittance from altitude h towards the sun at zenith cosine mu_s; 0 where the
-// planet shadows the sun.
+// planet shadows the sun. Samples crowd near the start, where the air is dense (quadratic
+// spacing: with uniform steps the first one already misses most of the optical depth).
 fn transmittance_to_sun(h: f32, mu_s: f32) -> vec3f {
     if (distance_to_ground(h, mu_s) >= 0.0) {
         return vec3f(0.0);
     }
-    let dt = distance_to_top(h, mu_s) / f32(LIGHT_STEPS);
+    let length = distance_to_top(h, mu_s);
     var depth = vec3f(0.0);
+    var t0 = 0.0;
     for (var i = 0u; i < LIGHT_STEPS; i++) {
-        depth += atmosphere_medium(altitude_along_ray(h, mu_s, (f32(i) + 0.5) * dt)).extinction;
+        let f = f32(i + 1u) / f32(LIGHT_STEPS);
+        let t1 = length * f * f;
+        depth += atmosphere_medium(altitude_along_ray(h, mu_s, 0.5 * (t0 + t1))).extinction
+               * (t1 - t0);
+        t0 = t1;
     }
-    return exp(-depth * dt);
+    return exp(-depth);
 }
 
 // Rayleigh 1871 phase function: 3 / (16 pi) (1 + cos^2)

@@ -26,11 +26,23 @@ _LEVEL_STRIDE = 256
 
 @dataclass(frozen=True)
 class PrefilterOptions(PassOptions):
-    sample_count: int = 128  # GGX samples per texel
+    # GGX samples per texel of mip 1; each further level has a quarter of the texels and gets
+    # four times the samples (its lobe is wider), up to max_samples: the cost per level stays
+    # even while the roughest levels, which few samples would leave noisy, converge.
+    sample_count: int = 128
+    max_samples: int = 4096
+    # Source-mip bias in levels. GPU Gems 3 ch. 20 uses 1; against the exact convolution of a
+    # small bright light (tests/test_ibl_precompute.py) 0.5 blurs low roughness half as much
+    # while the roughest levels stay within 4 %.
+    lod_bias: float = 0.5
 
     def __post_init__(self) -> None:
-        if self.sample_count < 1:
-            raise ValueError("sample_count must be positive")
+        if not 1 <= self.sample_count <= self.max_samples:
+            raise ValueError("sample_count must be in 1..max_samples")
+
+    def samples(self, level: int) -> int:
+        """GGX samples per texel at mip ``level`` >= 1."""
+        return min(self.sample_count * 4 ** (level - 1), self.max_samples)
 
 
 def level_roughness(level: int, levels: int) -> float:
@@ -82,7 +94,7 @@ class PrefilterPass(Pass):
             compute={
                 "module": module,
                 "entry_point": "cs_prefilter",
-                "constants": {"SAMPLE_COUNT": self.options.sample_count},
+                "constants": {"LOD_BIAS": self.options.lod_bias},
             },
         )
         self._level_buffers: dict[tuple[int, int], Any] = {}
@@ -96,6 +108,7 @@ class PrefilterPass(Pass):
                 p = PREFILTER_LEVEL.zeros()
                 p["perceptual_roughness"] = level_roughness(level, levels)
                 p["source_size"] = source_size
+                p["sample_count"] = self.options.samples(max(level, 1))
                 data[level * _LEVEL_STRIDE : level * _LEVEL_STRIDE + PREFILTER_LEVEL.size] = (
                     p.tobytes()
                 )

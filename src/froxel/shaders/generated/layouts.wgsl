@@ -104,8 +104,8 @@ struct EnvironmentUniforms {
 struct PrefilterLevel {
     perceptual_roughness: f32,  // @0 of this mip level: level / (levels - 1)
     source_size: f32,  // @4 face size of the source cube's mip 0
-    _pad0: f32,  // @8
-    _pad1: f32,  // @12
+    sample_count: u32,  // @8 GGX samples per texel
+    _pad0: f32,  // @12
 }  // 16 bytes
 
 // A single-scattering atmosphere (Bruneton 2017, Hillaire 2020 parameters).
