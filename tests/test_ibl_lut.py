@@ -50,10 +50,10 @@ def test_lut_reference_is_converged():
 def test_lut_analytic_limits():
     """At roughness 0 the lobe is a mirror: A + B = 1 and B = (1 - NoV)^5 (Schlick at VoH = NoV)."""
     for nov in (0.2, 0.6, 0.95):
-        A, B, As, Bs = dfg_integrate(nov, 1e-3)
-        assert A + B == pytest.approx(1.0, abs=2e-3)
-        assert B == pytest.approx((1 - nov) ** 5, abs=2e-3)
-        assert As + Bs == pytest.approx(1.0, abs=2e-3)
+        scale, bias, seed_scale, seed_bias = dfg_integrate(nov, 1e-3)
+        assert scale + bias == pytest.approx(1.0, abs=2e-3)
+        assert bias == pytest.approx((1 - nov) ** 5, abs=2e-3)
+        assert seed_scale + seed_bias == pytest.approx(1.0, abs=2e-3)
 
 
 def test_lut_disk_cache_round_trip(shared, cache, monkeypatch, gpu_lut):

@@ -3,6 +3,8 @@ cube mapping, box mips, irradiance, GGX prefiltering, the sky, and the caches.""
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -69,7 +71,7 @@ def test_cube_mips_are_box_filtered(shared):
     img = rng.uniform(0.0, 4.0, (32, 64, 3)).astype(np.float32)
     sources, _, _ = precompute(shared, Environment.from_image(img))
     assert len(sources) == 6  # 32 .. 1
-    for fine, coarse in zip(sources, sources[1:], strict=False):
+    for fine, coarse in itertools.pairwise(sources):
         n = coarse.shape[1]
         mean = fine.reshape(6, n, 2, n, 2, 3).mean(axis=(2, 4))
         np.testing.assert_allclose(coarse, mean, rtol=3e-3, atol=1e-4)
@@ -154,7 +156,7 @@ def test_sky_sun_moves_the_light(shared):
     """Changing the sun changes the sky (a new map): the brightest texel follows the sun."""
     for azimuth in (30.0, 250.0):
         sky = Sky(sun_elevation=20.0, sun_azimuth=azimuth)
-        sources, irradiance, _ = precompute(
+        _, irradiance, _ = precompute(
             shared,
             Environment.sky(sky),
             IblSettings(cube_size=16, min_face_size=8, irradiance_size=4),
