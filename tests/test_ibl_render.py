@@ -27,6 +27,7 @@ from froxel.scene.types import (
     Texture,
     TextureRef,
 )
+from tests.conftest import ASSETS
 from tests.reference import ibl as ref
 
 pytestmark = [pytest.mark.gpu, pytest.mark.image]
@@ -362,3 +363,43 @@ def test_cli_broken_environment_file_names_it(tmp_path, capsys):
     )
     assert code == 3
     assert str(bad) in capsys.readouterr().err
+
+
+@pytest.mark.skipif(not ASSETS.is_dir(), reason="shared assets (../shared/assets) not present")
+def test_spheres_rough_metals_blur_smooth_metals_mirror(shared):
+    """builtin:spheres in an HDRI: the smooth metal sphere shows the map's detail, the rough one
+    a blur of it (high-frequency energy of log luminance inside each sphere)."""
+    from froxel.scene import load_builtin
+
+    r = Renderer(
+        size=(160, 160),
+        env=str(ASSETS / "environments" / "venice_sunset_1k.hdr"),
+        ibl=IblSettings(cube_size=128, prefilter_samples=64),
+        default_light="off",
+        hdr_format="rgba32float",
+    )
+    scene = load_builtin("spheres")
+    for node in scene.nodes:  # the environment alone
+        node.light = None
+    frame = r.render(scene, hdr=True, aovs=True)
+    log_lum = np.log(frame.hdr @ np.array([0.2126, 0.7152, 0.0722]) + 1e-4)
+    detail = np.abs(
+        4 * log_lum
+        - np.roll(log_lum, 1, 0)
+        - np.roll(log_lum, -1, 0)
+        - np.roll(log_lum, 1, 1)
+        - np.roll(log_lum, -1, 1)
+    )
+
+    def sphere(roughness: float) -> np.ndarray:
+        a = frame.aovs
+        mask = (a["metallic"] > 0.99) & (np.abs(a["roughness"] - roughness) < 0.01)
+        inner = mask.copy()
+        for axis in (0, 1):
+            for shift in (2, -2):
+                inner &= np.roll(mask, shift, axis=axis)
+        assert inner.sum() > 30
+        return detail[inner]
+
+    smooth, rough = sphere(MIN_ROUGHNESS), sphere(1.0)
+    assert np.median(smooth) > 4 * np.median(rough)

@@ -240,10 +240,12 @@ OZONE_HALF_WIDTH_KM = 15.0
 # its angular radius.
 SOLAR_ILLUMINANCE_LUX = 128000.0
 SUN_ANGULAR_RADIUS = math.radians(0.2667)
-# The default sky is the physical one scaled by 2^-15, so that EV 0 shows it as a camera at
-# EV100 15 (the "sunny 16" exposure) shows real daylight. Sky(sun_illuminance=
-# SOLAR_ILLUMINANCE_LUX) with --exposure 15 gives the same image in physical units.
-DEFAULT_SKY_SCALE = 2.0**-15
+# The default sky is the physical one scaled by 2^-14, so that EV 0 shows it as a camera at
+# EV100 14 would show real daylight: one stop over the "sunny 16" exposure (EV100 15), because
+# this single-scattering sky is about half as bright as a measured clear sky (docs/ibl.md).
+# Sky(sun_illuminance=SOLAR_ILLUMINANCE_LUX) with --exposure 14 gives the same image in physical
+# units (lux, cd/m^2).
+DEFAULT_SKY_SCALE = 2.0**-14
 
 
 @dataclass(frozen=True)
@@ -257,7 +259,7 @@ class Sky:
 
     sun_elevation: float = 40.0  # degrees above the horizon
     sun_azimuth: float = 215.0  # degrees clockwise from north (-Z) towards east (+X)
-    turbidity: float = 2.0
+    turbidity: float = 2.5
     ground_albedo: float = 0.3
     sun_illuminance: float = SOLAR_ILLUMINANCE_LUX * DEFAULT_SKY_SCALE  # lux, top of atmosphere
     observer_altitude_km: float = 0.2
