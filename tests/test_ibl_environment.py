@@ -297,3 +297,29 @@ def test_sky_rejects_bad_parameters():
     ):
         with pytest.raises(ValueError):
             Sky(**bad)
+
+
+def test_functions_named_in_the_docs_exist():
+    """docs/ibl.md names shader and Python functions; each must exist under that name."""
+    import re
+
+    root = Path(__file__).resolve().parents[1]
+    doc = (root / "docs" / "ibl.md").read_text()
+    sources = "\n".join(
+        p.read_text() for p in (root / "src" / "froxel").rglob("*") if p.suffix in (".py", ".wgsl")
+    )
+    defined = set(re.findall(r"(?:fn|def|class) (\w+)", sources))
+    named = set(re.findall(r"`(\w+)`", doc)) | set(re.findall(r"`(\w+)\(", doc))
+    # snake_case names are functions, settings or fields; each must be one of them.
+    candidates = {n for n in named if "_" in n and n.islower()}
+    missing = sorted(
+        n for n in candidates if n not in defined and not _is_field_or_setting(n, sources)
+    )
+    assert not missing, f"docs/ibl.md names functions that do not exist: {missing}"
+
+
+def _is_field_or_setting(name: str, sources: str) -> bool:
+    import re
+
+    """Settings, fields and options the doc names are not functions."""
+    return re.search(rf"\b{name}\b\s*[:=]", sources) is not None or f'"{name}"' in sources
