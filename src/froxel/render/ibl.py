@@ -225,7 +225,9 @@ def _try_cache(write: Callable[[], Any]) -> None:
 
 # --- precomputation -------------------------------------------------------------------------
 @dataclass
-class _Stage:
+class Stage:
+    """One precomputation pass and the resources bound to its slots."""
+
     name: str
     pass_: Pass
     resources: Resources
@@ -250,7 +252,7 @@ class IblPrecompute:
 
     def stages(
         self, environment: Environment, settings: IblSettings
-    ) -> tuple[list[_Stage], Any, Any]:
+    ) -> tuple[list[Stage], Any, Any]:
         """The passes that build ``environment``'s maps, and the irradiance and prefiltered
         textures they fill."""
         device = self.device
@@ -272,7 +274,7 @@ class IblPrecompute:
         )
         source_items = {"cube": source}
         source_views = {"cube": face_view(source, 0)}
-        stages: list[_Stage] = []
+        stages: list[Stage] = []
         if equirect is None:
             assert environment.sky_model is not None
             params = create_buffer(
@@ -287,7 +289,7 @@ class IblPrecompute:
                 light_steps=settings.sky_light_steps,
             )
             res = Resources({**source_items, "atmosphere": params}, source_views)
-            stages.append(_Stage("sky", sky, res))
+            stages.append(Stage("sky", sky, res))
         else:
             h, w = equirect.shape[:2]
             usage = TextureUsage.TEXTURE_BINDING | TextureUsage.COPY_DST
@@ -306,8 +308,8 @@ class IblPrecompute:
             res = Resources(
                 {**source_items, "equirect": tex}, {**source_views, "equirect": tex.create_view()}
             )
-            stages.append(_Stage("equirect_to_cube", convert, res))
-        stages.append(_Stage("cube_mips", self._pass(CubeMipsPass), Resources(source_items, {})))
+            stages.append(Stage("equirect_to_cube", convert, res))
+        stages.append(Stage("cube_mips", self._pass(CubeMipsPass), Resources(source_items, {})))
 
         irradiance = create_texture(
             device,
@@ -318,7 +320,7 @@ class IblPrecompute:
             layers=6,
         )
         stages.append(
-            _Stage(
+            Stage(
                 "irradiance",
                 self._pass(IrradiancePass, source_size=settings.irradiance_source_size),
                 Resources(
@@ -337,7 +339,7 @@ class IblPrecompute:
             layers=6,
         )
         stages.append(
-            _Stage(
+            Stage(
                 "prefilter",
                 self._pass(
                     PrefilterPass,
@@ -369,7 +371,7 @@ class IblPrecompute:
                 bar.update()
         return GpuEnvironment(irradiance, prefiltered, key or environment.source_key())
 
-    def encode(self, stages: list[_Stage], timer: GpuTimer | None = None) -> None:
+    def encode(self, stages: list[Stage], timer: GpuTimer | None = None) -> None:
         encoder = self.device.create_command_encoder(label="ibl precompute")
         ctx = FrameContext(self.device, encoder, self.shared, None, View(1, 1), timer)  # type: ignore[arg-type]
         for stage in stages:
