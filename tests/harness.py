@@ -27,6 +27,7 @@ import wgpu
 from froxel.gpu.pipelines import create_bind_group_layout, create_compute_pipeline
 from froxel.gpu.resources import BufferUsage, create_buffer, read_buffer
 from froxel.gpu.shaders import Source
+from froxel.render.compute import SHADING_LIBRARY as COMPOSED_SHADING_LIBRARY
 from froxel.render.gpu_scene import GpuScene
 from froxel.render.shared import SharedResources
 from froxel.scene.camera import look_at
@@ -36,16 +37,9 @@ WORKGROUP_SIZE = 64
 ARGS_WIDTH = 16  # f32 per argument row: HarnessArgs is four vec4f
 RESULT_WIDTH = 16  # f32 per result row: HarnessResult is four vec4f
 
-# Library files of the shading code, in the order mesh_draw.MESH_LIBRARY composes them (without
-# mesh.wgsl, which binds material textures the harness does not provide).
-SHADING_LIBRARY: tuple[str, ...] = (
-    "generated/layouts.wgsl",
-    "common.wgsl",
-    "brdf.wgsl",
-    "lights.wgsl",
-    "shading.wgsl",
-    "scene_bindings.wgsl",
-)
+# Library files of the shading code, as every shading pass composes them (without mesh.wgsl,
+# which binds material textures the harness does not provide).
+SHADING_LIBRARY = COMPOSED_SHADING_LIBRARY
 
 MAP_KERNEL: Source = (
     "harness.wgsl",

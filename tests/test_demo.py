@@ -76,19 +76,20 @@ def test_the_grid_is_where_the_camera_says(sphere_stats) -> None:
 
 def test_rough_and_smooth_spheres_differ_in_highlight_peak(sphere_stats) -> None:
     """In every metallic column the highlight's peak falls as roughness grows (the GGX lobe
-    widens: 0.2 -> 0.4 -> 0.6 strictly, and 0.2 is at least 4x the roughest). Roughness 0 is
-    left out: its highlight (roughness clamped to 0.045) is far smaller than a pixel at this
-    size, so whether a pixel centre lands on it is luck."""
+    widens: 0.2 -> 0.4 -> 0.6 strictly, and 0.2 is at least 3x the roughest; the default sky
+    adds a broad reflection to every sphere, which is what keeps the ratio from growing larger).
+    Roughness 0 is left out: its highlight (roughness clamped to 0.045) is far smaller than a
+    pixel at this size, so whether a pixel centre lands on it is luck."""
     for i in range(6):
         peak = [sphere_stats[(i, j)]["peak"] for j in range(6)]
         assert peak[1] > peak[2] > peak[3] >= 0.95 * peak[5], (i, peak)
-        assert peak[1] > 4.0 * peak[5], (i, peak)
+        assert peak[1] > 3.0 * peak[5], (i, peak)
 
 
 def test_metals_differ_from_dielectrics(sphere_stats) -> None:
-    """Metals have no diffuse lobe: without an environment a smooth metal is dark apart from its
-    highlight (mean luminance several times below the dielectric's), and its light is
-    concentrated in the highlight (peak / mean at least twice the dielectric's)."""
+    """Metals have no diffuse lobe: a smooth red metal only mirrors the sky's red part and the
+    sun (mean luminance several times below the dielectric's), and its light is concentrated
+    in the highlight (peak / mean at least twice the dielectric's)."""
     for j in (0, 1):
         assert sphere_stats[(0, j)]["mean"] > 3.0 * sphere_stats[(5, j)]["mean"], j
     for j in (1, 2):

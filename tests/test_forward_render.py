@@ -52,7 +52,13 @@ FLOOR = 1e-4
 @pytest.fixture(scope="module")
 def renderer(gpu) -> Renderer:
     return Renderer(
-        size=SIZE, hdr_format="rgba32float", tonemap="none", default_light="off", gpu=gpu
+        env=None,
+        background="transparent",
+        size=SIZE,
+        hdr_format="rgba32float",
+        tonemap="none",
+        default_light="off",
+        gpu=gpu,
     )
 
 

@@ -10,8 +10,10 @@ import numpy as np
 import pytest
 
 from froxel.gpu.layouts import (
+    ATMOSPHERE,
     CLUSTER_BOUNDS,
     COLUMN_PLANES,
+    ENVIRONMENT,
     FRAME,
     GENERATED_WGSL,
     LIGHT,
@@ -19,6 +21,7 @@ from froxel.gpu.layouts import (
     LIGHT_GRID,
     MATERIAL,
     OBJECT,
+    PREFILTER_LEVEL,
     STRUCTS,
     TEXTURE_TRANSFORM,
     Field,
@@ -167,6 +170,12 @@ ROUND_TRIP: tuple[str, str] = (
 @group(1) @binding(16) var<storage, read_write> planes_out: array<ColumnPlanes>;
 @group(1) @binding(17) var<storage, read> grid_in: array<LightGrid>;
 @group(1) @binding(18) var<storage, read_write> grid_out: array<LightGrid>;
+@group(1) @binding(19) var<storage, read> env_in: array<EnvironmentUniforms>;
+@group(1) @binding(20) var<storage, read_write> env_out: array<EnvironmentUniforms>;
+@group(1) @binding(21) var<storage, read> level_in: array<PrefilterLevel>;
+@group(1) @binding(22) var<storage, read_write> level_out: array<PrefilterLevel>;
+@group(1) @binding(23) var<storage, read> atmosphere_in: array<AtmosphereParams>;
+@group(1) @binding(24) var<storage, read_write> atmosphere_out: array<AtmosphereParams>;
 
 @compute @workgroup_size(1)
 fn round_trip(@builtin(global_invocation_id) id: vec3u) {
@@ -251,6 +260,40 @@ fn round_trip(@builtin(global_invocation_id) id: vec3u) {
     grid_out[i].capacity = grid_in[i].capacity;
     grid_out[i].first_local = grid_in[i].first_local;
 
+    env_out[i].rotation = env_in[i].rotation;
+    env_out[i].intensity = env_in[i].intensity;
+    env_out[i].max_lod = env_in[i].max_lod;
+    env_out[i].enabled = env_in[i].enabled;
+    env_out[i].background = env_in[i].background;
+    env_out[i].background_color = env_in[i].background_color;
+    env_out[i].sun_cos_radius = env_in[i].sun_cos_radius;
+    env_out[i].sun_direction = env_in[i].sun_direction;
+    env_out[i]._pad0 = env_in[i]._pad0;
+    env_out[i].sun_radiance = env_in[i].sun_radiance;
+    env_out[i]._pad1 = env_in[i]._pad1;
+
+    level_out[i].perceptual_roughness = level_in[i].perceptual_roughness;
+    level_out[i].source_size = level_in[i].source_size;
+    level_out[i].sample_count = level_in[i].sample_count;
+    level_out[i]._pad0 = level_in[i]._pad0;
+
+    atmosphere_out[i].sun_direction = atmosphere_in[i].sun_direction;
+    atmosphere_out[i].sun_illuminance = atmosphere_in[i].sun_illuminance;
+    atmosphere_out[i].rayleigh_scattering = atmosphere_in[i].rayleigh_scattering;
+    atmosphere_out[i].rayleigh_scale_height = atmosphere_in[i].rayleigh_scale_height;
+    atmosphere_out[i].mie_scattering = atmosphere_in[i].mie_scattering;
+    atmosphere_out[i].mie_scale_height = atmosphere_in[i].mie_scale_height;
+    atmosphere_out[i].mie_absorption = atmosphere_in[i].mie_absorption;
+    atmosphere_out[i].mie_g = atmosphere_in[i].mie_g;
+    atmosphere_out[i].ozone_absorption = atmosphere_in[i].ozone_absorption;
+    atmosphere_out[i].ozone_center = atmosphere_in[i].ozone_center;
+    atmosphere_out[i].ground_albedo = atmosphere_in[i].ground_albedo;
+    atmosphere_out[i].ozone_half_width = atmosphere_in[i].ozone_half_width;
+    atmosphere_out[i].ground_radius = atmosphere_in[i].ground_radius;
+    atmosphere_out[i].top_radius = atmosphere_in[i].top_radius;
+    atmosphere_out[i].observer_altitude = atmosphere_in[i].observer_altitude;
+    atmosphere_out[i]._pad0 = atmosphere_in[i]._pad0;
+
     if (i == 0u) {
         frame_out[0].view = frame_in.view;
         frame_out[0].proj = frame_in.proj;
@@ -334,6 +377,9 @@ def test_gpu_round_trip_of_every_field(shared) -> None:
         "ClusterBounds",
         "ColumnPlanes",
         "LightGrid",
+        "EnvironmentUniforms",
+        "PrefilterLevel",
+        "AtmosphereParams",
     }
     # Every field of every struct appears in the kernel (TextureTransform through uv[t]).
     kernel = ROUND_TRIP[1]
@@ -346,6 +392,9 @@ def test_gpu_round_trip_of_every_field(shared) -> None:
         (CLUSTER_BOUNDS, "cluster"),
         (COLUMN_PLANES, "planes"),
         (LIGHT_GRID, "grid"),
+        (ENVIRONMENT, "env"),
+        (PREFILTER_LEVEL, "level"),
+        (ATMOSPHERE, "atmosphere"),
     ):
         for f in struct.fields:
             assert f"{prefix}_out[i].{f.name}" in kernel, (struct.name, f.name)
@@ -366,6 +415,9 @@ def test_gpu_round_trip_of_every_field(shared) -> None:
         (13, CLUSTER_BOUNDS),
         (15, COLUMN_PLANES),
         (17, LIGHT_GRID),
+        (19, ENVIRONMENT),
+        (21, PREFILTER_LEVEL),
+        (23, ATMOSPHERE),
     ):
         inputs[binding], masks[binding + 1] = random_records(struct, n, rng)
     frame, frame_mask = random_records(FRAME, 1, rng)

@@ -165,6 +165,7 @@ def test_distance_attenuation_edges(shared) -> None:
 @pytest.fixture(scope="module")
 def renderer(gpu) -> Renderer:
     return Renderer(
+        env=None,
         size=SIZE,
         hdr_format="rgba32float",
         brdf="gltf",

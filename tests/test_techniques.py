@@ -33,6 +33,9 @@ MAX_DIFF_OF_PEAK = 0.0075
 # And per pixel, relative to the pixel's own value (floored at 1 % of peak), so a light missing
 # from dim regions cannot hide behind a bright peak.
 MAX_RELATIVE = 0.02
+# The many-light hall is lit by its own lights alone (so that a light missing from a list
+# shows); the Cornell room also gets the default sky, so image-based lighting must agree too.
+ENVIRONMENTS = {"lights": None, "cornell": "sky"}
 
 
 def psnr(a: np.ndarray, reference: np.ndarray) -> float:
@@ -51,9 +54,11 @@ def lights_scene() -> Scene:
 
 @pytest.fixture(scope="module")
 def references(gpu, lights_scene) -> dict[str, np.ndarray]:
-    renderer = Renderer(size=SIZE, hdr_format="rgba32float", technique="forward")
     out = {}
     for name, scene in (("lights", lights_scene), ("cornell", load_builtin("cornell"))):
+        renderer = Renderer(
+            size=SIZE, hdr_format="rgba32float", technique="forward", env=ENVIRONMENTS[name]
+        )
         frame = renderer.render(scene, hdr=True)
         assert frame.hdr is not None and frame.hdr.max() > 0
         out[name] = frame.hdr
@@ -66,7 +71,9 @@ def test_technique_matches_forward(
     technique, scene_name, lights_scene, references, artifacts
 ) -> None:
     scene = lights_scene if scene_name == "lights" else load_builtin("cornell")
-    renderer = Renderer(size=SIZE, hdr_format="rgba32float", technique=technique)
+    renderer = Renderer(
+        size=SIZE, hdr_format="rgba32float", technique=technique, env=ENVIRONMENTS[scene_name]
+    )
     hdr = renderer.render(scene, hdr=True).hdr
     reference = references[scene_name]
     assert hdr is not None
@@ -174,7 +181,7 @@ def culling_scene(camera_type: str) -> tuple[Scene, CameraView]:
 @pytest.mark.parametrize("technique", CULLED)
 def test_light_lists_are_conservative(gpu, technique, camera_type) -> None:
     scene, view = culling_scene(camera_type)
-    renderer = Renderer(size=(80, 56), technique=technique)
+    renderer = Renderer(size=(80, 56), technique=technique, env=None)
     drawn = renderer.draw(scene, camera=view, aovs=True)
     aovs = read_aovs(gpu.device, drawn.compiled)
     device = gpu.device
@@ -205,7 +212,7 @@ def test_tile_lists_match_between_tiled_and_forward_plus(gpu) -> None:
     scene, view = culling_scene("perspective")
     sets = []
     for technique in ("tiled", "forward-plus"):
-        drawn = Renderer(size=(80, 56), technique=technique).draw(scene, camera=view)
+        drawn = Renderer(size=(80, 56), technique=technique, env=None).draw(scene, camera=view)
         ranges = read_buffer(gpu.device, drawn.texture("cell_ranges"), np.uint32).reshape(-1, 2)
         listed = read_buffer(gpu.device, drawn.texture("cell_lights"), np.uint32)
         sets.append([set(listed[o : o + c].tolist()) for o, c in ranges[:35]])
@@ -215,7 +222,7 @@ def test_tile_lists_match_between_tiled_and_forward_plus(gpu) -> None:
 def test_light_count_heat_map(gpu, lights_scene) -> None:
     """The heat map shows each pixel's list length, and is at least the number of lights that
     reach the pixel."""
-    renderer = Renderer(size=SIZE, technique="clustered")
+    renderer = Renderer(size=SIZE, technique="clustered", env=None)
     frame = renderer.render(lights_scene, debug=True, aovs=True)
     counts = frame.debug["light_count"][..., 0]
     covered = frame.aovs["coverage"]
@@ -230,7 +237,7 @@ def test_light_count_heat_map(gpu, lights_scene) -> None:
 def test_gbuffer_round_trip(gpu, lights_scene) -> None:
     """Position reconstructed from depth matches the rasterised position; the octahedral normal
     and the 8-bit sRGB base colour decode within their quantisation."""
-    renderer = Renderer(size=SIZE, technique="deferred")
+    renderer = Renderer(size=SIZE, technique="deferred", env=None)
     frame = renderer.render(lights_scene, debug=True, aovs=True)
     covered = frame.aovs["coverage"]
     pos = frame.debug["gbuffer.position_depth"]
@@ -258,7 +265,7 @@ def test_gbuffer_round_trip(gpu, lights_scene) -> None:
 
 def test_light_lists_grow_when_too_short(gpu, lights_scene, references) -> None:
     renderer = Renderer(
-        size=SIZE, hdr_format="rgba32float", technique="clustered", light_list_capacity=16
+        env=None, size=SIZE, hdr_format="rgba32float", technique="clustered", light_list_capacity=16
     )
     frame = renderer.render(lights_scene, hdr=True)
     assert frame.cull_stats["overflow"] == 0
@@ -270,7 +277,7 @@ def test_light_lists_grow_when_too_short(gpu, lights_scene, references) -> None:
 
 def test_changing_lights_keeps_pipelines(gpu) -> None:
     """Adding, removing and moving lights changes buffer data only."""
-    renderer = Renderer(size=SIZE, technique="tiled")
+    renderer = Renderer(size=SIZE, technique="tiled", env=None)
     few = load_builtin("lights", lights=8)
     renderer.render(few)
     graph = renderer.graph()

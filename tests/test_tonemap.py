@@ -112,7 +112,14 @@ LEVELS = np.concatenate(
 
 @pytest.fixture(scope="module")
 def renderer(gpu) -> Renderer:
-    return Renderer(size=SIZE, hdr_format="rgba32float", default_light="off", gpu=gpu)
+    return Renderer(
+        size=SIZE,
+        hdr_format="rgba32float",
+        default_light="off",
+        env=None,
+        background="transparent",
+        gpu=gpu,
+    )
 
 
 @pytest.fixture(scope="module")

@@ -22,6 +22,7 @@ SHADING_LIBRARY: tuple[str, ...] = (
     "brdf.wgsl",
     "lights.wgsl",
     "shading.wgsl",
+    "ibl.wgsl",
 )
 
 

@@ -9,21 +9,14 @@ from typing import TYPE_CHECKING, Any
 
 from froxel.gpu.pipelines import create_render_pipeline
 from froxel.gpu.shaders import Source
+from froxel.render.compute import SHADING_LIBRARY
 from froxel.render.shared import MESH_VERTEX_BUFFERS, SharedResources
 
 if TYPE_CHECKING:
     from froxel.render.gpu_scene import DrawItem, GpuScene
 
 # Library files of every mesh-drawing shader, before the pass's own file.
-MESH_LIBRARY: tuple[str, ...] = (
-    "generated/layouts.wgsl",
-    "common.wgsl",
-    "brdf.wgsl",
-    "lights.wgsl",
-    "shading.wgsl",
-    "scene_bindings.wgsl",
-    "mesh.wgsl",
-)
+MESH_LIBRARY: tuple[str, ...] = (*SHADING_LIBRARY, "mesh.wgsl")
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,9 @@
 """Techniques: each is a short graph wired from the same passes.
 
-Every graph produces the outputs ``radiance`` (pre-exposed HDR) and ``ldr`` (tonemapped sRGB);
-culled techniques add ``cull_stats``; ``with_aovs`` adds the full-precision surface outputs.
+Every graph produces the outputs ``radiance`` (pre-exposed HDR, with the background where no
+surface is) and ``ldr`` (tonemapped sRGB); culled techniques add ``cull_stats`` and their
+light lists; ``with_aovs`` adds the full-precision surface outputs, ``with_debug`` the decoded
+G-buffer and light-count heat map.
 """
 
 from __future__ import annotations
@@ -10,6 +12,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from froxel.render.graph import RenderGraph
+from froxel.render.passes.background import BackgroundPass
 from froxel.render.passes.cluster_bounds import ClusterBoundsPass, ClusterOptions
 from froxel.render.passes.deferred_lighting import DeferredLightingPass
 from froxel.render.passes.depth_prepass import DepthPrepass
@@ -118,7 +121,7 @@ def deferred(s: GraphSettings) -> RenderGraph:
     g = RenderGraph()
     surface = _gbuffer(g)
     g.add("deferred_lighting", DeferredLightingPass({**_shading(s), "lights": "all"}), **surface)
-    return _finish(g, s, "deferred_lighting.radiance", gbuffer=surface)
+    return _finish(g, s, "deferred_lighting.radiance", "gbuffer.depth", gbuffer=surface)
 
 
 def deferred_volumes(s: GraphSettings) -> RenderGraph:
@@ -136,7 +139,7 @@ def deferred_volumes(s: GraphSettings) -> RenderGraph:
         radiance="directional_lighting.radiance",
         **surface,
     )
-    return _finish(g, s, "light_volumes.radiance", gbuffer=surface)
+    return _finish(g, s, "light_volumes.radiance", "gbuffer.depth", gbuffer=surface)
 
 
 def tiled(s: GraphSettings) -> RenderGraph:
@@ -149,7 +152,9 @@ def tiled(s: GraphSettings) -> RenderGraph:
         **surface,
         **_lists("tile_bounds"),
     )
-    return _finish(g, s, "deferred_lighting.radiance", gbuffer=surface, lists="tile_bounds")
+    return _finish(
+        g, s, "deferred_lighting.radiance", "gbuffer.depth", gbuffer=surface, lists="tile_bounds"
+    )
 
 
 def clustered(s: GraphSettings) -> RenderGraph:
@@ -162,18 +167,28 @@ def clustered(s: GraphSettings) -> RenderGraph:
         **surface,
         **_lists("cluster_bounds"),
     )
-    return _finish(g, s, "deferred_lighting.radiance", gbuffer=surface, lists="cluster_bounds")
+    return _finish(
+        g,
+        s,
+        "deferred_lighting.radiance",
+        "gbuffer.depth",
+        gbuffer=surface,
+        lists="cluster_bounds",
+    )
 
 
 def _finish(
     g: RenderGraph,
     s: GraphSettings,
     radiance: str,
-    depth: str | None = None,
+    depth: str,
     gbuffer: dict[str, str] | None = None,
     lists: str | None = None,
 ) -> RenderGraph:
-    """Tonemapping and the optional outputs every technique offers."""
+    """Background, tonemapping and the optional outputs, after the lit ``radiance``; ``depth``
+    tells where no surface was drawn."""
+    g.add("background", BackgroundPass(s.shading), radiance=radiance, depth=depth)
+    radiance = "background.radiance"
     g.add("tonemap", TonemapPass({"tonemap": s.tonemap}), hdr=radiance)
     g.output("radiance", radiance)
     g.output("ldr", "tonemap.ldr")
@@ -190,7 +205,7 @@ def _finish(
             g.add(
                 "light_count",
                 LightCountPass(),
-                depth=gbuffer["depth"] if gbuffer else depth or "",
+                depth=depth,
                 grid=f"{lists}.grid",
                 cell_ranges="light_cull.cell_ranges",
             )
