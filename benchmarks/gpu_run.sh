@@ -13,4 +13,5 @@ python3 benchmarks/equivalence.py --lights 1024 --size 512x512 --json "$OUT/equi
 python3 -m froxel bench --size 1920x1080 --lights ${LIGHTS:-1,64,1024,16384,65536} \
     --frames ${FRAMES:-60} --warmup 10 --max-seconds ${MAX_SECONDS:-12} \
     --json "$OUT/bench.json" 2>"$OUT/bench.log" | tee "$OUT/bench.txt"
+python3 -m froxel bench --ibl --json "$OUT/ibl.json" 2>>"$OUT/bench.log" | tee "$OUT/ibl.txt"
 nvidia-smi --query-gpu=clocks.sm,power.draw,temperature.gpu --format=csv | tee -a "$OUT/nvidia-smi.txt"

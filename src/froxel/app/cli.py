@@ -228,6 +228,19 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from froxel.app.bench import format_table, run_bench, to_json
     from froxel.io import write_json
 
+    if args.ibl:
+        from froxel.render.ibl import benchmark_precompute
+
+        ms = benchmark_precompute(args.ibl_map, cube_size=512, irradiance_size=64)
+        if args.json:
+            write_json(args.json, {"ibl_precompute_ms": ms})
+        print(
+            "IBL precomputation, median GPU ms (2k x 1k map -> 512^2 prefiltered cube with "
+            "all mips, 64^2 irradiance):"
+        )
+        for stage, value in ms.items():
+            print(f"  {stage:<18}{value:9.3f}")
+        return 0
     techniques = [t.strip() for t in args.techniques.split(",") if t.strip()]
     results, meta = run_bench(
         args.scene,
@@ -300,6 +313,15 @@ def build_parser() -> argparse.ArgumentParser:
         help="stop measuring a combination after this long (>= 3 frames)",
     )
     bench.add_argument("--json", metavar="FILE", default=None)
+    bench.add_argument(
+        "--ibl", action="store_true", help="time the image-based-lighting precomputation instead"
+    )
+    bench.add_argument(
+        "--ibl-map",
+        metavar="FILE",
+        default=None,
+        help="equirect .hdr/.exr for --ibl (default: a synthetic 2048x1024 map)",
+    )
     bench.add_argument("--debug", action="store_true")
 
     view = sub.add_parser("view", help="open a window and render the scene interactively")
