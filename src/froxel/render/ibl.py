@@ -578,8 +578,8 @@ def _time_lut(shared: SharedResources, lut_pass: Any, timer: GpuTimer, size: int
     usage = TextureUsage.STORAGE_BINDING | TextureUsage.TEXTURE_BINDING
     lut = create_texture(shared.device, "dfg lut (benchmark)", (size, size), "rgba16float", usage)
     encoder = shared.device.create_command_encoder(label="dfg lut benchmark")
-    ctx = FrameContext(  # type: ignore[arg-type]
-        shared.device, encoder, shared, None, View(size, size), timer, node="dfg_lut"
+    ctx = FrameContext(
+        shared.device, encoder, shared, None, View(size, size), timer, node="dfg_lut"  # type: ignore[arg-type]
     )
     timer.begin_frame()
     lut_pass.execute(ctx, Resources({"lut": lut}, {"lut": lut.create_view()}))
