@@ -24,7 +24,7 @@ from collections import OrderedDict
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 from tqdm import tqdm
@@ -58,6 +58,7 @@ from froxel.scene.environment import (
 
 if TYPE_CHECKING:
     from froxel.gpu.context import GpuContext
+    from froxel.render.gpu_scene import GpuScene
     from froxel.render.shared import SharedResources
 
 _BACKGROUND_MODE = {
@@ -578,8 +579,10 @@ def _time_lut(shared: SharedResources, lut_pass: Any, timer: GpuTimer, size: int
     usage = TextureUsage.STORAGE_BINDING | TextureUsage.TEXTURE_BINDING
     lut = create_texture(shared.device, "dfg lut (benchmark)", (size, size), "rgba16float", usage)
     encoder = shared.device.create_command_encoder(label="dfg lut benchmark")
+    # The LUT pass needs no scene.
+    no_scene = cast("GpuScene", None)
     ctx = FrameContext(
-        shared.device, encoder, shared, None, View(size, size), timer, node="dfg_lut"  # type: ignore[arg-type]
+        shared.device, encoder, shared, no_scene, View(size, size), timer, node="dfg_lut"
     )
     timer.begin_frame()
     lut_pass.execute(ctx, Resources({"lut": lut}, {"lut": lut.create_view()}))
