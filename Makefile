@@ -2,6 +2,8 @@
 #   make demo   install everything, render builtin:spheres to out/demo.png
 #   make test   install everything, run lint, type checks and the test suite
 PY ?= python3
+# Vulkan's loader complains without one on headless machines.
+export XDG_RUNTIME_DIR ?= /tmp
 VENV := .venv
 BIN := $(VENV)/bin
 

@@ -163,7 +163,7 @@ def scatter_lights(
     """Add ``n`` coloured point and spot lights at random (deterministic from ``seed``) in
     ``region`` (default: the scene's bounds). Each has a range chosen so that about
     LIGHTS_PER_POINT lights overlap anywhere, and an intensity so that together they give
-    roughly pi lux. Returns the new light nodes."""
+    roughly 4 pi lux. Returns the new light nodes."""
     if n <= 0:
         return []
     if region is None:
@@ -175,8 +175,8 @@ def scatter_lights(
     volume = float(np.prod(np.maximum(hi - lo, 1e-3)))
     radius = min(MAX_LIGHT_RADIUS, (LIGHTS_PER_POINT * volume / (n * 4.0 / 3.0 * np.pi)) ** (1 / 3))
     # Illuminance at half the range is I / (r/2)^2 * (1 - 1/16) (KHR window); LIGHTS_PER_POINT
-    # such lights should add up to about pi lux.
-    intensity = np.pi / LIGHTS_PER_POINT * (radius / 2) ** 2 / (1 - 1 / 16)
+    # such lights should add up to about 4 pi lux.
+    intensity = 4 * np.pi / LIGHTS_PER_POINT * (radius / 2) ** 2 / (1 - 1 / 16)
     positions = lo + rng.random((n, 3)) * (hi - lo)
     hues = rng.random(n)
     spots = rng.random(n) < spot_fraction
