@@ -10,6 +10,7 @@ import pytest
 
 from froxel.gpu.layouts import LIGHT_GRID
 from froxel.gpu.resources import read_buffer
+from froxel.render.passes.cluster_bounds import ClusterOptions
 from froxel.render.renderer import Renderer, read_aovs
 from froxel.render.techniques import TECHNIQUES
 from froxel.scene.builtin import load_builtin
@@ -205,6 +206,32 @@ def test_light_lists_are_conservative(gpu, technique, camera_type) -> None:
     assert not missing, f"{len(missing)} (pixel, light) pairs missing, e.g. {missing[:5]}"
     assert drawn.cull_stats["overflow"] == 0
     assert drawn.cull_stats["total"] == int(ranges[:, 1].sum())
+
+
+def test_fine_cluster_grid_spans_many_scan_blocks(gpu) -> None:
+    """4-pixel clusters x 32 slices: 8960 cells, nine blocks of the prefix sum."""
+    scene, view = culling_scene("perspective")
+    renderer = Renderer(
+        size=(80, 56),
+        technique="clustered",
+        env=None,
+        clusters=ClusterOptions(tile_size=4, slices=32),
+    )
+    drawn = renderer.draw(scene, camera=view, aovs=True)
+    aovs = read_aovs(gpu.device, drawn.compiled)
+    grid = read_buffer(gpu.device, drawn.texture("light_grid"), LIGHT_GRID.dtype, 1)[0]
+    assert int(grid["dims"][3]) == 20 * 14 * 32
+    ranges = read_buffer(gpu.device, drawn.texture("cell_ranges"), np.uint32).reshape(-1, 2)
+    ranges = ranges[: int(grid["dims"][3])]
+    listed = read_buffer(gpu.device, drawn.texture("cell_lights"), np.uint32)
+    # Offsets are the exclusive prefix sum of the counts, across block boundaries.
+    np.testing.assert_array_equal(ranges[1:, 0], np.cumsum(ranges[:, 1])[:-1])
+    assert drawn.cull_stats["total"] == int(ranges[:, 1].sum()) > 1000
+    lights = renderer.gpu_scene(scene).lights_array
+    reaching = lights_reaching(lights, aovs["position"], aovs["normal"], 1)
+    reaching &= aovs["coverage"].ravel()[:, None]
+    cell, other = pixel_cells(grid, np.where(aovs["coverage"], aovs["depth"], 1.0))
+    assert not missing_lights(reaching, cell, other, ranges, listed, 1)
 
 
 def test_tile_lists_match_between_tiled_and_forward_plus(gpu) -> None:

@@ -23,6 +23,14 @@ def _size(text: str) -> tuple[int, int]:
     return w, h
 
 
+def _clusters(text: str) -> tuple[int, int]:
+    try:
+        tile, slices = (int(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected TILE,SLICES like 32,32, not {text!r}") from None
+    return tile, slices
+
+
 def add_render_options(p: argparse.ArgumentParser) -> None:
     """Options shared by ``render`` and ``view``."""
     from froxel.render.passes.options import BRDF_MODELS, DIFFUSE_MODELS
@@ -99,6 +107,13 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
         help="let the glTF file's URIs read files inside DIR too (repeatable; by default only "
         "its own folder is readable, and remote URIs are always refused)",
     )
+    p.add_argument(
+        "--clusters",
+        type=_clusters,
+        default=(32, 32),
+        metavar="TILE,SLICES",
+        help="froxel grid of clustered techniques: tile size in pixels, depth slices (32,32)",
+    )
     p.add_argument("--debug", action="store_true", help="show Python tracebacks")
 
 
@@ -117,6 +132,7 @@ def load_scene(spec: str, lights: int | None = None, allow_paths: Sequence[str] 
 
 
 def _renderer(args: argparse.Namespace) -> object:
+    from froxel.render.passes.cluster_bounds import ClusterOptions
     from froxel.render.renderer import Renderer
 
     return Renderer(
@@ -131,6 +147,7 @@ def _renderer(args: argparse.Namespace) -> object:
         env_intensity=args.env_intensity,
         env_rotation=args.env_rotation,
         background=args.background,
+        clusters=ClusterOptions(tile_size=args.clusters[0], slices=args.clusters[1]),
     )
 
 

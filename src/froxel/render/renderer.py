@@ -23,6 +23,7 @@ from froxel.render.ibl import (
     environment_uniforms,
     sun_light_direction,
 )
+from froxel.render.passes.cluster_bounds import ClusterOptions
 from froxel.render.passes.options import ShadingOptions
 from froxel.render.passes.tonemap import TONEMAPPERS
 from froxel.render.shared import SharedResources, shared_resources
@@ -116,6 +117,7 @@ class Renderer:
         default_light: DefaultLight = "auto",
         light_cutoff: float = 1e-4,
         light_list_capacity: int = 1 << 16,
+        clusters: ClusterOptions | None = None,
         env: Environment | str | None = "sky",
         env_intensity: float = 1.0,
         env_rotation: float = 0.0,
@@ -147,6 +149,8 @@ class Renderer:
         # Entries of the tile/cluster light lists; grows (and the frame is redrawn) whenever a
         # frame needs more.
         self.light_list_capacity = light_list_capacity
+        # The froxel grid of clustered techniques: square screen tiles x depth slices.
+        self.clusters = clusters or ClusterOptions()
         self._validate()
 
     @property
@@ -208,6 +212,7 @@ class Renderer:
             tonemap=self.tonemap,
             with_aovs=aovs,
             with_debug=debug,
+            clusters=self.clusters,
         )
         key = (self.technique, settings)
         if key not in self._graphs:

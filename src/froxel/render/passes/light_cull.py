@@ -19,6 +19,7 @@ if TYPE_CHECKING:
     from froxel.render.shared import SharedResources
 
 MAX_GROUPS = 65535
+SCAN_BLOCK = 1024  # cells per prefix-sum block (scan.wgsl: SCAN_LANES * SCAN_PER_LANE)
 
 
 @dataclass(frozen=True)
@@ -43,7 +44,17 @@ class LightCullPass(Pass):
 
     def __init__(self, options: LightCullOptions | dict | None = None) -> None:
         super().__init__(options)
-        self.outputs = list_outputs(self.options.cells)
+        cells = self.options.cells
+        self.outputs = (
+            *list_outputs(cells),
+            Slot(
+                "scan_blocks",
+                SlotKind.BUFFER,
+                "prefix-sum block totals",
+                binding=12,
+                buffer_size=lambda v: 4 * max(1, -(-cells(v) // SCAN_BLOCK)),
+            ),
+        )
 
     def setup(self, shared: SharedResources) -> None:
         self.layout = self.io_layout(shared.device)
@@ -56,21 +67,21 @@ class LightCullPass(Pass):
             self.layout,
             {"WRITE_LISTS": False},
         )
-        # One workgroup scans every cell: give it as many lanes as the device allows.
-        lanes = min(1024, shared.gpu.limits.get("max-compute-invocations-per-workgroup", 256))
-        self.scan = ComputeKernel(
-            shared,
-            "light list scan",
-            [*lists, "scan.wgsl"],
-            "cs_scan",
-            self.layout,
-            {"SCAN_WORKGROUP": lanes},
-        )
+        scan = [*lists, "scan.wgsl"]
+        self.scan_blocks = ComputeKernel(shared, "scan blocks", scan, "cs_scan_blocks", self.layout)
+        self.scan_sums = ComputeKernel(shared, "scan block sums", scan, "cs_scan_sums", self.layout)
+        self.scan_apply = ComputeKernel(shared, "scan apply", scan, "cs_scan_apply", self.layout)
         self.write = ComputeKernel(
             shared, "light cull (write)", lists, "cs_light_cull", self.layout, {"WRITE_LISTS": True}
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:
+        cells = self.options.cells(ctx.view)
+        if cells > SCAN_BLOCK * SCAN_BLOCK:
+            raise ValueError(
+                f"a light grid of {cells} cells is more than the prefix sum's "
+                f"{SCAN_BLOCK * SCAN_BLOCK}: use larger cluster tiles"
+            )
         # Counters are reset from the host before the dispatches, never inside a kernel.
         ctx.encoder.clear_buffer(res.buffer("cell_ranges"))
         ctx.device.queue.write_buffer(
@@ -84,6 +95,9 @@ class LightCullPass(Pass):
         scene = ctx.scene.bind_group
         cp = ctx.compute_pass()
         self.count.dispatch(cp, scene, io, gx, gy)
-        self.scan.dispatch(cp, scene, io, 1)
+        blocks = (cells + SCAN_BLOCK - 1) // SCAN_BLOCK
+        self.scan_blocks.dispatch(cp, scene, io, blocks)
+        self.scan_sums.dispatch(cp, scene, io, 1)
+        self.scan_apply.dispatch(cp, scene, io, (cells + 255) // 256)
         self.write.dispatch(cp, scene, io, gx, gy)
         cp.end()
