@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -39,6 +41,7 @@ class GpuContext:
     features: frozenset[str]
     info: dict[str, Any]
     limits: dict[str, int] = field(default_factory=dict)
+    lost: bool = False  # set once the device is lost; get_context() then makes a new one
 
     @property
     def has_timestamps(self) -> bool:
@@ -105,8 +108,27 @@ _shared: GpuContext | None = None
 
 
 def get_context(*, fresh: bool = False) -> GpuContext:
-    """The process-wide context, created on first use; ``fresh`` replaces it (after device loss)."""
+    """The process-wide context, created on first use, and again after its device was lost
+    (or when ``fresh``)."""
     global _shared
-    if _shared is None or fresh:
+    if _shared is None or fresh or _shared.lost:
         _shared = create_context()
     return _shared
+
+
+@contextmanager
+def gpu_operation(ctx: GpuContext, what: str) -> Iterator[None]:
+    """Turn wgpu's errors during ``what`` into GpuError; a lost device marks the context lost,
+    so the next Renderer (through get_context) starts on a new device."""
+    try:
+        yield
+    except wgpu.GPUError as exc:
+        message = str(exc)
+        if "lost" in message.lower():
+            ctx.lost = True
+            raise GpuError(
+                f"the GPU device ({ctx.name}) was lost while {what}; create a new Renderer to "
+                f"continue (it gets a new device)"
+            ) from exc
+        first = next((line.strip() for line in message.splitlines()[::-1] if line.strip()), "")
+        raise GpuError(f"the GPU refused {what}: {first}") from exc

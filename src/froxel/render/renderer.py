@@ -9,7 +9,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from froxel.gpu.context import GpuContext, get_context
+from froxel.gpu.context import GpuContext, get_context, gpu_operation
 from froxel.gpu.layouts import CONSTANTS
 from froxel.gpu.resources import read_buffer, read_texture
 from froxel.gpu.timers import GpuTimer
@@ -270,7 +270,21 @@ class Renderer:
         ``drawn.texture("ldr")`` themselves). ``update_lights`` False keeps the lights of the
         previous frame of this scene (benchmarks of static lights). With ``sync`` False the
         call returns without waiting for the GPU; :meth:`collect` reads the frame's timings
-        later (light lists are then not grown for that frame)."""
+        later (light lists are then not grown for that frame). GPU failures (out of memory,
+        device lost) raise GpuError."""
+        with gpu_operation(self.gpu, f"drawing {scene.name or 'a scene'}"):
+            return self._draw(scene, camera, aovs, debug, time_s, update_lights, sync)
+
+    def _draw(
+        self,
+        scene: Scene,
+        camera: int | CameraView | None,
+        aovs: bool,
+        debug: bool,
+        time_s: float,
+        update_lights: bool,
+        sync: bool,
+    ) -> DrawnFrame:
         self._validate()
         t0 = time.perf_counter()
         cam = self.camera_for(scene, camera)
@@ -338,6 +352,10 @@ class Renderer:
         decoded G-buffer layers and per-pixel light-list lengths, where the technique has
         them)."""
         drawn = self.draw(scene, camera=camera, aovs=aovs, debug=debug, time_s=time_s)
+        with gpu_operation(self.gpu, "reading the frame back"):
+            return self._read_back(drawn, hdr=hdr, aovs=aovs, debug=debug)
+
+    def _read_back(self, drawn: DrawnFrame, *, hdr: bool, aovs: bool, debug: bool) -> Frame:
         device = self.gpu.device
         frame = Frame(
             image=read_texture(device, drawn.texture("ldr")),
