@@ -43,6 +43,18 @@ REVERSED_Z_DEPTH = {
 }
 
 
+def depth_attachment(view: Any, *, clear: bool = True) -> dict[str, Any]:
+    """A depth attachment, cleared to the reversed-Z far value 0 or loaded (after a pre-pass)."""
+    if not clear:
+        return {"view": view, "depth_load_op": "load", "depth_store_op": "store"}
+    return {
+        "view": view,
+        "depth_load_op": "clear",
+        "depth_store_op": "store",
+        "depth_clear_value": 0.0,
+    }
+
+
 class MeshPipelines:
     """Render pipelines of one fragment entry point, one per MaterialState, made on first use."""
 

@@ -5,7 +5,12 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from froxel.render.graph import Pass, Resources, Slot, SlotKind
-from froxel.render.mesh_draw import REVERSED_Z_DEPTH, MeshPipelines, draw_meshes
+from froxel.render.mesh_draw import (
+    REVERSED_Z_DEPTH,
+    MeshPipelines,
+    depth_attachment,
+    draw_meshes,
+)
 
 if TYPE_CHECKING:
     from froxel.render.frame import FrameContext
@@ -30,12 +35,7 @@ class DepthPrepass(Pass):
     def execute(self, ctx: FrameContext, res: Resources) -> None:
         rp = ctx.render_pass(
             color_attachments=[],
-            depth_stencil_attachment={
-                "view": res.view("depth"),
-                "depth_load_op": "clear",
-                "depth_store_op": "store",
-                "depth_clear_value": 0.0,
-            },
+            depth_stencil_attachment=depth_attachment(res.view("depth")),
         )
         draw_meshes(rp, ctx.scene, self.pipelines)
         rp.end()

@@ -7,7 +7,12 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Literal
 
 from froxel.render.graph import Pass, Resources, Slot, SlotKind
-from froxel.render.mesh_draw import REVERSED_Z_DEPTH, MeshPipelines, draw_meshes
+from froxel.render.mesh_draw import (
+    REVERSED_Z_DEPTH,
+    MeshPipelines,
+    depth_attachment,
+    draw_meshes,
+)
 from froxel.render.passes.light_lists import list_inputs
 from froxel.render.passes.options import ShadingOptions
 
@@ -64,15 +69,7 @@ class ForwardPass(Pass):
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:
-        if self.options.depth_prepass:
-            depth = {"view": res.view("depth"), "depth_load_op": "load", "depth_store_op": "store"}
-        else:
-            depth = {
-                "view": res.view("depth"),
-                "depth_load_op": "clear",
-                "depth_store_op": "store",
-                "depth_clear_value": 0.0,
-            }
+        depth = depth_attachment(res.view("depth"), clear=not self.options.depth_prepass)
         rp = ctx.render_pass(
             color_attachments=[
                 {
