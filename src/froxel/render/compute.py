@@ -50,8 +50,10 @@ class ComputeKernel:
             compute={"module": module, "entry_point": entry, "constants": dict(constants or {})},
         )
 
-    def dispatch(self, cp: Any, scene_group: Any, io_group: Any, x: int, y: int = 1) -> None:
+    def dispatch(
+        self, cp: Any, scene_group: Any, io_group: Any, x: int, y: int = 1, z: int = 1
+    ) -> None:
         cp.set_pipeline(self.pipeline)
         cp.set_bind_group(0, scene_group)
         cp.set_bind_group(1, io_group)
-        cp.dispatch_workgroups(max(1, x), max(1, y))
+        cp.dispatch_workgroups(max(1, x), max(1, y), max(1, z))

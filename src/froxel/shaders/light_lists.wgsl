@@ -80,8 +80,8 @@ fn light_touches_cell(b: LightBounds, cell: vec3u) -> bool {
     return true;
 }
 
-// One workgroup per light; its lanes share out the light's block of cells, so a light that
-// covers the whole screen costs no more latency than a small one.
+// groups.z workgroups per light (more when there are few lights, so that a light covering the
+// whole screen is spread over the GPU); their lanes share out the light's block of cells.
 @compute @workgroup_size(CULL_WORKGROUP)
 fn cs_light_cull(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) groups: vec3u,
                  @builtin(local_invocation_index) lane: u32) {
@@ -96,7 +96,8 @@ fn cs_light_cull(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) grou
     }
     let extent = block.hi - block.lo + vec3u(1u);
     let cells = extent.x * extent.y * extent.z;
-    for (var k = lane; k < cells; k += CULL_WORKGROUP) {
+    let stride = CULL_WORKGROUP * groups.z;
+    for (var k = wg.z * CULL_WORKGROUP + lane; k < cells; k += stride) {
         let cell = block.lo + vec3u(k % extent.x, (k / extent.x) % extent.y,
                                     k / (extent.x * extent.y));
         if (!light_touches_cell(b, cell)) {

@@ -19,6 +19,7 @@ if TYPE_CHECKING:
     from froxel.render.shared import SharedResources
 
 MAX_GROUPS = 65535
+SPREAD = 4096  # workgroups worth having in flight for light assignment
 SCAN_BLOCK = 1024  # cells per prefix-sum block (scan.wgsl: SCAN_LANES * SCAN_PER_LANE)
 
 
@@ -87,17 +88,19 @@ class LightCullPass(Pass):
         ctx.device.queue.write_buffer(
             res.buffer("cull_stats"), 0, np.zeros(STAT_COUNT, np.uint32).tobytes()
         )
-        # One workgroup per local light, in rows of at most 65535 (the dispatch limit).
+        # Workgroups per local light, in rows of at most 65535 (the dispatch limit): with few
+        # lights, several share each light's cells, so that about SPREAD workgroups run.
         local = ctx.scene.light_count - ctx.scene.directional_count
         gx = min(local, MAX_GROUPS)
         gy = (local + MAX_GROUPS - 1) // MAX_GROUPS
+        gz = max(1, min(64, SPREAD // max(local, 1)))
         io = self.io_bind_group(ctx, res, self.layout)
         scene = ctx.scene.bind_group
         cp = ctx.compute_pass()
-        self.count.dispatch(cp, scene, io, gx, gy)
+        self.count.dispatch(cp, scene, io, gx, gy, gz)
         blocks = (cells + SCAN_BLOCK - 1) // SCAN_BLOCK
         self.scan_blocks.dispatch(cp, scene, io, blocks)
         self.scan_sums.dispatch(cp, scene, io, 1)
         self.scan_apply.dispatch(cp, scene, io, (cells + 255) // 256)
-        self.write.dispatch(cp, scene, io, gx, gy)
+        self.write.dispatch(cp, scene, io, gx, gy, gz)
         cp.end()
