@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from froxel.gpu.pipelines import create_compute_pipeline
 from froxel.gpu.shaders import Source
 from froxel.render.shared import SharedResources
+
+if TYPE_CHECKING:
+    from froxel.render.frame import FrameContext
 
 # Library files every scene-aware kernel starts with.
 SCENE_LIBRARY: tuple[str, ...] = (
@@ -57,3 +60,15 @@ class ComputeKernel:
         cp.set_bind_group(0, scene_group)
         cp.set_bind_group(1, io_group)
         cp.dispatch_workgroups(max(1, x), max(1, y), max(1, z))
+
+    def run_per_pixel(self, ctx: FrameContext, io_group: Any) -> None:
+        """One timed compute pass with an 8x8 workgroup per block of the view's pixels."""
+        cp = ctx.compute_pass()
+        self.dispatch(
+            cp,
+            ctx.scene.bind_group,
+            io_group,
+            (ctx.view.width + 7) // 8,
+            (ctx.view.height + 7) // 8,
+        )
+        cp.end()

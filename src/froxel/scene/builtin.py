@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 
@@ -17,8 +18,11 @@ from froxel.scene.types import Camera, Light, LightType, Material, Mesh, Node, P
 def _add_mesh(
     scene: Scene, prim: Primitive, material: Material, matrix: np.ndarray, name: str = ""
 ) -> int:
+    """A node drawing ``prim`` (its arrays shared, not copied) with its own material."""
     scene.materials.append(material)
-    prim.material = len(scene.materials) - 1
+    prim = dataclasses.replace(
+        prim, texcoords=list(prim.texcoords), material=len(scene.materials) - 1
+    )
     scene.meshes.append(Mesh([prim], name=name))
     return scene.add_node(Node(name=name, matrix=matrix, mesh=len(scene.meshes) - 1))
 
@@ -56,16 +60,9 @@ def spheres() -> Scene:
                 metallic_factor=metallic,
                 roughness_factor=roughness,
             )
-            prim = Primitive(
-                sphere.positions,
-                sphere.indices,
-                sphere.normals,
-                sphere.tangents,
-                list(sphere.texcoords),
-            )
             _add_mesh(
                 scene,
-                prim,
+                sphere,
                 mat,
                 translation(((i - 2.5) * 1.0, 0.6 + j * 1.0, 0.0)),
                 name=f"sphere m{i} r{j}",
@@ -255,13 +252,7 @@ def lights(n: int = 256, seed: int = 7) -> Scene:
             x, z = -15.0 + 6.0 * i, -15.0 + 6.0 * j
             _add_mesh(
                 scene,
-                Primitive(
-                    column.positions,
-                    column.indices,
-                    column.normals,
-                    column.tangents,
-                    list(column.texcoords),
-                ),
+                column,
                 stone,
                 translation((x, 0.0, z)),
                 name=f"column {i} {j}",
@@ -275,13 +266,7 @@ def lights(n: int = 256, seed: int = 7) -> Scene:
             )
             _add_mesh(
                 scene,
-                Primitive(
-                    sphere.positions,
-                    sphere.indices,
-                    sphere.normals,
-                    sphere.tangents,
-                    list(sphere.texcoords),
-                ),
+                sphere,
                 mat,
                 translation((x + 3.0, 0.6, z + 3.0)),
                 name=f"sphere {i} {j}",

@@ -73,12 +73,4 @@ class DeferredLightingPass(Pass):
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:
-        cp = ctx.compute_pass()
-        self.kernel.dispatch(
-            cp,
-            ctx.scene.bind_group,
-            self.io_bind_group(ctx, res, self.layout),
-            (ctx.view.width + 7) // 8,
-            (ctx.view.height + 7) // 8,
-        )
-        cp.end()
+        self.kernel.run_per_pixel(ctx, self.io_bind_group(ctx, res, self.layout))

@@ -20,14 +20,6 @@ _DEPTH = Slot("depth", SlotKind.SAMPLED, "reversed-Z depth", format="depth32floa
 GBUFFER_LAYERS = ("albedo_metallic", "normal_roughness", "position_depth", "emissive_occlusion")
 
 
-def _dispatch(ctx: FrameContext, kernel: ComputeKernel, io: object) -> None:
-    cp = ctx.compute_pass()
-    kernel.dispatch(
-        cp, ctx.scene.bind_group, io, (ctx.view.width + 7) // 8, (ctx.view.height + 7) // 8
-    )
-    cp.end()
-
-
 class GBufferDebugPass(Pass):
     inputs = (
         _DEPTH,
@@ -75,7 +67,7 @@ class GBufferDebugPass(Pass):
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:
-        _dispatch(ctx, self.kernel, self.io_bind_group(ctx, res, self.layout))
+        self.kernel.run_per_pixel(ctx, self.io_bind_group(ctx, res, self.layout))
 
 
 class LightCountPass(Pass):
@@ -101,4 +93,4 @@ class LightCountPass(Pass):
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:
-        _dispatch(ctx, self.kernel, self.io_bind_group(ctx, res, self.layout))
+        self.kernel.run_per_pixel(ctx, self.io_bind_group(ctx, res, self.layout))
