@@ -27,9 +27,11 @@ fi
 .venv/bin/python -m pip install -q --upgrade pip >/dev/null
 .venv/bin/python -m pip install -q -e ".[dev,viewer]"
 
-probe='import wgpu, sys; sys.exit(0 if wgpu.gpu.enumerate_adapters_sync() else 1)'
+# Only Vulkan, Metal or D3D12 adapters count: wgpu's OpenGL backend (e.g. Mesa's llvmpipe GL)
+# cannot run froxel's compute passes.
+probe='import sys; from froxel.gpu.context import usable_adapters; sys.exit(0 if usable_adapters() else 1)'
 if ! XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-/tmp} .venv/bin/python -c "$probe" 2>/dev/null; then
-    echo "bootstrap: no GPU adapter; installing Mesa's lavapipe (mesa-vulkan-drivers)" >&2
+    echo "bootstrap: no Vulkan, Metal or D3D12 adapter; installing Mesa's lavapipe (mesa-vulkan-drivers)" >&2
     if ! apt_install mesa-vulkan-drivers libvulkan1; then
         echo "bootstrap: wgpu finds no Vulkan adapter. Install a GPU driver, or Mesa's software" \
              "driver: sudo apt-get install mesa-vulkan-drivers libvulkan1" >&2

@@ -31,6 +31,23 @@ RAISED_LIMITS = (
 
 _ADAPTER_RANK = {"DiscreteGPU": 0, "IntegratedGPU": 1, "VirtualGPU": 2, "CPU": 3, "Unknown": 4}
 
+# Backends froxel renders with. wgpu's OpenGL backend lacks compute features froxel needs
+# (textureLoad of depth textures, cube copies), so its adapters are never chosen implicitly.
+SUPPORTED_BACKENDS = ("Vulkan", "Metal", "D3D12")
+NO_ADAPTER_HELP = (
+    "wgpu needs a Vulkan, Metal or D3D12 driver. On Debian/Ubuntu without a GPU install Mesa's "
+    "software Vulkan driver: `sudo apt-get install mesa-vulkan-drivers libvulkan1`."
+)
+
+
+def usable_adapters() -> list[Any]:
+    """The adapters of a backend froxel supports, in wgpu's order."""
+    return [
+        a
+        for a in wgpu.gpu.enumerate_adapters_sync()
+        if a.info.get("backend_type") in SUPPORTED_BACKENDS
+    ]
+
 
 @dataclass
 class GpuContext:
@@ -64,13 +81,11 @@ class GpuContext:
 
 
 def _choose_adapter() -> Any:
-    adapters = wgpu.gpu.enumerate_adapters_sync()
+    adapters = usable_adapters()
     if not adapters:
-        raise GpuError(
-            "no GPU adapter found: wgpu needs a Vulkan, Metal or D3D12 driver. "
-            "On Debian/Ubuntu without a GPU install Mesa's software Vulkan driver: "
-            "`sudo apt-get install mesa-vulkan-drivers`."
-        )
+        others = [str(a.info.get("backend_type")) for a in wgpu.gpu.enumerate_adapters_sync()]
+        found = f" (found only: {', '.join(others)})" if others else ""
+        raise GpuError(f"no usable GPU adapter{found}: {NO_ADAPTER_HELP}")
     wanted = os.environ.get("FROXEL_ADAPTER", "").strip()
     if wanted:
         if wanted.isdigit() and int(wanted) < len(adapters):
