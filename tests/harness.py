@@ -6,9 +6,9 @@ shared device and gets numpy arrays back.
 
 Two levels:
 
-* :func:`compute_with_buffers` binds numpy arrays as storage / uniform buffers of group 1 (group 0
-  stays free for ``scene_bindings.wgsl``: pass a GpuScene to bind it) and returns the read-write
-  buffers after one dispatch.
+* :func:`compute_with_buffers` binds numpy arrays as storage / uniform buffers of group 2 (groups
+  0 and 1 stay free for the GPU scene and the view: pass a GpuScene and a ViewSet to bind them)
+  and returns the read-write buffers after one dispatch.
 * :func:`map_rows` maps every row of an ``(N, <=16)`` float32 argument grid through the test's
   ``fn under_test(x: HarnessArgs) -> HarnessResult`` and returns the ``(N, 16)`` results. The
   test's source is the one-line adapter from the 16 argument floats to the function under test;
@@ -24,12 +24,16 @@ from typing import Any
 import numpy as np
 import wgpu
 
+from froxel.gpu.bindings import IO_GROUP, SCENE_GROUP, VIEW_GROUP
 from froxel.gpu.pipelines import create_bind_group_layout, create_compute_pipeline
 from froxel.gpu.resources import BufferUsage, create_buffer, read_buffer
 from froxel.gpu.shaders import Source
 from froxel.render.compute import SHADING_LIBRARY as COMPOSED_SHADING_LIBRARY
-from froxel.render.gpu_scene import GpuScene
+from froxel.render.frame import FrameContext
+from froxel.render.graph import CompiledGraph, RenderGraph, Sizes
+from froxel.render.scene_gpu import GpuScene
 from froxel.render.shared import SharedResources
+from froxel.render.view import View, ViewSet
 from froxel.scene.camera import look_at
 from froxel.scene.types import Camera, CameraView, Light, Material, Mesh, Node, Primitive, Scene
 
@@ -37,8 +41,7 @@ WORKGROUP_SIZE = 64
 ARGS_WIDTH = 16  # f32 per argument row: HarnessArgs is four vec4f
 RESULT_WIDTH = 16  # f32 per result row: HarnessResult is four vec4f
 
-# Library files of the shading code, as every shading pass composes them (without mesh.wgsl,
-# which binds material textures the harness does not provide).
+# Library files of the shading code, as every shading pass composes them.
 SHADING_LIBRARY = COMPOSED_SHADING_LIBRARY
 
 MAP_KERNEL: Source = (
@@ -59,8 +62,8 @@ struct HarnessResult {
     d: vec4f,
 }
 
-@group(1) @binding(0) var<storage, read> harness_args: array<HarnessArgs>;
-@group(1) @binding(1) var<storage, read_write> harness_results: array<HarnessResult>;
+@group(2) @binding(0) var<storage, read> harness_args: array<HarnessArgs>;
+@group(2) @binding(1) var<storage, read_write> harness_results: array<HarnessResult>;
 
 @compute @workgroup_size(64)
 fn harness_main(@builtin(global_invocation_id) id: vec3u) {
@@ -90,7 +93,7 @@ def _io_layout(
     entries += [
         {"binding": b, "visibility": stage, "buffer": {"type": "uniform"}} for b in uniforms
     ]
-    return create_bind_group_layout(shared.device, "harness io (group 1)", entries)
+    return create_bind_group_layout(shared.device, "harness io (group 2)", entries)
 
 
 def _pipeline(
@@ -112,7 +115,10 @@ def _pipeline(
     if key not in _pipelines:
         io_layout = _io_layout(shared, *bindings)
         group0 = shared.scene_layout if with_scene else shared.empty_layout
-        layout = shared.device.create_pipeline_layout(bind_group_layouts=[group0, io_layout])
+        group1 = shared.view_layout if with_scene else shared.empty_layout
+        layout = shared.device.create_pipeline_layout(
+            bind_group_layouts=[group0, group1, io_layout]
+        )
         module = shared.shaders.module(sources, label=f"harness {entry}")
         pipeline = create_compute_pipeline(
             shared.device,
@@ -135,12 +141,14 @@ def compute_with_buffers(
     workgroups: tuple[int, int, int],
     constants: Mapping[str, float | int | bool] | None = None,
     scene: GpuScene | None = None,
+    views: ViewSet | None = None,
 ) -> dict[int, np.ndarray]:
-    """Dispatch ``entry`` once with group-1 buffers made from numpy arrays.
+    """Dispatch ``entry`` once with group-2 buffers made from numpy arrays.
 
     ``outputs`` are read-write storage buffers holding the arrays' bytes at the start (so a test
     can pre-fill a sentinel); they are read back with the same dtype and shape. ``scene`` binds
-    its group 0 (frame uniforms, lights, objects, materials, split-sum LUT).
+    its group 0 (frame uniforms, lights, instances, materials, geometry, split-sum LUT) and
+    ``views`` group 1 (view 0; a default one when omitted).
     """
     inputs, uniforms, constants = dict(inputs or {}), dict(uniforms or {}), dict(constants or {})
     device = shared.device
@@ -163,8 +171,15 @@ def compute_with_buffers(
     encoder = device.create_command_encoder(label=f"harness {entry}")
     cp = encoder.begin_compute_pass()
     cp.set_pipeline(pipeline)
-    cp.set_bind_group(0, scene.bind_group if scene is not None else shared.empty_bind_group)
-    cp.set_bind_group(1, bind)
+    if scene is not None:
+        scene.write_frame(exposure=1.0)  # binds what the scene holds now
+        cp.set_bind_group(SCENE_GROUP, scene.bind_group)
+        views = views or default_views(shared)
+        cp.set_bind_group(VIEW_GROUP, views.bind_group, [views.offset(0)])
+    else:
+        cp.set_bind_group(SCENE_GROUP, shared.empty_bind_group)
+        cp.set_bind_group(VIEW_GROUP, shared.empty_bind_group)
+    cp.set_bind_group(IO_GROUP, bind)
     cp.dispatch_workgroups(*workgroups)
     cp.end()
     device.queue.submit([encoder.finish()])
@@ -186,11 +201,12 @@ def map_rows(
     constants: Mapping[str, float | int | bool] | None = None,
     inputs: Mapping[int, np.ndarray] | None = None,
     scene: GpuScene | None = None,
+    views: ViewSet | None = None,
 ) -> np.ndarray:
     """``under_test`` applied to every row of ``args`` ((N, k) with k <= 16, float32; pass u32
     arguments as their float32 bit patterns and ``bitcast`` them back). Returns (N, 16) float32.
 
-    ``inputs`` adds read-only storage buffers at group 1 bindings >= 2 (e.g. an ``array<Light>``).
+    ``inputs`` adds read-only storage buffers at group 2 bindings >= 2 (e.g. an ``array<Light>``).
     """
     args = np.asarray(args)
     if args.ndim == 1:
@@ -206,7 +222,7 @@ def map_rows(
     grid[:, :k] = args
     extra = dict(inputs or {})
     if {0, 1} & set(extra):
-        raise ValueError("bindings 0 and 1 of group 1 are the harness's own")
+        raise ValueError("bindings 0 and 1 of group 2 are the harness's own")
     groups = -(-n // WORKGROUP_SIZE)
     workgroups = (min(groups, 65535), -(-groups // 65535), 1)
     out = compute_with_buffers(
@@ -218,8 +234,41 @@ def map_rows(
         workgroups=workgroups,
         constants=constants,
         scene=scene,
+        views=views,
     )
     return out[1]
+
+
+def default_views(shared: SharedResources, view: View | None = None) -> ViewSet:
+    """A view set holding ``view`` (default: a 1x1 perspective camera at the origin)."""
+    views = ViewSet(shared.device, shared.view_layout, label="harness view")
+    if view is None:
+        view = View.from_camera(CameraView(Camera(), np.eye(4)), (1, 1))
+    views.write([view])
+    return views
+
+
+def run_graph(
+    shared: SharedResources,
+    graph: RenderGraph,
+    scene: GpuScene | None,
+    camera: CameraView | None,
+    size: tuple[int, int],
+) -> CompiledGraph:
+    """Compile and execute ``graph`` once for ``camera`` at ``size`` (the renderer's steps,
+    without its lights and environment policy); returns the compiled graph."""
+    w, h = size
+    sizes = Sizes(w, h)
+    views = None
+    if camera is not None:
+        views = default_views(shared, View.from_camera(camera, size))
+    if scene is not None:
+        scene.write_frame(exposure=1.0)
+    compiled = graph.compile(shared.device, sizes, shared)
+    encoder = shared.device.create_command_encoder()
+    graph.execute(FrameContext(shared.device, encoder, shared, sizes, scene, views), compiled)
+    shared.device.queue.submit([encoder.finish()])
+    return compiled
 
 
 def as_f32_bits(values: np.ndarray) -> np.ndarray:

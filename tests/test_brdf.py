@@ -23,8 +23,8 @@ import pytest
 
 from froxel.gpu.resources import read_texture
 from froxel.gpu.shaders import SHADER_DIR
-from froxel.render.gpu_scene import GpuScene
 from froxel.render.passes.options import BRDF_MODELS, DIFFUSE_MODELS
+from froxel.render.scene_gpu import GpuScene
 from froxel.scene.types import Scene
 from tests.harness import SHADING_LIBRARY, map_rows
 from tests.reference import brdf as ref

@@ -11,17 +11,17 @@ import numpy as np
 import pytest
 
 from froxel.gpu.resources import read_texture
-from froxel.render.frame import FrameContext
-from froxel.render.gpu_scene import GpuScene
-from froxel.render.graph import RenderGraph, View
+from froxel.render.graph import RenderGraph
 from froxel.render.passes.forward import ForwardPass
 from froxel.render.passes.surface_aov import SurfaceAovPass
+from froxel.render.scene_gpu import GpuScene
+from froxel.render.view import View
 from froxel.scene.builtin import load_builtin
 from froxel.scene.camera import frame_scene, look_at, orthographic, perspective, projection
 from froxel.scene.geometry import box
 from froxel.scene.transforms import trs
 from froxel.scene.types import Camera, Material, Scene
-from tests.harness import SHADING_LIBRARY, add_mesh, map_rows
+from tests.harness import SHADING_LIBRARY, add_mesh, default_views, map_rows, run_graph
 from tests.reference import camera as ref
 from tests.reference import packing as ref_packing
 
@@ -143,11 +143,8 @@ def test_world_from_depth_matches_rasterised_position(shared) -> None:
     graph.output("position_depth", "surface_aov.position_depth")
     graph.output("normal", "surface_aov.normal")
     gscene = GpuScene(shared, scene)
-    frame = gscene.write_frame(camera, (w, h), exposure=1.0)
-    compiled = graph.compile(shared.device, View(w, h), shared)
-    encoder = shared.device.create_command_encoder()
-    graph.execute(FrameContext(shared.device, encoder, shared, gscene, View(w, h)), compiled)
-    shared.device.queue.submit([encoder.finish()])
+    compiled = run_graph(shared, graph, gscene, camera, (w, h))
+    views = default_views(shared, View.from_camera(camera, (w, h)))
     depth = read_texture(shared.device, compiled.output("depth"))[..., 0]
     pd = read_texture(shared.device, compiled.output("position_depth"))
     covered = read_texture(shared.device, compiled.output("normal"))[..., 3] > 0.5
@@ -155,14 +152,21 @@ def test_world_from_depth_matches_rasterised_position(shared) -> None:
     y, x = np.mgrid[0:h, 0:w]
     uv = np.stack([(x + 0.5) / w, (y + 0.5) / h], -1)
     args = np.column_stack([depth[covered], uv[covered]])
-    out = map_rows(shared, SHADING_LIBRARY, WORLD_FROM_DEPTH, args, scene=gscene).astype(np.float64)
+    out = map_rows(
+        shared, SHADING_LIBRARY, WORLD_FROM_DEPTH, args, scene=gscene, views=views
+    ).astype(np.float64)
     P_aov = pd[..., :3][covered].astype(np.float64)
     distance = np.linalg.norm(P_aov - camera.position, axis=-1)
     err = np.linalg.norm(out[:, :3] - P_aov, axis=-1)
     assert np.all(err <= 5e-6 * distance), float((err / distance).max())
     np.testing.assert_allclose(out[:, 3], pd[..., 3][covered], rtol=2e-5)
     # The float64 twin from the same (f32) inverse matrix agrees with the shader.
-    inv_view_proj = frame["inv_view_proj"].reshape(4, 4).T.astype(np.float64)
+    inv_view_proj = (
+        View.from_camera(camera, (w, h))
+        .uniforms()["inv_view_proj"]
+        .reshape(4, 4)
+        .T.astype(np.float64)
+    )
     twin = ref.world_from_depth(inv_view_proj, depth[covered].astype(np.float64), uv[covered])
     err = np.linalg.norm(out[:, :3] - twin, axis=-1)
     assert np.all(err <= 2e-6 * distance)

@@ -25,12 +25,12 @@ SMALL = IblSettings(
 
 
 def precompute(shared, environment, settings=SMALL):
-    """Run every stage; return the source cube's mips, the irradiance and the prefiltered mips
-    as float64 (6, n, n, 3) arrays."""
+    """Run the precomputation graph; return the source cube's mips, the irradiance and the
+    prefiltered mips as float64 (6, n, n, 3) arrays."""
     pre = IblPrecompute(shared)
-    stages, irradiance, prefiltered = pre.stages(environment, settings)
-    pre.encode(stages)
-    source = stages[0].resources.texture("cube")
+    job = pre.job(environment, settings)
+    pre.run(job)
+    source, irradiance, prefiltered = job.source, job.irradiance, job.prefiltered
     dev = shared.device
 
     def rgb(a):

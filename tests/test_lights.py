@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from froxel.gpu.resources import read_texture
-from froxel.render.gpu_scene import light_influence_radius, pack_lights
+from froxel.render.lighting import light_influence_radius, pack_lights
 from froxel.render.renderer import Renderer, exposure_scale
 from froxel.scene.geometry import plane, quad_xy
 from froxel.scene.transforms import translation
@@ -32,7 +32,7 @@ SIZE = (64, 64)
 SAMPLE_LIGHT: tuple[str, str] = (
     "test_lights_sample.wgsl",
     """\
-@group(1) @binding(2) var<storage, read> test_lights: array<Light>;
+@group(2) @binding(2) var<storage, read> test_lights: array<Light>;
 
 // a.xyz: surface point, a.w: light index (u32 bits)
 fn under_test(x: HarnessArgs) -> HarnessResult {

@@ -9,11 +9,20 @@ from typing import Any
 import numpy as np
 import pytest
 
-from froxel.gpu.pipelines import create_compute_pipeline
 from froxel.gpu.resources import read_texture
 from froxel.gpu.timers import GpuTimer
+from froxel.render.compute import ComputeKernel
 from froxel.render.frame import FrameContext
-from froxel.render.graph import CompiledGraph, Pass, PassOptions, RenderGraph, Slot, SlotKind, View
+from froxel.render.graph import (
+    CompiledGraph,
+    Lifetime,
+    Pass,
+    PassOptions,
+    RenderGraph,
+    Sizes,
+    Slot,
+    SlotKind,
+)
 from froxel.render.passes.dfg_lut import DfgLutOptions
 from froxel.render.passes.options import ShadingOptions
 from froxel.render.passes.tonemap import TonemapOptions
@@ -21,18 +30,18 @@ from froxel.render.renderer import Renderer
 from froxel.scene.builtin import load_builtin
 
 F32 = "rgba32float"
-VIEW = View(8, 4)
+VIEW = Sizes(8, 4)
 
+# The passes' WGSL names the slots of their I/O tables; the declarations are generated.
 FILL_WGSL = (
     "test_graph_fill.wgsl",
     """\
 override VALUE: f32 = 0.0;
-@group(0) @binding(0) var fill_out: texture_storage_2d<rgba32float, write>;
 
 @compute @workgroup_size(8, 8)
 fn fill(@builtin(global_invocation_id) id: vec3u) {
-    if (all(id.xy < textureDimensions(fill_out))) {
-        textureStore(fill_out, id.xy, vec4f(VALUE));
+    if (all(id.xy < textureDimensions(out))) {
+        textureStore(out, id.xy, vec4f(VALUE));
     }
 }
 """,
@@ -41,26 +50,28 @@ fn fill(@builtin(global_invocation_id) id: vec3u) {
 COMBINE_WGSL = (
     "test_graph_combine.wgsl",
     """\
-// out = SCALE * a (+ b). Two entry points rather than a has_b override: a binding used under an
-// override-controlled branch still counts as statically used, so a "layout: auto" pipeline
-// would demand the optional input even when it is not connected.
+// out = SCALE * a (+ b). Two entry points rather than a has_b override: the generated
+// declarations name only the connected rows of each pass's table.
 override SCALE: f32 = 1.0;
-@group(0) @binding(0) var combine_a: texture_2d<f32>;
-@group(0) @binding(1) var combine_b: texture_2d<f32>;
-@group(0) @binding(2) var combine_out: texture_storage_2d<rgba32float, write>;
 
 @compute @workgroup_size(8, 8)
 fn scale_a(@builtin(global_invocation_id) id: vec3u) {
-    if (all(id.xy < textureDimensions(combine_out))) {
-        textureStore(combine_out, id.xy, SCALE * textureLoad(combine_a, id.xy, 0));
+    if (all(id.xy < textureDimensions(out))) {
+        textureStore(out, id.xy, SCALE * textureLoad(a, id.xy, 0));
     }
 }
+""",
+)
+
+COMBINE_B_WGSL = (
+    "test_graph_combine_b.wgsl",
+    """\
+override SCALE: f32 = 1.0;
 
 @compute @workgroup_size(8, 8)
 fn scale_a_add_b(@builtin(global_invocation_id) id: vec3u) {
-    if (all(id.xy < textureDimensions(combine_out))) {
-        let v = SCALE * textureLoad(combine_a, id.xy, 0) + textureLoad(combine_b, id.xy, 0);
-        textureStore(combine_out, id.xy, v);
+    if (all(id.xy < textureDimensions(out))) {
+        textureStore(out, id.xy, SCALE * textureLoad(a, id.xy, 0) + textureLoad(b, id.xy, 0));
     }
 }
 """,
@@ -78,8 +89,10 @@ class CombineOptions(PassOptions):
 
 
 class ComputePass(Pass):
-    """Builds one compute pipeline from a (name, text) source and dispatches over the view."""
+    """One compute kernel from a (name, text) source, dispatched over the frame."""
 
+    uses_scene = False
+    uses_view = False
     source: tuple[str, str]
     entry: str
 
@@ -87,24 +100,16 @@ class ComputePass(Pass):
         return {}
 
     def setup(self, shared: Any) -> None:
-        module = shared.shaders.module([self.source])
-        self.pipeline = create_compute_pipeline(
-            shared.device,
-            self.entry,
-            layout="auto",
-            compute={"module": module, "entry_point": self.entry, "constants": self.constants()},
+        self.kernel = ComputeKernel(
+            shared, self, self.entry, [self.source], self.entry, self.constants()
         )
 
     def execute(self, ctx: FrameContext, res: Any) -> None:
-        cp = ctx.compute_pass()
-        cp.set_pipeline(self.pipeline)
-        cp.set_bind_group(0, self.io_bind_group(ctx, res, self.pipeline.get_bind_group_layout(0)))
-        cp.dispatch_workgroups((ctx.view.width + 7) // 8, (ctx.view.height + 7) // 8)
-        cp.end()
+        self.kernel.run_per_pixel(ctx, res)
 
 
 class Fill(ComputePass):
-    outputs = (Slot("out", SlotKind.STORAGE, "constant value", format=F32, binding=0),)
+    outputs = (Slot("out", SlotKind.STORAGE, "constant value", format=F32),)
     Options = FillOptions
     source, entry = FILL_WGSL, "fill"
 
@@ -113,17 +118,22 @@ class Fill(ComputePass):
 
 
 class Combine(ComputePass):
-    inputs = (
-        Slot("a", SlotKind.SAMPLED, "scaled input", format=F32, binding=0),
-        Slot("b", SlotKind.SAMPLED, "added input", format=F32, binding=1, optional=True),
-    )
-    outputs = (Slot("out", SlotKind.STORAGE, "scale * a + b", format=F32, binding=2),)
+    outputs = (Slot("out", SlotKind.STORAGE, "scale * a + b", format=F32),)
     Options = CombineOptions
-    source = COMBINE_WGSL
 
     def __init__(self, options: dict[str, Any] | None = None, *, with_b: bool = False) -> None:
         super().__init__(options)
-        self.entry = "scale_a_add_b" if with_b else "scale_a"
+        a = Slot("a", SlotKind.SAMPLED, "scaled input", format=F32)
+        b = Slot("b", SlotKind.SAMPLED, "added input", format=F32, optional=True)
+        self.inputs = (a, b) if with_b else (a,)
+        self.source, self.entry = (
+            (COMBINE_B_WGSL, "scale_a_add_b")
+            if with_b
+            else (
+                COMBINE_WGSL,
+                "scale_a",
+            )
+        )
 
     def constants(self) -> dict[str, Any]:
         return {"SCALE": self.options.scale}  # type: ignore[attr-defined]
@@ -132,7 +142,9 @@ class Combine(ComputePass):
 class HalfFloatReader(Combine):
     """Declares its input as rgba16float: connecting an rgba32float producer is an error."""
 
-    inputs = (Slot("a", SlotKind.SAMPLED, "wants half floats", format="rgba16float", binding=0),)
+    def __init__(self) -> None:
+        super().__init__()
+        self.inputs = (Slot("a", SlotKind.SAMPLED, "wants half floats", format="rgba16float"),)
 
 
 class InPlace(Pass):
@@ -145,7 +157,7 @@ class InPlace(Pass):
 def run(shared, graph: RenderGraph, timer: GpuTimer | None = None) -> CompiledGraph:
     compiled = graph.compile(shared.device, VIEW, shared)
     encoder = shared.device.create_command_encoder()
-    ctx = FrameContext(shared.device, encoder, shared, None, VIEW, timer)  # type: ignore[arg-type]
+    ctx = FrameContext(shared.device, encoder, shared, VIEW, timer=timer)
     if timer is not None:
         timer.begin_frame()
     graph.execute(ctx, compiled)
@@ -194,12 +206,12 @@ def test_missing_required_input_is_an_error(shared) -> None:
     g.output("result", "reader.out")
     with pytest.raises(ValueError, match=r"pass 'reader': required input 'a' is not connected"):
         g.compile(shared.device, VIEW, shared)
-    # An optional input may stay unconnected.
+    # An optional input may stay unconnected (as far as the graph is concerned).
     g = RenderGraph()
     g.add("one", Fill({"value": 2.0}))
-    g.add("reader", Combine(), a="one.out")
+    g.add("reader", Combine(with_b=True), a="one.out")
     g.output("result", "reader.out")
-    assert value_of(shared, run(shared, g), "result") == 2.0
+    assert order(g.compile(shared.device, VIEW, shared)) == ["one", "reader"]
 
 
 def test_unknown_slots_and_edges_are_errors() -> None:
@@ -247,7 +259,7 @@ def test_transient_textures_are_reused_by_lifetime(shared) -> None:
     compiled = run(shared, g)
     res = {node.name: r for node, r in compiled.order}
     texel_bytes = 16
-    assert res["b"].texture("out") is res["one"].texture("out")
+    assert res["b"].texture("out") is res["one"].texture("out")  # aliased
     assert res["a"].texture("out") is not res["one"].texture("out")
     assert compiled.allocated_bytes == 3 * VIEW.width * VIEW.height * texel_bytes
     assert value_of(shared, compiled, "result") == 30.0
@@ -327,3 +339,192 @@ def test_options_reject_bad_values_and_passes_reject_bad_keys() -> None:
         TonemapOptions(tonemap="reinhard")  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="unknown option"):
         Fill({"valeu": 1.0})
+
+
+# --- generated bindings -----------------------------------------------------------------------
+def test_io_table_generates_declarations_and_layout() -> None:
+    """Binding numbers are table positions; WGSL types follow from formats and access."""
+    p = Combine(with_b=True)
+    text = p.io_source()[1]
+    assert "@group(2) @binding(0) var a: texture_2d<f32>;" in text
+    assert "@group(2) @binding(1) var b: texture_2d<f32>;" in text
+    assert "@group(2) @binding(2) var out: texture_storage_2d<rgba32float, write>;" in text
+    entries = [b.layout_entry(i) for i, b in enumerate(p.io_table())]
+    assert entries[0]["texture"]["sample_type"] == "unfilterable-float"
+    assert entries[2]["storage_texture"]["format"] == F32
+
+
+def test_no_wgsl_file_declares_a_binding() -> None:
+    """Every binding comes from a table (STYLE.md sec. 4): no .wgsl file writes one by hand."""
+    from froxel.gpu.shaders import SHADER_DIR
+
+    for path in SHADER_DIR.rglob("*.wgsl"):
+        text = path.read_text()
+        assert "@binding(" not in text and "@group(" not in text, path.name
+
+
+# --- sizes, mips, scratch, history, side effects -----------------------------------------------
+class SizedFill(Fill):
+    """Fills a texture of an absolute size with a mip chain (only mip 0 is written)."""
+
+    outputs = (
+        Slot("out", SlotKind.STORAGE, "64x32 with mips", format=F32, size=(64, 32), mips=0, mip=0),
+    )
+
+    def execute(self, ctx: FrameContext, res: Any) -> None:
+        self.kernel.run(ctx, res, 8, 4)
+
+
+def test_absolute_size_and_mip_chain(shared) -> None:
+    g = RenderGraph()
+    g.add("big", SizedFill({"value": 4.0}))
+    g.output("result", "big.out")
+    compiled = run(shared, g)
+    tex = compiled.output("result")
+    assert (tex.width, tex.height, tex.mip_level_count) == (64, 32, 7)
+    assert np.all(read_texture(shared.device, tex) == 4.0)
+    # The frame's own extent (8x4) did not size it.
+    assert compiled.allocated_bytes == 16 * sum(max(1, 64 >> m) * max(1, 32 >> m) for m in range(7))
+
+
+SCRATCH_WGSL = (
+    "test_graph_scratch.wgsl",
+    """\
+@compute @workgroup_size(8, 8)
+fn twice(@builtin(global_invocation_id) id: vec3u) {
+    if (all(id.xy < textureDimensions(out))) {
+        let i = id.y * 8u + id.x;
+        scratch[i] = 2.0 * textureLoad(a, id.xy, 0).x;
+        textureStore(out, id.xy, vec4f(scratch[i]));
+    }
+}
+""",
+)
+
+
+class ScratchPass(Combine):
+    """Goes through an internal storage buffer: scratch the graph allocates but no edge names."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.internals = (
+            Slot(
+                "scratch",
+                SlotKind.BUFFER,
+                "per-texel temporaries",
+                wgsl_type="array<f32>",
+                buffer_size=lambda s: 4 * 8 * s.height,
+            ),
+        )
+        self.source, self.entry = SCRATCH_WGSL, "twice"
+
+    def constants(self) -> dict[str, Any]:
+        return {}
+
+
+def test_internal_scratch_is_allocated_and_bound(shared) -> None:
+    g = RenderGraph()
+    g.add("one", Fill({"value": 1.5}))
+    g.add("scratch", ScratchPass(), a="one.out")
+    g.output("result", "scratch.out")
+    compiled = run(shared, g)
+    assert "scratch.scratch" in compiled.resource_bytes
+    assert value_of(shared, compiled, "result") == 3.0
+    with pytest.raises(KeyError, match="no output slot 'scratch'"):
+        g.output("bad", "scratch.scratch")
+        g.compile(shared.device, VIEW, shared)
+
+
+ACCUMULATE_WGSL = (
+    "test_graph_accumulate.wgsl",
+    """\
+@compute @workgroup_size(8, 8)
+fn accumulate(@builtin(global_invocation_id) id: vec3u) {
+    if (all(id.xy < textureDimensions(out))) {
+        textureStore(out, id.xy, textureLoad(a, id.xy, 0) + textureLoad(b, id.xy, 0));
+    }
+}
+""",
+)
+
+
+class Accumulate(Combine):
+    """out = a + last frame's out: a history slot read through "node.out@prev"."""
+
+    def __init__(self) -> None:
+        super().__init__(with_b=True)
+        self.outputs = (
+            Slot("out", SlotKind.STORAGE, "running sum", format=F32, lifetime=Lifetime.HISTORY),
+        )
+        self.source, self.entry = ACCUMULATE_WGSL, "accumulate"
+
+    def constants(self) -> dict[str, Any]:
+        return {}
+
+
+def test_history_slot_keeps_last_frame(shared) -> None:
+    g = RenderGraph()
+    g.add("one", Fill({"value": 1.0}))
+    g.add("sum", Accumulate(), a="one.out", b="sum.out@prev")
+    g.output("result", "sum.out")
+    sums = []
+    for _ in range(4):
+        sums.append(value_of(shared, run(shared, g), "result"))
+    assert sums == [1.0, 2.0, 3.0, 4.0]
+    with pytest.raises(ValueError, match="not a history slot"):
+        bad = RenderGraph()
+        bad.add("one", Fill())
+        bad.add("x", Combine(with_b=True), a="one.out", b="one.out@prev")
+        bad.output("r", "x.out")
+        bad.compile(shared.device, VIEW, shared)
+
+
+class Marker(Fill):
+    """Writes nothing anyone reads: kept only because it is a side-effect pass."""
+
+    side_effect = True
+
+
+def test_side_effect_passes_are_not_pruned(shared) -> None:
+    g = RenderGraph()
+    g.add("one", Fill({"value": 1.0}))
+    g.add("marker", Marker())
+    g.add("unused", Fill())
+    g.output("result", "one.out")
+    assert order(run(shared, g)) == ["one", "marker"]
+
+
+def test_release_frees_resources_and_renderer_evicts_graphs(shared, gpu) -> None:
+    g = RenderGraph()
+    g.add("one", Fill({"value": 1.0}))
+    g.output("result", "one.out")
+    compiled = run(shared, g)
+    assert compiled.allocated_bytes > 0
+    g.release()
+    assert compiled.allocated_bytes == 0 and g.compiled is None
+    assert value_of(shared, run(shared, g), "result") == 1.0  # compiles again
+    # A renderer keeps a bounded number of graphs: trying every technique does not pile up.
+    from froxel.render.renderer import GRAPH_CACHE
+    from froxel.render.techniques import TECHNIQUES
+
+    r = Renderer(size=(16, 16), gpu=gpu, env=None)
+    scene = load_builtin("spheres")
+    kept = []
+    for technique in TECHNIQUES:
+        r.technique = technique
+        r.draw(scene)
+        kept.append(r.cached_graphs)
+    assert max(kept) == GRAPH_CACHE < len(TECHNIQUES)
+
+
+def test_capacity_change_grows_buffers_without_recompiling(shared) -> None:
+    """More lights than a per-light buffer holds reallocate that buffer only: textures (and
+    pipelines) stay."""
+    g = RenderGraph()
+    g.add("one", Fill({"value": 1.0}))
+    g.add("scratch", ScratchPass(), a="one.out")
+    g.output("result", "scratch.out")
+    compiled = g.compile(shared.device, Sizes(8, 4, local_lights=64), shared)
+    texture = compiled.output("result")
+    again = g.compile(shared.device, Sizes(8, 4, local_lights=4096), shared)
+    assert again is compiled and again.output("result") is texture

@@ -24,7 +24,7 @@ from froxel.app.viewer import CameraInput, LightRig, Viewer, ViewerOptions, view
 from froxel.errors import UnsupportedError
 from froxel.gpu.resources import TextureUsage, create_texture, read_texture
 from froxel.render.frame import FrameContext
-from froxel.render.graph import View
+from froxel.render.graph import Extent, Sizes
 from froxel.render.present import DebugView, DebugViewRunner, Presenter
 from froxel.render.renderer import Renderer
 from froxel.render.techniques import TECHNIQUES, forward
@@ -101,7 +101,7 @@ def _upload(gpu, data: np.ndarray, fmt: str):
 def _run_debug_view(shared, source, debug: DebugView, radius: float = 2.0) -> np.ndarray:
     device = shared.device
     encoder = device.create_command_encoder()
-    ctx = FrameContext(device, encoder, shared, None, View(source.width, source.height))
+    ctx = FrameContext(device, encoder, shared, Sizes(source.width, source.height))
     out = DebugViewRunner(shared).encode(ctx, source, debug, radius)
     device.queue.submit([encoder.finish()])
     return read_texture(device, out)[..., :3].astype(np.float64) / 255.0
@@ -156,7 +156,7 @@ def test_present_keeps_the_rendered_bytes(gpu, shared, surface_format):
     usage = TextureUsage.RENDER_ATTACHMENT | TextureUsage.COPY_SRC
     surface = create_texture(gpu.device, "surface", (30, 20), surface_format, usage)
     encoder = gpu.device.create_command_encoder()
-    ctx = FrameContext(gpu.device, encoder, shared, None, View(30, 20))
+    ctx = FrameContext(gpu.device, encoder, shared, Sizes(30, 20))
     Presenter(shared, surface_format).encode(ctx, source, surface)
     gpu.device.queue.submit([encoder.finish()])
     shown = read_texture(gpu.device, surface)
@@ -317,7 +317,7 @@ def test_resize_renders_the_new_size_and_releases_old_targets(make_viewer):
         v.canvas.set_physical_size(*size)
         shown = bitmap(v.canvas)
         assert shown.shape[:2] == (size[1], size[0])
-        assert v.last.compiled.view == View(*size)
+        assert v.last.compiled.extent == Extent(*size)
         expected = v.renderer.render(v.scene, camera=v.last.camera).image[..., :3]
         assert_images_close(shown, expected)
     gc.collect()
@@ -352,7 +352,7 @@ def test_technique_switch_reuses_the_scene_upload(make_viewer, monkeypatch):
     assert built, "the new technique's graph was not built"
     assert v.renderer.technique == "forward-again"
     assert v.last.compiled is v.renderer.graph().compile(
-        v.gpu.device, View(*SIZE), v.renderer.shared
+        v.gpu.device, Sizes(*SIZE), v.renderer.shared
     )
     assert v.renderer.gpu_scene(v.scene) is uploaded
     v.set_setting("brdf", "seed")
@@ -521,7 +521,7 @@ def event(e):
 def script(_):
     n = viewer.frames_drawn
     drawn = viewer.last
-    size = None if drawn is None else [drawn.compiled.view.width, drawn.compiled.view.height]
+    size = None if drawn is None else [drawn.compiled.extent.width, drawn.compiled.extent.height]
     report["sizes"].append(size)
     report["eyes"].append(viewer.input.view().position.tolist())
     report.setdefault("distance0", viewer.input.orbit.distance)

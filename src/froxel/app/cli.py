@@ -8,6 +8,7 @@ import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+from froxel.app.scenes import load_scene
 from froxel.errors import FroxelError
 
 EXIT_USAGE = 2
@@ -117,20 +118,6 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--debug", action="store_true", help="show Python tracebacks")
 
 
-def load_scene(spec: str, lights: int | None = None, allow_paths: Sequence[str] = ()) -> object:
-    from froxel.scene import load_builtin
-
-    if spec.startswith("builtin:"):
-        return load_builtin(spec.split(":", 1)[1], lights=lights)
-    from froxel.scene.builtin import animate_lights, scatter_lights
-    from froxel.scene.gltf import load_gltf
-
-    scene = load_gltf(spec, allow_paths=allow_paths)
-    if lights:
-        animate_lights(scene, scatter_lights(scene, lights))
-    return scene
-
-
 def _renderer(args: argparse.Namespace) -> object:
     from froxel.render.passes.cluster_bounds import ClusterOptions
     from froxel.render.renderer import Renderer
@@ -154,10 +141,8 @@ def _renderer(args: argparse.Namespace) -> object:
 def cmd_render(args: argparse.Namespace) -> int:
     from froxel.io import write_hdr, write_png
     from froxel.render.renderer import Renderer
-    from froxel.scene.types import Scene
 
     scene = load_scene(args.scene, args.lights, args.allow_path)
-    assert isinstance(scene, Scene)
     renderer = _renderer(args)
     assert isinstance(renderer, Renderer)
     want_aovs = args.aov_dir is not None

@@ -23,10 +23,9 @@ from froxel.errors import FroxelError
 from froxel.gpu.resources import read_texture
 from froxel.gpu.timers import GpuTimer
 from froxel.io import write_npy, write_png
-from froxel.render.frame import FrameContext
 from froxel.render.passes.options import BRDF_MODELS, DIFFUSE_MODELS
 from froxel.render.passes.tonemap import TONEMAPPERS
-from froxel.render.present import DEBUG_VIEWS, DebugViewRunner, Presenter
+from froxel.render.present import DEBUG_VIEWS
 from froxel.render.renderer import DrawnFrame, Renderer
 from froxel.render.techniques import AOV_OUTPUTS, TECHNIQUES
 from froxel.scene.orbit import FlyController, OrbitController
@@ -267,8 +266,6 @@ class Viewer:
         self.context = canvas.get_context("wgpu")
         surface_format = self.context.get_preferred_format(self.gpu.adapter)
         self.context.configure(device=self.gpu.device, format=surface_format)
-        self.presenter = Presenter(renderer.shared, surface_format)
-        self.debug_runner = DebugViewRunner(renderer.shared)
         self.timer = (
             GpuTimer(self.gpu.device, passes_per_frame=4, ring=1)
             if self.gpu.has_timestamps
@@ -400,24 +397,12 @@ class Viewer:
         self.input.viewport = (w, h)
         self.input.update(dt)
         self.lights.advance(dt)
-        drawn, image = self._render(now - self._start)
+        drawn = self._render(now - self._start)
         surface = self.context.get_current_texture()
-        device = self.gpu.device
-        encoder = device.create_command_encoder(label="viewer")
-        gscene = self.renderer.gpu_scene(self.scene)
-        ctx = FrameContext(
-            device, encoder, self.renderer.shared, gscene, drawn.compiled.view, self.timer
+        _, radius = scene_center_radius(self.scene)
+        image = self.renderer.present(
+            drawn, surface, debug_view=self.debug_view, scene_radius=radius, timer=self.timer
         )
-        if self.timer is not None:
-            self.timer.begin_frame()
-        debug = DEBUG_VIEWS.get(self.debug_view or "")
-        if debug is not None and debug.output in drawn.compiled.outputs:
-            _, radius = scene_center_radius(self.scene)
-            image = self.debug_runner.encode(ctx, drawn.texture(debug.output), debug, radius)
-        self.presenter.encode(ctx, image, surface)
-        if self.timer is not None:
-            self.timer.resolve(encoder)
-        device.queue.submit([encoder.finish()])
         times = dict(drawn.gpu_times_ms)
         if self.timer is not None:
             times.update(self.timer.read())
@@ -435,7 +420,7 @@ class Viewer:
         if last_frame:
             self.canvas.close()
 
-    def _render(self, time_s: float) -> tuple[DrawnFrame, Any]:
+    def _render(self, time_s: float) -> DrawnFrame:
         """Draw the scene; if that fails after a settings change, revert it and show why."""
         debug = DEBUG_VIEWS.get(self.debug_view or "")
         aovs = debug is not None and debug.output in AOV_OUTPUTS
@@ -451,7 +436,7 @@ class Viewer:
             self.show_error(f"{name}: {exc}")
             drawn = self.renderer.draw(self.scene, camera=view, aovs=aovs, time_s=time_s)
         self._revert = None
-        return drawn, drawn.texture("ldr")
+        return drawn
 
     def save_screenshot(self, path: Path) -> list[Path]:
         """The last frame as shown without the overlay (PNG), and linear radiance on request."""
@@ -620,7 +605,7 @@ def view(
     """Open a viewer on any rendercanvas canvas (default: ``rendercanvas.auto``, which is the
     Jupyter widget in a notebook and a glfw window elsewhere). In a notebook, show
     ``viewer.canvas`` as a cell's result."""
-    from froxel.app.cli import load_scene
+    from froxel.app.scenes import load_scene
 
     loaded = load_scene(scene) if isinstance(scene, str) else scene
     assert isinstance(loaded, Scene)
@@ -635,7 +620,7 @@ def view(
 
 
 def _loader(lights: int | None = None, allow_paths: Sequence[str] = ()) -> SceneLoader:
-    from froxel.app.cli import load_scene
+    from froxel.app.scenes import load_scene
 
     def load(spec: str) -> Scene:
         scene = load_scene(spec, lights, allow_paths)

@@ -38,6 +38,7 @@ class Field:
     type: str | Struct
     count: int = 0  # > 0: fixed-size array of that many elements
     doc: str = ""
+    location: int | None = None  # vertex streams: the attribute's shader location
 
 
 @dataclass(frozen=True)
@@ -133,12 +134,26 @@ CONSTANTS: dict[str, int] = {
     "TEXTURE_OCCLUSION": 3,
     "TEXTURE_EMISSIVE": 4,
     "MATERIAL_TEXTURE_COUNT": 5,
+    # Material textures live in texture arrays ("buckets" of one size, colour space and
+    # sampler); TextureTransform.texture = bucket * TEXTURE_LAYER_RANGE + layer.
+    "TEXTURE_BUCKETS": 8,
+    "TEXTURE_LAYER_RANGE": 65536,
+    # Light kinds. The light array is ordered: every directional light, then every point
+    # light, then every spot light (culling skips the first FrameUniforms.directional_count;
+    # light volumes draw one proxy per kind over a contiguous range).
     "LIGHT_DIRECTIONAL": 0,
     "LIGHT_POINT": 1,
     "LIGHT_SPOT": 2,
     "ALPHA_OPAQUE": 0,
     "ALPHA_MASK": 1,
     "ALPHA_BLEND": 2,
+    # Instance.flags bits.
+    "INSTANCE_MIRRORED": 1,  # the transform flips handedness (det < 0)
+    "INSTANCE_DOUBLE_SIDED": 2,
+    "INSTANCE_MASKED": 4,  # alpha mode MASK
+    "INSTANCE_BLEND": 8,  # alpha mode BLEND
+    "INSTANCE_CASTS_SHADOWS": 16,
+    "INSTANCE_RECEIVES_SHADOWS": 32,
     # Slots of the light-culling statistics buffer (array<atomic<u32>, CULL_STAT_COUNT>).
     "CULL_STAT_TOTAL": 0,  # light references in all cells (the list length needed)
     "CULL_STAT_MAX": 1,  # most lights in one cell
@@ -156,8 +171,8 @@ CONSTANTS: dict[str, int] = {
 
 # --- Schemas --------------------------------------------------------------------------------
 
-FRAME = Struct(
-    "FrameUniforms",
+VIEW = Struct(
+    "ViewUniforms",
     (
         Field("view", "mat4x4f", doc="world -> view (right handed, camera looks down -Z)"),
         Field("proj", "mat4x4f", doc="view -> clip, reversed Z"),
@@ -165,20 +180,56 @@ FRAME = Struct(
         Field("inv_view", "mat4x4f"),
         Field("inv_proj", "mat4x4f"),
         Field("inv_view_proj", "mat4x4f"),
+        Field("previous_view_proj", "mat4x4f", doc="the same view's view_proj a frame earlier"),
         Field("camera_position", "vec3f", doc="world space"),
-        Field("exposure", "f32", doc="pre-exposure: radiance targets hold radiance * exposure"),
+        Field("orthographic", "u32"),
         Field("viewport", "vec4f", doc="width, height, 1/width, 1/height in pixels"),
+        Field("jitter", "vec2f", doc="sub-pixel offset of the projection, in pixels"),
         Field("near", "f32", doc="view-space distance of the near plane"),
         Field("far", "f32", doc="view-space distance of the far plane; 0 = infinite"),
-        Field("orthographic", "u32"),
+    ),
+    doc="One view (a camera and its viewport): bound at group 1 with a dynamic offset.",
+)
+
+FRAME = Struct(
+    "FrameUniforms",
+    (
+        Field("exposure", "f32", doc="pre-exposure: radiance targets hold radiance * exposure"),
         Field("frame_index", "u32"),
-        Field("light_count", "u32", doc="all lights; directional ones come first"),
-        Field("directional_count", "u32"),
         Field("time", "f32", doc="seconds"),
         Field("light_cutoff", "f32", doc="lux below which a light without range is dropped"),
+        Field("light_count", "u32", doc="all lights (ordered: see LIGHT_DIRECTIONAL)"),
+        Field("directional_count", "u32"),
+        Field("point_count", "u32"),
+        Field("spot_count", "u32"),
+        Field("instance_count", "u32"),
+        Field("_pad0", "u32"),
+        Field("_pad1", "u32"),
+        Field("_pad2", "u32"),
     ),
-    doc="Per-view constants, bound at group 0 binding 0 by every pass.",
+    doc="Per-frame scene constants, bound at group 0 binding 0 by every scene-aware pass.",
 )
+
+VERTEX_POSITION = Struct(
+    "VertexPosition",
+    (Field("position", "f32", count=3, location=0, doc="object space"),),
+    doc="Vertex stream 0 (vertex and storage buffer): positions, 12 bytes a vertex.",
+)
+
+VERTEX_ATTRIBUTES = Struct(
+    "VertexAttributes",
+    (
+        Field("normal", "f32", count=3, location=1, doc="object space"),
+        Field("tangent", "f32", count=4, location=2, doc="xyz object space, w handedness"),
+        Field("uv0", "f32", count=2, location=3),
+        Field("uv1", "f32", count=2, location=4),
+        Field("color", "f32", count=4, location=5, doc="linear RGBA (COLOR_0, else white)"),
+    ),
+    doc="Vertex stream 1 (vertex and storage buffer): the other attributes, interleaved.",
+)
+
+# The vertex streams, in vertex-buffer slot order.
+VERTEX_STREAMS: tuple[Struct, ...] = (VERTEX_POSITION, VERTEX_ATTRIBUTES)
 
 LIGHT = Struct(
     "Light",
@@ -199,17 +250,26 @@ LIGHT = Struct(
     doc="A punctual light in KHR_lights_punctual units.",
 )
 
-OBJECT = Struct(
-    "ObjectData",
+INSTANCE = Struct(
+    "Instance",
     (
         Field("model", "mat4x4f", doc="object -> world"),
         Field("normal_matrix", "mat4x4f", doc="inverse transpose of model (upper 3x3 used)"),
-        Field("material", "u32"),
-        Field("mirrored", "u32", doc="1 when the transform flips handedness (det < 0)"),
+        Field("previous_model", "mat4x4f", doc="model a frame earlier (motion vectors)"),
+        Field("bounds_min", "vec3f", doc="world-space AABB of the primitive"),
+        Field("material", "u32", doc="index into the material table"),
+        Field("bounds_max", "vec3f"),
+        Field("flags", "u32", doc="INSTANCE_* bits"),
+        Field("first_index", "u32", doc="the primitive's range in the index store"),
+        Field("index_count", "u32"),
+        Field("base_vertex", "u32", doc="added to its indices: position in the vertex store"),
+        Field("mesh", "u32", doc="glTF mesh index"),
+        Field("node", "u32", doc="glTF node index"),
+        Field("primitive", "u32", doc="primitive index within the mesh"),
+        Field("_pad0", "u32"),
         Field("_pad1", "u32"),
-        Field("_pad2", "u32"),
     ),
-    doc="One drawn mesh instance; indexed by the draw's first_instance.",
+    doc="One drawn primitive (node x primitive); its index is the draw's first_instance.",
 )
 
 TEXTURE_TRANSFORM = Struct(
@@ -218,7 +278,7 @@ TEXTURE_TRANSFORM = Struct(
         Field("row0", "vec3f", doc="KHR_texture_transform matrix, first row"),
         Field("texcoord", "u32", doc="TEXCOORD_n set the texture reads"),
         Field("row1", "vec3f"),
-        Field("_pad0", "u32"),
+        Field("texture", "u32", doc="bucket * TEXTURE_LAYER_RANGE + array layer"),
     ),
 )
 
@@ -238,7 +298,7 @@ MATERIAL = Struct(
         Field("_pad1", "u32"),
         Field("uv", TEXTURE_TRANSFORM, count=CONSTANTS["MATERIAL_TEXTURE_COUNT"]),
     ),
-    doc="glTF metallic-roughness material; indexed by ObjectData.material.",
+    doc="glTF metallic-roughness material; indexed by Instance.material.",
 )
 
 LIGHT_BOUNDS = Struct(
@@ -340,9 +400,12 @@ ATMOSPHERE = Struct(
 )
 
 STRUCTS: tuple[Struct, ...] = (
+    VIEW,
     FRAME,
+    VERTEX_POSITION,
+    VERTEX_ATTRIBUTES,
     LIGHT,
-    OBJECT,
+    INSTANCE,
     TEXTURE_TRANSFORM,
     MATERIAL,
     LIGHT_BOUNDS,
@@ -366,7 +429,40 @@ def generate_wgsl() -> str:
     out += [f"const {name}: u32 = {value}u;" for name, value in CONSTANTS.items()]
     for s in STRUCTS:
         out += ["", s.wgsl()]
+    out += ["", vertex_input_wgsl()]
     return "\n".join(out) + "\n"
+
+
+_VERTEX_FORMATS = {1: "float32", 2: "float32x2", 3: "float32x3", 4: "float32x4"}
+_VECTOR_TYPES = {1: "f32", 2: "vec2f", 3: "vec3f", 4: "vec4f"}
+
+
+def vertex_buffer_layouts() -> list[dict[str, object]]:
+    """The wgpu vertex-buffer layouts of the vertex streams (one buffer per stream)."""
+    layouts: list[dict[str, object]] = []
+    for stream in VERTEX_STREAMS:
+        attributes = [
+            {
+                "format": _VERTEX_FORMATS[f.count],
+                "offset": stream.offset(f.name),
+                "shader_location": f.location,
+            }
+            for f in stream.fields
+        ]
+        layouts.append(
+            {"array_stride": stream.size, "step_mode": "vertex", "attributes": attributes}
+        )
+    return layouts
+
+
+def vertex_input_wgsl() -> str:
+    """The vertex stage's input struct, one @location per stream field."""
+    lines = ["// The vertex streams as vertex-stage inputs.", "struct VertexIn {"]
+    for stream in VERTEX_STREAMS:
+        for f in stream.fields:
+            lines.append(f"    @location({f.location}) {f.name}: {_VECTOR_TYPES[f.count]},")
+    lines += ["    @builtin(instance_index) instance: u32,", "}"]
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":

@@ -10,6 +10,7 @@ import numpy as np
 import wgpu
 
 from froxel.errors import GpuError
+from froxel.gpu.bindings import Binding, bind_group, create_layout, wgsl_declarations
 from froxel.gpu.shaders import ShaderCache
 
 BufferUsage = wgpu.BufferUsage
@@ -145,6 +146,9 @@ def read_buffer(device: Any, buffer: Any, dtype: Any, count: int | None = None) 
     return (data if count is None else data[:count]).copy()
 
 
+MIPMAP_TABLE = (Binding("source", "texture"), Binding("source_sampler", "sampler"))
+
+
 @dataclass
 class MipGenerator:
     """Fills mip levels 1..n of a 2D texture by repeated linear 2x downsampling on the GPU.
@@ -158,6 +162,7 @@ class MipGenerator:
 
     def __post_init__(self) -> None:
         self._pipelines: dict[str, Any] = {}
+        self._layout = create_layout(self.device, "mipmap", MIPMAP_TABLE)
         self._sampler = self.device.create_sampler(
             min_filter="linear",
             mag_filter="linear",
@@ -167,10 +172,11 @@ class MipGenerator:
 
     def _pipeline(self, fmt: str) -> Any:
         if fmt not in self._pipelines:
-            module = self.shaders.module(["fullscreen.wgsl", "mipmap.wgsl"])
+            declarations = ("<mipmap bindings>", wgsl_declarations(0, MIPMAP_TABLE, "mip source"))
+            module = self.shaders.module(["fullscreen.wgsl", "mipmap.wgsl", declarations])
             self._pipelines[fmt] = self.device.create_render_pipeline(
                 label=f"mipmap {fmt}",
-                layout="auto",
+                layout=self.device.create_pipeline_layout(bind_group_layouts=[self._layout]),
                 vertex={"module": module, "entry_point": "vs_fullscreen"},
                 fragment={
                     "module": module,
@@ -181,20 +187,23 @@ class MipGenerator:
             )
         return self._pipelines[fmt]
 
-    def generate(self, encoder: Any, texture: Any) -> None:
+    def generate(self, encoder: Any, texture: Any, layer: int = 0) -> None:
+        """Mips 1.. of one array layer of ``texture`` from its mip 0."""
         fmt = str(texture.format)
         pipeline = self._pipeline(fmt)
-        layout = pipeline.get_bind_group_layout(0)
-        for level in range(1, texture.mip_level_count):
-            src = texture.create_view(base_mip_level=level - 1, mip_level_count=1)
-            dst = texture.create_view(base_mip_level=level, mip_level_count=1)
-            bind = self.device.create_bind_group(
-                layout=layout,
-                entries=[
-                    {"binding": 0, "resource": src},
-                    {"binding": 1, "resource": self._sampler},
-                ],
+
+        def level_view(level: int) -> Any:
+            return texture.create_view(
+                dimension="2d",
+                base_mip_level=level,
+                mip_level_count=1,
+                base_array_layer=layer,
+                array_layer_count=1,
             )
+
+        for level in range(1, texture.mip_level_count):
+            src, dst = level_view(level - 1), level_view(level)
+            bind = bind_group(self.device, self._layout, "mipmap", [src, self._sampler])
             rp = encoder.begin_render_pass(
                 color_attachments=[
                     {
@@ -209,31 +218,3 @@ class MipGenerator:
             rp.set_bind_group(0, bind)
             rp.draw(3)
             rp.end()
-
-
-def upload_rgba8(
-    device: Any,
-    mips: MipGenerator,
-    pixels: np.ndarray,
-    *,
-    srgb: bool,
-    label: str,
-    generate_mips: bool = True,
-) -> Any:
-    """An RGBA8 image as a sampled texture with a full GPU-generated mip chain."""
-    h, w = pixels.shape[:2]
-    fmt = "rgba8unorm-srgb" if srgb else "rgba8unorm"
-    levels = mip_count(w, h) if generate_mips else 1
-    usage = TextureUsage.TEXTURE_BINDING | TextureUsage.COPY_DST | TextureUsage.RENDER_ATTACHMENT
-    tex = create_texture(device, label, (w, h), fmt, usage, mip_levels=levels)
-    device.queue.write_texture(
-        {"texture": tex, "mip_level": 0, "origin": (0, 0, 0)},
-        np.ascontiguousarray(pixels, dtype=np.uint8),
-        {"offset": 0, "bytes_per_row": w * 4, "rows_per_image": h},
-        (w, h, 1),
-    )
-    if levels > 1:
-        encoder = device.create_command_encoder(label=f"mips {label}")
-        mips.generate(encoder, tex)
-        device.queue.submit([encoder.finish()])
-    return tex

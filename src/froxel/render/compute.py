@@ -1,4 +1,5 @@
-"""Compute kernels that see the scene (group 0) and a pass's I/O table (group 1)."""
+"""Compute kernels of a pass: pipelines with layout [scene, view, pass I/O], whose group-2
+declarations come from the pass's I/O table."""
 
 from __future__ import annotations
 
@@ -7,20 +8,26 @@ from typing import TYPE_CHECKING, Any
 
 from froxel.gpu.pipelines import create_compute_pipeline
 from froxel.gpu.shaders import Source
-from froxel.render.shared import SharedResources
+from froxel.render.scene_gpu.bindings import SCENE_BINDINGS_SOURCE
+from froxel.render.view import view_bindings_source
 
 if TYPE_CHECKING:
     from froxel.render.frame import FrameContext
+    from froxel.render.graph import Pass, Resources
+    from froxel.render.shared import SharedResources
 
-# Library files every scene-aware kernel starts with.
-SCENE_LIBRARY: tuple[str, ...] = (
+# Library sources every scene-aware kernel starts with: structs, common maths, the generated
+# declarations of groups 0 (scene) and 1 (view), and helpers over them.
+SCENE_LIBRARY: tuple[Source, ...] = (
     "generated/layouts.wgsl",
     "common.wgsl",
-    "scene_bindings.wgsl",
+    SCENE_BINDINGS_SOURCE,
+    view_bindings_source(),
+    "scene.wgsl",
 )
 
 # What shading kernels add on top: BRDF, lights, surfaces.
-SHADING_LIBRARY: tuple[str, ...] = (
+SHADING_LIBRARY: tuple[Source, ...] = (
     *SCENE_LIBRARY,
     "brdf.wgsl",
     "lights.wgsl",
@@ -28,47 +35,44 @@ SHADING_LIBRARY: tuple[str, ...] = (
     "ibl.wgsl",
 )
 
+# Material evaluation (surface_at) for raster and compute passes.
+SURFACE_LIBRARY: tuple[Source, ...] = (*SHADING_LIBRARY, "surface.wgsl")
+
 
 class ComputeKernel:
-    """One compute entry point with layout [scene, io]."""
+    """One compute entry point of ``pass_``; its sources get the pass's I/O declarations."""
 
     def __init__(
         self,
         shared: SharedResources,
+        pass_: Pass,
         label: str,
         sources: Sequence[Source],
         entry: str,
-        io_layout: Any,
         constants: Mapping[str, float | int | bool] | None = None,
     ) -> None:
-        self.shared = shared
-        module = shared.shaders.module(list(sources), label)
-        layout = shared.device.create_pipeline_layout(
-            bind_group_layouts=[shared.scene_layout, io_layout]
-        )
+        self.pass_ = pass_
+        module = shared.shaders.module([*sources, pass_.io_source()], label)
         self.pipeline = create_compute_pipeline(
             shared.device,
             label,
-            layout=layout,
+            layout=pass_.pipeline_layout(shared),
             compute={"module": module, "entry_point": entry, "constants": dict(constants or {})},
         )
 
     def dispatch(
-        self, cp: Any, scene_group: Any, io_group: Any, x: int, y: int = 1, z: int = 1
+        self, cp: Any, ctx: FrameContext, res: Resources, x: int, y: int = 1, z: int = 1
     ) -> None:
         cp.set_pipeline(self.pipeline)
-        cp.set_bind_group(0, scene_group)
-        cp.set_bind_group(1, io_group)
+        self.pass_.bind(cp, ctx, res)
         cp.dispatch_workgroups(max(1, x), max(1, y), max(1, z))
 
-    def run_per_pixel(self, ctx: FrameContext, io_group: Any) -> None:
-        """One timed compute pass with an 8x8 workgroup per block of the view's pixels."""
+    def run(self, ctx: FrameContext, res: Resources, x: int, y: int = 1, z: int = 1) -> None:
+        """One timed compute pass with one dispatch."""
         cp = ctx.compute_pass()
-        self.dispatch(
-            cp,
-            ctx.scene.bind_group,
-            io_group,
-            (ctx.view.width + 7) // 8,
-            (ctx.view.height + 7) // 8,
-        )
+        self.dispatch(cp, ctx, res, x, y, z)
         cp.end()
+
+    def run_per_pixel(self, ctx: FrameContext, res: Resources) -> None:
+        """One timed compute pass with an 8x8 workgroup per block of the frame's pixels."""
+        self.run(ctx, res, (ctx.extent.width + 7) // 8, (ctx.extent.height + 7) // 8)

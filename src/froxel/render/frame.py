@@ -1,19 +1,19 @@
-"""What a pass sees while it encodes: the device, the encoder, the uploaded scene and the view."""
+"""What a pass sees while it encodes: the device, the encoder, the uploaded scene (if any), the
+frame's extent and views, and the timer."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
-from froxel.render.graph import View
-from froxel.scene.types import CameraView
+from froxel.gpu.bindings import VIEW_GROUP
+from froxel.render.graph import Sizes
 
 if TYPE_CHECKING:
     from froxel.gpu.timers import GpuTimer
-    from froxel.render.gpu_scene import GpuScene
+    from froxel.render.scene_gpu import GpuScene
     from froxel.render.shared import SharedResources
+    from froxel.render.view import View, ViewSet
 
 
 @dataclass
@@ -21,12 +21,32 @@ class FrameContext:
     device: Any
     encoder: Any
     shared: SharedResources
-    scene: GpuScene
-    view: View
+    sizes: Sizes  # the frame's extent and buffer capacities
+    scene: GpuScene | None = None  # None for scene-less graphs (IBL precomputation, LUTs)
+    views: ViewSet | None = None  # view 0 is the main camera
     timer: GpuTimer | None = None
-    camera: CameraView | None = None
-    frame: np.ndarray | None = None  # the FrameUniforms record uploaded for this view
     node: str = ""  # the render-graph node being encoded, for timings
+
+    @property
+    def extent(self) -> Sizes:
+        return self.sizes
+
+    def require_scene(self) -> GpuScene:
+        if self.scene is None:
+            raise RuntimeError(f"pass {self.node!r} needs a scene, but this graph has none")
+        return self.scene
+
+    @property
+    def view(self) -> View:
+        """The main view (index 0)."""
+        if self.views is None or not self.views.views:
+            raise RuntimeError(f"pass {self.node!r} needs a view, but this graph has none")
+        return self.views.views[0]
+
+    def bind_view(self, encoder_pass: Any, index: int = 0) -> None:
+        if self.views is None:
+            raise RuntimeError(f"pass {self.node!r} needs a view, but this graph has none")
+        encoder_pass.set_bind_group(VIEW_GROUP, self.views.bind_group, [self.views.offset(index)])
 
     def render_pass(self, **descriptor: Any) -> Any:
         """Begin a raster pass, timed and labelled as the current node."""

@@ -1,40 +1,25 @@
 """What every raster pass that draws the scene's meshes shares: pipeline variants per material
-state and the draw loop."""
+state (layout [scene, view, pass I/O]) and the draw loop over the instance table."""
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+from froxel.gpu.layouts import vertex_buffer_layouts
 from froxel.gpu.pipelines import create_render_pipeline
 from froxel.gpu.shaders import Source
-from froxel.render.compute import SHADING_LIBRARY
-from froxel.render.shared import MESH_VERTEX_BUFFERS, SharedResources
+from froxel.render.compute import SURFACE_LIBRARY
+from froxel.render.scene_gpu import MaterialState
 
 if TYPE_CHECKING:
-    from froxel.render.gpu_scene import DrawItem, GpuScene
+    from froxel.render.frame import FrameContext
+    from froxel.render.graph import Pass, Resources
+    from froxel.render.scene_gpu import DrawItem
+    from froxel.render.shared import SharedResources
 
-# Library files of every mesh-drawing shader, before the pass's own file.
-MESH_LIBRARY: tuple[str, ...] = (*SHADING_LIBRARY, "mesh.wgsl")
-
-
-@dataclass(frozen=True)
-class MaterialState:
-    """The material properties that select a pipeline (everything else is buffer data)."""
-
-    double_sided: bool
-    mirrored: bool  # the object's transform flips winding
-    masked: bool  # alpha mode MASK
-
-    @property
-    def cull_mode(self) -> str:
-        return "none" if self.double_sided else "back"
-
-    @property
-    def front_face(self) -> str:
-        return "cw" if self.mirrored else "ccw"
-
+# Library files of every mesh-drawing shader, before the pass's own files.
+MESH_LIBRARY: tuple[Source, ...] = (*SURFACE_LIBRARY, "mesh.wgsl")
 
 REVERSED_Z_DEPTH = {
     "format": "depth32float",
@@ -56,36 +41,40 @@ def depth_attachment(view: Any, *, clear: bool = True) -> dict[str, Any]:
 
 
 class MeshPipelines:
-    """Render pipelines of one fragment entry point, one per MaterialState, made on first use."""
+    """Render pipelines of one pass's fragment entry point, one per MaterialState, made on
+    first use. ``vertex_entry`` is the vertex stage (``vs_mesh``: instances through the bound
+    view)."""
 
     def __init__(
         self,
         shared: SharedResources,
+        pass_: Pass,
         label: str,
         sources: Sequence[Source],
         fragment_entry: str | None,
         targets: list[dict[str, Any]],
         depth_stencil: dict[str, Any],
         constants: Mapping[str, float | int | bool],
-        io_layout: Any = None,
+        *,
+        vertex_entry: str = "vs_mesh",
         fragment_only_when_masked: bool = False,
     ) -> None:
         self.shared = shared
         self.label = label
-        self.module = shared.shaders.module([*MESH_LIBRARY, *sources], label)
+        self.module = shared.shaders.module([*MESH_LIBRARY, *sources, pass_.io_source()], label)
+        self.vertex_entry = vertex_entry
         self.fragment_entry = fragment_entry
         self.targets = targets
         self.depth_stencil = depth_stencil
         self.constants = constants
         self.fragment_only_when_masked = fragment_only_when_masked
-        self.layout = shared.device.create_pipeline_layout(
-            bind_group_layouts=[
-                shared.scene_layout,
-                io_layout or shared.empty_layout,
-                shared.material_layout,
-            ]
-        )
+        self.layout = pass_.pipeline_layout(shared)
         self._pipelines: dict[MaterialState, Any] = {}
+
+    @property
+    def built(self) -> int:
+        """Pipelines made so far (tests check that they are reused)."""
+        return len(self._pipelines)
 
     def get(self, state: MaterialState) -> Any:
         if state not in self._pipelines:
@@ -105,8 +94,8 @@ class MeshPipelines:
                 layout=self.layout,
                 vertex={
                     "module": self.module,
-                    "entry_point": "vs_mesh",
-                    "buffers": MESH_VERTEX_BUFFERS,
+                    "entry_point": self.vertex_entry,
+                    "buffers": vertex_buffer_layouts(),
                 },
                 fragment=fragment,
                 primitive={
@@ -121,26 +110,26 @@ class MeshPipelines:
 
 def draw_meshes(
     rp: Any,
-    scene: GpuScene,
+    ctx: FrameContext,
+    pass_: Pass,
+    res: Resources,
     pipelines: MeshPipelines,
-    io_bind_group: Any = None,
+    *,
+    view: int = 0,
     include: Callable[[DrawItem], bool] | None = None,
 ) -> None:
-    """Draw the scene's items (sorted by state, then material) with the given pipelines."""
-    rp.set_bind_group(0, scene.bind_group)
-    rp.set_bind_group(1, io_bind_group or pipelines.shared.empty_bind_group)
-    rp.set_vertex_buffer(0, scene.position_buffer)
-    rp.set_vertex_buffer(1, scene.attribute_buffer)
-    rp.set_index_buffer(scene.index_buffer, "uint32")
+    """Draw the scene's items (sorted by state) with the given pipelines, as seen from view
+    ``view`` of the frame's view set."""
+    scene = ctx.require_scene()
+    pass_.bind(rp, ctx, res, view)
+    for slot, buffer in enumerate(scene.geometry.vertex_buffers):
+        rp.set_vertex_buffer(slot, buffer)
+    rp.set_index_buffer(scene.geometry.index_buffer, "uint32")
     state: MaterialState | None = None
-    material = -1
     for item in scene.draws:
         if include is not None and not include(item):
             continue
         if item.state != state:
             state = item.state
             rp.set_pipeline(pipelines.get(state))
-        if item.material != material:
-            material = item.material
-            rp.set_bind_group(2, scene.material_bind_groups[material])
-        rp.draw_indexed(item.index_count, 1, item.first_index, item.base_vertex, item.object)
+        rp.draw_indexed(item.index_count, 1, item.first_index, item.base_vertex, item.instance)

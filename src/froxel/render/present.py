@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+from froxel.gpu.bindings import Binding, bind_group, create_layout, wgsl_declarations
 from froxel.gpu.pipelines import create_render_pipeline
 from froxel.render.frame import FrameContext
 from froxel.render.graph import RenderGraph, Slot, SlotKind
@@ -18,6 +19,10 @@ from froxel.render.passes.debug_view import DebugViewOptions, DebugViewPass
 
 if TYPE_CHECKING:
     from froxel.render.shared import SharedResources
+
+
+PRESENT_TABLE = (Binding("image", "texture", format="rgba8unorm"),)
+PRESENT_SOURCE = ("<present bindings>", wgsl_declarations(0, PRESENT_TABLE, "the display image"))
 
 
 @dataclass(frozen=True)
@@ -29,14 +34,14 @@ class DebugView:
     channel: int = 0
     scale: float | None = 1.0
 
-    def options(self, scene_radius: float, sample_kind: str) -> DebugViewOptions:
+    def options(self, scene_radius: float, source_format: str) -> DebugViewOptions:
         scale = scene_radius if self.scale is None else self.scale
         return DebugViewOptions.from_dict(
             {
                 "mapping": self.mapping,
                 "channel": self.channel,
                 "scale": max(scale, 1e-6),
-                "sample_kind": sample_kind,
+                "source_format": source_format,
             }
         )
 
@@ -52,10 +57,6 @@ DEBUG_VIEWS: dict[str, DebugView] = {
     "roughness": DebugView("material", "scalar", channel=1),
     "occlusion": DebugView("material", "scalar", channel=2),
 }
-
-
-def sample_kind(texture_format: str) -> str:
-    return "uint" if texture_format.endswith("uint") else "float"
 
 
 class DebugViewRunner:
@@ -80,7 +81,7 @@ class DebugViewRunner:
     ) -> Any:
         """Encode the pass on ``ctx.encoder``; returns the rgba8unorm display texture."""
         fmt = str(source.format)
-        options = view.options(scene_radius, sample_kind(fmt))
+        options = view.options(scene_radius, fmt)
         key = (id(source), options)
         if self._graph is None or key != self._key:
             graph = RenderGraph()
@@ -90,7 +91,7 @@ class DebugViewRunner:
             graph.add("debug_view", DebugViewPass(options), source="source.value")
             graph.output("display", "debug_view.display")
             self._graph, self._key = graph, key
-        compiled = self._graph.compile(ctx.device, ctx.view, self.shared)
+        compiled = self._graph.compile(ctx.device, ctx.sizes, self.shared)
         self._graph.execute(ctx, compiled)
         return compiled.output("display")
 
@@ -101,11 +102,14 @@ class Presenter:
     def __init__(self, shared: SharedResources, surface_format: str) -> None:
         self.shared = shared
         self.surface_format = surface_format
-        module = shared.shaders.module(["common.wgsl", "fullscreen.wgsl", "present.wgsl"])
+        module = shared.shaders.module(
+            ["common.wgsl", "fullscreen.wgsl", "present.wgsl", PRESENT_SOURCE]
+        )
+        self.layout = create_layout(shared.device, "present", PRESENT_TABLE)
         self.pipeline = create_render_pipeline(
             shared.device,
             f"present to {surface_format}",
-            layout="auto",
+            layout=shared.device.create_pipeline_layout(bind_group_layouts=[self.layout]),
             vertex={"module": module, "entry_point": "vs_fullscreen"},
             fragment={
                 "module": module,
@@ -119,10 +123,7 @@ class Presenter:
 
     def encode(self, ctx: FrameContext, image: Any, surface: Any) -> None:
         if self._bind is None or self._bind[0] != id(image):
-            group = ctx.device.create_bind_group(
-                layout=self.pipeline.get_bind_group_layout(0),
-                entries=[{"binding": 0, "resource": image.create_view()}],
-            )
+            group = bind_group(ctx.device, self.layout, "present", [image.create_view()])
             self._bind = (id(image), group)
         ctx.node = "present"
         rp = ctx.render_pass(

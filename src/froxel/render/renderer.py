@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import math
 import time
+from collections import OrderedDict
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 
@@ -14,31 +15,23 @@ from froxel.gpu.layouts import CONSTANTS
 from froxel.gpu.resources import read_buffer, read_texture
 from froxel.gpu.timers import GpuTimer
 from froxel.render.frame import FrameContext
-from froxel.render.gpu_scene import GpuScene
-from froxel.render.graph import CompiledGraph, RenderGraph, View
-from froxel.render.ibl import (
-    EnvironmentCache,
-    GpuEnvironment,
-    IblSettings,
-    environment_uniforms,
-    sun_light_direction,
-)
+from froxel.render.graph import CompiledGraph, RenderGraph, Sizes
+from froxel.render.ibl import EnvironmentCache, GpuEnvironment, IblSettings, environment_uniforms
+from froxel.render.lighting import DefaultLight, frame_lights
 from froxel.render.passes.cluster_bounds import ClusterOptions
 from froxel.render.passes.options import ShadingOptions
 from froxel.render.passes.tonemap import TONEMAPPERS
+from froxel.render.present import DEBUG_VIEWS, DebugViewRunner, Presenter
+from froxel.render.scene_gpu import GpuScene
 from froxel.render.shared import SharedResources, shared_resources
 from froxel.render.techniques import TECHNIQUES, GraphSettings, build_graph
+from froxel.render.view import View, ViewSet
 from froxel.scene.camera import frame_scene
 from froxel.scene.environment import Background, Environment
-from froxel.scene.types import CameraView, Light, LightType, Scene
+from froxel.scene.types import CameraView, Scene
 
-DefaultLight = Literal["auto", "on", "off"]
 CULL_STATS = CONSTANTS["CULL_STAT_COUNT"]
-
-# The default light: a directional light of pi lux, so that a white Lambertian surface facing
-# it has radiance 1, arriving from above and behind the camera's right shoulder.
-DEFAULT_LIGHT_LUX = math.pi
-DEFAULT_LIGHT_FROM_CAMERA = np.array([0.4, 0.7, 0.6])  # camera space: right, up, back
+GRAPH_CACHE = 4  # compiled graphs kept per renderer (each holds its transient textures)
 
 
 def exposure_scale(ev100: float) -> float:
@@ -47,23 +40,13 @@ def exposure_scale(ev100: float) -> float:
     return 1.0 / (1.2 * 2.0**ev100)
 
 
-def default_light(camera: CameraView) -> tuple[Light, np.ndarray]:
-    towards = camera.world[:3, :3] @ DEFAULT_LIGHT_FROM_CAMERA
-    towards = towards / np.linalg.norm(towards)
-    from froxel.scene.builtin import directional_light_matrix
-
-    return (
-        Light(LightType.DIRECTIONAL, intensity=DEFAULT_LIGHT_LUX, name="default light"),
-        directional_light_matrix(towards),
-    )
-
-
 @dataclass
 class DrawnFrame:
     """A submitted frame whose outputs are still on the GPU."""
 
     compiled: CompiledGraph
     camera: CameraView
+    view: View
     exposure: float
     gpu_times_ms: dict[str, float]
     cpu_encode_ms: float  # encoding and submitting the command buffer
@@ -143,8 +126,12 @@ class Renderer:
         self.ibl = ibl or IblSettings()
         self.environments = EnvironmentCache(self.shared)
         self.timer = GpuTimer(self.gpu.device) if self.gpu.has_timestamps else None
-        self._graphs: dict[tuple[Any, ...], RenderGraph] = {}
+        self._graphs: OrderedDict[tuple[Any, ...], RenderGraph] = OrderedDict()
         self._gpu_scene: GpuScene | None = None
+        self._views = ViewSet(self.gpu.device, self.shared.view_layout, label="camera view")
+        self._previous_view: View | None = None
+        self._presenter: Presenter | None = None
+        self._debug_runner: DebugViewRunner | None = None
         self._frame_index = 0
         # Entries of the tile/cluster light lists; grows (and the frame is redrawn) whenever a
         # frame needs more.
@@ -215,9 +202,18 @@ class Renderer:
             clusters=self.clusters,
         )
         key = (self.technique, settings)
-        if key not in self._graphs:
+        if key in self._graphs:
+            self._graphs.move_to_end(key)
+        else:
             self._graphs[key] = build_graph(self.technique, settings)
+            while len(self._graphs) > GRAPH_CACHE:
+                _, evicted = self._graphs.popitem(last=False)
+                evicted.release()  # its textures and buffers go now, not at exit
         return self._graphs[key]
+
+    @property
+    def cached_graphs(self) -> int:
+        return len(self._graphs)
 
     def camera_for(self, scene: Scene, camera: int | CameraView | None) -> CameraView:
         if isinstance(camera, CameraView):
@@ -229,30 +225,6 @@ class Renderer:
             return views[camera]
         w, h = self.size
         return views[0] if views else frame_scene(scene, w / h)
-
-    def _lights(self, scene: Scene, camera: CameraView) -> list[tuple[Light, np.ndarray]]:
-        """The scene's lights, the sky's sun, and the default light: with ``auto`` only when
-        the scene has no lights and no environment lights it."""
-        lights = scene.light_instances()
-        if self.default_light == "on" or (
-            self.default_light == "auto" and not lights and not self.env.lights_scene
-        ):
-            lights = [*lights, default_light(camera)]
-        sun = self._sun_light()
-        return lights if sun is None else [*lights, sun]
-
-    def _sun_light(self) -> tuple[Light, np.ndarray] | None:
-        towards = sun_light_direction(self.env, self.env_rotation)
-        sky = self.env.sky_model
-        if towards is None or sky is None:
-            return None
-        color, lux = sky.sun_light()
-        if max(color) <= 0.0 or lux <= 0.0:
-            return None  # below the horizon
-        from froxel.scene.builtin import directional_light_matrix
-
-        light = Light(LightType.DIRECTIONAL, color, lux * self.env_intensity, name="sky sun")
-        return light, directional_light_matrix(towards)
 
     # --- rendering -----------------------------------------------------------------------
     def draw(
@@ -302,22 +274,42 @@ class Renderer:
             ),
         )
         if update_lights or fresh:
-            gscene.set_lights(self._lights(scene, cam))
+            gscene.set_lights(
+                frame_lights(
+                    scene,
+                    cam,
+                    self.env,
+                    default=self.default_light,
+                    env_rotation=self.env_rotation,
+                    env_intensity=self.env_intensity,
+                )
+            )
         w, h = self.size
         exposure = exposure_scale(self.exposure)
-        uniforms = gscene.write_frame(
-            cam, (w, h), exposure=exposure, frame_index=self._frame_index, time=time_s
-        )
+        gscene.write_frame(exposure=exposure, frame_index=self._frame_index, time=time_s)
+        view = View.from_camera(cam, (w, h))
+        self._views.write([view], [self._previous_view])
+        self._previous_view = view
         graph = self.graph(aovs, debug)
-        local = gscene.light_count - gscene.directional_count
         while True:
-            view = View(
-                w, h, light_slots=_pow2(max(local, 64)), light_capacity=self.light_list_capacity
+            sizes = Sizes(
+                w,
+                h,
+                local_lights=_pow2(max(gscene.local_light_count, 64)),
+                light_list=self.light_list_capacity,
             )
-            compiled = graph.compile(self.gpu.device, view, self.shared)
-            ticket, cpu_ms = self._encode_and_submit(gscene, graph, compiled, cam, uniforms)
+            compiled = graph.compile(self.gpu.device, sizes, self.shared)
+            ticket, cpu_ms = self._encode_and_submit(gscene, graph, compiled, sizes)
             drawn = DrawnFrame(
-                compiled, cam, exposure, {}, cpu_ms, {}, (time.perf_counter() - t0) * 1e3, ticket
+                compiled,
+                cam,
+                view,
+                exposure,
+                {},
+                cpu_ms,
+                {},
+                (time.perf_counter() - t0) * 1e3,
+                ticket,
             )
             if not sync:
                 return drawn
@@ -328,6 +320,39 @@ class Renderer:
                 continue
             drawn.cpu_time_ms = (time.perf_counter() - t0) * 1e3
             return drawn
+
+    def present(
+        self,
+        drawn: DrawnFrame,
+        surface: Any,
+        *,
+        debug_view: str | None = None,
+        scene_radius: float = 1.0,
+        timer: GpuTimer | None = None,
+    ) -> Any:
+        """Draw a drawn frame's image, or one of its debug views (render/present.py
+        DEBUG_VIEWS, when the frame has that output), onto a window's surface texture; returns
+        the display image shown. ``timer`` times the debug view and the blit."""
+        device = self.gpu.device
+        encoder = device.create_command_encoder(label="present")
+        sizes = Sizes(*self.size)
+        ctx = FrameContext(device, encoder, self.shared, sizes, timer=timer)
+        if timer is not None:
+            timer.begin_frame()
+        image = drawn.texture("ldr")
+        debug = DEBUG_VIEWS.get(debug_view or "")
+        if debug is not None and debug.output in drawn.compiled.outputs:
+            if self._debug_runner is None:
+                self._debug_runner = DebugViewRunner(self.shared)
+            image = self._debug_runner.encode(ctx, drawn.texture(debug.output), debug, scene_radius)
+        fmt = str(surface.format)
+        if self._presenter is None or self._presenter.surface_format != fmt:
+            self._presenter = Presenter(self.shared, fmt)
+        self._presenter.encode(ctx, image, surface)
+        if timer is not None:
+            timer.resolve(encoder)
+        device.queue.submit([encoder.finish()])
+        return image
 
     def collect(self, drawn: DrawnFrame) -> DrawnFrame:
         """Wait for a frame drawn with ``sync=False`` and fill in its GPU timings and light-list
@@ -378,12 +403,7 @@ class Renderer:
         return frame
 
     def _encode_and_submit(
-        self,
-        gscene: GpuScene,
-        graph: RenderGraph,
-        compiled: CompiledGraph,
-        camera: CameraView,
-        uniforms: np.ndarray,
+        self, gscene: GpuScene, graph: RenderGraph, compiled: CompiledGraph, sizes: Sizes
     ) -> tuple[int | None, float]:
         """Encode the graph and submit it; returns the frame's timer ticket and the CPU ms spent
         encoding and submitting."""
@@ -391,14 +411,7 @@ class Renderer:
         device = self.gpu.device
         encoder = device.create_command_encoder(label=f"frame {self._frame_index}")
         ctx = FrameContext(
-            device,
-            encoder,
-            self.shared,
-            gscene,
-            compiled.view,
-            self.timer,
-            camera=camera,
-            frame=uniforms,
+            device, encoder, self.shared, sizes, scene=gscene, views=self._views, timer=self.timer
         )
         ticket = self.timer.begin_frame() if self.timer is not None else None
         graph.execute(ctx, compiled)

@@ -1,76 +1,26 @@
-"""Per-device resources every renderer shares: bind group layouts of the scene (group 0) and
-materials (group 2), the vertex layout, samplers, default textures, the split-sum LUT (cached on
-disk, render/ibl.py) and the black "no environment" maps."""
+"""Per-device resources every renderer shares: the bind group layouts of the scene (group 0)
+and the view (group 1), samplers, the split-sum LUT (cached on disk, render/ibl/cache.py) and
+the black "no environment" maps."""
 
 from __future__ import annotations
 
 from dataclasses import astuple
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
+from froxel.gpu.bindings import create_layout
 from froxel.gpu.context import GpuContext
-from froxel.gpu.pipelines import ALL_STAGES, ShaderStage, create_bind_group_layout
-from froxel.gpu.resources import MipGenerator, upload_rgba8
+from froxel.gpu.pipelines import create_bind_group_layout
+from froxel.gpu.resources import MipGenerator, TextureUsage, create_texture
 from froxel.gpu.shaders import ShaderCache
+from froxel.render.ibl.cache import load_or_compute_dfg_lut
+from froxel.render.ibl.maps import GpuEnvironment
+from froxel.render.scene_gpu.bindings import SCENE_TABLE
+from froxel.render.view import view_layout
 from froxel.scene.types import Sampler
 
-if TYPE_CHECKING:
-    from froxel.render.ibl import GpuEnvironment
-
-# Vertex buffers: 0 = positions, 1 = the other attributes, interleaved.
-POSITION_STRIDE = 12
-ATTRIBUTE_FLOATS = 15  # normal 3, tangent 4, uv0 2, uv1 2, color 4
-MESH_VERTEX_BUFFERS = [
-    {
-        "array_stride": POSITION_STRIDE,
-        "step_mode": "vertex",
-        "attributes": [{"format": "float32x3", "offset": 0, "shader_location": 0}],
-    },
-    {
-        "array_stride": ATTRIBUTE_FLOATS * 4,
-        "step_mode": "vertex",
-        "attributes": [
-            {"format": "float32x3", "offset": 0, "shader_location": 1},
-            {"format": "float32x4", "offset": 12, "shader_location": 2},
-            {"format": "float32x2", "offset": 28, "shader_location": 3},
-            {"format": "float32x2", "offset": 36, "shader_location": 4},
-            {"format": "float32x4", "offset": 44, "shader_location": 5},
-        ],
-    },
-]
-
-MATERIAL_TEXTURES = ("base_color", "metallic_roughness", "normal", "occlusion", "emissive")
-SRGB_TEXTURES = frozenset({"base_color", "emissive"})
-
 DFG_LUT_SIZE = 128
-
-
-def _uniform(binding: int) -> dict[str, Any]:
-    return {"binding": binding, "visibility": ALL_STAGES, "buffer": {"type": "uniform"}}
-
-
-def _storage(binding: int, read_only: bool = True) -> dict[str, Any]:
-    # Vertex shaders may not write storage buffers.
-    visibility = ALL_STAGES if read_only else ShaderStage.FRAGMENT | ShaderStage.COMPUTE
-    kind = "read-only-storage" if read_only else "storage"
-    return {"binding": binding, "visibility": visibility, "buffer": {"type": kind}}
-
-
-def _texture(binding: int, sample_type: str = "float", dimension: str = "2d") -> dict[str, Any]:
-    return {
-        "binding": binding,
-        "visibility": ShaderStage.FRAGMENT | ShaderStage.COMPUTE,
-        "texture": {"sample_type": sample_type, "view_dimension": dimension},
-    }
-
-
-def _sampler(binding: int) -> dict[str, Any]:
-    return {
-        "binding": binding,
-        "visibility": ShaderStage.FRAGMENT | ShaderStage.COMPUTE,
-        "sampler": {"type": "filtering"},
-    }
 
 
 class SharedResources:
@@ -81,30 +31,8 @@ class SharedResources:
         self.device = gpu.device
         self.shaders = ShaderCache(self.device)
         self.mips = MipGenerator(self.device, self.shaders)
-        self.scene_layout = create_bind_group_layout(
-            self.device,
-            "scene (group 0)",
-            [
-                _uniform(0),
-                _storage(1),
-                _storage(2),
-                _storage(3),
-                _texture(4),
-                _sampler(5),
-                _uniform(6),  # environment (image-based lighting, background)
-                _texture(7, dimension="cube"),  # irradiance
-                _texture(8, dimension="cube"),  # prefiltered radiance
-            ],
-        )
-        self.material_layout = create_bind_group_layout(
-            self.device,
-            "material (group 2)",
-            [
-                e
-                for i in range(len(MATERIAL_TEXTURES))
-                for e in (_texture(2 * i), _sampler(2 * i + 1))
-            ],
-        )
+        self.scene_layout = create_layout(self.device, "scene (group 0)", SCENE_TABLE)
+        self.view_layout = view_layout(self.device)
         self.empty_layout = create_bind_group_layout(self.device, "empty", [])
         self.empty_bind_group = self.device.create_bind_group(layout=self.empty_layout, entries=[])
         self._samplers: dict[tuple[Any, ...], Any] = {}
@@ -118,21 +46,27 @@ class SharedResources:
             address_mode_v="clamp-to-edge",
             address_mode_w="clamp-to-edge",
         )
-        self.default_textures = {
-            "base_color": self._solid((255, 255, 255, 255), srgb=True),
-            "metallic_roughness": self._solid((255, 255, 255, 255), srgb=False),
-            "normal": self._solid((128, 128, 255, 255), srgb=False),
-            "occlusion": self._solid((255, 255, 255, 255), srgb=False),
-            "emissive": self._solid((255, 255, 255, 255), srgb=True),
-        }
-        self.dfg_lut = self._dfg_lut()
-        self.black_environment = self._black_environment()
+        self.white_texture_array = self._white_array()
+        self.dfg_lut = load_or_compute_dfg_lut(self, DFG_LUT_SIZE)
+        self.black_environment = GpuEnvironment.black(self.device)
 
-    def _solid(self, rgba: tuple[int, int, int, int], *, srgb: bool) -> Any:
-        pixels = np.array(rgba, dtype=np.uint8).reshape(1, 1, 4)
-        return upload_rgba8(
-            self.device, self.mips, pixels, srgb=srgb, label=f"solid {rgba}", generate_mips=False
+    def named_sampler(self, name: str) -> Any:
+        """Samplers passes bind by name in their I/O tables (graph.SlotKind.SAMPLER)."""
+        if name != "clamp":
+            raise KeyError(f"no shared sampler {name!r} (have: clamp)")
+        return self.clamp_sampler
+
+    def _white_array(self) -> Any:
+        """A 1x1, one-layer white texture array for unused material texture bindings."""
+        usage = TextureUsage.TEXTURE_BINDING | TextureUsage.COPY_DST
+        tex = create_texture(self.device, "white", (1, 1), "rgba8unorm", usage, layers=1)
+        self.device.queue.write_texture(
+            {"texture": tex, "mip_level": 0, "origin": (0, 0, 0)},
+            np.full(4, 255, np.uint8),
+            {"offset": 0, "bytes_per_row": 4, "rows_per_image": 1},
+            (1, 1, 1),
         )
+        return tex
 
     def sampler(self, spec: Sampler) -> Any:
         key = astuple(spec)
@@ -153,16 +87,6 @@ class SharedResources:
                 max_anisotropy=16 if linear and mip and not self._software else 1,
             )
         return self._samplers[key]
-
-    def _dfg_lut(self) -> Any:
-        from froxel.render.ibl import load_or_compute_dfg_lut
-
-        return load_or_compute_dfg_lut(self, DFG_LUT_SIZE)
-
-    def _black_environment(self) -> GpuEnvironment:
-        from froxel.render.ibl import GpuEnvironment
-
-        return GpuEnvironment.black(self.device)
 
 
 _shared: dict[int, SharedResources] = {}

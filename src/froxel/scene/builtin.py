@@ -9,7 +9,7 @@ from collections.abc import Callable
 import numpy as np
 
 from froxel.errors import AssetError
-from froxel.scene.camera import look_at
+from froxel.scene.camera import directional_light_matrix, look_at
 from froxel.scene.geometry import box, cylinder, plane, uv_sphere
 from froxel.scene.transforms import translation, trs
 from froxel.scene.types import Camera, Light, LightType, Material, Mesh, Node, Primitive, Scene
@@ -35,14 +35,6 @@ def _add_light(scene: Scene, light: Light, matrix: np.ndarray) -> int:
 def _add_camera(scene: Scene, camera: Camera, world: np.ndarray) -> int:
     scene.cameras.append(camera)
     return scene.add_node(Node(name=camera.name, matrix=world, camera=len(scene.cameras) - 1))
-
-
-def directional_light_matrix(towards_light: np.ndarray) -> np.ndarray:
-    """Node matrix of a directional light whose light arrives from ``towards_light``."""
-    d = np.asarray(towards_light, float)
-    return look_at(
-        d, np.zeros(3), np.array([0.0, 0.0, 1.0]) if abs(d[1]) > 0.99 * np.linalg.norm(d) else None
-    )
 
 
 def spheres() -> Scene:

@@ -91,3 +91,11 @@ def frame_scene(scene: Scene, aspect: float, yfov: float = math.radians(40.0)) -
     direction /= np.linalg.norm(direction)
     cam = Camera(type="perspective", yfov=yfov, znear=radius * 0.005, zfar=None, name="auto")
     return CameraView(cam, look_at(center + direction * distance, center))
+
+
+def directional_light_matrix(towards_light: np.ndarray) -> np.ndarray:
+    """Node matrix of a directional light whose light arrives from ``towards_light``."""
+    d = np.asarray(towards_light, float)
+    return look_at(
+        d, np.zeros(3), np.array([0.0, 0.0, 1.0]) if abs(d[1]) > 0.99 * np.linalg.norm(d) else None
+    )

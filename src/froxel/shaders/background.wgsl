@@ -3,7 +3,6 @@
 // colour, or stay transparent (alpha 0). Radiance is pre-exposed like every radiance target.
 // The storage binding of the radiance target comes from background_target_<format>.wgsl.
 
-@group(1) @binding(0) var depth: texture_depth_2d;
 
 // World-space direction of the view ray through a pixel centre (perspective or orthographic).
 fn view_ray_direction(uv: vec2f) -> vec3f {

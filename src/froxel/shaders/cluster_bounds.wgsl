@@ -1,8 +1,6 @@
 // Cluster (froxel) AABBs in view space, one thread per cluster, and the side planes of each
 // tile column. Reruns only when the projection, size or depth range changes.
 
-@group(1) @binding(2) var<storage, read_write> cell_bounds: array<ClusterBounds>;
-@group(1) @binding(3) var<storage, read_write> column_planes: array<ColumnPlanes>;
 
 @compute @workgroup_size(64)
 fn cs_cluster_bounds(@builtin(global_invocation_id) id: vec3u) {

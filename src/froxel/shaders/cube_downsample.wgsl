@@ -2,8 +2,6 @@
 // (compute). Faces are filtered independently; seams are left to the sampler's seamless
 // cube filtering.
 
-@group(0) @binding(0) var source: texture_2d_array<f32>;
-@group(0) @binding(1) var destination: texture_storage_2d_array<rgba16float, write>;
 
 @compute @workgroup_size(8, 8, 1)
 fn cs_cube_downsample(@builtin(global_invocation_id) id: vec3u) {

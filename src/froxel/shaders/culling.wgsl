@@ -36,8 +36,8 @@ fn cone_may_touch_sphere(apex: vec3f, axis: vec3f, length: f32, cos_a: f32, sin_
 
 // View-space point on the ray through NDC (x, y) at view depth d (perspective or orthographic).
 fn view_point_at_depth(ndc: vec2f, d: f32) -> vec3f {
-    let pn = frame.inv_proj * vec4f(ndc, 1.0, 1.0);
-    let pf = frame.inv_proj * vec4f(ndc, 0.5, 1.0);
+    let pn = view.inv_proj * vec4f(ndc, 1.0, 1.0);
+    let pf = view.inv_proj * vec4f(ndc, 0.5, 1.0);
     let a = pn.xyz / pn.w;
     let b = pf.xyz / pf.w;
     return a + (b - a) * ((d + a.z) / (a.z - b.z));
@@ -45,11 +45,11 @@ fn view_point_at_depth(ndc: vec2f, d: f32) -> vec3f {
 
 // NDC of a pixel-space point (y down).
 fn ndc_from_pixel(p: vec2f) -> vec2f {
-    return vec2f(p.x * frame.viewport.z * 2.0 - 1.0, 1.0 - p.y * frame.viewport.w * 2.0);
+    return vec2f(p.x * view.viewport.z * 2.0 - 1.0, 1.0 - p.y * view.viewport.w * 2.0);
 }
 
 fn pixel_from_ndc(ndc: vec2f) -> vec2f {
-    return vec2f((ndc.x + 1.0) * 0.5 * frame.viewport.x, (1.0 - ndc.y) * 0.5 * frame.viewport.y);
+    return vec2f((ndc.x + 1.0) * 0.5 * view.viewport.x, (1.0 - ndc.y) * 0.5 * view.viewport.y);
 }
 
 // The side planes of the frustum through a pixel rectangle, built at two fixed depths so that
@@ -59,8 +59,8 @@ fn rect_planes(p0: vec2f, p1: vec2f) -> ColumnPlanes {
     let n11 = ndc_from_pixel(p1);
     let n01 = ndc_from_pixel(vec2f(p0.x, p1.y));
     let n10 = ndc_from_pixel(vec2f(p1.x, p0.y));
-    let da = frame.near;
-    let db = frame.near * 2.0 + 1.0;
+    let da = view.near;
+    let db = view.near * 2.0 + 1.0;
     let inside = view_point_at_depth((n00 + n11) * 0.5, da);
     var c: ColumnPlanes;
     c.planes[0] = plane_through(view_point_at_depth(n00, da), view_point_at_depth(n01, da),

@@ -5,15 +5,13 @@
 //           2 depth:  view distance d of CHANNEL as grey 1 / (1 + d / SCALE); d <= 0 is black
 //           3 scalar: CHANNEL * SCALE as grey, shown as is (metallic, roughness, occlusion)
 //           4 heat:   CHANNEL / SCALE through the Turbo colour map; 0 is black (light counts)
-// cs_debug_view reads float textures, cs_debug_view_uint unsigned ones (counters).
+// The source may be any float or unsigned texture (its declaration comes from the pass's
+// I/O table); unsigned values (counters) are converted to float.
 
 override MAPPING: u32 = 0u;
 override CHANNEL: u32 = 0u;
 override SCALE: f32 = 1.0;
 
-@group(0) @binding(0) var source: texture_2d<f32>;
-@group(0) @binding(1) var display: texture_storage_2d<rgba8unorm, write>;
-@group(0) @binding(2) var source_uint: texture_2d<u32>;
 
 // Mikhailov 2019, "Turbo, An Improved Rainbow Colormap for Visualization" (Google AI blog).
 // Polynomial approximation by Ruofei Du, Copyright 2019 Google LLC, Apache-2.0 (gist
@@ -63,15 +61,6 @@ fn cs_debug_view(@builtin(global_invocation_id) id: vec3u) {
     if (!in_view(id)) {
         return;
     }
-    let v = textureLoad(source, vec2i(id.xy), 0);
-    textureStore(display, vec2i(id.xy), vec4f(debug_color(v), 1.0));
-}
-
-@compute @workgroup_size(8, 8)
-fn cs_debug_view_uint(@builtin(global_invocation_id) id: vec3u) {
-    if (!in_view(id)) {
-        return;
-    }
-    let v = vec4f(textureLoad(source_uint, vec2i(id.xy), 0));
+    let v = vec4f(textureLoad(source, vec2i(id.xy), 0));
     textureStore(display, vec2i(id.xy), vec4f(debug_color(v), 1.0));
 }

@@ -2,12 +2,10 @@
 // position, lit by the lights direct_radiance() provides (lights_*.wgsl picks which).
 // The radiance target's declaration comes from radiance_<format>.wgsl.
 
-@group(1) @binding(0) var depth_texture: texture_depth_2d;
-@group(1) @binding(1) var gbuffer: texture_2d<u32>;
 
 @compute @workgroup_size(8, 8)
 fn cs_deferred_lighting(@builtin(global_invocation_id) id: vec3u) {
-    let size = vec2u(frame.viewport.xy);
+    let size = vec2u(view.viewport.xy);
     if (any(id.xy >= size)) {
         return;
     }
@@ -17,7 +15,7 @@ fn cs_deferred_lighting(@builtin(global_invocation_id) id: vec3u) {
         return;
     }
     let pixel = vec2f(id.xy) + 0.5;
-    let uv = pixel * frame.viewport.zw;
+    let uv = pixel * view.viewport.zw;
     let s = gbuffer_decode(textureLoad(gbuffer, vec2i(id.xy), 0), world_from_depth(depth, uv));
     let c = shading_context(s);
     let radiance = unlit_radiance(s, c) + direct_radiance(s, c, pixel, view_depth(depth, uv));

@@ -9,7 +9,6 @@
 
 override SAMPLE_COUNT: u32 = 1024u;
 
-@group(0) @binding(0) var lut: texture_storage_2d<rgba16float, write>;
 
 fn G_SchlickGGX_ibl(NoX: f32, a: f32) -> f32 {
     return G_SchlickGGX(NoX, a / 2.0);

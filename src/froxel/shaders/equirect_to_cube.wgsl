@@ -4,8 +4,6 @@
 
 override SUPERSAMPLE: u32 = 1u;
 
-@group(0) @binding(0) var equirect: texture_2d<f32>;
-@group(0) @binding(1) var cube: texture_storage_2d_array<rgba16float, write>;
 
 // Texel of the map, wrapping in u (longitude) and clamping in v (latitude).
 fn equirect_texel(p: vec2i, size: vec2i) -> vec3f {

@@ -1,16 +1,10 @@
 // The G-buffer decoded back into float layers, for debug views and tests: what the lighting
 // passes actually see, position reconstructed from depth included.
 
-@group(1) @binding(0) var depth_texture: texture_depth_2d;
-@group(1) @binding(1) var gbuffer: texture_2d<u32>;
-@group(1) @binding(2) var albedo_metallic: texture_storage_2d<rgba32float, write>;
-@group(1) @binding(3) var normal_roughness: texture_storage_2d<rgba32float, write>;
-@group(1) @binding(4) var position_depth: texture_storage_2d<rgba32float, write>;
-@group(1) @binding(5) var emissive_occlusion: texture_storage_2d<rgba32float, write>;
 
 @compute @workgroup_size(8, 8)
 fn cs_gbuffer_debug(@builtin(global_invocation_id) id: vec3u) {
-    if (any(id.xy >= vec2u(frame.viewport.xy))) {
+    if (any(id.xy >= vec2u(view.viewport.xy))) {
         return;
     }
     let texel = vec2i(id.xy);
@@ -22,7 +16,7 @@ fn cs_gbuffer_debug(@builtin(global_invocation_id) id: vec3u) {
         textureStore(emissive_occlusion, texel, vec4f(0.0));
         return;
     }
-    let uv = (vec2f(id.xy) + 0.5) * frame.viewport.zw;
+    let uv = (vec2f(id.xy) + 0.5) * view.viewport.zw;
     let s = gbuffer_decode(textureLoad(gbuffer, texel, 0), world_from_depth(depth, uv));
     textureStore(albedo_metallic, texel, vec4f(s.base_color, s.metallic));
     textureStore(normal_roughness, texel, vec4f(s.N, s.perceptual_roughness));

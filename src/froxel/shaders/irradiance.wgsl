@@ -7,8 +7,6 @@
 
 const IRRADIANCE_GROUP: u32 = 64u;
 
-@group(0) @binding(0) var source: texture_2d_array<f32>;
-@group(0) @binding(1) var irradiance: texture_storage_2d_array<rgba16float, write>;
 
 var<workgroup> staged_direction: array<vec4f, IRRADIANCE_GROUP>;  // xyz: direction, w: solid angle
 var<workgroup> staged_radiance: array<vec3f, IRRADIANCE_GROUP>;

@@ -1,19 +1,16 @@
 // Lights listed for each pixel's tile or cluster (the light-count heat map).
 
-@group(1) @binding(0) var depth_texture: texture_depth_2d;
-@group(1) @binding(9) var<storage, read> cell_ranges: array<vec2u>;
-@group(1) @binding(7) var light_count: texture_storage_2d<r32float, write>;
 
 @compute @workgroup_size(8, 8)
 fn cs_light_count(@builtin(global_invocation_id) id: vec3u) {
-    if (any(id.xy >= vec2u(frame.viewport.xy))) {
+    if (any(id.xy >= vec2u(view.viewport.xy))) {
         return;
     }
     let depth = textureLoad(depth_texture, vec2i(id.xy), 0);
     var count = 0.0;
     if (depth > 0.0) {
         let pixel = vec2f(id.xy) + 0.5;
-        let range = cell_ranges[light_cell(pixel, view_depth(depth, pixel * frame.viewport.zw))];
+        let range = cell_ranges[light_cell(pixel, view_depth(depth, pixel * view.viewport.zw))];
         count = f32(min(range.x + range.y, grid.capacity) - min(range.x, grid.capacity));
     }
     textureStore(light_count, vec2i(id.xy), vec4f(count, 0.0, 0.0, 0.0));

@@ -13,12 +13,6 @@ struct CellRange {
     count: atomic<u32>,
 }
 
-@group(1) @binding(1) var<storage, read> light_bounds: array<LightBounds>;
-@group(1) @binding(2) var<storage, read> cell_bounds: array<ClusterBounds>;
-@group(1) @binding(3) var<storage, read> column_planes: array<ColumnPlanes>;
-@group(1) @binding(9) var<storage, read_write> cell_ranges: array<CellRange>;
-@group(1) @binding(10) var<storage, read_write> cell_lights: array<u32>;
-@group(1) @binding(11) var<storage, read_write> cull_stats: array<atomic<u32>, CULL_STAT_COUNT>;
 
 struct CellBlock {
     lo: vec3u,
@@ -31,22 +25,22 @@ struct CellBlock {
 fn light_cell_block(b: LightBounds) -> CellBlock {
     var block: CellBlock;
     let depth = -b.center_vs.z;
-    block.empty = b.radius <= 0.0 || depth + b.radius < frame.near;
+    block.empty = b.radius <= 0.0 || depth + b.radius < view.near;
     block.lo = vec3u(0u, 0u, depth_slice(max(depth - b.radius, 0.0)));
     block.hi = vec3u(grid.dims.xy - vec2u(1u), depth_slice(depth + b.radius));
-    if (frame.orthographic != 0u || depth - b.radius > frame.near) {
+    if (view.orthographic != 0u || depth - b.radius > view.near) {
         var lo = vec2f(3.0e38);
         var hi = vec2f(-3.0e38);
         for (var i = 0u; i < 8u; i++) {
             let corner = b.center_vs + b.radius * vec3f(select(-1.0, 1.0, (i & 1u) != 0u),
                                                          select(-1.0, 1.0, (i & 2u) != 0u),
                                                          select(-1.0, 1.0, (i & 4u) != 0u));
-            let clip = frame.proj * vec4f(corner, 1.0);
+            let clip = view.proj * vec4f(corner, 1.0);
             let px = pixel_from_ndc(clip.xy / clip.w);
             lo = min(lo, px);
             hi = max(hi, px);
         }
-        if (hi.x < 0.0 || hi.y < 0.0 || lo.x > frame.viewport.x || lo.y > frame.viewport.y) {
+        if (hi.x < 0.0 || hi.y < 0.0 || lo.x > view.viewport.x || lo.y > view.viewport.y) {
             block.empty = true;
         }
         let max_tile = vec2f(grid.dims.xy - vec2u(1u));

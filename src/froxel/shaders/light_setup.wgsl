@@ -1,6 +1,5 @@
 // Per frame, one thread per local light: the view-space bounds the culling kernels test.
 
-@group(1) @binding(0) var<storage, read_write> light_bounds: array<LightBounds>;
 
 @compute @workgroup_size(64)
 fn cs_light_setup(@builtin(global_invocation_id) id: vec3u) {
@@ -11,9 +10,9 @@ fn cs_light_setup(@builtin(global_invocation_id) id: vec3u) {
     }
     let light = lights[index];
     var b: LightBounds;
-    b.center_vs = (frame.view * vec4f(light.position, 1.0)).xyz;
+    b.center_vs = (view.view * vec4f(light.position, 1.0)).xyz;
     b.radius = light.influence_radius;
-    b.axis_vs = normalize((frame.view * vec4f(light.direction, 0.0)).xyz);
+    b.axis_vs = normalize((view.view * vec4f(light.direction, 0.0)).xyz);
     b.is_spot = u32(light.kind == LIGHT_SPOT);
     // spot_offset = -cos(outer) * spot_scale (KHR_lights_punctual), so cos(outer) comes back.
     let cos_outer = clamp(-light.spot_offset / light.spot_scale, -1.0, 1.0);

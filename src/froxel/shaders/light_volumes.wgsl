@@ -2,8 +2,6 @@
 // proxy, scaled to its influence radius; the back faces, depth-tested against the scene
 // (reversed Z: less-equal), shade the G-buffer pixels they cover and add the light's radiance.
 
-@group(1) @binding(0) var depth_texture: texture_depth_2d;
-@group(1) @binding(1) var gbuffer: texture_2d<u32>;
 
 struct VolumeVaryings {
     @builtin(position) clip: vec4f,
@@ -30,7 +28,7 @@ fn vs_light_volume(@location(0) p: vec3f, @builtin(instance_index) index: u32) -
         world = light.position + p * light.influence_radius;
     }
     var out: VolumeVaryings;
-    out.clip = frame.view_proj * vec4f(world, 1.0);
+    out.clip = view.view_proj * vec4f(world, 1.0);
     out.light = index;
     return out;
 }
@@ -42,7 +40,7 @@ fn fs_light_volume(in: VolumeVaryings) -> @location(0) vec4f {
     if (depth <= 0.0) {
         discard;
     }
-    let uv = in.clip.xy * frame.viewport.zw;
+    let uv = in.clip.xy * view.viewport.zw;
     let P = world_from_depth(depth, uv);
     let light = lights[in.light];
     let to_light = light.position - P;

@@ -1,8 +1,6 @@
 // Direct light from the directional lights plus the local lights listed for the pixel's grid
 // cell (tiles or clusters: light_grid.wgsl).
 
-@group(1) @binding(9) var<storage, read> cell_ranges: array<vec2u>;
-@group(1) @binding(10) var<storage, read> cell_lights: array<u32>;
 
 fn direct_radiance(s: Surface, c: ShadingContext, pixel: vec2f, view_depth: f32) -> vec3f {
     var radiance = vec3f(0.0);

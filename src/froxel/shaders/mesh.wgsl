@@ -1,28 +1,9 @@
-// Mesh vertex stage and glTF metallic-roughness material evaluation (group 2 textures).
-// ALPHA_TEST pipelines (alpha mode MASK) discard fragments below the material's alpha cutoff.
+// The mesh vertex stage (instances from the scene's instance table, transformed by the bound
+// view) and the fragment-side entry to surface_at (surface.wgsl): attributes are the
+// varyings, UV gradients their screen-space derivatives. ALPHA_TEST pipelines (alpha mode
+// MASK) discard fragments below the material's alpha cutoff.
 
 override ALPHA_TEST: bool = false;
-
-@group(2) @binding(0) var base_color_texture: texture_2d<f32>;
-@group(2) @binding(1) var base_color_sampler: sampler;
-@group(2) @binding(2) var metallic_roughness_texture: texture_2d<f32>;
-@group(2) @binding(3) var metallic_roughness_sampler: sampler;
-@group(2) @binding(4) var normal_texture: texture_2d<f32>;
-@group(2) @binding(5) var normal_sampler: sampler;
-@group(2) @binding(6) var occlusion_texture: texture_2d<f32>;
-@group(2) @binding(7) var occlusion_sampler: sampler;
-@group(2) @binding(8) var emissive_texture: texture_2d<f32>;
-@group(2) @binding(9) var emissive_sampler: sampler;
-
-struct VertexIn {
-    @location(0) position: vec3f,
-    @location(1) normal: vec3f,
-    @location(2) tangent: vec4f,
-    @location(3) uv0: vec2f,
-    @location(4) uv1: vec2f,
-    @location(5) color: vec4f,
-    @builtin(instance_index) object: u32,
-}
 
 struct MeshVaryings {
     @builtin(position) clip: vec4f,
@@ -33,80 +14,53 @@ struct MeshVaryings {
     @location(4) uv1: vec2f,
     @location(5) color: vec4f,
     @location(6) @interpolate(flat) material: u32,
+    @location(7) @interpolate(flat) instance: u32,
 }
 
 @vertex
 fn vs_mesh(v: VertexIn) -> MeshVaryings {
-    let obj = objects[v.object];
+    let inst = instances[v.instance];
     var out: MeshVaryings;
-    let world = obj.model * vec4f(v.position, 1.0);
-    out.clip = frame.view_proj * world;
+    let world = inst.model * vec4f(v.position, 1.0);
+    out.clip = view.view_proj * world;
     out.world_position = world.xyz / world.w;
-    out.normal = (obj.normal_matrix * vec4f(v.normal, 0.0)).xyz;
+    out.normal = (inst.normal_matrix * vec4f(v.normal, 0.0)).xyz;
     // A mirroring transform flips the bitangent's handedness.
-    let handedness = select(v.tangent.w, -v.tangent.w, obj.mirrored != 0u);
-    out.tangent = vec4f((obj.model * vec4f(v.tangent.xyz, 0.0)).xyz, handedness);
+    let mirrored = (inst.flags & INSTANCE_MIRRORED) != 0u;
+    let handedness = select(v.tangent.w, -v.tangent.w, mirrored);
+    out.tangent = vec4f((inst.model * vec4f(v.tangent.xyz, 0.0)).xyz, handedness);
     out.uv0 = v.uv0;
     out.uv1 = v.uv1;
     out.color = v.color;
-    out.material = obj.material;
+    out.material = inst.material;
+    out.instance = v.instance;
     return out;
 }
 
-// KHR_texture_transform: uv' = (T R S) (u, v, 1), on the texture's TEXCOORD set.
-fn material_uv(m: MaterialParams, slot: u32, in: MeshVaryings) -> vec2f {
-    let t = m.uv[slot];
-    let uv = vec3f(select(in.uv0, in.uv1, t.texcoord == 1u), 1.0);
-    return vec2f(dot(t.row0, uv), dot(t.row1, uv));
+fn mesh_attributes(in: MeshVaryings, front_facing: bool) -> SurfaceAttributes {
+    return SurfaceAttributes(in.world_position, in.normal, in.tangent, in.uv0, in.uv1, in.color,
+                             front_facing);
 }
 
-fn has_texture(m: MaterialParams, slot: u32) -> bool {
-    return (m.texture_mask & (1u << slot)) != 0u;
+// Derivatives of the interpolated texture coordinates (never of values loaded from storage).
+fn mesh_gradients(in: MeshVaryings) -> UvGradients {
+    return UvGradients(dpdx(in.uv0), dpdy(in.uv0), dpdx(in.uv1), dpdy(in.uv1));
 }
 
-// glTF 2.0 sec. 3.9: material inputs at a fragment. Back faces of double-sided materials
-// shade with reversed normals (sec. 3.9.6).
+// The material at a fragment; alpha-tested pipelines discard below the cutoff.
 fn surface_from_mesh(in: MeshVaryings, front_facing: bool) -> Surface {
-    let m = materials[in.material];
-    let base = textureSample(base_color_texture, base_color_sampler,
-                             material_uv(m, TEXTURE_BASE_COLOR, in));
-    let mr = textureSample(metallic_roughness_texture, metallic_roughness_sampler,
-                           material_uv(m, TEXTURE_METALLIC_ROUGHNESS, in));
-    let nt = textureSample(normal_texture, normal_sampler, material_uv(m, TEXTURE_NORMAL, in));
-    let ao = textureSample(occlusion_texture, occlusion_sampler,
-                           material_uv(m, TEXTURE_OCCLUSION, in));
-    let em = textureSample(emissive_texture, emissive_sampler,
-                           material_uv(m, TEXTURE_EMISSIVE, in));
-
-    var s: Surface;
-    let color = m.base_color_factor * base * in.color;
-    s.alpha = color.a;
-    if (ALPHA_TEST && s.alpha < m.alpha_cutoff) {
+    let s = surface_at(in.material, mesh_attributes(in, front_facing), mesh_gradients(in));
+    if (ALPHA_TEST && s.alpha < materials[in.material].alpha_cutoff) {
         discard;
     }
-    s.base_color = color.rgb;
-    s.metallic = saturate(m.metallic * mr.b);
-    s.perceptual_roughness = clamp(m.roughness * mr.g, MIN_PERCEPTUAL_ROUGHNESS, 1.0);
-    s.occlusion = 1.0 + m.occlusion_strength * (ao.r - 1.0);
-    s.emissive = m.emissive * em.rgb;
-    s.P = in.world_position;
-    s.V = view_vector(s.P);
-
-    let face = select(-1.0, 1.0, front_facing);
-    let Ng = normalize(in.normal);
-    var N = Ng * face;
-    let t_len = length(in.tangent.xyz);
-    if (has_texture(m, TEXTURE_NORMAL) && t_len > 0.0) {
-        // glTF 3.7.2.1: bitangent = cross(normal, tangent.xyz) * tangent.w.
-        let T0 = in.tangent.xyz / t_len;
-        let T = normalize(T0 - Ng * dot(Ng, T0));
-        let B = cross(Ng, T) * in.tangent.w;
-        let n = (nt.xyz * 2.0 - 1.0) * vec3f(m.normal_scale, m.normal_scale, 1.0);
-        let mapped = T * n.x + B * n.y + Ng * n.z;
-        if (dot(mapped, mapped) > 0.0) {
-            N = normalize(mapped) * face;
-        }
-    }
-    s.N = N;
     return s;
+}
+
+// Alpha only, for depth-only passes of MASK materials.
+fn alpha_test_mesh(in: MeshVaryings, front_facing: bool) {
+    let m = materials[in.material];
+    let a = mesh_attributes(in, front_facing);
+    if (material_base_color(m, a, mesh_gradients(in)).a < m.alpha_cutoff) {
+        discard;
+    }
 }

@@ -5,7 +5,6 @@
 
 override DECODE_SRGB: bool = true;
 
-@group(0) @binding(0) var image: texture_2d<f32>;
 
 @fragment
 fn fs_present(in: FullscreenVaryings) -> @location(0) vec4f {

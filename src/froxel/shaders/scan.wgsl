@@ -10,7 +10,6 @@ const SCAN_LANES: u32 = 256u;
 const SCAN_PER_LANE: u32 = 4u;
 const SCAN_BLOCK: u32 = SCAN_LANES * SCAN_PER_LANE;
 
-@group(1) @binding(12) var<storage, read_write> block_sums: array<u32>;
 
 var<workgroup> lane_sums: array<u32, SCAN_LANES>;
 

@@ -12,7 +12,7 @@ struct SurfaceAovs {
 fn fs_surface_aov(in: MeshVaryings, @builtin(front_facing) front_facing: bool) -> SurfaceAovs {
     let s = surface_from_mesh(in, front_facing);
     var out: SurfaceAovs;
-    let view_position = frame.view * vec4f(s.P, 1.0);
+    let view_position = view.view * vec4f(s.P, 1.0);
     out.position_depth = vec4f(s.P, -view_position.z);
     out.normal = vec4f(s.N, 1.0);
     out.base_color = vec4f(s.base_color, s.alpha);

@@ -2,9 +2,6 @@
 // view-space box and side planes of its frustum between those depths (Andersson 2011,
 // "DirectX 11 Rendering in Battlefield 3"). Tiles with no geometry get an empty box.
 
-@group(1) @binding(0) var depth_texture: texture_depth_2d;
-@group(1) @binding(2) var<storage, read_write> cell_bounds: array<ClusterBounds>;
-@group(1) @binding(3) var<storage, read_write> column_planes: array<ColumnPlanes>;
 
 var<workgroup> depth_min_bits: atomic<u32>;
 var<workgroup> depth_max_bits: atomic<u32>;
@@ -19,10 +16,10 @@ fn cs_tile_bounds(@builtin(workgroup_id) tile: vec3u,
     }
     workgroupBarrier();
     let pixel = tile.xy * TILE_SIZE + local_id.xy;
-    if (all(pixel < vec2u(frame.viewport.xy))) {
+    if (all(pixel < vec2u(view.viewport.xy))) {
         let depth = textureLoad(depth_texture, vec2i(pixel), 0);
         if (depth > 0.0) {  // reversed Z: 0 is the background
-            let d = view_depth(depth, (vec2f(pixel) + 0.5) * frame.viewport.zw);
+            let d = view_depth(depth, (vec2f(pixel) + 0.5) * view.viewport.zw);
             // Positive floats order like their bit patterns.
             atomicMin(&depth_min_bits, bitcast<u32>(d));
             atomicMax(&depth_max_bits, bitcast<u32>(d));
@@ -34,7 +31,7 @@ fn cs_tile_bounds(@builtin(workgroup_id) tile: vec3u,
     }
     let c = tile.y * grid.dims.x + tile.x;
     let p0 = vec2f(tile.xy * TILE_SIZE);
-    let p1 = min(p0 + f32(TILE_SIZE), frame.viewport.xy);
+    let p1 = min(p0 + f32(TILE_SIZE), view.viewport.xy);
     column_planes[c] = rect_planes(p0, p1);
     if (atomicLoad(&depth_max_bits) == 0u) {
         cell_bounds[c] = EMPTY_CELL;

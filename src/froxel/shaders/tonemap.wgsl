@@ -1,10 +1,8 @@
-// Pre-exposed HDR radiance -> display-referred sRGB (compute).
+// Tone mapping operators: pre-exposed HDR radiance -> display-referred sRGB.
 //   TONEMAP 0: none (clamp), 1: ACES fitted, 2: Khronos PBR Neutral
 
 override TONEMAP: u32 = 1u;
 
-@group(0) @binding(0) var hdr: texture_2d<f32>;
-@group(0) @binding(1) var ldr: texture_storage_2d<rgba8unorm, write>;
 
 // Hill 2016, "ACES fitted" (BakingLab ACES.hlsl): sRGB -> ACES AP1-ish RRT+ODT fit -> sRGB.
 fn tonemap_aces_fitted(color: vec3f) -> vec3f {
@@ -51,15 +49,4 @@ fn tonemap(color: vec3f) -> vec3f {
         return tonemap_pbr_neutral(color);
     }
     return saturate3(color);
-}
-
-@compute @workgroup_size(8, 8)
-fn cs_tonemap(@builtin(global_invocation_id) id: vec3u) {
-    let size = textureDimensions(ldr);
-    if (id.x >= size.x || id.y >= size.y) {
-        return;
-    }
-    let c = textureLoad(hdr, vec2i(id.xy), 0);
-    let mapped = tonemap(max(c.rgb, vec3f(0.0)));
-    textureStore(ldr, vec2i(id.xy), vec4f(linear_to_srgb(saturate3(mapped)), saturate(c.a)));
 }

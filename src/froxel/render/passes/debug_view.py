@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Literal
 
-from froxel.gpu.pipelines import create_compute_pipeline
+from froxel.render.compute import ComputeKernel
 from froxel.render.graph import Pass, PassOptions, Resources, Slot, SlotKind
 
 if TYPE_CHECKING:
@@ -18,7 +18,6 @@ if TYPE_CHECKING:
     from froxel.render.shared import SharedResources
 
 MAPPINGS = {"color": 0, "signed": 1, "depth": 2, "scalar": 3, "heat": 4}
-SampleKind = Literal["float", "uint"]
 
 
 @dataclass(frozen=True)
@@ -26,7 +25,7 @@ class DebugViewOptions(PassOptions):
     mapping: Literal["color", "signed", "depth", "scalar", "heat"] = "color"
     channel: int = 0  # which component depth, scalar and heat read
     scale: float = 1.0  # colour/scalar gain, depth half-grey distance, heat full-scale value
-    sample_kind: SampleKind = "float"  # the source texture's sample type
+    source_format: str = "rgba32float"  # the source texture's format (float or uint)
 
     def __post_init__(self) -> None:
         if self.mapping not in MAPPINGS:
@@ -35,11 +34,13 @@ class DebugViewOptions(PassOptions):
             raise ValueError(f"channel must be 0..3, not {self.channel}")
         if not self.scale > 0:
             raise ValueError(f"scale must be positive, not {self.scale}")
-        if self.sample_kind not in ("float", "uint"):
-            raise ValueError(f"sample_kind must be float or uint, not {self.sample_kind!r}")
+        if self.source_format.startswith("depth") or self.source_format.endswith("sint"):
+            raise ValueError(f"cannot show a {self.source_format} texture")
 
 
 class DebugViewPass(Pass):
+    uses_scene = False
+    uses_view = False
     Options = DebugViewOptions
     options: DebugViewOptions
     outputs = (
@@ -48,44 +49,30 @@ class DebugViewPass(Pass):
             SlotKind.STORAGE,
             "sRGB-encoded display colour of the source",
             format="rgba8unorm",
-            binding=1,
         ),
     )
 
     def __init__(self, options: DebugViewOptions | dict[str, object] | None = None) -> None:
         super().__init__(options)
-        uint = self.options.sample_kind == "uint"
-        # Float and unsigned textures bind differently, so each kind has its own binding.
         self.inputs = (
             Slot(
                 "source",
                 SlotKind.SAMPLED,
                 "the texture to show (any float or uint format)",
-                binding=2 if uint else 0,
+                format=self.options.source_format,
             ),
         )
 
     def setup(self, shared: SharedResources) -> None:
-        module = shared.shaders.module(["common.wgsl", "debug_view.wgsl"], "debug_view.wgsl")
         o = self.options
-        self.pipeline = create_compute_pipeline(
-            shared.device,
+        self.kernel = ComputeKernel(
+            shared,
+            self,
             f"debug view {o.mapping}",
-            layout="auto",
-            compute={
-                "module": module,
-                "entry_point": "cs_debug_view_uint" if o.sample_kind == "uint" else "cs_debug_view",
-                "constants": {
-                    "MAPPING": MAPPINGS[o.mapping],
-                    "CHANNEL": o.channel,
-                    "SCALE": o.scale,
-                },
-            },
+            ["common.wgsl", "debug_view.wgsl"],
+            "cs_debug_view",
+            {"MAPPING": MAPPINGS[o.mapping], "CHANNEL": o.channel, "SCALE": o.scale},
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:
-        cp = ctx.compute_pass()
-        cp.set_pipeline(self.pipeline)
-        cp.set_bind_group(0, self.io_bind_group(ctx, res, self.pipeline.get_bind_group_layout(0)))
-        cp.dispatch_workgroups((ctx.view.width + 7) // 8, (ctx.view.height + 7) // 8)
-        cp.end()
+        self.kernel.run_per_pixel(ctx, res)

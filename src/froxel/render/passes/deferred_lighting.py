@@ -38,8 +38,14 @@ class DeferredLightingPass(Pass):
         if o.lights not in LIGHT_LOOPS:
             raise ValueError(f"lights must be one of {', '.join(LIGHT_LOOPS)}")
         self.inputs = (
-            Slot("depth", SlotKind.SAMPLED, "reversed-Z depth", format="depth32float", binding=0),
-            Slot("gbuffer", SlotKind.SAMPLED, "packed surface", format=GBUFFER_FORMAT, binding=1),
+            Slot(
+                "depth",
+                SlotKind.SAMPLED,
+                "reversed-Z depth",
+                format="depth32float",
+                var="depth_texture",
+            ),
+            Slot("gbuffer", SlotKind.SAMPLED, "packed surface", format=GBUFFER_FORMAT),
             *(list_inputs() if o.lights == "culled" else ()),
         )
         self.outputs = (
@@ -48,29 +54,27 @@ class DeferredLightingPass(Pass):
                 SlotKind.STORAGE,
                 "pre-exposed linear radiance",
                 format=o.hdr_format,
-                binding=7,
+                var="radiance_out",
             ),
         )
 
     def setup(self, shared: SharedResources) -> None:
         o = self.options
-        self.layout = self.io_layout(shared.device)
         sources = [
             *SHADING_LIBRARY,
             "packing.wgsl",
             "gbuffer_codec.wgsl",
             *LIGHT_LOOPS[o.lights],
-            f"radiance_{o.hdr_format}.wgsl",
             "deferred_lighting.wgsl",
         ]
         self.kernel = ComputeKernel(
             shared,
+            self,
             f"deferred lighting ({o.lights})",
             sources,
             "cs_deferred_lighting",
-            self.layout,
             o.constants,
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:
-        self.kernel.run_per_pixel(ctx, self.io_bind_group(ctx, res, self.layout))
+        self.kernel.run_per_pixel(ctx, res)

@@ -23,6 +23,7 @@ class DepthPrepass(Pass):
     def setup(self, shared: SharedResources) -> None:
         self.pipelines = MeshPipelines(
             shared,
+            self,
             "depth pre-pass",
             ["depth_prepass.wgsl"],
             "fs_alpha_test",
@@ -37,5 +38,5 @@ class DepthPrepass(Pass):
             color_attachments=[],
             depth_stencil_attachment=depth_attachment(res.view("depth")),
         )
-        draw_meshes(rp, ctx.scene, self.pipelines)
+        draw_meshes(rp, ctx, self, res, self.pipelines)
         rp.end()

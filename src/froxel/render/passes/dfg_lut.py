@@ -5,74 +5,73 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from froxel.gpu.pipelines import create_compute_pipeline
-from froxel.render.graph import Pass, PassOptions, Resources, Slot, SlotKind
+from froxel.render.compute import ComputeKernel
+from froxel.render.frame import FrameContext
+from froxel.render.graph import Pass, PassOptions, RenderGraph, Resources, Sizes, Slot, SlotKind
 
 if TYPE_CHECKING:
-    from froxel.render.frame import FrameContext
+    from froxel.gpu.timers import GpuTimer
     from froxel.render.shared import SharedResources
-
 
 # The shader files of the LUT, in composition order (their text keys the LUT's disk cache).
 SOURCES = ("common.wgsl", "brdf.wgsl", "sampling.wgsl", "dfg_lut.wgsl")
+LUT_FORMAT = "rgba16float"
 
 
 @dataclass(frozen=True)
 class DfgLutOptions(PassOptions):
     sample_count: int = 1024
+    size: int = 128
 
 
 class DfgLutPass(Pass):
     """Integrates the specular BRDF over the hemisphere for every (NoV, roughness) texel."""
 
-    inputs = ()
-    outputs = (
-        Slot(
-            "lut",
-            SlotKind.STORAGE,
-            "rg: glTF scale/bias, ba: seed scale/bias",
-            format="rgba16float",
-            binding=0,
-        ),
-    )
+    uses_scene = False
+    uses_view = False
     Options = DfgLutOptions
     options: DfgLutOptions
 
+    def __init__(self, options: DfgLutOptions | dict | None = None) -> None:
+        super().__init__(options)
+        n = self.options.size
+        self.outputs = (
+            Slot(
+                "lut",
+                SlotKind.STORAGE,
+                "rg: glTF scale/bias, ba: seed scale/bias",
+                format=LUT_FORMAT,
+                size=(n, n),
+            ),
+        )
+
     def setup(self, shared: SharedResources) -> None:
-        module = shared.shaders.module(SOURCES, "dfg_lut.wgsl")
-        self.pipeline = create_compute_pipeline(
-            shared.device,
+        self.kernel = ComputeKernel(
+            shared,
+            self,
             "dfg lut",
-            layout="auto",
-            compute={
-                "module": module,
-                "entry_point": "cs_dfg_lut",
-                "constants": {"SAMPLE_COUNT": self.options.sample_count},
-            },
+            SOURCES,
+            "cs_dfg_lut",
+            {"SAMPLE_COUNT": self.options.sample_count},
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:
-        layout = self.pipeline.get_bind_group_layout(0)
-        cp = ctx.compute_pass()
-        cp.set_pipeline(self.pipeline)
-        cp.set_bind_group(0, self.io_bind_group(ctx, res, layout))
-        w, h = ctx.view.width, ctx.view.height
-        cp.dispatch_workgroups((w + 7) // 8, (h + 7) // 8)
-        cp.end()
+        n = self.options.size
+        self.kernel.run(ctx, res, (n + 7) // 8, (n + 7) // 8)
 
 
-def compute_dfg_lut(shared: SharedResources, size: int, sample_count: int = 1024) -> Any:
-    """Run the LUT pass once and return its texture."""
-    from froxel.render.frame import FrameContext
-    from froxel.render.graph import RenderGraph, View
-
+def compute_dfg_lut(
+    shared: SharedResources, size: int, sample_count: int = 1024, timer: GpuTimer | None = None
+) -> Any:
+    """Run the LUT pass once and return its texture (the graph's resources stay with it)."""
     graph = RenderGraph()
-    graph.add("dfg_lut", DfgLutPass({"sample_count": sample_count}))
+    graph.add("dfg_lut", DfgLutPass({"sample_count": sample_count, "size": size}))
     graph.output("lut", "dfg_lut.lut")
-    view = View(size, size)
-    compiled = graph.compile(shared.device, view, shared)
+    sizes = Sizes(size, size)
+    compiled = graph.compile(shared.device, sizes, shared)
     encoder = shared.device.create_command_encoder(label="dfg lut")
-    ctx = FrameContext(shared.device, encoder, shared, None, view)  # type: ignore[arg-type]
-    graph.execute(ctx, compiled)
+    graph.execute(FrameContext(shared.device, encoder, shared, sizes, timer=timer), compiled)
+    if timer is not None:
+        timer.resolve(encoder)
     shared.device.queue.submit([encoder.finish()])
     return compiled.output("lut")

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from froxel.gpu.pipelines import create_compute_pipeline
+from froxel.render.compute import ComputeKernel
 from froxel.render.graph import Pass, PassOptions, Resources, Slot, SlotKind
 
 if TYPE_CHECKING:
@@ -13,6 +14,29 @@ if TYPE_CHECKING:
     from froxel.render.shared import SharedResources
 
 CUBE_FORMAT = "rgba16float"
+
+# Shader files of the precomputation before each pass's own (their text keys the caches).
+CUBE_LIBRARY = ("generated/layouts.wgsl", "common.wgsl", "cubemap.wgsl")
+
+
+def cube_face_slots(name: str, description: str, *, mip: int = 0) -> tuple[Slot, Slot]:
+    """The input and in-out output rows of a pass that writes one mip of an imported cube
+    (as a 2d-array of its faces)."""
+    row = Slot(
+        name,
+        SlotKind.STORAGE,
+        description,
+        format=CUBE_FORMAT,
+        dimension="2d-array",
+        layers=6,
+        mip=mip,
+    )
+    return row, dataclasses.replace(row, inout=True)
+
+
+def dispatch_faces(kernel: ComputeKernel, ctx: FrameContext, res: Resources, size: int) -> None:
+    """8x8 texels of all six faces of a ``size`` cube mip per workgroup."""
+    kernel.run(ctx, res, (size + 7) // 8, (size + 7) // 8, 6)
 
 
 @dataclass(frozen=True)
@@ -25,48 +49,34 @@ class EquirectToCubeOptions(PassOptions):
 
 
 class EquirectToCubePass(Pass):
-    inputs = (
-        Slot(
-            "equirect",
-            SlotKind.SAMPLED,
-            "linear radiance, equirectangular (read with textureLoad)",
-            format="rgba32float",
-            binding=0,
-        ),
-    )
-    outputs = (
-        Slot(
-            "cube",
-            SlotKind.STORAGE,
-            "mip 0 of the source cube, as a 2d-array view of its six faces",
-            format=CUBE_FORMAT,
-            binding=1,
-            layers=6,
-        ),
-    )
+    uses_scene = False
+    uses_view = False
     Options = EquirectToCubeOptions
     options: EquirectToCubeOptions
 
-    def setup(self, shared: SharedResources) -> None:
-        module = shared.shaders.module(
-            ["generated/layouts.wgsl", "common.wgsl", "cubemap.wgsl", "equirect_to_cube.wgsl"],
-            "equirect_to_cube.wgsl",
+    def __init__(self, options: EquirectToCubeOptions | dict | None = None) -> None:
+        super().__init__(options)
+        cube_in, cube_out = cube_face_slots("cube", "mip 0 of the source cube")
+        self.inputs = (
+            Slot(
+                "equirect",
+                SlotKind.SAMPLED,
+                "linear radiance, equirectangular (read with textureLoad)",
+                format="rgba32float",
+            ),
+            cube_in,
         )
-        self.pipeline = create_compute_pipeline(
-            shared.device,
+        self.outputs = (cube_out,)
+
+    def setup(self, shared: SharedResources) -> None:
+        self.kernel = ComputeKernel(
+            shared,
+            self,
             "equirect to cube",
-            layout="auto",
-            compute={
-                "module": module,
-                "entry_point": "cs_equirect_to_cube",
-                "constants": {"SUPERSAMPLE": self.options.supersample},
-            },
+            [*CUBE_LIBRARY, "equirect_to_cube.wgsl"],
+            "cs_equirect_to_cube",
+            {"SUPERSAMPLE": self.options.supersample},
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:
-        size = res.texture("cube").width
-        cp = ctx.compute_pass()
-        cp.set_pipeline(self.pipeline)
-        cp.set_bind_group(0, self.io_bind_group(ctx, res, self.pipeline.get_bind_group_layout(0)))
-        cp.dispatch_workgroups((size + 7) // 8, (size + 7) // 8, 6)
-        cp.end()
+        dispatch_faces(self.kernel, ctx, res, res.texture("cube").width)

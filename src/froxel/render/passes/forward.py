@@ -52,20 +52,19 @@ class ForwardPass(Pass):
     def setup(self, shared: SharedResources) -> None:
         o = self.options
         culled = o.lights == "culled"
-        self.layout = self.io_layout(shared.device) if culled else None
         depth = dict(REVERSED_Z_DEPTH)
         if o.depth_prepass:
             depth.update(depth_write_enabled=False, depth_compare="greater-equal")
         lights = ["light_grid.wgsl", "lights_culled.wgsl"] if culled else ["lights_all.wgsl"]
         self.pipelines = MeshPipelines(
             shared,
+            self,
             f"forward ({o.lights})",
             [*lights, "forward.wgsl"],
             "fs_forward",
             targets=[{"format": o.hdr_format}],
             depth_stencil=depth,
             constants=o.constants,
-            io_layout=self.layout,
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:
@@ -81,6 +80,5 @@ class ForwardPass(Pass):
             ],
             depth_stencil_attachment=depth,
         )
-        io = self.io_bind_group(ctx, res, self.layout) if self.layout else None
-        draw_meshes(rp, ctx.scene, self.pipelines, io)
+        draw_meshes(rp, ctx, self, res, self.pipelines)
         rp.end()

@@ -33,6 +33,7 @@ class GBufferPass(Pass):
     def setup(self, shared: SharedResources) -> None:
         self.pipelines = MeshPipelines(
             shared,
+            self,
             "g-buffer",
             ["packing.wgsl", "gbuffer_codec.wgsl", "gbuffer.wgsl"],
             "fs_gbuffer",
@@ -53,5 +54,5 @@ class GBufferPass(Pass):
             ],
             depth_stencil_attachment=depth_attachment(res.view("depth")),
         )
-        draw_meshes(rp, ctx.scene, self.pipelines)
+        draw_meshes(rp, ctx, self, res, self.pipelines)
         rp.end()

@@ -15,7 +15,9 @@ if TYPE_CHECKING:
     from froxel.render.shared import SharedResources
 
 _F32 = "rgba32float"
-_DEPTH = Slot("depth", SlotKind.SAMPLED, "reversed-Z depth", format="depth32float", binding=0)
+_DEPTH = Slot(
+    "depth", SlotKind.SAMPLED, "reversed-Z depth", format="depth32float", var="depth_texture"
+)
 
 GBUFFER_LAYERS = ("albedo_metallic", "normal_roughness", "position_depth", "emissive_occlusion")
 
@@ -23,7 +25,7 @@ GBUFFER_LAYERS = ("albedo_metallic", "normal_roughness", "position_depth", "emis
 class GBufferDebugPass(Pass):
     inputs = (
         _DEPTH,
-        Slot("gbuffer", SlotKind.SAMPLED, "packed surface", format=GBUFFER_FORMAT, binding=1),
+        Slot("gbuffer", SlotKind.SAMPLED, "packed surface", format=GBUFFER_FORMAT),
     )
     outputs = (
         Slot(
@@ -31,43 +33,38 @@ class GBufferDebugPass(Pass):
             SlotKind.STORAGE,
             "decoded base colour, metallic",
             format=_F32,
-            binding=2,
         ),
         Slot(
             "normal_roughness",
             SlotKind.STORAGE,
             "decoded normal, roughness",
             format=_F32,
-            binding=3,
         ),
         Slot(
             "position_depth",
             SlotKind.STORAGE,
             "world position from depth, view depth",
             format=_F32,
-            binding=4,
         ),
         Slot(
             "emissive_occlusion",
             SlotKind.STORAGE,
             "decoded emission, occlusion",
             format=_F32,
-            binding=5,
         ),
     )
 
     def setup(self, shared: SharedResources) -> None:
-        self.layout = self.io_layout(shared.device)
         self.kernel = ComputeKernel(
             shared,
+            self,
             "g-buffer debug",
             [*SHADING_LIBRARY, "packing.wgsl", "gbuffer_codec.wgsl", "gbuffer_debug.wgsl"],
             "cs_gbuffer_debug",
-            self.layout,
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:
-        self.kernel.run_per_pixel(ctx, self.io_bind_group(ctx, res, self.layout))
+        self.kernel.run_per_pixel(ctx, res)
 
 
 class LightCountPass(Pass):
@@ -78,19 +75,17 @@ class LightCountPass(Pass):
             SlotKind.STORAGE,
             "lights in the pixel's list",
             format="r32float",
-            binding=7,
         ),
     )
 
     def setup(self, shared: SharedResources) -> None:
-        self.layout = self.io_layout(shared.device)
         self.kernel = ComputeKernel(
             shared,
+            self,
             "light count",
             [*SCENE_LIBRARY, "light_grid.wgsl", "light_count.wgsl"],
             "cs_light_count",
-            self.layout,
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:
-        self.kernel.run_per_pixel(ctx, self.io_bind_group(ctx, res, self.layout))
+        self.kernel.run_per_pixel(ctx, res)

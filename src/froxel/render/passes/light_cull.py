@@ -10,9 +10,15 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from froxel.render.compute import ComputeKernel
-from froxel.render.graph import Pass, PassOptions, Resources, Slot, SlotKind, View
+from froxel.render.graph import Extent, Pass, PassOptions, Resources, Slot, SlotKind
 from froxel.render.passes.cluster_bounds import ClusterOptions
-from froxel.render.passes.light_lists import GRID_LIBRARY, STAT_COUNT, list_outputs, tile_count
+from froxel.render.passes.light_lists import (
+    GRID_INPUT,
+    GRID_LIBRARY,
+    STAT_COUNT,
+    list_outputs,
+    tile_count,
+)
 
 if TYPE_CHECKING:
     from froxel.render.frame import FrameContext
@@ -29,16 +35,26 @@ class LightCullOptions(PassOptions):
 
     clusters: ClusterOptions | None = None
 
-    def cells(self, view: View) -> int:
-        return tile_count(view) if self.clusters is None else self.clusters.cells(view)
+    def cells(self, extent: Extent) -> int:
+        return tile_count(extent) if self.clusters is None else self.clusters.cells(extent)
 
 
 class LightCullPass(Pass):
     inputs = (
-        Slot("grid", SlotKind.UNIFORM, "the light grid", binding=8),
-        Slot("cell_bounds", SlotKind.BUFFER, "view-space box per cell", binding=2),
-        Slot("column_planes", SlotKind.BUFFER, "side planes per tile column", binding=3),
-        Slot("light_bounds", SlotKind.BUFFER, "from light_setup", binding=1),
+        GRID_INPUT,
+        Slot(
+            "cell_bounds",
+            SlotKind.BUFFER,
+            "view-space box per cell",
+            wgsl_type="array<ClusterBounds>",
+        ),
+        Slot(
+            "column_planes",
+            SlotKind.BUFFER,
+            "side planes per tile column",
+            wgsl_type="array<ColumnPlanes>",
+        ),
+        Slot("light_bounds", SlotKind.BUFFER, "from light_setup", wgsl_type="array<LightBounds>"),
     )
     Options = LightCullOptions
     options: LightCullOptions
@@ -46,38 +62,33 @@ class LightCullPass(Pass):
     def __init__(self, options: LightCullOptions | dict | None = None) -> None:
         super().__init__(options)
         cells = self.options.cells
-        self.outputs = (
-            *list_outputs(cells),
+        self.outputs = list_outputs(cells)
+        self.internals = (
             Slot(
                 "scan_blocks",
                 SlotKind.BUFFER,
                 "prefix-sum block totals",
-                binding=12,
-                buffer_size=lambda v: 4 * max(1, -(-cells(v) // SCAN_BLOCK)),
+                var="block_sums",
+                wgsl_type="array<u32>",
+                buffer_size=lambda s: 4 * max(1, -(-cells(s) // SCAN_BLOCK)),
             ),
         )
 
     def setup(self, shared: SharedResources) -> None:
-        self.layout = self.io_layout(shared.device)
         lists = [*GRID_LIBRARY, "light_lists.wgsl"]
         self.count = ComputeKernel(
-            shared,
-            "light cull (count)",
-            lists,
-            "cs_light_cull",
-            self.layout,
-            {"WRITE_LISTS": False},
+            shared, self, "light cull (count)", lists, "cs_light_cull", {"WRITE_LISTS": False}
         )
         scan = [*lists, "scan.wgsl"]
-        self.scan_blocks = ComputeKernel(shared, "scan blocks", scan, "cs_scan_blocks", self.layout)
-        self.scan_sums = ComputeKernel(shared, "scan block sums", scan, "cs_scan_sums", self.layout)
-        self.scan_apply = ComputeKernel(shared, "scan apply", scan, "cs_scan_apply", self.layout)
+        self.scan_blocks = ComputeKernel(shared, self, "scan blocks", scan, "cs_scan_blocks")
+        self.scan_sums = ComputeKernel(shared, self, "scan block sums", scan, "cs_scan_sums")
+        self.scan_apply = ComputeKernel(shared, self, "scan apply", scan, "cs_scan_apply")
         self.write = ComputeKernel(
-            shared, "light cull (write)", lists, "cs_light_cull", self.layout, {"WRITE_LISTS": True}
+            shared, self, "light cull (write)", lists, "cs_light_cull", {"WRITE_LISTS": True}
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:
-        cells = self.options.cells(ctx.view)
+        cells = self.options.cells(ctx.extent)
         if cells > SCAN_BLOCK * SCAN_BLOCK:
             raise ValueError(
                 f"a light grid of {cells} cells is more than the prefix sum's "
@@ -90,17 +101,15 @@ class LightCullPass(Pass):
         )
         # Workgroups per local light, in rows of at most 65535 (the dispatch limit): with few
         # lights, several share each light's cells, so that about SPREAD workgroups run.
-        local = ctx.scene.light_count - ctx.scene.directional_count
+        local = ctx.require_scene().local_light_count
         gx = min(local, MAX_GROUPS)
         gy = (local + MAX_GROUPS - 1) // MAX_GROUPS
         gz = max(1, min(64, SPREAD // max(local, 1)))
-        io = self.io_bind_group(ctx, res, self.layout)
-        scene = ctx.scene.bind_group
         cp = ctx.compute_pass()
-        self.count.dispatch(cp, scene, io, gx, gy, gz)
+        self.count.dispatch(cp, ctx, res, gx, gy, gz)
         blocks = (cells + SCAN_BLOCK - 1) // SCAN_BLOCK
-        self.scan_blocks.dispatch(cp, scene, io, blocks)
-        self.scan_sums.dispatch(cp, scene, io, 1)
-        self.scan_apply.dispatch(cp, scene, io, (cells + 255) // 256)
-        self.write.dispatch(cp, scene, io, gx, gy, gz)
+        self.scan_blocks.dispatch(cp, ctx, res, blocks)
+        self.scan_sums.dispatch(cp, ctx, res, 1)
+        self.scan_apply.dispatch(cp, ctx, res, (cells + 255) // 256)
+        self.write.dispatch(cp, ctx, res, gx, gy, gz)
         cp.end()

@@ -3,61 +3,60 @@ and light lists, and sizes derived from the view."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 
 import numpy as np
 
 from froxel.gpu.layouts import CLUSTER_BOUNDS, COLUMN_PLANES, CONSTANTS, LIGHT_BOUNDS, LIGHT_GRID
+from froxel.gpu.shaders import Source
 from froxel.render.compute import SCENE_LIBRARY
-from froxel.render.graph import Slot, SlotKind, View
+from froxel.render.graph import Extent, Lifetime, Sizes, Slot, SlotKind
 
 STAT_COUNT = CONSTANTS["CULL_STAT_COUNT"]
 TILE_SIZE = CONSTANTS["TILE_SIZE"]
 
-GRID_LIBRARY: tuple[str, ...] = (*SCENE_LIBRARY, "culling.wgsl", "light_grid.wgsl")
+GRID_LIBRARY: tuple[Source, ...] = (*SCENE_LIBRARY, "culling.wgsl", "light_grid.wgsl")
 
-CellCount = Callable[[View], int]
+CellCount = Callable[[Extent], int]
 
-
-def light_bounds_bytes(view: View) -> int:
-    return LIGHT_BOUNDS.size * view.light_slots
+GRID_INPUT = Slot("grid", SlotKind.UNIFORM, "the light grid", wgsl_type="LightGrid")
 
 
-def tile_dims(view: View) -> tuple[int, int]:
-    return math.ceil(view.width / TILE_SIZE), math.ceil(view.height / TILE_SIZE)
+def light_bounds_bytes(sizes: Sizes) -> int:
+    return LIGHT_BOUNDS.size * sizes.local_lights
 
 
-def tile_count(view: View) -> int:
-    x, y = tile_dims(view)
+def tile_dims(extent: Extent) -> tuple[int, int]:
+    return math.ceil(extent.width / TILE_SIZE), math.ceil(extent.height / TILE_SIZE)
+
+
+def tile_count(extent: Extent) -> int:
+    x, y = tile_dims(extent)
     return x * y
 
 
 def bounds_outputs(cells: CellCount, columns: CellCount, *, persistent: bool) -> tuple[Slot, ...]:
     """The rows a cell-bounds pass (tiles or clusters) writes."""
+    lifetime = Lifetime.PERSISTENT if persistent else Lifetime.TRANSIENT
     return (
-        Slot(
-            "grid",
-            SlotKind.UNIFORM,
-            "the light grid",
-            binding=8,
-            buffer_size=lambda v: LIGHT_GRID.size,
-        ),
+        dataclasses.replace(GRID_INPUT, buffer_size=lambda s: LIGHT_GRID.size),
         Slot(
             "cell_bounds",
             SlotKind.BUFFER,
             "view-space box of each cell",
-            binding=2,
-            persistent=persistent,
-            buffer_size=lambda v: CLUSTER_BOUNDS.size * cells(v),
+            wgsl_type="array<ClusterBounds>",
+            lifetime=lifetime,
+            buffer_size=lambda s: CLUSTER_BOUNDS.size * cells(s),
         ),
         Slot(
             "column_planes",
             SlotKind.BUFFER,
             "side planes of each tile column",
-            binding=3,
-            persistent=persistent,
-            buffer_size=lambda v: COLUMN_PLANES.size * columns(v),
+            wgsl_type="array<ColumnPlanes>",
+            lifetime=lifetime,
+            buffer_size=lambda s: COLUMN_PLANES.size * columns(s),
         ),
     )
 
@@ -69,32 +68,38 @@ def list_outputs(cells: CellCount) -> tuple[Slot, ...]:
             "cell_ranges",
             SlotKind.BUFFER,
             "per cell: offset into cell_lights, count",
-            binding=9,
-            buffer_size=lambda v: 8 * cells(v),
+            wgsl_type="array<CellRange>",
+            buffer_size=lambda s: 8 * cells(s),
         ),
         Slot(
             "cell_lights",
             SlotKind.BUFFER,
             "light indices of all cells",
-            binding=10,
-            buffer_size=lambda v: 4 * v.light_capacity,
+            wgsl_type="array<u32>",
+            buffer_size=lambda s: 4 * s.light_list,
         ),
         Slot(
             "cull_stats",
             SlotKind.BUFFER,
             "total, max, overflow, non-empty cells",
-            binding=11,
-            buffer_size=lambda v: 4 * STAT_COUNT,
+            wgsl_type="array<atomic<u32>, CULL_STAT_COUNT>",
+            buffer_size=lambda s: 4 * STAT_COUNT,
         ),
     )
+
+
+# What a shading pass reads of the light lists (lights_culled.wgsl).
+CELL_RANGES_INPUT = Slot(
+    "cell_ranges", SlotKind.BUFFER, "per cell: offset, count", wgsl_type="array<vec2u>"
+)
 
 
 def list_inputs() -> tuple[Slot, ...]:
     """The rows a shading pass reads (lights_culled.wgsl)."""
     return (
-        Slot("grid", SlotKind.UNIFORM, "the light grid", binding=8),
-        Slot("cell_ranges", SlotKind.BUFFER, "per cell: offset, count", binding=9),
-        Slot("cell_lights", SlotKind.BUFFER, "light indices", binding=10),
+        GRID_INPUT,
+        CELL_RANGES_INPUT,
+        Slot("cell_lights", SlotKind.BUFFER, "light indices", wgsl_type="array<u32>"),
     )
 
 

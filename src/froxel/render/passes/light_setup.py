@@ -19,27 +19,17 @@ class LightSetupPass(Pass):
             "light_bounds",
             SlotKind.BUFFER,
             "view-space sphere (and cone) of each local light",
-            binding=0,
+            wgsl_type="array<LightBounds>",
             buffer_size=light_bounds_bytes,
         ),
     )
 
     def setup(self, shared: SharedResources) -> None:
-        self.layout = self.io_layout(shared.device)
         self.kernel = ComputeKernel(
-            shared,
-            "light setup",
-            [*SCENE_LIBRARY, "light_setup.wgsl"],
-            "cs_light_setup",
-            self.layout,
+            shared, self, "light setup", [*SCENE_LIBRARY, "light_setup.wgsl"], "cs_light_setup"
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:
-        local = ctx.scene.light_count - ctx.scene.directional_count
-        if local == 0:
-            return
-        cp = ctx.compute_pass()
-        self.kernel.dispatch(
-            cp, ctx.scene.bind_group, self.io_bind_group(ctx, res, self.layout), (local + 63) // 64
-        )
-        cp.end()
+        local = ctx.require_scene().local_light_count
+        if local:
+            self.kernel.run(ctx, res, (local + 63) // 64)

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from froxel.gpu.layouts import vertex_buffer_layouts
 from froxel.gpu.pipelines import create_render_pipeline
 from froxel.gpu.resources import BufferUsage, create_buffer
 from froxel.render.compute import SHADING_LIBRARY
@@ -34,14 +35,20 @@ class LightVolumesPass(Pass):
         super().__init__(options)
         fmt = self.options.hdr_format
         self.inputs = (
-            Slot("depth", SlotKind.SAMPLED, "reversed-Z depth", format="depth32float", binding=0),
+            Slot(
+                "depth",
+                SlotKind.SAMPLED,
+                "reversed-Z depth",
+                format="depth32float",
+                var="depth_texture",
+            ),
             Slot(
                 "depth_test",
                 SlotKind.DEPTH,
                 "the same depth, as a read-only attachment",
                 format="depth32float",
             ),
-            Slot("gbuffer", SlotKind.SAMPLED, "packed surface", format=GBUFFER_FORMAT, binding=1),
+            Slot("gbuffer", SlotKind.SAMPLED, "packed surface", format=GBUFFER_FORMAT),
             Slot("radiance", SlotKind.COLOR, "radiance so far", format=fmt),
         )
         self.outputs = (
@@ -52,14 +59,17 @@ class LightVolumesPass(Pass):
         o = self.options
         if o.hdr_format == "rgba32float" and "float32-blendable" not in shared.gpu.features:
             raise ValueError("deferred-volumes with rgba32float needs float32-blendable")
-        self.layout = self.io_layout(shared.device)
         module = shared.shaders.module(
-            [*SHADING_LIBRARY, "packing.wgsl", "gbuffer_codec.wgsl", "light_volumes.wgsl"],
+            [
+                *SHADING_LIBRARY,
+                "packing.wgsl",
+                "gbuffer_codec.wgsl",
+                "light_volumes.wgsl",
+                self.io_source(),
+            ],
             "light_volumes.wgsl",
         )
-        layout = shared.device.create_pipeline_layout(
-            bind_group_layouts=[shared.scene_layout, self.layout]
-        )
+        layout = self.pipeline_layout(shared)
         self.pipeline = create_render_pipeline(
             shared.device,
             "light volumes",
@@ -67,13 +77,8 @@ class LightVolumesPass(Pass):
             vertex={
                 "module": module,
                 "entry_point": "vs_light_volume",
-                "buffers": [
-                    {
-                        "array_stride": 12,
-                        "step_mode": "vertex",
-                        "attributes": [{"format": "float32x3", "offset": 0, "shader_location": 0}],
-                    }
-                ],
+                # The proxies have positions only: the scene's position stream layout.
+                "buffers": vertex_buffer_layouts()[:1],
             },
             fragment={
                 "module": module,
@@ -118,9 +123,8 @@ class LightVolumesPass(Pass):
             depth_stencil_attachment={"view": res.view("depth_test"), "depth_read_only": True},
         )
         rp.set_pipeline(self.pipeline)
-        rp.set_bind_group(0, ctx.scene.bind_group)
-        rp.set_bind_group(1, self.io_bind_group(ctx, res, self.layout))
-        scene = ctx.scene
+        self.bind(rp, ctx, res)
+        scene = ctx.require_scene()
         first = scene.directional_count
         for name, count in (("sphere", scene.point_count), ("cone", scene.spot_count)):
             if count:

@@ -1,27 +1,27 @@
 """GGX-prefiltered radiance in the mip chain of a cube (compute): see shaders/prefilter.wgsl.
-
-Mip 0 is a copy of the source; level ``m`` of ``n`` holds perceptual roughness ``m / (n - 1)``,
-so shaders sample LOD ``roughness * (n - 1)``.
+Mip 0 is a copy of the source (``PrefilterCopyPass``); level ``m`` of ``n`` holds perceptual
+roughness ``m / (n - 1)`` (one ``PrefilterPass`` node per level), so shaders sample LOD
+``roughness * (n - 1)``.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from froxel.gpu.layouts import PREFILTER_LEVEL
-from froxel.gpu.pipelines import create_compute_pipeline
-from froxel.gpu.resources import BufferUsage, create_buffer
+from froxel.render.compute import ComputeKernel
 from froxel.render.graph import Pass, PassOptions, Resources, Slot, SlotKind
-from froxel.render.passes.cube_mips import face_view
-from froxel.render.passes.equirect_to_cube import CUBE_FORMAT
+from froxel.render.passes.equirect_to_cube import (
+    CUBE_FORMAT,
+    CUBE_LIBRARY,
+    cube_face_slots,
+    dispatch_faces,
+)
 
 if TYPE_CHECKING:
     from froxel.render.frame import FrameContext
     from froxel.render.shared import SharedResources
-
-# WebGPU's minUniformBufferOffsetAlignment: one PrefilterLevel per 256 bytes.
-_LEVEL_STRIDE = 256
 
 
 @dataclass(frozen=True)
@@ -35,10 +35,14 @@ class PrefilterOptions(PassOptions):
     # small bright light (tests/test_ibl_precompute.py) 0.5 blurs low roughness half as much
     # while the roughest levels stay within 4 %.
     lod_bias: float = 0.5
+    level: int = 1  # the mip this node writes
+    levels: int = 2  # mips of the prefiltered cube
 
     def __post_init__(self) -> None:
         if not 1 <= self.sample_count <= self.max_samples:
             raise ValueError("sample_count must be in 1..max_samples")
+        if not 1 <= self.level < self.levels:
+            raise ValueError(f"level must be in 1..{self.levels - 1}, not {self.level}")
 
     def samples(self, level: int) -> int:
         """GGX samples per texel at mip ``level`` >= 1."""
@@ -50,105 +54,88 @@ def level_roughness(level: int, levels: int) -> float:
     return level / (levels - 1) if levels > 1 else 0.0
 
 
-class PrefilterPass(Pass):
+class PrefilterCopyPass(Pass):
+    """Mip 0 of the prefiltered cube: the source's mip 0 (roughness 0 is a mirror)."""
+
+    uses_scene = False
+    uses_view = False
     inputs = (
-        Slot(
-            "source",
-            SlotKind.SAMPLED,
-            "source cube with its box-filtered mip chain (cube view)",
-            format=CUBE_FORMAT,
-            binding=0,
-            layers=6,
-        ),
+        Slot("source", SlotKind.COPY_SRC, "source cube", format=CUBE_FORMAT, layers=6),
+        Slot("prefiltered", SlotKind.COPY_DST, "prefiltered cube", format=CUBE_FORMAT, layers=6),
     )
     outputs = (
         Slot(
             "prefiltered",
-            SlotKind.STORAGE,
-            "prefiltered radiance, perceptual roughness level / (levels - 1) per mip",
+            SlotKind.COPY_DST,
+            "mip 0 filled",
             format=CUBE_FORMAT,
-            binding=2,
             layers=6,
+            inout=True,
         ),
     )
-    Options = PrefilterOptions
-    options: PrefilterOptions
-
-    def setup(self, shared: SharedResources) -> None:
-        self.shared = shared
-        module = shared.shaders.module(
-            [
-                "generated/layouts.wgsl",
-                "common.wgsl",
-                "brdf.wgsl",
-                "sampling.wgsl",
-                "cubemap.wgsl",
-                "prefilter.wgsl",
-            ],
-            "prefilter.wgsl",
-        )
-        self.pipeline = create_compute_pipeline(
-            shared.device,
-            "prefilter",
-            layout="auto",
-            compute={
-                "module": module,
-                "entry_point": "cs_prefilter",
-                "constants": {"LOD_BIAS": self.options.lod_bias},
-            },
-        )
-        self._level_buffers: dict[tuple[int, int], Any] = {}
-
-    def _levels_buffer(self, levels: int, source_size: int) -> Any:
-        """Per-level parameters; the same for every cube of this size, so written once."""
-        key = (levels, source_size)
-        if key not in self._level_buffers:
-            data = bytearray(_LEVEL_STRIDE * levels)
-            for level in range(levels):
-                p = PREFILTER_LEVEL.zeros()
-                p["perceptual_roughness"] = level_roughness(level, levels)
-                p["source_size"] = source_size
-                p["sample_count"] = self.options.samples(max(level, 1))
-                data[level * _LEVEL_STRIDE : level * _LEVEL_STRIDE + PREFILTER_LEVEL.size] = (
-                    p.tobytes()
-                )
-            self._level_buffers[key] = create_buffer(
-                self.shared.device, "prefilter levels", BufferUsage.UNIFORM, data=bytes(data)
-            )
-        return self._level_buffers[key]
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:
         source, out = res.texture("source"), res.texture("prefiltered")
-        levels = out.mip_level_count
         size = out.width
         ctx.encoder.copy_texture_to_texture(
             {"texture": source, "mip_level": 0, "origin": (0, 0, 0)},
             {"texture": out, "mip_level": 0, "origin": (0, 0, 0)},
             (size, size, 6),
         )
-        params = self._levels_buffer(levels, source.width)
-        layout = self.pipeline.get_bind_group_layout(0)
-        cube_view = source.create_view(dimension="cube")
-        cp = ctx.compute_pass()
-        cp.set_pipeline(self.pipeline)
-        for level in range(1, levels):
-            bind = ctx.device.create_bind_group(
-                layout=layout,
-                entries=[
-                    {"binding": 0, "resource": cube_view},
-                    {"binding": 1, "resource": self.shared.clamp_sampler},
-                    {"binding": 2, "resource": face_view(out, level)},
-                    {
-                        "binding": 3,
-                        "resource": {
-                            "buffer": params,
-                            "offset": level * _LEVEL_STRIDE,
-                            "size": PREFILTER_LEVEL.size,
-                        },
-                    },
-                ],
-            )
-            n = max(1, size >> level)
-            cp.set_bind_group(0, bind)
-            cp.dispatch_workgroups((n + 7) // 8, (n + 7) // 8, 6)
-        cp.end()
+
+
+class PrefilterPass(Pass):
+    uses_scene = False
+    uses_view = False
+    Options = PrefilterOptions
+    options: PrefilterOptions
+
+    def __init__(self, options: PrefilterOptions | dict | None = None) -> None:
+        super().__init__(options)
+        level = self.options.level
+        out_in, out = cube_face_slots(
+            "prefiltered", f"prefiltered radiance, mip {level} filled", mip=level
+        )
+        self.inputs = (
+            Slot(
+                "source",
+                SlotKind.SAMPLED,
+                "source cube with its box-filtered mip chain",
+                format=CUBE_FORMAT,
+                dimension="cube",
+                layers=6,
+            ),
+            Slot("source_sampler", SlotKind.SAMPLER, "trilinear, clamped"),
+            out_in,
+        )
+        self.outputs = (out,)
+        self.internals = (
+            Slot(
+                "level",
+                SlotKind.UNIFORM,
+                "this mip's roughness and sample count",
+                wgsl_type="PrefilterLevel",
+                buffer_size=lambda s: PREFILTER_LEVEL.size,
+            ),
+        )
+
+    def setup(self, shared: SharedResources) -> None:
+        self.kernel = ComputeKernel(
+            shared,
+            self,
+            "prefilter",
+            [*CUBE_LIBRARY, "brdf.wgsl", "sampling.wgsl", "prefilter.wgsl"],
+            "cs_prefilter",
+            {"LOD_BIAS": self.options.lod_bias},
+        )
+
+    def execute(self, ctx: FrameContext, res: Resources) -> None:
+        o = self.options
+        source = res.texture("source")
+        p = PREFILTER_LEVEL.zeros()
+        p["perceptual_roughness"] = level_roughness(o.level, o.levels)
+        p["source_size"] = source.width
+        p["sample_count"] = o.samples(o.level)
+        ctx.device.queue.write_buffer(res.buffer("level"), 0, p.tobytes())
+        size = max(1, res.texture("prefiltered").width >> o.level)
+        dispatch_faces(self.kernel, ctx, res, size)

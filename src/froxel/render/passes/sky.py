@@ -8,9 +8,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from froxel.gpu.layouts import ATMOSPHERE
-from froxel.gpu.pipelines import create_compute_pipeline
+from froxel.render.compute import ComputeKernel
 from froxel.render.graph import Pass, PassOptions, Resources, Slot, SlotKind
-from froxel.render.passes.equirect_to_cube import CUBE_FORMAT
+from froxel.render.passes.equirect_to_cube import CUBE_LIBRARY, cube_face_slots, dispatch_faces
 from froxel.scene import environment as env
 
 if TYPE_CHECKING:
@@ -51,42 +51,34 @@ def pack_atmosphere(sky: env.Sky) -> np.ndarray:
 
 
 class SkyPass(Pass):
-    inputs = (Slot("atmosphere", SlotKind.UNIFORM, "AtmosphereParams of the sky", binding=0),)
-    outputs = (
-        Slot(
-            "cube",
-            SlotKind.STORAGE,
-            "mip 0 of the source cube (sky radiance), 2d-array view of its faces",
-            format=CUBE_FORMAT,
-            binding=1,
-            layers=6,
-        ),
-    )
+    uses_scene = False
+    uses_view = False
     Options = SkyOptions
     options: SkyOptions
 
-    def setup(self, shared: SharedResources) -> None:
-        module = shared.shaders.module(
-            ["generated/layouts.wgsl", "common.wgsl", "cubemap.wgsl", "sky.wgsl"], "sky.wgsl"
+    def __init__(self, options: SkyOptions | dict | None = None) -> None:
+        super().__init__(options)
+        cube_in, cube_out = cube_face_slots("cube", "mip 0 of the source cube (sky radiance)")
+        self.inputs = (
+            Slot(
+                "atmosphere",
+                SlotKind.UNIFORM,
+                "AtmosphereParams of the sky",
+                wgsl_type="AtmosphereParams",
+            ),
+            cube_in,
         )
-        self.pipeline = create_compute_pipeline(
-            shared.device,
+        self.outputs = (cube_out,)
+
+    def setup(self, shared: SharedResources) -> None:
+        self.kernel = ComputeKernel(
+            shared,
+            self,
             "sky",
-            layout="auto",
-            compute={
-                "module": module,
-                "entry_point": "cs_sky",
-                "constants": {
-                    "VIEW_STEPS": self.options.view_steps,
-                    "LIGHT_STEPS": self.options.light_steps,
-                },
-            },
+            [*CUBE_LIBRARY, "sky.wgsl"],
+            "cs_sky",
+            {"VIEW_STEPS": self.options.view_steps, "LIGHT_STEPS": self.options.light_steps},
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:
-        size = res.texture("cube").width
-        cp = ctx.compute_pass()
-        cp.set_pipeline(self.pipeline)
-        cp.set_bind_group(0, self.io_bind_group(ctx, res, self.pipeline.get_bind_group_layout(0)))
-        cp.dispatch_workgroups((size + 7) // 8, (size + 7) // 8, 6)
-        cp.end()
+        dispatch_faces(self.kernel, ctx, res, res.texture("cube").width)

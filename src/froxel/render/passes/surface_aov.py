@@ -32,6 +32,7 @@ class SurfaceAovPass(Pass):
     def setup(self, shared: SharedResources) -> None:
         self.pipelines = MeshPipelines(
             shared,
+            self,
             "surface aov",
             ["surface_aov.wgsl"],
             "fs_surface_aov",
@@ -54,5 +55,5 @@ class SurfaceAovPass(Pass):
             color_attachments=colors,
             depth_stencil_attachment=depth_attachment(res.view("depth")),
         )
-        draw_meshes(rp, ctx.scene, self.pipelines)
+        draw_meshes(rp, ctx, self, res, self.pipelines)
         rp.end()

@@ -28,34 +28,25 @@ class TileBoundsPass(Pass):
             SlotKind.SAMPLED,
             "scene depth (pre-pass or G-buffer)",
             format="depth32float",
-            binding=0,
+            var="depth_texture",
         ),
     )
     outputs = bounds_outputs(tile_count, tile_count, persistent=False)
 
     def setup(self, shared: SharedResources) -> None:
-        self.layout = self.io_layout(shared.device)
         self.kernel = ComputeKernel(
-            shared,
-            "tile bounds",
-            [*GRID_LIBRARY, "tile_bounds.wgsl"],
-            "cs_tile_bounds",
-            self.layout,
+            shared, self, "tile bounds", [*GRID_LIBRARY, "tile_bounds.wgsl"], "cs_tile_bounds"
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:
-        tx, ty = tile_dims(ctx.view)
+        tx, ty = tile_dims(ctx.extent)
         grid = pack_grid(
             (tx, ty, 1),
             (TILE_SIZE, TILE_SIZE),
             1.0,
             1.0,
-            ctx.view.light_capacity,
-            ctx.scene.directional_count,
+            ctx.sizes.light_list,
+            ctx.require_scene().directional_count,
         )
         ctx.device.queue.write_buffer(res.buffer("grid"), 0, grid.tobytes())
-        cp = ctx.compute_pass()
-        self.kernel.dispatch(
-            cp, ctx.scene.bind_group, self.io_bind_group(ctx, res, self.layout), tx, ty
-        )
-        cp.end()
+        self.kernel.run(ctx, res, tx, ty)

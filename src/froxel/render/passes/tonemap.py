@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Literal
 
-from froxel.gpu.pipelines import create_compute_pipeline
+from froxel.render.compute import ComputeKernel
 from froxel.render.graph import Pass, PassOptions, Resources, Slot, SlotKind
 
 if TYPE_CHECKING:
@@ -27,35 +27,29 @@ class TonemapOptions(PassOptions):
 
 
 class TonemapPass(Pass):
-    inputs = (Slot("hdr", SlotKind.SAMPLED, "pre-exposed linear radiance", binding=0),)
+    uses_scene = False
+    uses_view = False
+    inputs = (Slot("hdr", SlotKind.SAMPLED, "pre-exposed linear radiance"),)
     outputs = (
         Slot(
             "ldr",
             SlotKind.STORAGE,
             "sRGB-encoded display colour, alpha = coverage",
             format="rgba8unorm",
-            binding=1,
         ),
     )
     Options = TonemapOptions
     options: TonemapOptions
 
     def setup(self, shared: SharedResources) -> None:
-        module = shared.shaders.module(["common.wgsl", "tonemap.wgsl"], "tonemap.wgsl")
-        self.pipeline = create_compute_pipeline(
-            shared.device,
+        self.kernel = ComputeKernel(
+            shared,
+            self,
             "tonemap",
-            layout="auto",
-            compute={
-                "module": module,
-                "entry_point": "cs_tonemap",
-                "constants": {"TONEMAP": TONEMAPPERS[self.options.tonemap]},
-            },
+            ["common.wgsl", "tonemap.wgsl", "tonemap_pass.wgsl"],
+            "cs_tonemap",
+            {"TONEMAP": TONEMAPPERS[self.options.tonemap]},
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:
-        cp = ctx.compute_pass()
-        cp.set_pipeline(self.pipeline)
-        cp.set_bind_group(0, self.io_bind_group(ctx, res, self.pipeline.get_bind_group_layout(0)))
-        cp.dispatch_workgroups((ctx.view.width + 7) // 8, (ctx.view.height + 7) // 8)
-        cp.end()
+        self.kernel.run_per_pixel(ctx, res)

@@ -6,12 +6,20 @@ const TEXTURE_NORMAL: u32 = 2u;
 const TEXTURE_OCCLUSION: u32 = 3u;
 const TEXTURE_EMISSIVE: u32 = 4u;
 const MATERIAL_TEXTURE_COUNT: u32 = 5u;
+const TEXTURE_BUCKETS: u32 = 8u;
+const TEXTURE_LAYER_RANGE: u32 = 65536u;
 const LIGHT_DIRECTIONAL: u32 = 0u;
 const LIGHT_POINT: u32 = 1u;
 const LIGHT_SPOT: u32 = 2u;
 const ALPHA_OPAQUE: u32 = 0u;
 const ALPHA_MASK: u32 = 1u;
 const ALPHA_BLEND: u32 = 2u;
+const INSTANCE_MIRRORED: u32 = 1u;
+const INSTANCE_DOUBLE_SIDED: u32 = 2u;
+const INSTANCE_MASKED: u32 = 4u;
+const INSTANCE_BLEND: u32 = 8u;
+const INSTANCE_CASTS_SHADOWS: u32 = 16u;
+const INSTANCE_RECEIVES_SHADOWS: u32 = 32u;
 const CULL_STAT_TOTAL: u32 = 0u;
 const CULL_STAT_MAX: u32 = 1u;
 const CULL_STAT_OVERFLOW: u32 = 2u;
@@ -24,26 +32,52 @@ const BACKGROUND_COLOR: u32 = 1u;
 const BACKGROUND_TRANSPARENT: u32 = 2u;
 const CUBE_FACES: u32 = 6u;
 
-// Per-view constants, bound at group 0 binding 0 by every pass.
-struct FrameUniforms {
+// One view (a camera and its viewport): bound at group 1 with a dynamic offset.
+struct ViewUniforms {
     view: mat4x4f,  // @0 world -> view (right handed, camera looks down -Z)
     proj: mat4x4f,  // @64 view -> clip, reversed Z
     view_proj: mat4x4f,  // @128
     inv_view: mat4x4f,  // @192
     inv_proj: mat4x4f,  // @256
     inv_view_proj: mat4x4f,  // @320
-    camera_position: vec3f,  // @384 world space
-    exposure: f32,  // @396 pre-exposure: radiance targets hold radiance * exposure
-    viewport: vec4f,  // @400 width, height, 1/width, 1/height in pixels
-    near: f32,  // @416 view-space distance of the near plane
-    far: f32,  // @420 view-space distance of the far plane; 0 = infinite
-    orthographic: u32,  // @424
-    frame_index: u32,  // @428
-    light_count: u32,  // @432 all lights; directional ones come first
-    directional_count: u32,  // @436
-    time: f32,  // @440 seconds
-    light_cutoff: f32,  // @444 lux below which a light without range is dropped
-}  // 448 bytes
+    previous_view_proj: mat4x4f,  // @384 the same view's view_proj a frame earlier
+    camera_position: vec3f,  // @448 world space
+    orthographic: u32,  // @460
+    viewport: vec4f,  // @464 width, height, 1/width, 1/height in pixels
+    jitter: vec2f,  // @480 sub-pixel offset of the projection, in pixels
+    near: f32,  // @488 view-space distance of the near plane
+    far: f32,  // @492 view-space distance of the far plane; 0 = infinite
+}  // 496 bytes
+
+// Per-frame scene constants, bound at group 0 binding 0 by every scene-aware pass.
+struct FrameUniforms {
+    exposure: f32,  // @0 pre-exposure: radiance targets hold radiance * exposure
+    frame_index: u32,  // @4
+    time: f32,  // @8 seconds
+    light_cutoff: f32,  // @12 lux below which a light without range is dropped
+    light_count: u32,  // @16 all lights (ordered: see LIGHT_DIRECTIONAL)
+    directional_count: u32,  // @20
+    point_count: u32,  // @24
+    spot_count: u32,  // @28
+    instance_count: u32,  // @32
+    _pad0: u32,  // @36
+    _pad1: u32,  // @40
+    _pad2: u32,  // @44
+}  // 48 bytes
+
+// Vertex stream 0 (vertex and storage buffer): positions, 12 bytes a vertex.
+struct VertexPosition {
+    position: array<f32, 3>,  // @0 object space
+}  // 12 bytes
+
+// Vertex stream 1 (vertex and storage buffer): the other attributes, interleaved.
+struct VertexAttributes {
+    normal: array<f32, 3>,  // @0 object space
+    tangent: array<f32, 4>,  // @12 xyz object space, w handedness
+    uv0: array<f32, 2>,  // @28
+    uv1: array<f32, 2>,  // @36
+    color: array<f32, 4>,  // @44 linear RGBA (COLOR_0, else white)
+}  // 60 bytes
 
 // A punctual light in KHR_lights_punctual units.
 struct Light {
@@ -59,24 +93,33 @@ struct Light {
     _pad0: f32,  // @60
 }  // 64 bytes
 
-// One drawn mesh instance; indexed by the draw's first_instance.
-struct ObjectData {
+// One drawn primitive (node x primitive); its index is the draw's first_instance.
+struct Instance {
     model: mat4x4f,  // @0 object -> world
     normal_matrix: mat4x4f,  // @64 inverse transpose of model (upper 3x3 used)
-    material: u32,  // @128
-    mirrored: u32,  // @132 1 when the transform flips handedness (det < 0)
-    _pad1: u32,  // @136
-    _pad2: u32,  // @140
-}  // 144 bytes
+    previous_model: mat4x4f,  // @128 model a frame earlier (motion vectors)
+    bounds_min: vec3f,  // @192 world-space AABB of the primitive
+    material: u32,  // @204 index into the material table
+    bounds_max: vec3f,  // @208
+    flags: u32,  // @220 INSTANCE_* bits
+    first_index: u32,  // @224 the primitive's range in the index store
+    index_count: u32,  // @228
+    base_vertex: u32,  // @232 added to its indices: position in the vertex store
+    mesh: u32,  // @236 glTF mesh index
+    node: u32,  // @240 glTF node index
+    primitive: u32,  // @244 primitive index within the mesh
+    _pad0: u32,  // @248
+    _pad1: u32,  // @252
+}  // 256 bytes
 
 struct TextureTransform {
     row0: vec3f,  // @0 KHR_texture_transform matrix, first row
     texcoord: u32,  // @12 TEXCOORD_n set the texture reads
     row1: vec3f,  // @16
-    _pad0: u32,  // @28
+    texture: u32,  // @28 bucket * TEXTURE_LAYER_RANGE + array layer
 }  // 32 bytes
 
-// glTF metallic-roughness material; indexed by ObjectData.material.
+// glTF metallic-roughness material; indexed by Instance.material.
 struct MaterialParams {
     base_color_factor: vec4f,  // @0 linear RGBA
     emissive: vec3f,  // @16 emissiveFactor * KHR_materials_emissive_strength
@@ -170,3 +213,14 @@ struct AtmosphereParams {
     observer_altitude: f32,  // @104 km above ground
     _pad0: f32,  // @108
 }  // 112 bytes
+
+// The vertex streams as vertex-stage inputs.
+struct VertexIn {
+    @location(0) position: vec3f,
+    @location(1) normal: vec3f,
+    @location(2) tangent: vec4f,
+    @location(3) uv0: vec2f,
+    @location(4) uv1: vec2f,
+    @location(5) color: vec4f,
+    @builtin(instance_index) instance: u32,
+}

@@ -1,15 +1,10 @@
-// Group 0, shared by every pass: the view, the lights, the drawn objects and their materials,
-// the split-sum LUT, and the environment (irradiance and prefiltered radiance cubes).
+// Helpers over bind groups 0 (the GPU scene: render/scene_gpu/bindings.py) and 1 (the view:
+// render/view.py), whose declarations are generated from their tables.
 
-@group(0) @binding(0) var<uniform> frame: FrameUniforms;
-@group(0) @binding(1) var<storage, read> lights: array<Light>;
-@group(0) @binding(2) var<storage, read> objects: array<ObjectData>;
-@group(0) @binding(3) var<storage, read> materials: array<MaterialParams>;
-@group(0) @binding(4) var dfg_lut: texture_2d<f32>;
-@group(0) @binding(5) var clamp_sampler: sampler;
-@group(0) @binding(6) var<uniform> environment: EnvironmentUniforms;
-@group(0) @binding(7) var irradiance_map: texture_cube<f32>;
-@group(0) @binding(8) var prefiltered_map: texture_cube<f32>;
+// Three floats of a vertex stream (gpu/layouts.py VERTEX_STREAMS) as a vector.
+fn vec3_of(a: array<f32, 3>) -> vec3f {
+    return vec3f(a[0], a[1], a[2]);
+}
 
 // A world-space direction in the environment map's frame (the map turns about +Y).
 fn environment_direction(d: vec3f) -> vec3f {
@@ -31,20 +26,20 @@ fn sample_prefiltered(R: vec3f, perceptual_roughness: f32) -> vec3f {
 
 // The view vector towards the eye (orthographic cameras look along -Z of the view).
 fn view_vector(P: vec3f) -> vec3f {
-    if (frame.orthographic != 0u) {
-        return normalize(frame.inv_view[2].xyz);
+    if (view.orthographic != 0u) {
+        return normalize(view.inv_view[2].xyz);
     }
-    return normalize(frame.camera_position - P);
+    return normalize(view.camera_position - P);
 }
 
 // Linear view-space distance along the view axis from a reversed-Z depth value.
 fn view_depth(depth: f32, uv: vec2f) -> f32 {
-    let p = frame.inv_proj * vec4f(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, depth, 1.0);
+    let p = view.inv_proj * vec4f(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, depth, 1.0);
     return -p.z / p.w;
 }
 
 // World position of a pixel (uv in [0,1]^2, y down) at a reversed-Z depth.
 fn world_from_depth(depth: f32, uv: vec2f) -> vec3f {
-    let p = frame.inv_view_proj * vec4f(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, depth, 1.0);
+    let p = view.inv_view_proj * vec4f(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, depth, 1.0);
     return p.xyz / p.w;
 }

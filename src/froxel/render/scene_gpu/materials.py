@@ -1,0 +1,63 @@
+"""The material table: glTF metallic-roughness parameters as a storage array, with each
+texture slot naming its place in the material texture arrays (textures.py)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from froxel.gpu.layouts import CONSTANTS, MATERIAL
+from froxel.scene.types import AlphaMode, Material, TextureRef
+
+# The texture slots of a material, in TEXTURE_* order, and which are sRGB-encoded.
+MATERIAL_TEXTURES = ("base_color", "metallic_roughness", "normal", "occlusion", "emissive")
+SRGB_TEXTURES = frozenset({"base_color", "emissive"})
+
+ALPHA_MODE = {
+    AlphaMode.OPAQUE: CONSTANTS["ALPHA_OPAQUE"],
+    AlphaMode.MASK: CONSTANTS["ALPHA_MASK"],
+    AlphaMode.BLEND: CONSTANTS["ALPHA_BLEND"],
+}
+
+
+def texture_ref(m: Material, slot: str) -> TextureRef | None:
+    ref: TextureRef | None = getattr(m, f"{slot}_texture")
+    return ref
+
+
+def pack_material(m: Material, locate: Callable[[str, TextureRef], int]) -> np.ndarray:
+    """One ``MaterialParams`` record; ``locate(slot, ref)`` gives a texture's array location."""
+    out = MATERIAL.zeros()
+    out["base_color_factor"] = m.base_color_factor
+    out["emissive"] = np.asarray(m.emissive_factor, float) * m.emissive_strength
+    out["metallic"] = m.metallic_factor
+    out["roughness"] = m.roughness_factor
+    out["normal_scale"] = m.normal_texture.scale if m.normal_texture else 1.0
+    out["occlusion_strength"] = m.occlusion_texture.scale if m.occlusion_texture else 1.0
+    out["alpha_cutoff"] = m.alpha_cutoff
+    out["alpha_mode"] = ALPHA_MODE[m.alpha_mode]
+    mask = 0
+    for slot, name in enumerate(MATERIAL_TEXTURES):
+        ref = texture_ref(m, name)
+        if ref is None:
+            out["uv"][slot]["row0"] = (1.0, 0.0, 0.0)
+            out["uv"][slot]["row1"] = (0.0, 1.0, 0.0)
+            continue
+        mask |= 1 << slot
+        out["uv"][slot]["row0"] = ref.transform[0]
+        out["uv"][slot]["row1"] = ref.transform[1]
+        out["uv"][slot]["texcoord"] = ref.texcoord
+        out["uv"][slot]["texture"] = locate(name, ref)
+    out["texture_mask"] = mask
+    return out
+
+
+def used_textures(materials: list[Material]) -> list[tuple[str, TextureRef]]:
+    """(slot, reference) of every texture the materials sample."""
+    return [
+        (name, ref)
+        for m in materials
+        for name in MATERIAL_TEXTURES
+        if (ref := texture_ref(m, name)) is not None
+    ]

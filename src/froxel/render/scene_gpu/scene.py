@@ -1,0 +1,191 @@
+"""A Scene uploaded to the GPU, in a form raster and compute passes both read (bind group 0):
+frame constants, lights, the instance table, the material table and texture arrays, the vertex
+and index stores, and the environment's maps.
+
+Uploading happens once per scene version; per frame only the frame constants change, and
+lights or transforms when asked (they never rebuild pipelines).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from froxel.gpu.bindings import bind_group
+from froxel.gpu.layouts import ENVIRONMENT, FRAME, INSTANCE, LIGHT
+from froxel.gpu.resources import BufferUsage, GrowableBuffer, create_buffer
+from froxel.render.lighting import LightInstance, kind_counts, pack_lights
+from froxel.render.scene_gpu.geometry import GeometryStore
+from froxel.render.scene_gpu.instances import DrawItem, build_instances
+from froxel.render.scene_gpu.materials import (
+    SRGB_TEXTURES,
+    pack_material,
+    used_textures,
+)
+from froxel.render.scene_gpu.textures import MaterialTextures, TextureRequest
+from froxel.scene.types import DEFAULT_MATERIAL, Scene, TextureRef
+
+if TYPE_CHECKING:
+    from froxel.render.ibl.maps import GpuEnvironment
+    from froxel.render.shared import SharedResources
+
+
+class GpuScene:
+    """The GPU copy of a Scene. Build with ``GpuScene(shared, scene)``."""
+
+    def __init__(
+        self, shared: SharedResources, scene: Scene, *, light_cutoff: float = 1e-4
+    ) -> None:
+        self.shared = shared
+        self.scene = scene
+        self.version = scene.version
+        self.light_cutoff = light_cutoff
+        device = shared.device
+        self.frame_buffer = create_buffer(
+            device, "frame uniforms", BufferUsage.UNIFORM | BufferUsage.COPY_DST, size=FRAME.size
+        )
+        self.environment_buffer = create_buffer(
+            device,
+            "environment uniforms",
+            BufferUsage.UNIFORM | BufferUsage.COPY_DST,
+            data=ENVIRONMENT.zeros(),
+        )
+        self.environment: GpuEnvironment = shared.black_environment
+        self._environment_generation = 0
+        storage = BufferUsage.STORAGE | BufferUsage.COPY_DST
+        self.light_buffer = GrowableBuffer(device, "lights", storage, LIGHT.size * 16)
+        self.instance_buffer = GrowableBuffer(device, "instances", storage, INSTANCE.size * 16)
+        self.geometry = GeometryStore(device, scene)
+        self._upload_materials()
+        self.light_count = self.directional_count = self.point_count = self.spot_count = 0
+        self.lights_array = LIGHT.zeros(0)
+        self.update_lights()
+        self._previous_models: np.ndarray | None = None
+        self.update_transforms()
+        self._bind_generation: tuple[int, int, int] = (-1, -1, -1)
+        self.bind_group: Any = None
+        self._rebind()
+
+    # --- upload ------------------------------------------------------------------------------
+    def _upload_materials(self) -> None:
+        scene = self.scene
+        self.materials = [*list(scene.materials), DEFAULT_MATERIAL]
+        self.default_material = len(self.materials) - 1
+
+        def request(name: str, ref: TextureRef) -> TextureRequest:
+            tex = scene.textures[ref.texture]
+            return TextureRequest.of(tex.image, name in SRGB_TEXTURES, tex.sampler)
+
+        self.textures = MaterialTextures(
+            self.shared, scene, [request(n, r) for n, r in used_textures(self.materials)]
+        )
+        self.material_buffer = create_buffer(
+            self.shared.device,
+            "materials",
+            BufferUsage.STORAGE,
+            data=np.concatenate(
+                [
+                    pack_material(m, lambda n, r: self.textures.location[request(n, r)])[None]
+                    for m in self.materials
+                ]
+            ),
+        )
+
+    @property
+    def textures_bytes(self) -> int:
+        return self.textures.bytes
+
+    @property
+    def vertex_count(self) -> int:
+        return self.geometry.vertex_count
+
+    @property
+    def index_count(self) -> int:
+        return self.geometry.index_count
+
+    # --- dynamic data ------------------------------------------------------------------------
+    def update_lights(self) -> None:
+        """Re-read the scene's lights (positions, colours, count); never rebuilds pipelines."""
+        self.set_lights(self.scene.light_instances())
+
+    def set_lights(self, lights: list[LightInstance]) -> None:
+        packed = pack_lights(lights, self.light_cutoff)
+        self.light_buffer.write(packed)
+        self.light_count = len(packed)
+        self.directional_count, self.point_count, self.spot_count = kind_counts(packed)
+        self.lights_array = packed
+
+    @property
+    def local_light_count(self) -> int:
+        return self.light_count - self.directional_count
+
+    def update_transforms(self) -> None:
+        """Re-read node transforms into the instance table and rebuild the draw list; the
+        previous transforms become each instance's ``previous_model``."""
+        records, draws = build_instances(
+            self.scene, self.geometry, self.materials, self.default_material
+        )
+        if self._previous_models is not None and len(self._previous_models) == len(records):
+            records["previous_model"] = self._previous_models
+        self._previous_models = records["model"].copy()
+        self.instances = records
+        self.instance_buffer.write(records if len(records) else INSTANCE.zeros(1))
+        self.bounds = self.scene.bounds()
+        self.draws: list[DrawItem] = draws
+
+    def set_environment(self, environment: GpuEnvironment, uniforms: np.ndarray) -> None:
+        """Light the scene with precomputed environment maps (render/environment_maps.py);
+        ``uniforms`` is the frame's EnvironmentUniforms record."""
+        if environment is not self.environment:
+            self.environment = environment
+            self._environment_generation += 1
+        self.shared.device.queue.write_buffer(self.environment_buffer, 0, uniforms.tobytes())
+
+    def _rebind(self) -> None:
+        generation = (
+            self.light_buffer.generation,
+            self.instance_buffer.generation,
+            self._environment_generation,
+        )
+        if generation == self._bind_generation:
+            return
+        self._bind_generation = generation
+        shared, g = self.shared, self.geometry
+        resources = [
+            self.frame_buffer,
+            self.light_buffer.buffer,
+            self.instance_buffer.buffer,
+            self.material_buffer,
+            g.position_buffer,
+            g.attribute_buffer,
+            g.index_buffer,
+            shared.dfg_lut.create_view(),
+            shared.clamp_sampler,
+            self.environment_buffer,
+            self.environment.irradiance_view,
+            self.environment.prefiltered_view,
+            *self.textures.views,
+            *self.textures.samplers,
+        ]
+        self.bind_group = bind_group(
+            shared.device, shared.scene_layout, "scene (group 0)", resources
+        )
+
+    def write_frame(
+        self, *, exposure: float, frame_index: int = 0, time: float = 0.0
+    ) -> np.ndarray:
+        """Upload the frame constants; returns them (numpy record) for reference and tests."""
+        self._rebind()
+        u = FRAME.zeros()
+        u["exposure"] = exposure
+        u["frame_index"] = frame_index
+        u["time"] = time
+        u["light_cutoff"] = self.light_cutoff
+        u["light_count"] = self.light_count
+        u["directional_count"] = self.directional_count
+        u["point_count"] = self.point_count
+        u["spot_count"] = self.spot_count
+        u["instance_count"] = len(self.instances)
+        self.shared.device.queue.write_buffer(self.frame_buffer, 0, u.tobytes())
+        return u
