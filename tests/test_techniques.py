@@ -4,20 +4,34 @@ conservative against a float64 per-pixel reference, and the G-buffer round-trips
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
 
 from froxel.gpu.layouts import LIGHT_GRID
 from froxel.gpu.resources import read_buffer
+from froxel.gpu.shaders import SHADER_DIR
+from froxel.render.mesh_draw import MeshPipelines
 from froxel.render.passes.cluster_bounds import ClusterOptions
+from froxel.render.passes.light_cull import LightCullPass
 from froxel.render.renderer import Renderer, read_aovs
 from froxel.render.techniques import TECHNIQUES
 from froxel.scene.builtin import load_builtin
 from froxel.scene.camera import look_at, projection
 from froxel.scene.geometry import box, plane, quad_xy, uv_sphere
 from froxel.scene.transforms import translation, trs
-from froxel.scene.types import Camera, CameraView, Light, LightType, Material, Scene
+from froxel.scene.types import (
+    Camera,
+    CameraView,
+    Image,
+    Light,
+    LightType,
+    Material,
+    Scene,
+    Texture,
+    TextureRef,
+)
 from tests.harness import add_light, add_mesh, light_matrix
 from tests.reference.culling import lights_reaching, missing_lights, pixel_cells
 
@@ -316,15 +330,115 @@ def test_changing_lights_keeps_pipelines(gpu) -> None:
     renderer.render(many)
     assert renderer.graph() is graph
     assert {name: _pipelines(p) for name, p in graph.passes.items()} == pipelines
+    # The comparison saw the G-buffer's mesh pipelines, not only compute kernels.
+    assert len(pipelines["gbuffer"]) >= 1
 
 
 def _pipelines(pass_: object) -> tuple[int, ...]:
+    """Every pipeline a pass holds: its own, its compute kernels', and the per-material-state
+    pipelines of its mesh draws."""
     found = []
     for value in vars(pass_).values():
-        for inner in (value, getattr(value, "pipeline", None)):
+        candidates = [value, getattr(value, "pipeline", None)]
+        if isinstance(value, MeshPipelines):
+            candidates += value.built()
+        for inner in candidates:
             if inner is not None and type(inner).__name__ in (
                 "GPUComputePipeline",
                 "GPURenderPipeline",
             ):
                 found.append(id(inner))
     return tuple(found)
+
+
+# --- light-list tightness ------------------------------------------------------------------
+class TouchEveryCell(LightCullPass):
+    """A mutant: light_touches_cell() always true (every cell of a light's screen block)."""
+
+    def __init__(self, options: Any = None) -> None:
+        super().__init__(options)
+        text = (SHADER_DIR / "light_lists.wgsl").read_text()
+        head = "fn light_touches_cell(b: LightBounds, cell: vec3u) -> bool {"
+        assert head in text
+        self.LIST_SOURCE = ("light_lists_mutant.wgsl", text.replace(head, head + " return true;"))
+
+
+def listed_per_reaching(gpu, technique: str, mutant: bool) -> float:
+    """Sum over covered pixels of the lights listed for the pixel's cell, over the sum of the
+    lights whose range and cone contain the pixel's point (float64 reference)."""
+    scene, view = culling_scene("perspective")
+    clusters = ClusterOptions(tile_size=8, slices=32)
+    renderer = Renderer(size=(80, 56), technique=technique, env=None, clusters=clusters)
+    if mutant:
+        graph = renderer.graph(aovs=True)
+        graph.replace("light_cull", TouchEveryCell(graph.passes["light_cull"].options))
+    drawn = renderer.draw(scene, camera=view, aovs=True)
+    aovs = read_aovs(gpu.device, drawn.compiled)
+    grid = read_buffer(gpu.device, drawn.texture("light_grid"), LIGHT_GRID.dtype, 1)[0]
+    ranges = read_buffer(gpu.device, drawn.texture("cell_ranges"), np.uint32).reshape(-1, 2)
+    lights = renderer.gpu_scene(scene).lights_array
+    covered = aovs["coverage"].ravel()
+    reaching = lights_reaching(lights, aovs["position"], aovs["normal"], 1, facing=False)
+    reaching = reaching[covered]
+    cell, _ = pixel_cells(grid, np.where(aovs["coverage"], aovs["depth"], 1.0))
+    listed = ranges[cell[covered], 1].astype(np.float64)
+    return float(listed.sum() / reaching.sum())
+
+
+# Lists hold lights that reach no pixel of the cell (a cell's bounds are a box around all the
+# depths it spans: a 16-pixel tile of this scene spans the near box and the far wall, an 8-pixel
+# cluster far less), but at most this many times the lights that do. Measured on lavapipe:
+# tiled 6.5, clustered 2.4; with a light test that passes every cell of the light's screen
+# block, 15.9 and 6.1.
+MAX_LISTED_PER_REACHING = {"tiled": 9.0, "clustered": 4.0}
+
+
+@pytest.mark.parametrize("technique", ["tiled", "clustered"])
+def test_light_lists_are_tight(gpu, technique) -> None:
+    k = MAX_LISTED_PER_REACHING[technique]
+    assert listed_per_reaching(gpu, technique, mutant=False) <= k
+    # The bound is tight enough to notice a test that passes every light of the block.
+    assert listed_per_reaching(gpu, technique, mutant=True) > k
+
+
+# --- textures the G-buffer must carry ---------------------------------------------------------
+def textured_room() -> Scene:
+    """Occlusion and emissive textures (and a base-colour texture) on the Cornell room's walls:
+    deferred techniques must carry occlusion (which scales image-based light) and emission
+    through the G-buffer."""
+    scene = load_builtin("cornell")
+    rng = np.random.default_rng(2)
+    for _ in range(3):
+        pixels = (rng.random((16, 16, 4)) * 255).astype(np.uint8)
+        pixels[..., 3] = 255
+        scene.images.append(Image(pixels))
+        scene.textures.append(Texture(len(scene.images) - 1))
+    first = len(scene.textures) - 3
+    for m in scene.materials:
+        m.base_color_texture = TextureRef(first)
+        m.occlusion_texture = TextureRef(first + 1, scale=1.0)
+        m.emissive_texture = TextureRef(first + 2)
+        m.emissive_factor = (0.3, 0.2, 0.1)
+    scene.version += 1
+    return scene
+
+
+@pytest.mark.parametrize("technique", [t for t in TECHNIQUES if t != "forward"])
+def test_textured_occlusion_and_emission_match_forward(gpu, technique) -> None:
+    scene = textured_room()
+    images = {}
+    for t in ("forward", technique):
+        images[t] = (
+            Renderer(size=SIZE, hdr_format="rgba32float", technique=t, env="sky")
+            .render(scene, hdr=True)
+            .hdr
+        )
+    reference = images["forward"]
+    # The textures show: without occlusion and emission the image is different.
+    plain = (
+        Renderer(size=SIZE, hdr_format="rgba32float", env="sky")
+        .render(load_builtin("cornell"), hdr=True)
+        .hdr
+    )
+    assert psnr(plain, reference) < 30.0
+    assert psnr(images[technique], reference) >= MIN_PSNR_DB

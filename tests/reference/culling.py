@@ -11,10 +11,17 @@ REACH_EPSILON = 1e-4
 
 
 def lights_reaching(
-    lights: np.ndarray, position: np.ndarray, normal: np.ndarray, first_local: int
+    lights: np.ndarray,
+    position: np.ndarray,
+    normal: np.ndarray,
+    first_local: int,
+    *,
+    facing: bool = True,
 ) -> np.ndarray:
     """Boolean (pixels, local lights): light j (packed index first_local + j) adds non-zero
-    radiance at pixel i. ``lights`` is the packed GPU Light array (froxel.gpu.layouts.LIGHT)."""
+    radiance at pixel i. ``lights`` is the packed GPU Light array (froxel.gpu.layouts.LIGHT).
+    ``facing`` False drops the surface-orientation term: the lights whose range and cone
+    contain the point, all that culling by position can know."""
     local = lights[first_local:]
     p = position.reshape(-1, 3).astype(np.float64)
     n = normal.reshape(-1, 3).astype(np.float64)
@@ -33,7 +40,8 @@ def lights_reaching(
     is_spot = (local["kind"] == 2)[None, :]
     cone_ok = ~is_spot | (cone > REACH_EPSILON)
     NoL = np.einsum("ik,ijk->ij", n, L)
-    return (window > REACH_EPSILON) & cone_ok & (NoL > REACH_EPSILON)
+    facing_ok = NoL > REACH_EPSILON if facing else True
+    return (window > REACH_EPSILON) & cone_ok & facing_ok
 
 
 def pixel_cells(grid: np.ndarray, view_depth: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

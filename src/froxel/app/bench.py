@@ -17,8 +17,7 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from froxel.render.renderer import DrawnFrame, Renderer
-from froxel.render.techniques import TECHNIQUES
+from froxel.render import TECHNIQUES, DrawnFrame, Renderer
 from froxel.scene.builtin import load_builtin
 from froxel.scene.types import Scene
 

@@ -34,9 +34,7 @@ def _clusters(text: str) -> tuple[int, int]:
 
 def add_render_options(p: argparse.ArgumentParser) -> None:
     """Options shared by ``render`` and ``view``."""
-    from froxel.render.passes.options import BRDF_MODELS, DIFFUSE_MODELS
-    from froxel.render.passes.tonemap import TONEMAPPERS
-    from froxel.render.techniques import TECHNIQUES
+    from froxel.render import BRDF_MODELS, DIFFUSE_MODELS, TECHNIQUES, TONEMAPPERS
     from froxel.scene.environment import Background, Environment
 
     p.add_argument("scene", help="a .gltf or .glb file, or builtin:NAME (spheres, cornell, ...)")
@@ -119,8 +117,7 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
 
 
 def _renderer(args: argparse.Namespace) -> object:
-    from froxel.render.passes.cluster_bounds import ClusterOptions
-    from froxel.render.renderer import Renderer
+    from froxel.render import ClusterOptions, Renderer
 
     return Renderer(
         size=args.size,
@@ -140,7 +137,7 @@ def _renderer(args: argparse.Namespace) -> object:
 
 def cmd_render(args: argparse.Namespace) -> int:
     from froxel.io import write_hdr, write_png
-    from froxel.render.renderer import Renderer
+    from froxel.render import Renderer
 
     scene = load_scene(args.scene, args.lights, args.allow_path)
     renderer = _renderer(args)
@@ -181,7 +178,7 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 def cmd_view(args: argparse.Namespace) -> int:
     from froxel.app.viewer import ViewerOptions, run_window
-    from froxel.render.renderer import Renderer
+    from froxel.render import Renderer
 
     if args.frames is not None and args.frames < 1:
         raise ValueError(f"--frames must be at least 1, not {args.frames}")
@@ -231,7 +228,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from froxel.io import write_json
 
     if args.ibl:
-        from froxel.render.ibl import benchmark_precompute
+        from froxel.render import benchmark_precompute
 
         ms = benchmark_precompute(args.ibl_map, cube_size=512, irradiance_size=64)
         if args.json:
@@ -298,7 +295,7 @@ def build_parser() -> argparse.ArgumentParser:
         "light-count heat map (tiled/clustered) as PNGs",
     )
 
-    from froxel.render.techniques import TECHNIQUES
+    from froxel.render import TECHNIQUES
 
     bench = sub.add_parser("bench", help="time every technique x light count on the GPU")
     bench.add_argument("--scene", default="builtin:lights")

@@ -23,11 +23,16 @@ from froxel.errors import FroxelError
 from froxel.gpu.resources import read_texture
 from froxel.gpu.timers import GpuTimer
 from froxel.io import write_npy, write_png
-from froxel.render.passes.options import BRDF_MODELS, DIFFUSE_MODELS
-from froxel.render.passes.tonemap import TONEMAPPERS
-from froxel.render.present import DEBUG_VIEWS
-from froxel.render.renderer import DrawnFrame, Renderer
-from froxel.render.techniques import AOV_OUTPUTS, TECHNIQUES
+from froxel.render import (
+    AOV_OUTPUTS,
+    BRDF_MODELS,
+    DEBUG_VIEWS,
+    DIFFUSE_MODELS,
+    TECHNIQUES,
+    TONEMAPPERS,
+    DrawnFrame,
+    Renderer,
+)
 from froxel.scene.orbit import FlyController, OrbitController
 from froxel.scene.types import CameraView, Scene
 

@@ -1,1 +1,30 @@
-"""Scene -> pixels: the Renderer, the uploaded GpuScene, the render graph and its passes."""
+"""Scene -> pixels: the Renderer, the uploaded GPU scene, the render graph and its passes.
+
+The names below are the renderer's public API (the app uses only these); the modules behind
+them are the architecture of docs/architecture.md.
+"""
+
+from froxel.render.ibl import IblSettings
+from froxel.render.ibl.benchmark import benchmark_precompute
+from froxel.render.passes.cluster_bounds import ClusterOptions
+from froxel.render.passes.options import BRDF_MODELS, DIFFUSE_MODELS
+from froxel.render.passes.tonemap import TONEMAPPERS
+from froxel.render.present import DEBUG_VIEWS
+from froxel.render.renderer import DrawnFrame, Frame, Renderer, exposure_scale
+from froxel.render.techniques import AOV_OUTPUTS, TECHNIQUES
+
+__all__ = [
+    "AOV_OUTPUTS",
+    "BRDF_MODELS",
+    "DEBUG_VIEWS",
+    "DIFFUSE_MODELS",
+    "TECHNIQUES",
+    "TONEMAPPERS",
+    "ClusterOptions",
+    "DrawnFrame",
+    "Frame",
+    "IblSettings",
+    "Renderer",
+    "benchmark_precompute",
+    "exposure_scale",
+]

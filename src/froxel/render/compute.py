@@ -38,6 +38,9 @@ SHADING_LIBRARY: tuple[Source, ...] = (
 # Material evaluation (surface_at) for raster and compute passes.
 SURFACE_LIBRARY: tuple[Source, ...] = (*SHADING_LIBRARY, "surface.wgsl")
 
+# The scene's triangles from compute: fetch, interpolation, ray-differential UV gradients.
+GEOMETRY_LIBRARY: tuple[Source, ...] = (*SURFACE_LIBRARY, "scene_geometry.wgsl")
+
 
 class ComputeKernel:
     """One compute entry point of ``pass_``; its sources get the pass's I/O declarations."""

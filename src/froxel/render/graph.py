@@ -449,6 +449,15 @@ class RenderGraph:
         self._nodes[name] = _Node(name, pass_, dict(inputs))
         self._invalidate()
 
+    def replace(self, name: str, pass_: Pass) -> None:
+        """Swap the pass of node ``name`` for another with the same slots (e.g. a variant
+        under study); its edges stay."""
+        node = self._nodes[name]
+        for slot in node.edges:
+            pass_.slot(slot, output=False)
+        node.pass_ = pass_
+        self._invalidate()
+
     def output(self, name: str, source: str) -> None:
         self._outputs[name] = source
         self._invalidate()
@@ -475,6 +484,30 @@ class RenderGraph:
     def release(self) -> None:
         """Free the compiled graph's resources (they are made again on the next compile)."""
         self._invalidate()
+
+    def to_dot(self, title: str = "") -> str:
+        """The graph in Graphviz DOT: passes as boxes, imports as ellipses, edges labelled with
+        the input slot (dashed: last frame's history), outputs as plain text."""
+        lines = [
+            "digraph render_graph {",
+            "  rankdir=LR; node [fontname=Helvetica fontsize=10]; edge [fontsize=8];",
+        ]
+        if title:
+            lines.append(f'  label="{title}"; labelloc=t;')
+        for name in self._imports:
+            lines.append(f'  "{name}" [shape=ellipse];')
+        for name, node in self._nodes.items():
+            kind = type(node.pass_).__name__
+            lines.append(f'  "{name}" [shape=box label="{name}\\n({kind})"];')
+            for slot, edge in node.edges.items():
+                src = edge.removesuffix(PREVIOUS).partition(".")[0]
+                style = " style=dashed" if edge.endswith(PREVIOUS) else ""
+                lines.append(f'  "{src}" -> "{name}" [label="{slot}"{style}];')
+        for out, edge in self._outputs.items():
+            lines.append(f'  "out:{out}" [shape=plaintext label="{out}"];')
+            lines.append(f'  "{edge.partition(".")[0]}" -> "out:{out}";')
+        lines.append("}")
+        return "\n".join(lines) + "\n"
 
     # --- compilation -------------------------------------------------------------------------
     def _producer(self, edge: str) -> tuple[str, str, bool]:

@@ -71,10 +71,9 @@ class MeshPipelines:
         self.layout = pass_.pipeline_layout(shared)
         self._pipelines: dict[MaterialState, Any] = {}
 
-    @property
-    def built(self) -> int:
-        """Pipelines made so far (tests check that they are reused)."""
-        return len(self._pipelines)
+    def built(self) -> list[Any]:
+        """The pipelines made so far (tests check that they are reused)."""
+        return list(self._pipelines.values())
 
     def get(self, state: MaterialState) -> Any:
         if state not in self._pipelines:

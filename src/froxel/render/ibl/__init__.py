@@ -9,19 +9,13 @@ from froxel.render.ibl.cache import (
     load_or_compute_dfg_lut,
 )
 from froxel.render.ibl.maps import GpuEnvironment, environment_uniforms, read_cube
-from froxel.render.ibl.precompute import (
-    IblPrecompute,
-    IblSettings,
-    benchmark_precompute,
-    synthetic_equirect,
-)
+from froxel.render.ibl.precompute import IblPrecompute, IblSettings, synthetic_equirect
 
 __all__ = [
     "EnvironmentCache",
     "GpuEnvironment",
     "IblPrecompute",
     "IblSettings",
-    "benchmark_precompute",
     "cache_dir",
     "dfg_lut_cache_path",
     "environment_uniforms",
@@ -29,3 +23,21 @@ __all__ = [
     "read_cube",
     "synthetic_equirect",
 ]
+
+
+def __getattr__(name: str) -> object:
+    # froxel.render.ibl.benchmark_precompute was documented before the IBL code became a
+    # package; it now lives in froxel.render (importing it here eagerly would be a circle).
+    if name == "benchmark_precompute":
+        import warnings
+
+        from froxel.render.ibl.benchmark import benchmark_precompute
+
+        warnings.warn(
+            "froxel.render.ibl.benchmark_precompute is deprecated; use "
+            "froxel.render.benchmark_precompute",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return benchmark_precompute
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

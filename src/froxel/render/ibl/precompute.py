@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -33,7 +32,6 @@ from froxel.gpu.timers import GpuTimer
 from froxel.render.frame import FrameContext
 from froxel.render.graph import Pass, RenderGraph, Sizes, Slot, SlotKind
 from froxel.render.ibl.maps import GpuEnvironment
-from froxel.render.passes import dfg_lut
 from froxel.render.passes.cube_mips import CubeMipPass
 from froxel.render.passes.equirect_to_cube import CUBE_FORMAT, EquirectToCubePass
 from froxel.render.passes.irradiance import IrradiancePass, source_level
@@ -42,7 +40,6 @@ from froxel.render.passes.sky import SkyPass, pack_atmosphere
 from froxel.scene.environment import Environment
 
 if TYPE_CHECKING:
-    from froxel.gpu.context import GpuContext
     from froxel.render.shared import SharedResources
 
 # Every shader file the precomputation composes: their text keys the disk cache.
@@ -286,58 +283,6 @@ def fit_equirect(pixels: np.ndarray, shared: SharedResources) -> np.ndarray:
         h, w = out.shape[0] // 2 * 2, out.shape[1] // 2 * 2
         out = out[:h, :w].reshape(h // 2, 2, w // 2, 2, 3).mean(axis=(1, 3))
     return out
-
-
-# --- benchmark ------------------------------------------------------------------------------
-STAGES = ("equirect_to_cube", "cube_mips", "irradiance", "prefilter")
-
-
-def benchmark_precompute(
-    equirect: np.ndarray | str | Path | None = None,
-    *,
-    cube_size: int = 512,
-    irradiance_size: int = 64,
-    prefilter_samples: int = 128,
-    repeats: int = 5,
-    gpu: GpuContext | None = None,
-) -> dict[str, float]:
-    """Median GPU milliseconds per precomputation stage (GPU timestamps) of an equirect map
-    (default: a synthetic 2048x1024 one with a small bright sun) to a ``cube_size`` prefiltered
-    cube with all its mips and an ``irradiance_size`` irradiance cube; plus "total" and the
-    split-sum LUT ("dfg_lut"). Stages: equirect_to_cube, cube_mips, irradiance, prefilter
-    (the per-level nodes of a stage summed)."""
-    from froxel.gpu.context import get_context
-    from froxel.render.shared import DFG_LUT_SIZE, shared_resources
-
-    ctx = gpu or get_context()
-    if not ctx.has_timestamps:
-        raise RuntimeError(f"{ctx.name} has no timestamp queries; cannot time the GPU")
-    shared = shared_resources(ctx)
-    if equirect is None:
-        environment = Environment.from_image(synthetic_equirect(1024), name="synthetic 2k")
-    elif isinstance(equirect, np.ndarray):
-        environment = Environment.from_image(equirect, name="benchmark")
-    else:
-        environment = Environment.from_file(equirect)
-    settings = IblSettings(
-        cube_size=cube_size, irradiance_size=irradiance_size, prefilter_samples=prefilter_samples
-    )
-    precompute = IblPrecompute(shared)
-    timer = GpuTimer(ctx.device)
-    runs: list[dict[str, float]] = []
-    for _ in range(repeats + 1):  # the first run warms pipelines and caches up
-        job = precompute.job(environment, settings)
-        timer.begin_frame()
-        precompute.run(job, timer)
-        per_node = timer.read()
-        job.graph.release()
-        times = {s: sum(v for k, v in per_node.items() if k.split("/")[0] == s) for s in STAGES}
-        times["total"] = sum(times.values())
-        timer.begin_frame()
-        dfg_lut.compute_dfg_lut(shared, DFG_LUT_SIZE, timer=timer)
-        times["dfg_lut"] = timer.read().get("dfg_lut", 0.0)
-        runs.append(times)
-    return {k: float(np.median([r[k] for r in runs[1:]])) for k in runs[0]}
 
 
 def synthetic_equirect(height: int) -> np.ndarray:

@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from froxel.gpu.shaders import Source
 from froxel.render.compute import ComputeKernel
 from froxel.render.graph import Extent, Pass, PassOptions, Resources, Slot, SlotKind
 from froxel.render.passes.cluster_bounds import ClusterOptions
@@ -58,6 +59,8 @@ class LightCullPass(Pass):
     )
     Options = LightCullOptions
     options: LightCullOptions
+    # The light-list kernels (a variant under study may swap in its own source).
+    LIST_SOURCE: Source = "light_lists.wgsl"
 
     def __init__(self, options: LightCullOptions | dict | None = None) -> None:
         super().__init__(options)
@@ -75,7 +78,7 @@ class LightCullPass(Pass):
         )
 
     def setup(self, shared: SharedResources) -> None:
-        lists = [*GRID_LIBRARY, "light_lists.wgsl"]
+        lists = [*GRID_LIBRARY, self.LIST_SOURCE]
         self.count = ComputeKernel(
             shared, self, "light cull (count)", lists, "cs_light_cull", {"WRITE_LISTS": False}
         )

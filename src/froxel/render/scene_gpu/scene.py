@@ -83,7 +83,7 @@ class GpuScene:
         self.material_buffer = create_buffer(
             self.shared.device,
             "materials",
-            BufferUsage.STORAGE,
+            BufferUsage.STORAGE | BufferUsage.COPY_SRC,
             data=np.concatenate(
                 [
                     pack_material(m, lambda n, r: self.textures.location[request(n, r)])[None]
