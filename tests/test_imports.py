@@ -121,3 +121,19 @@ def test_layers() -> None:
             # The app uses the renderer's public modules, never a pass or the GPU scene.
             private = ("froxel.render.passes", "froxel.render.scene_gpu", "froxel.render.graph")
             assert not any(d.startswith(private) for d in graph[name]), (name, graph[name])
+
+
+def test_architecture_doc_names_real_files() -> None:
+    """Every file docs/architecture.md points to exists (so the map cannot drift)."""
+    import re
+
+    root = SRC.parent
+    text = (root / "docs" / "architecture.md").read_text()
+    names = set(re.findall(r"`([\w/]+\.(?:py|wgsl|png))`", text))
+    names |= set(re.findall(r"`((?:render|gpu|scene|app|shaders)/[\w/]*)`", text))
+    assert len(names) > 20
+    for name in names:
+        candidates = [root / name, PACKAGE / name, root / "docs" / name, PACKAGE / "shaders" / name]
+        candidates += [PACKAGE / "render" / name, PACKAGE / "render" / "scene_gpu" / name]
+        candidates += [PACKAGE / "render" / "ibl" / name, PACKAGE / "gpu" / name]
+        assert any(c.exists() for c in candidates), name
