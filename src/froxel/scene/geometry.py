@@ -2,30 +2,52 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
-from froxel.scene.types import Primitive
+from froxel.scene.types import MorphTarget, Primitive
+
+
+def take_vertices(prim: Primitive, vertices: np.ndarray, indices: np.ndarray) -> Primitive:
+    """A copy of ``prim`` whose vertex k is ``prim``'s vertex ``vertices[k]`` (every per-vertex
+    array, skin sets and morph targets included), with triangle list ``indices``."""
+
+    def take(a: np.ndarray | None) -> np.ndarray | None:
+        return None if a is None else a[vertices]
+
+    return dataclasses.replace(
+        prim,
+        positions=prim.positions[vertices],
+        indices=np.asarray(indices, np.uint32),
+        normals=take(prim.normals),
+        tangents=take(prim.tangents),
+        texcoords=[t[vertices] for t in prim.texcoords],
+        colors=take(prim.colors),
+        joints=[j[vertices] for j in prim.joints],
+        joint_weights=[w[vertices] for w in prim.joint_weights],
+        targets=[
+            MorphTarget(take(t.positions), take(t.normals), take(t.tangents)) for t in prim.targets
+        ],
+        variant_materials=dict(prim.variant_materials),
+    )
 
 
 def flat_normals(prim: Primitive) -> Primitive:
     """glTF 3.7.2.1: without NORMAL, a client must use flat normals. Vertices are un-indexed so
-    each triangle gets its own; degenerate triangles get +Z rather than NaN."""
+    each triangle gets its own; degenerate triangles get +Z rather than NaN. Morph targets
+    keep no normal displacements (the flat normals are not the morphed shape's)."""
     idx = prim.indices.astype(np.int64)
     p = prim.positions[idx].astype(np.float64)
     tri = p.reshape(-1, 3, 3)
     n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
     length = np.linalg.norm(n, axis=1, keepdims=True)
     n = np.where(length > 1e-30, n / np.maximum(length, 1e-30), np.array([0.0, 0.0, 1.0]))
-    normals = np.repeat(n, 3, axis=0).astype(np.float32)
-    return Primitive(
-        positions=prim.positions[idx],
-        indices=np.arange(idx.size, dtype=np.uint32),
-        normals=normals,
-        tangents=None if prim.tangents is None else prim.tangents[idx],
-        texcoords=[t[idx] for t in prim.texcoords],
-        colors=None if prim.colors is None else prim.colors[idx],
-        material=prim.material,
-    )
+    out = take_vertices(prim, idx, np.arange(idx.size, dtype=np.uint32))
+    out.normals = np.repeat(n, 3, axis=0).astype(np.float32)
+    for target in out.targets:
+        target.normals = None
+    return out
 
 
 def generate_tangents(

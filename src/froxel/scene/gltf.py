@@ -36,10 +36,27 @@ import numpy as np
 
 from froxel.errors import AssetError, AssetWarning, UnsupportedError
 from froxel.scene.geometry import flat_normals, generate_tangents
+from froxel.scene.gltf_animation import (
+    check_mesh_targets,
+    check_skinned_nodes,
+    read_animations,
+    read_node_weights,
+    read_skin_sets,
+    read_skins,
+    read_targets,
+)
+from froxel.scene.gltf_materials import (
+    MATERIAL_EXTENSIONS,
+    read_material_extensions,
+    read_variant_mappings,
+    read_variants,
+    warn_unrendered,
+)
 from froxel.scene.images import decode_image
 from froxel.scene.limits import DEFAULT_LIMITS, Limits
 from froxel.scene.transforms import trs
 from froxel.scene.types import (
+    TRS,
     AlphaMode,
     Camera,
     Image,
@@ -62,6 +79,7 @@ SUPPORTED_EXTENSIONS = frozenset(
         "KHR_mesh_quantization",
         "KHR_texture_transform",
     }
+    | MATERIAL_EXTENSIONS
 )
 
 GLB_MAGIC = b"glTF"
@@ -944,6 +962,7 @@ class MaterialReader:
         m.alpha_mode = AlphaMode(node.choice("alphaMode", [a.value for a in AlphaMode], "OPAQUE"))
         m.alpha_cutoff = _clamped(node, "alphaCutoff", (0.5,))[0]
         m.double_sided = node.boolean("doubleSided", False)
+        read_material_extensions(node, m, self)
         if m.alpha_mode == AlphaMode.BLEND:
             node.warn(
                 "alphaMode BLEND renders as opaque until froxel has transparency",
@@ -1086,8 +1105,9 @@ class GeometryBudget:
     vertices: int = 0
     indices: int = 0
 
-    def add(self, node: JsonNode, vertices: int, indices: int) -> None:
-        self.primitives += 1
+    def add(self, node: JsonNode, vertices: int, indices: int, primitives: int = 1) -> None:
+        """Counts a primitive (``primitives`` 0: only more vertices, e.g. morph targets)."""
+        self.primitives += primitives
         self.vertices += vertices
         self.indices += indices
         for total, limit, name in (
@@ -1104,11 +1124,16 @@ class MeshReader:
     tangents generated where glTF says a client must, non-finite attributes repaired."""
 
     def __init__(
-        self, ctx: LoadContext, accessors: AccessorReader, materials: list[Material]
+        self,
+        ctx: LoadContext,
+        accessors: AccessorReader,
+        materials: list[Material],
+        variants: int = 0,
     ) -> None:
         self.ctx = ctx
         self.accessors = accessors
         self.materials = materials
+        self.variants = variants
         self.budget = GeometryBudget(ctx.limits)
 
     def mesh(self, node: JsonNode) -> Mesh:
@@ -1117,10 +1142,9 @@ class MeshReader:
         )
         if not primitives:
             raise node.error("a mesh needs at least one primitive", "primitives")
-        if node.has("weights") or any(p.has("targets") for p in primitives):
-            node.warn("morph targets are not supported; the base shape is drawn", once="morph")
         out = [p for p in (self.primitive(p) for p in primitives) if p is not None]
-        return Mesh(out, name=node.string("name", ""))
+        weights = check_mesh_targets(node, out)
+        return Mesh(out, name=node.string("name", ""), weights=weights)
 
     def _attribute(self, attributes: JsonNode, name: str) -> int | None:
         return attributes.index(name, len(self.accessors.accessors), "accessors")
@@ -1198,6 +1222,11 @@ class MeshReader:
             if colors.shape[1] == 3:
                 colors = np.concatenate([colors, np.ones((vertex_count, 1), np.float32)], axis=1)
 
+        joints, joint_weights = read_skin_sets(attributes, self.accessors, vertex_attribute)
+        if node.has("targets"):
+            targets = len(node.children("targets", max_items=self.ctx.limits.max_array_items))
+            self.budget.add(node, vertex_count * targets, 0, primitives=0)
+        variant_materials = read_variant_mappings(node, self.variants, len(self.materials))
         prim = Primitive(
             positions=positions,
             indices=indices,
@@ -1206,6 +1235,11 @@ class MeshReader:
             texcoords=[uv for uv in uvs if uv is not None],
             colors=colors,
             material=material_index,
+            joints=joints,
+            joint_weights=joint_weights,
+            targets=read_targets(node, self.accessors, vertex_count),
+            variant_materials=variant_materials,
+            default_material=material_index,
         )
         if prim.normals is None:
             prim = flat_normals(prim)  # glTF 3.7.2.1: flat normals when NORMAL is absent
@@ -1332,10 +1366,17 @@ class NodeReader:
     """Nodes with local matrices, and the checks that make the hierarchy a forest: every index in
     range, at most one parent each, no cycles, depth within the limit (all iterative)."""
 
-    def __init__(self, ctx: LoadContext, nodes: list[JsonNode], counts: dict[str, int]) -> None:
+    def __init__(
+        self,
+        ctx: LoadContext,
+        nodes: list[JsonNode],
+        counts: dict[str, int],
+        meshes: list[Mesh] | None = None,
+    ) -> None:
         self.ctx = ctx
         self.json = nodes
         self.counts = counts
+        self.meshes = meshes or []
 
     def read(self) -> list[Node]:
         # The structure first: a hostile hierarchy fails before any matrix is built.
@@ -1345,13 +1386,16 @@ class NodeReader:
 
     def _node(self, node: JsonNode, children: list[int]) -> Node:
         out = Node(name=node.string("name", ""), matrix=node_matrix(node), children=children)
+        out.trs = node_trs(node)
         out.mesh = node.index("mesh", self.counts["meshes"], "meshes")
         out.camera = node.index("camera", self.counts["cameras"], "cameras")
+        out.skin = node.index("skin", self.counts["skins"], "skins")
+        if out.mesh is not None:
+            prims = self.meshes[out.mesh].primitives if self.meshes else []
+            out.weights = read_node_weights(node, max((len(p.targets) for p in prims), default=0))
         lights = node.extension("KHR_lights_punctual")
         if lights is not None:
             out.light = lights.index("light", self.counts["lights"], "lights", required=True)
-        if node.has("skin"):
-            node.warn("skins are not supported; meshes are drawn in their bind pose", once="skin")
         return out
 
     def _check_forest(self, children: list[list[int]]) -> None:
@@ -1422,6 +1466,16 @@ class NodeReader:
         if len(set(roots)) != len(roots):
             raise scene.error("a node is listed twice", "nodes")
         return roots, scene.string("name", "")
+
+
+def node_trs(node: JsonNode) -> TRS | None:
+    """The node's TRS (None when it has a matrix): what animations change."""
+    if node.has("matrix"):
+        return None
+    t = node.numbers("translation", 3, (0.0, 0.0, 0.0))
+    r = node.numbers("rotation", 4, (0.0, 0.0, 0.0, 1.0))
+    s = node.numbers("scale", 3, (1.0, 1.0, 1.0))
+    return TRS((t[0], t[1], t[2]), (r[0], r[1], r[2], r[3]), (s[0], s[1], s[2]))
 
 
 def node_matrix(node: JsonNode) -> np.ndarray:
@@ -1526,7 +1580,9 @@ def load_gltf(
 
     scene = Scene(source=file, name=file.stem)
     scene.materials = MaterialReader(ctx, root, scene, buffers, views, resolver).read_all()
-    mesh_reader = MeshReader(ctx, accessors, scene.materials)
+    warn_unrendered(root)
+    scene.variants = read_variants(root)
+    mesh_reader = MeshReader(ctx, accessors, scene.materials, len(scene.variants))
     scene.meshes = [
         mesh_reader.mesh(m) for m in root.objects("meshes", max_items=lim.max_array_items)
     ]
@@ -1536,16 +1592,19 @@ def load_gltf(
         scene.lights = [
             read_light(n) for n in light_ext.objects("lights", max_items=lim.max_array_items)
         ]
+    node_json = root.objects("nodes", max_items=lim.max_nodes)
+    scene.skins = read_skins(root, accessors, len(node_json))
     counts = {
         "meshes": len(scene.meshes),
         "cameras": len(scene.cameras),
         "lights": len(scene.lights),
+        "skins": len(scene.skins),
     }
-    reader = NodeReader(ctx, root.objects("nodes", max_items=lim.max_nodes), counts)
+    reader = NodeReader(ctx, node_json, counts, scene.meshes)
     scene.nodes = reader.read()
     scene.roots, scene_name = reader.roots(root, scene.nodes)
     scene.name = scene_name or scene.name
     reader.check_world_matrices(scene)
-    if root.has("animations"):
-        root.warn("animations are not supported; the scene is static", "animations")
+    check_skinned_nodes(node_json, scene)
+    scene.animations = read_animations(root, accessors, node_json, scene)
     return scene

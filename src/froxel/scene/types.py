@@ -6,8 +6,12 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from enum import StrEnum
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from froxel.scene.animation import Animation, Skin
 
 IDENTITY = np.eye(4)
 
@@ -62,6 +66,82 @@ class TextureRef:
     scale: float = 1.0
 
 
+# --- material extensions: pure data, read by scene/gltf_materials.py -----------------------
+# Each texture's channels are the extension's: the comment names the ones it uses. Colour
+# textures (sheen and specular colour) hold sRGB; every other one is linear.
+
+
+@dataclass
+class Specular:
+    """KHR_materials_specular: the dielectric F0 scale (A channel of ``texture``) and its
+    colour (RGB of ``color_texture``)."""
+
+    factor: float = 1.0
+    texture: TextureRef | None = None  # A
+    color_factor: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    color_texture: TextureRef | None = None  # RGB, sRGB
+
+
+@dataclass
+class Clearcoat:
+    """KHR_materials_clearcoat: a GGX layer of IOR 1.5 over the base, with its own normal."""
+
+    factor: float = 0.0
+    texture: TextureRef | None = None  # R
+    roughness_factor: float = 0.0
+    roughness_texture: TextureRef | None = None  # G
+    normal_texture: TextureRef | None = None  # RGB, with scale
+
+
+@dataclass
+class Sheen:
+    """KHR_materials_sheen: a Charlie-distributed retro-reflective layer (cloth, dust)."""
+
+    color_factor: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    color_texture: TextureRef | None = None  # RGB, sRGB
+    roughness_factor: float = 0.0
+    roughness_texture: TextureRef | None = None  # A
+
+
+@dataclass
+class Iridescence:
+    """KHR_materials_iridescence: a thin film (thickness in nanometres) over the base."""
+
+    factor: float = 0.0
+    texture: TextureRef | None = None  # R
+    ior: float = 1.3
+    thickness_minimum: float = 100.0
+    thickness_maximum: float = 400.0
+    thickness_texture: TextureRef | None = None  # G: mix(minimum, maximum, g)
+
+
+@dataclass
+class Anisotropy:
+    """KHR_materials_anisotropy: GGX stretched along a tangent-space direction."""
+
+    strength: float = 0.0
+    rotation: float = 0.0  # radians, counter-clockwise from the tangent
+    texture: TextureRef | None = None  # RG: direction in [-1, 1]^2, B: strength
+
+
+@dataclass
+class Transmission:
+    """KHR_materials_transmission (data only until froxel has transparency)."""
+
+    factor: float = 0.0
+    texture: TextureRef | None = None  # R
+
+
+@dataclass
+class Volume:
+    """KHR_materials_volume (data only until froxel has transparency)."""
+
+    thickness_factor: float = 0.0
+    thickness_texture: TextureRef | None = None  # G
+    attenuation_distance: float = float("inf")
+    attenuation_color: tuple[float, float, float] = (1.0, 1.0, 1.0)
+
+
 @dataclass
 class Material:
     name: str = ""
@@ -78,9 +158,29 @@ class Material:
     alpha_mode: AlphaMode = AlphaMode.OPAQUE
     alpha_cutoff: float = 0.5
     double_sided: bool = False
+    # Extensions; None where the material does not use one.
+    ior: float = 1.5  # KHR_materials_ior (0 is allowed: F0 = 1)
+    specular: Specular | None = None
+    clearcoat: Clearcoat | None = None
+    sheen: Sheen | None = None
+    iridescence: Iridescence | None = None
+    anisotropy: Anisotropy | None = None
+    transmission: Transmission | None = None
+    volume: Volume | None = None
+    dispersion: float = 0.0  # KHR_materials_dispersion: Abbe-number form, 0 = none
+    unlit: bool = False  # KHR_materials_unlit
 
 
 DEFAULT_MATERIAL = Material(name="default")
+
+
+@dataclass
+class MorphTarget:
+    """One morph target of a primitive: per-vertex displacements (N, 3) float32, or None."""
+
+    positions: np.ndarray | None = None
+    normals: np.ndarray | None = None
+    tangents: np.ndarray | None = None  # xyz only: glTF morphs no handedness
 
 
 @dataclass
@@ -94,6 +194,15 @@ class Primitive:
     texcoords: list[np.ndarray] = field(default_factory=list)  # each (N, 2) float32
     colors: np.ndarray | None = None  # (N, 4) float32 linear
     material: int | None = None
+    # Skinning: JOINTS_n (N, 4) uint16 indices into the skin's joints, WEIGHTS_n (N, 4) float32;
+    # one entry per set (4 influences each, 8 with JOINTS_1/WEIGHTS_1).
+    joints: list[np.ndarray] = field(default_factory=list)
+    joint_weights: list[np.ndarray] = field(default_factory=list)
+    targets: list[MorphTarget] = field(default_factory=list)
+    # KHR_materials_variants: variant index -> material; ``material`` is the one in use, and
+    # ``default_material`` the one without a variant selected.
+    variant_materials: dict[int, int] = field(default_factory=dict)
+    default_material: int | None = None
 
     @property
     def vertex_count(self) -> int:
@@ -108,6 +217,7 @@ class Primitive:
 class Mesh:
     primitives: list[Primitive]
     name: str = ""
+    weights: np.ndarray | None = None  # default morph weights, one per target
 
 
 @dataclass
@@ -148,6 +258,20 @@ class Node:
     mesh: int | None = None
     camera: int | None = None
     light: int | None = None
+    # The TRS the matrix was made of (None for a node given by ``matrix``); animations change
+    # its parts and rebuild ``matrix``.
+    trs: TRS | None = None
+    skin: int | None = None
+    weights: np.ndarray | None = None  # morph weights of this node's mesh (None: the mesh's)
+
+
+@dataclass
+class TRS:
+    """A node's translation, rotation (unit quaternion x, y, z, w) and scale."""
+
+    translation: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    rotation: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
+    scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
 
 
 @dataclass
@@ -186,6 +310,41 @@ class Scene:
     version: int = 0
     # Optional procedural animation: sets node transforms for a time in seconds.
     animate: Callable[[float], None] | None = None
+    # glTF animations and skins (froxel.scene.animation), KHR_materials_variants names.
+    animations: list[Animation] = field(default_factory=list)
+    skins: list[Skin] = field(default_factory=list)
+    variants: list[str] = field(default_factory=list)
+    active_variant: str | None = None
+    # Changes whenever node matrices or morph weights change (set_time), so a renderer knows
+    # to re-read transforms (GpuScene.update_transforms) without a full upload.
+    transforms_version: int = 0
+
+    def set_time(self, t: float, animation: int = 0) -> None:
+        """Pose the scene at time ``t`` (seconds) of glTF animation ``animation``: node TRS and
+        morph weights as the animation's channels give them (froxel.scene.animation)."""
+        from froxel.scene.animation import apply_animation
+
+        if not 0 <= animation < len(self.animations):
+            raise ValueError(
+                f"the scene has {len(self.animations)} animation(s); {animation} is not one"
+            )
+        apply_animation(self, self.animations[animation], t)
+        self.transforms_version += 1
+
+    def select_variant(self, name: str | None) -> None:
+        """Switch every primitive to its KHR_materials_variants material for ``name`` (None:
+        the default materials). Bumps ``version``: draws keep their material per upload."""
+        if name is not None and name not in self.variants:
+            known = ", ".join(repr(v) for v in self.variants) or "none"
+            raise ValueError(f"no material variant {name!r} (the scene has: {known})")
+        index = None if name is None else self.variants.index(name)
+        for mesh in self.meshes:
+            for prim in mesh.primitives:
+                if prim.variant_materials:
+                    chosen = None if index is None else prim.variant_materials.get(index)
+                    prim.material = prim.default_material if chosen is None else chosen
+        self.active_variant = name
+        self.version += 1
 
     def add_node(self, node: Node, *, root: bool = True) -> int:
         self.nodes.append(node)
