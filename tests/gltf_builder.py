@@ -264,6 +264,32 @@ class GltfBuilder:
         items.append(fields)
         return len(items) - 1
 
+    # --- animation -----------------------------------------------------------------------
+    def skin(self, joints: list[int], inverse_bind_matrices: Any = None, **fields: Any) -> int:
+        """A skin; ``inverse_bind_matrices`` (J, 4, 4) row-major, written column-major."""
+        item: dict[str, Any] = {"joints": joints} | fields
+        if inverse_bind_matrices is not None:
+            m = np.asarray(inverse_bind_matrices, np.float32).transpose(0, 2, 1).reshape(-1, 16)
+            item["inverseBindMatrices"] = self.accessor(m, type="MAT4")
+        return self.add("skins", item)
+
+    def animation(self, *channels: tuple[int, str, Any, Any, str], name: str = "") -> int:
+        """An animation of (node, path, times, values, interpolation) channels, one sampler
+        each; ``values`` (K, C) or, for CUBICSPLINE, (3K, C) tangent/value/tangent triples."""
+        samplers, items = [], []
+        for node, path, times, values, interpolation in channels:
+            sampler = {
+                "input": self.accessor(np.asarray(times, np.float32), min_max=True),
+                "output": self.accessor(np.asarray(values, np.float32)),
+                "interpolation": interpolation,
+            }
+            samplers.append(sampler)
+            items.append({"sampler": len(samplers) - 1, "target": {"node": node, "path": path}})
+        anim: dict[str, Any] = {"samplers": samplers, "channels": items}
+        if name:
+            anim["name"] = name
+        return self.add("animations", anim)
+
     # --- output ------------------------------------------------------------------------------
     def document(self, buffer_uri: str | None) -> dict[str, Any]:
         """The JSON with the buffer declared (``buffer_uri`` None: the GLB BIN chunk)."""
