@@ -114,7 +114,42 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
         metavar="TILE,SLICES",
         help="froxel grid of clustered techniques: tile size in pixels, depth slices (32,32)",
     )
+    p.add_argument(
+        "--time",
+        type=float,
+        default=None,
+        metavar="T",
+        help="pose the scene at T seconds of its glTF animation (see --animation)",
+    )
+    p.add_argument(
+        "--animation",
+        type=int,
+        default=None,
+        metavar="N",
+        help="which glTF animation --time (or the viewer's player) uses (default 0)",
+    )
+    p.add_argument(
+        "--variant",
+        default=None,
+        metavar="NAME",
+        help="the KHR_materials_variants material variant to draw",
+    )
     p.add_argument("--debug", action="store_true", help="show Python tracebacks")
+
+
+def pose_scene(
+    scene: object, time: float | None, animation: int | None, variant: str | None
+) -> None:
+    """--variant, --time and --animation applied to a loaded scene (ValueError: exit 2)."""
+    from froxel.scene.types import Scene
+
+    assert isinstance(scene, Scene)
+    if variant is not None:
+        scene.select_variant(variant)
+    if time is not None or animation is not None:
+        if not scene.animations:
+            raise ValueError(f"{scene.name or 'the scene'} has no animations (--time, --animation)")
+        scene.set_time(time or 0.0, animation or 0)
 
 
 def load_scene(spec: str, lights: int | None = None, allow_paths: Sequence[str] = ()) -> object:
@@ -158,6 +193,7 @@ def cmd_render(args: argparse.Namespace) -> int:
 
     scene = load_scene(args.scene, args.lights, args.allow_path)
     assert isinstance(scene, Scene)
+    pose_scene(scene, args.time, args.animation, args.variant)
     renderer = _renderer(args)
     assert isinstance(renderer, Renderer)
     want_aovs = args.aov_dir is not None
@@ -207,6 +243,9 @@ def cmd_view(args: argparse.Namespace) -> int:
         frames=args.frames,
         screenshot=None if args.screenshot is None else Path(args.screenshot),
         hdr_screenshot=args.hdr_screenshot,
+        animation=args.animation or 0,
+        time=args.time or 0.0,
+        variant=args.variant,
     )
     return run_window(
         args.scene,

@@ -193,6 +193,53 @@ class LightRig:
             self.scene.nodes[index].matrix = local.copy()
 
 
+class AnimationPlayer:
+    """Plays, pauses and scrubs the scene's glTF animations (``Scene.set_time``).
+
+    While playing, time advances with the frame clock and loops over the animation's duration.
+    ``sync`` re-reads node transforms into the uploaded scene when they changed (a pose change
+    never re-uploads geometry).
+    """
+
+    def __init__(self, scene: Scene, animation: int = 0, time_s: float = 0.0) -> None:
+        self.scene = scene
+        self.index = animation if scene.animations else 0
+        self.time = time_s
+        self.playing = False
+        self.speed = 1.0
+        self._synced = scene.transforms_version
+        if scene.animations:
+            scene.set_time(self.time, self.index)
+
+    @property
+    def duration(self) -> float:
+        if not self.scene.animations:
+            return 0.0
+        return self.scene.animations[self.index].duration
+
+    def toggle(self) -> None:
+        self.playing = not self.playing and bool(self.scene.animations)
+
+    def select(self, index: int) -> None:
+        self.index = index
+        self.seek(0.0)
+
+    def seek(self, time_s: float) -> None:
+        """Pose the scene at ``time_s`` (clamped to the animation's span)."""
+        self.time = min(max(time_s, 0.0), self.duration)
+        if self.scene.animations:
+            self.scene.set_time(self.time, self.index)
+
+    def advance(self, dt: float) -> None:
+        if self.playing and self.duration > 0.0:
+            self.seek((self.time + dt * self.speed) % self.duration)
+
+    def sync(self, renderer: Renderer) -> None:
+        if self.scene.transforms_version != self._synced:
+            renderer.gpu_scene(self.scene).update_transforms()
+            self._synced = self.scene.transforms_version
+
+
 class FrameStats:
     """Frame intervals for the graph and smoothed per-pass GPU times for the table."""
 
@@ -227,6 +274,10 @@ class ViewerOptions:
     screenshot: Path | None = None  # written after the last frame (--frames) and by F12 / P
     hdr_screenshot: bool = False  # with every screenshot, linear radiance as <name>.npy
     overlay: bool = True
+    animation: int = 0  # the glTF animation the player starts on
+    time: float = 0.0  # and its time in seconds
+    play: bool = False  # play from the start
+    variant: str | None = None  # the KHR_materials_variants variant to show first
 
 
 # Settings that some Renderer builds have; the overlay shows each one the renderer has.
@@ -283,16 +334,35 @@ class Viewer:
         self._screenshot_wanted: Path | None = None
         self._start = self._time = time.perf_counter()
         self.scene = scene
-        self._start_scene(scene, self.options.camera)
+        o = self.options
+        if o.variant is not None:
+            try:
+                scene.select_variant(o.variant)
+            except ValueError as exc:
+                self.show_error(str(exc))
+        self._start_scene(scene, o.camera, o.animation, o.time, o.play)
         self.overlay = Overlay(self) if self.options.overlay else None
         canvas.add_event_handler(self._on_event, "pointer_down", "pointer_move", "pointer_up")
         canvas.add_event_handler(self._on_event, "wheel", "key_down", "key_up")
         canvas.request_draw(self.draw_frame)
 
     # --- scene and camera ------------------------------------------------------------------
-    def _start_scene(self, scene: Scene, camera: int | None) -> None:
+    def _start_scene(
+        self,
+        scene: Scene,
+        camera: int | None,
+        animation: int = 0,
+        time_s: float = 0.0,
+        play: bool = False,
+    ) -> None:
         self.scene = scene
         self.lights = LightRig(scene)
+        try:
+            self.player = AnimationPlayer(scene, animation, time_s)
+        except ValueError as exc:
+            self.show_error(str(exc))
+            self.player = AnimationPlayer(scene)
+        self.player.playing = play and bool(scene.animations)
         views = scene.camera_views()
         if camera is not None and not 0 <= camera < len(views):
             self.show_error(f"scene has {len(views)} camera(s); camera {camera} is not one")
@@ -384,6 +454,8 @@ class Viewer:
                 self._screenshot_wanted = self.options.screenshot or default_screenshot_path()
             elif key.lower() == "f":
                 self.frame_all()
+            elif key == " ":
+                self.player.toggle()
             elif key == "Tab":
                 self.input.set_mode("orbit" if self.input.mode == "fly" else "fly")
             elif key.isdigit() and key != "0":
@@ -400,6 +472,8 @@ class Viewer:
         self.input.viewport = (w, h)
         self.input.update(dt)
         self.lights.advance(dt)
+        self.player.advance(dt)
+        self.player.sync(self.renderer)
         drawn, image = self._render(now - self._start)
         surface = self.context.get_current_texture()
         device = self.gpu.device
@@ -521,7 +595,9 @@ class Overlay:
                 self._shading()
             if imgui.collapsing_header("Debug view"):
                 self._debug_view()
-            imgui.text_disabled("H overlay  P/F12 screenshot  F frame all  Tab fly  Esc quit")
+            imgui.text_disabled(
+                "H overlay  P/F12 screenshot  F frame all  Tab fly  Space play  Esc quit"
+            )
         imgui.end()
 
     def _performance(self) -> None:
@@ -573,6 +649,30 @@ class Overlay:
             _, rig.count = imgui.slider_int("lights", rig.count, 0, rig.total)
         if rig.total:
             _, rig.animate = imgui.checkbox("animate lights", rig.animate)
+        self._animation()
+
+    def _animation(self) -> None:
+        imgui, player, scene = self.imgui, self.viewer.player, self.viewer.scene
+        if scene.variants:
+            names = ["default", *scene.variants]
+            current = 0 if scene.active_variant is None else names.index(scene.active_variant)
+            changed, index = imgui.combo("variant", current, names)
+            if changed:
+                scene.select_variant(None if index == 0 else names[index])
+        animations = self.viewer.scene.animations
+        if not animations:
+            return
+        names = [a.name or f"animation {i}" for i, a in enumerate(animations)]
+        changed, index = imgui.combo("animation", player.index, names)
+        if changed:
+            player.select(index)
+        if imgui.button("pause" if player.playing else "play"):
+            player.toggle()
+        imgui.same_line()
+        changed, t = imgui.slider_float("time (s)", player.time, 0.0, player.duration, "%.2f")
+        if changed:
+            player.playing = False
+            player.seek(t)
 
     def _shading(self) -> None:
         imgui, v = self.imgui, self.viewer
