@@ -579,13 +579,13 @@ def test_default_scene_selection(tmp_path):
 
 def test_required_extension_unsupported(tmp_path):
     b = quad_scene()
-    b.use_extension("KHR_draco_mesh_compression", required=True)
-    b.use_extension("EXT_meshopt_compression", required=True)
+    b.use_extension("KHR_animation_pointer", required=True)
+    b.use_extension("EXT_lights_image_based", required=True)
     b.use_extension("KHR_texture_transform", required=True)
     with pytest.raises(UnsupportedError) as err:
         load_gltf(b.write_gltf(tmp_path / "r.gltf"))
     text = str(err.value)
-    assert "KHR_draco_mesh_compression" in text and "EXT_meshopt_compression" in text
+    assert "KHR_animation_pointer" in text and "EXT_lights_image_based" in text
     assert "KHR_texture_transform" not in text and err.value.pointer == "/extensionsRequired"
     assert err.value.path == str(tmp_path / "r.gltf")
 

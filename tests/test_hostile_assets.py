@@ -894,7 +894,7 @@ CASES["light_index_is_a_string"] = Hostile(
     _with_light({"type": "point"}, node_light="0"), "/nodes/1/extensions/KHR_lights_punctual/light"
 )
 CASES["required_extension_unsupported"] = Hostile(
-    setter("extensionsRequired", ["KHR_draco_mesh_compression"]),
+    setter("extensionsRequired", ["KHR_animation_pointer"]),
     "/extensionsRequired",
     error=UnsupportedError,
 )

@@ -46,6 +46,17 @@ from froxel.scene.gltf_animation import (
     read_skins,
     read_targets,
 )
+from froxel.scene.gltf_compressed import (
+    COMPRESSION_EXTENSIONS,
+    DRACO,
+    DracoPrimitive,
+    check_libraries,
+    expand_instancing,
+    is_meshopt_fallback,
+    meshopt_decode,
+    meshopt_view,
+    texture_source,
+)
 from froxel.scene.gltf_materials import (
     MATERIAL_EXTENSIONS,
     read_material_extensions,
@@ -53,7 +64,7 @@ from froxel.scene.gltf_materials import (
     read_variants,
     warn_unrendered,
 )
-from froxel.scene.images import decode_image
+from froxel.scene.images import MIME_TYPES, decode_image
 from froxel.scene.limits import DEFAULT_LIMITS, Limits
 from froxel.scene.transforms import trs
 from froxel.scene.types import (
@@ -81,6 +92,7 @@ SUPPORTED_EXTENSIONS = frozenset(
         "KHR_texture_transform",
     }
     | MATERIAL_EXTENSIONS
+    | COMPRESSION_EXTENSIONS
 )
 
 GLB_MAGIC = b"glTF"
@@ -139,6 +151,8 @@ class LoadContext:
     path: Path
     limits: Limits
     _warned_once: set[str] = field(default_factory=set)
+    # Compression extensions this load decodes (froxel.scene.gltf_compressed).
+    decoders: set[str] = field(default_factory=set)
 
     def error(
         self, message: str, pointer: str | None = None, offset: int | None = None
@@ -591,12 +605,14 @@ class UriResolver:
 
 @dataclass(frozen=True)
 class ViewSpan:
-    """A validated bufferView: ``length`` bytes at ``offset`` in ``buffer``."""
+    """A validated bufferView: ``length`` bytes at ``offset`` in ``buffer``; ``meshopt`` is
+    its EXT_meshopt_compression object when its bytes come from decoding that instead."""
 
     buffer: int
     offset: int
     length: int
     stride: int | None
+    meshopt: JsonNode | None = field(default=None, compare=False)
 
 
 class BufferStore:
@@ -615,6 +631,7 @@ class BufferStore:
         self.glb_bin = glb_bin
         self.resolver = resolver
         self._data: dict[int, memoryview] = {}
+        self._decoded: dict[str, memoryview] = {}  # meshopt views, by JSON pointer
         self.lengths: list[int] = []
         total = 0
         for i, b in enumerate(buffers):
@@ -634,6 +651,8 @@ class BufferStore:
                 )
             if b.has("uri"):
                 b.string("uri")
+            elif is_meshopt_fallback(b):
+                pass  # EXT_meshopt_compression: declared, never read
             elif i != 0 or glb_bin is None:
                 raise b.error("buffer has no uri (only a .glb's first buffer may omit it)")
             self.lengths.append(length)
@@ -653,9 +672,14 @@ class BufferStore:
         stride = view.maybe_integer("byteStride", lo=4, hi=252)
         if stride is not None and stride % 4:
             raise view.error(f"byteStride {stride} is not a multiple of 4", "byteStride")
-        return ViewSpan(buffer, offset, length, stride)
+        return ViewSpan(buffer, offset, length, stride, meshopt_view(view, self.ctx.decoders))
 
     def view_bytes(self, span: ViewSpan) -> memoryview:
+        if span.meshopt is not None:
+            key = span.meshopt.pointer
+            if key not in self._decoded:
+                self._decoded[key] = meshopt_decode(span.meshopt, span, self)
+            return self._decoded[key]
         return self.get(span.buffer)[span.offset : span.offset + span.length]
 
     def get(self, index: int) -> memoryview:
@@ -665,6 +689,8 @@ class BufferStore:
 
     def _load(self, index: int) -> memoryview:
         node, length = self.nodes[index], self.lengths[index]
+        if not node.has("uri") and is_meshopt_fallback(node):
+            raise node.error("this EXT_meshopt_compression fallback buffer holds no data")
         if node.has("uri"):
             uri = node.string("uri")
             data = memoryview(self.resolver.read(uri, node.at("uri"), length, prefix=True))
@@ -1003,9 +1029,9 @@ class MaterialReader:
     def texture(self, index: int) -> int:
         if index not in self._texture_index:
             node = self.textures[index]
-            source = node.index("source", len(self.images), "images")
+            source = texture_source(node, len(self.images), self.ctx.decoders)
             if source is None:
-                raise node.error("texture has no source image froxel can use (PNG or JPEG)")
+                raise node.error("texture has no source image froxel can use")
             sampler_index = node.index("sampler", len(self.samplers), "samplers")
             sampler = (
                 Sampler() if sampler_index is None else self.sampler(self.samplers[sampler_index])
@@ -1060,7 +1086,7 @@ class MaterialReader:
             )
         view_index = node.index("bufferView", len(self.views), "bufferViews")
         assert view_index is not None
-        node.choice("mimeType", ("image/png", "image/jpeg"))
+        node.choice("mimeType", MIME_TYPES)
         return self.buffers.view_bytes(self.buffers.span(self.views[view_index]))
 
 
@@ -1147,6 +1173,15 @@ class MeshReader:
         weights = check_mesh_targets(node, out)
         return Mesh(out, name=node.string("name", ""), weights=weights)
 
+    def _draco(self, node: JsonNode, attributes: JsonNode) -> DracoPrimitive | None:
+        ext = node.extension(DRACO)
+        if ext is None or DRACO not in self.ctx.decoders:
+            return None
+        if not node.has("indices"):
+            raise node.error("a Draco-compressed primitive needs an indices accessor")
+        a = self.accessors
+        return DracoPrimitive(ext, attributes, a, a.buffers, a.views)
+
     def _attribute(self, attributes: JsonNode, name: str) -> int | None:
         return attributes.index(name, len(self.accessors.accessors), "accessors")
 
@@ -1171,8 +1206,12 @@ class MeshReader:
         )
         triangle_indices = index_count if mode == MODE_TRIANGLES else 3 * max(index_count - 2, 0)
         self.budget.add(node, vertex_count, triangle_indices)
+        draco = self._draco(node, attributes)
 
-        positions = self.accessors.floats(pos_index, ("VEC3",))
+        if draco is not None and draco.has("POSITION"):
+            positions = draco.attribute("POSITION", pos_index, ("VEC3",))
+        else:
+            positions = self.accessors.floats(pos_index, ("VEC3",))
         if not np.all(np.isfinite(positions)):
             raise self.ctx.error(
                 f"POSITION ({attributes.at('POSITION')}) has NaN or infinite values",
@@ -1180,6 +1219,8 @@ class MeshReader:
             )
         if index_accessor is None:
             indices = np.arange(vertex_count, dtype=np.uint32)
+        elif draco is not None:
+            indices = draco.indices(index_count)
         else:
             indices = self.accessors.indices(index_accessor)
             if indices.size and int(indices.max()) >= vertex_count:
@@ -1206,6 +1247,8 @@ class MeshReader:
                 raise attributes.error(
                     f"{name} has {count} elements but POSITION has {vertex_count}", name
                 )
+            if draco is not None and draco.has(name):
+                return draco.attribute(name, index, tuple(types))
             return self.accessors.floats(index, types)
 
         normals = vertex_attribute("NORMAL", ("VEC3",))
@@ -1519,8 +1562,9 @@ def _check_asset(root: JsonNode) -> None:
             )
 
 
-def _check_extensions(root: JsonNode) -> None:
-    """Required extensions froxel lacks are an error; optional ones a warning each."""
+def _check_extensions(root: JsonNode) -> set[str]:
+    """Required extensions froxel lacks are an error; optional ones a warning each. Returns
+    the compression extensions this load decodes."""
     limit = root.ctx.limits.max_array_items
     required = root.strings("extensionsRequired", limit)
     missing = sorted(set(required) - SUPPORTED_EXTENSIONS)
@@ -1531,13 +1575,15 @@ def _check_extensions(root: JsonNode) -> None:
             "/extensionsRequired",
         )
     seen: set[str] = set()
-    for i, name in enumerate(root.strings("extensionsUsed", limit)):
+    used = root.strings("extensionsUsed", limit)
+    for i, name in enumerate(used):
         if name not in SUPPORTED_EXTENSIONS and name not in seen:
             seen.add(name)
             root.ctx.warn(
                 f"optional extension {name} is not supported and is ignored",
                 f"/extensionsUsed/{i}",
             )
+    return check_libraries(root, required, used)
 
 
 def load_gltf(
@@ -1567,7 +1613,7 @@ def load_gltf(
     json_bytes, glb_bin, json_offset = _read_container(ctx, data)
     root = _parse_json(ctx, json_bytes, json_offset)
     _check_asset(root)
-    _check_extensions(root)
+    ctx.decoders = _check_extensions(root)
 
     lim = ctx.limits
     resolver = UriResolver(ctx, file.resolve().parent, allow_paths)
@@ -1605,6 +1651,8 @@ def load_gltf(
     scene.nodes = reader.read()
     scene.roots, scene_name = reader.roots(root, scene.nodes)
     scene.name = scene_name or scene.name
+    if "EXT_mesh_gpu_instancing" in ctx.decoders:
+        expand_instancing(node_json, scene, accessors, lim.max_nodes)
     reader.check_world_matrices(scene)
     check_skinned_nodes(node_json, scene)
     scene.animations = read_animations(root, accessors, node_json, scene)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import io
 import warnings
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -19,16 +20,21 @@ from froxel.scene.limits import DEFAULT_LIMITS, Limits
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 JPEG_SIGNATURE = b"\xff\xd8\xff"
-MIME_TYPES = {"image/png": "PNG", "image/jpeg": "JPEG"}
+KTX2_SIGNATURE = b"\xabKTX 20\xbb\r\n\x1a\n"
+MIME_TYPES = {"image/png": "PNG", "image/jpeg": "JPEG", "image/webp": "WEBP", "image/ktx2": "KTX2"}
 
 
 def sniff_format(data: bytes | memoryview) -> str | None:
-    """``"PNG"`` or ``"JPEG"`` from the file's signature, else None."""
-    head = bytes(data[:8])
+    """``"PNG"``, ``"JPEG"``, ``"WEBP"`` or ``"KTX2"`` from the file's signature, else None."""
+    head = bytes(data[:12])
     if head.startswith(PNG_SIGNATURE):
         return "PNG"
     if head.startswith(JPEG_SIGNATURE):
         return "JPEG"
+    if head[:4] == b"RIFF" and head[8:12] == b"WEBP":
+        return "WEBP"
+    if head.startswith(KTX2_SIGNATURE):
+        return "KTX2"
     return None
 
 
@@ -40,32 +46,21 @@ def decode_image(
     path: str | Path | None = None,
     pointer: str | None = None,
 ) -> np.ndarray:
-    """Decodes a PNG or JPEG to (H, W, 4) uint8 RGBA, row 0 at the top.
+    """Decodes a PNG, JPEG, WebP (Pillow) or KTX2 (Basis Universal, through alktx2) image to
+    (H, W, 4) uint8 RGBA, row 0 at the top.
 
     Colour-space data (ICC profiles, gamma chunks) is ignored, as glTF requires; 16-bit
-    channels keep their high byte. ``pixels_left`` is what remains of a caller's total pixel
-    budget. Raises AssetError naming ``path`` and ``pointer`` when the data is not PNG/JPEG,
-    claims a size beyond ``limits`` or the budget, or does not decode.
+    channels keep their high byte; a KTX2 texture gives its level 0. ``pixels_left`` is what
+    remains of a caller's total pixel budget. Raises AssetError naming ``path`` and ``pointer``
+    when the data is none of these formats, claims a size beyond ``limits`` or the budget
+    (read from the header, before decoding), or does not decode.
     """
     from PIL import Image
 
     def fail(message: str) -> AssetError:
         return AssetError(message, path=path, pointer=pointer)
 
-    kind = sniff_format(data)
-    if kind is None:
-        raise fail("image is neither PNG nor JPEG (bad signature)")
-    try:
-        with warnings.catch_warnings():
-            # Our limits below replace Pillow's global decompression-bomb warning.
-            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
-            img = Image.open(io.BytesIO(bytes(data)), formats=[kind])
-    except Image.DecompressionBombError as exc:
-        raise fail(f"image declares too many pixels: {exc}") from None
-    except Exception as exc:  # Pillow raises assorted types on malformed headers
-        raise fail(f"unreadable {kind} header: {exc}") from None
-    with img:
-        width, height = img.size
+    def check_size(width: int, height: int) -> None:
         if width < 1 or height < 1:
             raise fail(f"image has no pixels ({width}x{height})")
         if max(width, height) > limits.max_image_dimension:
@@ -83,6 +78,24 @@ def decode_image(
                 f"image is {width}x{height}; the images before it leave {pixels_left} of "
                 f"Limits.max_total_image_pixels = {limits.max_total_image_pixels}"
             )
+
+    kind = sniff_format(data)
+    if kind is None:
+        raise fail("image is neither PNG, JPEG, WebP nor KTX2 (bad signature)")
+    if kind == "KTX2":
+        data, kind = _ktx2_to_png(data, check_size, fail), "PNG"
+    try:
+        with warnings.catch_warnings():
+            # Our limits below replace Pillow's global decompression-bomb warning.
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            img = Image.open(io.BytesIO(bytes(data)), formats=[kind])
+    except Image.DecompressionBombError as exc:
+        raise fail(f"image declares too many pixels: {exc}") from None
+    except Exception as exc:  # Pillow raises assorted types on malformed headers
+        raise fail(f"unreadable {kind} header: {exc}") from None
+    with img:
+        width, height = img.size
+        check_size(width, height)
         try:
             img.load()
             pixels = _rgba8(img)
@@ -91,6 +104,34 @@ def decode_image(
     if pixels.shape != (height, width, 4):
         raise fail(f"decoded image has shape {pixels.shape}, expected ({height}, {width}, 4)")
     return pixels
+
+
+def _ktx2_to_png(
+    data: bytes | memoryview,
+    check_size: Callable[[int, int], None],
+    fail: Callable[[str], AssetError],
+) -> bytes:
+    """A KTX2 texture's level 0 transcoded to lossless PNG bytes (alktx2, Basis Universal);
+    its size is checked from the header first."""
+    try:
+        import alktx2
+    except ImportError:
+        raise fail(
+            "KTX2 images need the alktx2 package: pip install alktx2 (or froxel[ktx2])"
+        ) from None
+    raw = bytes(data)
+    try:
+        info = alktx2.inspect_ktx2(raw)
+    except Exception as exc:  # the binding raises RuntimeError / ValueError on bad headers
+        raise fail(f"unreadable KTX2 header: {exc}") from None
+    if info.get("faces", 1) != 1 or info.get("layers", 0) > 1:
+        raise fail("KTX2 cube maps and texture arrays are not glTF textures")
+    check_size(int(info["width"]), int(info["height"]))
+    try:
+        png, _ = alktx2.decode_ktx2_to_bytes(raw, format="png", lossless=True)
+    except Exception as exc:
+        raise fail(f"corrupt KTX2 data: {exc}") from None
+    return bytes(png)
 
 
 def _rgba8(img: object) -> np.ndarray:
