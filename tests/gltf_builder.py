@@ -67,6 +67,7 @@ class GltfBuilder:
         self.doc: dict[str, Any] = {"asset": {"version": "2.0", "generator": "froxel tests"}}
         self.bin = bytearray()
         self.files: dict[str, bytes] = {}  # extra files written next to the .gltf
+        self.extra_buffers: list[dict[str, Any]] = []  # buffers 1.. (e.g. meshopt fallbacks)
 
     # --- generic -------------------------------------------------------------------------
     def add(self, section: str, item: dict[str, Any]) -> int:
@@ -298,7 +299,7 @@ class GltfBuilder:
             buffer: dict[str, Any] = {"byteLength": len(self.bin)}
             if buffer_uri is not None:
                 buffer["uri"] = buffer_uri
-            doc["buffers"] = [buffer]
+            doc["buffers"] = [buffer, *self.extra_buffers]
         return doc
 
     def write_gltf(self, path: str | Path, *, embed: bool = False) -> Path:

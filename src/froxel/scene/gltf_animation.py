@@ -155,7 +155,8 @@ def read_skins(root: JsonNode, accessors: AccessorReader, node_count: int) -> li
 
 def check_skinned_nodes(nodes: list[JsonNode], scene: Scene) -> None:
     """Joint indices of every skinned mesh lie inside the node's skin."""
-    for node_json, node in zip(nodes, scene.nodes, strict=True):
+    # Nodes past the file's are instances (EXT_mesh_gpu_instancing) of a node checked here.
+    for node_json, node in zip(nodes, scene.nodes[: len(nodes)], strict=True):
         if node.skin is None or node.mesh is None:
             continue
         joints = len(scene.skins[node.skin].joints)
