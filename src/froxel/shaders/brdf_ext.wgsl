@@ -1,0 +1,235 @@
+// Lobes and layering of the glTF material extensions (docs/shading.md, "Material extensions").
+// One function per equation; needs common.wgsl and brdf.wgsl. Every function has a float64
+// twin of the same name and argument order in tests/reference/brdf_ext.py.
+//   KHR_materials_ior, _specular:  F0_from_ior, dielectric_specular_F0, F_Schlick_F90,
+//                                  fresnel_mix_specular
+//   KHR_materials_sheen:           D_Charlie, l_sheen, lambda_sheen, V_Charlie, brdf_sheen,
+//                                  sheen_albedo_scaling, sheen_directional_albedo
+//   KHR_materials_clearcoat:       clearcoat_fresnel, brdf_clearcoat, fresnel_coat
+//   KHR_materials_anisotropy:      anisotropic_alphas, anisotropic_direction,
+//                                  D_GGX_anisotropic, V_GGX_anisotropic
+//   KHR_materials_iridescence:     ior_to_fresnel0, fresnel0_to_ior, eval_sensitivity,
+//                                  eval_iridescence
+
+// --- KHR_materials_ior, KHR_materials_specular ---------------------------------------------
+
+// KHR_materials_ior: normal-incidence reflectance of an interface, ((n - n_out) / (n + n_out))^2
+fn F0_from_ior(ior: f32, outside_ior: f32) -> f32 {
+    let r = (ior - outside_ior) / (ior + outside_ior);
+    return r * r;
+}
+
+// KHR_materials_specular, "Implementation": dielectric F0 = min(F0(ior) specular_color, 1) specular
+fn dielectric_specular_F0(ior: f32, specular_color: vec3f, specular: f32) -> vec3f {
+    return min(vec3f(F0_from_ior(ior, 1.0)) * specular_color, vec3f(1.0)) * specular;
+}
+
+// Schlick 1994 with an explicit grazing reflectance: F = F0 + (F90 - F0)(1 - VoH)^5
+fn F_Schlick_F90(VoH: f32, F0: vec3f, F90: f32) -> vec3f {
+    return F0 + (vec3f(F90) - F0) * pow5(1.0 - VoH);
+}
+
+// KHR_materials_specular, fresnel_mix: the dielectric's layer (specular lobe) over its base
+// (diffuse), (1 - weight max(fr)) base + weight fr layer, fr = Schlick of min(F0 colour, 1).
+fn fresnel_mix_specular(VoH: f32, ior: f32, specular_color: vec3f, weight: f32,
+                        base: vec3f, layer: vec3f) -> vec3f {
+    let f0 = min(vec3f(F0_from_ior(ior, 1.0)) * specular_color, vec3f(1.0));
+    let fr = f0 + (vec3f(1.0) - f0) * pow5(1.0 - abs(VoH));
+    return (1.0 - weight * max3(fr)) * base + weight * fr * layer;
+}
+
+// --- KHR_materials_sheen ---------------------------------------------------------------------
+
+// Estevez & Kulla 2017, "Production Friendly Microfacet Sheen BRDF", eq. 2 (Charlie):
+// D = (2 + 1/a) sin(theta_h)^(1/a) / (2 pi), a = sheen_roughness^2.
+fn D_Charlie(NoH: f32, sheen_roughness: f32) -> f32 {
+    let inv_alpha = 1.0 / (sheen_roughness * sheen_roughness);
+    let sin2h = max((1.0 - NoH) * (1.0 + NoH), 0.0);
+    return (2.0 + inv_alpha) * pow(sin2h, 0.5 * inv_alpha) / TWO_PI;
+}
+
+// Estevez & Kulla 2017, sec. 3 fitted exponent of Lambda, interpolated between alpha 0 and 1
+// (the KHR_materials_sheen listing).
+fn l_sheen(x: f32, alpha_g: f32) -> f32 {
+    let t = (1.0 - alpha_g) * (1.0 - alpha_g);
+    let a = mix(21.5473, 25.3245, t);
+    let b = mix(3.82987, 3.32435, t);
+    let c = mix(0.19823, 0.16801, t);
+    let d = mix(-1.97760, -1.27393, t);
+    let e = mix(-4.32054, -4.85967, t);
+    return a / (1.0 + b * pow(x, c)) + d * x + e;
+}
+
+// Estevez & Kulla 2017, eq. 3-4: Lambda(cos) = exp(l(cos)) below 0.5, mirrored above.
+fn lambda_sheen(cos_theta: f32, alpha_g: f32) -> f32 {
+    if (abs(cos_theta) < 0.5) {
+        return exp(l_sheen(cos_theta, alpha_g));
+    }
+    return exp(2.0 * l_sheen(0.5, alpha_g) - l_sheen(1.0 - cos_theta, alpha_g));
+}
+
+// KHR_materials_sheen: V = 1 / ((1 + Lambda(NoV) + Lambda(NoL)) 4 NoV NoL), alpha_g = r^2
+fn V_Charlie(NoV: f32, NoL: f32, sheen_roughness: f32) -> f32 {
+    let alpha_g = sheen_roughness * sheen_roughness;
+    let G = 1.0 / (1.0 + lambda_sheen(NoV, alpha_g) + lambda_sheen(NoL, alpha_g));
+    return G / (4.0 * NoV * NoL);
+}
+
+// KHR_materials_sheen: sheen_brdf = sheen_color D V
+fn brdf_sheen(sheen_color: vec3f, sheen_roughness: f32, NoV: f32, NoL: f32, NoH: f32) -> vec3f {
+    return sheen_color * D_Charlie(NoH, sheen_roughness) * V_Charlie(NoV, NoL, sheen_roughness);
+}
+
+// KHR_materials_sheen, "Albedo-scaling technique": the base is scaled by
+// min(1 - max(sheen_color) E(NoV), 1 - max(sheen_color) E(NoL)), E the sheen's albedo.
+fn sheen_albedo_scaling(sheen_color: vec3f, E_V: f32, E_L: f32) -> f32 {
+    let c = max3(sheen_color);
+    return min(1.0 - c * E_V, 1.0 - c * E_L);
+}
+
+// Directional albedo E(NoV) of a white sheen lobe, int D V NoL dL over the hemisphere, by the
+// midpoint rule on an n x n grid of (cos theta_L, phi) (what a sheen LUT texel holds).
+fn sheen_directional_albedo(NoV: f32, sheen_roughness: f32, n: u32) -> f32 {
+    let V = vec3f(sqrt(max(1.0 - NoV * NoV, 0.0)), 0.0, NoV);
+    var sum = 0.0;
+    for (var i = 0u; i < n; i++) {
+        let NoL = (f32(i) + 0.5) / f32(n);
+        let s = sqrt(1.0 - NoL * NoL);
+        for (var j = 0u; j < n; j++) {
+            let phi = TWO_PI * (f32(j) + 0.5) / f32(n);
+            let L = vec3f(s * cos(phi), s * sin(phi), NoL);
+            let NoH = normalize(V + L).z;
+            sum += D_Charlie(NoH, sheen_roughness) * V_Charlie(NoV, NoL, sheen_roughness) * NoL;
+        }
+    }
+    return sum * TWO_PI / f32(n * n);
+}
+
+// --- KHR_materials_clearcoat -----------------------------------------------------------------
+
+// KHR_materials_clearcoat, fresnel_coat: fr = F0 + (1 - F0)(1 - |NoV|)^5, F0 = 0.04 (IOR 1.5),
+// with the clearcoat normal's NoV.
+fn clearcoat_fresnel(NoV: f32) -> f32 {
+    let f0 = F0_from_ior(1.5, 1.0);
+    return f0 + (1.0 - f0) * pow5(1.0 - abs(NoV));
+}
+
+// KHR_materials_clearcoat: the coat's specular_brdf, GGX D V without Fresnel, a = roughness^2
+fn brdf_clearcoat(NoV: f32, NoL: f32, NoH: f32, clearcoat_roughness: f32) -> f32 {
+    let a = clearcoat_roughness * clearcoat_roughness;
+    return D_GGX(NoH, a) * V_SmithGGXCorrelated(NoV, NoL, a);
+}
+
+// KHR_materials_clearcoat, fresnel_coat: mix(base, layer, clearcoat fr)
+fn fresnel_coat(NoV: f32, clearcoat: f32, base: vec3f, layer: f32) -> vec3f {
+    return mix(base, vec3f(layer), clearcoat * clearcoat_fresnel(NoV));
+}
+
+// --- KHR_materials_anisotropy ----------------------------------------------------------------
+
+// KHR_materials_anisotropy: alpha_t = mix(a, 1, strength^2) along the direction, alpha_b = a
+fn anisotropic_alphas(a: f32, strength: f32) -> vec2f {
+    return vec2f(mix(a, 1.0, strength * strength), a);
+}
+
+// KHR_materials_anisotropy: the direction in tangent space, the texel's rg in [-1, 1] turned
+// counter-clockwise by rotation (texel (1, 0.5) is the tangent), then to world space.
+fn anisotropic_direction(T: vec3f, B: vec3f, rotation: f32, texel_rg: vec2f) -> vec3f {
+    let d = texel_rg * 2.0 - vec2f(1.0);
+    let c = cos(rotation);
+    let s = sin(rotation);
+    let r = vec2f(c * d.x - s * d.y, s * d.x + c * d.y);
+    return normalize(T * r.x + B * r.y);
+}
+
+// Burley 2012 / KHR_materials_anisotropy: anisotropic GGX, with w2 = a2 / |(ab ToH, at BoH, a2 NoH)|^2,
+// D = a2 w2^2 / pi (a2 = at ab); the same as 1 / (pi at ab (ToH^2/at^2 + BoH^2/ab^2 + NoH^2)^2).
+fn D_GGX_anisotropic(NoH: f32, ToH: f32, BoH: f32, at: f32, ab: f32) -> f32 {
+    let a2 = at * ab;
+    let f = vec3f(ab * ToH, at * BoH, a2 * NoH);
+    let w2 = a2 / dot(f, f);
+    return a2 * w2 * w2 * INV_PI;
+}
+
+// Heitz 2014, eq. 99 with the anisotropic Lambda (Kulla & Conty 2017): height-correlated
+// V = 0.5 / (NoL |(at ToV, ab BoV, NoV)| + NoV |(at ToL, ab BoL, NoL)|)
+fn V_GGX_anisotropic(NoV: f32, NoL: f32, ToV: f32, BoV: f32, ToL: f32, BoL: f32,
+                     at: f32, ab: f32) -> f32 {
+    let GGXV = NoL * length(vec3f(at * ToV, ab * BoV, NoV));
+    let GGXL = NoV * length(vec3f(at * ToL, ab * BoL, NoL));
+    return 0.5 / (GGXV + GGXL);
+}
+
+// --- KHR_materials_iridescence -----------------------------------------------------------------
+
+// KHR_materials_iridescence: F0 of an interface from transmitted to incident IOR, per channel
+fn ior_to_fresnel0(transmitted_ior: vec3f, incident_ior: f32) -> vec3f {
+    let r = (transmitted_ior - vec3f(incident_ior)) / (transmitted_ior + vec3f(incident_ior));
+    return r * r;
+}
+
+// KHR_materials_iridescence: the IOR whose F0 (against air) is fresnel0
+fn fresnel0_to_ior(fresnel0: vec3f) -> vec3f {
+    let s = sqrt(fresnel0);
+    return (vec3f(1.0) + s) / (vec3f(1.0) - s);
+}
+
+// Belcour & Barla 2017, "A Practical Extension to Microfacet Theory for the Modeling of Varying
+// Iridescence", eq. 11 / supplemental: Fourier transform of the CIE XYZ sensitivity (Gaussian
+// fit) at optical path difference OPD (nm), to linear Rec.709.
+fn eval_sensitivity(OPD: f32, shift: vec3f) -> vec3f {
+    let phase = TWO_PI * OPD * 1.0e-9;
+    let val = vec3f(5.4856e-13, 4.4201e-13, 5.2481e-13);
+    let pos = vec3f(1.6810e+06, 1.7953e+06, 2.2084e+06);
+    let var_ = vec3f(4.3278e+09, 9.3046e+09, 6.6121e+09);
+    var xyz = val * sqrt(TWO_PI * var_) * cos(pos * phase + shift) * exp(-(phase * phase) * var_);
+    xyz.x += 9.7470e-14 * sqrt(TWO_PI * 4.5282e+09) * cos(2.2399e+06 * phase + shift.x)
+        * exp(-4.5282e+09 * phase * phase);
+    xyz /= 1.0685e-7;
+    let XYZ_TO_REC709 = mat3x3f(
+        vec3f(3.2404542, -0.9692660, 0.0556434),
+        vec3f(-1.5371385, 1.8760108, -0.2040259),
+        vec3f(-0.4985314, 0.0415560, 1.0572252),
+    );
+    return XYZ_TO_REC709 * xyz;
+}
+
+// Belcour & Barla 2017, sec. 4 as KHR_materials_iridescence specifies it: the Fresnel of a thin
+// film (IOR eta2, thickness in nm) over a base of reflectance base_F0, seen at cos_theta1 from a
+// medium of outside_ior; Airy summation to second order with the spectral integral analytic.
+fn eval_iridescence(outside_ior: f32, eta2: f32, cos_theta1: f32, thickness: f32,
+                    base_F0: vec3f) -> vec3f {
+    // The film vanishes smoothly as its thickness goes to 0.
+    let film_ior = mix(outside_ior, eta2, smoothstep(0.0, 0.03, thickness));
+    let ratio = outside_ior / film_ior;
+    let sin2_theta2 = ratio * ratio * (1.0 - cos_theta1 * cos_theta1);
+    let cos2_theta2 = 1.0 - sin2_theta2;
+    if (cos2_theta2 < 0.0) {
+        return vec3f(1.0);  // total internal reflection
+    }
+    let cos_theta2 = sqrt(cos2_theta2);
+    // First interface (outside -> film).
+    let R0 = F0_from_ior(film_ior, outside_ior);
+    let R12 = R0 + (1.0 - R0) * pow5(1.0 - cos_theta1);
+    let T121 = 1.0 - R12;
+    let phi12 = select(0.0, PI, film_ior < outside_ior);
+    let phi21 = PI - phi12;
+    // Second interface (film -> base).
+    let base_ior = fresnel0_to_ior(clamp(base_F0, vec3f(0.0), vec3f(0.9999)));
+    let R1 = ior_to_fresnel0(base_ior, film_ior);
+    let R23 = R1 + (vec3f(1.0) - R1) * pow5(1.0 - cos_theta2);
+    let phi23 = select(vec3f(0.0), vec3f(PI), base_ior < vec3f(film_ior));
+    // Phase shift and compound terms.
+    let OPD = 2.0 * film_ior * thickness * cos_theta2;
+    let phi = vec3f(phi21) + phi23;
+    let R123 = clamp(R12 * R23, vec3f(1e-5), vec3f(0.9999));
+    let r123 = sqrt(R123);
+    let Rs = T121 * T121 * R23 / (vec3f(1.0) - R123);
+    var I = R12 + Rs;
+    var Cm = Rs - vec3f(T121);
+    for (var m = 1; m <= 2; m++) {
+        Cm *= r123;
+        I += Cm * 2.0 * eval_sensitivity(f32(m) * OPD, f32(m) * phi);
+    }
+    return max(I, vec3f(0.0));  // out-of-gamut colours are clamped to 0
+}
