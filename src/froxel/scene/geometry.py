@@ -53,19 +53,71 @@ def flat_normals(prim: Primitive) -> Primitive:
 def generate_tangents(
     positions: np.ndarray, normals: np.ndarray, uvs: np.ndarray, indices: np.ndarray
 ) -> np.ndarray:
-    """Per-vertex tangents (xyz, w = handedness) in MikkTSpace's conventions.
+    """Per-vertex tangents (xyz, w = handedness) in MikkTSpace's conventions, without splitting
+    vertices (a vertex shared by mirrored faces gets one averaged tangent): what procedural
+    meshes without mirrored UVs need. Files get :func:`split_tangents`."""
+    return _tangents(positions, normals, uvs, indices)
 
-    Triangle tangents from UV derivatives (Lengyel 2001) are accumulated per corner, weighted by
-    the corner angle as MikkTSpace does, then Gram-Schmidt orthogonalised against the normal.
-    The bitangent ``cross(N, T) * w`` points towards decreasing glTF v, i.e. up in the image,
-    matching glTF's +Y-up normal maps. Unlike full MikkTSpace, vertices are not split where UV
-    mirroring makes tangents disagree; such seams keep an averaged tangent.
-    """
+
+def split_tangents(prim: Primitive, uv_set: int) -> Primitive:
+    """The primitive with MikkTSpace-style tangents on UV set ``uv_set``: a vertex whose faces
+    have opposite UV orientation (a mirrored-UV seam) is split into one vertex per orientation,
+    each with the tangent and handedness of its own faces, as MikkTSpace does (its default
+    angular threshold of 180 degrees splits by orientation only). Other vertices are kept."""
+    assert prim.normals is not None
+    idx = prim.indices.astype(np.int64).reshape(-1, 3)
+    sign = _face_orientation(prim.positions, prim.texcoords[uv_set], idx)
+    corner_vertex = idx.reshape(-1)
+    corner_sign = np.repeat(sign, 3)
+    # A degenerate face (sign 0) joins its vertex's first oriented face, else +1.
+    first = np.zeros(prim.vertex_count, np.int8)
+    oriented = corner_sign != 0
+    first[corner_vertex[oriented][::-1]] = corner_sign[oriented][::-1]
+    corner_sign = np.where(
+        oriented, corner_sign, np.where(first[corner_vertex] != 0, first[corner_vertex], 1)
+    )
+    count = prim.vertex_count
+    positive = np.zeros(count, bool)
+    negative = np.zeros(count, bool)
+    positive[corner_vertex[corner_sign > 0]] = True
+    negative[corner_vertex[corner_sign < 0]] = True
+    # Vertices on a seam get a copy (appended) for their mirrored faces; others keep their index.
+    seam = np.flatnonzero(positive & negative)
+    copy = np.full(count, -1, np.int64)
+    copy[seam] = count + np.arange(seam.size)
+    mirrored = (corner_sign < 0) & (copy[corner_vertex] >= 0)
+    corners = np.where(mirrored, copy[corner_vertex], corner_vertex)
+    vertices = np.concatenate([np.arange(count), seam])
+    out = take_vertices(prim, vertices, corners.astype(np.uint32))
+    assert out.normals is not None
+    out.tangents = _tangents(out.positions, out.normals, out.texcoords[uv_set], out.indices)
+    return out
+
+
+def _uv_frame(uvs: np.ndarray) -> np.ndarray:
+    # v flipped so the UV frame is right handed (OpenGL convention, which MikkTSpace assumes).
+    return np.stack([uvs[:, 0], 1.0 - uvs[:, 1]], axis=1).astype(np.float64)
+
+
+def _face_orientation(positions: np.ndarray, uvs: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """+1 / -1 per triangle: the sign of its UV area (0 where the UVs are degenerate)."""
+    uv = _uv_frame(uvs)
+    d1, d2 = uv[idx[:, 1]] - uv[idx[:, 0]], uv[idx[:, 2]] - uv[idx[:, 0]]
+    det = d1[:, 0] * d2[:, 1] - d2[:, 0] * d1[:, 1]
+    return np.where(np.abs(det) > 1e-20, np.sign(det), 0.0).astype(np.int8)
+
+
+def _tangents(
+    positions: np.ndarray, normals: np.ndarray, uvs: np.ndarray, indices: np.ndarray
+) -> np.ndarray:
+    """Triangle tangents from UV derivatives (Lengyel 2001), accumulated per corner into its
+    vertex weighted by the corner angle as MikkTSpace does, then
+    Gram-Schmidt orthogonalised against the normal. The bitangent ``cross(N, T) * w`` points
+    towards decreasing glTF v, i.e. up in the image, matching glTF's +Y-up normal maps."""
     idx = indices.astype(np.int64).reshape(-1, 3)
     p = positions.astype(np.float64)
     n = normals.astype(np.float64)
-    # v flipped so the UV frame is right handed (OpenGL convention, which MikkTSpace assumes).
-    uv = np.stack([uvs[:, 0], 1.0 - uvs[:, 1]], axis=1).astype(np.float64)
+    uv = _uv_frame(uvs)
     t_acc = np.zeros_like(p)
     b_acc = np.zeros_like(p)
     for corner in range(3):

@@ -36,7 +36,7 @@ import numpy as np
 
 from froxel.errors import AssetError, AssetWarning, UnsupportedError
 from froxel.scene.animation import deformed_nodes
-from froxel.scene.geometry import flat_normals, generate_tangents
+from froxel.scene.geometry import flat_normals, split_tangents
 from froxel.scene.gltf_animation import (
     check_mesh_targets,
     check_skinned_nodes,
@@ -1294,9 +1294,7 @@ class MeshReader:
         if prim.tangents is None and material is not None and material.normal_texture is not None:
             uv_set = material.normal_texture.texcoord
             if uv_set < len(prim.texcoords):
-                prim.tangents = generate_tangents(
-                    prim.positions, prim.normals, prim.texcoords[uv_set], prim.indices
-                )
+                prim = split_tangents(prim, uv_set)
             else:
                 node.warn(f"the normal texture uses TEXCOORD_{uv_set}, which the primitive lacks")
         return prim
