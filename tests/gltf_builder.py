@@ -67,6 +67,7 @@ class GltfBuilder:
         self.doc: dict[str, Any] = {"asset": {"version": "2.0", "generator": "froxel tests"}}
         self.bin = bytearray()
         self.files: dict[str, bytes] = {}  # extra files written next to the .gltf
+        self.extra_buffers: list[dict[str, Any]] = []  # buffers 1.. (e.g. meshopt fallbacks)
 
     # --- generic -------------------------------------------------------------------------
     def add(self, section: str, item: dict[str, Any]) -> int:
@@ -264,6 +265,32 @@ class GltfBuilder:
         items.append(fields)
         return len(items) - 1
 
+    # --- animation -----------------------------------------------------------------------
+    def skin(self, joints: list[int], inverse_bind_matrices: Any = None, **fields: Any) -> int:
+        """A skin; ``inverse_bind_matrices`` (J, 4, 4) row-major, written column-major."""
+        item: dict[str, Any] = {"joints": joints} | fields
+        if inverse_bind_matrices is not None:
+            m = np.asarray(inverse_bind_matrices, np.float32).transpose(0, 2, 1).reshape(-1, 16)
+            item["inverseBindMatrices"] = self.accessor(m, type="MAT4")
+        return self.add("skins", item)
+
+    def animation(self, *channels: tuple[int, str, Any, Any, str], name: str = "") -> int:
+        """An animation of (node, path, times, values, interpolation) channels, one sampler
+        each; ``values`` (K, C) or, for CUBICSPLINE, (3K, C) tangent/value/tangent triples."""
+        samplers, items = [], []
+        for node, path, times, values, interpolation in channels:
+            sampler = {
+                "input": self.accessor(np.asarray(times, np.float32), min_max=True),
+                "output": self.accessor(np.asarray(values, np.float32)),
+                "interpolation": interpolation,
+            }
+            samplers.append(sampler)
+            items.append({"sampler": len(samplers) - 1, "target": {"node": node, "path": path}})
+        anim: dict[str, Any] = {"samplers": samplers, "channels": items}
+        if name:
+            anim["name"] = name
+        return self.add("animations", anim)
+
     # --- output ------------------------------------------------------------------------------
     def document(self, buffer_uri: str | None) -> dict[str, Any]:
         """The JSON with the buffer declared (``buffer_uri`` None: the GLB BIN chunk)."""
@@ -272,7 +299,7 @@ class GltfBuilder:
             buffer: dict[str, Any] = {"byteLength": len(self.bin)}
             if buffer_uri is not None:
                 buffer["uri"] = buffer_uri
-            doc["buffers"] = [buffer]
+            doc["buffers"] = [buffer, *self.extra_buffers]
         return doc
 
     def write_gltf(self, path: str | Path, *, embed: bool = False) -> Path:

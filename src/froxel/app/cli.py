@@ -8,7 +8,7 @@ import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from froxel.app.scenes import load_scene
+from froxel.app.scenes import load_scene, pose_scene
 from froxel.errors import FroxelError
 
 EXIT_USAGE = 2
@@ -113,6 +113,26 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
         metavar="TILE,SLICES",
         help="froxel grid of clustered techniques: tile size in pixels, depth slices (32,32)",
     )
+    p.add_argument(
+        "--time",
+        type=float,
+        default=None,
+        metavar="T",
+        help="pose the scene at T seconds of its glTF animation (see --animation)",
+    )
+    p.add_argument(
+        "--animation",
+        type=int,
+        default=None,
+        metavar="N",
+        help="which glTF animation --time (or the viewer's player) uses (default 0)",
+    )
+    p.add_argument(
+        "--variant",
+        default=None,
+        metavar="NAME",
+        help="the KHR_materials_variants material variant to draw",
+    )
     p.add_argument("--debug", action="store_true", help="show Python tracebacks")
 
 
@@ -140,6 +160,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     from froxel.render import Renderer
 
     scene = load_scene(args.scene, args.lights, args.allow_path)
+    pose_scene(scene, args.time, args.animation, args.variant)
     renderer = _renderer(args)
     assert isinstance(renderer, Renderer)
     want_aovs = args.aov_dir is not None
@@ -189,6 +210,9 @@ def cmd_view(args: argparse.Namespace) -> int:
         frames=args.frames,
         screenshot=None if args.screenshot is None else Path(args.screenshot),
         hdr_screenshot=args.hdr_screenshot,
+        animation=args.animation or 0,
+        time=args.time or 0.0,
+        variant=args.variant,
     )
     return run_window(
         args.scene,

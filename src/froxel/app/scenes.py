@@ -19,3 +19,15 @@ def load_scene(spec: str, lights: int | None = None, allow_paths: Sequence[str] 
     if lights:
         animate_lights(scene, scatter_lights(scene, lights))
     return scene
+
+
+def pose_scene(
+    scene: Scene, time: float | None, animation: int | None, variant: str | None
+) -> None:
+    """--variant, --time and --animation applied to a loaded scene (ValueError: exit 2)."""
+    if variant is not None:
+        scene.select_variant(variant)
+    if time is not None or animation is not None:
+        if not scene.animations:
+            raise ValueError(f"{scene.name or 'the scene'} has no animations (--time, --animation)")
+        scene.set_time(time or 0.0, animation or 0)

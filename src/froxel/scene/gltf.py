@@ -35,11 +35,41 @@ from typing import Any
 import numpy as np
 
 from froxel.errors import AssetError, AssetWarning, UnsupportedError
-from froxel.scene.geometry import flat_normals, generate_tangents
-from froxel.scene.images import decode_image
+from froxel.scene.accessors import COMPONENT_DTYPES, dequantize
+from froxel.scene.animation import deformed_nodes
+from froxel.scene.geometry import flat_normals, split_tangents
+from froxel.scene.gltf_animation import (
+    check_mesh_targets,
+    check_skinned_nodes,
+    read_animations,
+    read_node_weights,
+    read_skin_sets,
+    read_skins,
+    read_targets,
+)
+from froxel.scene.gltf_compressed import (
+    COMPRESSION_EXTENSIONS,
+    DRACO,
+    DracoPrimitive,
+    check_libraries,
+    expand_instancing,
+    is_meshopt_fallback,
+    meshopt_decode,
+    meshopt_view,
+    texture_source,
+)
+from froxel.scene.gltf_materials import (
+    MATERIAL_EXTENSIONS,
+    read_material_extensions,
+    read_variant_mappings,
+    read_variants,
+    warn_unrendered,
+)
+from froxel.scene.images import MIME_TYPES, decode_image
 from froxel.scene.limits import DEFAULT_LIMITS, Limits
 from froxel.scene.transforms import trs
 from froxel.scene.types import (
+    TRS,
     AlphaMode,
     Camera,
     Image,
@@ -62,6 +92,8 @@ SUPPORTED_EXTENSIONS = frozenset(
         "KHR_mesh_quantization",
         "KHR_texture_transform",
     }
+    | MATERIAL_EXTENSIONS
+    | COMPRESSION_EXTENSIONS
 )
 
 GLB_MAGIC = b"glTF"
@@ -73,17 +105,7 @@ CHUNK_BIN = 0x004E4942
 FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 # glTF 3.6.2.2 accessor component types, little endian.
-COMPONENT_DTYPES: dict[int, np.dtype[Any]] = {
-    5120: np.dtype("<i1"),
-    5121: np.dtype("<u1"),
-    5122: np.dtype("<i2"),
-    5123: np.dtype("<u2"),
-    5125: np.dtype("<u4"),
-    5126: np.dtype("<f4"),
-}
 INDEX_COMPONENT_TYPES = frozenset({5121, 5123, 5125})
-# glTF 3.11: a normalized integer c means c / (2^bits - 1), or max(c / (2^(bits-1) - 1), -1).
-NORMALIZED_DIVISORS = {5120: 127.0, 5121: 255.0, 5122: 32767.0, 5123: 65535.0}
 ACCESSOR_COMPONENTS = {
     "SCALAR": 1,
     "VEC2": 2,
@@ -120,6 +142,8 @@ class LoadContext:
     path: Path
     limits: Limits
     _warned_once: set[str] = field(default_factory=set)
+    # Compression extensions this load decodes (froxel.scene.gltf_compressed).
+    decoders: set[str] = field(default_factory=set)
 
     def error(
         self, message: str, pointer: str | None = None, offset: int | None = None
@@ -572,12 +596,14 @@ class UriResolver:
 
 @dataclass(frozen=True)
 class ViewSpan:
-    """A validated bufferView: ``length`` bytes at ``offset`` in ``buffer``."""
+    """A validated bufferView: ``length`` bytes at ``offset`` in ``buffer``; ``meshopt`` is
+    its EXT_meshopt_compression object when its bytes come from decoding that instead."""
 
     buffer: int
     offset: int
     length: int
     stride: int | None
+    meshopt: JsonNode | None = field(default=None, compare=False)
 
 
 class BufferStore:
@@ -596,6 +622,7 @@ class BufferStore:
         self.glb_bin = glb_bin
         self.resolver = resolver
         self._data: dict[int, memoryview] = {}
+        self._decoded: dict[str, memoryview] = {}  # meshopt views, by JSON pointer
         self.lengths: list[int] = []
         total = 0
         for i, b in enumerate(buffers):
@@ -615,6 +642,8 @@ class BufferStore:
                 )
             if b.has("uri"):
                 b.string("uri")
+            elif is_meshopt_fallback(b):
+                pass  # EXT_meshopt_compression: declared, never read
             elif i != 0 or glb_bin is None:
                 raise b.error("buffer has no uri (only a .glb's first buffer may omit it)")
             self.lengths.append(length)
@@ -634,9 +663,14 @@ class BufferStore:
         stride = view.maybe_integer("byteStride", lo=4, hi=252)
         if stride is not None and stride % 4:
             raise view.error(f"byteStride {stride} is not a multiple of 4", "byteStride")
-        return ViewSpan(buffer, offset, length, stride)
+        return ViewSpan(buffer, offset, length, stride, meshopt_view(view, self.ctx.decoders))
 
     def view_bytes(self, span: ViewSpan) -> memoryview:
+        if span.meshopt is not None:
+            key = span.meshopt.pointer
+            if key not in self._decoded:
+                self._decoded[key] = meshopt_decode(span.meshopt, span, self)
+            return self._decoded[key]
         return self.get(span.buffer)[span.offset : span.offset + span.length]
 
     def get(self, index: int) -> memoryview:
@@ -646,6 +680,8 @@ class BufferStore:
 
     def _load(self, index: int) -> memoryview:
         node, length = self.nodes[index], self.lengths[index]
+        if not node.has("uri") and is_meshopt_fallback(node):
+            raise node.error("this EXT_meshopt_compression fallback buffer holds no data")
         if node.has("uri"):
             uri = node.string("uri")
             data = memoryview(self.resolver.read(uri, node.at("uri"), length, prefix=True))
@@ -886,14 +922,6 @@ class AccessorReader:
         return base
 
 
-def dequantize(raw: np.ndarray, component_type: int, normalized: bool) -> np.ndarray:
-    """Accessor values as float32, normalized integers mapped per glTF 3.11."""
-    if not normalized:
-        return raw.astype(np.float32)
-    x = raw.astype(np.float64) / NORMALIZED_DIVISORS[component_type]
-    return np.maximum(x, -1.0).astype(np.float32)
-
-
 # --- materials, textures, images ------------------------------------------------------------
 class MaterialReader:
     """Materials, and the textures, samplers and images they use. Textures and images enter the
@@ -944,6 +972,7 @@ class MaterialReader:
         m.alpha_mode = AlphaMode(node.choice("alphaMode", [a.value for a in AlphaMode], "OPAQUE"))
         m.alpha_cutoff = _clamped(node, "alphaCutoff", (0.5,))[0]
         m.double_sided = node.boolean("doubleSided", False)
+        read_material_extensions(node, m, self)
         if m.alpha_mode == AlphaMode.BLEND:
             node.warn(
                 "alphaMode BLEND renders as opaque until froxel has transparency",
@@ -983,9 +1012,9 @@ class MaterialReader:
     def texture(self, index: int) -> int:
         if index not in self._texture_index:
             node = self.textures[index]
-            source = node.index("source", len(self.images), "images")
+            source = texture_source(node, len(self.images), self.ctx.decoders)
             if source is None:
-                raise node.error("texture has no source image froxel can use (PNG or JPEG)")
+                raise node.error("texture has no source image froxel can use")
             sampler_index = node.index("sampler", len(self.samplers), "samplers")
             sampler = (
                 Sampler() if sampler_index is None else self.sampler(self.samplers[sampler_index])
@@ -1040,7 +1069,7 @@ class MaterialReader:
             )
         view_index = node.index("bufferView", len(self.views), "bufferViews")
         assert view_index is not None
-        node.choice("mimeType", ("image/png", "image/jpeg"))
+        node.choice("mimeType", MIME_TYPES)
         return self.buffers.view_bytes(self.buffers.span(self.views[view_index]))
 
 
@@ -1086,8 +1115,9 @@ class GeometryBudget:
     vertices: int = 0
     indices: int = 0
 
-    def add(self, node: JsonNode, vertices: int, indices: int) -> None:
-        self.primitives += 1
+    def add(self, node: JsonNode, vertices: int, indices: int, primitives: int = 1) -> None:
+        """Counts a primitive (``primitives`` 0: only more vertices, e.g. morph targets)."""
+        self.primitives += primitives
         self.vertices += vertices
         self.indices += indices
         for total, limit, name in (
@@ -1104,11 +1134,16 @@ class MeshReader:
     tangents generated where glTF says a client must, non-finite attributes repaired."""
 
     def __init__(
-        self, ctx: LoadContext, accessors: AccessorReader, materials: list[Material]
+        self,
+        ctx: LoadContext,
+        accessors: AccessorReader,
+        materials: list[Material],
+        variants: int = 0,
     ) -> None:
         self.ctx = ctx
         self.accessors = accessors
         self.materials = materials
+        self.variants = variants
         self.budget = GeometryBudget(ctx.limits)
 
     def mesh(self, node: JsonNode) -> Mesh:
@@ -1117,10 +1152,18 @@ class MeshReader:
         )
         if not primitives:
             raise node.error("a mesh needs at least one primitive", "primitives")
-        if node.has("weights") or any(p.has("targets") for p in primitives):
-            node.warn("morph targets are not supported; the base shape is drawn", once="morph")
         out = [p for p in (self.primitive(p) for p in primitives) if p is not None]
-        return Mesh(out, name=node.string("name", ""))
+        weights = check_mesh_targets(node, out)
+        return Mesh(out, name=node.string("name", ""), weights=weights)
+
+    def _draco(self, node: JsonNode, attributes: JsonNode) -> DracoPrimitive | None:
+        ext = node.extension(DRACO)
+        if ext is None or DRACO not in self.ctx.decoders:
+            return None
+        if not node.has("indices"):
+            raise node.error("a Draco-compressed primitive needs an indices accessor")
+        a = self.accessors
+        return DracoPrimitive(ext, attributes, a, a.buffers, a.views)
 
     def _attribute(self, attributes: JsonNode, name: str) -> int | None:
         return attributes.index(name, len(self.accessors.accessors), "accessors")
@@ -1146,8 +1189,12 @@ class MeshReader:
         )
         triangle_indices = index_count if mode == MODE_TRIANGLES else 3 * max(index_count - 2, 0)
         self.budget.add(node, vertex_count, triangle_indices)
+        draco = self._draco(node, attributes)
 
-        positions = self.accessors.floats(pos_index, ("VEC3",))
+        if draco is not None and draco.has("POSITION"):
+            positions = draco.attribute("POSITION", pos_index, ("VEC3",))
+        else:
+            positions = self.accessors.floats(pos_index, ("VEC3",))
         if not np.all(np.isfinite(positions)):
             raise self.ctx.error(
                 f"POSITION ({attributes.at('POSITION')}) has NaN or infinite values",
@@ -1155,6 +1202,8 @@ class MeshReader:
             )
         if index_accessor is None:
             indices = np.arange(vertex_count, dtype=np.uint32)
+        elif draco is not None:
+            indices = draco.indices(index_count)
         else:
             indices = self.accessors.indices(index_accessor)
             if indices.size and int(indices.max()) >= vertex_count:
@@ -1181,6 +1230,8 @@ class MeshReader:
                 raise attributes.error(
                     f"{name} has {count} elements but POSITION has {vertex_count}", name
                 )
+            if draco is not None and draco.has(name):
+                return draco.attribute(name, index, tuple(types))
             return self.accessors.floats(index, types)
 
         normals = vertex_attribute("NORMAL", ("VEC3",))
@@ -1198,6 +1249,11 @@ class MeshReader:
             if colors.shape[1] == 3:
                 colors = np.concatenate([colors, np.ones((vertex_count, 1), np.float32)], axis=1)
 
+        joints, joint_weights = read_skin_sets(attributes, self.accessors, vertex_attribute)
+        if node.has("targets"):
+            targets = len(node.children("targets", max_items=self.ctx.limits.max_array_items))
+            self.budget.add(node, vertex_count * targets, 0, primitives=0)
+        variant_materials = read_variant_mappings(node, self.variants, len(self.materials))
         prim = Primitive(
             positions=positions,
             indices=indices,
@@ -1206,6 +1262,11 @@ class MeshReader:
             texcoords=[uv for uv in uvs if uv is not None],
             colors=colors,
             material=material_index,
+            joints=joints,
+            joint_weights=joint_weights,
+            targets=read_targets(node, self.accessors, vertex_count),
+            variant_materials=variant_materials,
+            default_material=material_index,
         )
         if prim.normals is None:
             prim = flat_normals(prim)  # glTF 3.7.2.1: flat normals when NORMAL is absent
@@ -1216,9 +1277,7 @@ class MeshReader:
         if prim.tangents is None and material is not None and material.normal_texture is not None:
             uv_set = material.normal_texture.texcoord
             if uv_set < len(prim.texcoords):
-                prim.tangents = generate_tangents(
-                    prim.positions, prim.normals, prim.texcoords[uv_set], prim.indices
-                )
+                prim = split_tangents(prim, uv_set)
             else:
                 node.warn(f"the normal texture uses TEXCOORD_{uv_set}, which the primitive lacks")
         return prim
@@ -1332,10 +1391,17 @@ class NodeReader:
     """Nodes with local matrices, and the checks that make the hierarchy a forest: every index in
     range, at most one parent each, no cycles, depth within the limit (all iterative)."""
 
-    def __init__(self, ctx: LoadContext, nodes: list[JsonNode], counts: dict[str, int]) -> None:
+    def __init__(
+        self,
+        ctx: LoadContext,
+        nodes: list[JsonNode],
+        counts: dict[str, int],
+        meshes: list[Mesh] | None = None,
+    ) -> None:
         self.ctx = ctx
         self.json = nodes
         self.counts = counts
+        self.meshes = meshes or []
 
     def read(self) -> list[Node]:
         # The structure first: a hostile hierarchy fails before any matrix is built.
@@ -1345,13 +1411,16 @@ class NodeReader:
 
     def _node(self, node: JsonNode, children: list[int]) -> Node:
         out = Node(name=node.string("name", ""), matrix=node_matrix(node), children=children)
+        out.trs = node_trs(node)
         out.mesh = node.index("mesh", self.counts["meshes"], "meshes")
         out.camera = node.index("camera", self.counts["cameras"], "cameras")
+        out.skin = node.index("skin", self.counts["skins"], "skins")
+        if out.mesh is not None:
+            prims = self.meshes[out.mesh].primitives if self.meshes else []
+            out.weights = read_node_weights(node, max((len(p.targets) for p in prims), default=0))
         lights = node.extension("KHR_lights_punctual")
         if lights is not None:
             out.light = lights.index("light", self.counts["lights"], "lights", required=True)
-        if node.has("skin"):
-            node.warn("skins are not supported; meshes are drawn in their bind pose", once="skin")
         return out
 
     def _check_forest(self, children: list[list[int]]) -> None:
@@ -1424,6 +1493,16 @@ class NodeReader:
         return roots, scene.string("name", "")
 
 
+def node_trs(node: JsonNode) -> TRS | None:
+    """The node's TRS (None when it has a matrix): what animations change."""
+    if node.has("matrix"):
+        return None
+    t = node.numbers("translation", 3, (0.0, 0.0, 0.0))
+    r = node.numbers("rotation", 4, (0.0, 0.0, 0.0, 1.0))
+    s = node.numbers("scale", 3, (1.0, 1.0, 1.0))
+    return TRS((t[0], t[1], t[2]), (r[0], r[1], r[2], r[3]), (s[0], s[1], s[2]))
+
+
 def node_matrix(node: JsonNode) -> np.ndarray:
     """The local matrix (row-major 4x4) from ``matrix`` (column-major in the file) or TRS."""
     if node.has("matrix"):
@@ -1464,8 +1543,9 @@ def _check_asset(root: JsonNode) -> None:
             )
 
 
-def _check_extensions(root: JsonNode) -> None:
-    """Required extensions froxel lacks are an error; optional ones a warning each."""
+def _check_extensions(root: JsonNode) -> set[str]:
+    """Required extensions froxel lacks are an error; optional ones a warning each. Returns
+    the compression extensions this load decodes."""
     limit = root.ctx.limits.max_array_items
     required = root.strings("extensionsRequired", limit)
     missing = sorted(set(required) - SUPPORTED_EXTENSIONS)
@@ -1476,13 +1556,15 @@ def _check_extensions(root: JsonNode) -> None:
             "/extensionsRequired",
         )
     seen: set[str] = set()
-    for i, name in enumerate(root.strings("extensionsUsed", limit)):
+    used = root.strings("extensionsUsed", limit)
+    for i, name in enumerate(used):
         if name not in SUPPORTED_EXTENSIONS and name not in seen:
             seen.add(name)
             root.ctx.warn(
                 f"optional extension {name} is not supported and is ignored",
                 f"/extensionsUsed/{i}",
             )
+    return check_libraries(root, required, used)
 
 
 def load_gltf(
@@ -1512,7 +1594,7 @@ def load_gltf(
     json_bytes, glb_bin, json_offset = _read_container(ctx, data)
     root = _parse_json(ctx, json_bytes, json_offset)
     _check_asset(root)
-    _check_extensions(root)
+    ctx.decoders = _check_extensions(root)
 
     lim = ctx.limits
     resolver = UriResolver(ctx, file.resolve().parent, allow_paths)
@@ -1526,7 +1608,9 @@ def load_gltf(
 
     scene = Scene(source=file, name=file.stem)
     scene.materials = MaterialReader(ctx, root, scene, buffers, views, resolver).read_all()
-    mesh_reader = MeshReader(ctx, accessors, scene.materials)
+    warn_unrendered(root)
+    scene.variants = read_variants(root)
+    mesh_reader = MeshReader(ctx, accessors, scene.materials, len(scene.variants))
     scene.meshes = [
         mesh_reader.mesh(m) for m in root.objects("meshes", max_items=lim.max_array_items)
     ]
@@ -1536,16 +1620,27 @@ def load_gltf(
         scene.lights = [
             read_light(n) for n in light_ext.objects("lights", max_items=lim.max_array_items)
         ]
+    node_json = root.objects("nodes", max_items=lim.max_nodes)
+    scene.skins = read_skins(root, accessors, len(node_json))
     counts = {
         "meshes": len(scene.meshes),
         "cameras": len(scene.cameras),
         "lights": len(scene.lights),
+        "skins": len(scene.skins),
     }
-    reader = NodeReader(ctx, root.objects("nodes", max_items=lim.max_nodes), counts)
+    reader = NodeReader(ctx, node_json, counts, scene.meshes)
     scene.nodes = reader.read()
     scene.roots, scene_name = reader.roots(root, scene.nodes)
     scene.name = scene_name or scene.name
+    if "EXT_mesh_gpu_instancing" in ctx.decoders:
+        expand_instancing(node_json, scene, accessors, lim.max_nodes)
     reader.check_world_matrices(scene)
-    if root.has("animations"):
-        root.warn("animations are not supported; the scene is static", "animations")
+    check_skinned_nodes(node_json, scene)
+    scene.animations = read_animations(root, accessors, node_json, scene)
+    if deformed_nodes(scene):
+        ctx.warn(
+            "skins and morph targets are not drawn yet (they need GPU skinning): such meshes "
+            "appear in their bind pose and base shape",
+            once="bind-pose",
+        )
     return scene
