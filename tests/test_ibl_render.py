@@ -34,7 +34,6 @@ pytestmark = [pytest.mark.gpu, pytest.mark.image]
 
 SIZE = (48, 48)
 IBL = IblSettings(cube_size=32, irradiance_size=8, irradiance_source_size=16, prefilter_samples=64)
-MIN_ROUGHNESS = 0.045  # common.wgsl MIN_PERCEPTUAL_ROUGHNESS
 # An orthographic camera on +Z looking down -Z at a unit sphere: every view ray is -Z.
 ORTHO = CameraView(
     Camera(type="orthographic", xmag=1.05, ymag=1.05, znear=0.1, zfar=10.0),
@@ -73,8 +72,9 @@ def interior(frame) -> np.ndarray:
 
 
 def expected_uniform(model, base, metallic, roughness, nov, L=1.0):
-    """ibl_radiance in a constant environment per pixel: the float64 LUT tabulated over NoV."""
-    r = max(roughness, MIN_ROUGHNESS)
+    """ibl_radiance in a constant environment per pixel: the float64 LUT tabulated over NoV.
+    Image-based light uses the material's roughness unclamped (only punctual lights clamp)."""
+    r = roughness
     grid = np.linspace(0.2, 1.0, 33)
     table = np.array([ref.ibl_radiance_uniform(model, base, metallic, g, r, L) for g in grid])
     return np.stack([np.interp(nov, grid, table[:, c]) for c in range(3)], axis=-1)
@@ -401,5 +401,7 @@ def test_spheres_rough_metals_blur_smooth_metals_mirror(shared):
         assert inner.sum() > 30
         return detail[inner]
 
-    smooth, rough = sphere(MIN_ROUGHNESS), sphere(1.0)
+    # The smoothest sphere keeps roughness 0 (the environment's sharpest mip): only punctual
+    # lights clamp roughness, so nothing of a blurrier mip leaks into a mirror.
+    smooth, rough = sphere(0.0), sphere(1.0)
     assert np.median(smooth) > 4 * np.median(rough)

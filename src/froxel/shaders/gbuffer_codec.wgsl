@@ -43,7 +43,7 @@ fn gbuffer_decode(g: vec4u, P: vec3f) -> Surface {
     s.base_color = srgb_to_linear(c.rgb);
     s.metallic = c.a;
     s.N = oct_decode(unpack2x16unorm(g.y));
-    s.perceptual_roughness = max(unpack2x16unorm(g.z & 0xffffu).x, MIN_PERCEPTUAL_ROUGHNESS);
+    s.perceptual_roughness = unpack2x16unorm(g.z & 0xffffu).x;
     s.occlusion = f32((g.z >> 16u) & 255u) / 255.0;
     s.emissive = unpack_rgb9e5(g.w);
     s.alpha = 1.0;

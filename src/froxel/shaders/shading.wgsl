@@ -7,7 +7,7 @@ struct Surface {
     base_color: vec3f,         // linear
     alpha: f32,
     metallic: f32,
-    perceptual_roughness: f32, // clamped to MIN_PERCEPTUAL_ROUGHNESS
+    perceptual_roughness: f32, // as the material gives it (lights clamp it: analytic_roughness)
     occlusion: f32,
     emissive: vec3f,           // emitted radiance
 }
@@ -15,7 +15,8 @@ struct Surface {
 // Per-pixel terms that do not depend on the light.
 struct ShadingContext {
     NoV: f32,
-    E_ss: f32,  // directional albedo of the single-scattering GGX lobe (split-sum LUT A + B)
+    roughness: f32,  // perceptual roughness of the analytic lights' lobe (analytic_roughness)
+    E_ss: f32,  // directional albedo of that single-scattering GGX lobe (split-sum LUT A + B)
 }
 
 // Split-sum LUT (docs/shading.md): rg = glTF (height-correlated Smith) scale and bias,
@@ -24,10 +25,18 @@ fn dfg_lookup(NoV: f32, perceptual_roughness: f32) -> vec4f {
     return textureSampleLevel(dfg_lut, clamp_sampler, vec2f(NoV, perceptual_roughness), 0.0);
 }
 
+// Punctual lights see roughness clamped to MIN_PERCEPTUAL_ROUGHNESS (a delta light on a
+// perfect mirror has no finite GGX lobe in f32); image-based light uses the material's own
+// roughness, so a mirror reflects the environment's sharpest mip.
+fn analytic_roughness(perceptual_roughness: f32) -> f32 {
+    return max(perceptual_roughness, MIN_PERCEPTUAL_ROUGHNESS);
+}
+
 fn shading_context(s: Surface) -> ShadingContext {
     var c: ShadingContext;
     c.NoV = max(dot(s.N, s.V), 1e-4);
-    let dfg = dfg_lookup(c.NoV, s.perceptual_roughness);
+    c.roughness = analytic_roughness(s.perceptual_roughness);
+    let dfg = dfg_lookup(c.NoV, c.roughness);
     c.E_ss = max(dfg.x + dfg.y, 1e-4);
     return c;
 }
@@ -42,8 +51,7 @@ fn shade_light(s: Surface, c: ShadingContext, light: Light) -> vec3f {
     let H = normalize(s.V + ls.L);
     let NoH = saturate(dot(s.N, H));
     let VoH = saturate(dot(s.V, H));
-    let f = brdf(s.base_color, s.metallic, s.perceptual_roughness, c.NoV, NoL, NoH, VoH, VoH,
-                 c.E_ss);
+    let f = brdf(s.base_color, s.metallic, c.roughness, c.NoV, NoL, NoH, VoH, VoH, c.E_ss);
     return f * ls.illuminance * NoL;
 }
 
