@@ -180,6 +180,11 @@ def cmd_render(args: argparse.Namespace) -> int:
 
         for path in write_aovs(Path(args.aov_dir), frame.aovs):
             print(f"wrote {path}")
+    if args.camera_json is not None:
+        from froxel.io import write_json
+        from froxel.scene.camera import camera_metadata
+
+        print(f"wrote {write_json(args.camera_json, camera_metadata(frame.camera, args.size))}")
     if args.debug_views is not None:
         from froxel.app.aov import write_debug_views
 
@@ -304,6 +309,13 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="also write depth, position, normal, base_color, metallic, "
         "roughness, occlusion as .npy plus PNG previews",
+    )
+    render.add_argument(
+        "--camera-json",
+        metavar="FILE",
+        default=None,
+        help="also write the camera: K, size, near/far, poses in OpenCV and OpenGL axes "
+        "(docs/data.md)",
     )
     render.add_argument(
         "--debug-views",
