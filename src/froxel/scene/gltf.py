@@ -38,6 +38,7 @@ from froxel.errors import AssetError, AssetWarning, UnsupportedError
 from froxel.scene.geometry import flat_normals, generate_tangents
 from froxel.scene.images import decode_image
 from froxel.scene.limits import DEFAULT_LIMITS, Limits
+from froxel.scene.semantics import SEMANTIC_KEY, parse_class
 from froxel.scene.transforms import trs
 from froxel.scene.types import (
     AlphaMode,
@@ -1352,6 +1353,12 @@ class NodeReader:
             out.light = lights.index("light", self.counts["lights"], "lights", required=True)
         if node.has("skin"):
             node.warn("skins are not supported; meshes are drawn in their bind pose", once="skin")
+        extras = node.value.get("extras")
+        if isinstance(extras, dict) and SEMANTIC_KEY in extras:
+            try:
+                out.semantic_class = parse_class(extras[SEMANTIC_KEY])
+            except ValueError as exc:
+                node.warn(f"{exc}; the node gets no semantic class", "extras")
         return out
 
     def _check_forest(self, children: list[list[int]]) -> None:

@@ -148,6 +148,9 @@ class Node:
     mesh: int | None = None
     camera: int | None = None
     light: int | None = None
+    # Semantic class (glTF node extras "class", or scene.semantics.label_nodes): a name looked
+    # up in a class table, or the semantic id itself; None inherits the parent's.
+    semantic_class: str | int | None = None
 
 
 @dataclass
