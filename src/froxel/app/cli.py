@@ -280,8 +280,15 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_batch(args: argparse.Namespace) -> int:
+    from froxel.batch.cli import cmd_batch as run
+
+    return run(args)
+
+
 COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
     "render": cmd_render,
+    "batch": cmd_batch,
     "view": cmd_view,
     "info": cmd_info,
     "bench": cmd_bench,
@@ -375,6 +382,10 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="save linear radiance (float32 .npy, same name) with every screenshot",
     )
+
+    from froxel.batch.cli import add_parser as add_batch_parser
+
+    add_batch_parser(sub)
 
     info = sub.add_parser("info", help="show the GPU adapter, features and limits")
     info.add_argument("--json", action="store_true")

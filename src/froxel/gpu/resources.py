@@ -237,3 +237,59 @@ def upload_rgba8(
         mips.generate(encoder, tex)
         device.queue.submit([encoder.finish()])
     return tex
+
+
+@dataclass
+class PendingRead:
+    """A texture or buffer copied into mappable memory by a submitted command buffer; the map
+    request is in flight. :meth:`result` waits for that copy only (not for work submitted
+    after it) and returns the data."""
+
+    buffer: Any
+    promise: Any
+    dtype: Any
+    shape: tuple[int, ...]
+    row_bytes: int  # bytes of one row of data; rows are padded to ``padded_row`` in the buffer
+    padded_row: int
+
+    def result(self) -> np.ndarray:
+        self.promise.sync_wait()
+        rows = self.buffer.size // self.padded_row
+        raw = np.frombuffer(self.buffer.read_mapped(copy=False), np.uint8)
+        data = raw[: rows * self.padded_row].reshape(rows, self.padded_row)[:, : self.row_bytes]
+        out = np.ascontiguousarray(data).view(self.dtype).reshape(self.shape)
+        self.buffer.unmap()
+        self.buffer.destroy()
+        return out
+
+
+def read_async(device: Any, sources: list[Any]) -> list[PendingRead]:
+    """Start reading 2D textures (mip 0, layer 0) and buffers back without waiting: one command
+    buffer copies them all into mappable buffers, so a later frame may be submitted before
+    the results are collected (they hold the contents as of this call)."""
+    encoder = device.create_command_encoder(label="readback")
+    staged: list[tuple[Any, Any, tuple[int, ...], int, int]] = []
+    for source in sources:
+        if isinstance(source, wgpu.GPUTexture):
+            channels, bpp, dtype = _FORMAT_INFO[str(source.format)]
+            w, h = source.width, source.height
+            row, padded = w * bpp, (w * bpp + 255) // 256 * 256
+            buf = create_buffer(device, "readback", _READBACK, size=padded * h)
+            encoder.copy_texture_to_buffer(
+                {"texture": source, "mip_level": 0, "origin": (0, 0, 0)},
+                {"buffer": buf, "offset": 0, "bytes_per_row": padded, "rows_per_image": h},
+                (w, h, 1),
+            )
+            staged.append((buf, dtype, (h, w, channels), row, padded))
+        else:
+            buf = create_buffer(device, "readback", _READBACK, size=source.size)
+            encoder.copy_buffer_to_buffer(source, 0, buf, 0, source.size)
+            staged.append((buf, np.uint8, (source.size,), source.size, source.size))
+    device.queue.submit([encoder.finish()])
+    return [
+        PendingRead(buf, buf.map_async(wgpu.MapMode.READ), dtype, shape, row, padded)
+        for buf, dtype, shape, row, padded in staged
+    ]
+
+
+_READBACK = BufferUsage.MAP_READ | BufferUsage.COPY_DST

@@ -418,17 +418,29 @@ def _read_cull_stats(device: Any, compiled: CompiledGraph) -> dict[str, int]:
     if "cull_stats" not in compiled.outputs:
         return {}
     raw = read_buffer(device, compiled.output("cull_stats"), np.uint32, CULL_STATS)
+    return decode_cull_stats(raw)
+
+
+def decode_cull_stats(raw: np.ndarray) -> dict[str, int]:
+    """Light-list totals from the ``cull_stats`` buffer's uint32 words."""
     return {
         name: int(raw[CONSTANTS[f"CULL_STAT_{name.upper()}"]])
         for name in ("total", "max", "overflow", "cells")
     }
 
 
+# Graph outputs that hold the surface AOVs (see decode_aovs).
+AOV_TEXTURES = ("position_depth", "normal", "base_color", "material")
+
+
 def read_aovs(device: Any, compiled: CompiledGraph) -> dict[str, np.ndarray]:
-    pd = read_texture(device, compiled.output("position_depth"))
-    normal = read_texture(device, compiled.output("normal"))
-    base = read_texture(device, compiled.output("base_color"))
-    mat = read_texture(device, compiled.output("material"))
+    return decode_aovs({name: read_texture(device, compiled.output(name)) for name in AOV_TEXTURES})
+
+
+def decode_aovs(textures: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The named AOVs from the read-back AOV_TEXTURES (also used by pipelined readback)."""
+    pd, normal = textures["position_depth"], textures["normal"]
+    base, mat = textures["base_color"], textures["material"]
     covered = normal[..., 3] > 0.5
     depth = np.where(covered, pd[..., 3], np.inf).astype(np.float32)
     return {

@@ -1,0 +1,103 @@
+"""The outputs a batch job can name: which renderer results each needs and the file it writes.
+
+Outputs of the GPU id / motion pass (PENDING) are accepted names that fail with a clear error
+until that pass lands; it then adds entries to OUTPUTS under the same names.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from froxel.io import write_hdr, write_npy, write_png
+from froxel.render.renderer import Frame
+
+HDR_FORMATS = ("exr", "npy")
+# Names reserved for the GPU id / motion outputs (docs/data.md).
+PENDING = (
+    "instance_id",
+    "mesh_id",
+    "material_id",
+    "semantic_id",
+    "velocity",
+    "uv",
+    "alpha",
+    "distance",
+    "normal_camera",
+)
+
+
+@dataclass(frozen=True)
+class Output:
+    """``needs``: "image" (always read back), "hdr" or "aovs"; ``array`` takes it from a Frame
+    (and whether the background is transparent); ``write`` stores it as ``<name>.<suffix>``."""
+
+    name: str
+    needs: str
+    suffix: str
+    description: str
+    array: Callable[[Frame, bool], np.ndarray]
+    write: Callable[[Path, np.ndarray], Path]
+
+
+def _color(frame: Frame, transparent: bool) -> np.ndarray:
+    # RGB unless the background is transparent (then the coverage alpha matters).
+    return frame.image if transparent else frame.image[..., :3]
+
+
+def _hdr(frame: Frame, transparent: bool) -> np.ndarray:
+    assert frame.hdr is not None
+    return frame.hdr
+
+
+def _aov(name: str) -> Callable[[Frame, bool], np.ndarray]:
+    def get(frame: Frame, transparent: bool) -> np.ndarray:
+        return np.ascontiguousarray(frame.aovs[name], dtype=np.float32)
+
+    return get
+
+
+def _npy(path: Path, array: np.ndarray) -> Path:
+    return write_npy(path, array)
+
+
+_AOV_DOCS = {
+    "depth": "camera-space depth along the view axis, float32, +inf where nothing was drawn",
+    "position": "world-space position, float32 HxWx3",
+    "normal": "world-space shading normal, float32 HxWx3",
+    "base_color": "linear base colour, float32 HxWx3",
+    "metallic": "metallic, float32",
+    "roughness": "perceptual roughness, float32",
+    "occlusion": "ambient occlusion, float32",
+}
+
+OUTPUTS: dict[str, Output] = {
+    "color": Output("color", "image", "png", "tonemapped sRGB, 8-bit", _color, write_png),
+    "hdr": Output("hdr", "hdr", "exr", "linear radiance, float32 HxWx3", _hdr, write_hdr),
+} | {name: Output(name, "aovs", "npy", doc, _aov(name), _npy) for name, doc in _AOV_DOCS.items()}
+
+
+def check_outputs(names: Sequence[str]) -> None:
+    for i, name in enumerate(names):
+        if name in PENDING and name not in OUTPUTS:
+            raise ValueError(
+                f"output {name!r} is not available yet: it comes with the GPU id and motion "
+                f"outputs (have: {', '.join(OUTPUTS)})"
+            )
+        if name not in OUTPUTS:
+            raise ValueError(f"unknown output {name!r} (have: {', '.join(OUTPUTS)})")
+        if name in names[:i]:
+            raise ValueError(f"output {name!r} is named twice")
+
+
+def file_name(name: str, hdr_format: str) -> str:
+    return f"{name}.{hdr_format if name == 'hdr' else OUTPUTS[name].suffix}"
+
+
+def needs(names: Sequence[str]) -> tuple[bool, bool]:
+    """Whether the outputs need HDR radiance and the surface AOVs."""
+    kinds = {OUTPUTS[n].needs for n in names}
+    return "hdr" in kinds, "aovs" in kinds
