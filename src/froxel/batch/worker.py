@@ -45,6 +45,7 @@ class Result:
     index: int
     error: str | None = None
     arrays: dict[str, np.ndarray] | None = None  # when the worker returns arrays instead
+    camera: dict[str, Any] | None = None  # with the arrays: the camera metadata
 
 
 @contextmanager
@@ -194,10 +195,10 @@ def render_indices(
                 for spec, frame in worker.frames(todo):
                     done += 1
                     arrays = worker.arrays(frame)
-                    if not write:
-                        on_result(Result(spec.index, None, arrays))
-                        continue
                     camera = camera_record(plan, spec, frame)
+                    if not write:
+                        on_result(Result(spec.index, None, arrays, camera))
+                        continue
                     pending.append(
                         (spec.index, pool.submit(write_frame, plan, spec, arrays, camera))
                     )

@@ -257,7 +257,8 @@ class PendingRead:
         rows = self.buffer.size // self.padded_row
         raw = np.frombuffer(self.buffer.read_mapped(copy=False), np.uint8)
         data = raw[: rows * self.padded_row].reshape(rows, self.padded_row)[:, : self.row_bytes]
-        out = np.ascontiguousarray(data).view(self.dtype).reshape(self.shape)
+        # A copy: the mapped memory goes away with unmap().
+        out = np.array(data, copy=True).view(self.dtype).reshape(self.shape)
         self.buffer.unmap()
         self.buffer.destroy()
         return out
