@@ -25,7 +25,7 @@ if ! "$PY" -m venv --help >/dev/null 2>&1 || ! "$PY" -c 'import ensurepip' 2>/de
 fi
 [ -x .venv/bin/python ] || "$PY" -m venv .venv
 .venv/bin/python -m pip install -q --upgrade pip >/dev/null
-.venv/bin/python -m pip install -q -e ".[dev,viewer]"
+.venv/bin/python -m pip install -q -e ".[dev,viewer,ray,notebook]"
 
 # Only Vulkan, Metal or D3D12 adapters count: wgpu's OpenGL backend (e.g. Mesa's llvmpipe GL)
 # cannot run froxel's compute passes.

@@ -1,0 +1,1 @@
+"""Compatibility layers: ``froxel.compat.pyrender`` renders pyrender scripts with froxel."""
