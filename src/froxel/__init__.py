@@ -8,8 +8,10 @@ from froxel.errors import (
     ShaderError,
     UnsupportedError,
 )
+from froxel.notebook import show
 from froxel.render.renderer import Frame, Renderer, exposure_scale
 from froxel.scene import Limits, Scene, load_builtin, load_gltf
+from froxel.scene.camera import IntrinsicsCamera, camera_from_opencv, camera_metadata
 from froxel.scene.types import Camera, CameraView, Light, LightType, Material
 
 __version__ = "0.1.0"
@@ -22,6 +24,7 @@ __all__ = [
     "Frame",
     "FroxelError",
     "GpuError",
+    "IntrinsicsCamera",
     "Light",
     "LightType",
     "Limits",
@@ -30,7 +33,10 @@ __all__ = [
     "Scene",
     "ShaderError",
     "UnsupportedError",
+    "camera_from_opencv",
+    "camera_metadata",
     "exposure_scale",
     "load_builtin",
     "load_gltf",
+    "show",
 ]
