@@ -12,6 +12,7 @@ import statistics
 import time
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -20,7 +21,8 @@ from tqdm import tqdm
 from froxel.render.renderer import DrawnFrame, Renderer
 from froxel.render.techniques import TECHNIQUES
 from froxel.scene.builtin import load_builtin
-from froxel.scene.types import Scene
+from froxel.scene.camera import orthonormalize
+from froxel.scene.types import CameraView, LightType, Material, Scene
 
 # Passes that build surfaces rather than light them; everything else but post-processing
 # counts as lighting + culling. In forward techniques the forward pass does both (raster and
@@ -223,3 +225,145 @@ def format_table(results: list[BenchResult], meta: dict[str, Any]) -> str:
 
 def to_json(results: list[BenchResult], meta: dict[str, Any]) -> dict[str, Any]:
     return {"meta": meta, "results": [asdict(r) for r in results], "ratios": ratios(results)}
+
+
+# --- froxel bench --batch ---------------------------------------------------------------------
+PYRENDER_SCRIPT = Path(__file__).resolve().parents[3] / "benchmarks" / "pyrender_bench.py"
+PYRENDER_PYTHON = PYRENDER_SCRIPT.parent / ".venv-pyrender" / "bin" / "python"
+
+
+@dataclass
+class BatchRate:
+    name: str
+    frames: int
+    seconds: float
+
+    @property
+    def fps(self) -> float:
+        return self.frames / self.seconds if self.seconds > 0 else math.nan
+
+
+def orbit_views(scene: Scene, size: tuple[int, int], count: int) -> list[CameraView]:
+    """``count`` views around the scene, as a batch job's orbit entry makes them."""
+    from froxel.batch.job import Lens, OrbitCameras
+    from froxel.batch.plan import entry_views
+
+    entry = OrbitCameras(count, 20.0, 0.0, None, None, Lens(yfov_deg=40.0))
+    return entry_views(entry, scene, size, np.random.default_rng(0))
+
+
+def export_for_pyrender(scene: Scene, views: list[CameraView], size: tuple[int, int]) -> dict:
+    """The scene as arrays pyrender_bench.py rebuilds: every mesh instance's primitives with
+    their world poses and material factors, the directional lights and the camera poses."""
+    out: dict[str, Any] = {"size": np.array(size), "meshes": 0}
+    k = 0
+    for inst in scene.mesh_instances():
+        mesh = scene.meshes[scene.nodes[inst.node].mesh]  # type: ignore[index]
+        for prim in mesh.primitives:
+            m = scene.materials[prim.material] if prim.material is not None else Material()
+            normals = prim.normals if prim.normals is not None else np.zeros_like(prim.positions)
+            out |= {
+                f"positions_{k}": prim.positions,
+                f"normals_{k}": normals,
+                f"indices_{k}": prim.indices,
+                f"pose_{k}": inst.world,
+                f"color_{k}": np.array(m.base_color_factor),
+                f"metallic_{k}": m.metallic_factor,
+                f"roughness_{k}": m.roughness_factor,
+            }
+            k += 1
+    out["meshes"] = k
+    suns = [(lt, w) for lt, w in scene.light_instances() if lt.type == LightType.DIRECTIONAL]
+    out["sun_poses"] = np.array([w for _, w in suns]).reshape(-1, 4, 4)
+    out["sun_intensity"] = np.array([lt.intensity for lt, _ in suns])
+    out["sun_color"] = np.array([lt.color for lt, _ in suns]).reshape(-1, 3)
+    out["camera_poses"] = np.array([orthonormalize(v.world) for v in views])
+    out["yfov"], out["znear"] = views[0].camera.yfov, views[0].camera.znear
+    return out
+
+
+def _pyrender_rate(
+    scene: Scene, views: list[CameraView], size: tuple[int, int], frames: int, python: Path
+) -> tuple[BatchRate | None, str]:
+    """pyrender in its own interpreter (its pins clash with froxel's); the reason if not run."""
+    import json
+    import subprocess
+    import tempfile
+
+    if not python.exists() or not PYRENDER_SCRIPT.exists():
+        return None, f"pyrender not run: no {python} (make it with benchmarks/pyrender_env.sh)"
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "scene.npz"
+        np.savez(path, **export_for_pyrender(scene, views, size))
+        done = subprocess.run(
+            [str(python), str(PYRENDER_SCRIPT), str(path), "--frames", str(frames)],
+            capture_output=True,
+            text=True,
+            timeout=3600,
+        )
+    if done.returncode != 0:
+        tail = (done.stderr.strip().splitlines() or ["no output"])[-1]
+        return None, f"pyrender failed: {tail}"
+    report = json.loads(done.stdout.strip().splitlines()[-1])
+    return BatchRate(report["renderer"], report["frames"], report["seconds"]), ""
+
+
+def run_batch_bench(
+    scene_spec: str = "builtin:spheres",
+    size: tuple[int, int] = (640, 480),
+    frames: int = 100,
+    warmup: int = 5,
+    views: int = 24,
+    pyrender_python: Path | None = None,
+) -> tuple[list[BatchRate], dict[str, Any]]:
+    """Frames per second of colour + depth with readback: froxel.batch's pipeline, froxel one
+    frame at a time, and pyrender on the same scene and camera poses (direct lights only, no
+    environment, as pyrender has)."""
+    from froxel.app.cli import load_scene
+    from froxel.batch.pipeline import render_views
+
+    scene = load_scene(scene_spec)
+    assert isinstance(scene, Scene)
+    cameras = orbit_views(scene, size, views)
+    renderer = Renderer(size=size, env=None)
+    sequence = [cameras[i % len(cameras)] for i in range(frames)]
+    for frame in render_views(renderer, scene, sequence[:warmup], aovs=["depth"]):
+        assert frame.aovs["depth"].shape == (size[1], size[0])
+    rates = []
+    started = time.perf_counter()
+    for _ in render_views(renderer, scene, sequence, aovs=["depth"]):
+        pass
+    rates.append(
+        BatchRate("froxel, pipelined (froxel.batch)", frames, time.perf_counter() - started)
+    )
+    started = time.perf_counter()
+    for camera in sequence:
+        renderer.render(scene, camera=camera, aovs=True)
+    rates.append(BatchRate("froxel, one frame at a time", frames, time.perf_counter() - started))
+    rate, note = _pyrender_rate(scene, cameras, size, frames, pyrender_python or PYRENDER_PYTHON)
+    if rate is not None:
+        rates.append(rate)
+    meta = {
+        "adapter": renderer.gpu.describe()["adapter"],
+        "backend": renderer.gpu.describe()["backend"],
+        "scene": scene_spec,
+        "size": list(size),
+        "frames": frames,
+        "outputs": "colour (8-bit) + depth (float32), read back every frame",
+        "note": note,
+    }
+    return rates, meta
+
+
+def format_batch(rates: list[BatchRate], meta: dict[str, Any]) -> str:
+    w, h = meta["size"]
+    lines = [
+        f"froxel bench --batch: {meta['scene']} at {w}x{h}, {meta['outputs']}, "
+        f"{meta['frames']} frames on {meta['adapter']} ({meta['backend']})"
+    ]
+    lines += [f"  {r.name:<40}{r.fps:9.2f} frames/s" for r in rates]
+    if len(rates) > 2:
+        lines.append(f"  froxel pipelined / {rates[2].name}: {rates[0].fps / rates[2].fps:.2f}x")
+    if meta["note"]:
+        lines.append(f"  ({meta['note']})")
+    return "\n".join(lines)

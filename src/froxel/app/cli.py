@@ -250,6 +250,18 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from froxel.app.bench import format_table, run_bench, to_json
     from froxel.io import write_json
 
+    if args.batch:
+        from froxel.app.bench import format_batch, run_batch_bench
+
+        scene, size = args.scene or "builtin:spheres", args.size or (640, 480)
+        pyrender = None if args.pyrender_python is None else Path(args.pyrender_python)
+        rates, meta = run_batch_bench(scene, size, frames=args.frames, pyrender_python=pyrender)
+        if args.json:
+            write_json(
+                args.json, {"meta": meta, "rates": [r.__dict__ | {"fps": r.fps} for r in rates]}
+            )
+        print(format_batch(rates, meta))
+        return 0
     if args.ibl:
         from froxel.render.ibl import benchmark_precompute
 
@@ -265,10 +277,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
         return 0
     techniques = [t.strip() for t in args.techniques.split(",") if t.strip()]
     results, meta = run_bench(
-        args.scene,
+        args.scene or "builtin:lights",
         techniques,
         args.lights,
-        args.size,
+        args.size or (1920, 1080),
         frames=args.frames,
         warmup=args.warmup,
         animate=args.animate,
@@ -335,10 +347,14 @@ def build_parser() -> argparse.ArgumentParser:
     from froxel.render.techniques import TECHNIQUES
 
     bench = sub.add_parser("bench", help="time every technique x light count on the GPU")
-    bench.add_argument("--scene", default="builtin:lights")
+    bench.add_argument(
+        "--scene", default=None, help="builtin:lights (builtin:spheres with --batch), or a glTF"
+    )
     bench.add_argument("--techniques", default=",".join(TECHNIQUES))
     bench.add_argument("--lights", type=_int_list, default=[1, 64, 1024, 16384, 65536])
-    bench.add_argument("--size", type=_size, default=(1920, 1080), metavar="WxH")
+    bench.add_argument(
+        "--size", type=_size, default=None, metavar="WxH", help="1920x1080 (640x480 with --batch)"
+    )
     bench.add_argument("--frames", type=int, default=60)
     bench.add_argument("--warmup", type=int, default=10)
     bench.add_argument("--animate", action="store_true", help="move the lights every frame")
@@ -357,6 +373,19 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="FILE",
         default=None,
         help="equirect .hdr/.exr for --ibl (default: a synthetic 2048x1024 map)",
+    )
+    bench.add_argument(
+        "--batch",
+        action="store_true",
+        help="frames/s of colour + depth with readback (default builtin:spheres at 640x480): "
+        "froxel.batch's pipeline, one frame at a time, and pyrender on the same scene",
+    )
+    bench.add_argument(
+        "--pyrender-python",
+        metavar="PYTHON",
+        default=None,
+        help="with --batch: the interpreter that has pyrender "
+        "(default benchmarks/.venv-pyrender/bin/python, made by benchmarks/pyrender_env.sh)",
     )
     bench.add_argument("--debug", action="store_true")
 

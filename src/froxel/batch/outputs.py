@@ -97,7 +97,6 @@ def file_name(name: str, hdr_format: str) -> str:
     return f"{name}.{hdr_format if name == 'hdr' else OUTPUTS[name].suffix}"
 
 
-def needs(names: Sequence[str]) -> tuple[bool, bool]:
-    """Whether the outputs need HDR radiance and the surface AOVs."""
-    kinds = {OUTPUTS[n].needs for n in names}
-    return "hdr" in kinds, "aovs" in kinds
+def needs(names: Sequence[str]) -> tuple[bool, tuple[str, ...]]:
+    """Whether the outputs need HDR radiance, and the surface AOVs they need."""
+    return "hdr" in names, tuple(n for n in names if OUTPUTS[n].needs == "aovs")

@@ -10,7 +10,7 @@ longer lists (as ``Renderer.render`` does).
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Collection, Iterable, Iterator
 from contextlib import AbstractContextManager, nullcontext
 from dataclasses import dataclass
 from typing import Any, Generic, TypeVar
@@ -31,6 +31,18 @@ from froxel.scene.types import CameraView, Scene
 
 T = TypeVar("T")
 IN_FLIGHT = 2  # frames submitted ahead of the one being read back
+# The AOV texture each surface output is decoded from ("normal" also holds the coverage).
+AOV_SOURCE = {
+    "depth": "position_depth",
+    "position": "position_depth",
+    "normal": "normal",
+    "coverage": "normal",
+    "base_color": "base_color",
+    "metallic": "material",
+    "roughness": "material",
+    "occlusion": "material",
+}
+Aovs = bool | Collection[str]  # all surface AOVs, or these names (fewer textures read back)
 
 
 @dataclass
@@ -58,7 +70,7 @@ def render_pipelined(
     prepare: Prepare[T],
     *,
     hdr: bool = False,
-    aovs: bool = False,
+    aovs: Aovs = False,
     in_flight: int = IN_FLIGHT,
 ) -> Iterator[tuple[T, Frame]]:
     """Render every item and yield ``(item, frame)`` in order. ``prepare(item)`` is a context
@@ -79,7 +91,7 @@ def render_views(
     cameras: Iterable[CameraView | int | None],
     *,
     hdr: bool = False,
-    aovs: bool = False,
+    aovs: Aovs = False,
     time_s: float = 0.0,
 ) -> Iterator[Frame]:
     """The frames of ``scene`` seen from each camera, pipelined."""
@@ -91,16 +103,24 @@ def render_views(
         yield frame
 
 
-def _texture_names(hdr: bool, aovs: bool) -> list[str]:
-    return ["ldr", *(["radiance"] if hdr else []), *(AOV_TEXTURES if aovs else ())]
+def _texture_names(hdr: bool, aovs: Aovs) -> list[str]:
+    if isinstance(aovs, bool):
+        textures = list(AOV_TEXTURES) if aovs else []
+    else:
+        unknown = set(aovs) - AOV_SOURCE.keys()
+        if unknown:
+            raise ValueError(f"unknown AOV(s) {', '.join(sorted(unknown))}")
+        wanted = {"normal", *(AOV_SOURCE[n] for n in aovs)} if aovs else set()
+        textures = [t for t in AOV_TEXTURES if t in wanted]
+    return ["ldr", *(["radiance"] if hdr else []), *textures]
 
 
 def _submit(
-    renderer: Renderer, item: T, prepare: Prepare[T], *, hdr: bool, aovs: bool
+    renderer: Renderer, item: T, prepare: Prepare[T], *, hdr: bool, aovs: Aovs
 ) -> _InFlight[T]:
     with prepare(item) as call:
         drawn = renderer.draw(
-            call.scene, camera=call.camera, aovs=aovs, time_s=call.time_s, sync=False
+            call.scene, camera=call.camera, aovs=bool(aovs), time_s=call.time_s, sync=False
         )
     names = _texture_names(hdr, aovs)
     sources: list[Any] = [drawn.texture(n) for n in names]
@@ -113,7 +133,7 @@ def _submit(
 
 
 def _collect(
-    renderer: Renderer, flight: _InFlight[T], prepare: Prepare[T], *, hdr: bool, aovs: bool
+    renderer: Renderer, flight: _InFlight[T], prepare: Prepare[T], *, hdr: bool, aovs: Aovs
 ) -> tuple[T, Frame]:
     with gpu_operation(renderer.gpu, "reading frames back"):
         data = {name: read.result() for name, read in flight.reads.items()}
@@ -127,7 +147,7 @@ def _collect(
             )
             with prepare(flight.item) as call:
                 frame = renderer.render(
-                    call.scene, camera=call.camera, hdr=hdr, aovs=aovs, time_s=call.time_s
+                    call.scene, camera=call.camera, hdr=hdr, aovs=bool(aovs), time_s=call.time_s
                 )
             return flight.item, frame
     drawn = flight.drawn
@@ -135,5 +155,5 @@ def _collect(
     if hdr:
         frame.hdr = data["radiance"][..., :3].astype(np.float32) / drawn.exposure
     if aovs:
-        frame.aovs = decode_aovs(data)
+        frame.aovs = decode_aovs({n: data[n] for n in AOV_TEXTURES if n in data})
     return flight.item, frame

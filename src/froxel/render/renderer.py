@@ -438,18 +438,18 @@ def read_aovs(device: Any, compiled: CompiledGraph) -> dict[str, np.ndarray]:
 
 
 def decode_aovs(textures: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """The named AOVs from the read-back AOV_TEXTURES (also used by pipelined readback)."""
-    pd, normal = textures["position_depth"], textures["normal"]
-    base, mat = textures["base_color"], textures["material"]
+    """The named AOVs from read-back AOV_TEXTURES; "normal" (which holds the coverage) is
+    needed, the others are optional (pipelined readback fetches only what it needs)."""
+    normal = textures["normal"]
     covered = normal[..., 3] > 0.5
-    depth = np.where(covered, pd[..., 3], np.inf).astype(np.float32)
-    return {
-        "depth": depth,
-        "position": pd[..., :3],
-        "normal": normal[..., :3],
-        "base_color": base[..., :3],
-        "metallic": mat[..., 0],
-        "roughness": mat[..., 1],
-        "occlusion": mat[..., 2],
-        "coverage": covered,
-    }
+    out = {"normal": normal[..., :3], "coverage": covered}
+    if "position_depth" in textures:
+        pd = textures["position_depth"]
+        out["depth"] = np.where(covered, pd[..., 3], np.inf).astype(np.float32)
+        out["position"] = pd[..., :3]
+    if "base_color" in textures:
+        out["base_color"] = textures["base_color"][..., :3]
+    if "material" in textures:
+        mat = textures["material"]
+        out |= {"metallic": mat[..., 0], "roughness": mat[..., 1], "occlusion": mat[..., 2]}
+    return out
