@@ -143,6 +143,14 @@ def test_malformed_job_files(tmp_path: Path) -> None:
         load_job(tmp_path / "job.txt")
     with pytest.raises(AssetError, match="no such job file"):
         load_job(tmp_path)
+    # Nested aliases would expand exponentially; deep nesting would overflow the stack.
+    laughs = "a: &a [x, x]\nb: &b [*a, *a]\nc: [*b, *b]\n"
+    (tmp_path / "laughs.yaml").write_text(laughs)
+    with pytest.raises(AssetError, match="aliases are not allowed"):
+        load_job(tmp_path / "laughs.yaml")
+    (tmp_path / "deep.json").write_text("[" * 100_000 + "]" * 100_000)
+    with pytest.raises(AssetError, match="nested too deeply"):
+        load_job(tmp_path / "deep.json")
     # YAML's bare off is a boolean: default_light accepts it.
     (tmp_path / "off.yaml").write_text(
         "output: o\nscenes: [builtin:spheres]\nlights: [{default_light: off}]\n"

@@ -163,20 +163,39 @@ def load_job(path: str | Path, *, output: str | Path | None = None) -> Job:
         import yaml
 
         try:
-            document = yaml.safe_load(text)
+            document = yaml.load(text, Loader=_loader())  # a SafeLoader
         except yaml.YAMLError as exc:
             mark = getattr(exc, "problem_mark", None)
             where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
             problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
             raise AssetError(f"invalid YAML{where}: {problem}", path=p) from None
+        except RecursionError:
+            raise AssetError("YAML nested too deeply", path=p) from None
     elif p.suffix.lower() == ".json":
         try:
             document = json.loads(text)
         except (json.JSONDecodeError, UnicodeDecodeError) as exc:
             raise AssetError(f"invalid JSON: {exc}", path=p) from None
+        except RecursionError:
+            raise AssetError("JSON nested too deeply", path=p) from None
     else:
         raise AssetError("a job file must end in .json, .yaml or .yml", path=p)
     return parse_job(document, source=p.resolve(), output=output)
+
+
+def _loader() -> Any:
+    """PyYAML's SafeLoader without aliases: a job has no use for them, and nested aliases
+    expand exponentially ("billion laughs") once the job is compared or written out."""
+    import yaml
+
+    class NoAliasLoader(yaml.SafeLoader):
+        def compose_node(self, parent: Any, index: Any) -> Any:
+            if self.check_event(yaml.AliasEvent):
+                mark = self.peek_event().start_mark
+                raise yaml.composer.ComposerError(None, None, "aliases are not allowed", mark)
+            return super().compose_node(parent, index)
+
+    return NoAliasLoader
 
 
 def parse_job(
