@@ -27,6 +27,9 @@ from froxel.scene import types as fx
 from froxel.scene.camera import IntrinsicsCamera as _Intrinsics
 from froxel.scene.transforms import quaternion_matrix, trs
 
+# The pyrender release whose API this follows (scripts print pyrender.__version__).
+__version__ = "0.1.45+froxel"
+
 __all__ = [
     "GLTF",
     "Camera",
