@@ -289,3 +289,22 @@ def test_parse_job_in_python(tmp_path: Path) -> None:
     plan = make_plan(job)
     assert plan.total == 1 and job.outputs == ("color",) and plan.views[0][0].kind == "gltf"
     assert plan.folder(0) == tmp_path / "o" / "frames" / "000000"
+
+
+def test_the_documented_job_parses(tmp_path: Path) -> None:
+    """The example job of docs/data.md is a valid job (its files made up here)."""
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "data.md").read_text()
+    example = doc.split("```yaml\n", 1)[1].split("```", 1)[0]
+    (tmp_path / "job.yaml").write_text(example)
+    (tmp_path / "models").mkdir()
+    (tmp_path / "models" / "room.glb").write_bytes(b"")
+    (tmp_path / "studio.hdr").write_bytes(b"")
+    job = load_job(tmp_path / "job.yaml")
+    assert [s.name for s in job.scenes] == ["spheres", "room"]
+    assert job.scenes[1].labels == (("Chair_01", "chair"),)
+    assert len(job.cameras) == 6 and len(job.environments) == 6 and len(job.times) == 2
+    assert [len(s.add) for s in job.lights] == [0, 3] and job.lights[1].default_light == "off"
+    assert job.outputs == ("color", "depth", "normal", "hdr") and job.classes == (
+        ("chair", 1),
+        ("table", 2),
+    )
