@@ -67,6 +67,7 @@ from froxel.scene.gltf_materials import (
 )
 from froxel.scene.images import MIME_TYPES, decode_image
 from froxel.scene.limits import DEFAULT_LIMITS, Limits
+from froxel.scene.semantics import SEMANTIC_KEY, parse_class
 from froxel.scene.transforms import trs
 from froxel.scene.types import (
     TRS,
@@ -1421,6 +1422,12 @@ class NodeReader:
         lights = node.extension("KHR_lights_punctual")
         if lights is not None:
             out.light = lights.index("light", self.counts["lights"], "lights", required=True)
+        extras = node.value.get("extras")
+        if isinstance(extras, dict) and SEMANTIC_KEY in extras:
+            try:
+                out.semantic_class = parse_class(extras[SEMANTIC_KEY])
+            except ValueError as exc:
+                node.warn(f"{exc}; the node gets no semantic class", "extras")
         return out
 
     def _check_forest(self, children: list[list[int]]) -> None:

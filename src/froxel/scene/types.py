@@ -263,6 +263,9 @@ class Node:
     trs: TRS | None = None
     skin: int | None = None
     weights: np.ndarray | None = None  # morph weights of this node's mesh (None: the mesh's)
+    # Semantic class (glTF node extras "class", or scene.semantics.label_nodes): a name looked
+    # up in a class table, or the semantic id itself; None inherits the parent's.
+    semantic_class: str | int | None = None
 
 
 @dataclass
