@@ -39,8 +39,12 @@ import subprocess
 import sys
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from froxel.scene.types import CameraView
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = ROOT.parent / "shared"
@@ -98,18 +102,16 @@ def render_reference(work: Path, glb: Path, hdr: Path, out: Path, size: int) -> 
     return json.loads(out.with_suffix(".json").read_text())
 
 
-def _camera(meta: dict):
+def _camera(meta: dict) -> CameraView:
     """froxel's CameraView of the harness's camera: its camera-to-world matrix (column-major
     in the JSON, as gl-matrix writes it), vertical field of view and aspect."""
     from froxel.scene.types import Camera, CameraView
 
     cam = meta["camera"]
     world = np.array(cam["camera_to_world"], dtype=np.float64).reshape(4, 4).T
-    yfov = cam["yfov"]
-    yfov = math.radians(yfov) if yfov > math.pi else yfov
     camera = Camera(
         type="perspective",
-        yfov=yfov,
+        yfov=float(cam["yfov_rad"]),
         aspect_ratio=cam.get("aspect"),
         znear=cam.get("znear", 0.01),
         zfar=cam.get("zfar"),
@@ -117,7 +119,7 @@ def _camera(meta: dict):
     return CameraView(camera, world)
 
 
-def render_froxel(glb: Path, hdr: Path, meta: dict, size: int):
+def render_froxel(glb: Path, hdr: Path, meta: dict, size: int) -> tuple[np.ndarray, np.ndarray]:
     """Gamma-2.2 8-bit image and foreground mask of froxel's render of the same view."""
     from froxel.render.renderer import Renderer
     from froxel.scene.gltf import load_gltf
@@ -211,15 +213,19 @@ def run(args: argparse.Namespace) -> list[Result]:
     return results
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(description=(__doc__ or "").split("\n\n")[0])
     parser.add_argument("--out", default=str(ROOT / "out" / "ksv"), help="output folder")
     parser.add_argument("--size", type=int, default=256, help="square image size (pixels)")
     parser.add_argument("--models", default="", help="comma-separated model names (default all)")
     parser.add_argument("--envs", default="", help="comma-separated .hdr stems (default all)")
     parser.add_argument("--harness", default=str(SHARED / "ksv"), help="the KSV harness folder")
     parser.add_argument("--assets", default=str(SHARED / "assets"), help="the sample assets")
-    run(parser.parse_args(argv))
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    run(build_parser().parse_args(argv))
     return 0
 
 
