@@ -11,6 +11,7 @@ from __future__ import annotations
 import importlib.util
 import math
 import shutil
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +26,7 @@ def _load_script():
     spec = importlib.util.spec_from_file_location("ksv_compare", SCRIPT)
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # its dataclasses look their module up there
     spec.loader.exec_module(module)
     return module
 
@@ -57,6 +59,7 @@ def test_box_against_the_sample_renderer(tmp_path):
         pytest.skip("the Sample Renderer harness needs node and Debian's chromium")
     ksv = _load_script()
     args = ["--out", str(tmp_path), "--size", "96", "--models", "Box", "--envs", "venice_sunset_1k"]
+    args += ["--harness", str(harness), "--assets", str(assets)]
     results = ksv.run(ksv.build_parser().parse_args(args))
     assert len(results) == 1
     r = results[0]
