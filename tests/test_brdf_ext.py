@@ -433,3 +433,20 @@ def test_gltf_dielectric_exceeds_one_at_grazing_views_recorded():
         V = np.array([math.sqrt(1 - NoV**2), 0.0, NoV])
         albedo = np.sum(ref.shade_layered(m, np.array([0, 0, 1.0]), V, L) * w[:, None], axis=0)
         assert float(albedo.max()) == pytest.approx(expected, abs=0.01), NoV
+
+
+def test_sheen_lut_texels_hold_the_albedo(shared):
+    """render/passes/sheen_lut.py: texel (i, j) holds E at NoV = (i + 0.5) / 16 and sheen
+    roughness (j + 0.5) / 16 (float16 storage: rtol 2e-3)."""
+    from froxel.gpu.resources import read_texture
+    from froxel.render.passes.sheen_lut import compute_sheen_lut
+
+    lut = read_texture(shared.device, compute_sheen_lut(shared, 16, sample_grid=32))
+    lut = np.asarray(lut, np.float64)
+    assert lut.shape == (16, 16, 4)
+    for j in range(0, 16, 3):
+        for i in range(0, 16, 3):
+            NoV, r = f32((i + 0.5) / 16), f32((j + 0.5) / 16)
+            expected = ref.sheen_directional_albedo(NoV, r, 32)
+            assert lut[j, i, 0] == pytest.approx(expected, rel=2e-3, abs=1e-4), (i, j)
+    np.testing.assert_array_equal(lut[..., 1:], 0.0)
