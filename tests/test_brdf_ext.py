@@ -411,11 +411,11 @@ def test_layered_white_furnace_does_not_exceed_one(material):
     T = np.array([1.0, 0.0, 0.0])
     for NoV in (0.05, 0.3, 0.7, 1.0):
         V = np.array([math.sqrt(1 - NoV**2), 0.0, NoV])
-        E_sheen = (0.0, 0.0)
+        E_V = 0.0
         if material.sheen_color is not None:
             E_V = ref.sheen_directional_albedo(NoV, material.sheen_roughness, 128)
-            E_sheen = (E_V, E_V)  # the scaling takes the min, so this bounds it from above
-        radiance = ref.shade_layered(material, N, V, L, T=T, E_sheen=E_sheen)
+        # E_sheen_L = E_V: the scaling takes the min, so this bounds the reflection from above.
+        radiance = ref.shade_layered(material, N, V, L, T, None, 1.0, E_V, E_V)
         albedo = np.sum(radiance * w[:, None], axis=0)
         assert np.all(albedo <= 1.0 + 2e-3), (NoV, albedo)
         assert np.all(albedo > 0.0)
@@ -450,3 +450,102 @@ def test_sheen_lut_texels_hold_the_albedo(shared):
             expected = ref.sheen_directional_albedo(NoV, r, 32)
             assert lut[j, i, 0] == pytest.approx(expected, rel=2e-3, abs=1e-4), (i, j)
     np.testing.assert_array_equal(lut[..., 1:], 0.0)
+
+
+LAYERED = (
+    "test_layered.wgsl",
+    """\
+// a.x: material index (bits); b: V.xyz; c: L.xyz, c.w: E_ss; d: Nc.xyz, d.w: E_sheen at NoV
+// Materials: 6 vec4f each, base_color metallic | roughness ior specular - |
+// specular_color - | sheen_color sheen_roughness | clearcoat clearcoat_roughness anisotropy
+// iridescence | iridescence_ior iridescence_thickness - -
+@group(1) @binding(2) var<storage, read> materials: array<vec4f>;
+
+fn under_test(x: HarnessArgs) -> HarnessResult {
+    let k = bitcast<u32>(x.a.x) * 6u;
+    var m: LayeredMaterial;
+    m.base_color = materials[k].xyz;
+    m.metallic = materials[k].w;
+    m.roughness = materials[k + 1u].x;
+    m.ior = materials[k + 1u].y;
+    m.specular = materials[k + 1u].z;
+    m.specular_color = materials[k + 2u].xyz;
+    m.sheen_color = materials[k + 3u].xyz;
+    m.sheen_roughness = materials[k + 3u].w;
+    m.clearcoat = materials[k + 4u].x;
+    m.clearcoat_roughness = materials[k + 4u].y;
+    m.anisotropy = materials[k + 4u].z;
+    m.iridescence = materials[k + 4u].w;
+    m.iridescence_ior = materials[k + 5u].x;
+    m.iridescence_thickness = materials[k + 5u].y;
+    let N = vec3f(0.0, 0.0, 1.0);
+    let T = vec3f(1.0, 0.0, 0.0);
+    var r: HarnessResult;
+    r.a = vec4f(shade_layered(m, N, x.b.xyz, x.c.xyz, T, x.d.xyz, x.c.w, x.d.w, 0.5), 0.0);
+    return r;
+}
+""",
+)
+
+
+def _pack(m: ref.LayeredMaterial) -> np.ndarray:
+    sheen = (0.0, 0.0, 0.0) if m.sheen_color is None else m.sheen_color
+    return np.array(
+        [
+            [*m.base_color, m.metallic],
+            [m.roughness, m.ior, m.specular, 0.0],
+            [*m.specular_color, 0.0],
+            [*sheen, m.sheen_roughness],
+            [m.clearcoat, m.clearcoat_roughness, m.anisotropy, m.iridescence],
+            [m.iridescence_ior, m.iridescence_thickness, 0.0, 0.0],
+        ],
+        np.float32,
+    )
+
+
+LAYERED_MATERIALS = [
+    ref.LayeredMaterial(np.array([0.8, 0.3, 0.1]), 0.0, 0.5),
+    ref.LayeredMaterial(np.array([0.9, 0.9, 0.9]), 1.0, 0.045),
+    ref.LayeredMaterial(
+        np.array([0.2, 0.5, 0.8]), 0.3, 0.7, ior=2.0, specular=0.6, specular_color=(2.0, 0.5, 1.0)
+    ),
+    ref.LayeredMaterial(
+        np.array([0.1, 0.1, 0.6]), 0.0, 0.6, sheen_color=(0.9, 0.4, 0.7), sheen_roughness=0.4
+    ),
+    ref.LayeredMaterial(
+        np.array([0.7, 0.1, 0.1]), 0.5, 0.4, clearcoat=0.8, clearcoat_roughness=0.1
+    ),
+    ref.LayeredMaterial(np.array([0.9, 0.7, 0.4]), 1.0, 0.3, anisotropy=0.8),
+    ref.LayeredMaterial(
+        np.array([0.5, 0.5, 0.5]),
+        0.2,
+        0.3,
+        iridescence=0.9,
+        iridescence_ior=1.6,
+        iridescence_thickness=450,
+    ),
+]
+
+
+def test_shade_layered_matches_twin(shared):
+    """The WGSL composition against reference.brdf_ext.shade_layered: every lobe alone over
+    random V, L (grazing ones included) and a tilted clearcoat normal."""
+    from tests.harness import as_f32_bits
+
+    g = _frames(120, seed=11)
+    Nc = _unit(np.array([0.2, -0.1, 1.0]))
+    rows, expected = [], []
+    for k, m in enumerate(LAYERED_MATERIALS):
+        for V, L in zip(f32(g["V"]), f32(g["L"]), strict=True):
+            E_ss, E_V = 0.8, 0.3
+            rows.append([as_f32_bits(np.array([k]))[0], 0, 0, 0, *V, 0, *L, E_ss, *f32(Nc), E_V])
+            twin = ref.shade_layered(
+                m, np.array([0, 0, 1.0]), V, L, np.array([1.0, 0, 0]), f32(Nc), E_ss, E_V, 0.5
+            )
+            expected.append(twin)
+    materials = np.concatenate([_pack(m) for m in LAYERED_MATERIALS])
+    args = np.array(rows, np.float32)
+    args[:, 0] = as_f32_bits(np.repeat(np.arange(len(LAYERED_MATERIALS)), 120))
+    out = map_rows(shared, LIBRARY, LAYERED, args, inputs={2: materials}).astype(np.float64)
+    # Sharp lobes (roughness 0.045) reach 1e3: relative 2e-4 there, absolute 2e-4 elsewhere.
+    np.testing.assert_allclose(out[:, 0:3], np.array(expected), rtol=2e-4, atol=2e-4)

@@ -296,17 +296,18 @@ def shade_layered(
     N: np.ndarray,
     V: np.ndarray,
     L: np.ndarray,
-    *,
     T: np.ndarray | None = None,
     Nc: np.ndarray | None = None,
     E_ss: float = 1.0,
-    E_sheen: tuple[float, float] = (0.0, 0.0),
+    E_sheen_V: float = 0.0,
+    E_sheen_L: float = 0.0,
 ) -> np.ndarray:
     """Outgoing radiance per unit illuminance, f(V, L) NoL, for L (..., 3) and unit vectors N,
     V (the base's normal), T (the anisotropy direction, perpendicular to N) and Nc (the
     clearcoat normal, default N). ``E_ss`` is the base lobe's directional albedo at NoV (for
-    gltf-ms energy compensation; 1 gives single scattering) and ``E_sheen`` the sheen albedo at
-    NoV and NoL (a sheen LUT's values).
+    gltf-ms energy compensation; 1 gives single scattering) and ``E_sheen_V``, ``E_sheen_L`` the
+    sheen albedo at NoV and NoL (a sheen LUT's values). The arguments are the WGSL's, with None
+    for an absent T (no anisotropy) or Nc (the base normal).
 
     The composition, as the extensions specify (each in the order they layer):
       specular lobe      GGX, anisotropic with alpha_t, alpha_b along T and cross(N, T)
@@ -363,9 +364,8 @@ def shade_layered(
     if m.sheen_color is not None:
         sheen_color = np.asarray(m.sheen_color, np.float64)
         sheen = brdf_sheen(sheen_color, np.array(m.sheen_roughness), NoV, safe_NoL, NoH)
-        f = sheen + f * sheen_albedo_scaling(
-            sheen_color, np.array(E_sheen[0]), np.array(E_sheen[1])
-        )
+        scale = sheen_albedo_scaling(sheen_color, np.array(E_sheen_V), np.array(E_sheen_L))
+        f = sheen + f * scale
     radiance = f * NoL[..., None]
     if m.clearcoat > 0.0:
         NcoV = np.clip(_dot(Nc, V), 1e-4, 1.0)

@@ -10,6 +10,7 @@
 //                                  D_GGX_anisotropic, V_GGX_anisotropic
 //   KHR_materials_iridescence:     ior_to_fresnel0, fresnel0_to_ior, eval_sensitivity,
 //                                  eval_iridescence
+//   all of them layered:           LayeredMaterial, shade_layered
 
 // --- KHR_materials_ior, KHR_materials_specular ---------------------------------------------
 
@@ -232,4 +233,80 @@ fn eval_iridescence(outside_ior: f32, eta2: f32, cos_theta1: f32, thickness: f32
         I += Cm * 2.0 * eval_sensitivity(f32(m) * OPD, f32(m) * phi);
     }
     return max(I, vec3f(0.0));  // out-of-gamut colours are clamped to 0
+}
+
+// --- the layered material ----------------------------------------------------------------------
+
+// The parameters of one shaded point after textures. A lobe is off at its neutral value:
+// sheen_color 0, clearcoat 0, anisotropy 0, iridescence 0; specular 1 with colour 1 and ior 1.5
+// is the core glTF dielectric.
+struct LayeredMaterial {
+    base_color: vec3f,
+    metallic: f32,
+    roughness: f32,             // perceptual, clamped to MIN_PERCEPTUAL_ROUGHNESS
+    ior: f32,
+    specular: f32,
+    specular_color: vec3f,
+    sheen_color: vec3f,
+    sheen_roughness: f32,
+    clearcoat: f32,
+    clearcoat_roughness: f32,
+    anisotropy: f32,            // strength; the direction is the T given to shade_layered
+    iridescence: f32,
+    iridescence_ior: f32,
+    iridescence_thickness: f32, // nm
+}
+
+// The glTF material extensions layered as they specify (docs/shading.md, [layered]): f(V, L) NoL
+// per unit illuminance. T is the anisotropy direction (perpendicular to N), Nc the clearcoat
+// normal; E_ss the base GGX lobe's directional albedo (energy compensation of gltf-ms), E_sheen_V
+// and E_sheen_L the sheen LUT at NoV and NoL.
+fn shade_layered(m: LayeredMaterial, N: vec3f, V: vec3f, L: vec3f, T: vec3f, Nc: vec3f,
+                 E_ss: f32, E_sheen_V: f32, E_sheen_L: f32) -> vec3f {
+    let H = normalize(V + L);
+    let NoV = clamp(dot(N, V), 1e-4, 1.0);
+    let NoL = saturate(dot(N, L));
+    let safe_NoL = max(NoL, 1e-6);
+    let NoH = saturate(dot(N, H));
+    let VoH = saturate(dot(V, H));
+    let a = m.roughness * m.roughness;
+    var lobe: f32;
+    if (m.anisotropy > 0.0) {
+        let B = cross(N, T);
+        let alphas = anisotropic_alphas(a, m.anisotropy);
+        lobe = D_GGX_anisotropic(NoH, dot(T, H), dot(B, H), alphas.x, alphas.y)
+            * V_GGX_anisotropic(NoV, safe_NoL, dot(T, V), dot(B, V), dot(T, L), dot(B, L),
+                                alphas.x, alphas.y);
+    } else {
+        lobe = D_GGX(NoH, a) * V_SmithGGXCorrelated(NoV, safe_NoL, a);
+    }
+    let F0_d = dielectric_specular_F0(m.ior, m.specular_color, m.specular);
+    let spec_d = lobe * energy_compensation(F0_d, E_ss);
+    let spec_m = lobe * energy_compensation(m.base_color, E_ss);
+    let f0 = min(vec3f(F0_from_ior(m.ior, 1.0)) * m.specular_color, vec3f(1.0));
+    var fr = F_Schlick_F90(VoH, f0, 1.0);
+    var F_m = F_Schlick_F90(VoH, m.base_color, 1.0);
+    if (m.iridescence > 0.0) {
+        let I_d = eval_iridescence(1.0, m.iridescence_ior, VoH, m.iridescence_thickness, F0_d);
+        let I_m = eval_iridescence(1.0, m.iridescence_ior, VoH, m.iridescence_thickness,
+                                   m.base_color);
+        fr = mix(fr, I_d, m.iridescence);
+        F_m = mix(F_m, I_m, m.iridescence);
+    }
+    let diffuse = m.base_color * INV_PI;
+    let dielectric = (1.0 - m.specular * max3(fr)) * diffuse + m.specular * fr * spec_d;
+    var f = mix(dielectric, spec_m * F_m, m.metallic);
+    if (max3(m.sheen_color) > 0.0) {
+        f = brdf_sheen(m.sheen_color, m.sheen_roughness, NoV, safe_NoL, NoH)
+            + f * sheen_albedo_scaling(m.sheen_color, E_sheen_V, E_sheen_L);
+    }
+    var radiance = f * NoL;
+    if (m.clearcoat > 0.0) {
+        let NcoV = clamp(dot(Nc, V), 1e-4, 1.0);
+        let NcoL = saturate(dot(Nc, L));
+        let NcoH = saturate(dot(Nc, H));
+        let coat = brdf_clearcoat(NcoV, max(NcoL, 1e-6), NcoH, m.clearcoat_roughness) * NcoL;
+        radiance = fresnel_coat(NcoV, m.clearcoat, radiance, coat);
+    }
+    return radiance;
 }
