@@ -145,3 +145,28 @@ def test_viewer_player_poses_the_drawn_scene(gpu, tmp_path):
         assert v.player.time == 0.0 and v.player.duration == 2.0
     finally:
         v.close()
+
+
+def test_viewer_overlay_shows_the_player_and_variants(gpu, tmp_path):
+    """The overlay's animation and variant controls draw (imgui calls run every frame)."""
+    from rendercanvas.offscreen import RenderCanvas
+
+    from froxel.app.viewer import Viewer, ViewerOptions
+    from froxel.render.renderer import Renderer
+
+    canvas = RenderCanvas(size=(160, 120))
+    scene = load_gltf(moving_quad(tmp_path, variants=True))
+    options = ViewerOptions(animation=1, time=0.5, variant="green")
+    v = Viewer(canvas, scene, Renderer(size=(160, 120)), options)
+    try:
+        assert v.overlay is not None
+        calls = []
+        controls = v.overlay._animation
+        v.overlay._animation = lambda: (calls.append(1), controls())[1]
+        for _ in range(2):
+            np.asarray(canvas.draw())
+        assert len(calls) == 2  # its section is open by default
+        assert v.player.index == 1 and v.player.time == 0.5
+        assert scene.active_variant == "green" and v.error is None
+    finally:
+        v.close()

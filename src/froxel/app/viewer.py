@@ -591,6 +591,12 @@ class Overlay:
                     v.error = None
             if imgui.collapsing_header("Scene and camera"):
                 self._scene()
+            scene = v.scene
+            open_flag = imgui.TreeNodeFlags_.default_open
+            if (scene.animations or scene.variants) and imgui.collapsing_header(
+                "Animation and variants", open_flag
+            ):
+                self._animation()
             if imgui.collapsing_header("Shading", imgui.TreeNodeFlags_.default_open):
                 self._shading()
             if imgui.collapsing_header("Debug view"):
@@ -649,16 +655,17 @@ class Overlay:
             _, rig.count = imgui.slider_int("lights", rig.count, 0, rig.total)
         if rig.total:
             _, rig.animate = imgui.checkbox("animate lights", rig.animate)
-        self._animation()
 
     def _animation(self) -> None:
         imgui, player, scene = self.imgui, self.viewer.player, self.viewer.scene
         if scene.variants:
-            names = ["default", *scene.variants]
-            current = 0 if scene.active_variant is None else names.index(scene.active_variant)
-            changed, index = imgui.combo("variant", current, names)
+            variants = ["default", *scene.variants]
+            active = scene.active_variant
+            changed, index = imgui.combo(
+                "variant", 0 if active is None else variants.index(active), variants
+            )
             if changed:
-                scene.select_variant(None if index == 0 else names[index])
+                scene.select_variant(None if index == 0 else variants[index])
         animations = self.viewer.scene.animations
         if not animations:
             return
