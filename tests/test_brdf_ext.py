@@ -459,7 +459,7 @@ LAYERED = (
 // Materials: 6 vec4f each, base_color metallic | roughness ior specular - |
 // specular_color - | sheen_color sheen_roughness | clearcoat clearcoat_roughness anisotropy
 // iridescence | iridescence_ior iridescence_thickness - -
-@group(1) @binding(2) var<storage, read> materials: array<vec4f>;
+@group(2) @binding(2) var<storage, read> materials: array<vec4f>;
 
 fn under_test(x: HarnessArgs) -> HarnessResult {
     let k = bitcast<u32>(x.a.x) * 6u;

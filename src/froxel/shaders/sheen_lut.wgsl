@@ -5,7 +5,6 @@
 
 override SAMPLE_GRID: u32 = 64u;
 
-@group(0) @binding(0) var lut: texture_storage_2d<rgba16float, write>;
 
 @compute @workgroup_size(8, 8)
 fn cs_sheen_lut(@builtin(global_invocation_id) id: vec3u) {
