@@ -113,7 +113,7 @@ def test_plan_order_and_determinism(tmp_path: Path) -> None:
         ({"environments": ["sunset.png"]}, "/environments/0/spec", "environment must be"),
         ({"environments": ["missing.hdr"]}, "/environments/0/spec", "no such environment"),
         ({"lights": [{"add": [{"type": "laser"}]}]}, "/lights/0/add/0/type", "not one of"),
-        ({"outputs": ["color", "instance_id"]}, "/outputs", "not available yet"),
+        ({"outputs": ["color", "velocity"]}, "/outputs", "not available yet"),
         ({"outputs": ["colour"]}, "/outputs", "unknown output"),
         ({"outputs": ["color", "color"]}, "/outputs", "twice"),
         ({"renderer": {"technique": "raytraced"}}, "/renderer/technique", "not one of"),

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import froxel
-from froxel.app.aov import AOV_FILES
+from froxel.app.aov import AOV_FILES, ID_FILES
 from froxel.app.cli import main
 from froxel.scene.gltf import load_gltf
 from tests.gltf_builder import QUAD_INDICES, QUAD_NORMALS, QUAD_POSITIONS, QUAD_UVS, GltfBuilder
@@ -129,10 +129,18 @@ def test_cli_render_writes_every_aov(tmp_path, gpu):
     from PIL import Image
 
     assert Image.open(out).size == (24, 16)
+    channels = {"position": 3, "normal": 3, "normal_camera": 3, "base_color": 3, "uv": 2}
     for name in AOV_FILES:
         values = np.load(aov_dir / f"{name}.npy")
-        channels = 3 if name in ("position", "normal", "base_color") else None
-        assert values.shape == ((16, 24, 3) if channels else (16, 24)), name
+        shape = (16, 24, channels[name]) if name in channels else (16, 24)
+        assert values.shape == shape, name
         assert values.dtype == np.float32
         preview = np.asarray(Image.open(aov_dir / f"{name}.png"))
         assert preview.shape[:2] == (16, 24), name
+    for name in ID_FILES:
+        ids = np.load(aov_dir / f"{name}.npy")
+        assert ids.dtype == np.uint32 and ids.shape == (16, 24), name
+        assert np.asarray(Image.open(aov_dir / f"{name}.png")).shape[:2] == (16, 24)
+    # The quad covers the middle: instance 1 there, background 0 in the corners.
+    ids = np.load(aov_dir / "instance_id.npy")
+    assert ids[8, 12] == 1

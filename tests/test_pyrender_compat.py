@@ -236,11 +236,9 @@ def test_projection_matrices_agree_with_froxel() -> None:
 
 def test_not_covered_says_so() -> None:
     scene = pyrender.Scene()
-    node = scene.add(pyrender.Mesh.from_trimesh(trimesh.creation.box()))
+    scene.add(pyrender.Mesh.from_trimesh(trimesh.creation.box()))
     scene.add(pyrender.PerspectiveCamera(yfov=0.8), pose=np.eye(4))
     r = pyrender.OffscreenRenderer(8, 8)
-    with pytest.raises(NotImplementedError, match="GPU id outputs"):
-        r.render(scene, pyrender.RenderFlags.SEG, seg_node_map={node: (255, 0, 0)})
     with pytest.raises(NotImplementedError, match="wireframes"):
         r.render(scene, pyrender.RenderFlags.ALL_WIREFRAME)
     with pytest.warns(UserWarning, match="no shadows"):

@@ -8,7 +8,21 @@ import numpy as np
 
 from froxel.io import write_npy, write_png
 
-AOV_FILES = ("depth", "position", "normal", "base_color", "metallic", "roughness", "occlusion")
+AOV_FILES = (
+    "depth",
+    "distance",
+    "position",
+    "normal",
+    "normal_camera",
+    "base_color",
+    "metallic",
+    "roughness",
+    "occlusion",
+    "alpha",
+    "uv",
+)
+# uint32 outputs (scene/semantics.py numbering, 0 = background) and their colourised PNGs.
+ID_FILES = ("instance_id", "mesh_id", "material_id", "semantic_id")
 
 
 def _to_u8(values: np.ndarray) -> np.ndarray:
@@ -18,7 +32,7 @@ def _to_u8(values: np.ndarray) -> np.ndarray:
 def preview(name: str, values: np.ndarray, coverage: np.ndarray) -> np.ndarray:
     """An 8-bit picture of one AOV: depth near = bright, position normalised to the covered
     bounds, normals as 0.5 + 0.5 n, base colour sRGB-encoded, scalars as grey."""
-    if name == "depth":
+    if name in ("depth", "distance"):
         d = np.where(coverage, values, np.nan)
         lo, hi = (np.nanmin(d), np.nanmax(d)) if coverage.any() else (0.0, 1.0)
         img = np.where(coverage, 1.0 - (values - lo) / max(hi - lo, 1e-12), 0.0)
@@ -26,8 +40,11 @@ def preview(name: str, values: np.ndarray, coverage: np.ndarray) -> np.ndarray:
         p = values[coverage] if coverage.any() else np.zeros((1, 3))
         lo, hi = p.min(axis=0), p.max(axis=0)
         img = np.where(coverage[..., None], (values - lo) / np.maximum(hi - lo, 1e-12), 0.0)
-    elif name == "normal":
+    elif name in ("normal", "normal_camera"):
         img = np.where(coverage[..., None], values * 0.5 + 0.5, 0.0)
+    elif name == "uv":
+        rg = np.where(coverage[..., None], values - np.floor(values), 0.0)
+        img = np.concatenate([rg, np.zeros((*values.shape[:2], 1))], axis=-1)
     elif name == "base_color":
         c = np.clip(values, 0.0, 1.0)
         img = np.where(c <= 0.0031308, c * 12.92, 1.055 * np.power(c, 1 / 2.4) - 0.055)
@@ -36,12 +53,28 @@ def preview(name: str, values: np.ndarray, coverage: np.ndarray) -> np.ndarray:
     return _to_u8(img)
 
 
+def id_colors(ids: np.ndarray) -> np.ndarray:
+    """A distinct colour per id (a hash of it), black for 0 (the background)."""
+    x = ids.astype(np.uint64)
+    x = (x * np.uint64(0x9E3779B1)) & np.uint64(0xFFFFFFFF)
+    x ^= x >> np.uint64(15)
+    rgb = np.stack([(x >> np.uint64(s)) & np.uint64(255) for s in (0, 8, 16)], axis=-1)
+    rgb = (rgb.astype(np.uint16) * 3 // 4 + 64).astype(np.uint8)  # no near-black ids
+    return np.where((ids > 0)[..., None], rgb, 0).astype(np.uint8)
+
+
 def write_aovs(directory: Path, aovs: dict[str, np.ndarray]) -> list[Path]:
     coverage = aovs["coverage"]
     written = []
     for name in AOV_FILES:
+        if name not in aovs:
+            continue
         written.append(write_npy(directory / f"{name}.npy", aovs[name].astype(np.float32)))
         written.append(write_png(directory / f"{name}.png", preview(name, aovs[name], coverage)))
+    for name in ID_FILES:
+        ids = aovs[name].astype(np.uint32)
+        written.append(write_npy(directory / f"{name}.npy", ids))
+        written.append(write_png(directory / f"{name}.png", id_colors(ids)))
     return written
 
 

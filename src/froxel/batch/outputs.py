@@ -16,18 +16,8 @@ from froxel.io import write_hdr, write_npy, write_png
 from froxel.render.renderer import Frame
 
 HDR_FORMATS = ("exr", "npy")
-# Names reserved for the GPU id / motion outputs (docs/data.md).
-PENDING = (
-    "instance_id",
-    "mesh_id",
-    "material_id",
-    "semantic_id",
-    "velocity",
-    "uv",
-    "alpha",
-    "distance",
-    "normal_camera",
-)
+# Names reserved for outputs that have not landed yet (docs/data.md).
+PENDING = ("velocity",)
 
 
 @dataclass(frozen=True)
@@ -64,6 +54,13 @@ def _npy(path: Path, array: np.ndarray) -> Path:
     return write_npy(path, array)
 
 
+def _ids(name: str) -> Callable[[Frame, bool], np.ndarray]:
+    def get(frame: Frame, transparent: bool) -> np.ndarray:
+        return np.ascontiguousarray(frame.aovs[name], dtype=np.uint32)
+
+    return get
+
+
 _AOV_DOCS = {
     "depth": "camera-space depth along the view axis, float32, +inf where nothing was drawn",
     "position": "world-space position, float32 HxWx3",
@@ -72,20 +69,33 @@ _AOV_DOCS = {
     "metallic": "metallic, float32",
     "roughness": "perceptual roughness, float32",
     "occlusion": "ambient occlusion, float32",
+    "distance": "distance along the pixel's ray, float32, +inf where nothing was drawn",
+    "normal_camera": "shading normal in camera axes (x right, y up, z back), float32 HxWx3",
+    "alpha": "coverage alpha of the material, float32 (0 where nothing was drawn)",
+    "uv": "TEXCOORD_0, float32 HxWx2",
+}
+_ID_DOCS = {
+    "instance_id": "node x primitive id, uint32, 0 = background",
+    "mesh_id": "glTF mesh index + 1, uint32",
+    "material_id": "glTF material index + 1, uint32",
+    "semantic_id": 'semantic class id (node extras "class"), uint32',
 }
 
 OUTPUTS: dict[str, Output] = {
     "color": Output("color", "image", "png", "tonemapped sRGB, 8-bit", _color, write_png),
     "hdr": Output("hdr", "hdr", "exr", "linear radiance, float32 HxWx3", _hdr, write_hdr),
 } | {name: Output(name, "aovs", "npy", doc, _aov(name), _npy) for name, doc in _AOV_DOCS.items()}
+OUTPUTS |= {
+    name: Output(name, "aovs", "npy", doc, _ids(name), _npy) for name, doc in _ID_DOCS.items()
+}
 
 
 def check_outputs(names: Sequence[str]) -> None:
     for i, name in enumerate(names):
         if name in PENDING and name not in OUTPUTS:
             raise ValueError(
-                f"output {name!r} is not available yet: it comes with the GPU id and motion "
-                f"outputs (have: {', '.join(OUTPUTS)})"
+                f"output {name!r} is not available yet: it comes with motion vectors "
+                f"(have: {', '.join(OUTPUTS)})"
             )
         if name not in OUTPUTS:
             raise ValueError(f"unknown output {name!r} (have: {', '.join(OUTPUTS)})")

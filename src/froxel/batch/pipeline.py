@@ -20,6 +20,7 @@ import numpy as np
 from froxel.gpu.context import gpu_operation
 from froxel.gpu.resources import PendingRead, read_async
 from froxel.render.renderer import (
+    AOV_SOURCES,
     AOV_TEXTURES,
     DrawnFrame,
     Frame,
@@ -31,17 +32,6 @@ from froxel.scene.types import CameraView, Scene
 
 T = TypeVar("T")
 IN_FLIGHT = 2  # frames submitted ahead of the one being read back
-# The AOV texture each surface output is decoded from ("normal" also holds the coverage).
-AOV_SOURCE = {
-    "depth": "position_depth",
-    "position": "position_depth",
-    "normal": "normal",
-    "coverage": "normal",
-    "base_color": "base_color",
-    "metallic": "material",
-    "roughness": "material",
-    "occlusion": "material",
-}
 Aovs = bool | Collection[str]  # all surface AOVs, or these names (fewer textures read back)
 
 
@@ -107,10 +97,10 @@ def _texture_names(hdr: bool, aovs: Aovs) -> list[str]:
     if isinstance(aovs, bool):
         textures = list(AOV_TEXTURES) if aovs else []
     else:
-        unknown = set(aovs) - AOV_SOURCE.keys()
+        unknown = set(aovs) - AOV_SOURCES.keys()
         if unknown:
             raise ValueError(f"unknown AOV(s) {', '.join(sorted(unknown))}")
-        wanted = {"normal", *(AOV_SOURCE[n] for n in aovs)} if aovs else set()
+        wanted = {"normal", *(AOV_SOURCES[n] for n in aovs)} if aovs else set()
         textures = [t for t in AOV_TEXTURES if t in wanted]
     return ["ldr", *(["radiance"] if hdr else []), *textures]
 
@@ -155,5 +145,5 @@ def _collect(
     if hdr:
         frame.hdr = data["radiance"][..., :3].astype(np.float32) / drawn.exposure
     if aovs:
-        frame.aovs = decode_aovs({n: data[n] for n in AOV_TEXTURES if n in data})
+        frame.aovs = decode_aovs({n: data[n] for n in AOV_TEXTURES if n in data}, drawn.camera)
     return flight.item, frame

@@ -14,6 +14,7 @@ trimesh is not needed to import this module: from_trimesh reads the attributes o
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 import warnings
 from collections.abc import Iterable, Sequence
@@ -877,6 +878,7 @@ class _Converted:
         self.version, self.double_sided = scene.version, double_sided
         self.scene = fx.Scene(name=scene.name or "pyrender scene")
         self.nodes: dict[Node, int] = {}
+        self.owner: dict[int, Node] = {}  # froxel node -> the pyrender node it draws for
         self.images: dict[int, int] = {}
         self.materials: dict[int, int] = {}
         roots = [n for n, p in scene._parent.items() if p is None]
@@ -890,6 +892,7 @@ class _Converted:
         if parent is not None:
             s.nodes[parent].children.append(index)
         self.nodes[node] = index
+        self.owner[index] = node
         if node.light is not None:
             s.lights.append(node.light._froxel())
             s.nodes[index].light = len(s.lights) - 1
@@ -905,6 +908,7 @@ class _Converted:
                 for pose in p.poses:
                     instance = s.add_node(fx.Node(matrix=pose, mesh=len(s.meshes) - 1), root=False)
                     s.nodes[index].children.append(instance)
+                    self.owner[instance] = node
         for child in node.children:
             self._add(child, index, double_sided)
 
@@ -966,6 +970,15 @@ class _Converted:
         self.materials[key] = len(self.scene.materials) - 1
         return self.materials[key]
 
+    def only(self, keep: set[int]) -> fx.Scene:
+        """A copy drawing only the mesh nodes in ``keep`` (pyrender's SEG pass skips the
+        others); geometry and materials are shared."""
+        nodes = [
+            dataclasses.replace(n, mesh=n.mesh if i in keep else None)
+            for i, n in enumerate(self.scene.nodes)
+        ]
+        return dataclasses.replace(self.scene, nodes=nodes, version=self.scene.version + 1)
+
     def sync_poses(self, scene: Scene) -> bool:
         """Copy node matrices over; returns whether a mesh node moved."""
         moved = False
@@ -1007,10 +1020,6 @@ class OffscreenRenderer:
         camera-space depth, 0 where nothing was drawn; depth only with DEPTH_ONLY."""
         global _warned_shadows
         flags = RenderFlags(flags)
-        if flags & RenderFlags.SEG:
-            raise NotImplementedError(
-                "RenderFlags.SEG needs froxel's GPU id outputs, which have not landed yet"
-            )
         for flag, what in _UNSUPPORTED_FLAGS.items():
             if flags & flag:
                 raise NotImplementedError(f"froxel's pyrender shim has no {what} ({flag.name})")
@@ -1042,6 +1051,8 @@ class OffscreenRenderer:
         )
         bg = _srgb_to_linear(np.clip(scene.bg_color[:3], 0.0, 1.0))
         r.background = f"color:{bg[0]},{bg[1]},{bg[2]}"
+        if flags & RenderFlags.SEG:
+            return self._segmentation(converted, camera, seg_node_map or {})
         frame = r.render(converted.scene, camera=camera, aovs=True)
         covered = frame.aovs["coverage"]
         depth = np.where(covered, frame.aovs["depth"], 0.0).astype(np.float32)
@@ -1052,6 +1063,25 @@ class OffscreenRenderer:
             color[..., 3] = np.where(covered, 255, round(float(scene.bg_color[3]) * 255))
         else:
             color = np.ascontiguousarray(frame.image[..., :3])
+        return color, depth
+
+    def _segmentation(
+        self, converted: _Converted, camera: fx.CameraView, seg_node_map: dict[Node, Any]
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """pyrender's SEG pass: only the nodes of ``seg_node_map`` are drawn, each in its
+        colour (black elsewhere), read from froxel's exact instance ids at pixel centres."""
+        keep = {i for i, owner in converted.owner.items() if owner in seg_node_map}
+        seg_scene = converted.only(keep)
+        r = self._froxel_renderer()
+        frame = r.render(seg_scene, camera=camera, aovs=True)
+        ids = frame.aovs["instance_id"]
+        nodes = r.gpu_scene(seg_scene).instances["node"]
+        palette = np.zeros((len(nodes) + 1, 3), np.uint8)
+        for k, node in enumerate(nodes):
+            owner = converted.owner[int(node)]
+            palette[k + 1] = np.asarray(seg_node_map[owner], dtype=np.float64)[:3]
+        color = palette[ids]
+        depth = np.where(frame.aovs["coverage"], frame.aovs["depth"], 0.0).astype(np.float32)
         return color, depth
 
     def delete(self) -> None:

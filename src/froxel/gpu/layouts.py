@@ -266,10 +266,11 @@ INSTANCE = Struct(
         Field("mesh", "u32", doc="glTF mesh index"),
         Field("node", "u32", doc="glTF node index"),
         Field("primitive", "u32", doc="primitive index within the mesh"),
+        Field("semantic", "u32", doc="semantic id (scene/semantics.py); 0 = none"),
         Field("_pad0", "u32"),
-        Field("_pad1", "u32"),
     ),
-    doc="One drawn primitive (node x primitive); its index is the draw's first_instance.",
+    doc="One drawn primitive (node x primitive); its index is the draw's first_instance and "
+    "its instance id (AOV) index + 1.",
 )
 
 TEXTURE_TRANSFORM = Struct(

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import time
 from collections import OrderedDict
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -99,6 +100,7 @@ class Renderer:
         hdr_format: str = "rgba16float",
         default_light: DefaultLight = "auto",
         light_cutoff: float = 1e-4,
+        semantic_classes: Mapping[str, int] | None = None,
         light_list_capacity: int = 1 << 16,
         clusters: ClusterOptions | None = None,
         env: Environment | str | None = "sky",
@@ -119,6 +121,8 @@ class Renderer:
         self.hdr_format = hdr_format
         self.default_light = default_light
         self.light_cutoff = light_cutoff
+        # Semantic id of each class name (scene/semantics.py class_table); others follow it.
+        self.semantic_classes: Mapping[str, int] = dict(semantic_classes or {})
         self.env = env  # the setter parses specs
         self.env_intensity = env_intensity
         self.env_rotation = env_rotation
@@ -188,8 +192,14 @@ class Renderer:
             or cached.scene is not scene
             or cached.version != scene.version
             or cached.light_cutoff != self.light_cutoff
+            or cached.semantic_classes != dict(self.semantic_classes)
         ):
-            cached = GpuScene(self.shared, scene, light_cutoff=self.light_cutoff)
+            cached = GpuScene(
+                self.shared,
+                scene,
+                light_cutoff=self.light_cutoff,
+                semantic_classes=self.semantic_classes,
+            )
             self._gpu_scene = cached
         return cached
 
@@ -393,7 +403,7 @@ class Renderer:
             radiance = read_texture(device, drawn.texture("radiance")).astype(np.float32)
             frame.hdr = radiance[..., :3] / drawn.exposure
         if aovs:
-            frame.aovs = read_aovs(device, drawn.compiled)
+            frame.aovs = read_aovs(device, drawn.compiled, drawn.camera)
         if debug:
             frame.debug = {
                 name: read_texture(device, drawn.texture(name))
@@ -442,17 +452,43 @@ def decode_cull_stats(raw: np.ndarray) -> dict[str, int]:
     }
 
 
-# Graph outputs that hold the surface AOVs (see decode_aovs).
-AOV_TEXTURES = ("position_depth", "normal", "base_color", "material")
+# Which graph output (texture) each surface AOV is decoded from; "normal" also holds coverage.
+AOV_SOURCES: dict[str, str] = {
+    "depth": "position_depth",
+    "distance": "position_depth",
+    "position": "position_depth",
+    "normal": "normal",
+    "normal_camera": "normal",
+    "coverage": "normal",
+    "base_color": "base_color",
+    "metallic": "material",
+    "roughness": "material",
+    "occlusion": "material",
+    "alpha": "material",
+    "instance_id": "ids",
+    "mesh_id": "ids",
+    "material_id": "ids",
+    "semantic_id": "ids",
+    "uv": "uv",
+}
+AOV_TEXTURES = tuple(dict.fromkeys(AOV_SOURCES.values()))
+_IDS = ("instance_id", "mesh_id", "material_id", "semantic_id")
 
 
-def read_aovs(device: Any, compiled: CompiledGraph) -> dict[str, np.ndarray]:
-    return decode_aovs({name: read_texture(device, compiled.output(name)) for name in AOV_TEXTURES})
+def read_aovs(
+    device: Any, compiled: CompiledGraph, camera: CameraView | None = None
+) -> dict[str, np.ndarray]:
+    textures = {name: read_texture(device, compiled.output(name)) for name in AOV_TEXTURES}
+    return decode_aovs(textures, camera)
 
 
-def decode_aovs(textures: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """The named AOVs from read-back AOV_TEXTURES; "normal" (which holds the coverage) is
-    needed, the others are optional (pipelined readback fetches only what it needs)."""
+def decode_aovs(
+    textures: dict[str, np.ndarray], camera: CameraView | None = None
+) -> dict[str, np.ndarray]:
+    """The named AOVs (AOV_SOURCES) from read-back AOV textures; "normal" (which holds the
+    coverage) is needed, the others are optional (pipelined readback fetches only what it
+    needs). ``camera`` adds the camera-relative ones: ``distance`` (along the pixel's ray) and
+    ``normal_camera`` (camera axes: x right, y up, z towards the viewer)."""
     normal = textures["normal"]
     covered = normal[..., 3] > 0.5
     out = {"normal": normal[..., :3], "coverage": covered}
@@ -460,9 +496,29 @@ def decode_aovs(textures: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         pd = textures["position_depth"]
         out["depth"] = np.where(covered, pd[..., 3], np.inf).astype(np.float32)
         out["position"] = pd[..., :3]
+        if camera is not None:
+            if camera.camera.type == "orthographic":
+                distance = pd[..., 3]  # parallel rays start on the camera's plane
+            else:
+                distance = np.linalg.norm(pd[..., :3] - camera.position.astype(np.float32), axis=-1)
+            out["distance"] = np.where(covered, distance, np.inf).astype(np.float32)
+    if camera is not None:
+        rotation = camera.world[:3, :3].astype(np.float32)
+        unit = rotation / np.linalg.norm(rotation, axis=0, keepdims=True)
+        out["normal_camera"] = (normal[..., :3] @ unit).astype(np.float32)
     if "base_color" in textures:
         out["base_color"] = textures["base_color"][..., :3]
     if "material" in textures:
         mat = textures["material"]
-        out |= {"metallic": mat[..., 0], "roughness": mat[..., 1], "occlusion": mat[..., 2]}
+        out |= {
+            "metallic": mat[..., 0],
+            "roughness": mat[..., 1],
+            "occlusion": mat[..., 2],
+            "alpha": np.where(covered, mat[..., 3], 0.0).astype(np.float32),
+        }
+    if "ids" in textures:
+        ids = textures["ids"]
+        out |= {name: np.ascontiguousarray(ids[..., k]) for k, name in enumerate(_IDS)}
+    if "uv" in textures:
+        out["uv"] = np.ascontiguousarray(textures["uv"][..., :2])
     return out

@@ -27,7 +27,7 @@ from froxel.render.passes.surface_aov import SurfaceAovPass
 from froxel.render.passes.tile_bounds import TileBoundsPass
 from froxel.render.passes.tonemap import TonemapPass
 
-AOV_OUTPUTS = ("position_depth", "normal", "base_color", "material")
+AOV_OUTPUTS = ("position_depth", "normal", "base_color", "material", "ids", "uv")
 
 
 @dataclass(frozen=True)

@@ -17,6 +17,8 @@ if TYPE_CHECKING:
     from froxel.render.shared import SharedResources
 
 _F32 = "rgba32float"
+_IDS = "rgba32uint"
+COLOR_TARGETS = 6
 
 
 class SurfaceAovPass(Pass):
@@ -25,7 +27,9 @@ class SurfaceAovPass(Pass):
         Slot("position_depth", SlotKind.COLOR, "world xyz, view depth", format=_F32),
         Slot("normal", SlotKind.COLOR, "world shading normal, w = coverage", format=_F32),
         Slot("base_color", SlotKind.COLOR, "linear base colour, alpha", format=_F32),
-        Slot("material", SlotKind.COLOR, "metallic, roughness, occlusion", format=_F32),
+        Slot("material", SlotKind.COLOR, "metallic, roughness, occlusion, alpha", format=_F32),
+        Slot("ids", SlotKind.COLOR, "instance, mesh, material, semantic id", format=_IDS),
+        Slot("uv", SlotKind.COLOR, "TEXCOORD_0 xy, TEXCOORD_1 xy", format=_F32),
         Slot("depth", SlotKind.DEPTH, "reversed-Z depth", format="depth32float"),
     )
 
@@ -36,7 +40,7 @@ class SurfaceAovPass(Pass):
             "surface aov",
             ["surface_aov.wgsl"],
             "fs_surface_aov",
-            targets=[{"format": _F32}] * 4,
+            targets=[{"format": s.format} for s in self.outputs[:COLOR_TARGETS]],
             depth_stencil=REVERSED_Z_DEPTH,
             constants={},
         )
@@ -49,7 +53,7 @@ class SurfaceAovPass(Pass):
                 "store_op": "store",
                 "clear_value": (0, 0, 0, 0),
             }
-            for s in self.outputs[:4]
+            for s in self.outputs[:COLOR_TARGETS]
         ]
         rp = ctx.render_pass(
             color_attachments=colors,

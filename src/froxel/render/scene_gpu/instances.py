@@ -60,11 +60,16 @@ def world_bounds(world: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.
 
 
 def build_instances(
-    scene: Scene, geometry: GeometryStore, materials: list[Material], default_material: int
+    scene: Scene,
+    geometry: GeometryStore,
+    materials: list[Material],
+    default_material: int,
+    semantic: np.ndarray,
 ) -> tuple[np.ndarray, list[DrawItem]]:
-    """The instance records and draw items of the scene's current transforms; draws are sorted
-    by pipeline state, then material."""
-    records = []
+    """The instance records and draw items of the scene's current transforms (``semantic``:
+    the semantic id of each instance, in instance order); draws are sorted by pipeline state,
+    then material."""
+    records: list[np.ndarray] = []
     draws: list[DrawItem] = []
     for inst in scene.mesh_instances():
         mesh_index = scene.nodes[inst.node].mesh
@@ -95,6 +100,7 @@ def build_instances(
             rec["mesh"] = mesh_index
             rec["node"] = inst.node
             rec["primitive"] = p
+            rec["semantic"] = semantic[len(records)]
             records.append(rec)
             state = MaterialState(m.double_sided, mirrored, m.alpha_mode == AlphaMode.MASK)
             draws.append(

@@ -8,6 +8,7 @@ lights or transforms when asked (they never rebuild pipelines).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -24,6 +25,7 @@ from froxel.render.scene_gpu.materials import (
     used_textures,
 )
 from froxel.render.scene_gpu.textures import MaterialTextures, TextureRequest
+from froxel.scene.semantics import instance_table
 from froxel.scene.types import DEFAULT_MATERIAL, Scene, TextureRef
 
 if TYPE_CHECKING:
@@ -35,12 +37,19 @@ class GpuScene:
     """The GPU copy of a Scene. Build with ``GpuScene(shared, scene)``."""
 
     def __init__(
-        self, shared: SharedResources, scene: Scene, *, light_cutoff: float = 1e-4
+        self,
+        shared: SharedResources,
+        scene: Scene,
+        *,
+        light_cutoff: float = 1e-4,
+        semantic_classes: Mapping[str, int] | None = None,
     ) -> None:
         self.shared = shared
         self.scene = scene
         self.version = scene.version
         self.light_cutoff = light_cutoff
+        # Class name -> semantic id; names it does not cover are numbered after it.
+        self.semantic_classes = dict(semantic_classes or {})
         device = shared.device
         self.frame_buffer = create_buffer(
             device, "frame uniforms", BufferUsage.UNIFORM | BufferUsage.COPY_DST, size=FRAME.size
@@ -123,8 +132,9 @@ class GpuScene:
     def update_transforms(self) -> None:
         """Re-read node transforms into the instance table and rebuild the draw list; the
         previous transforms become each instance's ``previous_model``."""
+        semantic = instance_table(self.scene, self.semantic_classes)["semantic_id"]
         records, draws = build_instances(
-            self.scene, self.geometry, self.materials, self.default_material
+            self.scene, self.geometry, self.materials, self.default_material, semantic
         )
         if self._previous_models is not None and len(self._previous_models) == len(records):
             records["previous_model"] = self._previous_models

@@ -93,7 +93,7 @@ struct Light {
     _pad0: f32,  // @60
 }  // 64 bytes
 
-// One drawn primitive (node x primitive); its index is the draw's first_instance.
+// One drawn primitive (node x primitive); its index is the draw's first_instance and its instance id (AOV) index + 1.
 struct Instance {
     model: mat4x4f,  // @0 object -> world
     normal_matrix: mat4x4f,  // @64 inverse transpose of model (upper 3x3 used)
@@ -108,8 +108,8 @@ struct Instance {
     mesh: u32,  // @236 glTF mesh index
     node: u32,  // @240 glTF node index
     primitive: u32,  // @244 primitive index within the mesh
-    _pad0: u32,  // @248
-    _pad1: u32,  // @252
+    semantic: u32,  // @248 semantic id (scene/semantics.py); 0 = none
+    _pad0: u32,  // @252
 }  // 256 bytes
 
 struct TextureTransform {
