@@ -52,12 +52,16 @@ fn under_test(x: HarnessArgs) -> HarnessResult {
 MODELS: tuple[str, str] = (
     "test_brdf_models.wgsl",
     """\
-// a: NoV, NoL, NoH, VoH; b: LoH, perceptual roughness, metallic, E_ss; c.xyz: base colour
+// a: NoV, NoL, NoH, VoH; b: LoH, perceptual roughness, metallic, E_ss; c.xyz: base colour,
+// c.w: dielectric F0; d.x: diffuse weight
 fn under_test(x: HarnessArgs) -> HarnessResult {
     var r: HarnessResult;
-    r.a = vec4f(brdf(x.c.xyz, x.b.z, x.b.y, x.a.x, x.a.y, x.a.z, x.a.w, x.b.x, x.b.w), 0.0);
-    r.b = vec4f(brdf_seed(x.c.xyz, x.b.z, x.b.y, x.a.x, x.a.y, x.a.z, x.a.w, x.b.x), 0.0);
-    r.c = vec4f(brdf_gltf(x.c.xyz, x.b.z, x.b.y, x.a.x, x.a.y, x.a.z, x.a.w, x.b.x, x.b.w), 0.0);
+    r.a = vec4f(brdf(x.c.xyz, x.b.z, x.b.y, x.a.x, x.a.y, x.a.z, x.a.w, x.b.x, x.b.w,
+                     x.c.w, x.d.x), 0.0);
+    r.b = vec4f(brdf_seed(x.c.xyz, x.b.z, x.b.y, x.a.x, x.a.y, x.a.z, x.a.w, x.b.x,
+                          x.c.w, x.d.x), 0.0);
+    r.c = vec4f(brdf_gltf(x.c.xyz, x.b.z, x.b.y, x.a.x, x.a.y, x.a.z, x.a.w, x.b.x, x.b.w,
+                          x.c.w, x.d.x), 0.0);
     r.d = vec4f(energy_compensation(x.c.xyz, x.b.w), diffuse(x.a.x, x.a.y, x.b.x, x.b.y));
     return r;
 }
@@ -116,6 +120,10 @@ def material_rows(lut: np.ndarray) -> dict[str, np.ndarray]:
     rows["metallic"] = f32([c[2] for c in combos])
     rows["base_color"] = f32([c[3] for c in combos])
     rows["E_ss"] = f32(ref.E_ss_from_lut(lut, rows["NoV"], rows["roughness"]))
+    # KHR_materials_ior's dielectric F0 (0.04 is IOR 1.5, 0 IOR 1, 1 IOR 0) and the diffuse
+    # weight of KHR_materials_transmission, cycled over the rows.
+    rows["F0"] = f32(np.resize([0.04, 0.0, 0.25, 1.0], len(combos)))
+    rows["diffuse_weight"] = f32(np.resize([1.0, 0.5, 0.0], len(combos)))
     return rows
 
 
@@ -172,6 +180,8 @@ def test_models_match_twins(shared, lut, model: str, diffuse_model: str) -> None
             r["metallic"],
             r["E_ss"],
             r["base_color"],
+            r["F0"],
+            r["diffuse_weight"],
         ]
     )
     constants = {"BRDF_MODEL": BRDF_MODELS[model], "DIFFUSE_MODEL": DIFFUSE_MODELS[diffuse_model]}
@@ -179,10 +189,11 @@ def test_models_match_twins(shared, lut, model: str, diffuse_model: str) -> None
     geometry = (r["NoV"], r["NoL"], r["NoH"], r["VoH"], r["VoH"])
     material = (r["base_color"], r["metallic"], r["roughness"])
     kw = {"diffuse_model": diffuse_model}
-    seed = ref.brdf_seed(*material, *geometry, **kw)
+    layers = (r["F0"], r["diffuse_weight"])
+    seed = ref.brdf_seed(*material, *geometry, *layers, **kw)
     gltf_model = "gltf-ms" if model == "gltf-ms" else "gltf"
-    gltf = ref.brdf_gltf(*material, *geometry, r["E_ss"], model=gltf_model, **kw)
-    selected = ref.brdf(model, *material, *geometry, r["E_ss"], **kw)
+    gltf = ref.brdf_gltf(*material, *geometry, r["E_ss"], *layers, model=gltf_model, **kw)
+    selected = ref.brdf(model, *material, *geometry, r["E_ss"], *layers, **kw)
     np.testing.assert_allclose(out[:, 0:3], selected, rtol=RTOL, atol=ATOL, err_msg="brdf")
     np.testing.assert_allclose(out[:, 4:7], seed, rtol=RTOL, atol=ATOL, err_msg="brdf_seed")
     np.testing.assert_allclose(out[:, 8:11], gltf, rtol=RTOL, atol=ATOL, err_msg="brdf_gltf")
@@ -300,9 +311,10 @@ def directional_albedo(
     weight = np.where(ok, 1.0 / (NoL.size * np.where(ok, pdf, 1.0)), 0.0)
     n = NoL.size
     if on_gpu:
-        args = np.zeros((n, 11), np.float32)
+        args = np.zeros((n, 13), np.float32)
         args[:, 0], args[:, 1], args[:, 2], args[:, 3], args[:, 4] = NoV32, NoL, NoH, VoH, VoH
         args[:, 5], args[:, 6], args[:, 7], args[:, 8:11] = pr32, 1.0, E_ss, 1.0
+        args[:, 11], args[:, 12] = 0.04, 1.0  # the core's IOR 1.5, no transmission
         constants = {"BRDF_MODEL": BRDF_MODELS[model], "DIFFUSE_MODEL": 0}
         f = map_rows(shared, SHADING_LIBRARY, MODELS, args, constants=constants)[:, 0]
         f = f.astype(np.float64)

@@ -113,21 +113,26 @@ def brdf_seed(
     NoH: np.ndarray,
     VoH: np.ndarray,
     LoH: np.ndarray,
+    F0_dielectric: np.ndarray | float = 0.04,
+    diffuse_weight: np.ndarray | float = 1.0,
     *,
     diffuse_model: str = "lambert",
 ) -> np.ndarray:
     """DESIGN.md "seed": kD c_diff f_d + D F G / max(4 NoV NoL, 0.001) with
-    F0 = mix(0.04, albedo, metalness), kD = (1 - F)(1 - metalness), a = roughness^2."""
+    F0 = mix(0.04, albedo, metalness), kD = (1 - F)(1 - metalness), a = roughness^2; the
+    dielectric 0.04 is ``F0_dielectric`` (KHR_materials_ior), and kD is scaled by
+    ``diffuse_weight`` (1 - transmission)."""
     base_color = np.asarray(base_color, np.float64)
     m = np.asarray(metallic, np.float64)[..., None]
     pr = np.asarray(perceptual_roughness, np.float64)
-    F0 = 0.04 * (1.0 - m) + base_color * m
+    F0_d = np.asarray(F0_dielectric, np.float64)[..., None]
+    F0 = F0_d * (1.0 - m) + base_color * m
     F = F_Schlick(VoH, F0)
     D = D_GGX(NoH, pr * pr)
     G = G_Smith(NoV, NoL, pr)
     denominator = np.maximum(4.0 * np.asarray(NoV) * np.asarray(NoL), 0.001)
     specular = (D * G / denominator)[..., None] * F
-    kD = (1.0 - F) * (1.0 - m)
+    kD = (1.0 - F) * (1.0 - m) * np.asarray(diffuse_weight, np.float64)[..., None]
     fd = diffuse(NoV, NoL, LoH, pr, diffuse_model=diffuse_model)[..., None]
     return kD * base_color * fd + specular
 
@@ -150,6 +155,8 @@ def brdf_gltf(
     VoH: np.ndarray,
     LoH: np.ndarray,
     E_ss: np.ndarray,
+    F0_dielectric: np.ndarray | float = ((1.0 - 1.5) / (1.0 + 1.5)) ** 2,
+    diffuse_weight: np.ndarray | float = 1.0,
     *,
     model: str = "gltf",
     diffuse_model: str = "lambert",
@@ -158,16 +165,21 @@ def brdf_gltf(
         metal_brdf = specular_brdf * conductor_fresnel(f0 = baseColor)
         dielectric_brdf = fresnel_mix(ior = 1.5, base = diffuse_brdf, layer = specular_brdf)
         material = mix(dielectric_brdf, metal_brdf, metallic)
-    with specular_brdf = V D (B.3.2) and fresnel_mix's F0 = ((1 - ior) / (1 + ior))^2 = 0.04.
-    ``model = "gltf-ms"`` scales each specular lobe by its energy_compensation."""
+    with specular_brdf = V D (B.3.2) and fresnel_mix's F0 = ((1 - ior) / (1 + ior))^2 = 0.04
+    by default, or the given F0 (KHR_materials_ior); the diffuse lobe is scaled by
+    ``diffuse_weight`` (1 - transmission). ``model = "gltf-ms"`` scales each specular lobe by
+    its energy_compensation."""
     base_color = np.asarray(base_color, np.float64)
     m = np.asarray(metallic, np.float64)[..., None]
     pr = np.asarray(perceptual_roughness, np.float64)
     a = pr * pr
     specular = (V_SmithGGXCorrelated(NoV, NoL, a) * D_GGX(NoH, a))[..., None]
-    diffuse_brdf = base_color * diffuse(NoV, NoL, LoH, pr, diffuse_model=diffuse_model)[..., None]
-    ior = 1.5
-    F0_dielectric = np.full(base_color.shape, ((1.0 - ior) / (1.0 + ior)) ** 2)
+    weight = np.asarray(diffuse_weight, np.float64)[..., None]
+    fd = diffuse(NoV, NoL, LoH, pr, diffuse_model=diffuse_model)[..., None]
+    diffuse_brdf = base_color * fd * weight
+    F0_dielectric = np.broadcast_to(
+        np.asarray(F0_dielectric, np.float64)[..., None], base_color.shape
+    )
     if model == "gltf-ms":
         ec_dielectric = energy_compensation(F0_dielectric, E_ss)
         ec_metal = energy_compensation(base_color, E_ss)
@@ -192,6 +204,8 @@ def brdf(
     VoH: np.ndarray,
     LoH: np.ndarray,
     E_ss: np.ndarray,
+    F0_dielectric: np.ndarray | float = 0.04,
+    diffuse_weight: np.ndarray | float = 1.0,
     *,
     diffuse_model: str = "lambert",
 ) -> np.ndarray:
@@ -206,6 +220,8 @@ def brdf(
             NoH,
             VoH,
             LoH,
+            F0_dielectric,
+            diffuse_weight,
             diffuse_model=diffuse_model,
         )
     return brdf_gltf(
@@ -218,6 +234,8 @@ def brdf(
         VoH,
         LoH,
         E_ss,
+        F0_dielectric,
+        diffuse_weight,
         model=model,
         diffuse_model=diffuse_model,
     )

@@ -133,7 +133,13 @@ CONSTANTS: dict[str, int] = {
     "TEXTURE_NORMAL": 2,
     "TEXTURE_OCCLUSION": 3,
     "TEXTURE_EMISSIVE": 4,
-    "MATERIAL_TEXTURE_COUNT": 5,
+    "TEXTURE_TRANSMISSION": 5,  # KHR_materials_transmission (R)
+    "TEXTURE_THICKNESS": 6,  # KHR_materials_volume (G)
+    "MATERIAL_TEXTURE_COUNT": 7,
+    # MaterialParams.lobes bits: which extension lobes a material has (its parameters are the
+    # grouped fields of MaterialParams; a lobe without its bit is never evaluated).
+    "MATERIAL_LOBE_TRANSMISSION": 1,
+    "MATERIAL_LOBE_VOLUME": 2,
     # Material textures live in texture arrays ("buckets" of one size, colour space and
     # sampler); TextureTransform.texture = bucket * TEXTURE_LAYER_RANGE + layer.
     "TEXTURE_BUCKETS": 8,
@@ -167,6 +173,14 @@ CONSTANTS: dict[str, int] = {
     "BACKGROUND_COLOR": 1,
     "BACKGROUND_TRANSPARENT": 2,
     "CUBE_FACES": 6,
+    # Exact transparency (per-pixel linked lists, docs/transparency.md): the nearest
+    # TRANSPARENCY_LAYERS fragments of a pixel are composited in depth order, the others
+    # order-independently behind them. Slots of its statistics buffer:
+    "TRANSPARENCY_LAYERS": 16,
+    "TRANSPARENCY_STAT_FRAGMENTS": 0,  # fragments that asked for a node (the pool's counter)
+    "TRANSPARENCY_STAT_TAIL_PIXELS": 1,  # pixels with more than TRANSPARENCY_LAYERS fragments
+    "TRANSPARENCY_STAT_TAIL_FRAGMENTS": 2,  # fragments composited beyond those layers
+    "TRANSPARENCY_STAT_COUNT": 4,
 }
 
 # --- Schemas --------------------------------------------------------------------------------
@@ -294,11 +308,30 @@ MATERIAL = Struct(
         Field("alpha_cutoff", "f32"),
         Field("alpha_mode", "u32"),
         Field("texture_mask", "u32", doc="bit TEXTURE_* set when that texture is present"),
+        Field("lobes", "u32", doc="MATERIAL_LOBE_* bits of the extension lobes below"),
+        Field("ior", "f32", doc="KHR_materials_ior (1.5 without it)"),
+        # --- extension lobes, one group each (their textures are TEXTURE_* slots) ----------
+        # KHR_materials_transmission and KHR_materials_volume.
+        Field("attenuation_color", "vec3f", doc="volume: linear colour at attenuation_distance"),
+        Field("transmission", "f32", doc="transmissionFactor"),
+        Field("thickness", "f32", doc="volume: thicknessFactor, object-space units"),
+        Field("attenuation_distance", "f32", doc="volume: distance; 0 = infinite (no tint)"),
         Field("_pad0", "u32"),
         Field("_pad1", "u32"),
         Field("uv", TEXTURE_TRANSFORM, count=CONSTANTS["MATERIAL_TEXTURE_COUNT"]),
     ),
-    doc="glTF metallic-roughness material; indexed by Instance.material.",
+    doc="glTF metallic-roughness material and its extension lobes; indexed by "
+    "Instance.material.",
+)
+
+FRAGMENT_NODE = Struct(
+    "FragmentNode",
+    (
+        Field("color", "vec2u", doc="premultiplied pre-exposed RGBA, pack2x16float x 2"),
+        Field("view_depth", "f32", doc="view-space distance along the view axis"),
+        Field("next", "u32", doc="index + 1 of the pixel's next fragment; 0 ends the list"),
+    ),
+    doc="One transparent fragment of a per-pixel linked list (exact transparency).",
 )
 
 LIGHT_BOUNDS = Struct(
@@ -408,6 +441,7 @@ STRUCTS: tuple[Struct, ...] = (
     INSTANCE,
     TEXTURE_TRANSFORM,
     MATERIAL,
+    FRAGMENT_NODE,
     LIGHT_BOUNDS,
     CLUSTER_BOUNDS,
     COLUMN_PLANES,

@@ -26,10 +26,11 @@ SCENE_LIBRARY: tuple[Source, ...] = (
     "scene.wgsl",
 )
 
-# What shading kernels add on top: BRDF, lights, surfaces.
+# What shading kernels add on top: BRDF (with the extensions' lobes), lights, surfaces.
 SHADING_LIBRARY: tuple[Source, ...] = (
     *SCENE_LIBRARY,
     "brdf.wgsl",
+    "brdf_ext.wgsl",
     "lights.wgsl",
     "shading.wgsl",
     "ibl.wgsl",

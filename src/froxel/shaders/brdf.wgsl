@@ -61,29 +61,35 @@ fn diffuse(NoV: f32, NoL: f32, LoH: f32, perceptual_roughness: f32) -> f32 {
     return Fd_Lambert();
 }
 
-// The "seed" model: F0 = mix(0.04, albedo, metalness), separable Smith,
-// kD = (1 - F)(1 - metalness), specular = D F G / max(4 NoV NoL, 0.001).
+// The "seed" model: F0 = mix(F0_dielectric, albedo, metalness) (0.04 in DESIGN.md: IOR 1.5),
+// separable Smith, kD = (1 - F)(1 - metalness), specular = D F G / max(4 NoV NoL, 0.001).
+// diffuse_weight scales the diffuse lobe (1 - transmission: KHR_materials_transmission).
 fn brdf_seed(base_color: vec3f, metallic: f32, perceptual_roughness: f32,
-             NoV: f32, NoL: f32, NoH: f32, VoH: f32, LoH: f32) -> vec3f {
+             NoV: f32, NoL: f32, NoH: f32, VoH: f32, LoH: f32,
+             F0_dielectric: f32, diffuse_weight: f32) -> vec3f {
     let a = perceptual_roughness * perceptual_roughness;
-    let F0 = mix(vec3f(0.04), base_color, metallic);
+    let F0 = mix(vec3f(F0_dielectric), base_color, metallic);
     let F = F_Schlick(VoH, F0);
     let specular = D_GGX(NoH, a) * F * G_Smith(NoV, NoL, perceptual_roughness)
         / max(4.0 * NoV * NoL, 0.001);
-    let kD = (vec3f(1.0) - F) * (1.0 - metallic);
+    let kD = (vec3f(1.0) - F) * (1.0 - metallic) * diffuse_weight;
     return kD * base_color * diffuse(NoV, NoL, LoH, perceptual_roughness) + specular;
 }
 
-// glTF 2.0 Appendix B.3.5: mix(fresnel_mix(0.04, diffuse, specular), conductor_fresnel, metallic).
-// energy_compensation scales the specular lobe for a unit F0 (1 for single scattering).
+// glTF 2.0 Appendix B.3.5: mix(fresnel_mix(F0_dielectric, diffuse, specular), conductor_fresnel,
+// metallic); F0_dielectric = 0.04 at the core's IOR 1.5, F0_from_ior() under KHR_materials_ior.
+// energy_compensation scales the specular lobe for a unit F0 (1 for single scattering);
+// diffuse_weight scales the diffuse lobe (1 - transmission: KHR_materials_transmission).
 fn brdf_gltf(base_color: vec3f, metallic: f32, perceptual_roughness: f32,
-             NoV: f32, NoL: f32, NoH: f32, VoH: f32, LoH: f32, E_ss: f32) -> vec3f {
+             NoV: f32, NoL: f32, NoH: f32, VoH: f32, LoH: f32, E_ss: f32,
+             F0_dielectric: f32, diffuse_weight: f32) -> vec3f {
     let a = perceptual_roughness * perceptual_roughness;
     let specular = V_SmithGGXCorrelated(NoV, NoL, a) * D_GGX(NoH, a);
-    let diffuse_brdf = base_color * diffuse(NoV, NoL, LoH, perceptual_roughness);
-    let F_dielectric = F_Schlick(VoH, vec3f(0.04));
+    let diffuse_brdf = base_color * (diffuse(NoV, NoL, LoH, perceptual_roughness) * diffuse_weight);
+    let F0 = vec3f(F0_dielectric);
+    let F_dielectric = F_Schlick(VoH, F0);
     let F_metal = F_Schlick(VoH, base_color);
-    let dielectric = mix(diffuse_brdf, vec3f(specular) * energy_compensation(vec3f(0.04), E_ss),
+    let dielectric = mix(diffuse_brdf, vec3f(specular) * energy_compensation(F0, E_ss),
                          F_dielectric);
     let metal = specular * F_metal * energy_compensation(base_color, E_ss);
     return mix(dielectric, metal, metallic);
@@ -100,9 +106,12 @@ fn energy_compensation(F0: vec3f, E_ss: f32) -> vec3f {
 
 // The BRDF of the selected model, without the NoL cosine.
 fn brdf(base_color: vec3f, metallic: f32, perceptual_roughness: f32,
-        NoV: f32, NoL: f32, NoH: f32, VoH: f32, LoH: f32, E_ss: f32) -> vec3f {
+        NoV: f32, NoL: f32, NoH: f32, VoH: f32, LoH: f32, E_ss: f32,
+        F0_dielectric: f32, diffuse_weight: f32) -> vec3f {
     if (BRDF_MODEL == 0u) {
-        return brdf_seed(base_color, metallic, perceptual_roughness, NoV, NoL, NoH, VoH, LoH);
+        return brdf_seed(base_color, metallic, perceptual_roughness, NoV, NoL, NoH, VoH, LoH,
+                         F0_dielectric, diffuse_weight);
     }
-    return brdf_gltf(base_color, metallic, perceptual_roughness, NoV, NoL, NoH, VoH, LoH, E_ss);
+    return brdf_gltf(base_color, metallic, perceptual_roughness, NoV, NoL, NoH, VoH, LoH, E_ss,
+                     F0_dielectric, diffuse_weight);
 }

@@ -10,6 +10,9 @@
 //                                  D_GGX_anisotropic, V_GGX_anisotropic
 //   KHR_materials_iridescence:     ior_to_fresnel0, fresnel0_to_ior, eval_sensitivity,
 //                                  eval_iridescence
+//   KHR_materials_transmission,    transmission_roughness, transmission_lod,
+//   KHR_materials_volume:          volume_transmission_ray, volume_transmittance,
+//                                  btdf_transmission
 
 // --- KHR_materials_ior, KHR_materials_specular ---------------------------------------------
 
@@ -232,4 +235,61 @@ fn eval_iridescence(outside_ior: f32, eta2: f32, cos_theta1: f32, thickness: f32
         I += Cm * 2.0 * eval_sensitivity(f32(m) * OPD, f32(m) * phi);
     }
     return max(I, vec3f(0.0));  // out-of-gamut colours are clamped to 0
+}
+
+// --- KHR_materials_transmission, KHR_materials_volume ----------------------------------------
+// As the Khronos glTF Sample Renderer computes them (source/Renderer/shaders/ibl.glsl,
+// punctual.glsl); docs/transparency.md, "Transmission".
+
+// Khronos Sample Renderer, applyIorToRoughness: microfacet refraction blurs nothing at IOR 1
+// and by the full roughness from IOR 1.5 up.
+fn transmission_roughness(roughness: f32, ior: f32) -> f32 {
+    return roughness * saturate(ior * 2.0 - 2.0);
+}
+
+// Khronos Sample Renderer, getTransmissionSample: the mip of the opaque frame (level 0 of
+// `width` texels across) a refracted ray samples, log2(width) x the IOR-scaled roughness. The
+// perceptual roughness floor MIN_PERCEPTUAL_ROUGHNESS maps back to 0, so smooth glass is sharp.
+fn transmission_lod(perceptual_roughness: f32, ior: f32, width: f32) -> f32 {
+    let r = max(perceptual_roughness - MIN_PERCEPTUAL_ROUGHNESS, 0.0)
+        / (1.0 - MIN_PERCEPTUAL_ROUGHNESS);
+    return log2(width) * transmission_roughness(r, ior);
+}
+
+// Khronos Sample Renderer, getVolumeTransmissionRay: the view ray refracted into the surface
+// (Snell, 1 / ior) and carried through the volume's thickness, given along the object's axes in
+// world units (thickness x the transform's column lengths). An IOR below 1 (KHR_materials_ior
+// allows 0) passes straight.
+fn volume_transmission_ray(N: vec3f, V: vec3f, thickness: vec3f, ior: f32) -> vec3f {
+    var d = -V;
+    if (ior >= 1.0) {
+        d = refract(-V, N, 1.0 / ior);
+    }
+    return normalize(d) * thickness;
+}
+
+// KHR_materials_volume, "Attenuation" (Beer-Lambert): transmittance after `distance` is
+// attenuation_color^(distance / attenuation_distance); attenuation_distance 0 is infinite.
+fn volume_transmittance(distance: f32, attenuation_color: vec3f,
+                        attenuation_distance: f32) -> vec3f {
+    if (attenuation_distance <= 0.0) {
+        return vec3f(1.0);
+    }
+    return pow(attenuation_color, vec3f(distance / attenuation_distance));
+}
+
+// Khronos Sample Renderer, getPunctualRadianceTransmission: the BTDF of a punctual light at L,
+// a GGX lobe around L mirrored through the surface with the IOR-scaled alpha (floored at the
+// reflection lobe's minimum so it stays finite), times the base colour:
+// f_t = base_color D(N.H) V(N.Lm, N.V), Lm = reflect(L, N), H = normalize(Lm + V).
+fn btdf_transmission(N: vec3f, V: vec3f, L: vec3f, perceptual_roughness: f32, ior: f32,
+                     base_color: vec3f) -> vec3f {
+    let a_min = MIN_PERCEPTUAL_ROUGHNESS * MIN_PERCEPTUAL_ROUGHNESS;
+    let a = max(transmission_roughness(perceptual_roughness * perceptual_roughness, ior), a_min);
+    let Lm = reflect(L, N);
+    let H = normalize(Lm + V);
+    let NoH = saturate(dot(N, H));
+    let NoLm = saturate(dot(N, Lm));
+    let NoV = saturate(dot(N, V));
+    return base_color * (D_GGX(NoH, a) * V_SmithGGXCorrelated(max(NoLm, 1e-4), max(NoV, 1e-4), a));
 }

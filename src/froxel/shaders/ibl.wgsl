@@ -27,7 +27,45 @@ fn specular_albedo_ms(F0: vec3f, A: f32, B: f32) -> SpecularAlbedo {
     return SpecularAlbedo(FssEss, Fms * Ems);
 }
 
-// Radiance reflected towards the eye from the environment.
+// What a surface's image-based lighting is made of, per BRDF_MODEL: radiance towards the eye =
+// specular x prefiltered radiance + white_diffuse x E / pi + base x (what its dielectric base
+// layer sends out: base colour x E / pi for an opaque surface; a transmissive one mixes in the
+// light it lets through, transparent.wgsl). Depends on the split-sum LUT, not on the map.
+struct IblWeights {
+    specular: vec3f,
+    white_diffuse: vec3f,  // multiple scattering of the specular lobes, treated as diffuse
+    base: vec3f,
+}
+
+fn ibl_weights(s: Surface, c: ShadingContext) -> IblWeights {
+    let dfg = dfg_lookup(c.NoV, s.perceptual_roughness);
+    var w: IblWeights;
+    if (BRDF_MODEL == 0u) {
+        // Seed: kD = (1 - F)(1 - metallic), specular = prefiltered (F A + B), separable-Smith LUT.
+        let F0 = mix(vec3f(s.f0), s.base_color, s.metallic);
+        let F = F_SchlickRoughness(c.NoV, F0, s.perceptual_roughness);
+        w.specular = F * dfg.z + dfg.w;
+        w.base = (vec3f(1.0) - F) * (1.0 - s.metallic);
+    } else if (BRDF_MODEL == 1u) {
+        // glTF: fresnel_mix(F0, diffuse, specular) mixed with the metal lobe by metallic.
+        let dielectric_albedo = s.f0 * dfg.x + dfg.y;
+        let metal_albedo = s.base_color * dfg.x + dfg.y;
+        w.specular = mix(vec3f(dielectric_albedo), metal_albedo, s.metallic);
+        w.base = vec3f((1.0 - dielectric_albedo) * (1.0 - s.metallic));
+    } else {
+        // glTF with Fdez-Aguera's multiple scattering: the multiply scattered energy is
+        // treated as diffuse, and the diffuse lobe gets what the specular lobe leaves.
+        let d = specular_albedo_ms(vec3f(s.f0), dfg.x, dfg.y);
+        let m = specular_albedo_ms(s.base_color, dfg.x, dfg.y);
+        w.specular = mix(d.single, m.single, s.metallic);
+        w.white_diffuse = mix(d.multiple, m.multiple, s.metallic);
+        w.base = (vec3f(1.0) - d.single - d.multiple) * (1.0 - s.metallic);
+    }
+    return w;
+}
+
+// Radiance reflected towards the eye from the environment (a transmissive surface's base layer
+// reflects 1 - transmission of it; the rest of that layer is the transmitted light).
 fn ibl_radiance(s: Surface, c: ShadingContext) -> vec3f {
     if (environment.enabled == 0u) {
         return vec3f(0.0);
@@ -35,31 +73,8 @@ fn ibl_radiance(s: Surface, c: ShadingContext) -> vec3f {
     let R = reflect(-s.V, s.N);
     let diffuse_radiance = sample_irradiance(s.N) * INV_PI;  // reflected by a white Lambertian
     let specular_radiance = sample_prefiltered(R, s.perceptual_roughness);
-    let dfg = dfg_lookup(c.NoV, s.perceptual_roughness);
-    var reflected: vec3f;
-    if (BRDF_MODEL == 0u) {
-        // Seed: kD = (1 - F)(1 - metallic), specular = prefiltered (F A + B), separable-Smith LUT.
-        let F0 = mix(vec3f(0.04), s.base_color, s.metallic);
-        let F = F_SchlickRoughness(c.NoV, F0, s.perceptual_roughness);
-        let kD = (vec3f(1.0) - F) * (1.0 - s.metallic);
-        reflected = kD * s.base_color * diffuse_radiance + specular_radiance * (F * dfg.z + dfg.w);
-    } else if (BRDF_MODEL == 1u) {
-        // glTF: fresnel_mix(0.04, diffuse, specular) mixed with the metal lobe by metallic.
-        let dielectric_albedo = 0.04 * dfg.x + dfg.y;
-        let dielectric = mix(s.base_color * diffuse_radiance, specular_radiance,
-                             vec3f(dielectric_albedo));
-        let metal = specular_radiance * (s.base_color * dfg.x + dfg.y);
-        reflected = mix(dielectric, metal, s.metallic);
-    } else {
-        // glTF with Fdez-Aguera's multiple scattering: the multiply scattered energy is
-        // treated as diffuse, and the diffuse lobe gets what the specular lobe leaves.
-        let d = specular_albedo_ms(vec3f(0.04), dfg.x, dfg.y);
-        let m = specular_albedo_ms(s.base_color, dfg.x, dfg.y);
-        let kD = vec3f(1.0) - d.single - d.multiple;
-        let dielectric = d.single * specular_radiance
-                       + (d.multiple + kD * s.base_color) * diffuse_radiance;
-        let metal = m.single * specular_radiance + m.multiple * diffuse_radiance;
-        reflected = mix(dielectric, metal, s.metallic);
-    }
+    let w = ibl_weights(s, c);
+    let reflected = w.specular * specular_radiance
+        + (w.white_diffuse + w.base * s.base_color * (1.0 - s.transmission)) * diffuse_radiance;
     return reflected * s.occlusion;
 }

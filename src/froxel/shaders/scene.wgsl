@@ -43,3 +43,10 @@ fn world_from_depth(depth: f32, uv: vec2f) -> vec3f {
     let p = view.inv_view_proj * vec4f(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, depth, 1.0);
     return p.xyz / p.w;
 }
+
+// KHR_materials_volume: a thickness given in an instance's object space, along world-space
+// axes scaled as the Khronos Sample Renderer scales it (the lengths of the model's columns).
+fn instance_thickness(instance: u32, thickness: vec3f) -> vec3f {
+    let model = instances[instance].model;
+    return thickness * vec3f(length(model[0].xyz), length(model[1].xyz), length(model[2].xyz));
+}

@@ -10,6 +10,13 @@ struct Surface {
     perceptual_roughness: f32, // clamped to MIN_PERCEPTUAL_ROUGHNESS
     occlusion: f32,
     emissive: vec3f,           // emitted radiance
+    f0: f32,                   // dielectric reflectance at normal incidence (KHR_materials_ior)
+    // KHR_materials_transmission, _volume and _ior (transmission 0: an opaque surface).
+    transmission: f32,
+    ior: f32,
+    thickness: vec3f,          // volume thickness along the object's axes, world units
+    attenuation_color: vec3f,
+    attenuation_distance: f32, // 0 = infinite
 }
 
 // Per-pixel terms that do not depend on the light.
@@ -32,19 +39,43 @@ fn shading_context(s: Surface) -> ShadingContext {
     return c;
 }
 
-// Exitant radiance from one light: f(V, L) E cos(theta_L) (rendering equation for a delta light).
+// Exitant radiance from one light: f(V, L) E cos(theta_L) (rendering equation for a delta
+// light), plus the light a transmissive surface lets through.
 fn shade_light(s: Surface, c: ShadingContext, light: Light) -> vec3f {
+    var radiance = vec3f(0.0);
+    if (s.transmission > 0.0) {
+        radiance = shade_light_transmitted(s, light);
+    }
     let ls = sample_light(light, s.P);
     let NoL = dot(s.N, ls.L);
     if (NoL <= 0.0 || max3(ls.illuminance) <= 0.0) {
-        return vec3f(0.0);
+        return radiance;
     }
     let H = normalize(s.V + ls.L);
     let NoH = saturate(dot(s.N, H));
     let VoH = saturate(dot(s.V, H));
     let f = brdf(s.base_color, s.metallic, s.perceptual_roughness, c.NoV, NoL, NoH, VoH, VoH,
-                 c.E_ss);
-    return f * ls.illuminance * NoL;
+                 c.E_ss, s.f0, 1.0 - s.transmission);
+    return radiance + f * ls.illuminance * NoL;
+}
+
+// KHR_materials_transmission for a punctual light, as the Khronos Sample Renderer mixes it into
+// the diffuse lobe it replaces: the light as seen from where the refracted view ray leaves the
+// volume, through btdf_transmission (with the rendering equation's cosine), weighted by
+// transmission (1 - F(VoH)) (1 - metallic) and the volume's transmittance.
+fn shade_light_transmitted(s: Surface, light: Light) -> vec3f {
+    let ray = volume_transmission_ray(s.N, s.V, s.thickness, s.ior);
+    let ls = sample_light(light, s.P + ray);
+    let NoLm = saturate(-dot(s.N, ls.L));
+    if (NoLm <= 0.0 || max3(ls.illuminance) <= 0.0) {
+        return vec3f(0.0);
+    }
+    let VoH = abs(dot(s.V, normalize(s.V + ls.L)));
+    let weight = s.transmission * (1.0 - s.metallic)
+        * (vec3f(1.0) - F_Schlick(VoH, vec3f(s.f0)))
+        * volume_transmittance(length(ray), s.attenuation_color, s.attenuation_distance);
+    let f = btdf_transmission(s.N, s.V, ls.L, s.perceptual_roughness, s.ior, s.base_color);
+    return weight * f * ls.illuminance * NoLm;
 }
 
 // Radiance that does not come from punctual lights: emission and image-based lighting

@@ -84,6 +84,24 @@ fn material_base_color(m: MaterialParams, a: SurfaceAttributes, g: UvGradients) 
         * a.color;
 }
 
+// The extension lobes' inputs (MaterialParams.lobes): KHR_materials_ior's F0, and
+// KHR_materials_transmission / _volume (thickness still in object space: instance_thickness).
+fn material_lobes(m: MaterialParams, a: SurfaceAttributes, g: UvGradients,
+                  s: ptr<function, Surface>) {
+    (*s).ior = m.ior;
+    (*s).f0 = F0_from_ior(m.ior, 1.0);
+    if ((m.lobes & MATERIAL_LOBE_TRANSMISSION) != 0u) {
+        (*s).transmission = m.transmission
+            * material_texture(m, TEXTURE_TRANSMISSION, a, g, vec4f(1.0)).r;
+    }
+    if ((m.lobes & MATERIAL_LOBE_VOLUME) != 0u) {
+        (*s).thickness = vec3f(m.thickness
+            * material_texture(m, TEXTURE_THICKNESS, a, g, vec4f(1.0)).g);
+        (*s).attenuation_color = m.attenuation_color;
+        (*s).attenuation_distance = m.attenuation_distance;
+    }
+}
+
 // glTF 2.0 sec. 3.9: material inputs at a surface point. Back faces of double-sided materials
 // shade with reversed normals (sec. 3.9.6).
 fn surface_at(material: u32, a: SurfaceAttributes, g: UvGradients) -> Surface {
@@ -102,6 +120,7 @@ fn surface_at(material: u32, a: SurfaceAttributes, g: UvGradients) -> Surface {
     s.emissive = m.emissive * em.rgb;
     s.P = a.P;
     s.V = view_vector(s.P);
+    material_lobes(m, a, g, &s);
 
     let face = select(-1.0, 1.0, a.front_facing);
     let Ng = normalize(a.normal);

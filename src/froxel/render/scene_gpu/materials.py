@@ -1,8 +1,10 @@
-"""The material table: glTF metallic-roughness parameters as a storage array, with each
-texture slot naming its place in the material texture arrays (textures.py)."""
+"""The material table: glTF metallic-roughness parameters and the extension lobes the renderer
+shades (grouped after them, see gpu/layouts.py MATERIAL) as a storage array, with each texture
+slot naming its place in the material texture arrays (textures.py)."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -10,9 +12,19 @@ import numpy as np
 from froxel.gpu.layouts import CONSTANTS, MATERIAL
 from froxel.scene.types import AlphaMode, Material, TextureRef
 
-# The texture slots of a material, in TEXTURE_* order, and which are sRGB-encoded.
-MATERIAL_TEXTURES = ("base_color", "metallic_roughness", "normal", "occlusion", "emissive")
+# The texture slots of a material, in TEXTURE_* order: how each is found on a Material.
+MATERIAL_TEXTURES: dict[str, Callable[[Material], TextureRef | None]] = {
+    "base_color": lambda m: m.base_color_texture,
+    "metallic_roughness": lambda m: m.metallic_roughness_texture,
+    "normal": lambda m: m.normal_texture,
+    "occlusion": lambda m: m.occlusion_texture,
+    "emissive": lambda m: m.emissive_texture,
+    "transmission": lambda m: m.transmission.texture if m.transmission else None,
+    "thickness": lambda m: m.volume.thickness_texture if m.volume else None,
+}
 SRGB_TEXTURES = frozenset({"base_color", "emissive"})
+LOBE_TRANSMISSION = CONSTANTS["MATERIAL_LOBE_TRANSMISSION"]
+LOBE_VOLUME = CONSTANTS["MATERIAL_LOBE_VOLUME"]
 
 ALPHA_MODE = {
     AlphaMode.OPAQUE: CONSTANTS["ALPHA_OPAQUE"],
@@ -22,8 +34,13 @@ ALPHA_MODE = {
 
 
 def texture_ref(m: Material, slot: str) -> TextureRef | None:
-    ref: TextureRef | None = getattr(m, f"{slot}_texture")
-    return ref
+    return MATERIAL_TEXTURES[slot](m)
+
+
+def is_transmissive(m: Material) -> bool:
+    """KHR_materials_transmission with a factor or texture that can let light through."""
+    t = m.transmission
+    return t is not None and t.factor > 0.0
 
 
 def pack_material(m: Material, locate: Callable[[str, TextureRef], int]) -> np.ndarray:
@@ -37,6 +54,20 @@ def pack_material(m: Material, locate: Callable[[str, TextureRef], int]) -> np.n
     out["occlusion_strength"] = m.occlusion_texture.scale if m.occlusion_texture else 1.0
     out["alpha_cutoff"] = m.alpha_cutoff
     out["alpha_mode"] = ALPHA_MODE[m.alpha_mode]
+    out["ior"] = m.ior
+    lobes = 0
+    if is_transmissive(m):
+        assert m.transmission is not None
+        lobes |= LOBE_TRANSMISSION
+        out["transmission"] = m.transmission.factor
+    if m.volume is not None and m.volume.thickness_factor > 0.0:
+        # A volume of zero thickness is thin-walled (glTF): no refraction, no attenuation.
+        lobes |= LOBE_VOLUME
+        out["thickness"] = m.volume.thickness_factor
+        out["attenuation_color"] = m.volume.attenuation_color
+        distance = m.volume.attenuation_distance
+        out["attenuation_distance"] = 0.0 if math.isinf(distance) else distance
+    out["lobes"] = lobes
     mask = 0
     for slot, name in enumerate(MATERIAL_TEXTURES):
         ref = texture_ref(m, name)

@@ -5,7 +5,11 @@ const TEXTURE_METALLIC_ROUGHNESS: u32 = 1u;
 const TEXTURE_NORMAL: u32 = 2u;
 const TEXTURE_OCCLUSION: u32 = 3u;
 const TEXTURE_EMISSIVE: u32 = 4u;
-const MATERIAL_TEXTURE_COUNT: u32 = 5u;
+const TEXTURE_TRANSMISSION: u32 = 5u;
+const TEXTURE_THICKNESS: u32 = 6u;
+const MATERIAL_TEXTURE_COUNT: u32 = 7u;
+const MATERIAL_LOBE_TRANSMISSION: u32 = 1u;
+const MATERIAL_LOBE_VOLUME: u32 = 2u;
 const TEXTURE_BUCKETS: u32 = 8u;
 const TEXTURE_LAYER_RANGE: u32 = 65536u;
 const LIGHT_DIRECTIONAL: u32 = 0u;
@@ -31,6 +35,11 @@ const BACKGROUND_ENVIRONMENT: u32 = 0u;
 const BACKGROUND_COLOR: u32 = 1u;
 const BACKGROUND_TRANSPARENT: u32 = 2u;
 const CUBE_FACES: u32 = 6u;
+const TRANSPARENCY_LAYERS: u32 = 16u;
+const TRANSPARENCY_STAT_FRAGMENTS: u32 = 0u;
+const TRANSPARENCY_STAT_TAIL_PIXELS: u32 = 1u;
+const TRANSPARENCY_STAT_TAIL_FRAGMENTS: u32 = 2u;
+const TRANSPARENCY_STAT_COUNT: u32 = 4u;
 
 // One view (a camera and its viewport): bound at group 1 with a dynamic offset.
 struct ViewUniforms {
@@ -119,7 +128,7 @@ struct TextureTransform {
     texture: u32,  // @28 bucket * TEXTURE_LAYER_RANGE + array layer
 }  // 32 bytes
 
-// glTF metallic-roughness material; indexed by Instance.material.
+// glTF metallic-roughness material and its extension lobes; indexed by Instance.material.
 struct MaterialParams {
     base_color_factor: vec4f,  // @0 linear RGBA
     emissive: vec3f,  // @16 emissiveFactor * KHR_materials_emissive_strength
@@ -130,10 +139,23 @@ struct MaterialParams {
     alpha_cutoff: f32,  // @44
     alpha_mode: u32,  // @48
     texture_mask: u32,  // @52 bit TEXTURE_* set when that texture is present
-    _pad0: u32,  // @56
-    _pad1: u32,  // @60
-    uv: array<TextureTransform, 5>,  // @64
-}  // 224 bytes
+    lobes: u32,  // @56 MATERIAL_LOBE_* bits of the extension lobes below
+    ior: f32,  // @60 KHR_materials_ior (1.5 without it)
+    attenuation_color: vec3f,  // @64 volume: linear colour at attenuation_distance
+    transmission: f32,  // @76 transmissionFactor
+    thickness: f32,  // @80 volume: thicknessFactor, object-space units
+    attenuation_distance: f32,  // @84 volume: distance; 0 = infinite (no tint)
+    _pad0: u32,  // @88
+    _pad1: u32,  // @92
+    uv: array<TextureTransform, 7>,  // @96
+}  // 320 bytes
+
+// One transparent fragment of a per-pixel linked list (exact transparency).
+struct FragmentNode {
+    color: vec2u,  // @0 premultiplied pre-exposed RGBA, pack2x16float x 2
+    view_depth: f32,  // @8 view-space distance along the view axis
+    next: u32,  // @12 index + 1 of the pixel's next fragment; 0 ends the list
+}  // 16 bytes
 
 // A local light as the culling kernels see it, made per frame by light_setup.
 struct LightBounds {
