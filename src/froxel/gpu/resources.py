@@ -28,6 +28,7 @@ _FORMAT_INFO: dict[str, tuple[int, int, Any]] = {
     "rg32float": (2, 8, np.float32),
     "rg16float": (2, 4, np.float16),
     "r32float": (1, 4, np.float32),
+    "r16float": (1, 2, np.float16),
     "r32uint": (1, 4, np.uint32),
     "rg32uint": (2, 8, np.uint32),
     "rgba32uint": (4, 16, np.uint32),

@@ -262,6 +262,18 @@ class Resources:
         row = self._by_name[name]
         return row.resource.view(self._compiled.parity, row.previous, row.slot)
 
+    def at_mips(self, mips: Mapping[str, int]) -> Resources:
+        """These bindings with the rows of the WGSL variables ``mips`` names bound at the given
+        mip level: a pass filling a mip chain whose length follows the extent (one dispatch
+        per level) rebinds its source and destination rows level by level."""
+        rows = [
+            dataclasses.replace(r, slot=dataclasses.replace(r.slot, mip=mips[r.slot.wgsl_name]))
+            if r.slot.wgsl_name in mips
+            else r
+            for r in self._rows
+        ]
+        return Resources(self._compiled, rows)
+
     def row(self, slot: Slot, output: bool) -> _Row | None:
         return next(
             (r for r in self._rows if r.slot.name == slot.name and r.output == output), None
@@ -360,7 +372,8 @@ class Pass:
         key = tuple(id(r["buffer"]) if isinstance(r, dict) else id(r) for r in resources)
         group = self._bind_cache.get(key)
         if group is None:
-            if len(self._bind_cache) > 8:  # history slots alternate: keep a few
+            # History slots alternate, mip chains bind level by level: keep a few dozen.
+            if len(self._bind_cache) > 32:
                 self._bind_cache.clear()
             layout = self.io_layout(ctx.shared)
             entries = [{"binding": i, "resource": r} for i, r in enumerate(resources)]

@@ -4,6 +4,7 @@ state (layout [scene, view, pass I/O]) and the draw loop over the instance table
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from froxel.gpu.layouts import vertex_buffer_layouts
@@ -40,6 +41,18 @@ def depth_attachment(view: Any, *, clear: bool = True) -> dict[str, Any]:
     }
 
 
+@dataclass(frozen=True)
+class DrawCall:
+    """One draw of an item with overrides: its cull mode (``"front"``: back faces only), and
+    where its indices are (``index_buffer`` from ``first_index``, e.g. a per-frame order of its
+    triangles; default: its range in the scene's index store)."""
+
+    item: DrawItem
+    cull: str | None = None
+    first_index: int | None = None
+    index_buffer: Any = None
+
+
 class MeshPipelines:
     """Render pipelines of one pass's fragment entry point, one per MaterialState, made on
     first use. ``vertex_entry`` is the vertex stage (``vs_mesh``: instances through the bound
@@ -53,7 +66,7 @@ class MeshPipelines:
         sources: Sequence[Source],
         fragment_entry: str | None,
         targets: list[dict[str, Any]],
-        depth_stencil: dict[str, Any],
+        depth_stencil: dict[str, Any] | None,
         constants: Mapping[str, float | int | bool],
         *,
         vertex_entry: str = "vs_mesh",
@@ -69,14 +82,17 @@ class MeshPipelines:
         self.constants = constants
         self.fragment_only_when_masked = fragment_only_when_masked
         self.layout = pass_.pipeline_layout(shared)
-        self._pipelines: dict[MaterialState, Any] = {}
+        self._pipelines: dict[tuple[MaterialState, str | None], Any] = {}
 
     def built(self) -> list[Any]:
         """The pipelines made so far (tests check that they are reused)."""
         return list(self._pipelines.values())
 
-    def get(self, state: MaterialState) -> Any:
-        if state not in self._pipelines:
+    def get(self, state: MaterialState, cull: str | None = None) -> Any:
+        """The pipeline of ``state``; ``cull`` overrides its cull mode ("front" draws only back
+        faces: the first half of a double-sided transparent surface)."""
+        key = (state, cull)
+        if key not in self._pipelines:
             fragment = None
             if self.fragment_entry is not None and (
                 state.masked or not self.fragment_only_when_masked
@@ -87,9 +103,9 @@ class MeshPipelines:
                     "targets": self.targets,
                     "constants": {**self.constants, "ALPHA_TEST": state.masked},
                 }
-            self._pipelines[state] = create_render_pipeline(
+            self._pipelines[key] = create_render_pipeline(
                 self.shared.device,
-                f"{self.label} {state}",
+                f"{self.label} {state} cull {cull or state.cull_mode}",
                 layout=self.layout,
                 vertex={
                     "module": self.module,
@@ -99,12 +115,12 @@ class MeshPipelines:
                 fragment=fragment,
                 primitive={
                     "topology": "triangle-list",
-                    "cull_mode": state.cull_mode,
+                    "cull_mode": cull or state.cull_mode,
                     "front_face": state.front_face,
                 },
                 depth_stencil=self.depth_stencil,
             )
-        return self._pipelines[state]
+        return self._pipelines[key]
 
 
 def draw_meshes(
@@ -116,19 +132,28 @@ def draw_meshes(
     *,
     view: int = 0,
     include: Callable[[DrawItem], bool] | None = None,
+    items: Sequence[DrawItem | DrawCall] | None = None,
 ) -> None:
-    """Draw the scene's items (sorted by state) with the given pipelines, as seen from view
-    ``view`` of the frame's view set."""
+    """Draw ``items`` in order (default: the scene's opaque items, sorted by state) with the
+    given pipelines, as seen from view ``view`` of the frame's view set."""
     scene = ctx.require_scene()
     pass_.bind(rp, ctx, res, view)
     for slot, buffer in enumerate(scene.geometry.vertex_buffers):
         rp.set_vertex_buffer(slot, buffer)
-    rp.set_index_buffer(scene.geometry.index_buffer, "uint32")
-    state: MaterialState | None = None
-    for item in scene.draws:
+    indices = scene.geometry.index_buffer
+    rp.set_index_buffer(indices, "uint32")
+    pipeline: tuple[MaterialState, str | None] | None = None
+    for entry in scene.opaque_draws if items is None else items:
+        call = entry if isinstance(entry, DrawCall) else DrawCall(entry)
+        item = call.item
         if include is not None and not include(item):
             continue
-        if item.state != state:
-            state = item.state
-            rp.set_pipeline(pipelines.get(state))
-        rp.draw_indexed(item.index_count, 1, item.first_index, item.base_vertex, item.instance)
+        if (item.state, call.cull) != pipeline:
+            pipeline = (item.state, call.cull)
+            rp.set_pipeline(pipelines.get(*pipeline))
+        buffer = scene.geometry.index_buffer if call.index_buffer is None else call.index_buffer
+        if buffer is not indices:
+            indices = buffer
+            rp.set_index_buffer(indices, "uint32")
+        first = item.first_index if call.first_index is None else call.first_index
+        rp.draw_indexed(item.index_count, 1, first, item.base_vertex, item.instance)

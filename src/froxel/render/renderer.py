@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from froxel.gpu.context import GpuContext, get_context, gpu_operation
-from froxel.gpu.layouts import CONSTANTS
+from froxel.gpu.layouts import CONSTANTS, FRAGMENT_NODE
 from froxel.gpu.resources import read_buffer, read_texture
 from froxel.gpu.timers import GpuTimer
 from froxel.render.frame import FrameContext
@@ -21,6 +21,7 @@ from froxel.render.lighting import DefaultLight, frame_lights
 from froxel.render.passes.cluster_bounds import ClusterOptions
 from froxel.render.passes.options import ShadingOptions
 from froxel.render.passes.tonemap import TONEMAPPERS
+from froxel.render.passes.transparent import TransparencyOptions
 from froxel.render.present import DEBUG_VIEWS, DebugViewRunner, Presenter
 from froxel.render.scene_gpu import GpuScene
 from froxel.render.shared import SharedResources, shared_resources
@@ -53,6 +54,17 @@ class DrawnFrame:
     cull_stats: dict[str, int]  # light-list totals of culled techniques (else empty)
     cpu_time_ms: float  # the whole draw() call (waiting for the GPU included when sync)
     timer_ticket: int | None = None
+    # The light lists of transparent surfaces, where the technique has no clusters of its own.
+    transparent_cull_stats: dict[str, int] = field(default_factory=dict)
+    transparency_stats: dict[str, int] = field(default_factory=dict)  # exact mode's node pool
+
+    @property
+    def list_overflow(self) -> int | None:
+        """When some light list was too short: the entries the longest one needed."""
+        stats = [s for s in (self.cull_stats, self.transparent_cull_stats) if s]
+        if not any(s["overflow"] > 0 for s in stats):
+            return None
+        return max(s["total"] for s in stats)
 
     def texture(self, name: str) -> Any:
         return self.compiled.output(name)
@@ -70,6 +82,9 @@ class Frame:
     cpu_time_ms: float = 0.0
     cull_stats: dict[str, int] = field(default_factory=dict)
     debug: dict[str, np.ndarray] = field(default_factory=dict)
+    # Exact transparency: fragments, node capacity, fragments the pool could not hold, pixels
+    # and fragments past TRANSPARENCY_LAYERS (both composited by the fallback).
+    transparency_stats: dict[str, int] = field(default_factory=dict)
 
     def __array__(self, dtype: Any = None, copy: bool | None = None) -> np.ndarray:
         return self.image if dtype is None else self.image.astype(dtype)
@@ -82,6 +97,11 @@ class Renderer:
     ``"studio.exr"``, ``"uniform:1,1,1"``, or ``None``/``"none"``) lights the scene and, with
     ``background="env"``, is drawn behind it; ``env_intensity`` scales its radiance and
     ``env_rotation`` turns it about +Y (degrees). Its maps are precomputed once and cached.
+
+    Transparent surfaces (alpha BLEND, KHR_materials_transmission) are composited by
+    ``transparency``: ``"sorted"`` (back to front per object; ``sort_triangles`` also per
+    triangle), ``"oit"`` (weighted blended) or ``"exact"`` (per-pixel linked lists of at most
+    ``transparency_nodes`` nodes a pixel on average); docs/transparency.md.
 
     >>> r = Renderer(size=(256, 256), brdf="gltf-ms", env="sky")
     >>> frame = r.render(load_builtin("spheres"), hdr=True)
@@ -106,6 +126,9 @@ class Renderer:
         env_rotation: float = 0.0,
         background: Background | str = "env",
         ibl: IblSettings | None = None,
+        transparency: str = "sorted",
+        sort_triangles: bool = False,
+        transparency_nodes: int = 4,
         gpu: GpuContext | None = None,
     ) -> None:
         self.gpu = gpu or get_context()
@@ -138,6 +161,9 @@ class Renderer:
         self.light_list_capacity = light_list_capacity
         # The froxel grid of clustered techniques: square screen tiles x depth slices.
         self.clusters = clusters or ClusterOptions()
+        self.transparency = transparency
+        self.sort_triangles = sort_triangles
+        self.transparency_nodes = transparency_nodes
         self._validate()
 
     @property
@@ -178,6 +204,14 @@ class Renderer:
         if not (1 <= w <= limit and 1 <= h <= limit):
             raise ValueError(f"size {w}x{h} is outside 1..{limit}")
         ShadingOptions(self.brdf, self.diffuse, self.hdr_format)  # type: ignore[arg-type]
+        self.transparency_options()
+
+    def transparency_options(self) -> TransparencyOptions:
+        return TransparencyOptions(
+            self.transparency,  # type: ignore[arg-type]
+            sort_triangles=self.sort_triangles,
+            nodes_per_pixel=self.transparency_nodes,
+        )
 
     # --- scene upload --------------------------------------------------------------------
     def gpu_scene(self, scene: Scene) -> GpuScene:
@@ -193,13 +227,27 @@ class Renderer:
             self._gpu_scene = cached
         return cached
 
-    def graph(self, aovs: bool = False, debug: bool = False) -> RenderGraph:
+    def graph(
+        self,
+        aovs: bool = False,
+        debug: bool = False,
+        *,
+        transparent: bool = False,
+        transmission: bool = False,
+    ) -> RenderGraph:
+        """The render graph of the current settings; ``transparent`` adds the transparent
+        passes (the scene has alpha-blended or transmissive surfaces), ``transmission`` the
+        opaque frame's mip chain they refract."""
+        blendable = "float32-blendable" in self.gpu.features
         settings = GraphSettings(
             ShadingOptions(self.brdf, self.diffuse, self.hdr_format),  # type: ignore[arg-type]
             tonemap=self.tonemap,
             with_aovs=aovs,
             with_debug=debug,
             clusters=self.clusters,
+            transparency=self.transparency_options() if transparent else None,
+            transmission=transparent and transmission,
+            accum_format="rgba32float" if blendable else "rgba16float",
         )
         key = (self.technique, settings)
         if key in self._graphs:
@@ -290,7 +338,12 @@ class Renderer:
         view = View.from_camera(cam, (w, h))
         self._views.write([view], [self._previous_view])
         self._previous_view = view
-        graph = self.graph(aovs, debug)
+        graph = self.graph(
+            aovs,
+            debug,
+            transparent=gscene.has_transparency,
+            transmission=gscene.has_transmission,
+        )
         while True:
             sizes = Sizes(
                 w,
@@ -315,8 +368,9 @@ class Renderer:
                 return drawn
             self.collect(drawn)
             # Light lists too short for this frame: grow them and draw it again.
-            if drawn.cull_stats and drawn.cull_stats["overflow"] > 0:
-                self.light_list_capacity = _pow2(drawn.cull_stats["total"])
+            needed = drawn.list_overflow
+            if needed is not None:
+                self.light_list_capacity = _pow2(needed)
                 continue
             drawn.cpu_time_ms = (time.perf_counter() - t0) * 1e3
             return drawn
@@ -359,7 +413,11 @@ class Renderer:
         statistics. Frames must be collected before ``timer.ring`` newer ones are drawn."""
         if self.timer is not None and drawn.timer_ticket is not None:
             drawn.gpu_times_ms = self.timer.read(drawn.timer_ticket)
-        drawn.cull_stats = _read_cull_stats(self.gpu.device, drawn.compiled)
+        drawn.cull_stats = _read_cull_stats(self.gpu.device, drawn.compiled, "cull_stats")
+        drawn.transparent_cull_stats = _read_cull_stats(
+            self.gpu.device, drawn.compiled, "transparent_cull_stats"
+        )
+        drawn.transparency_stats = _read_transparency_stats(self.gpu.device, drawn.compiled)
         return drawn
 
     def render(
@@ -388,6 +446,7 @@ class Renderer:
             gpu_times_ms=drawn.gpu_times_ms,
             cpu_time_ms=drawn.cpu_time_ms,
             cull_stats=drawn.cull_stats,
+            transparency_stats=drawn.transparency_stats,
         )
         if hdr:
             radiance = read_texture(device, drawn.texture("radiance")).astype(np.float32)
@@ -427,13 +486,28 @@ def _pow2(n: int) -> int:
     return 1 << max(0, math.ceil(math.log2(max(n, 1))))
 
 
-def _read_cull_stats(device: Any, compiled: CompiledGraph) -> dict[str, int]:
-    if "cull_stats" not in compiled.outputs:
+def _read_cull_stats(device: Any, compiled: CompiledGraph, output: str) -> dict[str, int]:
+    if output not in compiled.outputs:
         return {}
-    raw = read_buffer(device, compiled.output("cull_stats"), np.uint32, CULL_STATS)
+    raw = read_buffer(device, compiled.output(output), np.uint32, CULL_STATS)
     return {
         name: int(raw[CONSTANTS[f"CULL_STAT_{name.upper()}"]])
         for name in ("total", "max", "overflow", "cells")
+    }
+
+
+def _read_transparency_stats(device: Any, compiled: CompiledGraph) -> dict[str, int]:
+    if "transparency_stats" not in compiled.outputs:
+        return {}
+    raw = read_buffer(device, compiled.output("transparency_stats"), np.uint32)
+    capacity = int(compiled.output("transparency_nodes").size) // FRAGMENT_NODE.size
+    fragments = int(raw[CONSTANTS["TRANSPARENCY_STAT_FRAGMENTS"]])
+    return {
+        "fragments": fragments,
+        "capacity": capacity,
+        "overflow": max(0, fragments - capacity),
+        "tail_pixels": int(raw[CONSTANTS["TRANSPARENCY_STAT_TAIL_PIXELS"]]),
+        "tail_fragments": int(raw[CONSTANTS["TRANSPARENCY_STAT_TAIL_FRAGMENTS"]]),
     }
 
 

@@ -3,7 +3,8 @@
 Every graph produces the outputs ``radiance`` (pre-exposed HDR, with the background where no
 surface is) and ``ldr`` (tonemapped sRGB); culled techniques add ``cull_stats`` and their
 light lists; ``with_aovs`` adds the full-precision surface outputs, ``with_debug`` the decoded
-G-buffer and light-count heat map.
+G-buffer and light-count heat map. Scenes with transparent surfaces get the same transparent
+passes after the opaque frame in every technique (``_transparent``).
 """
 
 from __future__ import annotations
@@ -26,6 +27,9 @@ from froxel.render.passes.options import ShadingOptions
 from froxel.render.passes.surface_aov import SurfaceAovPass
 from froxel.render.passes.tile_bounds import TileBoundsPass
 from froxel.render.passes.tonemap import TonemapPass
+from froxel.render.passes.transmission_source import TransmissionCopyPass, TransmissionMipsPass
+from froxel.render.passes.transparent import TransparencyOptions, TransparentPass
+from froxel.render.passes.transparent_composite import TransparentCompositePass
 
 AOV_OUTPUTS = ("position_depth", "normal", "base_color", "material")
 
@@ -38,6 +42,11 @@ class GraphSettings:
     # G-buffer layers decoded to float, and the light-count heat map of culled techniques.
     with_debug: bool = False
     clusters: ClusterOptions = field(default_factory=ClusterOptions)
+    # Transparent surfaces: None when the scene has none (the graph then has no such pass);
+    # ``transmission`` when some refract the opaque frame.
+    transparency: TransparencyOptions | None = None
+    transmission: bool = False
+    accum_format: str = "rgba32float"  # weighted blended targets (without float32-blendable: 16f)
 
 
 def _shading(s: GraphSettings) -> dict[str, str]:
@@ -189,6 +198,8 @@ def _finish(
     tells where no surface was drawn."""
     g.add("background", BackgroundPass(s.shading), radiance=radiance, depth=depth)
     radiance = "background.radiance"
+    if s.transparency is not None:
+        radiance = _transparent(g, s, s.transparency, radiance, depth, lists)
     g.add("tonemap", TonemapPass({"tonemap": s.tonemap}), hdr=radiance)
     g.output("radiance", radiance)
     g.output("ldr", "tonemap.ldr")
@@ -211,6 +222,68 @@ def _finish(
             )
             g.output("light_count", "light_count.light_count")
     return g
+
+
+def _transparent(
+    g: RenderGraph,
+    s: GraphSettings,
+    t: TransparencyOptions,
+    radiance: str,
+    depth: str,
+    lists: str | None,
+) -> str:
+    """Transparent surfaces over the opaque ``radiance`` (docs/transparency.md); returns the
+    composited radiance. They are lit through froxel-cluster light lists, which do not depend
+    on the opaque depth: the technique's own when it has clusters, else a grid of their own."""
+    if lists == "cluster_bounds":
+        grid, cull = "cluster_bounds", "light_cull"
+    else:
+        if "light_setup" not in g.passes:
+            g.add("light_setup", LightSetupPass())
+        grid, cull = "transparent_clusters", "transparent_light_cull"
+        g.add(grid, ClusterBoundsPass(s.clusters))
+        g.add(
+            cull,
+            LightCullPass({"clusters": s.clusters}),
+            grid=f"{grid}.grid",
+            cell_bounds=f"{grid}.cell_bounds",
+            column_planes=f"{grid}.column_planes",
+            light_bounds="light_setup.light_bounds",
+        )
+        g.output("transparent_cull_stats", f"{cull}.cull_stats")
+    edges = {
+        "grid": f"{grid}.grid",
+        "cell_ranges": f"{cull}.cell_ranges",
+        "cell_lights": f"{cull}.cell_lights",
+        "depth": depth,
+    }
+    if s.transmission:
+        g.add("transmission_copy", TransmissionCopyPass(_shading(s)), radiance=radiance)
+        g.add("transmission_mips", TransmissionMipsPass(), source="transmission_copy.source")
+        edges["transmission"] = "transmission_mips.source"
+    options = {
+        **_shading(s),
+        "transparency": t,
+        "transmission": s.transmission,
+        "accum_format": s.accum_format,
+    }
+    if t.mode == "sorted":
+        g.add("transparent", TransparentPass(options), radiance=radiance, **edges)
+        return "transparent.radiance"
+    g.add("transparent", TransparentPass(options), **edges)
+    layers = {"accum": "transparent.accum", "revealage": "transparent.revealage"}
+    if t.mode == "exact":
+        layers |= {name: f"transparent.{name}" for name in ("heads", "nodes", "stats")}
+        g.output("transparency_stats", "transparent.stats")
+        g.output("transparency_nodes", "transparent.nodes")
+    composite = {**_shading(s), "mode": t.mode, "accum_format": s.accum_format}
+    g.add(
+        "transparent_composite",
+        TransparentCompositePass(composite),
+        radiance=radiance,
+        **layers,
+    )
+    return "transparent_composite.radiance"
 
 
 TECHNIQUES: dict[str, Callable[[GraphSettings], RenderGraph]] = {

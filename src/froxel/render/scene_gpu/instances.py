@@ -10,6 +10,7 @@ import numpy as np
 
 from froxel.gpu.layouts import CONSTANTS, INSTANCE, write_matrix
 from froxel.render.scene_gpu.geometry import GeometryStore
+from froxel.render.scene_gpu.materials import is_transmissive
 from froxel.scene.transforms import normal_matrix
 from froxel.scene.types import AlphaMode, Material, Scene
 
@@ -46,7 +47,13 @@ class DrawItem:
     instance: int  # index in the instance table (the draw's first_instance)
     material: int
     state: MaterialState
-    blend: bool  # alpha mode BLEND (drawn as opaque until transparency lands)
+    blend: bool  # alpha mode BLEND
+    transmissive: bool  # KHR_materials_transmission: refracts the opaque frame behind it
+
+    @property
+    def transparent(self) -> bool:
+        """Drawn by the transparent pass, after every opaque surface (docs/transparency.md)."""
+        return self.blend or self.transmissive
 
 
 def world_bounds(world: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -106,6 +113,7 @@ def build_instances(
                     material,
                     state,
                     m.alpha_mode == AlphaMode.BLEND,
+                    is_transmissive(m),
                 )
             )
     data = np.stack(records) if records else INSTANCE.zeros(0)

@@ -133,6 +133,17 @@ class GpuScene:
         self.instance_buffer.write(records if len(records) else INSTANCE.zeros(1))
         self.bounds = self.scene.bounds()
         self.draws: list[DrawItem] = draws
+        self.opaque_draws = [d for d in draws if not d.transparent]
+        self.transparent_draws = [d for d in draws if d.transparent]
+
+    @property
+    def has_transparency(self) -> bool:
+        """Whether any draw needs the transparent pass (alpha BLEND or transmission)."""
+        return bool(self.transparent_draws)
+
+    @property
+    def has_transmission(self) -> bool:
+        return any(d.transmissive for d in self.transparent_draws)
 
     def set_environment(self, environment: GpuEnvironment, uniforms: np.ndarray) -> None:
         """Light the scene with precomputed environment maps (render/environment_maps.py);
