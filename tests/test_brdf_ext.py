@@ -433,3 +433,77 @@ def test_gltf_dielectric_exceeds_one_at_grazing_views_recorded():
         V = np.array([math.sqrt(1 - NoV**2), 0.0, NoV])
         albedo = np.sum(ref.shade_layered(m, np.array([0, 0, 1.0]), V, L) * w[:, None], axis=0)
         assert float(albedo.max()) == pytest.approx(expected, abs=0.01), NoV
+
+
+# --- transmission and volume ----------------------------------------------------------------------
+TRANSMISSION = (
+    "test_transmission.wgsl",
+    """\
+// a.xyz: N, a.w: perceptual roughness; b.xyz: V, b.w: ior; c.xyz: L, c.w: distance;
+// d.xyz: thickness per axis (and attenuation colour), d.w: attenuation distance
+fn under_test(x: HarnessArgs) -> HarnessResult {
+    var r: HarnessResult;
+    r.a = vec4f(volume_transmission_ray(x.a.xyz, x.b.xyz, x.d.xyz, x.b.w),
+                transmission_lod(x.a.w, x.b.w, 1920.0));
+    r.b = vec4f(btdf_transmission(x.a.xyz, x.b.xyz, x.c.xyz, x.a.w, x.b.w, vec3f(0.9, 0.5, 0.2)),
+                transmission_roughness(x.a.w, x.b.w));
+    r.c = vec4f(volume_transmittance(x.c.w, x.d.xyz, x.d.w), 0.0);
+    return r;
+}
+""",
+)
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def test_transmission_lobes_match_twins(shared):
+    """The KHR_materials_transmission / _volume lobes (Khronos Sample Renderer) against twins in
+    other forms: Heckbert's refraction, Beer-Lambert by extinction coefficient, the BTDF from
+    the reference GGX terms; on random geometry, grazing views and IORs 0 (straight), 1, 1.5."""
+    rng = np.random.default_rng(11)
+    n = 512
+    N = _unit(rng.normal(size=(n, 3)))
+    V = _unit(rng.normal(size=(n, 3)))
+    V = np.where(np.sum(N * V, -1, keepdims=True) < 0.0, -V, V)  # the viewer's side
+    V[:32] = _unit(V[:32] - 0.999 * np.sum(N[:32] * V[:32], -1, keepdims=True) * N[:32])
+    L = _unit(rng.normal(size=(n, 3)))
+    pr = rng.choice([ref_brdf.MIN_PERCEPTUAL_ROUGHNESS, 0.1, 0.5, 1.0], n)
+    ior = rng.choice([0.0, 1.0, 1.2, 1.5, 2.4], n)
+    thickness = rng.uniform(0.01, 3.0, (n, 3))
+    distance = rng.uniform(0.0, 4.0, n)
+    d_att = rng.choice([0.0, 0.3, 1.0, 10.0], n)
+    N, V, L, pr, ior, thickness, distance, d_att = map(
+        f32, (N, V, L, pr, ior, thickness, distance, d_att)
+    )
+    args = np.column_stack([N, pr, V, ior, L, distance, thickness, d_att])
+    out = map_rows(shared, LIBRARY, TRANSMISSION, args).astype(np.float64)
+    ray = ref.volume_transmission_ray(N, V, thickness, ior)
+    np.testing.assert_allclose(out[:, 0:3], ray, rtol=1e-4, atol=2e-5 * np.abs(ray).max())
+    lod = ref.transmission_lod(pr, ior, 1920.0)  # the roughness floor in float32 is 1e-9 off
+    np.testing.assert_allclose(out[:, 3], lod, rtol=RTOL, atol=1e-6)
+    btdf = ref.btdf_transmission(N, V, L, pr, ior, np.array([0.9, 0.5, 0.2]))
+    np.testing.assert_allclose(out[:, 4:7], btdf, rtol=1e-4, atol=1e-6 * btdf.max())
+    np.testing.assert_allclose(out[:, 7], ref.transmission_roughness(pr, ior), rtol=RTOL)
+    T = ref.volume_transmittance(distance, thickness, d_att)  # thickness doubles as a colour
+    np.testing.assert_allclose(out[:, 8:11], T, rtol=1e-4, atol=1e-30)
+    # IOR 1 and IOR below 1 pass straight along the view ray; smooth or IOR-1 glass samples
+    # mip 0 (no blur); IOR 1.5 rough glass the chain's top at roughness 1.
+    straight = ior <= 1.0
+    np.testing.assert_allclose(_unit(ray[straight] / thickness[straight]), -V[straight], atol=1e-12)
+    assert ref.transmission_lod(ref_brdf.MIN_PERCEPTUAL_ROUGHNESS, 1.5, 1920.0) == 0.0
+    assert ref.transmission_lod(1.0, 1.0, 1920.0) == 0.0
+    assert ref.transmission_lod(1.0, 1.5, 1024.0) == pytest.approx(10.0)
+
+
+def test_volume_transmittance_is_beer_lambert():
+    """KHR_materials_volume: after exactly the attenuation distance the transmittance is the
+    attenuation colour, after twice it the square, and it multiplies over consecutive spans."""
+    c = np.array([0.8, 0.4, 0.1])
+    for d_att in (0.5, 2.0):
+        np.testing.assert_allclose(ref.volume_transmittance(d_att, c, d_att), c, rtol=1e-12)
+        np.testing.assert_allclose(ref.volume_transmittance(2 * d_att, c, d_att), c**2, rtol=1e-12)
+        a, b = ref.volume_transmittance(0.3, c, d_att), ref.volume_transmittance(0.9, c, d_att)
+        np.testing.assert_allclose(a * b, ref.volume_transmittance(1.2, c, d_att), rtol=1e-12)
+    np.testing.assert_array_equal(ref.volume_transmittance(5.0, c, 0.0), 1.0)  # infinite

@@ -16,7 +16,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tests.reference.brdf import D_GGX, V_SmithGGXCorrelated, energy_compensation
+from tests.reference.brdf import (
+    MIN_PERCEPTUAL_ROUGHNESS,
+    D_GGX,
+    V_SmithGGXCorrelated,
+    energy_compensation,
+)
 
 
 def _f(x: np.ndarray | float) -> np.ndarray:
@@ -374,3 +379,62 @@ def shade_layered(
         coat = brdf_clearcoat(NcoV, np.maximum(NcoL, 1e-6), NcoH, m.clearcoat_roughness) * NcoL
         radiance = fresnel_coat(NcoV, np.array(m.clearcoat), radiance, coat)
     return np.where((NoL > 0.0)[..., None] | (m.clearcoat > 0.0), radiance, 0.0)
+
+
+# --- KHR_materials_transmission, KHR_materials_volume --------------------------------------------
+# The Khronos Sample Renderer's lobes; refraction by Snell's law in Heckbert's vector form and
+# attenuation as an extinction coefficient, rather than the shader's refract() and pow().
+def transmission_roughness(roughness: np.ndarray, ior: np.ndarray) -> np.ndarray:
+    return _f(roughness) * np.clip(2.0 * _f(ior) - 2.0, 0.0, 1.0)
+
+
+def transmission_lod(
+    perceptual_roughness: np.ndarray, ior: np.ndarray, width: np.ndarray | float
+) -> np.ndarray:
+    r = np.maximum(_f(perceptual_roughness) - MIN_PERCEPTUAL_ROUGHNESS, 0.0)
+    return np.log2(_f(width)) * transmission_roughness(r / (1.0 - MIN_PERCEPTUAL_ROUGHNESS), ior)
+
+
+def volume_transmission_ray(
+    N: np.ndarray, V: np.ndarray, thickness: np.ndarray, ior: np.ndarray
+) -> np.ndarray:
+    """Heckbert 1989: T = eta I + (eta c - sqrt(1 - eta^2 (1 - c^2))) N, I = -V, c = N.V,
+    eta = 1 / ior (an IOR below 1 passes straight), scaled by the thickness per axis."""
+    N, V, ior = _f(N), _f(V), _f(ior)
+    straight = ior < 1.0
+    eta = np.where(straight, 1.0, 1.0 / np.where(straight, 1.0, ior))[..., None]
+    c = np.sum(N * V, axis=-1)[..., None]
+    T = -eta * V + (eta * c - np.sqrt(1.0 - eta**2 * (1.0 - c**2))) * N
+    T = np.where(straight[..., None], -V, T)
+    return T / np.linalg.norm(T, axis=-1, keepdims=True) * _f(thickness)
+
+
+def volume_transmittance(
+    distance: np.ndarray, attenuation_color: np.ndarray, attenuation_distance: np.ndarray
+) -> np.ndarray:
+    """Beer-Lambert with the extinction coefficient sigma = -ln(c) / d_att: exp(-sigma d)."""
+    d_att = _f(attenuation_distance)[..., None]
+    infinite = d_att <= 0.0
+    sigma = -np.log(_f(attenuation_color)) / np.where(infinite, 1.0, d_att)
+    return np.where(infinite, 1.0, np.exp(-sigma * _f(distance)[..., None]))
+
+
+def btdf_transmission(
+    N: np.ndarray,
+    V: np.ndarray,
+    L: np.ndarray,
+    perceptual_roughness: np.ndarray,
+    ior: np.ndarray,
+    base_color: np.ndarray,
+) -> np.ndarray:
+    N, V, L = _f(N), _f(V), _f(L)
+    a = np.maximum(
+        transmission_roughness(_f(perceptual_roughness) ** 2, ior), MIN_PERCEPTUAL_ROUGHNESS**2
+    )
+    Lm = L - 2.0 * np.sum(N * L, axis=-1, keepdims=True) * N
+    H = Lm + V
+    H /= np.linalg.norm(H, axis=-1, keepdims=True)
+    NoH = np.clip(np.sum(N * H, axis=-1), 0.0, 1.0)
+    NoLm = np.maximum(np.clip(np.sum(N * Lm, axis=-1), 0.0, 1.0), 1e-4)
+    NoV = np.maximum(np.clip(np.sum(N * V, axis=-1), 0.0, 1.0), 1e-4)
+    return _f(base_color) * (D_GGX(NoH, a) * V_SmithGGXCorrelated(NoLm, NoV, a))[..., None]

@@ -37,6 +37,8 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
     from froxel.render import BRDF_MODELS, DIFFUSE_MODELS, TECHNIQUES, TONEMAPPERS
     from froxel.scene.environment import Background, Environment
 
+    from froxel.render import TRANSPARENCY_MODES
+
     p.add_argument("scene", help="a .gltf or .glb file, or builtin:NAME (spheres, cornell, ...)")
     p.add_argument("--size", type=_size, default=(640, 480), metavar="WxH")
     p.add_argument("--technique", choices=list(TECHNIQUES), default="forward")
@@ -114,6 +116,26 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
         help="froxel grid of clustered techniques: tile size in pixels, depth slices (32,32)",
     )
     p.add_argument(
+        "--transparency",
+        choices=list(TRANSPARENCY_MODES),
+        default="sorted",
+        help="how alpha-blended and transmissive surfaces composite: sorted back to front per "
+        "object, oit (weighted blended), exact (per-pixel sorted lists) (default: sorted)",
+    )
+    p.add_argument(
+        "--sort-triangles",
+        action="store_true",
+        help="sorted transparency: also sort each mesh's triangles back to front",
+    )
+    p.add_argument(
+        "--transparency-nodes",
+        type=int,
+        default=4,
+        metavar="N",
+        help="exact transparency: fragment nodes per pixel of the frame (default 4; beyond "
+        "them fragments blend order-independently)",
+    )
+    p.add_argument(
         "--time",
         type=float,
         default=None,
@@ -152,6 +174,9 @@ def _renderer(args: argparse.Namespace) -> object:
         env_rotation=args.env_rotation,
         background=args.background,
         clusters=ClusterOptions(tile_size=args.clusters[0], slices=args.clusters[1]),
+        transparency=args.transparency,
+        sort_triangles=args.sort_triangles,
+        transparency_nodes=args.transparency_nodes,
     )
 
 

@@ -9,6 +9,7 @@ from froxel.render.ibl.benchmark import benchmark_precompute
 from froxel.render.passes.cluster_bounds import ClusterOptions
 from froxel.render.passes.options import BRDF_MODELS, DIFFUSE_MODELS
 from froxel.render.passes.tonemap import TONEMAPPERS
+from froxel.render.passes.transparent import TRANSPARENCY_MODES
 from froxel.render.present import DEBUG_VIEWS
 from froxel.render.renderer import DrawnFrame, Frame, Renderer, exposure_scale
 from froxel.render.techniques import AOV_OUTPUTS, TECHNIQUES
@@ -20,6 +21,7 @@ __all__ = [
     "DIFFUSE_MODELS",
     "TECHNIQUES",
     "TONEMAPPERS",
+    "TRANSPARENCY_MODES",
     "ClusterOptions",
     "DrawnFrame",
     "Frame",

@@ -10,9 +10,21 @@ import numpy as np
 
 from froxel.errors import AssetError
 from froxel.scene.camera import directional_light_matrix, look_at
-from froxel.scene.geometry import box, cylinder, plane, uv_sphere
+from froxel.scene.geometry import box, cylinder, plane, quad_xy, uv_sphere
 from froxel.scene.transforms import translation, trs
-from froxel.scene.types import Camera, Light, LightType, Material, Mesh, Node, Primitive, Scene
+from froxel.scene.types import (
+    AlphaMode,
+    Camera,
+    Light,
+    LightType,
+    Material,
+    Mesh,
+    Node,
+    Primitive,
+    Scene,
+    Transmission,
+    Volume,
+)
 
 
 def _add_mesh(
@@ -291,6 +303,99 @@ def lights(n: int = 256, seed: int = 7) -> Scene:
     return scene
 
 
+def glass(n_lights: int = 48, seed: int = 7) -> Scene:
+    """Transparency and transmission (docs/transparency.md): three overlapping tinted panes
+    (alpha BLEND, double-sided), a glass sphere of IOR 1.5 with a faint green volume, a frosted
+    glass pane (rough transmission) and a clear one, in front of opaque blocks, spheres and a
+    striped wall, under the sky and ``n_lights`` small coloured point lights."""
+    scene = Scene(name="glass")
+
+    def opaque(name: str, rgb: tuple[float, float, float], roughness: float, metal: float = 0.0):
+        return Material(
+            name=name,
+            base_color_factor=(*rgb, 1.0),
+            metallic_factor=metal,
+            roughness_factor=roughness,
+        )
+
+    _add_mesh(scene, plane(12.0, 12.0), opaque("floor", (0.3, 0.3, 0.28), 0.6), np.eye(4))
+    for k in range(8):  # a striped back wall: what the glass refracts
+        rgb = (0.8, 0.75, 0.65) if k % 2 else (0.12, 0.25, 0.55)
+        _add_mesh(
+            scene,
+            box((0.5, 3.0, 0.2)),
+            opaque(f"stripe {k}", rgb, 0.5),
+            translation((-1.75 + 0.5 * k, 1.5, -2.2)),
+            name=f"stripe {k}",
+        )
+    blocks = [
+        ("red block", (0.75, 0.12, 0.08), (0.6, 0.6, 0.6), (1.5, 0.3, -1.0), 0.3, 0.0),
+        ("gold sphere", (1.0, 0.78, 0.34), None, (-1.4, 0.45, -0.9), 0.25, 1.0),
+        ("white block", (0.8, 0.8, 0.8), (0.5, 1.0, 0.5), (-0.2, 0.5, -1.4), 0.7, 0.0),
+    ]
+    for name, rgb, size, pos, roughness, metal in blocks:
+        prim = uv_sphere(0.45, 48, 24) if size is None else box(size)
+        _add_mesh(scene, prim, opaque(name, rgb, roughness, metal), translation(pos), name=name)
+    for k, rgb in enumerate(((1.0, 0.15, 0.1), (0.1, 0.85, 0.25), (0.15, 0.35, 1.0))):
+        pane = Material(
+            name=f"pane {k}",
+            base_color_factor=(*rgb, 0.5),
+            metallic_factor=0.0,
+            roughness_factor=0.1,
+            alpha_mode=AlphaMode.BLEND,
+            double_sided=True,
+        )
+        _add_mesh(
+            scene,
+            quad_xy(1.0, 1.3),
+            pane,
+            trs(t=(-1.9 + 0.45 * k, 0.75 + 0.12 * k, 0.3 + 0.35 * k), r=_quat_y(0.35)),
+            name=f"pane {k}",
+        )
+    sphere = Material(
+        name="glass sphere",
+        base_color_factor=(1.0, 1.0, 1.0, 1.0),
+        metallic_factor=0.0,
+        roughness_factor=0.0,
+        ior=1.5,
+        transmission=Transmission(1.0),
+        # The diameter: the thickness the refracted ray travels through the sphere.
+        volume=Volume(1.1, attenuation_distance=2.0, attenuation_color=(0.85, 0.97, 0.9)),
+    )
+    _add_mesh(scene, uv_sphere(0.55, 64, 32), sphere, translation((0.35, 0.55, 0.6)), name="sphere")
+    for name, roughness, x in (("frosted pane", 0.45, 1.5), ("clear pane", 0.0, 2.3)):
+        pane = Material(
+            name=name,
+            base_color_factor=(0.95, 0.97, 1.0, 1.0),
+            metallic_factor=0.0,
+            roughness_factor=roughness,
+            ior=1.5,
+            transmission=Transmission(1.0),
+            double_sided=True,
+        )
+        _add_mesh(
+            scene,
+            quad_xy(0.8, 1.4),
+            pane,
+            trs(t=(x, 0.7, 0.4), r=_quat_y(-0.4)),
+            name=name,
+        )
+    nodes = scatter_lights(
+        scene,
+        n_lights,
+        seed=seed,
+        region=(np.array([-3.0, 0.2, -2.0]), np.array([3.0, 2.5, 2.0])),
+        spot_fraction=0.0,
+    )
+    animate_lights(scene, nodes, seed)
+    _add_camera(
+        scene,
+        Camera(yfov=math.radians(45.0), znear=0.05, name="front"),
+        look_at(np.array([0.2, 1.5, 5.2]), np.array([0.1, 0.7, 0.0])),
+    )
+    return scene
+
+
 def _quat_x(angle: float) -> tuple[float, float, float, float]:
     return (math.sin(angle / 2), 0.0, 0.0, math.cos(angle / 2))
 
@@ -307,6 +412,7 @@ BUILTIN_SCENES: dict[str, Callable[[], Scene]] = {
     "spheres": spheres,
     "cornell": cornell,
     "lights": lights,
+    "glass": glass,
 }
 
 
@@ -318,6 +424,8 @@ def load_builtin(name: str, *, lights: int | None = None, seed: int = 7) -> Scen
         raise AssetError(f"no built-in scene {name!r} (have: {known})", path=f"builtin:{name}")
     if name == "lights":
         return globals()["lights"](256 if lights is None else lights, seed)
+    if name == "glass":
+        return glass(48 if lights is None else lights, seed)
     scene = BUILTIN_SCENES[name]()
     if lights:
         animate_lights(scene, scatter_lights(scene, lights, seed=seed), seed)
