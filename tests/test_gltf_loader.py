@@ -446,7 +446,7 @@ def test_material_defaults(tmp_path):
     assert m.alpha_cutoff == 0.5 and not m.double_sided and m.base_color_texture is None
 
 
-def test_blend_warns_once_and_factors_are_clamped(tmp_path):
+def test_blend_is_rendered_and_factors_are_clamped(tmp_path):
     b = quad_scene()
     b.material(alphaMode="BLEND")
     b.material(
@@ -457,8 +457,9 @@ def test_blend_warns_once_and_factors_are_clamped(tmp_path):
     with pytest.warns(AssetWarning) as record:
         scene = load_gltf(b.write_gltf(tmp_path / "m.gltf"))
     messages = [str(w.message) for w in record]
-    assert sum("BLEND" in m for m in messages) == 1
+    assert not any("BLEND" in m for m in messages)  # transparency is rendered
     assert any("/materials/1/pbrMetallicRoughness/metallicFactor" in m for m in messages)
+    assert scene.materials[0].alpha_mode == AlphaMode.BLEND
     m = scene.materials[1]
     assert m.metallic_factor == 1.0 and m.base_color_factor == (1.0, 0.0, 0.5, 1.0)
     assert m.emissive_factor == (0.0, 3.0, 0.0)  # emissive is only clamped below

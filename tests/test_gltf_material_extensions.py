@@ -206,6 +206,24 @@ def test_unrendered_extensions_warn_once_each(tmp_path):
     assert len(messages) == 1 and "not yet rendered" in messages[0]
 
 
+def test_transmission_volume_and_ior_are_rendered(tmp_path):
+    b = quad_scene(
+        {
+            "extensions": {
+                "KHR_materials_transmission": {"transmissionFactor": 1.0},
+                "KHR_materials_volume": {"thicknessFactor": 0.5},
+                "KHR_materials_ior": {"ior": 1.33},
+            }
+        }
+    )
+    for name in ("KHR_materials_transmission", "KHR_materials_volume", "KHR_materials_ior"):
+        b.use_extension(name, required=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", AssetWarning)
+        m = load_gltf(b.write_gltf(tmp_path / "m.gltf")).materials[0]
+    assert m.ior == 1.33 and m.transmission is not None and m.volume is not None
+
+
 # --- variants ---------------------------------------------------------------------------------
 def _variants_builder() -> GltfBuilder:
     b = quad_scene({"name": "default"})

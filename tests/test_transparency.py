@@ -32,8 +32,6 @@ from froxel.scene.types import (
     Light,
     LightType,
     Material,
-    Mesh,
-    Node,
     Primitive,
     Sampler,
     Scene,
@@ -46,7 +44,6 @@ from tests.harness import (
     add_light,
     add_mesh,
     eroded,
-    light_matrix,
     map_rows,
     orthographic_view,
     relative_error,
@@ -112,7 +109,9 @@ class Pane:
     @property
     def layer(self) -> tuple[np.ndarray, float]:
         """(premultiplied RGBA, view depth) as a layer of the reference composites."""
-        return np.array([*(np.array(self.emission) * self.alpha), self.alpha]), EYE_Z - self.center[2]
+        return np.array([*(np.array(self.emission) * self.alpha), self.alpha]), EYE_Z - self.center[
+            2
+        ]
 
     def covers(self, x: np.ndarray, y: np.ndarray, margin: float = 0.0) -> np.ndarray:
         cx, cy, _ = self.center
@@ -184,11 +183,15 @@ def test_compositing_functions_match_twins(shared) -> None:
     accum = rng.uniform(0, 100, (n, 4))
     accum[:8] = 0.0  # nothing accumulated
     revealage = rng.uniform(0, 1, n)
-    depth = np.concatenate([[0.0, 0.1, 0.29, 1.0, 5.0, 50.0, 158.0, 200.0, 1e3, 1e5], rng.uniform(0, 300, n - 10)])
+    depth = np.concatenate(
+        [[0.0, 0.1, 0.29, 1.0, 5.0, 50.0, 158.0, 200.0, 1e3, 1e5], rng.uniform(0, 300, n - 10)]
+    )
     alpha = rng.uniform(0, 1, n)
     args = np.column_stack([src, dst, accum, revealage, depth, alpha]).astype(np.float32)
     a64 = args.astype(np.float64)
-    out = map_rows(shared, ("common.wgsl", "transparency.wgsl"), COMPOSITING, args).astype(np.float64)
+    out = map_rows(shared, ("common.wgsl", "transparency.wgsl"), COMPOSITING, args).astype(
+        np.float64
+    )
     np.testing.assert_allclose(out[:, 0:4], ref.over(a64[:, 0:4], a64[:, 4:8]), rtol=1e-5)
     resolved = ref.resolve_weighted(a64[:, 8:12], a64[:, 12], a64[:, 4:8])
     np.testing.assert_allclose(out[:, 4:8], resolved, rtol=1e-5, atol=1e-6)
@@ -330,7 +333,9 @@ def test_layers_past_the_per_pixel_budget_fall_back_to_weighted(gpu) -> None:
     assert frame.transparency_stats["overflow"] == 0
     covered = sum(p.covers(*pixel_centres()) for p in panes)
     assert frame.transparency_stats["tail_pixels"] == np.count_nonzero(covered > LAYERS)
-    assert frame.transparency_stats["tail_fragments"] == int(np.sum(np.maximum(covered - LAYERS, 0)))
+    assert frame.transparency_stats["tail_fragments"] == int(
+        np.sum(np.maximum(covered - LAYERS, 0))
+    )
 
 
 def test_node_pool_overflow_falls_back_to_weighted(gpu) -> None:
@@ -362,7 +367,9 @@ def glass_corner() -> Scene:
     """Opaque objects under the sky and point lights, with overlapping tinted panes, a
     transmissive slab and a frosted one in front."""
     scene = Scene(name="glass corner")
-    floor = Material(base_color_factor=(0.6, 0.55, 0.5, 1), metallic_factor=0.0, roughness_factor=0.7)
+    floor = Material(
+        base_color_factor=(0.6, 0.55, 0.5, 1), metallic_factor=0.0, roughness_factor=0.7
+    )
     add_mesh(scene, plane(8, 8), floor, translation((0, -1, 0)))
     red = Material(base_color_factor=(0.8, 0.1, 0.1, 1), metallic_factor=0.0, roughness_factor=0.4)
     add_mesh(scene, box((0.8, 0.8, 0.8)), red, trs(t=(0.5, -0.6, -1.5), r=(0, 0.3, 0, 0.95)))
@@ -376,7 +383,9 @@ def glass_corner() -> Scene:
             alpha_mode=AlphaMode.BLEND,
             double_sided=True,
         )
-        add_mesh(scene, quad_xy(1.2, 1.0), pane, translation((-0.5 + 0.6 * k, 0.1 * k, 0.2 + 0.4 * k)))
+        add_mesh(
+            scene, quad_xy(1.2, 1.0), pane, translation((-0.5 + 0.6 * k, 0.1 * k, 0.2 + 0.4 * k))
+        )
     clear = Material(
         base_color_factor=(0.9, 1.0, 0.95, 1),
         metallic_factor=0.0,
@@ -398,7 +407,10 @@ def perspective_view():
     from froxel.scene.camera import look_at
     from froxel.scene.types import Camera, CameraView
 
-    return CameraView(Camera(yfov=math.radians(50), znear=0.1), look_at(np.array([0, 0.3, 3.5]), np.array([0, -0.3, 0])))
+    return CameraView(
+        Camera(yfov=math.radians(50), znear=0.1),
+        look_at(np.array([0, 0.3, 3.5]), np.array([0, -0.3, 0])),
+    )
 
 
 @pytest.fixture(scope="module")
@@ -416,9 +428,11 @@ def test_every_technique_gives_the_same_transparent_result(corner_reference, tec
     forward within test_techniques' equivalence bounds (G-buffer quantisation of the opaque
     surfaces behind the glass is what separates them)."""
     for mode, reference in corner_reference.items():
-        hdr = renderer(mode, env="sky", technique=technique).render(
-            glass_corner(), camera=perspective_view(), hdr=True
-        ).hdr
+        hdr = (
+            renderer(mode, env="sky", technique=technique)
+            .render(glass_corner(), camera=perspective_view(), hdr=True)
+            .hdr
+        )
         peak = float(reference.max())
         diff = np.abs(hdr - reference)
         mse = float(np.mean(diff**2))
@@ -469,11 +483,15 @@ def test_mask_cutoff_in_every_pass(gpu, technique) -> None:
     depth = opaque.aovs["depth"]
     assert np.allclose(depth[drop], EYE_Z + 1.0) and np.allclose(depth[keep], EYE_Z - 1.0)
     # rtol: deferred techniques store emission as RGB9E5 (docs/deferred.md).
-    np.testing.assert_allclose(opaque.hdr[drop], np.broadcast_to(backdrop, opaque.hdr[drop].shape), rtol=1e-2)
+    np.testing.assert_allclose(
+        opaque.hdr[drop], np.broadcast_to(backdrop, opaque.hdr[drop].shape), rtol=1e-2
+    )
     assert np.all(opaque.hdr[keep][:, 0] > 0.5)
     glass = r.render(mask_quad(True), camera=front_view(), hdr=True).hdr
     np.testing.assert_allclose(glass[drop], np.broadcast_to(backdrop, glass[drop].shape), rtol=1e-2)
-    np.testing.assert_allclose(glass[keep], np.broadcast_to(0.5 * backdrop, glass[keep].shape), rtol=1e-2)
+    np.testing.assert_allclose(
+        glass[keep], np.broadcast_to(0.5 * backdrop, glass[keep].shape), rtol=1e-2
+    )
 
 
 # --- transmission --------------------------------------------------------------------------------
@@ -498,7 +516,9 @@ def checker_backdrop(scene: Scene) -> None:
 def slab(scene: Scene, factor: float, **kw) -> None:
     """A transmissive quad over the middle of the view (its node scale in ``scale``)."""
     scale = kw.pop("scale", 1.0)
-    m = Material(base_color_factor=(1, 1, 1, 1), metallic_factor=0.0, transmission=Transmission(factor), **kw)
+    m = Material(
+        base_color_factor=(1, 1, 1, 1), metallic_factor=0.0, transmission=Transmission(factor), **kw
+    )
     add_mesh(scene, quad_xy(1.2, 1.0), m, trs(t=(0, 0, 1), s=(scale, scale, scale)))
 
 

@@ -17,8 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from tests.reference.brdf import (
-    MIN_PERCEPTUAL_ROUGHNESS,
     D_GGX,
+    MIN_PERCEPTUAL_ROUGHNESS,
     V_SmithGGXCorrelated,
     energy_compensation,
 )

@@ -7,6 +7,7 @@ on the CPU instead and the report says so. CPU time is the encoding and submissi
 
 from __future__ import annotations
 
+import itertools
 import math
 import statistics
 import time
@@ -17,7 +18,7 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from froxel.render import TECHNIQUES, DrawnFrame, Renderer
+from froxel.render import TECHNIQUES, TRANSPARENCY_MODES, DrawnFrame, Renderer
 from froxel.scene.builtin import load_builtin
 from froxel.scene.types import Scene
 
@@ -26,6 +27,17 @@ from froxel.scene.types import Scene
 # lighting) and is counted as lighting.
 GEOMETRY_PASSES = frozenset({"gbuffer", "depth_prepass"})
 POST_PASSES = frozenset({"tonemap", "surface_aov", "background"})
+# What transparent surfaces add to the opaque frame (render/techniques.py _transparent).
+TRANSPARENCY_PASSES = frozenset(
+    {
+        "transparent_clusters",
+        "transparent_light_cull",
+        "transmission_copy",
+        "transmission_mips",
+        "transparent",
+        "transparent_composite",
+    }
+)
 GBUFFER_PASSES = frozenset({"gbuffer"})
 BATCH = 8  # frames in flight between waits (the timer's ring must hold them)
 
@@ -54,10 +66,18 @@ class BenchResult:
     gbuffer_bytes: int
     transient_bytes: int
     cull_stats: dict[str, int] = field(default_factory=dict)
+    transparency: str = "sorted"
+    transparency_ms: Stat = field(default_factory=lambda: Stat(0.0, 0.0))
+    transparency_stats: dict[str, int] = field(default_factory=dict)
 
 
 def _lighting_culling(times: dict[str, float]) -> float:
-    return sum(v for k, v in times.items() if k not in GEOMETRY_PASSES | POST_PASSES)
+    skip = GEOMETRY_PASSES | POST_PASSES | TRANSPARENCY_PASSES
+    return sum(v for k, v in times.items() if k not in skip)
+
+
+def _transparency(times: dict[str, float]) -> float:
+    return sum(v for k, v in times.items() if k in TRANSPARENCY_PASSES)
 
 
 def bench_scene(scene_spec: str, lights: int) -> Scene:
@@ -82,17 +102,25 @@ def run_bench(
     animate: bool = False,
     progress: bool = True,
     max_seconds: float = 30.0,
+    transparency: Sequence[str] = ("sorted",),
 ) -> tuple[list[BenchResult], dict[str, Any]]:
     """``max_seconds`` bounds each combination's measured frames (at least 3 are kept), so a
-    brute-force technique at 65,536 lights does not take the whole run."""
+    brute-force technique at 65,536 lights does not take the whole run. ``transparency``: the
+    modes to time each technique with (scenes with transparent surfaces)."""
     unknown = [t for t in techniques if t not in TECHNIQUES]
     if unknown:
         raise ValueError(f"unknown technique(s) {', '.join(unknown)}; have {', '.join(TECHNIQUES)}")
+    modes = [m for m in transparency if m not in TRANSPARENCY_MODES]
+    if modes or not transparency:
+        raise ValueError(
+            f"transparency modes must be some of {', '.join(TRANSPARENCY_MODES)}, not "
+            f"{', '.join(modes) or 'none'}"
+        )
     renderer = Renderer(size=size, tonemap="aces")
     has_timestamps = renderer.timer is not None
     results: list[BenchResult] = []
     bar = tqdm(
-        total=len(light_counts) * len(techniques) * (frames + warmup),
+        total=len(light_counts) * len(techniques) * len(transparency) * (frames + warmup),
         unit="frame",
         disable=not progress,
         desc="bench",
@@ -102,10 +130,12 @@ def run_bench(
         # Resolved once: finding the camera walks every node (tens of thousands of light nodes
         # here), CPU work that would otherwise starve the GPU between frames.
         camera = renderer.camera_for(scene, None)
-        for technique in techniques:
+        for technique, mode in itertools.product(techniques, transparency):
             renderer.technique = technique
+            renderer.transparency = mode
             gpu_totals: list[float] = []
             lc: list[float] = []
+            tr: list[float] = []
             cpu: list[float] = []
             per_pass: dict[str, list[float]] = {}
             started = time.perf_counter()
@@ -137,11 +167,13 @@ def run_bench(
                     )
                 for drawn in batch:
                     renderer.collect(drawn)
-                    if drawn.cull_stats.get("overflow"):  # moving lights outgrew the lists
-                        renderer.light_list_capacity = 1 << drawn.cull_stats["total"].bit_length()
+                    needed = drawn.list_overflow
+                    if needed is not None:  # moving lights outgrew the lists
+                        renderer.light_list_capacity = 1 << needed.bit_length()
                     times = drawn.gpu_times_ms if has_timestamps else {"frame": drawn.cpu_time_ms}
                     gpu_totals.append(sum(times.values()))
                     lc.append(_lighting_culling(times))
+                    tr.append(_transparency(times))
                     cpu.append(drawn.cpu_time_ms)
                     for k, v in times.items():
                         per_pass.setdefault(k, []).append(v)
@@ -162,6 +194,9 @@ def run_bench(
                     gbuffer_bytes=gbuffer,
                     transient_bytes=drawn.compiled.allocated_bytes,
                     cull_stats=drawn.cull_stats,
+                    transparency=mode,
+                    transparency_ms=Stat.of(tr),
+                    transparency_stats=drawn.transparency_stats,
                 )
             )
     bar.close()
@@ -174,6 +209,7 @@ def run_bench(
         "max_seconds": max_seconds,
         "scene": scene_spec,
         "animate": animate,
+        "transparency": list(transparency),
         "timing": "gpu timestamps"
         if has_timestamps
         else "CPU wall clock per frame (adapter has no timestamp queries)",
@@ -182,8 +218,11 @@ def run_bench(
 
 
 def ratios(results: list[BenchResult], baseline: str = "deferred") -> dict[str, dict[str, float]]:
-    """Lighting+culling speed-up of each technique over ``baseline``, per light count."""
+    """Lighting+culling speed-up of each technique over ``baseline``, per light count (with the
+    first transparency mode timed)."""
     out: dict[str, dict[str, float]] = {}
+    first = results[0].transparency if results else "sorted"
+    results = [r for r in results if r.transparency == first]
     for n in sorted({r.lights for r in results}):
         base = next((r for r in results if r.lights == n and r.technique == baseline), None)
         if base is None:
@@ -196,22 +235,42 @@ def ratios(results: list[BenchResult], baseline: str = "deferred") -> dict[str, 
     return out
 
 
+def transparency_costs(results: list[BenchResult]) -> list[str]:
+    """Per technique and light count, each transparency mode's GPU ms against the rest of the
+    frame (the opaque frame and post-processing)."""
+    lines = []
+    for r in results:
+        t = r.transparency_ms.median
+        if t > 0:
+            opaque = r.gpu_total_ms.median - t
+            lines.append(
+                f"  {r.technique:<18}{r.lights:>7} lights  {r.transparency:<7}{t:9.3f} ms "
+                f"= {t / opaque:6.2f} x the opaque frame ({opaque:.3f} ms)"
+            )
+    return lines
+
+
 def format_table(results: list[BenchResult], meta: dict[str, Any]) -> str:
     w, h = meta["size"]
     lines = [
         f"froxel bench: {meta['scene']} at {w}x{h} on {meta['adapter']} ({meta['backend']}), "
         f"up to {meta['frames']} frames after {meta['warmup']} warm-up; {meta['timing']}",
-        f"{'technique':<18}{'lights':>7}{'frames':>7}{'GPU ms':>10}{'p95':>10}{'light+cull':>11}"
-        f"{'CPU ms':>8}{'G-buf MB':>9}  per pass (median ms)",
+        f"{'technique':<18}{'transp.':<8}{'lights':>7}{'frames':>7}{'GPU ms':>10}{'p95':>10}"
+        f"{'light+cull':>11}{'CPU ms':>8}{'G-buf MB':>9}  per pass (median ms)",
     ]
     for r in results:
         passes = ", ".join(f"{k} {v.median:.3f}" for k, v in r.passes_ms.items())
         lines.append(
-            f"{r.technique:<18}{r.lights:>7}{r.frames:>7}{r.gpu_total_ms.median:>10.3f}"
+            f"{r.technique:<18}{r.transparency:<8}{r.lights:>7}{r.frames:>7}"
+            f"{r.gpu_total_ms.median:>10.3f}"
             f"{r.gpu_total_ms.p95:>10.3f}"
             f"{r.lighting_culling_ms.median:>11.3f}{r.cpu_encode_ms.median:>8.2f}"
             f"{r.gbuffer_bytes / 1e6:>9.1f}  {passes}"
         )
+    costs = transparency_costs(results)
+    if costs:
+        lines.append("transparent surfaces (all transparency passes) against the opaque frame:")
+        lines += costs
     rat = ratios(results)
     if rat:
         lines.append("lighting+culling speed-up over deferred:")

@@ -34,10 +34,14 @@ def _clusters(text: str) -> tuple[int, int]:
 
 def add_render_options(p: argparse.ArgumentParser) -> None:
     """Options shared by ``render`` and ``view``."""
-    from froxel.render import BRDF_MODELS, DIFFUSE_MODELS, TECHNIQUES, TONEMAPPERS
+    from froxel.render import (
+        BRDF_MODELS,
+        DIFFUSE_MODELS,
+        TECHNIQUES,
+        TONEMAPPERS,
+        TRANSPARENCY_MODES,
+    )
     from froxel.scene.environment import Background, Environment
-
-    from froxel.render import TRANSPARENCY_MODES
 
     p.add_argument("scene", help="a .gltf or .glb file, or builtin:NAME (spheres, cornell, ...)")
     p.add_argument("--size", type=_size, default=(640, 480), metavar="WxH")
@@ -299,6 +303,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         warmup=args.warmup,
         animate=args.animate,
         max_seconds=args.max_seconds,
+        transparency=[m.strip() for m in args.transparency.split(",") if m.strip()],
     )
     if args.json:
         write_json(args.json, to_json(results, meta))
@@ -354,6 +359,13 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--frames", type=int, default=60)
     bench.add_argument("--warmup", type=int, default=10)
     bench.add_argument("--animate", action="store_true", help="move the lights every frame")
+    bench.add_argument(
+        "--transparency",
+        default="sorted",
+        metavar="MODES",
+        help="transparency modes to time each technique with, e.g. sorted,oit,exact "
+        "(scenes with transparent surfaces such as builtin:glass; default sorted)",
+    )
     bench.add_argument(
         "--max-seconds",
         type=float,

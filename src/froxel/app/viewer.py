@@ -30,6 +30,7 @@ from froxel.render import (
     DIFFUSE_MODELS,
     TECHNIQUES,
     TONEMAPPERS,
+    TRANSPARENCY_MODES,
     DrawnFrame,
     Renderer,
 )
@@ -290,10 +291,11 @@ OPTIONAL_SETTINGS: dict[str, tuple[str, tuple[float, float] | None]] = {
     "environment": ("environment", None),
     "environment_intensity": ("env. intensity", (0.0, 4.0)),
     "shadows": ("shadows", None),
-    "transparency": ("transparency", None),
+    "sort_triangles": ("sort triangles", None),
 }
 SETTING_CHOICES: dict[str, Callable[[], list[str]]] = {
     "technique": lambda: list(TECHNIQUES),
+    "transparency": lambda: list(TRANSPARENCY_MODES),
     "brdf": lambda: list(BRDF_MODELS),
     "diffuse": lambda: list(DIFFUSE_MODELS),
     "tonemap": lambda: list(TONEMAPPERS),

@@ -320,8 +320,7 @@ MATERIAL = Struct(
         Field("_pad1", "u32"),
         Field("uv", TEXTURE_TRANSFORM, count=CONSTANTS["MATERIAL_TEXTURE_COUNT"]),
     ),
-    doc="glTF metallic-roughness material and its extension lobes; indexed by "
-    "Instance.material.",
+    doc="glTF metallic-roughness material and its extension lobes; indexed by Instance.material.",
 )
 
 FRAGMENT_NODE = Struct(

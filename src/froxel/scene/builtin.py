@@ -310,7 +310,9 @@ def glass(n_lights: int = 48, seed: int = 7) -> Scene:
     striped wall, under the sky and ``n_lights`` small coloured point lights."""
     scene = Scene(name="glass")
 
-    def opaque(name: str, rgb: tuple[float, float, float], roughness: float, metal: float = 0.0):
+    def opaque(
+        name: str, rgb: tuple[float, float, float], roughness: float, metal: float = 0.0
+    ) -> Material:
         return Material(
             name=name,
             base_color_factor=(*rgb, 1.0),

@@ -973,12 +973,6 @@ class MaterialReader:
         m.alpha_cutoff = _clamped(node, "alphaCutoff", (0.5,))[0]
         m.double_sided = node.boolean("doubleSided", False)
         read_material_extensions(node, m, self)
-        if m.alpha_mode == AlphaMode.BLEND:
-            node.warn(
-                "alphaMode BLEND renders as opaque until froxel has transparency",
-                "alphaMode",
-                once="blend",
-            )
         return m
 
     def texture_ref(

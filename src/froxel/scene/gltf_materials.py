@@ -47,7 +47,14 @@ MATERIAL_EXTENSIONS = frozenset(
 # Extensions whose parameters the renderer's shading uses; the others are read into the
 # Material but drawn as the base metallic-roughness material, with one warning per file each.
 # The render core adds an extension here when its shading lands.
-RENDERED_MATERIAL_EXTENSIONS: frozenset[str] = frozenset({"KHR_materials_variants"})
+RENDERED_MATERIAL_EXTENSIONS: frozenset[str] = frozenset(
+    {
+        "KHR_materials_variants",
+        "KHR_materials_ior",
+        "KHR_materials_transmission",
+        "KHR_materials_volume",
+    }
+)
 
 
 def warn_unrendered(root: JsonNode) -> None:

@@ -126,7 +126,8 @@ class Anisotropy:
 
 @dataclass
 class Transmission:
-    """KHR_materials_transmission (data only until froxel has transparency)."""
+    """KHR_materials_transmission: the fraction of light the dielectric base lets through
+    (refracting the opaque frame behind it: docs/transparency.md)."""
 
     factor: float = 0.0
     texture: TextureRef | None = None  # R
@@ -134,7 +135,8 @@ class Transmission:
 
 @dataclass
 class Volume:
-    """KHR_materials_volume (data only until froxel has transparency)."""
+    """KHR_materials_volume: the thickness (object-space units; 0 = thin-walled) light travels
+    through a transmissive material, and its Beer-Lambert attenuation."""
 
     thickness_factor: float = 0.0
     thickness_texture: TextureRef | None = None  # G

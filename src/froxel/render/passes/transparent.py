@@ -190,6 +190,7 @@ class TransparentPass(Pass):
             *(["transparent_lists.wgsl"] if mode == "exact" else []),
         ]
         read_only = {"format": DEPTH, "depth_write_enabled": False, "depth_compare": "greater"}
+        targets: list[dict[str, Any]]
         if mode == "sorted":
             entry, targets = "fs_sorted", [{"format": o.hdr_format, "blend": OVER}]
         else:
