@@ -15,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
+import re
 
 import numpy as np
 import pytest
@@ -609,3 +610,49 @@ def test_builtin_glass_scene(gpu) -> None:
     for mode in MODES:
         frame = Renderer(size=(64, 48), transparency=mode).render(scene, hdr=True)
         assert frame.hdr is not None and np.all(np.isfinite(frame.hdr)) and frame.hdr.max() > 0
+
+
+def test_doc_names_only_existing_functions() -> None:
+    """docs/transparency.md names shader functions (``name()``), never pastes them: each must
+    exist, so the page cannot drift from the code."""
+    from pathlib import Path
+
+    from froxel.gpu.shaders import SHADER_DIR
+
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "transparency.md").read_text()
+    named = set(re.findall(r"`([A-Za-z_][A-Za-z0-9_]*)\(\)`", doc))
+    wgsl = "\n".join(p.read_text() for p in SHADER_DIR.glob("*.wgsl"))
+    defined = set(re.findall(r"\bfn\s+([A-Za-z_][A-Za-z0-9_]*)\s*\(", wgsl))
+    assert len(named) >= 15
+    assert not sorted(named - defined)
+
+
+def test_cli_and_bench_take_transparency_modes(gpu, tmp_path) -> None:
+    """--transparency/--sort-triangles/--transparency-nodes reach the renderer, and the bench
+    times each mode with the transparency passes' share of the frame."""
+    from froxel.app.bench import format_table, run_bench
+    from froxel.app.cli import main
+
+    out = tmp_path / "glass.png"
+    argv = ["render", "builtin:glass", "-o", str(out), "--size", "48x32"]
+    assert main([*argv, "--transparency", "exact", "--transparency-nodes", "2"]) == 0
+    assert main([*argv, "--sort-triangles"]) == 0 and out.is_file()
+    with pytest.raises(SystemExit):  # argparse rejects unknown modes
+        main([*argv, "--transparency", "nope"])
+    results, meta = run_bench(
+        "builtin:glass",
+        ["forward"],
+        [4],
+        (48, 32),
+        frames=2,
+        warmup=1,
+        progress=False,
+        transparency=["sorted", "exact"],
+    )
+    assert [r.transparency for r in results] == ["sorted", "exact"]
+    assert results[1].transparency_stats["fragments"] > 0
+    if meta["timing"] == "gpu timestamps":
+        assert all(r.transparency_ms.median > 0 for r in results)
+        assert "against the opaque frame" in format_table(results, meta)
+    with pytest.raises(ValueError, match="transparency modes"):
+        run_bench("builtin:glass", ["forward"], [4], (8, 8), transparency=["fast"])
