@@ -495,6 +495,11 @@ def test_transmission_lobes_match_twins(shared):
     assert ref.transmission_lod(ref_brdf.MIN_PERCEPTUAL_ROUGHNESS, 1.5, 1920.0) == 0.0
     assert ref.transmission_lod(1.0, 1.0, 1920.0) == 0.0
     assert ref.transmission_lod(1.0, 1.5, 1024.0) == pytest.approx(10.0)
+    # At the Sample Renderer's width the LOD is its own, 10 r_t; elsewhere nearly the same
+    # fraction of the frame: four times the width, two levels more (less the one-texel floor).
+    r = ref_brdf.MIN_PERCEPTUAL_ROUGHNESS + 0.5 * (1.0 - ref_brdf.MIN_PERCEPTUAL_ROUGHNESS)
+    assert ref.transmission_lod(r, 1.5, 1024.0) == pytest.approx(5.0)
+    assert ref.transmission_lod(r, 1.5, 4096.0) == pytest.approx(7.0, abs=0.05)
 
 
 def test_volume_transmittance_is_beer_lambert():

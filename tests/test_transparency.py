@@ -417,7 +417,7 @@ def perspective_view():
 @pytest.fixture(scope="module")
 def corner_reference(gpu) -> dict[str, np.ndarray]:
     out = {}
-    for mode in ("sorted", "exact"):
+    for mode in MODES:
         r = renderer(mode, env="sky", technique="forward")
         out[mode] = r.render(glass_corner(), camera=perspective_view(), hdr=True).hdr
     return out

@@ -391,8 +391,12 @@ def transmission_roughness(roughness: np.ndarray, ior: np.ndarray) -> np.ndarray
 def transmission_lod(
     perceptual_roughness: np.ndarray, ior: np.ndarray, width: np.ndarray | float
 ) -> np.ndarray:
+    """The mip whose texels, ``width`` across the frame, are the fraction of it that the
+    Sample Renderer's 1024-texel buffer blurs at LOD 10 r_t, less one texel at r_t = 0."""
     r = np.maximum(_f(perceptual_roughness) - MIN_PERCEPTUAL_ROUGHNESS, 0.0)
-    return np.log2(_f(width)) * transmission_roughness(r / (1.0 - MIN_PERCEPTUAL_ROUGHNESS), ior)
+    r_t = transmission_roughness(r / (1.0 - MIN_PERCEPTUAL_ROUGHNESS), ior)
+    blur = 1024.0**r_t  # texels of the renderer's buffer
+    return np.log2(1.0 + (_f(width) - 1.0) * (blur - 1.0) / (1024.0 - 1.0))
 
 
 def volume_transmission_ray(

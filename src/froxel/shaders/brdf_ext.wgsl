@@ -247,13 +247,17 @@ fn transmission_roughness(roughness: f32, ior: f32) -> f32 {
     return roughness * saturate(ior * 2.0 - 2.0);
 }
 
-// Khronos Sample Renderer, getTransmissionSample: the mip of the opaque frame (level 0 of
-// `width` texels across) a refracted ray samples, log2(width) x the IOR-scaled roughness. The
-// perceptual roughness floor MIN_PERCEPTUAL_ROUGHNESS maps back to 0, so smooth glass is sharp.
+// Khronos Sample Renderer, getTransmissionSample: the mip of the opaque frame a refracted ray
+// samples. The renderer samples its 1024-texel-wide buffer at LOD 10 r_t (r_t the IOR-scaled
+// roughness), a blur 1024^r_t texels wide; froxel blurs the same fraction of a frame `width`
+// pixels wide, 1 + (width - 1)(1024^r_t - 1) / 1023 of its texels (the renderer's LOD at width
+// 1024, one texel at r_t = 0, the whole frame at 1). The perceptual roughness floor
+// MIN_PERCEPTUAL_ROUGHNESS maps back to 0, so smooth glass is sharp.
 fn transmission_lod(perceptual_roughness: f32, ior: f32, width: f32) -> f32 {
     let r = max(perceptual_roughness - MIN_PERCEPTUAL_ROUGHNESS, 0.0)
         / (1.0 - MIN_PERCEPTUAL_ROUGHNESS);
-    return log2(width) * transmission_roughness(r, ior);
+    let spread = (exp2(10.0 * transmission_roughness(r, ior)) - 1.0) / 1023.0;
+    return log2(1.0 + (width - 1.0) * spread);
 }
 
 // Khronos Sample Renderer, getVolumeTransmissionRay: the view ray refracted into the surface

@@ -2,7 +2,9 @@
 // opaque one would be (IBL, emission, the cluster's lights through shade_light), plus the
 // transmitted opaque frame (refraction.wgsl); alpha (coverage, alpha mode BLEND only) scales
 // all of it. fs_sorted blends it "over" the frame, fs_weighted into the weighted blended
-// targets (fs_exact of transparent_lists.wgsl into the pixel's linked list).
+// targets (fs_exact of transparent_lists.wgsl into the pixel's linked list). Lights reach a
+// transparent surface only through shade_light(), as they reach opaque ones: a shadow term
+// there applies to both.
 
 struct TransparentLayer {
     color: vec4f,     // premultiplied: pre-exposed radiance x alpha, alpha

@@ -209,8 +209,11 @@ class TransparentPass(Pass):
             depth_stencil=read_only if mode != "exact" else {},
             constants=o.constants,
         )
-        usage = BufferUsage.INDEX | BufferUsage.COPY_DST
-        self._sorted_indices = GrowableBuffer(shared.device, "sorted transparent indices", usage)
+        if o.transparency.sort_triangles:
+            usage = BufferUsage.INDEX | BufferUsage.COPY_DST
+            self._sorted_indices = GrowableBuffer(
+                shared.device, "sorted transparent indices", usage
+            )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:
         scene = ctx.require_scene()
