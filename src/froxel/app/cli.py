@@ -34,7 +34,13 @@ def _clusters(text: str) -> tuple[int, int]:
 
 def add_render_options(p: argparse.ArgumentParser) -> None:
     """Options shared by ``render`` and ``view``."""
-    from froxel.render import BRDF_MODELS, DIFFUSE_MODELS, TECHNIQUES, TONEMAPPERS
+    from froxel.render import (
+        BRDF_MODELS,
+        DIFFUSE_MODELS,
+        TECHNIQUES,
+        TONEMAPPERS,
+        TRANSPARENCY_MODES,
+    )
     from froxel.scene.environment import Background, Environment
 
     p.add_argument("scene", help="a .gltf or .glb file, or builtin:NAME (spheres, cornell, ...)")
@@ -114,6 +120,26 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
         help="froxel grid of clustered techniques: tile size in pixels, depth slices (32,32)",
     )
     p.add_argument(
+        "--transparency",
+        choices=list(TRANSPARENCY_MODES),
+        default="sorted",
+        help="how alpha-blended and transmissive surfaces composite: sorted back to front per "
+        "object, oit (weighted blended), exact (per-pixel sorted lists) (default: sorted)",
+    )
+    p.add_argument(
+        "--sort-triangles",
+        action="store_true",
+        help="sorted transparency: also sort each mesh's triangles back to front",
+    )
+    p.add_argument(
+        "--transparency-nodes",
+        type=int,
+        default=4,
+        metavar="N",
+        help="exact transparency: fragment nodes per pixel of the frame (default 4; beyond "
+        "them fragments blend order-independently)",
+    )
+    p.add_argument(
         "--time",
         type=float,
         default=None,
@@ -152,6 +178,9 @@ def _renderer(args: argparse.Namespace) -> object:
         env_rotation=args.env_rotation,
         background=args.background,
         clusters=ClusterOptions(tile_size=args.clusters[0], slices=args.clusters[1]),
+        transparency=args.transparency,
+        sort_triangles=args.sort_triangles,
+        transparency_nodes=args.transparency_nodes,
     )
 
 
@@ -291,6 +320,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         warmup=args.warmup,
         animate=args.animate,
         max_seconds=args.max_seconds,
+        transparency=[m.strip() for m in args.transparency.split(",") if m.strip()],
     )
     if args.json:
         write_json(args.json, to_json(results, meta))
@@ -364,6 +394,13 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--frames", type=int, default=60)
     bench.add_argument("--warmup", type=int, default=10)
     bench.add_argument("--animate", action="store_true", help="move the lights every frame")
+    bench.add_argument(
+        "--transparency",
+        default="sorted",
+        metavar="MODES",
+        help="transparency modes to time each technique with, e.g. sorted,oit,exact "
+        "(scenes with transparent surfaces such as builtin:glass; default sorted)",
+    )
     bench.add_argument(
         "--max-seconds",
         type=float,
