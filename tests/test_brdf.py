@@ -55,9 +55,10 @@ MODELS: tuple[str, str] = (
 // a: NoV, NoL, NoH, VoH; b: LoH, perceptual roughness, metallic, E_ss; c.xyz: base colour
 fn under_test(x: HarnessArgs) -> HarnessResult {
     var r: HarnessResult;
-    r.a = vec4f(brdf(x.c.xyz, x.b.z, x.b.y, x.a.x, x.a.y, x.a.z, x.a.w, x.b.x, x.b.w), 0.0);
+    r.a = vec4f(brdf(x.c.xyz, x.b.z, 1.0, x.b.y, x.a.x, x.a.y, x.a.z, x.a.w, x.b.x, x.b.w), 0.0);
     r.b = vec4f(brdf_seed(x.c.xyz, x.b.z, x.b.y, x.a.x, x.a.y, x.a.z, x.a.w, x.b.x), 0.0);
-    r.c = vec4f(brdf_gltf(x.c.xyz, x.b.z, x.b.y, x.a.x, x.a.y, x.a.z, x.a.w, x.b.x, x.b.w), 0.0);
+    r.c = vec4f(brdf_gltf(x.c.xyz, x.b.z, 1.0, x.b.y, x.a.x, x.a.y, x.a.z, x.a.w, x.b.x, x.b.w),
+                0.0);
     r.d = vec4f(energy_compensation(x.c.xyz, x.b.w), diffuse(x.a.x, x.a.y, x.b.x, x.b.y));
     return r;
 }

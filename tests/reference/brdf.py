@@ -153,13 +153,15 @@ def brdf_gltf(
     *,
     model: str = "gltf",
     diffuse_model: str = "lambert",
+    specular_factor: float = 1.0,
 ) -> np.ndarray:
     """glTF 2.0 Appendix B.3.5:
         metal_brdf = specular_brdf * conductor_fresnel(f0 = baseColor)
         dielectric_brdf = fresnel_mix(ior = 1.5, base = diffuse_brdf, layer = specular_brdf)
         material = mix(dielectric_brdf, metal_brdf, metallic)
     with specular_brdf = V D (B.3.2) and fresnel_mix's F0 = ((1 - ior) / (1 + ior))^2 = 0.04.
-    ``model = "gltf-ms"`` scales each specular lobe by its energy_compensation."""
+    ``model = "gltf-ms"`` scales each specular lobe by its energy_compensation.
+    KHR_materials_specular's ``specular_factor`` s gives F0 = 0.04 s and F90 = s."""
     base_color = np.asarray(base_color, np.float64)
     m = np.asarray(metallic, np.float64)[..., None]
     pr = np.asarray(perceptual_roughness, np.float64)
@@ -167,7 +169,7 @@ def brdf_gltf(
     specular = (V_SmithGGXCorrelated(NoV, NoL, a) * D_GGX(NoH, a))[..., None]
     diffuse_brdf = base_color * diffuse(NoV, NoL, LoH, pr, diffuse_model=diffuse_model)[..., None]
     ior = 1.5
-    F0_dielectric = np.full(base_color.shape, ((1.0 - ior) / (1.0 + ior)) ** 2)
+    F0_dielectric = np.full(base_color.shape, ((1.0 - ior) / (1.0 + ior)) ** 2 * specular_factor)
     if model == "gltf-ms":
         ec_dielectric = energy_compensation(F0_dielectric, E_ss)
         ec_metal = energy_compensation(base_color, E_ss)
@@ -175,7 +177,9 @@ def brdf_gltf(
         ec_dielectric = ec_metal = np.ones_like(base_color)
     else:
         raise ValueError(model)
-    F_dielectric = F_Schlick(VoH, F0_dielectric)
+    F_dielectric = F0_dielectric + (specular_factor - F0_dielectric) * (
+        (1.0 - np.asarray(VoH, np.float64)) ** 5
+    )[..., None]
     dielectric = diffuse_brdf * (1.0 - F_dielectric) + specular * ec_dielectric * F_dielectric
     metal = specular * ec_metal * F_Schlick(VoH, base_color)
     return dielectric * (1.0 - m) + metal * m

@@ -167,6 +167,17 @@ CONSTANTS: dict[str, int] = {
     "BACKGROUND_COLOR": 1,
     "BACKGROUND_TRANSPARENT": 2,
     "CUBE_FACES": 6,
+    # Ray tracing (render/scene_gpu/bvh.py, shaders/ray_tracing.wgsl). A BvhNode child
+    # reference with BVH_LEAF set names a leaf: a triangle slot of bvh_triangles (bottom
+    # level) or an instance (top level); BVH_NONE names nothing (an empty child, a miss).
+    "BVH_LEAF": 0x80000000,
+    "BVH_NONE": 0xFFFFFFFF,
+    "BVH_STACK_SIZE": 64,  # traversal stack entries (LBVH depth <= 32 key bits + ties)
+    "BVH_WORKGROUP": 256,  # build kernels, and the keys one radix-sort workgroup ranks
+    "RADIX_BITS": 4,  # bits of the key sorted per radix pass
+    "RADIX_BUCKETS": 16,
+    "ENV_SAMPLING_WIDTH": 64,  # cells of the environment's sampling grid in azimuth
+    "ENV_SAMPLING_HEIGHT": 32,  # and in cos(polar angle) (equal solid angle per cell)
 }
 
 # --- Schemas --------------------------------------------------------------------------------
@@ -245,7 +256,12 @@ LIGHT = Struct(
         Field("spot_scale", "f32", doc="1 / max(cos(inner) - cos(outer), 0.001)"),
         Field("spot_offset", "f32", doc="-cos(outer) * spot_scale"),
         Field("influence_radius", "f32", doc="distance beyond which the light adds nothing"),
-        Field("_pad0", "f32"),
+        Field(
+            "source_radius",
+            "f32",
+            doc="ray-traced soft shadows: sphere radius (m), or angular radius (rad) of a "
+            "directional light; 0 = a point",
+        ),
     ),
     doc="A punctual light in KHR_lights_punctual units.",
 )
@@ -294,7 +310,7 @@ MATERIAL = Struct(
         Field("alpha_cutoff", "f32"),
         Field("alpha_mode", "u32"),
         Field("texture_mask", "u32", doc="bit TEXTURE_* set when that texture is present"),
-        Field("_pad0", "u32"),
+        Field("specular", "f32", doc="KHR_materials_specular specularFactor (1 without it)"),
         Field("_pad1", "u32"),
         Field("uv", TEXTURE_TRANSFORM, count=CONSTANTS["MATERIAL_TEXTURE_COUNT"]),
     ),
@@ -399,6 +415,105 @@ ATMOSPHERE = Struct(
     doc="A single-scattering atmosphere (Bruneton 2017, Hillaire 2020 parameters).",
 )
 
+BVH_NODE = Struct(
+    "BvhNode",
+    (
+        Field("lo_a", "vec3f", doc="bounds of child a"),
+        Field("child_a", "u32", doc="node index, or BVH_LEAF | leaf, or BVH_NONE"),
+        Field("hi_a", "vec3f"),
+        Field("child_b", "u32"),
+        Field("lo_b", "vec3f", doc="bounds of child b"),
+        Field("_pad0", "u32"),
+        Field("hi_b", "vec3f"),
+        Field("_pad1", "u32"),
+    ),
+    doc="An interior node of a binary BVH holding both children's boxes (one fetch tests both).",
+)
+
+BVH_TRIANGLE = Struct(
+    "BvhTriangle",
+    (
+        Field("p0", "vec3f", doc="object-space corners"),
+        Field("triangle", "u32", doc="the triangle's index in its primitive"),
+        Field("p1", "vec3f"),
+        Field("_pad0", "u32"),
+        Field("p2", "vec3f"),
+        Field("_pad1", "u32"),
+    ),
+    doc="A bottom-level leaf: one triangle, in leaf order (a contiguous load per test).",
+)
+
+BVH_SEGMENT = Struct(
+    "BvhSegment",
+    (
+        Field("bounds_min", "vec3f", doc="box of the leaves' centroids (Morton-code frame)"),
+        Field("leaf_offset", "u32", doc="first leaf; also the segment's root node"),
+        Field("bounds_max", "vec3f"),
+        Field("leaf_count", "u32"),
+        Field("first_index", "u32", doc="bottom level: the primitive's range in the stores"),
+        Field("base_vertex", "u32"),
+        Field("_pad0", "u32"),
+        Field("_pad1", "u32"),
+    ),
+    doc="One BVH built in a batch: a bottom-level BVH per primitive, or the top level.",
+)
+
+BVH_BUILD = Struct(
+    "BvhBuildParams",
+    (
+        Field("leaf_count", "u32", doc="leaves of every segment of the batch"),
+        Field("block_count", "u32", doc="radix-sort workgroups"),
+        Field("shift", "u32", doc="radix pass: first key bit"),
+        Field("digit_source", "u32", doc="radix pass: 0 Morton code, 1 segment index"),
+        Field("instance_count", "u32"),
+        Field("_pad0", "u32"),
+        Field("_pad1", "u32"),
+        Field("_pad2", "u32"),
+    ),
+    doc="Constants of one dispatch of the BVH builder (a record every 256 bytes).",
+)
+
+EMISSIVE_TRIANGLE = Struct(
+    "EmissiveTriangle",
+    (
+        Field("instance", "u32"),
+        Field("triangle", "u32"),
+        Field("cdf", "f32", doc="probability of choosing this or an earlier triangle"),
+        Field("pdf", "f32", doc="probability of choosing this triangle"),
+    ),
+    doc="A triangle of an emissive material, chosen by emitted power for light sampling.",
+)
+
+PATH_TRACE = Struct(
+    "PathTraceParams",
+    (
+        Field("sample_offset", "u32", doc="samples accumulated before this frame"),
+        Field("samples", "u32", doc="samples per pixel this frame"),
+        Field("max_bounces", "u32", doc="surface scatterings (1 = direct light only)"),
+        Field("emissive_count", "u32", doc="entries of emissive_triangles"),
+        Field("seed", "u32"),
+        Field("_pad0", "u32"),
+        Field("_pad1", "u32"),
+        Field("_pad2", "u32"),
+    ),
+    doc="One frame of the progressive path tracer.",
+)
+
+HYBRID = Struct(
+    "HybridParams",
+    (
+        Field("frame", "u32", doc="frame counter: decorrelates the per-pixel random numbers"),
+        Field("ao_rays", "u32"),
+        Field("ao_radius", "f32", doc="metres: occluders further away do not count"),
+        Field("reflection_roughness", "f32", doc="perceptual roughness above which IBL takes over"),
+        Field("emissive_count", "u32"),
+        Field("step", "u32", doc="a-trous: pixel step of this iteration (1, 2, 4, ...)"),
+        Field("temporal_alpha", "f32", doc="smallest weight of the new frame"),
+        Field("reset", "u32", doc="1: drop the history"),
+    ),
+    doc="Constants of the hybrid ray-traced effects and their denoiser.",
+)
+
 STRUCTS: tuple[Struct, ...] = (
     VIEW,
     FRAME,
@@ -415,6 +530,13 @@ STRUCTS: tuple[Struct, ...] = (
     ENVIRONMENT,
     PREFILTER_LEVEL,
     ATMOSPHERE,
+    BVH_NODE,
+    BVH_TRIANGLE,
+    BVH_SEGMENT,
+    BVH_BUILD,
+    EMISSIVE_TRIANGLE,
+    PATH_TRACE,
+    HYBRID,
 )
 
 GENERATED_WGSL = Path(__file__).resolve().parent.parent / "shaders" / "generated" / "layouts.wgsl"

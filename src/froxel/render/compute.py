@@ -26,20 +26,28 @@ SCENE_LIBRARY: tuple[Source, ...] = (
     "scene.wgsl",
 )
 
-# What shading kernels add on top: BRDF, lights, surfaces.
+# What shading kernels add on top: BRDF, lights, surfaces (surface_at), the scene's triangles
+# from compute (fetch, interpolation, ray-differential UV gradients), ray tracing against the
+# scene's BVH, and the shadow hook of direct light (which may trace rays). WGSL declarations
+# may come in any order, so each file can call the ones after it.
 SHADING_LIBRARY: tuple[Source, ...] = (
     *SCENE_LIBRARY,
     "brdf.wgsl",
     "lights.wgsl",
     "shading.wgsl",
     "ibl.wgsl",
+    "surface.wgsl",
+    "scene_geometry.wgsl",
+    "random.wgsl",
+    "ray_tracing.wgsl",
+    "shadows.wgsl",
 )
 
 # Material evaluation (surface_at) for raster and compute passes.
-SURFACE_LIBRARY: tuple[Source, ...] = (*SHADING_LIBRARY, "surface.wgsl")
+SURFACE_LIBRARY: tuple[Source, ...] = SHADING_LIBRARY
 
-# The scene's triangles from compute: fetch, interpolation, ray-differential UV gradients.
-GEOMETRY_LIBRARY: tuple[Source, ...] = (*SURFACE_LIBRARY, "scene_geometry.wgsl")
+# The scene's triangles and rays from compute.
+GEOMETRY_LIBRARY: tuple[Source, ...] = SHADING_LIBRARY
 
 
 class ComputeKernel:

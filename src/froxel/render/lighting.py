@@ -16,7 +16,7 @@ import numpy as np
 
 from froxel.gpu.layouts import CONSTANTS, LIGHT
 from froxel.scene.camera import directional_light_matrix
-from froxel.scene.environment import Environment, rotation_y
+from froxel.scene.environment import SUN_ANGULAR_RADIUS, Environment, rotation_y
 from froxel.scene.types import CameraView, Light, LightType, Scene
 
 DefaultLight = Literal["auto", "on", "off"]
@@ -62,7 +62,13 @@ def sun_light(environment: Environment, rotation: float, intensity: float) -> Li
     color, lux = sky.sun_light()
     if max(color) <= 0.0 or lux <= 0.0:
         return None
-    light = Light(LightType.DIRECTIONAL, color, lux * intensity, name="sky sun")
+    light = Light(
+        LightType.DIRECTIONAL,
+        color,
+        lux * intensity,
+        name="sky sun",
+        source_radius=SUN_ANGULAR_RADIUS,
+    )
     return light, directional_light_matrix(towards)
 
 
@@ -119,6 +125,7 @@ def pack_lights(lights: list[LightInstance], cutoff_lux: float) -> np.ndarray:
     out["intensity"] = [lt.intensity for lt, _ in ordered]
     out["spot_scale"] = scale
     out["spot_offset"] = -cos_outer * scale
+    out["source_radius"] = [max(lt.source_radius, 0.0) for lt, _ in ordered]
     out["influence_radius"] = np.minimum(
         [light_influence_radius(lt, cutoff_lux) for lt, _ in ordered], 3.0e38
     )

@@ -234,6 +234,9 @@ class Light:
     inner_cone_angle: float = 0.0
     outer_cone_angle: float = np.pi / 4
     name: str = ""
+    # Not glTF: the size of the emitter for ray-traced soft shadows (--shadows rt): a sphere's
+    # radius in metres (point, spot), or an angular radius in radians (directional); 0 = a point.
+    source_radius: float = 0.0
 
 
 @dataclass

@@ -74,16 +74,24 @@ fn brdf_seed(base_color: vec3f, metallic: f32, perceptual_roughness: f32,
     return kD * base_color * diffuse(NoV, NoL, LoH, perceptual_roughness) + specular;
 }
 
-// glTF 2.0 Appendix B.3.5: mix(fresnel_mix(0.04, diffuse, specular), conductor_fresnel, metallic).
+// Schlick's Fresnel with an explicit F90 (KHR_materials_specular's fresnel_mix).
+fn F_Schlick90(VoH: f32, F0: vec3f, F90: f32) -> vec3f {
+    return F0 + (vec3f(F90) - F0) * pow5(1.0 - VoH);
+}
+
+// glTF 2.0 Appendix B.3.5: mix(fresnel_mix(0.04, diffuse, specular), conductor_fresnel, metallic),
+// with KHR_materials_specular's specularFactor s scaling the dielectric F0 = 0.04 s and F90 = s
+// (s = 1 without the extension; s = 0 leaves a pure Lambertian dielectric).
 // energy_compensation scales the specular lobe for a unit F0 (1 for single scattering).
-fn brdf_gltf(base_color: vec3f, metallic: f32, perceptual_roughness: f32,
+fn brdf_gltf(base_color: vec3f, metallic: f32, specular_factor: f32, perceptual_roughness: f32,
              NoV: f32, NoL: f32, NoH: f32, VoH: f32, LoH: f32, E_ss: f32) -> vec3f {
     let a = perceptual_roughness * perceptual_roughness;
     let specular = V_SmithGGXCorrelated(NoV, NoL, a) * D_GGX(NoH, a);
     let diffuse_brdf = base_color * diffuse(NoV, NoL, LoH, perceptual_roughness);
-    let F_dielectric = F_Schlick(VoH, vec3f(0.04));
+    let F0_dielectric = vec3f(0.04 * specular_factor);
+    let F_dielectric = F_Schlick90(VoH, F0_dielectric, specular_factor);
     let F_metal = F_Schlick(VoH, base_color);
-    let dielectric = mix(diffuse_brdf, vec3f(specular) * energy_compensation(vec3f(0.04), E_ss),
+    let dielectric = mix(diffuse_brdf, vec3f(specular) * energy_compensation(F0_dielectric, E_ss),
                          F_dielectric);
     let metal = specular * F_metal * energy_compensation(base_color, E_ss);
     return mix(dielectric, metal, metallic);
@@ -98,11 +106,12 @@ fn energy_compensation(F0: vec3f, E_ss: f32) -> vec3f {
     return vec3f(1.0) + F0 * (1.0 / E_ss - 1.0);
 }
 
-// The BRDF of the selected model, without the NoL cosine.
-fn brdf(base_color: vec3f, metallic: f32, perceptual_roughness: f32,
+// The BRDF of the selected model, without the NoL cosine (the seed model has no specularFactor).
+fn brdf(base_color: vec3f, metallic: f32, specular_factor: f32, perceptual_roughness: f32,
         NoV: f32, NoL: f32, NoH: f32, VoH: f32, LoH: f32, E_ss: f32) -> vec3f {
     if (BRDF_MODEL == 0u) {
         return brdf_seed(base_color, metallic, perceptual_roughness, NoV, NoL, NoH, VoH, LoH);
     }
-    return brdf_gltf(base_color, metallic, perceptual_roughness, NoV, NoL, NoH, VoH, LoH, E_ss);
+    return brdf_gltf(base_color, metallic, specular_factor, perceptual_roughness, NoV, NoL, NoH,
+                     VoH, LoH, E_ss);
 }

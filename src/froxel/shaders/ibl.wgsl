@@ -19,8 +19,8 @@ struct SpecularAlbedo {
     multiple: vec3f,  // Fms Ems
 }
 
-fn specular_albedo_ms(F0: vec3f, A: f32, B: f32) -> SpecularAlbedo {
-    let FssEss = F0 * A + B;
+fn specular_albedo_ms(F0: vec3f, F90: f32, A: f32, B: f32) -> SpecularAlbedo {
+    let FssEss = F0 * A + F90 * B;
     let Ems = 1.0 - (A + B);
     let Favg = F0 + (vec3f(1.0) - F0) / 21.0;
     let Fms = FssEss * Favg / (vec3f(1.0) - Ems * Favg);
@@ -35,6 +35,15 @@ fn ibl_radiance(s: Surface, c: ShadingContext) -> vec3f {
     let R = reflect(-s.V, s.N);
     let diffuse_radiance = sample_irradiance(s.N) * INV_PI;  // reflected by a white Lambertian
     let specular_radiance = sample_prefiltered(R, s.perceptual_roughness);
+    return indirect_reflected(s, c, diffuse_radiance, specular_radiance) * s.occlusion;
+}
+
+// Light arriving from every direction reflected towards the eye: `diffuse_radiance` is what a
+// white Lambertian surface would reflect (E / pi), `specular_radiance` the incident radiance
+// averaged over the specular lobe (the environment's, or ray-traced reflections).
+// KHR_materials_specular: the dielectric lobe has F0 = 0.04 s, F90 = s.
+fn indirect_reflected(s: Surface, c: ShadingContext, diffuse_radiance: vec3f,
+                      specular_radiance: vec3f) -> vec3f {
     let dfg = dfg_lookup(c.NoV, s.perceptual_roughness);
     var reflected: vec3f;
     if (BRDF_MODEL == 0u) {
@@ -45,7 +54,7 @@ fn ibl_radiance(s: Surface, c: ShadingContext) -> vec3f {
         reflected = kD * s.base_color * diffuse_radiance + specular_radiance * (F * dfg.z + dfg.w);
     } else if (BRDF_MODEL == 1u) {
         // glTF: fresnel_mix(0.04, diffuse, specular) mixed with the metal lobe by metallic.
-        let dielectric_albedo = 0.04 * dfg.x + dfg.y;
+        let dielectric_albedo = 0.04 * s.specular * dfg.x + s.specular * dfg.y;
         let dielectric = mix(s.base_color * diffuse_radiance, specular_radiance,
                              vec3f(dielectric_albedo));
         let metal = specular_radiance * (s.base_color * dfg.x + dfg.y);
@@ -53,13 +62,13 @@ fn ibl_radiance(s: Surface, c: ShadingContext) -> vec3f {
     } else {
         // glTF with Fdez-Aguera's multiple scattering: the multiply scattered energy is
         // treated as diffuse, and the diffuse lobe gets what the specular lobe leaves.
-        let d = specular_albedo_ms(vec3f(0.04), dfg.x, dfg.y);
-        let m = specular_albedo_ms(s.base_color, dfg.x, dfg.y);
+        let d = specular_albedo_ms(vec3f(0.04 * s.specular), s.specular, dfg.x, dfg.y);
+        let m = specular_albedo_ms(s.base_color, 1.0, dfg.x, dfg.y);
         let kD = vec3f(1.0) - d.single - d.multiple;
         let dielectric = d.single * specular_radiance
                        + (d.multiple + kD * s.base_color) * diffuse_radiance;
         let metal = m.single * specular_radiance + m.multiple * diffuse_radiance;
         reflected = mix(dielectric, metal, s.metallic);
     }
-    return reflected * s.occlusion;
+    return reflected;
 }

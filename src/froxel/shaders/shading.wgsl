@@ -7,6 +7,7 @@ struct Surface {
     base_color: vec3f,         // linear
     alpha: f32,
     metallic: f32,
+    specular: f32,             // KHR_materials_specular specularFactor (dielectric F0 = 0.04 s)
     perceptual_roughness: f32, // clamped to MIN_PERCEPTUAL_ROUGHNESS
     occlusion: f32,
     emissive: vec3f,           // emitted radiance
@@ -32,19 +33,37 @@ fn shading_context(s: Surface) -> ShadingContext {
     return c;
 }
 
+// The BRDF times the cosine, f(V, L) cos(theta_L), towards unit direction L (0 below the
+// surface).
+fn brdf_cosine(s: Surface, c: ShadingContext, L: vec3f) -> vec3f {
+    let NoL = dot(s.N, L);
+    if (NoL <= 0.0) {
+        return vec3f(0.0);
+    }
+    let H = normalize(s.V + L);
+    let NoH = saturate(dot(s.N, H));
+    let VoH = saturate(dot(s.V, H));
+    let f = brdf(s.base_color, s.metallic, s.specular, s.perceptual_roughness, c.NoV, NoL, NoH,
+                 VoH, VoH, c.E_ss);
+    return f * NoL;
+}
+
 // Exitant radiance from one light: f(V, L) E cos(theta_L) (rendering equation for a delta light).
 fn shade_light(s: Surface, c: ShadingContext, light: Light) -> vec3f {
     let ls = sample_light(light, s.P);
-    let NoL = dot(s.N, ls.L);
-    if (NoL <= 0.0 || max3(ls.illuminance) <= 0.0) {
+    if (max3(ls.illuminance) <= 0.0) {
         return vec3f(0.0);
     }
-    let H = normalize(s.V + ls.L);
-    let NoH = saturate(dot(s.N, H));
-    let VoH = saturate(dot(s.V, H));
-    let f = brdf(s.base_color, s.metallic, s.perceptual_roughness, c.NoV, NoL, NoH, VoH, VoH,
-                 c.E_ss);
-    return f * ls.illuminance * NoL;
+    return brdf_cosine(s, c, ls.L) * ls.illuminance;
+}
+
+// shade_light times the light's visibility (shadows.wgsl), for light `index` of the lights.
+fn shade_light_shadowed(s: Surface, c: ShadingContext, index: u32) -> vec3f {
+    let radiance = shade_light(s, c, lights[index]);
+    if (max3(radiance) <= 0.0) {
+        return radiance;
+    }
+    return radiance * shadow_visibility(index, s.P, s.N);
 }
 
 // Radiance that does not come from punctual lights: emission and image-based lighting

@@ -97,6 +97,7 @@ fn surface_at(material: u32, a: SurfaceAttributes, g: UvGradients) -> Surface {
     s.alpha = color.a;
     s.base_color = color.rgb;
     s.metallic = saturate(m.metallic * mr.b);
+    s.specular = m.specular;
     s.perceptual_roughness = clamp(m.roughness * mr.g, MIN_PERCEPTUAL_ROUGHNESS, 1.0);
     s.occlusion = 1.0 + m.occlusion_strength * (ao.r - 1.0);
     s.emissive = m.emissive * em.rgb;

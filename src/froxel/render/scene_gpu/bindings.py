@@ -26,6 +26,12 @@ SCENE_TABLE: tuple[Binding, ...] = (
         for b in range(BUCKETS)
     ),
     *(Binding(f"material_samplers_{b}", "sampler") for b in range(BUCKETS)),
+    # Ray tracing (render/scene_gpu/bvh.py; placeholders until a technique traces rays).
+    Binding("bvh_nodes", "storage", "array<BvhNode>"),
+    Binding("bvh_triangles", "storage", "array<BvhTriangle>"),
+    Binding("bvh_instances", "storage", "array<u32>"),
+    Binding("tlas_nodes", "storage", "array<BvhNode>"),
+    Binding("emissive_triangles", "storage", "array<EmissiveTriangle>"),
 )
 
 SCENE_BINDINGS_SOURCE = ("<scene bindings>", wgsl_declarations(0, SCENE_TABLE, "the GPU scene"))

@@ -37,6 +37,7 @@ def pack_material(m: Material, locate: Callable[[str, TextureRef], int]) -> np.n
     out["occlusion_strength"] = m.occlusion_texture.scale if m.occlusion_texture else 1.0
     out["alpha_cutoff"] = m.alpha_cutoff
     out["alpha_mode"] = ALPHA_MODE[m.alpha_mode]
+    out["specular"] = m.specular.factor if m.specular is not None else 1.0
     mask = 0
     for slot, name in enumerate(MATERIAL_TEXTURES):
         ref = texture_ref(m, name)

@@ -13,9 +13,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from froxel.gpu.bindings import bind_group
-from froxel.gpu.layouts import ENVIRONMENT, FRAME, INSTANCE, LIGHT
+from froxel.gpu.layouts import EMISSIVE_TRIANGLE, ENVIRONMENT, FRAME, INSTANCE, LIGHT
 from froxel.gpu.resources import BufferUsage, GrowableBuffer, create_buffer
 from froxel.render.lighting import LightInstance, kind_counts, pack_lights
+from froxel.render.scene_gpu.bvh import SceneBvh
 from froxel.render.scene_gpu.geometry import GeometryStore
 from froxel.render.scene_gpu.instances import DrawItem, build_instances
 from froxel.render.scene_gpu.materials import (
@@ -62,8 +63,15 @@ class GpuScene:
         self.lights_array = LIGHT.zeros(0)
         self.update_lights()
         self._previous_models: np.ndarray | None = None
+        self.emissive_buffer = GrowableBuffer(
+            device, "emissive triangles", storage, EMISSIVE_TRIANGLE.size * 16
+        )
+        self.emissive_count = 0
+        self.environment_uniforms = ENVIRONMENT.zeros()
+        self._bvh: SceneBvh | None = None
+        self.bvh_placeholder = create_buffer(device, "no bvh", storage, size=256)
         self.update_transforms()
-        self._bind_generation: tuple[int, int, int] = (-1, -1, -1)
+        self._bind_generation: tuple[int, ...] = ()
         self.bind_group: Any = None
         self._rebind()
 
@@ -126,6 +134,11 @@ class GpuScene:
         records, draws = build_instances(
             self.scene, self.geometry, self.materials, self.default_material
         )
+        self.scene_worlds = [
+            inst.world
+            for inst in self.scene.mesh_instances()
+            for _ in self.geometry.ranges[self.scene.nodes[inst.node].mesh]  # type: ignore[index]
+        ]
         if self._previous_models is not None and len(self._previous_models) == len(records):
             records["previous_model"] = self._previous_models
         self._previous_models = records["model"].copy()
@@ -133,6 +146,73 @@ class GpuScene:
         self.instance_buffer.write(records if len(records) else INSTANCE.zeros(1))
         self.bounds = self.scene.bounds()
         self.draws: list[DrawItem] = draws
+        self._update_emissive()
+
+    def _update_emissive(self) -> None:
+        """The emissive-triangle table for light sampling: every triangle of an instance with
+        an emissive material, chosen in proportion to its world area times the luminance of
+        the material's emissive factor (textures are not weighed in)."""
+        entries, weights = [], []
+        for index, rec in enumerate(self.instances):
+            m = self.materials[int(rec["material"])]
+            emitted = np.asarray(m.emissive_factor, float) * m.emissive_strength
+            luminance = float(emitted @ (0.2126, 0.7152, 0.0722))
+            if luminance <= 0.0 or rec["index_count"] < 3:
+                continue
+            prim = self.scene.meshes[int(rec["mesh"])].primitives[int(rec["primitive"])]
+            world = self.scene_worlds[index]
+            p = prim.positions.astype(np.float64) @ world[:3, :3].T + world[:3, 3]
+            tri = prim.indices.reshape(-1, 3)
+            area = 0.5 * np.linalg.norm(
+                np.cross(p[tri[:, 1]] - p[tri[:, 0]], p[tri[:, 2]] - p[tri[:, 0]]), axis=1
+            )
+            entries.append(np.stack([np.full(len(tri), index), np.arange(len(tri))], 1))
+            weights.append(area * luminance)
+        table = EMISSIVE_TRIANGLE.zeros(0)
+        if entries:
+            w = np.concatenate(weights)
+            ids = np.concatenate(entries)
+            keep = w > 0.0
+            w, ids = w[keep], ids[keep]
+            if len(w):
+                table = EMISSIVE_TRIANGLE.zeros(len(w))
+                table["instance"] = ids[:, 0]
+                table["triangle"] = ids[:, 1]
+                table["pdf"] = w / w.sum()
+                cdf = np.cumsum(w) / w.sum()
+                cdf[-1] = 1.0
+                table["cdf"] = cdf
+        self.emissive_count = len(table)
+        self.emissive_table = table
+        self.emissive_buffer.write(table if len(table) else EMISSIVE_TRIANGLE.zeros(1))
+
+    # --- ray tracing ------------------------------------------------------------------------
+    @property
+    def bvh(self) -> SceneBvh:
+        """The scene's BVH (made on first use; built on the GPU by :meth:`update_bvh`)."""
+        if self._bvh is None:
+            self._bvh = SceneBvh(self)
+        return self._bvh
+
+    def update_bvh(self, encoder: Any, timer: Any = None) -> None:
+        """Encode the BVH work of a frame that traces rays (bottom levels once, refit after
+        moved vertices, the top level every frame) and bind the result in group 0."""
+        self.bvh.update(encoder, timer)
+        self._rebind()
+
+    def update_positions(self, mesh: int, primitive: int, positions: np.ndarray) -> None:
+        """Move the vertices of one primitive in place (same count, same triangles): the
+        vertex store is rewritten and the BVH refits on its next update."""
+        r = self.geometry.ranges[mesh][primitive]
+        prim = self.scene.meshes[mesh].primitives[primitive]
+        positions = np.asarray(positions, np.float32)
+        if positions.shape != (prim.vertex_count, 3):
+            raise ValueError(f"positions must be ({prim.vertex_count}, 3), not {positions.shape}")
+        self.shared.device.queue.write_buffer(
+            self.geometry.position_buffer, r.base_vertex * 12, positions.tobytes()
+        )
+        if self._bvh is not None:
+            self._bvh.mark_moved_vertices()
 
     def set_environment(self, environment: GpuEnvironment, uniforms: np.ndarray) -> None:
         """Light the scene with precomputed environment maps (render/environment_maps.py);
@@ -140,13 +220,17 @@ class GpuScene:
         if environment is not self.environment:
             self.environment = environment
             self._environment_generation += 1
+        self.environment_uniforms = uniforms.copy()
         self.shared.device.queue.write_buffer(self.environment_buffer, 0, uniforms.tobytes())
 
     def _rebind(self) -> None:
+        bvh = self._bvh
         generation = (
             self.light_buffer.generation,
             self.instance_buffer.generation,
             self._environment_generation,
+            self.emissive_buffer.generation,
+            -1 if bvh is None else bvh.generation,
         )
         if generation == self._bind_generation:
             return
@@ -167,10 +251,18 @@ class GpuScene:
             self.environment.prefiltered_view,
             *self.textures.views,
             *self.textures.samplers,
+            *self.bvh_bindings(),
+            self.emissive_buffer.buffer,
         ]
         self.bind_group = bind_group(
             shared.device, shared.scene_layout, "scene (group 0)", resources
         )
+
+    def bvh_bindings(self) -> list[Any]:
+        bvh = self._bvh
+        if bvh is None:
+            return [self.bvh_placeholder] * 4
+        return [bvh.blas_nodes, bvh.triangles, bvh.instance_blas, bvh.tlas_nodes]
 
     def write_frame(
         self, *, exposure: float, frame_index: int = 0, time: float = 0.0

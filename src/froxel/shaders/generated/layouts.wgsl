@@ -31,6 +31,14 @@ const BACKGROUND_ENVIRONMENT: u32 = 0u;
 const BACKGROUND_COLOR: u32 = 1u;
 const BACKGROUND_TRANSPARENT: u32 = 2u;
 const CUBE_FACES: u32 = 6u;
+const BVH_LEAF: u32 = 2147483648u;
+const BVH_NONE: u32 = 4294967295u;
+const BVH_STACK_SIZE: u32 = 64u;
+const BVH_WORKGROUP: u32 = 256u;
+const RADIX_BITS: u32 = 4u;
+const RADIX_BUCKETS: u32 = 16u;
+const ENV_SAMPLING_WIDTH: u32 = 64u;
+const ENV_SAMPLING_HEIGHT: u32 = 32u;
 
 // One view (a camera and its viewport): bound at group 1 with a dynamic offset.
 struct ViewUniforms {
@@ -90,7 +98,7 @@ struct Light {
     spot_scale: f32,  // @48 1 / max(cos(inner) - cos(outer), 0.001)
     spot_offset: f32,  // @52 -cos(outer) * spot_scale
     influence_radius: f32,  // @56 distance beyond which the light adds nothing
-    _pad0: f32,  // @60
+    source_radius: f32,  // @60 ray-traced soft shadows: sphere radius (m), or angular radius (rad) of a directional light; 0 = a point
 }  // 64 bytes
 
 // One drawn primitive (node x primitive); its index is the draw's first_instance.
@@ -130,7 +138,7 @@ struct MaterialParams {
     alpha_cutoff: f32,  // @44
     alpha_mode: u32,  // @48
     texture_mask: u32,  // @52 bit TEXTURE_* set when that texture is present
-    _pad0: u32,  // @56
+    specular: f32,  // @56 KHR_materials_specular specularFactor (1 without it)
     _pad1: u32,  // @60
     uv: array<TextureTransform, 5>,  // @64
 }  // 224 bytes
@@ -213,6 +221,84 @@ struct AtmosphereParams {
     observer_altitude: f32,  // @104 km above ground
     _pad0: f32,  // @108
 }  // 112 bytes
+
+// An interior node of a binary BVH holding both children's boxes (one fetch tests both).
+struct BvhNode {
+    lo_a: vec3f,  // @0 bounds of child a
+    child_a: u32,  // @12 node index, or BVH_LEAF | leaf, or BVH_NONE
+    hi_a: vec3f,  // @16
+    child_b: u32,  // @28
+    lo_b: vec3f,  // @32 bounds of child b
+    _pad0: u32,  // @44
+    hi_b: vec3f,  // @48
+    _pad1: u32,  // @60
+}  // 64 bytes
+
+// A bottom-level leaf: one triangle, in leaf order (a contiguous load per test).
+struct BvhTriangle {
+    p0: vec3f,  // @0 object-space corners
+    triangle: u32,  // @12 the triangle's index in its primitive
+    p1: vec3f,  // @16
+    _pad0: u32,  // @28
+    p2: vec3f,  // @32
+    _pad1: u32,  // @44
+}  // 48 bytes
+
+// One BVH built in a batch: a bottom-level BVH per primitive, or the top level.
+struct BvhSegment {
+    bounds_min: vec3f,  // @0 box of the leaves' centroids (Morton-code frame)
+    leaf_offset: u32,  // @12 first leaf; also the segment's root node
+    bounds_max: vec3f,  // @16
+    leaf_count: u32,  // @28
+    first_index: u32,  // @32 bottom level: the primitive's range in the stores
+    base_vertex: u32,  // @36
+    _pad0: u32,  // @40
+    _pad1: u32,  // @44
+}  // 48 bytes
+
+// Constants of one dispatch of the BVH builder (a record every 256 bytes).
+struct BvhBuildParams {
+    leaf_count: u32,  // @0 leaves of every segment of the batch
+    block_count: u32,  // @4 radix-sort workgroups
+    shift: u32,  // @8 radix pass: first key bit
+    digit_source: u32,  // @12 radix pass: 0 Morton code, 1 segment index
+    instance_count: u32,  // @16
+    _pad0: u32,  // @20
+    _pad1: u32,  // @24
+    _pad2: u32,  // @28
+}  // 32 bytes
+
+// A triangle of an emissive material, chosen by emitted power for light sampling.
+struct EmissiveTriangle {
+    instance: u32,  // @0
+    triangle: u32,  // @4
+    cdf: f32,  // @8 probability of choosing this or an earlier triangle
+    pdf: f32,  // @12 probability of choosing this triangle
+}  // 16 bytes
+
+// One frame of the progressive path tracer.
+struct PathTraceParams {
+    sample_offset: u32,  // @0 samples accumulated before this frame
+    samples: u32,  // @4 samples per pixel this frame
+    max_bounces: u32,  // @8 surface scatterings (1 = direct light only)
+    emissive_count: u32,  // @12 entries of emissive_triangles
+    seed: u32,  // @16
+    _pad0: u32,  // @20
+    _pad1: u32,  // @24
+    _pad2: u32,  // @28
+}  // 32 bytes
+
+// Constants of the hybrid ray-traced effects and their denoiser.
+struct HybridParams {
+    frame: u32,  // @0 frame counter: decorrelates the per-pixel random numbers
+    ao_rays: u32,  // @4
+    ao_radius: f32,  // @8 metres: occluders further away do not count
+    reflection_roughness: f32,  // @12 perceptual roughness above which IBL takes over
+    emissive_count: u32,  // @16
+    step: u32,  // @20 a-trous: pixel step of this iteration (1, 2, 4, ...)
+    temporal_alpha: f32,  // @24 smallest weight of the new frame
+    reset: u32,  // @28 1: drop the history
+}  // 32 bytes
 
 // The vertex streams as vertex-stage inputs.
 struct VertexIn {
