@@ -492,9 +492,9 @@ PATH_TRACE = Struct(
         Field("max_bounces", "u32", doc="surface scatterings (1 = direct light only)"),
         Field("emissive_count", "u32", doc="entries of emissive_triangles"),
         Field("seed", "u32"),
+        Field("emissive_total", "f32", doc="sum of the emissive triangles' weights (pdf scale)"),
+        Field("reset", "u32", doc="1: start the accumulation over"),
         Field("_pad0", "u32"),
-        Field("_pad1", "u32"),
-        Field("_pad2", "u32"),
     ),
     doc="One frame of the progressive path tracer.",
 )

@@ -26,6 +26,10 @@ class FrameContext:
     views: ViewSet | None = None  # view 0 is the main camera
     timer: GpuTimer | None = None
     node: str = ""  # the render-graph node being encoded, for timings
+    # Progressive passes (the path tracer): samples per pixel to add this frame, and whether
+    # to drop what was accumulated.
+    path_samples: int = 1
+    restart: bool = False
 
     @property
     def extent(self) -> Sizes:

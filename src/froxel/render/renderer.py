@@ -24,7 +24,8 @@ from froxel.render.passes.tonemap import TONEMAPPERS
 from froxel.render.present import DEBUG_VIEWS, DebugViewRunner, Presenter
 from froxel.render.scene_gpu import GpuScene
 from froxel.render.shared import SharedResources, shared_resources
-from froxel.render.techniques import TECHNIQUES, GraphSettings, build_graph
+from froxel.render.passes.path_trace import MAX_BOUNCES
+from froxel.render.techniques import TECHNIQUES, GraphSettings, build_graph, needs_bvh
 from froxel.render.view import View, ViewSet
 from froxel.scene.camera import frame_scene
 from froxel.scene.environment import Background, Environment
@@ -32,6 +33,9 @@ from froxel.scene.types import CameraView, Scene
 
 CULL_STATS = CONSTANTS["CULL_STAT_COUNT"]
 GRAPH_CACHE = 4  # compiled graphs kept per renderer (each holds its transient textures)
+# The path tracer adds at most this many samples per pixel in one frame (one submission), so
+# that no single dispatch runs long enough for a driver to call the GPU hung.
+PATH_SAMPLES_PER_FRAME = 16
 
 
 def exposure_scale(ev100: float) -> float:
@@ -83,6 +87,9 @@ class Renderer:
     ``background="env"``, is drawn behind it; ``env_intensity`` scales its radiance and
     ``env_rotation`` turns it about +Y (degrees). Its maps are precomputed once and cached.
 
+    Ray tracing: ``technique="pathtrace"`` renders ``spp`` samples per pixel of paths of up to
+    ``max_bounces`` scatterings; ``shadows="rt"`` traces shadow rays in every technique.
+
     >>> r = Renderer(size=(256, 256), brdf="gltf-ms", env="sky")
     >>> frame = r.render(load_builtin("spheres"), hdr=True)
     """
@@ -106,6 +113,9 @@ class Renderer:
         env_rotation: float = 0.0,
         background: Background | str = "env",
         ibl: IblSettings | None = None,
+        spp: int = 64,
+        max_bounces: int = 8,
+        shadows: str = "off",
         gpu: GpuContext | None = None,
     ) -> None:
         self.gpu = gpu or get_context()
@@ -124,6 +134,9 @@ class Renderer:
         self.env_rotation = env_rotation
         self.background = background
         self.ibl = ibl or IblSettings()
+        self.spp = spp
+        self.max_bounces = max_bounces
+        self.shadows = shadows
         self.environments = EnvironmentCache(self.shared)
         self.timer = GpuTimer(self.gpu.device) if self.gpu.has_timestamps else None
         self._graphs: OrderedDict[tuple[Any, ...], RenderGraph] = OrderedDict()
@@ -177,7 +190,19 @@ class Renderer:
         limit = self.gpu.limits.get("max-texture-dimension-2d", 8192)
         if not (1 <= w <= limit and 1 <= h <= limit):
             raise ValueError(f"size {w}x{h} is outside 1..{limit}")
-        ShadingOptions(self.brdf, self.diffuse, self.hdr_format)  # type: ignore[arg-type]
+        self._shading()
+        if not (isinstance(self.spp, int) and self.spp >= 1):
+            raise ValueError(f"spp must be an integer >= 1, not {self.spp!r}")
+        if not (isinstance(self.max_bounces, int) and 1 <= self.max_bounces <= MAX_BOUNCES):
+            raise ValueError(f"max_bounces must be in 1..{MAX_BOUNCES}, not {self.max_bounces!r}")
+
+    def _shading(self) -> ShadingOptions:
+        return ShadingOptions(
+            self.brdf,  # type: ignore[arg-type]
+            self.diffuse,  # type: ignore[arg-type]
+            self.hdr_format,  # type: ignore[arg-type]
+            self.shadows,  # type: ignore[arg-type]
+        )
 
     # --- scene upload --------------------------------------------------------------------
     def gpu_scene(self, scene: Scene) -> GpuScene:
@@ -194,13 +219,7 @@ class Renderer:
         return cached
 
     def graph(self, aovs: bool = False, debug: bool = False) -> RenderGraph:
-        settings = GraphSettings(
-            ShadingOptions(self.brdf, self.diffuse, self.hdr_format),  # type: ignore[arg-type]
-            tonemap=self.tonemap,
-            with_aovs=aovs,
-            with_debug=debug,
-            clusters=self.clusters,
-        )
+        settings = self.graph_settings(aovs, debug)
         key = (self.technique, settings)
         if key in self._graphs:
             self._graphs.move_to_end(key)
@@ -210,6 +229,16 @@ class Renderer:
                 _, evicted = self._graphs.popitem(last=False)
                 evicted.release()  # its textures and buffers go now, not at exit
         return self._graphs[key]
+
+    def graph_settings(self, aovs: bool = False, debug: bool = False) -> GraphSettings:
+        return GraphSettings(
+            self._shading(),
+            tonemap=self.tonemap,
+            with_aovs=aovs,
+            with_debug=debug,
+            clusters=self.clusters,
+            max_bounces=self.max_bounces,
+        )
 
     @property
     def cached_graphs(self) -> int:
@@ -237,15 +266,21 @@ class Renderer:
         time_s: float = 0.0,
         update_lights: bool = True,
         sync: bool = True,
+        samples: int = 1,
+        restart: bool = False,
     ) -> DrawnFrame:
         """Encode and submit one frame without reading pixels back (viewers present
         ``drawn.texture("ldr")`` themselves). ``update_lights`` False keeps the lights of the
         previous frame of this scene (benchmarks of static lights). With ``sync`` False the
         call returns without waiting for the GPU; :meth:`collect` reads the frame's timings
-        later (light lists are then not grown for that frame). GPU failures (out of memory,
-        device lost) raise GpuError."""
+        later (light lists are then not grown for that frame). The path tracer adds
+        ``samples`` samples per pixel to its accumulation, which starts over on ``restart``
+        or when the camera or scene changed. GPU failures (out of memory, device lost) raise
+        GpuError."""
         with gpu_operation(self.gpu, f"drawing {scene.name or 'a scene'}"):
-            return self._draw(scene, camera, aovs, debug, time_s, update_lights, sync)
+            return self._draw(
+                scene, camera, aovs, debug, time_s, update_lights, sync, samples, restart
+            )
 
     def _draw(
         self,
@@ -256,6 +291,8 @@ class Renderer:
         time_s: float,
         update_lights: bool,
         sync: bool,
+        samples: int = 1,
+        restart: bool = False,
     ) -> DrawnFrame:
         self._validate()
         t0 = time.perf_counter()
@@ -299,7 +336,10 @@ class Renderer:
                 light_list=self.light_list_capacity,
             )
             compiled = graph.compile(self.gpu.device, sizes, self.shared)
-            ticket, cpu_ms = self._encode_and_submit(gscene, graph, compiled, sizes)
+            ticket, cpu_ms = self._encode_and_submit(
+                gscene, graph, compiled, sizes, needs_bvh(self.technique, self.graph_settings()),
+                samples, restart,
+            )  # fmt: skip
             drawn = DrawnFrame(
                 compiled,
                 cam,
@@ -376,7 +416,14 @@ class Renderer:
         radiance (scene units, before exposure), the surface AOVs, and ``debug`` views (the
         decoded G-buffer layers and per-pixel light-list lengths, where the technique has
         them)."""
-        drawn = self.draw(scene, camera=camera, aovs=aovs, debug=debug, time_s=time_s)
+        drawn = self.draw(scene, camera=camera, aovs=aovs, debug=debug, time_s=time_s,
+                          samples=min(self.spp, PATH_SAMPLES_PER_FRAME), restart=True)  # fmt: skip
+        if self.technique == "pathtrace":
+            done = min(self.spp, PATH_SAMPLES_PER_FRAME)
+            while done < self.spp:
+                n = min(self.spp - done, PATH_SAMPLES_PER_FRAME)
+                drawn = self.draw(scene, camera=camera, aovs=aovs, time_s=time_s, samples=n)
+                done += n
         with gpu_operation(self.gpu, "reading the frame back"):
             return self._read_back(drawn, hdr=hdr, aovs=aovs, debug=debug)
 
@@ -403,17 +450,34 @@ class Renderer:
         return frame
 
     def _encode_and_submit(
-        self, gscene: GpuScene, graph: RenderGraph, compiled: CompiledGraph, sizes: Sizes
+        self,
+        gscene: GpuScene,
+        graph: RenderGraph,
+        compiled: CompiledGraph,
+        sizes: Sizes,
+        trace_rays: bool = False,
+        samples: int = 1,
+        restart: bool = False,
     ) -> tuple[int | None, float]:
-        """Encode the graph and submit it; returns the frame's timer ticket and the CPU ms spent
-        encoding and submitting."""
+        """Encode the graph (after the scene's BVH, when the graph traces rays) and submit it;
+        returns the frame's timer ticket and the CPU ms spent encoding and submitting."""
         t0 = time.perf_counter()
         device = self.gpu.device
         encoder = device.create_command_encoder(label=f"frame {self._frame_index}")
         ctx = FrameContext(
-            device, encoder, self.shared, sizes, scene=gscene, views=self._views, timer=self.timer
+            device,
+            encoder,
+            self.shared,
+            sizes,
+            scene=gscene,
+            views=self._views,
+            timer=self.timer,
+            path_samples=samples,
+            restart=restart,
         )
         ticket = self.timer.begin_frame() if self.timer is not None else None
+        if trace_rays:
+            gscene.update_bvh(encoder, self.timer)
         graph.execute(ctx, compiled)
         if self.timer is not None:
             self.timer.resolve(encoder)

@@ -23,6 +23,7 @@ from froxel.render.passes.light_cull import LightCullPass
 from froxel.render.passes.light_setup import LightSetupPass
 from froxel.render.passes.light_volumes import LightVolumesPass
 from froxel.render.passes.options import ShadingOptions
+from froxel.render.passes.path_trace import PathTracePass
 from froxel.render.passes.surface_aov import SurfaceAovPass
 from froxel.render.passes.tile_bounds import TileBoundsPass
 from froxel.render.passes.tonemap import TonemapPass
@@ -38,6 +39,7 @@ class GraphSettings:
     # G-buffer layers decoded to float, and the light-count heat map of culled techniques.
     with_debug: bool = False
     clusters: ClusterOptions = field(default_factory=ClusterOptions)
+    max_bounces: int = 8  # the path tracer's
 
 
 def _shading(s: GraphSettings) -> dict[str, str]:
@@ -45,6 +47,7 @@ def _shading(s: GraphSettings) -> dict[str, str]:
         "brdf": s.shading.brdf,
         "diffuse": s.shading.diffuse,
         "hdr_format": s.shading.hdr_format,
+        "shadows": s.shading.shadows,
     }
 
 
@@ -177,18 +180,31 @@ def clustered(s: GraphSettings) -> RenderGraph:
     )
 
 
+def pathtrace(s: GraphSettings) -> RenderGraph:
+    """The path tracer: its camera rays see the background themselves."""
+    g = RenderGraph()
+    g.add(
+        "path_trace",
+        PathTracePass({**_shading(s), "max_bounces": s.max_bounces}),
+        previous="path_trace.accumulation@prev",
+    )
+    g.output("path_stats", "path_trace.stats")
+    return _finish(g, s, "path_trace.radiance", None)
+
+
 def _finish(
     g: RenderGraph,
     s: GraphSettings,
     radiance: str,
-    depth: str,
+    depth: str | None,
     gbuffer: dict[str, str] | None = None,
     lists: str | None = None,
 ) -> RenderGraph:
     """Background, tonemapping and the optional outputs, after the lit ``radiance``; ``depth``
-    tells where no surface was drawn."""
-    g.add("background", BackgroundPass(s.shading), radiance=radiance, depth=depth)
-    radiance = "background.radiance"
+    tells where no surface was drawn (None: ``radiance`` has its background already)."""
+    if depth is not None:
+        g.add("background", BackgroundPass(s.shading), radiance=radiance, depth=depth)
+        radiance = "background.radiance"
     g.add("tonemap", TonemapPass({"tonemap": s.tonemap}), hdr=radiance)
     g.output("radiance", radiance)
     g.output("ldr", "tonemap.ldr")
@@ -201,7 +217,7 @@ def _finish(
             g.add("gbuffer_debug", GBufferDebugPass(), **gbuffer)
             for layer in GBUFFER_LAYERS:
                 g.output(f"gbuffer.{layer}", f"gbuffer_debug.{layer}")
-        if lists is not None:
+        if lists is not None and depth is not None:
             g.add(
                 "light_count",
                 LightCountPass(),
@@ -221,7 +237,16 @@ TECHNIQUES: dict[str, Callable[[GraphSettings], RenderGraph]] = {
     "clustered": clustered,
     "forward-plus": forward_plus,
     "clustered-forward": clustered_forward,
+    "pathtrace": pathtrace,
 }
+
+# Techniques that trace rays whatever their settings.
+RAY_TRACED_TECHNIQUES = frozenset({"pathtrace"})
+
+
+def needs_bvh(technique: str, settings: GraphSettings) -> bool:
+    """Whether a frame of this graph traces rays (the renderer then builds the scene's BVH)."""
+    return technique in RAY_TRACED_TECHNIQUES or settings.shading.shadows == "rt"
 
 
 def build_graph(technique: str, settings: GraphSettings) -> RenderGraph:

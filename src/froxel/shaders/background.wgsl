@@ -4,23 +4,6 @@
 // The storage binding of the radiance target comes from background_target_<format>.wgsl.
 
 
-// World-space direction of the view ray through a pixel centre (perspective or orthographic).
-fn view_ray_direction(uv: vec2f) -> vec3f {
-    return normalize(world_from_depth(0.5, uv) - world_from_depth(1.0, uv));
-}
-
-fn background_radiance(d: vec3f) -> vec3f {
-    if (environment.background == BACKGROUND_COLOR) {
-        return environment.background_color;
-    }
-    var L = textureSampleLevel(prefiltered_map, clamp_sampler, environment_direction(d), 0.0).rgb
-          * environment.intensity;
-    if (dot(d, environment.sun_direction) >= environment.sun_cos_radius) {
-        L += environment.sun_radiance;
-    }
-    return L;
-}
-
 @compute @workgroup_size(8, 8)
 fn cs_background(@builtin(global_invocation_id) id: vec3u) {
     let size = textureDimensions(radiance);

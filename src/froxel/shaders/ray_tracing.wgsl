@@ -233,3 +233,23 @@ fn offset_ray_origin(p: vec3f, n: vec3f) -> vec3f {
 fn triangle_normal(t: WorldTriangle) -> vec3f {
     return normalize(cross(t.p1 - t.p0, t.p2 - t.p0));
 }
+
+// Akenine-Moller et al. 2019, "Texture Level of Detail Strategies for Real-Time Ray Tracing"
+// (Ray Tracing Gems, ch. 20), ray cones: a cone of width `width` at the hit covers width /
+// |cos| of the surface, and the triangle's texel density (UV area per world area) turns that
+// into isotropic UV gradients for textureSampleGrad. Secondary rays filter textures with it.
+fn cone_uv_gradients(t: WorldTriangle, width: f32, direction: vec3f) -> UvGradients {
+    let a0 = vertex_attributes[t.v0];
+    let a1 = vertex_attributes[t.v1];
+    let a2 = vertex_attributes[t.v2];
+    let n = cross(t.p1 - t.p0, t.p2 - t.p0);
+    let world_area = max(length(n), 1e-30);
+    let footprint = width / max(abs(dot(n / world_area, direction)), 0.1);
+    let d0 = vec2f(a1.uv0[0] - a0.uv0[0], a1.uv0[1] - a0.uv0[1]);
+    let e0 = vec2f(a2.uv0[0] - a0.uv0[0], a2.uv0[1] - a0.uv0[1]);
+    let d1 = vec2f(a1.uv1[0] - a0.uv1[0], a1.uv1[1] - a0.uv1[1]);
+    let e1 = vec2f(a2.uv1[0] - a0.uv1[0], a2.uv1[1] - a0.uv1[1]);
+    let g0 = footprint * sqrt(abs(d0.x * e0.y - d0.y * e0.x) / world_area);
+    let g1 = footprint * sqrt(abs(d1.x * e1.y - d1.y * e1.x) / world_area);
+    return UvGradients(vec2f(g0, 0.0), vec2f(0.0, g0), vec2f(g1, 0.0), vec2f(0.0, g1));
+}

@@ -46,7 +46,7 @@ class BackgroundPass(Pass):
             shared,
             self,
             f"background {self.options.hdr_format}",
-            [*SHADING_LIBRARY, "cubemap.wgsl", "background.wgsl"],
+            [*SHADING_LIBRARY, "cubemap.wgsl", "background_radiance.wgsl", "background.wgsl"],
             "cs_background",
         )
 

@@ -1,4 +1,5 @@
-"""Options shared by every pass that shades: BRDF model, diffuse model, HDR target format."""
+"""Options shared by every pass that shades: BRDF model, diffuse model, HDR target format, and
+how direct light is shadowed (shaders/shadows.wgsl)."""
 
 from __future__ import annotations
 
@@ -10,6 +11,8 @@ from froxel.render.graph import PassOptions
 BRDF_MODELS = {"seed": 0, "gltf": 1, "gltf-ms": 2}
 DIFFUSE_MODELS = {"lambert": 0, "burley": 1}
 HDR_FORMATS = ("rgba16float", "rgba32float")
+# shaders/shadows.wgsl SHADOW_MODE ("maps" comes with shadow maps, issue 10).
+SHADOW_MODES = {"off": 0, "rt": 2}
 
 
 @dataclass(frozen=True)
@@ -17,16 +20,22 @@ class ShadingOptions(PassOptions):
     brdf: Literal["seed", "gltf", "gltf-ms"] = "gltf-ms"
     diffuse: Literal["lambert", "burley"] = "lambert"
     hdr_format: Literal["rgba16float", "rgba32float"] = "rgba16float"
+    shadows: Literal["off", "rt"] = "off"
 
     def __post_init__(self) -> None:
         for name, value, allowed in (
             ("brdf", self.brdf, BRDF_MODELS),
             ("diffuse", self.diffuse, DIFFUSE_MODELS),
             ("hdr_format", self.hdr_format, HDR_FORMATS),
+            ("shadows", self.shadows, SHADOW_MODES),
         ):
             if value not in allowed:
                 raise ValueError(f"{name} must be one of {', '.join(allowed)}, not {value!r}")
 
     @property
     def constants(self) -> dict[str, int]:
-        return {"BRDF_MODEL": BRDF_MODELS[self.brdf], "DIFFUSE_MODEL": DIFFUSE_MODELS[self.diffuse]}
+        return {
+            "BRDF_MODEL": BRDF_MODELS[self.brdf],
+            "DIFFUSE_MODEL": DIFFUSE_MODELS[self.diffuse],
+            "SHADOW_MODE": SHADOW_MODES[self.shadows],
+        }

@@ -183,6 +183,8 @@ class GpuScene:
                 cdf[-1] = 1.0
                 table["cdf"] = cdf
         self.emissive_count = len(table)
+        # Light sampling picks a triangle with probability area * luminance / emissive_total.
+        self.emissive_total = float(np.sum(np.concatenate(weights))) if entries else 0.0
         self.emissive_table = table
         self.emissive_buffer.write(table if len(table) else EMISSIVE_TRIANGLE.zeros(1))
 
