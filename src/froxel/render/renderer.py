@@ -88,7 +88,9 @@ class Renderer:
     ``env_rotation`` turns it about +Y (degrees). Its maps are precomputed once and cached.
 
     Ray tracing: ``technique="pathtrace"`` renders ``spp`` samples per pixel of paths of up to
-    ``max_bounces`` scatterings; ``shadows="rt"`` traces shadow rays in every technique.
+    ``max_bounces`` scatterings; ``shadows="rt"`` traces shadow rays in every technique, and
+    ``ao``, ``reflections``, ``gi`` = ``"rt"`` add ray-traced effects to the indirect light of
+    the raster techniques (``denoise`` filters them over space and time).
 
     >>> r = Renderer(size=(256, 256), brdf="gltf-ms", env="sky")
     >>> frame = r.render(load_builtin("spheres"), hdr=True)
@@ -116,6 +118,10 @@ class Renderer:
         spp: int = 64,
         max_bounces: int = 8,
         shadows: str = "off",
+        ao: str = "off",
+        reflections: str = "off",
+        gi: str = "off",
+        denoise: bool = True,
         gpu: GpuContext | None = None,
     ) -> None:
         self.gpu = gpu or get_context()
@@ -137,6 +143,10 @@ class Renderer:
         self.spp = spp
         self.max_bounces = max_bounces
         self.shadows = shadows
+        self.ao = ao
+        self.reflections = reflections
+        self.gi = gi
+        self.denoise = denoise
         self.environments = EnvironmentCache(self.shared)
         self.timer = GpuTimer(self.gpu.device) if self.gpu.has_timestamps else None
         self._graphs: OrderedDict[tuple[Any, ...], RenderGraph] = OrderedDict()
@@ -202,6 +212,9 @@ class Renderer:
             self.diffuse,  # type: ignore[arg-type]
             self.hdr_format,  # type: ignore[arg-type]
             self.shadows,  # type: ignore[arg-type]
+            self.ao,  # type: ignore[arg-type]
+            self.reflections,  # type: ignore[arg-type]
+            self.gi,  # type: ignore[arg-type]
         )
 
     # --- scene upload --------------------------------------------------------------------
@@ -238,6 +251,7 @@ class Renderer:
             with_debug=debug,
             clusters=self.clusters,
             max_bounces=self.max_bounces,
+            denoise=self.denoise,
         )
 
     @property

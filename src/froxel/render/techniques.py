@@ -23,7 +23,9 @@ from froxel.render.passes.light_cull import LightCullPass
 from froxel.render.passes.light_setup import LightSetupPass
 from froxel.render.passes.light_volumes import LightVolumesPass
 from froxel.render.passes.options import ShadingOptions
+from froxel.render.passes.denoise import DenoisePass
 from froxel.render.passes.path_trace import PathTracePass
+from froxel.render.passes.rt_effects import EFFECTS, RtEffectsPass
 from froxel.render.passes.surface_aov import SurfaceAovPass
 from froxel.render.passes.tile_bounds import TileBoundsPass
 from froxel.render.passes.tonemap import TonemapPass
@@ -40,6 +42,7 @@ class GraphSettings:
     with_debug: bool = False
     clusters: ClusterOptions = field(default_factory=ClusterOptions)
     max_bounces: int = 8  # the path tracer's
+    denoise: bool = True  # temporal + a-trous filtering of the ray-traced effects
 
 
 def _shading(s: GraphSettings) -> dict[str, str]:
@@ -48,7 +51,38 @@ def _shading(s: GraphSettings) -> dict[str, str]:
         "diffuse": s.shading.diffuse,
         "hdr_format": s.shading.hdr_format,
         "shadows": s.shading.shadows,
+        "ao": s.shading.ao,
+        "reflections": s.shading.reflections,
+        "gi": s.shading.gi,
     }
+
+
+ATROUS_STEPS = (1, 2)
+
+
+def _effects(g: RenderGraph, s: GraphSettings) -> dict[str, str]:
+    """The ray-traced effects of a raster technique, denoised, as input edges of its shading
+    pass (none without effects). Forward techniques get the G-buffer they need for them."""
+    if not s.shading.has_effects:
+        return {}
+    if "gbuffer" not in g.passes:
+        g.add("gbuffer", GBufferPass())
+    surface = {"depth": "gbuffer.depth", "gbuffer": "gbuffer.gbuffer"}
+    g.add("rt_effects", RtEffectsPass(_shading(s)), **surface)
+    edges = {}
+    for name in EFFECTS:
+        edge = f"rt_effects.{name}"
+        if s.denoise and getattr(s.shading, name) == "rt":
+            node = f"{name}_temporal"
+            g.add(node, DenoisePass({"step": 0}), noisy=edge, previous=f"{node}.value@prev",
+                  previous_guide=f"{node}.guide@prev", **surface)  # fmt: skip
+            edge = f"{node}.value"
+            for step in ATROUS_STEPS:
+                node = f"{name}_atrous{step}"
+                g.add(node, DenoisePass({"step": step}), source=edge, **surface)
+                edge = f"{node}.filtered"
+        edges[name] = edge
+    return edges
 
 
 def _lists(bounds: str) -> dict[str, str]:
@@ -87,7 +121,7 @@ def _clusters(g: RenderGraph, s: GraphSettings) -> None:
 
 def forward(s: GraphSettings) -> RenderGraph:
     g = RenderGraph()
-    g.add("forward", ForwardPass(_shading(s)))
+    g.add("forward", ForwardPass(_shading(s)), **_effects(g, s))
     return _finish(g, s, "forward.radiance", "forward.depth")
 
 
@@ -100,6 +134,7 @@ def forward_plus(s: GraphSettings) -> RenderGraph:
         ForwardPass({**_shading(s), "lights": "culled", "depth_prepass": True}),
         depth="depth_prepass.depth",
         **_lists("tile_bounds"),
+        **_effects(g, s),
     )
     return _finish(g, s, "forward.radiance", "forward.depth", lists="tile_bounds")
 
@@ -111,6 +146,7 @@ def clustered_forward(s: GraphSettings) -> RenderGraph:
         "forward",
         ForwardPass({**_shading(s), "lights": "culled"}),
         **_lists("cluster_bounds"),
+        **_effects(g, s),
     )
     return _finish(g, s, "forward.radiance", "forward.depth", lists="cluster_bounds")
 
@@ -123,7 +159,12 @@ def _gbuffer(g: RenderGraph) -> dict[str, str]:
 def deferred(s: GraphSettings) -> RenderGraph:
     g = RenderGraph()
     surface = _gbuffer(g)
-    g.add("deferred_lighting", DeferredLightingPass({**_shading(s), "lights": "all"}), **surface)
+    g.add(
+        "deferred_lighting",
+        DeferredLightingPass({**_shading(s), "lights": "all"}),
+        **surface,
+        **_effects(g, s),
+    )
     return _finish(g, s, "deferred_lighting.radiance", "gbuffer.depth", gbuffer=surface)
 
 
@@ -134,6 +175,7 @@ def deferred_volumes(s: GraphSettings) -> RenderGraph:
         "directional_lighting",
         DeferredLightingPass({**_shading(s), "lights": "directional"}),
         **surface,
+        **_effects(g, s),
     )
     g.add(
         "light_volumes",
@@ -154,6 +196,7 @@ def tiled(s: GraphSettings) -> RenderGraph:
         DeferredLightingPass({**_shading(s), "lights": "culled"}),
         **surface,
         **_lists("tile_bounds"),
+        **_effects(g, s),
     )
     return _finish(
         g, s, "deferred_lighting.radiance", "gbuffer.depth", gbuffer=surface, lists="tile_bounds"
@@ -169,6 +212,7 @@ def clustered(s: GraphSettings) -> RenderGraph:
         DeferredLightingPass({**_shading(s), "lights": "culled"}),
         **surface,
         **_lists("cluster_bounds"),
+        **_effects(g, s),
     )
     return _finish(
         g,
@@ -246,7 +290,11 @@ RAY_TRACED_TECHNIQUES = frozenset({"pathtrace"})
 
 def needs_bvh(technique: str, settings: GraphSettings) -> bool:
     """Whether a frame of this graph traces rays (the renderer then builds the scene's BVH)."""
-    return technique in RAY_TRACED_TECHNIQUES or settings.shading.shadows == "rt"
+    return (
+        technique in RAY_TRACED_TECHNIQUES
+        or settings.shading.shadows == "rt"
+        or settings.shading.has_effects
+    )
 
 
 def build_graph(technique: str, settings: GraphSettings) -> RenderGraph:

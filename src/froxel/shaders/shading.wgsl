@@ -66,8 +66,3 @@ fn shade_light_shadowed(s: Surface, c: ShadingContext, index: u32) -> vec3f {
     return radiance * shadow_visibility(index, s.P, s.N);
 }
 
-// Radiance that does not come from punctual lights: emission and image-based lighting
-// (ibl.wgsl). Every technique adds it once per pixel.
-fn unlit_radiance(s: Surface, c: ShadingContext) -> vec3f {
-    return s.emissive + ibl_radiance(s, c);
-}

@@ -11,6 +11,7 @@ from froxel.render.graph import Pass, Resources, Slot, SlotKind
 from froxel.render.passes.gbuffer import GBUFFER_FORMAT
 from froxel.render.passes.light_lists import list_inputs
 from froxel.render.passes.options import ShadingOptions
+from froxel.render.passes.rt_effects import effect_inputs
 
 if TYPE_CHECKING:
     from froxel.render.frame import FrameContext
@@ -47,6 +48,7 @@ class DeferredLightingPass(Pass):
             ),
             Slot("gbuffer", SlotKind.SAMPLED, "packed surface", format=GBUFFER_FORMAT),
             *(list_inputs() if o.lights == "culled" else ()),
+            *(effect_inputs() if o.has_effects else ()),
         )
         self.outputs = (
             Slot(
@@ -65,6 +67,7 @@ class DeferredLightingPass(Pass):
             "packing.wgsl",
             "gbuffer_codec.wgsl",
             *LIGHT_LOOPS[o.lights],
+            "indirect_rt.wgsl" if o.has_effects else "indirect_ibl.wgsl",
             "deferred_lighting.wgsl",
         ]
         self.kernel = ComputeKernel(
@@ -73,7 +76,7 @@ class DeferredLightingPass(Pass):
             f"deferred lighting ({o.lights})",
             sources,
             "cs_deferred_lighting",
-            o.constants,
+            {**o.constants, **(o.effect_constants if o.has_effects else {})},
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:

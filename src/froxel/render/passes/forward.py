@@ -15,6 +15,7 @@ from froxel.render.mesh_draw import (
 )
 from froxel.render.passes.light_lists import list_inputs
 from froxel.render.passes.options import ShadingOptions
+from froxel.render.passes.rt_effects import effect_inputs
 
 if TYPE_CHECKING:
     from froxel.render.frame import FrameContext
@@ -46,6 +47,8 @@ class ForwardPass(Pass):
         inputs: tuple[Slot, ...] = list_inputs() if o.lights == "culled" else ()
         if o.depth_prepass:
             inputs += (Slot("depth", SlotKind.DEPTH, "pre-pass depth", format=DEPTH),)
+        if o.has_effects:
+            inputs += effect_inputs()
         self.inputs = inputs
         self.outputs = (radiance, depth_out)
 
@@ -60,11 +63,11 @@ class ForwardPass(Pass):
             shared,
             self,
             f"forward ({o.lights})",
-            [*lights, "forward.wgsl"],
+            [*lights, "indirect_rt.wgsl" if o.has_effects else "indirect_ibl.wgsl", "forward.wgsl"],
             "fs_forward",
             targets=[{"format": o.hdr_format}],
             depth_stencil=depth,
-            constants=o.constants,
+            constants={**o.constants, **(o.effect_constants if o.has_effects else {})},
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:

@@ -13,6 +13,7 @@ DIFFUSE_MODELS = {"lambert": 0, "burley": 1}
 HDR_FORMATS = ("rgba16float", "rgba32float")
 # shaders/shadows.wgsl SHADOW_MODE ("maps" comes with shadow maps, issue 10).
 SHADOW_MODES = {"off": 0, "rt": 2}
+EFFECT_MODES = ("off", "rt")
 
 
 @dataclass(frozen=True)
@@ -21,6 +22,10 @@ class ShadingOptions(PassOptions):
     diffuse: Literal["lambert", "burley"] = "lambert"
     hdr_format: Literal["rgba16float", "rgba32float"] = "rgba16float"
     shadows: Literal["off", "rt"] = "off"
+    # Ray-traced effects on the indirect light (passes/rt_effects.py, shaders/indirect_rt.wgsl).
+    ao: Literal["off", "rt"] = "off"
+    reflections: Literal["off", "rt"] = "off"
+    gi: Literal["off", "rt"] = "off"
 
     def __post_init__(self) -> None:
         for name, value, allowed in (
@@ -28,9 +33,26 @@ class ShadingOptions(PassOptions):
             ("diffuse", self.diffuse, DIFFUSE_MODELS),
             ("hdr_format", self.hdr_format, HDR_FORMATS),
             ("shadows", self.shadows, SHADOW_MODES),
+            ("ao", self.ao, EFFECT_MODES),
+            ("reflections", self.reflections, EFFECT_MODES),
+            ("gi", self.gi, EFFECT_MODES),
         ):
             if value not in allowed:
                 raise ValueError(f"{name} must be one of {', '.join(allowed)}, not {value!r}")
+
+    @property
+    def has_effects(self) -> bool:
+        """Whether indirect light takes ray-traced AO, reflections or GI."""
+        return "rt" in (self.ao, self.reflections, self.gi)
+
+    @property
+    def effect_constants(self) -> dict[str, bool]:
+        """The overrides of shaders/indirect_rt.wgsl and rt_effects.wgsl."""
+        return {
+            "RT_AO": self.ao == "rt",
+            "RT_REFLECTIONS": self.reflections == "rt",
+            "RT_GI": self.gi == "rt",
+        }
 
     @property
     def constants(self) -> dict[str, int]:
