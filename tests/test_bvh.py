@@ -14,7 +14,7 @@ from froxel.render.scene_gpu import GpuScene
 from froxel.scene.geometry import box, uv_sphere
 from froxel.scene.transforms import trs
 from froxel.scene.types import AlphaMode, Material, Primitive, Scene
-from tests.harness import SHADING_LIBRARY, add_mesh, as_f32_bits, map_rows
+from tests.harness import SHADING_LIBRARY, add_mesh, map_rows
 from tests.reference import rays as ref
 
 TRACE = (
@@ -47,8 +47,12 @@ def random_scene(rng: np.random.Generator) -> Scene:
         prim = Primitive(pos, np.arange(3 * n, dtype=np.uint32))
         add_mesh(scene, prim, Material(), trs(t=rng.uniform(-3, 3, 3)))
         if k % 2:
-            add_mesh(scene, uv_sphere(0.5 + 0.3 * k, 16, 8), Material(),
-                     trs(t=rng.uniform(-4, 4, 3), s=(1.0, 0.5 + k * 0.2, -1.0 if k == 3 else 1.0)))
+            add_mesh(
+                scene,
+                uv_sphere(0.5 + 0.3 * k, 16, 8),
+                Material(),
+                trs(t=rng.uniform(-4, 4, 3), s=(1.0, 0.5 + k * 0.2, -1.0 if k == 3 else 1.0)),
+            )
     shared_box = box((1.0, 0.6, 1.4))
     for q in ((0.0, 0.38, 0.0, 0.925), (0.2, 0.0, 0.1, 0.97)):
         add_mesh(scene, shared_box, Material(), trs(t=rng.uniform(-3, 3, 3), r=q))
@@ -183,8 +187,10 @@ def test_lbvh_sah_cost_is_near_a_cpu_sah_build(shared) -> None:
     ratios)."""
     rng = np.random.default_rng(4)
     soup = (rng.uniform(-3, 3, (400, 1, 3)) + rng.normal(0, 0.2, (400, 3, 3))).reshape(-1, 3)
-    for prim in (uv_sphere(1.0, 32, 16), Primitive(soup.astype(np.float32),
-                                                   np.arange(1200, dtype=np.uint32))):
+    for prim in (
+        uv_sphere(1.0, 32, 16),
+        Primitive(soup.astype(np.float32), np.arange(1200, dtype=np.uint32)),
+    ):
         scene = Scene()
         add_mesh(scene, prim, Material(), np.eye(4))
         gscene = build(shared, scene)

@@ -18,7 +18,7 @@ from froxel.scene.camera import look_at
 from froxel.scene.geometry import box, plane, uv_sphere
 from froxel.scene.transforms import translation, trs
 from froxel.scene.types import Camera, CameraView, Material, Scene, Specular
-from tests.harness import add_mesh, eroded
+from tests.harness import add_mesh
 from tests.test_forward_render import CAMERA, lit_scene, twin_radiance
 
 pytestmark = pytest.mark.image
@@ -30,9 +30,11 @@ LAMBERT_WHITE = Material(
 
 def block_means(image: np.ndarray, block: int) -> np.ndarray:
     h, w = image.shape[:2]
-    return image[: h // block * block, : w // block * block].reshape(
-        h // block, block, w // block, block, -1
-    ).mean(axis=(1, 3))
+    return (
+        image[: h // block * block, : w // block * block]
+        .reshape(h // block, block, w // block, block, -1)
+        .mean(axis=(1, 3))
+    )
 
 
 def test_white_furnace(gpu) -> None:
@@ -91,7 +93,9 @@ def shadowed(scene: Scene, aov: dict[str, np.ndarray]) -> np.ndarray:
     scene's spheres, radius 0.35 at their node positions), in float64."""
     from tests.reference import lights as ref
 
-    centers = [scene.nodes[i].matrix[:3, 3] for i, n in enumerate(scene.nodes) if n.mesh is not None]
+    centers = [
+        scene.nodes[i].matrix[:3, 3] for i, n in enumerate(scene.nodes) if n.mesh is not None
+    ]
     P = aov["position"][aov["coverage"]]
     N = aov["normal"][aov["coverage"]]
     out = np.zeros(len(P), bool)

@@ -177,9 +177,10 @@ def brdf_gltf(
         ec_dielectric = ec_metal = np.ones_like(base_color)
     else:
         raise ValueError(model)
-    F_dielectric = F0_dielectric + (specular_factor - F0_dielectric) * (
-        (1.0 - np.asarray(VoH, np.float64)) ** 5
-    )[..., None]
+    F_dielectric = (
+        F0_dielectric
+        + (specular_factor - F0_dielectric) * ((1.0 - np.asarray(VoH, np.float64)) ** 5)[..., None]
+    )
     dielectric = diffuse_brdf * (1.0 - F_dielectric) + specular * ec_dielectric * F_dielectric
     metal = specular * ec_metal * F_Schlick(VoH, base_color)
     return dielectric * (1.0 - m) + metal * m

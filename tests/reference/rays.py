@@ -31,7 +31,11 @@ def closest_hits(
     n = len(origins)
     best_t = np.full(n, np.inf)
     best_i = np.full(n, -1)
-    p0, e1, e2 = triangles[:, 0], triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0]
+    p0, e1, e2 = (
+        triangles[:, 0],
+        triangles[:, 1] - triangles[:, 0],
+        triangles[:, 2] - triangles[:, 0],
+    )
     for start in range(0, n, chunk):
         o = origins[start : start + chunk, None, :]
         d = directions[start : start + chunk, None, :]
@@ -73,7 +77,10 @@ def sah_cost_of_nodes(nodes: np.ndarray, root: int, leaf_flag: int) -> float:
     total += C_NODE  # the root's box test
     while stack:
         n = nodes[stack.pop()]
-        for child, lo, hi in ((n["child_a"], n["lo_a"], n["hi_a"]), (n["child_b"], n["lo_b"], n["hi_b"])):
+        for child, lo, hi in (
+            (n["child_a"], n["lo_a"], n["hi_a"]),
+            (n["child_b"], n["lo_b"], n["hi_b"]),
+        ):
             if child == 0xFFFFFFFF:
                 continue
             area = float(surface_area(lo.astype(np.float64), hi.astype(np.float64))) / root_area

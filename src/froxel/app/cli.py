@@ -133,6 +133,50 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
         metavar="NAME",
         help="the KHR_materials_variants material variant to draw",
     )
+    p.add_argument(
+        "--spp",
+        type=int,
+        default=64,
+        metavar="N",
+        help="pathtrace: samples per pixel of `render` (the viewer accumulates while still)",
+    )
+    p.add_argument(
+        "--max-bounces",
+        type=int,
+        default=8,
+        metavar="N",
+        help="pathtrace: surface scatterings per path (1 = direct light only)",
+    )
+    p.add_argument(
+        "--shadows",
+        choices=["off", "rt"],
+        default="off",
+        help="rt: ray-traced shadows (soft for lights with a source radius, the sun)",
+    )
+    p.add_argument(
+        "--ao",
+        choices=["off", "rt"],
+        default="off",
+        help="rt: ray-traced ambient occlusion of the indirect light",
+    )
+    p.add_argument(
+        "--reflections",
+        choices=["off", "rt"],
+        default="off",
+        help="rt: ray-traced reflections on smooth surfaces (IBL above roughness 0.4)",
+    )
+    p.add_argument(
+        "--gi",
+        choices=["off", "rt"],
+        default="off",
+        help="rt: one-bounce ray-traced diffuse global illumination",
+    )
+    p.add_argument(
+        "--denoise",
+        choices=["on", "off"],
+        default="on",
+        help="temporal + a-trous filtering of the ray-traced effects (default on)",
+    )
     p.add_argument("--debug", action="store_true", help="show Python tracebacks")
 
 
@@ -152,6 +196,13 @@ def _renderer(args: argparse.Namespace) -> object:
         env_rotation=args.env_rotation,
         background=args.background,
         clusters=ClusterOptions(tile_size=args.clusters[0], slices=args.clusters[1]),
+        spp=args.spp,
+        max_bounces=args.max_bounces,
+        shadows=args.shadows,
+        ao=args.ao,
+        reflections=args.reflections,
+        gi=args.gi,
+        denoise=args.denoise == "on",
     )
 
 

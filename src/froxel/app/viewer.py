@@ -28,6 +28,8 @@ from froxel.render import (
     BRDF_MODELS,
     DEBUG_VIEWS,
     DIFFUSE_MODELS,
+    EFFECT_MODES,
+    SHADOW_MODES,
     TECHNIQUES,
     TONEMAPPERS,
     DrawnFrame,
@@ -289,14 +291,18 @@ class ViewerOptions:
 OPTIONAL_SETTINGS: dict[str, tuple[str, tuple[float, float] | None]] = {
     "environment": ("environment", None),
     "environment_intensity": ("env. intensity", (0.0, 4.0)),
-    "shadows": ("shadows", None),
     "transparency": ("transparency", None),
+    "denoise": ("denoise ray-traced effects", None),
 }
 SETTING_CHOICES: dict[str, Callable[[], list[str]]] = {
     "technique": lambda: list(TECHNIQUES),
     "brdf": lambda: list(BRDF_MODELS),
     "diffuse": lambda: list(DIFFUSE_MODELS),
     "tonemap": lambda: list(TONEMAPPERS),
+    "shadows": lambda: list(SHADOW_MODES),
+    "ao": lambda: list(EFFECT_MODES),
+    "reflections": lambda: list(EFFECT_MODES),
+    "gi": lambda: list(EFFECT_MODES),
 }
 
 

@@ -7,7 +7,7 @@ them are the architecture of docs/architecture.md.
 from froxel.render.ibl import IblSettings
 from froxel.render.ibl.benchmark import benchmark_precompute
 from froxel.render.passes.cluster_bounds import ClusterOptions
-from froxel.render.passes.options import BRDF_MODELS, DIFFUSE_MODELS
+from froxel.render.passes.options import BRDF_MODELS, DIFFUSE_MODELS, EFFECT_MODES, SHADOW_MODES
 from froxel.render.passes.tonemap import TONEMAPPERS
 from froxel.render.present import DEBUG_VIEWS
 from froxel.render.renderer import DrawnFrame, Frame, Renderer, exposure_scale
@@ -16,6 +16,8 @@ from froxel.render.techniques import AOV_OUTPUTS, TECHNIQUES
 __all__ = [
     "AOV_OUTPUTS",
     "BRDF_MODELS",
+    "EFFECT_MODES",
+    "SHADOW_MODES",
     "DEBUG_VIEWS",
     "DIFFUSE_MODELS",
     "TECHNIQUES",

@@ -20,11 +20,11 @@ from froxel.render.ibl import EnvironmentCache, GpuEnvironment, IblSettings, env
 from froxel.render.lighting import DefaultLight, frame_lights
 from froxel.render.passes.cluster_bounds import ClusterOptions
 from froxel.render.passes.options import ShadingOptions
+from froxel.render.passes.path_trace import MAX_BOUNCES
 from froxel.render.passes.tonemap import TONEMAPPERS
 from froxel.render.present import DEBUG_VIEWS, DebugViewRunner, Presenter
 from froxel.render.scene_gpu import GpuScene
 from froxel.render.shared import SharedResources, shared_resources
-from froxel.render.passes.path_trace import MAX_BOUNCES
 from froxel.render.techniques import TECHNIQUES, GraphSettings, build_graph, needs_bvh
 from froxel.render.view import View, ViewSet
 from froxel.scene.camera import frame_scene

@@ -15,6 +15,7 @@ from froxel.render.graph import RenderGraph
 from froxel.render.passes.background import BackgroundPass
 from froxel.render.passes.cluster_bounds import ClusterBoundsPass, ClusterOptions
 from froxel.render.passes.deferred_lighting import DeferredLightingPass
+from froxel.render.passes.denoise import DenoisePass
 from froxel.render.passes.depth_prepass import DepthPrepass
 from froxel.render.passes.forward import ForwardPass
 from froxel.render.passes.gbuffer import GBufferPass
@@ -23,7 +24,6 @@ from froxel.render.passes.light_cull import LightCullPass
 from froxel.render.passes.light_setup import LightSetupPass
 from froxel.render.passes.light_volumes import LightVolumesPass
 from froxel.render.passes.options import ShadingOptions
-from froxel.render.passes.denoise import DenoisePass
 from froxel.render.passes.path_trace import PathTracePass
 from froxel.render.passes.rt_effects import EFFECTS, RtEffectsPass
 from froxel.render.passes.surface_aov import SurfaceAovPass

@@ -55,9 +55,7 @@ class DenoisePass(Pass):
             )  # fmt: skip
         else:
             self.inputs = (*surface_inputs(), _texture("source", "the input"))
-            self.outputs = (
-                Slot("filtered", SlotKind.STORAGE, "filtered", format=EFFECT_FORMAT),
-            )
+            self.outputs = (Slot("filtered", SlotKind.STORAGE, "filtered", format=EFFECT_FORMAT),)
         self._frames = 0
 
     def setup(self, shared: SharedResources) -> None:

@@ -53,9 +53,7 @@ class PathTracePass(Pass):
             ),
         )
         self.outputs = (
-            Slot(
-                "radiance", SlotKind.STORAGE, "pre-exposed mean radiance", format=o.hdr_format
-            ),
+            Slot("radiance", SlotKind.STORAGE, "pre-exposed mean radiance", format=o.hdr_format),
             Slot(
                 "accumulation",
                 SlotKind.STORAGE,
