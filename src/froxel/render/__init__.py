@@ -16,10 +16,10 @@ from froxel.render.techniques import AOV_OUTPUTS, TECHNIQUES
 __all__ = [
     "AOV_OUTPUTS",
     "BRDF_MODELS",
-    "EFFECT_MODES",
-    "SHADOW_MODES",
     "DEBUG_VIEWS",
     "DIFFUSE_MODELS",
+    "EFFECT_MODES",
+    "SHADOW_MODES",
     "TECHNIQUES",
     "TONEMAPPERS",
     "ClusterOptions",
