@@ -16,7 +16,7 @@ from froxel.render.mesh_draw import MeshPipelines
 from froxel.render.passes.cluster_bounds import ClusterOptions
 from froxel.render.passes.light_cull import LightCullPass
 from froxel.render.renderer import Renderer, read_aovs
-from froxel.render.techniques import TECHNIQUES
+from froxel.render.techniques import RASTER_TECHNIQUES
 from froxel.scene.builtin import load_builtin
 from froxel.scene.camera import look_at, projection
 from froxel.scene.geometry import box, plane, quad_xy, uv_sphere
@@ -80,7 +80,7 @@ def references(gpu, lights_scene) -> dict[str, np.ndarray]:
     return out
 
 
-@pytest.mark.parametrize("technique", [t for t in TECHNIQUES if t != "forward"])
+@pytest.mark.parametrize("technique", [t for t in RASTER_TECHNIQUES if t != "forward"])
 @pytest.mark.parametrize("scene_name", ["lights", "cornell"])
 def test_technique_matches_forward(
     technique, scene_name, lights_scene, references, artifacts
@@ -423,7 +423,7 @@ def textured_room() -> Scene:
     return scene
 
 
-@pytest.mark.parametrize("technique", [t for t in TECHNIQUES if t != "forward"])
+@pytest.mark.parametrize("technique", [t for t in RASTER_TECHNIQUES if t != "forward"])
 def test_textured_occlusion_and_emission_match_forward(gpu, technique) -> None:
     scene = textured_room()
     images = {}

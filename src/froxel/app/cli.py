@@ -370,11 +370,11 @@ def build_parser() -> argparse.ArgumentParser:
         "light-count heat map (tiled/clustered) as PNGs",
     )
 
-    from froxel.render import TECHNIQUES
+    from froxel.render import RASTER_TECHNIQUES
 
     bench = sub.add_parser("bench", help="time every technique x light count on the GPU")
     bench.add_argument("--scene", default="builtin:lights")
-    bench.add_argument("--techniques", default=",".join(TECHNIQUES))
+    bench.add_argument("--techniques", default=",".join(RASTER_TECHNIQUES))
     bench.add_argument("--lights", type=_int_list, default=[1, 64, 1024, 16384, 65536])
     bench.add_argument("--size", type=_size, default=(1920, 1080), metavar="WxH")
     bench.add_argument("--frames", type=int, default=60)

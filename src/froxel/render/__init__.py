@@ -11,7 +11,7 @@ from froxel.render.passes.options import BRDF_MODELS, DIFFUSE_MODELS, EFFECT_MOD
 from froxel.render.passes.tonemap import TONEMAPPERS
 from froxel.render.present import DEBUG_VIEWS
 from froxel.render.renderer import DrawnFrame, Frame, Renderer, exposure_scale
-from froxel.render.techniques import AOV_OUTPUTS, TECHNIQUES
+from froxel.render.techniques import AOV_OUTPUTS, RASTER_TECHNIQUES, TECHNIQUES
 
 __all__ = [
     "AOV_OUTPUTS",
@@ -19,6 +19,7 @@ __all__ = [
     "DEBUG_VIEWS",
     "DIFFUSE_MODELS",
     "EFFECT_MODES",
+    "RASTER_TECHNIQUES",
     "SHADOW_MODES",
     "TECHNIQUES",
     "TONEMAPPERS",

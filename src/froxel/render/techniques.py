@@ -284,8 +284,10 @@ TECHNIQUES: dict[str, Callable[[GraphSettings], RenderGraph]] = {
     "pathtrace": pathtrace,
 }
 
-# Techniques that trace rays whatever their settings.
+# Techniques that trace rays whatever their settings; the others rasterise the first surface
+# and must all give the same image (tests/test_techniques.py).
 RAY_TRACED_TECHNIQUES = frozenset({"pathtrace"})
+RASTER_TECHNIQUES = tuple(t for t in TECHNIQUES if t not in RAY_TRACED_TECHNIQUES)
 
 
 def needs_bvh(technique: str, settings: GraphSettings) -> bool:

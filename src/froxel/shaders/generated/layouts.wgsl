@@ -283,9 +283,9 @@ struct PathTraceParams {
     max_bounces: u32,  // @8 surface scatterings (1 = direct light only)
     emissive_count: u32,  // @12 entries of emissive_triangles
     seed: u32,  // @16
-    _pad0: u32,  // @20
-    _pad1: u32,  // @24
-    _pad2: u32,  // @28
+    emissive_total: f32,  // @20 sum of the emissive triangles' weights (pdf scale)
+    reset: u32,  // @24 1: start the accumulation over
+    _pad0: u32,  // @28
 }  // 32 bytes
 
 // Constants of the hybrid ray-traced effects and their denoiser.
