@@ -93,7 +93,7 @@ def test_rt_ao_matches_brute_force(shared) -> None:
                   np.sqrt(u[:, 0]) * np.sin(2 * np.pi * u[:, 1])], 1)  # fmt: skip
     expected = np.empty(len(P))
     for i, p in enumerate(P):
-        t, _ = ref.closest_hits(np.tile(p + [0, 1e-4, 0], (n_rays, 1)), d, tris)
+        t, _ = ref.closest_hits(np.tile(p + np.array([0.0, 1e-4, 0.0]), (n_rays, 1)), d, tris)
         expected[i] = np.mean(t >= radius)
     got = ao[ys[pick], xs[pick]]
     near = expected < 0.95
