@@ -315,6 +315,14 @@ def cmd_bench(args: argparse.Namespace) -> int:
         for stage, value in ms.items():
             print(f"  {stage:<18}{value:9.3f}")
         return 0
+    if args.rt:
+        from froxel.app.bench_rt import format_rt, run_rt_bench
+
+        rt = run_rt_bench(args.size, frames=args.frames, triangles=args.triangles)
+        if args.json:
+            write_json(args.json, {"ray_tracing": rt})
+        print(format_rt(rt, args.size))
+        return 0
     techniques = [t.strip() for t in args.techniques.split(",") if t.strip()]
     results, meta = run_bench(
         args.scene,
@@ -395,6 +403,15 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="FILE",
         default=None,
         help="equirect .hdr/.exr for --ibl (default: a synthetic 2048x1024 map)",
+    )
+    bench.add_argument(
+        "--rt",
+        action="store_true",
+        help="time ray tracing instead: BVH build/refit, shadow rays, path tracer, denoiser, "
+        "the hybrid frame (docs/raytracing.md)",
+    )
+    bench.add_argument(
+        "--triangles", type=int, default=1_000_000, help="--rt: triangles of the test scene"
     )
     bench.add_argument("--debug", action="store_true")
 

@@ -8,6 +8,7 @@ from froxel.render.ibl import IblSettings
 from froxel.render.ibl.benchmark import benchmark_precompute
 from froxel.render.passes.cluster_bounds import ClusterOptions
 from froxel.render.passes.options import BRDF_MODELS, DIFFUSE_MODELS, EFFECT_MODES, SHADOW_MODES
+from froxel.render.passes.path_trace import read_stats as read_path_stats
 from froxel.render.passes.tonemap import TONEMAPPERS
 from froxel.render.present import DEBUG_VIEWS
 from froxel.render.renderer import DrawnFrame, Frame, Renderer, exposure_scale
@@ -30,4 +31,5 @@ __all__ = [
     "Renderer",
     "benchmark_precompute",
     "exposure_scale",
+    "read_path_stats",
 ]

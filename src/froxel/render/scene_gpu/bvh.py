@@ -146,6 +146,7 @@ class SceneBvh:
         self._tlas: _Level | None = None
         self._tlas_instances = -1
         self._needs_refit = False
+        self._rebuild = False
         self.instance_roots = np.zeros(0, np.uint32)
         self._dummy = gscene.bvh_placeholder
         self.blas_nodes: Any = self._dummy
@@ -162,6 +163,10 @@ class SceneBvh:
     def triangle_count(self) -> int:
         return self._blas.leaf_count if self._blas is not None else 0
 
+    def invalidate(self) -> None:
+        """Build the bottom levels anew on the next update (benchmarks time the build)."""
+        self._rebuild = True
+
     def mark_moved_vertices(self) -> None:
         """The vertex store changed in place (same topology): refit on the next update."""
         self._needs_refit = True
@@ -174,6 +179,9 @@ class SceneBvh:
     def update(self, encoder: Any, timer: GpuTimer | None = None) -> None:
         """Encode what the frame needs: the bottom levels (first time), their refit (after
         :meth:`mark_moved_vertices`), and the top level."""
+        if self._rebuild:
+            self.release()
+            self._rebuild = False
         if self._blas is None:
             self._build_blas()
             self._encode_build(encoder, self._blas, "bvh_build", timer)  # type: ignore[arg-type]
@@ -417,6 +425,7 @@ class SceneBvh:
                     if buf is not self._dummy:
                         buf.destroy()
         self._blas = self._tlas = None
+        self._tlas_instances = -1
 
 
 def _begin(encoder: Any, name: str, timer: Any) -> Any:
