@@ -202,3 +202,21 @@ def test_lbvh_sah_cost_is_near_a_cpu_sah_build(shared) -> None:
         # Every triangle is a leaf exactly once.
         order = np.sort(level["triangles"]["triangle"])
         np.testing.assert_array_equal(order, np.arange(prim.triangle_count))
+
+
+def test_files_and_functions_named_in_the_ray_tracing_doc_exist() -> None:
+    """docs/raytracing.md names code (never pastes it): its shader and module files exist,
+    and every WGSL function it names in backticks is defined."""
+    import re
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    doc = (root / "docs" / "raytracing.md").read_text()
+    src = root / "src" / "froxel"
+    for path in set(re.findall(r"((?:shaders|render|tests)/[\w/]+\.(?:wgsl|py))", doc)):
+        assert (src / path).exists() or (root / path).exists(), path
+    shaders = "\n".join(p.read_text() for p in (src / "shaders").glob("*.wgsl"))
+    named = set(re.findall(r"`((?:cs|trace|shadow|indirect|shade)_\w+)[`(]", doc))
+    assert len(named) >= 8
+    for name in named:
+        assert re.search(rf"fn {name}\(", shaders), name
