@@ -134,11 +134,6 @@ class GpuScene:
         records, draws = build_instances(
             self.scene, self.geometry, self.materials, self.default_material
         )
-        self.scene_worlds = [
-            inst.world
-            for inst in self.scene.mesh_instances()
-            for _ in self.geometry.ranges[self.scene.nodes[inst.node].mesh]  # type: ignore[index]
-        ]
         if self._previous_models is not None and len(self._previous_models) == len(records):
             records["previous_model"] = self._previous_models
         self._previous_models = records["model"].copy()
@@ -153,14 +148,24 @@ class GpuScene:
         an emissive material, chosen in proportion to its world area times the luminance of
         the material's emissive factor (textures are not weighed in)."""
         entries, weights = [], []
-        for index, rec in enumerate(self.instances):
-            m = self.materials[int(rec["material"])]
-            emitted = np.asarray(m.emissive_factor, float) * m.emissive_strength
-            luminance = float(emitted @ (0.2126, 0.7152, 0.0722))
-            if luminance <= 0.0 or rec["index_count"] < 3:
-                continue
+        glow = np.array(
+            [
+                float(np.asarray(m.emissive_factor, float) @ (0.2126, 0.7152, 0.0722))
+                * m.emissive_strength
+                for m in self.materials
+            ]
+        )
+        records = self.instances
+        emissive = (
+            np.nonzero((glow[records["material"]] > 0.0) & (records["index_count"] >= 3))[0]
+            if len(records)
+            else np.zeros(0, np.int64)
+        )
+        for index in emissive:
+            rec = records[index]
+            luminance = glow[int(rec["material"])]
             prim = self.scene.meshes[int(rec["mesh"])].primitives[int(rec["primitive"])]
-            world = self.scene_worlds[index]
+            world = rec["model"].astype(np.float64).T  # stored column-major
             p = prim.positions.astype(np.float64) @ world[:3, :3].T + world[:3, 3]
             tri = prim.indices.reshape(-1, 3)
             area = 0.5 * np.linalg.norm(
