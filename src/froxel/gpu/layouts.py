@@ -465,10 +465,10 @@ BVH_BUILD = Struct(
         Field("block_count", "u32", doc="radix-sort workgroups"),
         Field("shift", "u32", doc="radix pass: first key bit"),
         Field("digit_source", "u32", doc="radix pass: 0 Morton code, 1 segment index"),
-        Field("instance_count", "u32"),
         Field("_pad0", "u32"),
         Field("_pad1", "u32"),
         Field("_pad2", "u32"),
+        Field("_pad3", "u32"),
     ),
     doc="Constants of one dispatch of the BVH builder (a record every 256 bytes).",
 )
@@ -502,14 +502,14 @@ PATH_TRACE = Struct(
 HYBRID = Struct(
     "HybridParams",
     (
-        Field("frame", "u32", doc="frame counter: decorrelates the per-pixel random numbers"),
         Field("ao_rays", "u32"),
         Field("ao_radius", "f32", doc="metres: occluders further away do not count"),
         Field("reflection_roughness", "f32", doc="perceptual roughness above which IBL takes over"),
-        Field("emissive_count", "u32"),
         Field("step", "u32", doc="a-trous: pixel step of this iteration (1, 2, 4, ...)"),
         Field("temporal_alpha", "f32", doc="smallest weight of the new frame"),
         Field("reset", "u32", doc="1: drop the history"),
+        Field("_pad0", "u32"),
+        Field("_pad1", "u32"),
     ),
     doc="Constants of the hybrid ray-traced effects and their denoiser.",
 )

@@ -436,7 +436,9 @@ class Renderer:
             done = min(self.spp, PATH_SAMPLES_PER_FRAME)
             while done < self.spp:
                 n = min(self.spp - done, PATH_SAMPLES_PER_FRAME)
-                drawn = self.draw(scene, camera=camera, aovs=aovs, time_s=time_s, samples=n)
+                drawn = self.draw(
+                    scene, camera=camera, aovs=aovs, debug=debug, time_s=time_s, samples=n
+                )
                 done += n
         with gpu_operation(self.gpu, "reading the frame back"):
             return self._read_back(drawn, hdr=hdr, aovs=aovs, debug=debug)

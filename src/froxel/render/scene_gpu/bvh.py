@@ -319,7 +319,6 @@ class SceneBvh:
             rec = BVH_BUILD.zeros()
             rec["leaf_count"] = n
             rec["block_count"] = _blocks(leaves)
-            rec["instance_count"] = len(self.gscene.instances)
             if p < passes:
                 segment_pass = p >= morton_passes
                 rec["digit_source"] = int(segment_pass)

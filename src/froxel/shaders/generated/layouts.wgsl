@@ -262,10 +262,10 @@ struct BvhBuildParams {
     block_count: u32,  // @4 radix-sort workgroups
     shift: u32,  // @8 radix pass: first key bit
     digit_source: u32,  // @12 radix pass: 0 Morton code, 1 segment index
-    instance_count: u32,  // @16
-    _pad0: u32,  // @20
-    _pad1: u32,  // @24
-    _pad2: u32,  // @28
+    _pad0: u32,  // @16
+    _pad1: u32,  // @20
+    _pad2: u32,  // @24
+    _pad3: u32,  // @28
 }  // 32 bytes
 
 // A triangle of an emissive material, chosen by emitted power for light sampling.
@@ -290,14 +290,14 @@ struct PathTraceParams {
 
 // Constants of the hybrid ray-traced effects and their denoiser.
 struct HybridParams {
-    frame: u32,  // @0 frame counter: decorrelates the per-pixel random numbers
-    ao_rays: u32,  // @4
-    ao_radius: f32,  // @8 metres: occluders further away do not count
-    reflection_roughness: f32,  // @12 perceptual roughness above which IBL takes over
-    emissive_count: u32,  // @16
-    step: u32,  // @20 a-trous: pixel step of this iteration (1, 2, 4, ...)
-    temporal_alpha: f32,  // @24 smallest weight of the new frame
-    reset: u32,  // @28 1: drop the history
+    ao_rays: u32,  // @0
+    ao_radius: f32,  // @4 metres: occluders further away do not count
+    reflection_roughness: f32,  // @8 perceptual roughness above which IBL takes over
+    step: u32,  // @12 a-trous: pixel step of this iteration (1, 2, 4, ...)
+    temporal_alpha: f32,  // @16 smallest weight of the new frame
+    reset: u32,  // @20 1: drop the history
+    _pad0: u32,  // @24
+    _pad1: u32,  // @28
 }  // 32 bytes
 
 // The vertex streams as vertex-stage inputs.
