@@ -1,7 +1,8 @@
 """Hybrid ray-traced effects of the raster techniques: --shadows rt matches a brute-force
-float64 shadow-ray cast with no penumbra band for a point light; ray-traced AO on a plane
-beside a box matches a brute-force Monte Carlo AO; ray-traced reflections on a mirror plane
-equal the path tracer's first bounce."""
+float64 shadow-ray cast with no penumbra band for a point light, and the visible fraction of
+a sun's cone in its penumbra; ray-traced AO on a plane beside a box matches a brute-force
+Monte Carlo AO; ray-traced reflections on a mirror plane equal the path tracer's first
+bounce; ray-traced GI converges to the path tracer's second bounce."""
 
 from __future__ import annotations
 
@@ -136,3 +137,76 @@ def test_rt_reflections_on_a_mirror_equal_the_path_tracers_first_bounce(gpu) -> 
     err = np.abs(frame.hdr[seen] - pt.hdr[seen]) / np.maximum(pt.hdr[seen], 0.05)
     assert np.median(err) < 0.02, np.quantile(err, [0.5, 0.9])
     assert np.quantile(err, 0.8) < 0.03, np.quantile(err, [0.5, 0.8, 0.9])
+
+
+def test_rt_soft_shadows_of_a_sun_with_an_angular_radius(gpu) -> None:
+    """A directional light of angular radius 0.12 rad: averaged over frames (each aims at
+    other points of its cone), the floor's visibility equals the fraction of the cone that a
+    float64 brute-force cast finds unoccluded, penumbra included."""
+    radius = 0.12
+    sun = Light(LightType.DIRECTIONAL, intensity=3.0, source_radius=radius)
+    direction = np.array([0.3, -1.0, -0.2]) / np.linalg.norm([0.3, -1.0, -0.2])
+    scene = box_scene(sun, light_matrix((0, 0, 0), direction))
+    kw = dict(size=(40, 40), env=None, default_light="off", technique="deferred",
+              hdr_format="rgba32float", gpu=gpu)  # fmt: skip
+    lit = Renderer(**kw).render(scene, camera=CAMERA, hdr=True, aovs=True)
+    soft = Renderer(shadows="rt", **kw)
+    frames = 96
+    mean = sum(soft.render(scene, camera=CAMERA, hdr=True).hdr for _ in range(frames)) / frames
+    aov = lit.aovs
+    floor = eroded(aov["coverage"] & (aov["position"][..., 1] < 1e-3), 1)
+    # Near the box, where its shadow and penumbra fall.
+    floor &= np.linalg.norm(aov["position"], axis=-1) < 1.6
+    ratio = mean[..., 0][floor] / lit.hdr[..., 0][floor]
+    # The cone's directions, uniform in solid angle (as sample_cone draws them).
+    rng = np.random.default_rng(5)
+    u = rng.random((4096, 2))  # shared by all pixels: enough that its error stays small
+    cos_t = 1.0 - u[:, 0] * (1.0 - math.cos(radius))
+    sin_t = np.sqrt(1.0 - cos_t**2)
+    axis = -direction
+    t1 = np.cross(axis, [0.0, 0.0, 1.0])
+    t1 /= np.linalg.norm(t1)
+    t2 = np.cross(axis, t1)
+    phi = 2 * np.pi * u[:, 1]
+    dirs = (np.cos(phi) * sin_t)[:, None] * t1 + (np.sin(phi) * sin_t)[:, None] * t2
+    dirs += cos_t[:, None] * axis
+    tris, _ = ref.world_triangles(scene)
+    P = aov["position"][floor].astype(np.float64) + np.array([0.0, 1e-4, 0.0])
+    expected = np.array([
+        np.mean(~np.isfinite(ref.closest_hits(np.tile(p, (len(dirs), 1)), dirs, tris)[0]))
+        for p in P
+    ])  # fmt: skip
+    penumbra = (expected > 0.05) & (expected < 0.95)
+    assert penumbra.sum() > 15  # a soft edge several pixels wide
+    err = np.abs(ratio - expected)
+    # 96 frames of one ray: a binomial standard error of at most 0.05 per pixel.
+    assert err.mean() < 0.02, err.mean()
+    assert np.abs(ratio[penumbra].mean() - expected[penumbra].mean()) < 0.03
+
+
+def test_rt_gi_converges_to_the_path_tracers_second_bounce(gpu) -> None:
+    """Lambertian floor and box, a point light, no environment: direct light (rt shadows)
+    plus one-bounce GI, averaged over frames, equals the path tracer with two scatterings."""
+    white = Material(base_color_factor=(0.8, 0.8, 0.8, 1.0), metallic_factor=0.0,
+                     specular=Specular(factor=0.0))  # fmt: skip
+    red = Material(base_color_factor=(0.9, 0.2, 0.1, 1.0), metallic_factor=0.0,
+                   specular=Specular(factor=0.0))  # fmt: skip
+    scene = Scene()
+    add_mesh(scene, plane(4.0, 4.0), white, np.eye(4))
+    add_mesh(scene, box((0.8, 1.2, 0.8)), red, trs(t=(0.2, 0.6, -0.3)))
+    add_light(scene, Light(LightType.POINT, intensity=6.0), translation((-0.8, 1.6, 0.6)))
+    kw = dict(size=(32, 32), env=None, default_light="off", hdr_format="rgba32float",
+              light_cutoff=1e-9, gpu=gpu)  # fmt: skip
+    hybrid = Renderer(technique="deferred", shadows="rt", gi="rt", denoise=False, **kw)
+    frames = 64
+    mean = sum(hybrid.render(scene, camera=CAMERA, hdr=True).hdr for _ in range(frames)) / frames
+    pt = (
+        Renderer(technique="pathtrace", spp=96, max_bounces=2, **kw)
+        .render(scene, camera=CAMERA, hdr=True)
+        .hdr
+    )
+    from tests.test_path_trace import block_means
+
+    a, b = block_means(mean, 4), block_means(pt, 4)
+    np.testing.assert_allclose(a.mean(axis=(0, 1)), b.mean(axis=(0, 1)), rtol=0.03)
+    np.testing.assert_allclose(a, b, rtol=0.08, atol=0.02 * float(b.max()))
