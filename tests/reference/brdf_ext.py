@@ -19,6 +19,7 @@ import numpy as np
 from tests.reference.brdf import (
     D_GGX,
     MIN_PERCEPTUAL_ROUGHNESS,
+    F_Schlick_F90,
     V_SmithGGXCorrelated,
     energy_compensation,
 )
@@ -42,11 +43,6 @@ def dielectric_specular_F0(
 ) -> np.ndarray:
     f0 = F0_from_ior(ior, 1.0)[..., None] * _f(specular_color)
     return np.minimum(f0, 1.0) * _f(specular)[..., None]
-
-
-def F_Schlick_F90(VoH: np.ndarray, F0: np.ndarray, F90: np.ndarray) -> np.ndarray:
-    w = ((1.0 - _f(VoH)) ** 5)[..., None]
-    return _f(F0) + (_f(F90)[..., None] - _f(F0)) * w
 
 
 def fresnel_mix_specular(

@@ -192,16 +192,20 @@ def dfg_integrate(
 # --- ibl.wgsl -------------------------------------------------------------------------------
 
 
-def F_SchlickRoughness(NoV: float, F0: np.ndarray, perceptual_roughness: float) -> np.ndarray:
+def F_SchlickRoughness(
+    NoV: float, F0: np.ndarray, F90: float, perceptual_roughness: float
+) -> np.ndarray:
     F0 = np.asarray(F0, float)
-    return F0 + (np.maximum(1.0 - perceptual_roughness, F0) - F0) * (1.0 - NoV) ** 5
+    return F0 + (np.maximum(F90 * (1.0 - perceptual_roughness), F0) - F0) * (1.0 - NoV) ** 5
 
 
-def specular_albedo_ms(F0: np.ndarray, A: float, B: float) -> tuple[np.ndarray, np.ndarray]:
+def specular_albedo_ms(
+    F0: np.ndarray, F90: float, A: float, B: float
+) -> tuple[np.ndarray, np.ndarray]:
     F0 = np.asarray(F0, float)
-    FssEss = F0 * A + B
+    FssEss = F0 * A + F90 * B
     Ems = 1.0 - (A + B)
-    Favg = F0 + (1.0 - F0) / 21.0
+    Favg = F0 + (F90 - F0) / 21.0
     Fms = FssEss * Favg / (1.0 - Ems * Favg)
     return FssEss, Fms * Ems
 
@@ -215,7 +219,7 @@ def ibl_radiance_uniform(
     A, B, As, Bs = dfg_integrate(NoV, roughness)
     if model == "seed":
         F0 = 0.04 * (1 - metallic) + base * metallic
-        F = F_SchlickRoughness(NoV, F0, roughness)
+        F = F_SchlickRoughness(NoV, F0, 1.0, roughness)
         kD = (1.0 - F) * (1.0 - metallic)
         return L * (kD * base + F * As + Bs)
     if model == "gltf":
@@ -223,8 +227,8 @@ def ibl_radiance_uniform(
         dielectric = base * (1 - da) + da
         metal = base * A + B
         return L * (dielectric * (1 - metallic) + metal * metallic)
-    d_single, d_multiple = specular_albedo_ms(np.full(3, 0.04), A, B)
-    m_single, m_multiple = specular_albedo_ms(base, A, B)
+    d_single, d_multiple = specular_albedo_ms(np.full(3, 0.04), 1.0, A, B)
+    m_single, m_multiple = specular_albedo_ms(base, 1.0, A, B)
     dielectric = d_single + d_multiple + (1.0 - d_single - d_multiple) * base
     metal = m_single + m_multiple
     return L * (dielectric * (1 - metallic) + metal * metallic)

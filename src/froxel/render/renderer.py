@@ -21,12 +21,13 @@ from froxel.render.ibl import EnvironmentCache, GpuEnvironment, IblSettings, env
 from froxel.render.lighting import DefaultLight, frame_lights
 from froxel.render.passes.cluster_bounds import ClusterOptions
 from froxel.render.passes.options import ShadingOptions
+from froxel.render.passes.path_trace import MAX_BOUNCES
 from froxel.render.passes.tonemap import TONEMAPPERS
 from froxel.render.passes.transparent import TransparencyOptions
 from froxel.render.present import DEBUG_VIEWS, DebugViewRunner, Presenter
 from froxel.render.scene_gpu import GpuScene
 from froxel.render.shared import SharedResources, shared_resources
-from froxel.render.techniques import TECHNIQUES, GraphSettings, build_graph
+from froxel.render.techniques import TECHNIQUES, GraphSettings, build_graph, needs_bvh
 from froxel.render.view import View, ViewSet
 from froxel.scene.camera import frame_scene
 from froxel.scene.environment import Background, Environment
@@ -34,6 +35,9 @@ from froxel.scene.types import CameraView, Scene
 
 CULL_STATS = CONSTANTS["CULL_STAT_COUNT"]
 GRAPH_CACHE = 4  # compiled graphs kept per renderer (each holds its transient textures)
+# The path tracer adds at most this many samples per pixel in one frame (one submission), so
+# that no single dispatch runs long enough for a driver to call the GPU hung.
+PATH_SAMPLES_PER_FRAME = 16
 
 
 def exposure_scale(ev100: float) -> float:
@@ -104,6 +108,11 @@ class Renderer:
     triangle), ``"oit"`` (weighted blended) or ``"exact"`` (per-pixel linked lists of at most
     ``transparency_nodes`` nodes a pixel on average); docs/transparency.md.
 
+    Ray tracing: ``technique="pathtrace"`` renders ``spp`` samples per pixel of paths of up to
+    ``max_bounces`` scatterings; ``shadows="rt"`` traces shadow rays in every technique, and
+    ``ao``, ``reflections``, ``gi`` = ``"rt"`` add ray-traced effects to the indirect light of
+    the raster techniques (``denoise`` filters them over space and time).
+
     >>> r = Renderer(size=(256, 256), brdf="gltf-ms", env="sky")
     >>> frame = r.render(load_builtin("spheres"), hdr=True)
     """
@@ -131,6 +140,13 @@ class Renderer:
         transparency: str = "sorted",
         sort_triangles: bool = False,
         transparency_nodes: int = 4,
+        spp: int = 64,
+        max_bounces: int = 8,
+        shadows: str = "off",
+        ao: str = "off",
+        reflections: str = "off",
+        gi: str = "off",
+        denoise: bool = True,
         gpu: GpuContext | None = None,
     ) -> None:
         self.gpu = gpu or get_context()
@@ -151,6 +167,13 @@ class Renderer:
         self.env_rotation = env_rotation
         self.background = background
         self.ibl = ibl or IblSettings()
+        self.spp = spp
+        self.max_bounces = max_bounces
+        self.shadows = shadows
+        self.ao = ao
+        self.reflections = reflections
+        self.gi = gi
+        self.denoise = denoise
         self.environments = EnvironmentCache(self.shared)
         self.timer = GpuTimer(self.gpu.device) if self.gpu.has_timestamps else None
         self._graphs: OrderedDict[tuple[Any, ...], RenderGraph] = OrderedDict()
@@ -207,14 +230,29 @@ class Renderer:
         limit = self.gpu.limits.get("max-texture-dimension-2d", 8192)
         if not (1 <= w <= limit and 1 <= h <= limit):
             raise ValueError(f"size {w}x{h} is outside 1..{limit}")
-        ShadingOptions(self.brdf, self.diffuse, self.hdr_format)  # type: ignore[arg-type]
+        self._shading()
         self.transparency_options()
+        if not (isinstance(self.spp, int) and self.spp >= 1):
+            raise ValueError(f"spp must be an integer >= 1, not {self.spp!r}")
+        if not (isinstance(self.max_bounces, int) and 1 <= self.max_bounces <= MAX_BOUNCES):
+            raise ValueError(f"max_bounces must be in 1..{MAX_BOUNCES}, not {self.max_bounces!r}")
 
     def transparency_options(self) -> TransparencyOptions:
         return TransparencyOptions(
             self.transparency,  # type: ignore[arg-type]
             sort_triangles=self.sort_triangles,
             nodes_per_pixel=self.transparency_nodes,
+        )
+
+    def _shading(self) -> ShadingOptions:
+        return ShadingOptions(
+            self.brdf,  # type: ignore[arg-type]
+            self.diffuse,  # type: ignore[arg-type]
+            self.hdr_format,  # type: ignore[arg-type]
+            self.shadows,  # type: ignore[arg-type]
+            self.ao,  # type: ignore[arg-type]
+            self.reflections,  # type: ignore[arg-type]
+            self.gi,  # type: ignore[arg-type]
         )
 
     # --- scene upload --------------------------------------------------------------------
@@ -248,16 +286,8 @@ class Renderer:
         """The render graph of the current settings; ``transparent`` adds the transparent
         passes (the scene has alpha-blended or transmissive surfaces), ``transmission`` the
         opaque frame's mip chain they refract."""
-        blendable = "float32-blendable" in self.gpu.features
-        settings = GraphSettings(
-            ShadingOptions(self.brdf, self.diffuse, self.hdr_format),  # type: ignore[arg-type]
-            tonemap=self.tonemap,
-            with_aovs=aovs,
-            with_debug=debug,
-            clusters=self.clusters,
-            transparency=self.transparency_options() if transparent else None,
-            transmission=transparent and transmission,
-            accum_format="rgba32float" if blendable else "rgba16float",
+        settings = self.graph_settings(
+            aovs, debug, transparent=transparent, transmission=transmission
         )
         key = (self.technique, settings)
         if key in self._graphs:
@@ -268,6 +298,28 @@ class Renderer:
                 _, evicted = self._graphs.popitem(last=False)
                 evicted.release()  # its textures and buffers go now, not at exit
         return self._graphs[key]
+
+    def graph_settings(
+        self,
+        aovs: bool = False,
+        debug: bool = False,
+        *,
+        transparent: bool = False,
+        transmission: bool = False,
+    ) -> GraphSettings:
+        blendable = "float32-blendable" in self.gpu.features
+        return GraphSettings(
+            self._shading(),
+            tonemap=self.tonemap,
+            with_aovs=aovs,
+            with_debug=debug,
+            clusters=self.clusters,
+            transparency=self.transparency_options() if transparent else None,
+            transmission=transparent and transmission,
+            accum_format="rgba32float" if blendable else "rgba16float",
+            max_bounces=self.max_bounces,
+            denoise=self.denoise,
+        )
 
     @property
     def cached_graphs(self) -> int:
@@ -295,15 +347,21 @@ class Renderer:
         time_s: float = 0.0,
         update_lights: bool = True,
         sync: bool = True,
+        samples: int = 1,
+        restart: bool = False,
     ) -> DrawnFrame:
         """Encode and submit one frame without reading pixels back (viewers present
         ``drawn.texture("ldr")`` themselves). ``update_lights`` False keeps the lights of the
         previous frame of this scene (benchmarks of static lights). With ``sync`` False the
         call returns without waiting for the GPU; :meth:`collect` reads the frame's timings
-        later (light lists are then not grown for that frame). GPU failures (out of memory,
-        device lost) raise GpuError."""
+        later (light lists are then not grown for that frame). The path tracer adds
+        ``samples`` samples per pixel to its accumulation, which starts over on ``restart``
+        or when the camera or scene changed. GPU failures (out of memory, device lost) raise
+        GpuError."""
         with gpu_operation(self.gpu, f"drawing {scene.name or 'a scene'}"):
-            return self._draw(scene, camera, aovs, debug, time_s, update_lights, sync)
+            return self._draw(
+                scene, camera, aovs, debug, time_s, update_lights, sync, samples, restart
+            )
 
     def _draw(
         self,
@@ -314,6 +372,8 @@ class Renderer:
         time_s: float,
         update_lights: bool,
         sync: bool,
+        samples: int = 1,
+        restart: bool = False,
     ) -> DrawnFrame:
         self._validate()
         t0 = time.perf_counter()
@@ -362,7 +422,10 @@ class Renderer:
                 light_list=self.light_list_capacity,
             )
             compiled = graph.compile(self.gpu.device, sizes, self.shared)
-            ticket, cpu_ms = self._encode_and_submit(gscene, graph, compiled, sizes)
+            ticket, cpu_ms = self._encode_and_submit(
+                gscene, graph, compiled, sizes, needs_bvh(self.technique, self.graph_settings()),
+                samples, restart,
+            )  # fmt: skip
             drawn = DrawnFrame(
                 compiled,
                 cam,
@@ -444,7 +507,16 @@ class Renderer:
         radiance (scene units, before exposure), the surface AOVs, and ``debug`` views (the
         decoded G-buffer layers and per-pixel light-list lengths, where the technique has
         them)."""
-        drawn = self.draw(scene, camera=camera, aovs=aovs, debug=debug, time_s=time_s)
+        drawn = self.draw(scene, camera=camera, aovs=aovs, debug=debug, time_s=time_s,
+                          samples=min(self.spp, PATH_SAMPLES_PER_FRAME), restart=True)  # fmt: skip
+        if self.technique == "pathtrace":
+            done = min(self.spp, PATH_SAMPLES_PER_FRAME)
+            while done < self.spp:
+                n = min(self.spp - done, PATH_SAMPLES_PER_FRAME)
+                drawn = self.draw(
+                    scene, camera=camera, aovs=aovs, debug=debug, time_s=time_s, samples=n
+                )
+                done += n
         with gpu_operation(self.gpu, "reading the frame back"):
             return self._read_back(drawn, hdr=hdr, aovs=aovs, debug=debug)
 
@@ -472,17 +544,34 @@ class Renderer:
         return frame
 
     def _encode_and_submit(
-        self, gscene: GpuScene, graph: RenderGraph, compiled: CompiledGraph, sizes: Sizes
+        self,
+        gscene: GpuScene,
+        graph: RenderGraph,
+        compiled: CompiledGraph,
+        sizes: Sizes,
+        trace_rays: bool = False,
+        samples: int = 1,
+        restart: bool = False,
     ) -> tuple[int | None, float]:
-        """Encode the graph and submit it; returns the frame's timer ticket and the CPU ms spent
-        encoding and submitting."""
+        """Encode the graph (after the scene's BVH, when the graph traces rays) and submit it;
+        returns the frame's timer ticket and the CPU ms spent encoding and submitting."""
         t0 = time.perf_counter()
         device = self.gpu.device
         encoder = device.create_command_encoder(label=f"frame {self._frame_index}")
         ctx = FrameContext(
-            device, encoder, self.shared, sizes, scene=gscene, views=self._views, timer=self.timer
+            device,
+            encoder,
+            self.shared,
+            sizes,
+            scene=gscene,
+            views=self._views,
+            timer=self.timer,
+            path_samples=samples,
+            restart=restart,
         )
         ticket = self.timer.begin_frame() if self.timer is not None else None
+        if trace_rays:
+            gscene.update_bvh(encoder, self.timer)
         graph.execute(ctx, compiled)
         if self.timer is not None:
             self.timer.resolve(encoder)

@@ -16,6 +16,7 @@ from froxel.render.graph import RenderGraph
 from froxel.render.passes.background import BackgroundPass
 from froxel.render.passes.cluster_bounds import ClusterBoundsPass, ClusterOptions
 from froxel.render.passes.deferred_lighting import DeferredLightingPass
+from froxel.render.passes.denoise import DenoisePass
 from froxel.render.passes.depth_prepass import DepthPrepass
 from froxel.render.passes.forward import ForwardPass
 from froxel.render.passes.gbuffer import GBufferPass
@@ -24,6 +25,8 @@ from froxel.render.passes.light_cull import LightCullPass
 from froxel.render.passes.light_setup import LightSetupPass
 from froxel.render.passes.light_volumes import LightVolumesPass
 from froxel.render.passes.options import ShadingOptions
+from froxel.render.passes.path_trace import PathTracePass
+from froxel.render.passes.rt_effects import EFFECTS, RtEffectsPass
 from froxel.render.passes.surface_aov import SurfaceAovPass
 from froxel.render.passes.tile_bounds import TileBoundsPass
 from froxel.render.passes.tonemap import TonemapPass
@@ -47,6 +50,8 @@ class GraphSettings:
     transparency: TransparencyOptions | None = None
     transmission: bool = False
     accum_format: str = "rgba32float"  # weighted blended targets (without float32-blendable: 16f)
+    max_bounces: int = 8  # the path tracer's
+    denoise: bool = True  # temporal + a-trous filtering of the ray-traced effects
 
 
 def _shading(s: GraphSettings) -> dict[str, str]:
@@ -54,7 +59,39 @@ def _shading(s: GraphSettings) -> dict[str, str]:
         "brdf": s.shading.brdf,
         "diffuse": s.shading.diffuse,
         "hdr_format": s.shading.hdr_format,
+        "shadows": s.shading.shadows,
+        "ao": s.shading.ao,
+        "reflections": s.shading.reflections,
+        "gi": s.shading.gi,
     }
+
+
+ATROUS_STEPS = (1, 2)
+
+
+def _effects(g: RenderGraph, s: GraphSettings) -> dict[str, str]:
+    """The ray-traced effects of a raster technique, denoised, as input edges of its shading
+    pass (none without effects). Forward techniques get the G-buffer they need for them."""
+    if not s.shading.has_effects:
+        return {}
+    if "gbuffer" not in g.passes:
+        g.add("gbuffer", GBufferPass())
+    surface = {"depth": "gbuffer.depth", "gbuffer": "gbuffer.gbuffer"}
+    g.add("rt_effects", RtEffectsPass(_shading(s)), **surface)
+    edges = {}
+    for name in EFFECTS:
+        edge = f"rt_effects.{name}"
+        if s.denoise and getattr(s.shading, name) == "rt":
+            node = f"{name}_temporal"
+            g.add(node, DenoisePass({"step": 0}), noisy=edge, previous=f"{node}.value@prev",
+                  previous_guide=f"{node}.guide@prev", **surface)  # fmt: skip
+            edge = f"{node}.value"
+            for step in ATROUS_STEPS:
+                node = f"{name}_atrous{step}"
+                g.add(node, DenoisePass({"step": step}), source=edge, **surface)
+                edge = f"{node}.filtered"
+        edges[name] = edge
+    return edges
 
 
 def _lists(bounds: str) -> dict[str, str]:
@@ -93,7 +130,7 @@ def _clusters(g: RenderGraph, s: GraphSettings) -> None:
 
 def forward(s: GraphSettings) -> RenderGraph:
     g = RenderGraph()
-    g.add("forward", ForwardPass(_shading(s)))
+    g.add("forward", ForwardPass(_shading(s)), **_effects(g, s))
     return _finish(g, s, "forward.radiance", "forward.depth")
 
 
@@ -106,6 +143,7 @@ def forward_plus(s: GraphSettings) -> RenderGraph:
         ForwardPass({**_shading(s), "lights": "culled", "depth_prepass": True}),
         depth="depth_prepass.depth",
         **_lists("tile_bounds"),
+        **_effects(g, s),
     )
     return _finish(g, s, "forward.radiance", "forward.depth", lists="tile_bounds")
 
@@ -117,6 +155,7 @@ def clustered_forward(s: GraphSettings) -> RenderGraph:
         "forward",
         ForwardPass({**_shading(s), "lights": "culled"}),
         **_lists("cluster_bounds"),
+        **_effects(g, s),
     )
     return _finish(g, s, "forward.radiance", "forward.depth", lists="cluster_bounds")
 
@@ -129,7 +168,12 @@ def _gbuffer(g: RenderGraph) -> dict[str, str]:
 def deferred(s: GraphSettings) -> RenderGraph:
     g = RenderGraph()
     surface = _gbuffer(g)
-    g.add("deferred_lighting", DeferredLightingPass({**_shading(s), "lights": "all"}), **surface)
+    g.add(
+        "deferred_lighting",
+        DeferredLightingPass({**_shading(s), "lights": "all"}),
+        **surface,
+        **_effects(g, s),
+    )
     return _finish(g, s, "deferred_lighting.radiance", "gbuffer.depth", gbuffer=surface)
 
 
@@ -140,6 +184,7 @@ def deferred_volumes(s: GraphSettings) -> RenderGraph:
         "directional_lighting",
         DeferredLightingPass({**_shading(s), "lights": "directional"}),
         **surface,
+        **_effects(g, s),
     )
     g.add(
         "light_volumes",
@@ -160,6 +205,7 @@ def tiled(s: GraphSettings) -> RenderGraph:
         DeferredLightingPass({**_shading(s), "lights": "culled"}),
         **surface,
         **_lists("tile_bounds"),
+        **_effects(g, s),
     )
     return _finish(
         g, s, "deferred_lighting.radiance", "gbuffer.depth", gbuffer=surface, lists="tile_bounds"
@@ -175,6 +221,7 @@ def clustered(s: GraphSettings) -> RenderGraph:
         DeferredLightingPass({**_shading(s), "lights": "culled"}),
         **surface,
         **_lists("cluster_bounds"),
+        **_effects(g, s),
     )
     return _finish(
         g,
@@ -186,20 +233,34 @@ def clustered(s: GraphSettings) -> RenderGraph:
     )
 
 
+def pathtrace(s: GraphSettings) -> RenderGraph:
+    """The path tracer: its camera rays see the background themselves."""
+    g = RenderGraph()
+    g.add(
+        "path_trace",
+        PathTracePass({**_shading(s), "max_bounces": s.max_bounces}),
+        previous="path_trace.accumulation@prev",
+    )
+    g.output("path_stats", "path_trace.stats")
+    return _finish(g, s, "path_trace.radiance", None)
+
+
 def _finish(
     g: RenderGraph,
     s: GraphSettings,
     radiance: str,
-    depth: str,
+    depth: str | None,
     gbuffer: dict[str, str] | None = None,
     lists: str | None = None,
 ) -> RenderGraph:
     """Background, tonemapping and the optional outputs, after the lit ``radiance``; ``depth``
-    tells where no surface was drawn."""
-    g.add("background", BackgroundPass(s.shading), radiance=radiance, depth=depth)
-    radiance = "background.radiance"
-    if s.transparency is not None:
-        radiance = _transparent(g, s, s.transparency, radiance, depth, lists)
+    tells where no surface was drawn (None: ``radiance`` has its background already, and the
+    path tracer that made it sees transparent surfaces itself)."""
+    if depth is not None:
+        g.add("background", BackgroundPass(s.shading), radiance=radiance, depth=depth)
+        radiance = "background.radiance"
+        if s.transparency is not None:
+            radiance = _transparent(g, s, s.transparency, radiance, depth, lists)
     g.add("tonemap", TonemapPass({"tonemap": s.tonemap}), hdr=radiance)
     g.output("radiance", radiance)
     g.output("ldr", "tonemap.ldr")
@@ -212,7 +273,7 @@ def _finish(
             g.add("gbuffer_debug", GBufferDebugPass(), **gbuffer)
             for layer in GBUFFER_LAYERS:
                 g.output(f"gbuffer.{layer}", f"gbuffer_debug.{layer}")
-        if lists is not None:
+        if lists is not None and depth is not None:
             g.add(
                 "light_count",
                 LightCountPass(),
@@ -294,7 +355,22 @@ TECHNIQUES: dict[str, Callable[[GraphSettings], RenderGraph]] = {
     "clustered": clustered,
     "forward-plus": forward_plus,
     "clustered-forward": clustered_forward,
+    "pathtrace": pathtrace,
 }
+
+# Techniques that trace rays whatever their settings; the others rasterise the first surface
+# and must all give the same image (tests/test_techniques.py).
+RAY_TRACED_TECHNIQUES = frozenset({"pathtrace"})
+RASTER_TECHNIQUES = tuple(t for t in TECHNIQUES if t not in RAY_TRACED_TECHNIQUES)
+
+
+def needs_bvh(technique: str, settings: GraphSettings) -> bool:
+    """Whether a frame of this graph traces rays (the renderer then builds the scene's BVH)."""
+    return (
+        technique in RAY_TRACED_TECHNIQUES
+        or settings.shading.shadows == "rt"
+        or settings.shading.has_effects
+    )
 
 
 def build_graph(technique: str, settings: GraphSettings) -> RenderGraph:

@@ -40,6 +40,11 @@ fn F_Schlick(VoH: f32, F0: vec3f) -> vec3f {
     return F0 + (vec3f(1.0) - F0) * pow5(1.0 - VoH);
 }
 
+// Schlick 1994 with an explicit grazing reflectance: F = F0 + (F90 - F0)(1 - VoH)^5
+fn F_Schlick_F90(VoH: f32, F0: vec3f, F90: f32) -> vec3f {
+    return F0 + (vec3f(F90) - F0) * pow5(1.0 - VoH);
+}
+
 // Lambert diffuse, without the albedo.
 fn Fd_Lambert() -> f32 {
     return INV_PI;
@@ -62,36 +67,48 @@ fn diffuse(NoV: f32, NoL: f32, LoH: f32, perceptual_roughness: f32) -> f32 {
 }
 
 // The "seed" model: F0 = mix(F0_dielectric, albedo, metalness) (0.04 in DESIGN.md: IOR 1.5),
-// separable Smith, kD = (1 - F)(1 - metalness), specular = D F G / max(4 NoV NoL, 0.001).
+// separable Smith, kD = (1 - F)(1 - metalness), specular = D F G / max(4 NoV NoL, 0.001);
+// F90 = mix(F90_dielectric, 1, metalness) (KHR_materials_specular; 1 without it).
 // diffuse_weight scales the diffuse lobe (1 - transmission: KHR_materials_transmission).
 fn brdf_seed(base_color: vec3f, metallic: f32, perceptual_roughness: f32,
              NoV: f32, NoL: f32, NoH: f32, VoH: f32, LoH: f32,
-             F0_dielectric: f32, diffuse_weight: f32) -> vec3f {
+             F0_dielectric: vec3f, F90_dielectric: f32, diffuse_weight: f32) -> vec3f {
     let a = perceptual_roughness * perceptual_roughness;
-    let F0 = mix(vec3f(F0_dielectric), base_color, metallic);
-    let F = F_Schlick(VoH, F0);
+    let F0 = mix(F0_dielectric, base_color, metallic);
+    let F = F_Schlick_F90(VoH, F0, mix(F90_dielectric, 1.0, metallic));
     let specular = D_GGX(NoH, a) * F * G_Smith(NoV, NoL, perceptual_roughness)
         / max(4.0 * NoV * NoL, 0.001);
     let kD = (vec3f(1.0) - F) * (1.0 - metallic) * diffuse_weight;
     return kD * base_color * diffuse(NoV, NoL, LoH, perceptual_roughness) + specular;
 }
 
-// glTF 2.0 Appendix B.3.5: mix(fresnel_mix(F0_dielectric, diffuse, specular), conductor_fresnel,
-// metallic); F0_dielectric = 0.04 at the core's IOR 1.5, F0_from_ior() under KHR_materials_ior.
-// energy_compensation scales the specular lobe for a unit F0 (1 for single scattering);
-// diffuse_weight scales the diffuse lobe (1 - transmission: KHR_materials_transmission).
+// glTF 2.0 Appendix B.3.5 with KHR_materials_specular: mix(fresnel_mix(diffuse, specular),
+// conductor_fresnel, metallic), the dielectric's Fresnel F = Schlick(F0_dielectric,
+// F90_dielectric) (F0 = 0.04 and F90 = 1 for the core's IOR 1.5; F0_dielectric = specular
+// weight x min(F0(ior) specular colour, 1), F90 = that weight, KHR_materials_ior/_specular) over
+// a diffuse base weighted by 1 - max(F). energy_compensation scales the specular lobe for a unit
+// F0 (1 for single scattering); diffuse_weight scales the diffuse lobe (1 - transmission:
+// KHR_materials_transmission).
 fn brdf_gltf(base_color: vec3f, metallic: f32, perceptual_roughness: f32,
              NoV: f32, NoL: f32, NoH: f32, VoH: f32, LoH: f32, E_ss: f32,
-             F0_dielectric: f32, diffuse_weight: f32) -> vec3f {
+             F0_dielectric: vec3f, F90_dielectric: f32, diffuse_weight: f32) -> vec3f {
     let a = perceptual_roughness * perceptual_roughness;
     let specular = V_SmithGGXCorrelated(NoV, NoL, a) * D_GGX(NoH, a);
     let diffuse_brdf = base_color * (diffuse(NoV, NoL, LoH, perceptual_roughness) * diffuse_weight);
-    let F0 = vec3f(F0_dielectric);
-    let F_dielectric = F_Schlick(VoH, F0);
-    let F_metal = F_Schlick(VoH, base_color);
-    let dielectric = mix(diffuse_brdf, vec3f(specular) * energy_compensation(F0, E_ss),
-                         F_dielectric);
-    let metal = specular * F_metal * energy_compensation(base_color, E_ss);
+    let F_dielectric = F_Schlick_F90(VoH, F0_dielectric, F90_dielectric);
+    return fresnel_mix_metal(diffuse_brdf, specular, F_dielectric, F_Schlick(VoH, base_color),
+                             metallic, energy_compensation(F0_dielectric, E_ss),
+                             energy_compensation(base_color, E_ss));
+}
+
+// glTF 2.0 Appendix B.3.5 and KHR_materials_specular's fresnel_mix, given the lobes: the
+// dielectric (1 - max(F_dielectric)) diffuse + F_dielectric specular mixed by metallic with the
+// metal F_metal specular; ec_* are the lobes' energy compensation.
+fn fresnel_mix_metal(diffuse_brdf: vec3f, specular: f32, F_dielectric: vec3f, F_metal: vec3f,
+                     metallic: f32, ec_dielectric: vec3f, ec_metal: vec3f) -> vec3f {
+    let dielectric = (1.0 - max3(F_dielectric)) * diffuse_brdf
+        + F_dielectric * (specular * ec_dielectric);
+    let metal = F_metal * (specular * ec_metal);
     return mix(dielectric, metal, metallic);
 }
 
@@ -107,11 +124,11 @@ fn energy_compensation(F0: vec3f, E_ss: f32) -> vec3f {
 // The BRDF of the selected model, without the NoL cosine.
 fn brdf(base_color: vec3f, metallic: f32, perceptual_roughness: f32,
         NoV: f32, NoL: f32, NoH: f32, VoH: f32, LoH: f32, E_ss: f32,
-        F0_dielectric: f32, diffuse_weight: f32) -> vec3f {
+        F0_dielectric: vec3f, F90_dielectric: f32, diffuse_weight: f32) -> vec3f {
     if (BRDF_MODEL == 0u) {
         return brdf_seed(base_color, metallic, perceptual_roughness, NoV, NoL, NoH, VoH, LoH,
-                         F0_dielectric, diffuse_weight);
+                         F0_dielectric, F90_dielectric, diffuse_weight);
     }
     return brdf_gltf(base_color, metallic, perceptual_roughness, NoV, NoL, NoH, VoH, LoH, E_ss,
-                     F0_dielectric, diffuse_weight);
+                     F0_dielectric, F90_dielectric, diffuse_weight);
 }

@@ -28,11 +28,6 @@ fn dielectric_specular_F0(ior: f32, specular_color: vec3f, specular: f32) -> vec
     return min(vec3f(F0_from_ior(ior, 1.0)) * specular_color, vec3f(1.0)) * specular;
 }
 
-// Schlick 1994 with an explicit grazing reflectance: F = F0 + (F90 - F0)(1 - VoH)^5
-fn F_Schlick_F90(VoH: f32, F0: vec3f, F90: f32) -> vec3f {
-    return F0 + (vec3f(F90) - F0) * pow5(1.0 - VoH);
-}
-
 // KHR_materials_specular, fresnel_mix: the dielectric's layer (specular lobe) over its base
 // (diffuse), (1 - weight max(fr)) base + weight fr layer, fr = Schlick of min(F0 colour, 1).
 fn fresnel_mix_specular(VoH: f32, ior: f32, specular_color: vec3f, weight: f32,

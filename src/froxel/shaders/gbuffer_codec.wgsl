@@ -32,7 +32,7 @@ fn gbuffer_encode(s: Surface) -> vec4u {
         pack2x16unorm(oct_encode(s.N)),
         (pack2x16unorm(vec2f(s.perceptual_roughness, 0.0)) & 0xffffu)
             | (u32(round(saturate(s.occlusion) * 255.0)) << 16u)
-            | (u32(round(sqrt(saturate(s.f0)) * 255.0)) << 24u),
+            | (u32(round(sqrt(saturate(s.f0.g)) * 255.0)) << 24u),
         pack_rgb9e5(s.emissive),
     );
 }
@@ -47,7 +47,8 @@ fn gbuffer_decode(g: vec4u, P: vec3f) -> Surface {
     s.perceptual_roughness = unpack2x16unorm(g.z & 0xffffu).x;
     s.occlusion = f32((g.z >> 16u) & 255u) / 255.0;
     let sqrt_f0 = f32(g.z >> 24u) / 255.0;
-    s.f0 = sqrt_f0 * sqrt_f0;
+    s.f0 = vec3f(sqrt_f0 * sqrt_f0);
+    s.specular = 1.0;
     s.emissive = unpack_rgb9e5(g.w);
     s.alpha = 1.0;
     s.P = P;

@@ -10,7 +10,9 @@ struct Surface {
     perceptual_roughness: f32, // as the material gives it (lights clamp it: analytic_roughness)
     occlusion: f32,
     emissive: vec3f,           // emitted radiance
-    f0: f32,                   // dielectric reflectance at normal incidence (KHR_materials_ior)
+    // The dielectric's Fresnel is specular x Schlick(f0, 1) (KHR_materials_ior, _specular):
+    f0: vec3f,                 // min(F0(ior) specular colour, 1); 0.04 at the core's IOR 1.5
+    specular: f32,             // specularFactor (1 without KHR_materials_specular)
     // KHR_materials_transmission, _volume and _ior (transmission 0: an opaque surface).
     transmission: f32,
     ior: f32,
@@ -48,6 +50,26 @@ fn shading_context(s: Surface) -> ShadingContext {
     return c;
 }
 
+// The dielectric's F0 after KHR_materials_specular's weight (F90 is the weight itself).
+fn dielectric_f0(s: Surface) -> vec3f {
+    return s.f0 * s.specular;
+}
+
+// The BRDF times the cosine, f(V, L) cos(theta_L), towards unit direction L (0 below the
+// surface): reflection only (a transmissive surface's diffuse lobe is 1 - transmission of it).
+fn brdf_cosine(s: Surface, c: ShadingContext, L: vec3f) -> vec3f {
+    let NoL = dot(s.N, L);
+    if (NoL <= 0.0) {
+        return vec3f(0.0);
+    }
+    let H = normalize(s.V + L);
+    let NoH = saturate(dot(s.N, H));
+    let VoH = saturate(dot(s.V, H));
+    let f = brdf(s.base_color, s.metallic, c.roughness, c.NoV, NoL, NoH, VoH, VoH, c.E_ss,
+                 dielectric_f0(s), s.specular, 1.0 - s.transmission);
+    return f * NoL;
+}
+
 // Exitant radiance from one light: f(V, L) E cos(theta_L) (rendering equation for a delta
 // light), plus the light a transmissive surface lets through.
 fn shade_light(s: Surface, c: ShadingContext, light: Light) -> vec3f {
@@ -56,22 +78,16 @@ fn shade_light(s: Surface, c: ShadingContext, light: Light) -> vec3f {
         radiance = shade_light_transmitted(s, light);
     }
     let ls = sample_light(light, s.P);
-    let NoL = dot(s.N, ls.L);
-    if (NoL <= 0.0 || max3(ls.illuminance) <= 0.0) {
+    if (max3(ls.illuminance) <= 0.0) {
         return radiance;
     }
-    let H = normalize(s.V + ls.L);
-    let NoH = saturate(dot(s.N, H));
-    let VoH = saturate(dot(s.V, H));
-    let f = brdf(s.base_color, s.metallic, c.roughness, c.NoV, NoL, NoH, VoH, VoH, c.E_ss, s.f0,
-                 1.0 - s.transmission);
-    return radiance + f * ls.illuminance * NoL;
+    return radiance + brdf_cosine(s, c, ls.L) * ls.illuminance;
 }
 
 // KHR_materials_transmission for a punctual light, as the Khronos Sample Renderer mixes it into
 // the diffuse lobe it replaces: the light as seen from where the refracted view ray leaves the
 // volume, through btdf_transmission (with the rendering equation's cosine), weighted by
-// transmission (1 - F(VoH)) (1 - metallic) and the volume's transmittance.
+// transmission (1 - max(F(VoH))) (1 - metallic) and the volume's transmittance.
 fn shade_light_transmitted(s: Surface, light: Light) -> vec3f {
     let ray = volume_transmission_ray(s.N, s.V, s.thickness, s.ior);
     let ls = sample_light(light, s.P + ray);
@@ -81,15 +97,24 @@ fn shade_light_transmitted(s: Surface, light: Light) -> vec3f {
     }
     let VoH = abs(dot(s.V, normalize(s.V + ls.L)));
     let weight = s.transmission * (1.0 - s.metallic)
-        * (vec3f(1.0) - F_Schlick(VoH, vec3f(s.f0)))
+        * (1.0 - max3(F_Schlick_F90(VoH, dielectric_f0(s), s.specular)))
         * volume_transmittance(length(ray), s.attenuation_color, s.attenuation_distance);
     let r = analytic_roughness(s.perceptual_roughness);
     let f = btdf_transmission(s.N, s.V, ls.L, r, s.ior, s.base_color);
     return weight * f * ls.illuminance * NoLm;
 }
 
+// shade_light times the light's visibility (shadows.wgsl), for light `index` of the lights.
+fn shade_light_shadowed(s: Surface, c: ShadingContext, index: u32) -> vec3f {
+    let radiance = shade_light(s, c, lights[index]);
+    if (max3(radiance) <= 0.0) {
+        return radiance;
+    }
+    return radiance * shadow_visibility(index, s.P, s.N);
+}
+
 // Radiance that does not come from punctual lights: emission and image-based lighting
-// (ibl.wgsl). Every technique adds it once per pixel.
+// (ibl.wgsl), for passes without ray-traced effects (the transparent pass).
 fn unlit_radiance(s: Surface, c: ShadingContext) -> vec3f {
     return s.emissive + ibl_radiance(s, c);
 }

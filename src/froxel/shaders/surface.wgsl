@@ -84,12 +84,14 @@ fn material_base_color(m: MaterialParams, a: SurfaceAttributes, g: UvGradients) 
         * a.color;
 }
 
-// The extension lobes' inputs (MaterialParams.lobes): KHR_materials_ior's F0, and
+// The extension lobes' inputs (MaterialParams.lobes): KHR_materials_ior's F0,
+// KHR_materials_specular's factor, and
 // KHR_materials_transmission / _volume (thickness still in object space: instance_thickness).
 fn material_lobes(m: MaterialParams, a: SurfaceAttributes, g: UvGradients,
                   s: ptr<function, Surface>) {
     (*s).ior = m.ior;
-    (*s).f0 = F0_from_ior(m.ior, 1.0);
+    (*s).f0 = vec3f(F0_from_ior(m.ior, 1.0));
+    (*s).specular = m.specular;
     if ((m.lobes & MATERIAL_LOBE_TRANSMISSION) != 0u) {
         (*s).transmission = m.transmission
             * material_texture(m, TEXTURE_TRANSMISSION, a, g, vec4f(1.0)).r;

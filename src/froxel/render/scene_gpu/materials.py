@@ -68,6 +68,7 @@ def pack_material(m: Material, locate: Callable[[str, TextureRef], int]) -> np.n
         distance = m.volume.attenuation_distance
         out["attenuation_distance"] = 0.0 if math.isinf(distance) else distance
     out["lobes"] = lobes
+    out["specular"] = m.specular.factor if m.specular is not None else 1.0
     mask = 0
     for slot, name in enumerate(MATERIAL_TEXTURES):
         ref = texture_ref(m, name)
