@@ -456,8 +456,8 @@ LAYERED = (
     "test_layered.wgsl",
     """\
 // a.x: material index (bits); b: V.xyz; c: L.xyz, c.w: E_ss; d: Nc.xyz, d.w: E_sheen at NoV
-// Materials: 6 vec4f each, base_color metallic | roughness ior specular - |
-// specular_color - | sheen_color sheen_roughness | clearcoat clearcoat_roughness anisotropy
+// Materials: 6 vec4f each, base_color metallic | roughness transmission specular - |
+// f0 - | sheen_color sheen_roughness | clearcoat clearcoat_roughness anisotropy
 // iridescence | iridescence_ior iridescence_thickness - -
 @group(2) @binding(2) var<storage, read> materials: array<vec4f>;
 
@@ -467,9 +467,9 @@ fn under_test(x: HarnessArgs) -> HarnessResult {
     m.base_color = materials[k].xyz;
     m.metallic = materials[k].w;
     m.roughness = materials[k + 1u].x;
-    m.ior = materials[k + 1u].y;
+    m.transmission = materials[k + 1u].y;
     m.specular = materials[k + 1u].z;
-    m.specular_color = materials[k + 2u].xyz;
+    m.f0 = materials[k + 2u].xyz;
     m.sheen_color = materials[k + 3u].xyz;
     m.sheen_roughness = materials[k + 3u].w;
     m.clearcoat = materials[k + 4u].x;
@@ -493,8 +493,8 @@ def _pack(m: ref.LayeredMaterial) -> np.ndarray:
     return np.array(
         [
             [*m.base_color, m.metallic],
-            [m.roughness, m.ior, m.specular, 0.0],
-            [*m.specular_color, 0.0],
+            [m.roughness, m.transmission, m.specular, 0.0],
+            [*m.f0, 0.0],
             [*sheen, m.sheen_roughness],
             [m.clearcoat, m.clearcoat_roughness, m.anisotropy, m.iridescence],
             [m.iridescence_ior, m.iridescence_thickness, 0.0, 0.0],
@@ -510,6 +510,9 @@ LAYERED_MATERIALS = [
         np.array([0.2, 0.5, 0.8]), 0.3, 0.7, ior=2.0, specular=0.6, specular_color=(2.0, 0.5, 1.0)
     ),
     ref.LayeredMaterial(
+        np.array([0.9, 0.8, 0.7]), 0.0, 0.3, transmission=0.6, clearcoat=0.5, specular=0.8
+    ),
+    ref.LayeredMaterial(
         np.array([0.1, 0.1, 0.6]), 0.0, 0.6, sheen_color=(0.9, 0.4, 0.7), sheen_roughness=0.4
     ),
     ref.LayeredMaterial(
@@ -523,6 +526,20 @@ LAYERED_MATERIALS = [
         iridescence=0.9,
         iridescence_ior=1.6,
         iridescence_thickness=450,
+    ),
+    ref.LayeredMaterial(
+        np.array([0.6, 0.6, 0.3]),
+        0.4,
+        0.35,
+        specular=0.5,
+        specular_color=(1.5, 1.0, 0.6),
+        iridescence=0.7,
+        iridescence_thickness=300,
+        sheen_color=(0.3, 0.5, 0.2),
+        sheen_roughness=0.6,
+        clearcoat=0.4,
+        clearcoat_roughness=0.2,
+        anisotropy=0.5,
     ),
 ]
 

@@ -286,6 +286,13 @@ class LayeredMaterial:
     iridescence: float = 0.0
     iridescence_ior: float = 1.3
     iridescence_thickness: float = 400.0  # nm
+    transmission: float = 0.0  # the diffuse lobe keeps 1 - transmission
+
+    @property
+    def f0(self) -> np.ndarray:
+        """The WGSL struct's f0: min(F0(ior) specular_color, 1), before the specular weight."""
+        color = np.asarray(self.specular_color, np.float64)
+        return np.minimum(F0_from_ior(np.array(self.ior), 1.0) * color, 1.0)
 
 
 def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -312,9 +319,10 @@ def shade_layered(
 
     The composition, as the extensions specify (each in the order they layer):
       specular lobe      GGX, anisotropic with alpha_t, alpha_b along T and cross(N, T)
-      dielectric         fresnel_mix_specular(VoH, ior, specular colour, specular, diffuse,
-                         specular lobe x energy compensation), Fresnel replaced by
-                         mix(Schlick, eval_iridescence, iridescence) when iridescent
+      dielectric         fresnel_mix_specular(VoH, ior, specular colour, specular, diffuse x
+                         (1 - transmission), specular lobe x energy compensation), Fresnel
+                         replaced by mix(Schlick, eval_iridescence over f0, iridescence)
+                         when iridescent
       metal              specular lobe x Schlick(base colour) (or the iridescent mix)
       base               mix(dielectric, metal, metallic)
       sheen              brdf_sheen + base x sheen_albedo_scaling
@@ -342,13 +350,14 @@ def shade_layered(
     c = np.asarray(m.base_color, np.float64)
     spec_color = np.asarray(m.specular_color, np.float64)
     F0_d = dielectric_specular_F0(np.array(m.ior), spec_color, np.array(m.specular))
-    diffuse = np.broadcast_to(c / np.pi, (*NoL.shape, 3))
+    diffuse = np.broadcast_to(c / np.pi * (1.0 - m.transmission), (*NoL.shape, 3))
     spec_d = lobe[..., None] * energy_compensation(F0_d, np.array(E_ss))
     spec_m = lobe[..., None] * energy_compensation(c, np.array(E_ss))
     if m.iridescence > 0.0:
-        I_d = eval_iridescence(1.0, m.iridescence_ior, VoH, m.iridescence_thickness, F0_d)
+        # The film lies over the dielectric's own F0 (the specular weight scales its result).
+        f0 = m.f0
+        I_d = eval_iridescence(1.0, m.iridescence_ior, VoH, m.iridescence_thickness, f0)
         I_m = eval_iridescence(1.0, m.iridescence_ior, VoH, m.iridescence_thickness, c)
-        f0 = np.minimum(F0_from_ior(m.ior, 1.0) * spec_color, 1.0)
         fr = F_Schlick_F90(VoH, f0, np.ones_like(VoH))
         fr = fr + (I_d - fr) * m.iridescence
         w = m.specular

@@ -135,11 +135,31 @@ CONSTANTS: dict[str, int] = {
     "TEXTURE_EMISSIVE": 4,
     "TEXTURE_TRANSMISSION": 5,  # KHR_materials_transmission (R)
     "TEXTURE_THICKNESS": 6,  # KHR_materials_volume (G)
-    "MATERIAL_TEXTURE_COUNT": 7,
+    "TEXTURE_SPECULAR": 7,  # KHR_materials_specular (A)
+    "TEXTURE_SPECULAR_COLOR": 8,  # KHR_materials_specular (RGB, sRGB)
+    "TEXTURE_CLEARCOAT": 9,  # KHR_materials_clearcoat (R)
+    "TEXTURE_CLEARCOAT_ROUGHNESS": 10,  # KHR_materials_clearcoat (G)
+    "TEXTURE_CLEARCOAT_NORMAL": 11,  # KHR_materials_clearcoat (RGB)
+    "TEXTURE_SHEEN_COLOR": 12,  # KHR_materials_sheen (RGB, sRGB)
+    "TEXTURE_SHEEN_ROUGHNESS": 13,  # KHR_materials_sheen (A)
+    "TEXTURE_IRIDESCENCE": 14,  # KHR_materials_iridescence (R)
+    "TEXTURE_IRIDESCENCE_THICKNESS": 15,  # KHR_materials_iridescence (G)
+    "TEXTURE_ANISOTROPY": 16,  # KHR_materials_anisotropy (RG direction, B strength)
+    "MATERIAL_TEXTURE_COUNT": 17,
     # MaterialParams.lobes bits: which extension lobes a material has (its parameters are the
     # grouped fields of MaterialParams; a lobe without its bit is never evaluated).
     "MATERIAL_LOBE_TRANSMISSION": 1,
     "MATERIAL_LOBE_VOLUME": 2,
+    "MATERIAL_LOBE_SPECULAR": 4,
+    "MATERIAL_LOBE_CLEARCOAT": 8,
+    "MATERIAL_LOBE_SHEEN": 16,
+    "MATERIAL_LOBE_IRIDESCENCE": 32,
+    "MATERIAL_LOBE_ANISOTROPY": 64,
+    "MATERIAL_LOBE_UNLIT": 128,  # KHR_materials_unlit: the base colour is the radiance
+    "MATERIAL_LOBE_DISPERSION": 256,
+    # The lobes the G-buffer does not hold: deferred techniques shade such surfaces again in a
+    # forward pass (docs/deferred.md, "Material extensions").
+    "MATERIAL_LOBES_LAYERED": 4 | 8 | 16 | 32 | 64 | 128,
     # Material textures live in texture arrays ("buckets" of one size, colour space and
     # sampler); TextureTransform.texture = bucket * TEXTURE_LAYER_RANGE + layer.
     "TEXTURE_BUCKETS": 8,
@@ -333,9 +353,24 @@ MATERIAL = Struct(
         Field("transmission", "f32", doc="transmissionFactor"),
         Field("thickness", "f32", doc="volume: thicknessFactor, object-space units"),
         Field("attenuation_distance", "f32", doc="volume: distance; 0 = infinite (no tint)"),
-        # KHR_materials_specular.
+        # KHR_materials_specular and _anisotropy (its strength here, its rotation below).
         Field("specular", "f32", doc="specularFactor (1 without it)"),
-        Field("_pad1", "u32"),
+        Field("anisotropy", "f32", doc="anisotropyStrength"),
+        Field("specular_color", "vec3f", doc="specularColorFactor (may exceed 1)"),
+        # KHR_materials_clearcoat.
+        Field("clearcoat", "f32", doc="clearcoatFactor"),
+        Field("clearcoat_roughness", "f32", doc="clearcoatRoughnessFactor (perceptual)"),
+        Field("clearcoat_normal_scale", "f32", doc="clearcoatNormalTexture.scale"),
+        Field("anisotropy_rotation", "f32", doc="anisotropyRotation, radians"),
+        Field("dispersion", "f32", doc="KHR_materials_dispersion (20 / Abbe number)"),
+        # KHR_materials_sheen.
+        Field("sheen_color", "vec3f", doc="sheenColorFactor (linear)"),
+        Field("sheen_roughness", "f32", doc="sheenRoughnessFactor"),
+        # KHR_materials_iridescence.
+        Field("iridescence", "f32", doc="iridescenceFactor"),
+        Field("iridescence_ior", "f32", doc="iridescenceIor of the film"),
+        Field("iridescence_thickness_min", "f32", doc="nm, at thickness texel 0"),
+        Field("iridescence_thickness_max", "f32", doc="nm, at texel 1 and without a texture"),
         Field("uv", TEXTURE_TRANSFORM, count=CONSTANTS["MATERIAL_TEXTURE_COUNT"]),
     ),
     doc="glTF metallic-roughness material and its extension lobes; indexed by Instance.material.",

@@ -282,12 +282,14 @@ class Renderer:
         *,
         transparent: bool = False,
         transmission: bool = False,
+        layered: bool = False,
     ) -> RenderGraph:
         """The render graph of the current settings; ``transparent`` adds the transparent
         passes (the scene has alpha-blended or transmissive surfaces), ``transmission`` the
-        opaque frame's mip chain they refract."""
+        opaque frame's mip chain they refract, ``layered`` the forward pass of deferred
+        techniques for surfaces with lobes the G-buffer does not hold."""
         settings = self.graph_settings(
-            aovs, debug, transparent=transparent, transmission=transmission
+            aovs, debug, transparent=transparent, transmission=transmission, layered=layered
         )
         key = (self.technique, settings)
         if key in self._graphs:
@@ -306,6 +308,7 @@ class Renderer:
         *,
         transparent: bool = False,
         transmission: bool = False,
+        layered: bool = False,
     ) -> GraphSettings:
         blendable = "float32-blendable" in self.gpu.features
         return GraphSettings(
@@ -319,6 +322,7 @@ class Renderer:
             accum_format="rgba32float" if blendable else "rgba16float",
             max_bounces=self.max_bounces,
             denoise=self.denoise,
+            layered=layered,
         )
 
     @property
@@ -413,6 +417,7 @@ class Renderer:
             debug,
             transparent=gscene.has_transparency,
             transmission=gscene.has_transmission,
+            layered=gscene.has_layered,
         )
         while True:
             sizes = Sizes(

@@ -1,6 +1,6 @@
 """Per-device resources every renderer shares: the bind group layouts of the scene (group 0)
-and the view (group 1), samplers, the split-sum LUT (cached on disk, render/ibl/cache.py) and
-the black "no environment" maps."""
+and the view (group 1), samplers, the split-sum and sheen LUTs (cached on disk,
+render/ibl/cache.py) and the black "no environment" maps."""
 
 from __future__ import annotations
 
@@ -14,13 +14,14 @@ from froxel.gpu.context import GpuContext
 from froxel.gpu.pipelines import create_bind_group_layout
 from froxel.gpu.resources import MipGenerator, TextureUsage, create_texture
 from froxel.gpu.shaders import ShaderCache
-from froxel.render.ibl.cache import load_or_compute_dfg_lut
+from froxel.render.ibl.cache import load_or_compute_dfg_lut, load_or_compute_sheen_lut
 from froxel.render.ibl.maps import GpuEnvironment
 from froxel.render.scene_gpu.bindings import SCENE_TABLE
 from froxel.render.view import view_layout
 from froxel.scene.types import Sampler
 
 DFG_LUT_SIZE = 128
+SHEEN_LUT_SIZE = 32  # the sheen albedo varies slowly: 32^2 texels of 64^2 samples each
 
 
 class SharedResources:
@@ -48,6 +49,7 @@ class SharedResources:
         )
         self.white_texture_array = self._white_array()
         self.dfg_lut = load_or_compute_dfg_lut(self, DFG_LUT_SIZE)
+        self.sheen_lut = load_or_compute_sheen_lut(self, SHEEN_LUT_SIZE)
         self.black_environment = GpuEnvironment.black(self.device)
 
     def named_sampler(self, name: str) -> Any:

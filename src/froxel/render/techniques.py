@@ -4,7 +4,9 @@ Every graph produces the outputs ``radiance`` (pre-exposed HDR, with the backgro
 surface is) and ``ldr`` (tonemapped sRGB); culled techniques add ``cull_stats`` and their
 light lists; ``with_aovs`` adds the full-precision surface outputs, ``with_debug`` the decoded
 G-buffer and light-count heat map. Scenes with transparent surfaces get the same transparent
-passes after the opaque frame in every technique (``_transparent``).
+passes after the opaque frame in every technique (``_transparent``); in deferred techniques,
+surfaces whose material extensions the G-buffer cannot hold are shaded again forward
+(``_layered``).
 """
 
 from __future__ import annotations
@@ -52,6 +54,9 @@ class GraphSettings:
     accum_format: str = "rgba32float"  # weighted blended targets (without float32-blendable: 16f)
     max_bounces: int = 8  # the path tracer's
     denoise: bool = True  # temporal + a-trous filtering of the ray-traced effects
+    # Opaque surfaces with lobes the G-buffer does not hold (GpuScene.has_layered): deferred
+    # techniques shade them again in a forward pass (``_layered``).
+    layered: bool = False
 
 
 def _shading(s: GraphSettings) -> dict[str, str]:
@@ -165,26 +170,54 @@ def _gbuffer(g: RenderGraph) -> dict[str, str]:
     return {"depth": "gbuffer.depth", "gbuffer": "gbuffer.gbuffer"}
 
 
+def _layered(
+    g: RenderGraph,
+    s: GraphSettings,
+    radiance: str,
+    effects: dict[str, str],
+    lists: str | None = None,
+) -> str:
+    """Deferred techniques: the surfaces whose material has lobes the G-buffer does not hold
+    (MATERIAL_LOBES_LAYERED) shaded again by a forward pass over ``radiance``, against the
+    G-buffer's depth, with the technique's light lists (or every light) and effects; returns
+    the radiance edge (unchanged when the scene has no such surface)."""
+    if not s.layered:
+        return radiance
+    options = {**_shading(s), "lights": "all" if lists is None else "culled", "layered": True}
+    g.add(
+        "layered",
+        ForwardPass(options),
+        depth="gbuffer.depth",
+        radiance=radiance,
+        **({} if lists is None else _lists(lists)),
+        **effects,
+    )
+    return "layered.radiance"
+
+
 def deferred(s: GraphSettings) -> RenderGraph:
     g = RenderGraph()
     surface = _gbuffer(g)
+    effects = _effects(g, s)
     g.add(
         "deferred_lighting",
         DeferredLightingPass({**_shading(s), "lights": "all"}),
         **surface,
-        **_effects(g, s),
+        **effects,
     )
-    return _finish(g, s, "deferred_lighting.radiance", "gbuffer.depth", gbuffer=surface)
+    radiance = _layered(g, s, "deferred_lighting.radiance", effects)
+    return _finish(g, s, radiance, "gbuffer.depth", gbuffer=surface)
 
 
 def deferred_volumes(s: GraphSettings) -> RenderGraph:
     g = RenderGraph()
     surface = _gbuffer(g)
+    effects = _effects(g, s)
     g.add(
         "directional_lighting",
         DeferredLightingPass({**_shading(s), "lights": "directional"}),
         **surface,
-        **_effects(g, s),
+        **effects,
     )
     g.add(
         "light_volumes",
@@ -193,44 +226,40 @@ def deferred_volumes(s: GraphSettings) -> RenderGraph:
         radiance="directional_lighting.radiance",
         **surface,
     )
-    return _finish(g, s, "light_volumes.radiance", "gbuffer.depth", gbuffer=surface)
+    radiance = _layered(g, s, "light_volumes.radiance", effects)
+    return _finish(g, s, radiance, "gbuffer.depth", gbuffer=surface)
 
 
 def tiled(s: GraphSettings) -> RenderGraph:
     g = RenderGraph()
     surface = _gbuffer(g)
     _tiles(g, "gbuffer.depth")
+    effects = _effects(g, s)
     g.add(
         "deferred_lighting",
         DeferredLightingPass({**_shading(s), "lights": "culled"}),
         **surface,
         **_lists("tile_bounds"),
-        **_effects(g, s),
+        **effects,
     )
-    return _finish(
-        g, s, "deferred_lighting.radiance", "gbuffer.depth", gbuffer=surface, lists="tile_bounds"
-    )
+    radiance = _layered(g, s, "deferred_lighting.radiance", effects, "tile_bounds")
+    return _finish(g, s, radiance, "gbuffer.depth", gbuffer=surface, lists="tile_bounds")
 
 
 def clustered(s: GraphSettings) -> RenderGraph:
     g = RenderGraph()
     surface = _gbuffer(g)
     _clusters(g, s)
+    effects = _effects(g, s)
     g.add(
         "deferred_lighting",
         DeferredLightingPass({**_shading(s), "lights": "culled"}),
         **surface,
         **_lists("cluster_bounds"),
-        **_effects(g, s),
+        **effects,
     )
-    return _finish(
-        g,
-        s,
-        "deferred_lighting.radiance",
-        "gbuffer.depth",
-        gbuffer=surface,
-        lists="cluster_bounds",
-    )
+    radiance = _layered(g, s, "deferred_lighting.radiance", effects, "cluster_bounds")
+    return _finish(g, s, radiance, "gbuffer.depth", gbuffer=surface, lists="cluster_bounds")
 
 
 def pathtrace(s: GraphSettings) -> RenderGraph:

@@ -1269,13 +1269,28 @@ class MeshReader:
         if prim.tangents is not None:
             prim.tangents = _valid_tangents(prim.tangents, prim.normals, attributes)
         material = None if material_index is None else self.materials[material_index]
-        if prim.tangents is None and material is not None and material.normal_texture is not None:
-            uv_set = material.normal_texture.texcoord
+        uv_set = None if material is None else tangent_uv_set(material)
+        if prim.tangents is None and uv_set is not None:
             if uv_set < len(prim.texcoords):
                 prim = split_tangents(prim, uv_set)
             else:
-                node.warn(f"the normal texture uses TEXCOORD_{uv_set}, which the primitive lacks")
+                node.warn(f"the material's tangent space uses TEXCOORD_{uv_set}, which the "
+                          "primitive lacks")  # fmt: skip
         return prim
+
+
+def tangent_uv_set(m: Material) -> int | None:
+    """The TEXCOORD set whose tangent frame a material needs (glTF 3.7.2.1: a client makes
+    tangents when a normal texture needs them; KHR_materials_clearcoat's normal texture and
+    KHR_materials_anisotropy's direction are given in the same frame), or None."""
+    if m.normal_texture is not None:
+        return m.normal_texture.texcoord
+    if m.clearcoat is not None and m.clearcoat.normal_texture is not None:
+        return m.clearcoat.normal_texture.texcoord
+    if m.anisotropy is not None and m.anisotropy.strength > 0.0:
+        t = m.anisotropy.texture
+        return 0 if t is None else t.texcoord
+    return None
 
 
 def triangle_list(indices: np.ndarray, mode: int) -> np.ndarray:

@@ -1,18 +1,20 @@
 // Lobes and layering of the glTF material extensions (docs/shading.md, "Material extensions").
 // One function per equation; needs common.wgsl and brdf.wgsl. Every function has a float64
 // twin of the same name and argument order in tests/reference/brdf_ext.py.
-//   KHR_materials_ior, _specular:  F0_from_ior, dielectric_specular_F0, F_Schlick_F90,
-//                                  fresnel_mix_specular
+//   KHR_materials_ior, _specular:  F0_from_ior, dielectric_specular_F0, fresnel_mix_specular
+//                                  (F_Schlick_F90 is brdf.wgsl's)
 //   KHR_materials_sheen:           D_Charlie, l_sheen, lambda_sheen, V_Charlie, brdf_sheen,
 //                                  sheen_albedo_scaling, sheen_directional_albedo
 //   KHR_materials_clearcoat:       clearcoat_fresnel, brdf_clearcoat, fresnel_coat
 //   KHR_materials_anisotropy:      anisotropic_alphas, anisotropic_direction,
-//                                  D_GGX_anisotropic, V_GGX_anisotropic
+//                                  D_GGX_anisotropic, V_GGX_anisotropic,
+//                                  anisotropic_bent_normal
 //   KHR_materials_iridescence:     ior_to_fresnel0, fresnel0_to_ior, eval_sensitivity,
 //                                  eval_iridescence
 //   KHR_materials_transmission,    transmission_roughness, transmission_lod,
 //   KHR_materials_volume:          volume_transmission_ray, volume_transmittance,
 //                                  btdf_transmission
+//   KHR_materials_dispersion:      dispersion_ior_spread
 //   all of them layered:           LayeredMaterial, shade_layered
 
 // --- KHR_materials_ior, KHR_materials_specular ---------------------------------------------
@@ -236,19 +238,19 @@ fn eval_iridescence(outside_ior: f32, eta2: f32, cos_theta1: f32, thickness: f32
 // --- the layered material ----------------------------------------------------------------------
 
 // The parameters of one shaded point after textures. A lobe is off at its neutral value:
-// sheen_color 0, clearcoat 0, anisotropy 0, iridescence 0; specular 1 with colour 1 and ior 1.5
-// is the core glTF dielectric.
+// sheen_color 0, clearcoat 0, anisotropy 0, iridescence 0; f0 0.04 with specular 1 is the core
+// glTF dielectric (IOR 1.5).
 struct LayeredMaterial {
     base_color: vec3f,
     metallic: f32,
     roughness: f32,             // perceptual, clamped to MIN_PERCEPTUAL_ROUGHNESS
-    ior: f32,
-    specular: f32,
-    specular_color: vec3f,
+    f0: vec3f,                  // min(F0_from_ior(ior) specular_color, 1)
+    specular: f32,              // KHR_materials_specular weight: F = specular Schlick(f0, 1)
+    transmission: f32,          // the diffuse lobe is 1 - transmission of the base's
     sheen_color: vec3f,
-    sheen_roughness: f32,
+    sheen_roughness: f32,       // clamped to MIN_PERCEPTUAL_ROUGHNESS
     clearcoat: f32,
-    clearcoat_roughness: f32,
+    clearcoat_roughness: f32,   // perceptual, clamped to MIN_PERCEPTUAL_ROUGHNESS
     anisotropy: f32,            // strength; the direction is the T given to shade_layered
     iridescence: f32,
     iridescence_ior: f32,
@@ -278,22 +280,21 @@ fn shade_layered(m: LayeredMaterial, N: vec3f, V: vec3f, L: vec3f, T: vec3f, Nc:
     } else {
         lobe = D_GGX(NoH, a) * V_SmithGGXCorrelated(NoV, safe_NoL, a);
     }
-    let F0_d = dielectric_specular_F0(m.ior, m.specular_color, m.specular);
-    let spec_d = lobe * energy_compensation(F0_d, E_ss);
-    let spec_m = lobe * energy_compensation(m.base_color, E_ss);
-    let f0 = min(vec3f(F0_from_ior(m.ior, 1.0)) * m.specular_color, vec3f(1.0));
-    var fr = F_Schlick_F90(VoH, f0, 1.0);
-    var F_m = F_Schlick_F90(VoH, m.base_color, 1.0);
+    let F0_d = m.f0 * m.specular;
+    var F_d = F_Schlick_F90(VoH, F0_d, m.specular);
+    var F_m = F_Schlick(VoH, m.base_color);
     if (m.iridescence > 0.0) {
-        let I_d = eval_iridescence(1.0, m.iridescence_ior, VoH, m.iridescence_thickness, F0_d);
+        let I_d = eval_iridescence(1.0, m.iridescence_ior, VoH, m.iridescence_thickness, m.f0);
         let I_m = eval_iridescence(1.0, m.iridescence_ior, VoH, m.iridescence_thickness,
                                    m.base_color);
-        fr = mix(fr, I_d, m.iridescence);
+        F_d = mix(F_d, m.specular * I_d, m.iridescence);
         F_m = mix(F_m, I_m, m.iridescence);
     }
-    let diffuse = m.base_color * INV_PI;
-    let dielectric = (1.0 - m.specular * max3(fr)) * diffuse + m.specular * fr * spec_d;
-    var f = mix(dielectric, spec_m * F_m, m.metallic);
+    let diffuse_brdf = m.base_color
+        * (diffuse(NoV, safe_NoL, VoH, m.roughness) * (1.0 - m.transmission));
+    var f = fresnel_mix_metal(diffuse_brdf, lobe, F_d, F_m, m.metallic,
+                              energy_compensation(F0_d, E_ss),
+                              energy_compensation(m.base_color, E_ss));
     if (max3(m.sheen_color) > 0.0) {
         f = brdf_sheen(m.sheen_color, m.sheen_roughness, NoV, safe_NoL, NoH)
             + f * sheen_albedo_scaling(m.sheen_color, E_sheen_V, E_sheen_L);
@@ -307,6 +308,19 @@ fn shade_layered(m: LayeredMaterial, N: vec3f, V: vec3f, L: vec3f, T: vec3f, Nc:
         radiance = fresnel_coat(NcoV, m.clearcoat, radiance, coat);
     }
     return radiance;
+}
+
+// Khronos Sample Renderer, getIBLRadianceAnisotropy (after McAuley 2015 and Filament): image-
+// based light for an anisotropic lobe looks up the prefiltered environment about a normal bent
+// away from N, towards the plane of the stretched direction: mix(N_a, N, (1 - strength (1 - r))^4)
+// with N_a = cross(cross(B, V), B), B = cross(N, T) the direction across the stretch.
+fn anisotropic_bent_normal(N: vec3f, V: vec3f, T: vec3f, anisotropy: f32,
+                           perceptual_roughness: f32) -> vec3f {
+    let B = cross(N, T);
+    let anisotropic_normal = cross(cross(B, V), B);
+    let bend = 1.0 - anisotropy * (1.0 - perceptual_roughness);
+    let bend2 = bend * bend;
+    return normalize(mix(anisotropic_normal, N, bend2 * bend2));
 }
 
 // --- KHR_materials_transmission, KHR_materials_volume ----------------------------------------
@@ -350,6 +364,12 @@ fn volume_transmittance(distance: f32, attenuation_color: vec3f,
         return vec3f(1.0);
     }
     return pow(attenuation_color, vec3f(distance / attenuation_distance));
+}
+
+// KHR_materials_dispersion as the Khronos Sample Renderer approximates it: red and blue refract
+// with IORs this far below and above the material's (green keeps it); 0 without dispersion.
+fn dispersion_ior_spread(ior: f32, dispersion: f32) -> f32 {
+    return (ior - 1.0) * 0.025 * dispersion;
 }
 
 // Khronos Sample Renderer, getPunctualRadianceTransmission: the BTDF of a punctual light at L,

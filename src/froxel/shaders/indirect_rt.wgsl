@@ -11,11 +11,9 @@ override RT_GI: bool = false;
 
 fn indirect_light(s: Surface, c: ShadingContext, pixel: vec2f) -> vec3f {
     let p = vec2i(pixel);
-    var diffuse_radiance = vec3f(0.0);
-    var specular_radiance = vec3f(0.0);
+    var l = IndirectRadiance(vec3f(0.0), vec3f(0.0), vec3f(0.0), vec3f(0.0));
     if (environment.enabled != 0u) {
-        diffuse_radiance = sample_irradiance(s.N) * INV_PI;
-        specular_radiance = sample_prefiltered(reflect(-s.V, s.N), s.perceptual_roughness);
+        l = environment_light(s);
     }
     var diffuse_occlusion = s.occlusion;
     var specular_occlusion = s.occlusion;
@@ -26,14 +24,20 @@ fn indirect_light(s: Surface, c: ShadingContext, pixel: vec2f) -> vec3f {
     }
     if (RT_GI) {
         // Traced rays see what occludes them: only the material's occlusion still applies.
-        diffuse_radiance = textureLoad(rt_gi, p, 0).rgb;
+        l.diffuse = textureLoad(rt_gi, p, 0).rgb;
         diffuse_occlusion = s.occlusion;
     }
     if (RT_REFLECTIONS) {
+        // One reflection ray, traced about the base's normal, stands for every specular lobe.
         let r = textureLoad(rt_reflections, p, 0);
-        specular_radiance = mix(specular_radiance, r.rgb, r.a);
+        l.specular = mix(l.specular, r.rgb, r.a);
+        l.coat = mix(l.coat, r.rgb, r.a);
+        l.sheen = mix(l.sheen, r.rgb, r.a);
         specular_occlusion = mix(specular_occlusion, s.occlusion, r.a);
     }
-    return indirect_reflected(s, c, diffuse_radiance * diffuse_occlusion,
-                              specular_radiance * specular_occlusion);
+    l.diffuse *= diffuse_occlusion;
+    l.specular *= specular_occlusion;
+    l.coat *= specular_occlusion;
+    l.sheen *= specular_occlusion;
+    return indirect_reflected(s, c, l);
 }

@@ -84,14 +84,63 @@ fn material_base_color(m: MaterialParams, a: SurfaceAttributes, g: UvGradients) 
         * a.color;
 }
 
-// The extension lobes' inputs (MaterialParams.lobes): KHR_materials_ior's F0,
-// KHR_materials_specular's factor, and
-// KHR_materials_transmission / _volume (thickness still in object space: instance_thickness).
-fn material_lobes(m: MaterialParams, a: SurfaceAttributes, g: UvGradients,
-                  s: ptr<function, Surface>) {
+// The tangent frame of a surface point (glTF 3.7.2.1): the vertex normal, and the tangent made
+// perpendicular to it with bitangent = cross(normal, tangent.xyz) * tangent.w; has_tangent is
+// false where the primitive has no tangents.
+struct TangentFrame {
+    T: vec3f,
+    B: vec3f,
+    Ng: vec3f,
+    has_tangent: bool,
+}
+
+fn tangent_frame(a: SurfaceAttributes) -> TangentFrame {
+    var f: TangentFrame;
+    f.Ng = normalize(a.normal);
+    let t_len = length(a.tangent.xyz);
+    f.has_tangent = t_len > 0.0;
+    if (f.has_tangent) {
+        let T0 = a.tangent.xyz / t_len;
+        f.T = normalize(T0 - f.Ng * dot(f.Ng, T0));
+        f.B = cross(f.Ng, f.T) * a.tangent.w;
+    }
+    return f;
+}
+
+// glTF 3.9.3: the normal of normal texture `slot` (tangent space, xy scaled by `scale`), or the
+// vertex normal without that texture or without tangents.
+fn mapped_normal(m: MaterialParams, slot: u32, scale: f32, f: TangentFrame,
+                 a: SurfaceAttributes, g: UvGradients) -> vec3f {
+    if (!has_texture(m, slot) || !f.has_tangent) {
+        return f.Ng;
+    }
+    let nt = material_texture(m, slot, a, g, vec4f(0.5, 0.5, 1.0, 1.0));
+    let n = (nt.xyz * 2.0 - 1.0) * vec3f(scale, scale, 1.0);
+    let mapped = f.T * n.x + f.B * n.y + f.Ng * n.z;
+    if (dot(mapped, mapped) > 0.0) {
+        return normalize(mapped);
+    }
+    return f.Ng;
+}
+
+// The extension lobes' inputs (MaterialParams.lobes; docs/shading.md, "Material extensions"),
+// after the shading normal s.N is known: KHR_materials_ior's F0 and KHR_materials_specular's
+// weight and colour; transmission and volume (thickness still in object space:
+// instance_thickness); clearcoat (its own normal map, or the vertex normal), sheen,
+// iridescence, anisotropy (its direction in the tangent frame, made perpendicular to s.N) and
+// dispersion; KHR_materials_unlit makes the base colour the surface's only radiance.
+fn material_lobes(m: MaterialParams, a: SurfaceAttributes, g: UvGradients, f: TangentFrame,
+                  face: f32, s: ptr<function, Surface>) {
+    (*s).lobes = m.lobes;
     (*s).ior = m.ior;
-    (*s).f0 = vec3f(F0_from_ior(m.ior, 1.0));
+    var specular_color = vec3f(1.0);
     (*s).specular = m.specular;
+    if ((m.lobes & MATERIAL_LOBE_SPECULAR) != 0u) {
+        (*s).specular *= material_texture(m, TEXTURE_SPECULAR, a, g, vec4f(1.0)).a;
+        specular_color = m.specular_color
+            * material_texture(m, TEXTURE_SPECULAR_COLOR, a, g, vec4f(1.0)).rgb;
+    }
+    (*s).f0 = min(vec3f(F0_from_ior(m.ior, 1.0)) * specular_color, vec3f(1.0));
     if ((m.lobes & MATERIAL_LOBE_TRANSMISSION) != 0u) {
         (*s).transmission = m.transmission
             * material_texture(m, TEXTURE_TRANSMISSION, a, g, vec4f(1.0)).r;
@@ -101,6 +150,62 @@ fn material_lobes(m: MaterialParams, a: SurfaceAttributes, g: UvGradients,
             * material_texture(m, TEXTURE_THICKNESS, a, g, vec4f(1.0)).g);
         (*s).attenuation_color = m.attenuation_color;
         (*s).attenuation_distance = m.attenuation_distance;
+    }
+    if ((m.lobes & MATERIAL_LOBE_CLEARCOAT) != 0u) {
+        (*s).clearcoat = m.clearcoat * material_texture(m, TEXTURE_CLEARCOAT, a, g, vec4f(1.0)).r;
+        (*s).clearcoat_roughness = saturate(m.clearcoat_roughness
+            * material_texture(m, TEXTURE_CLEARCOAT_ROUGHNESS, a, g, vec4f(1.0)).g);
+        (*s).clearcoat_N = mapped_normal(m, TEXTURE_CLEARCOAT_NORMAL, m.clearcoat_normal_scale,
+                                         f, a, g) * face;
+    }
+    if ((m.lobes & MATERIAL_LOBE_SHEEN) != 0u) {
+        (*s).sheen_color = m.sheen_color
+            * material_texture(m, TEXTURE_SHEEN_COLOR, a, g, vec4f(1.0)).rgb;
+        (*s).sheen_roughness = saturate(m.sheen_roughness
+            * material_texture(m, TEXTURE_SHEEN_ROUGHNESS, a, g, vec4f(1.0)).a);
+    }
+    if ((m.lobes & MATERIAL_LOBE_IRIDESCENCE) != 0u) {
+        (*s).iridescence = m.iridescence
+            * material_texture(m, TEXTURE_IRIDESCENCE, a, g, vec4f(1.0)).r;
+        (*s).iridescence_ior = m.iridescence_ior;
+        // Without a thickness texture the film is iridescenceThicknessMaximum thick.
+        (*s).iridescence_thickness = mix(m.iridescence_thickness_min, m.iridescence_thickness_max,
+            material_texture(m, TEXTURE_IRIDESCENCE_THICKNESS, a, g, vec4f(1.0)).g);
+    }
+    if ((m.lobes & MATERIAL_LOBE_ANISOTROPY) != 0u) {
+        // Texel (1, 0.5) points along the tangent; without a texture, strength is the factor.
+        let t = material_texture(m, TEXTURE_ANISOTROPY, a, g, vec4f(1.0, 0.5, 1.0, 1.0));
+        (*s).anisotropy = saturate(m.anisotropy * t.b);
+        var T = f.T;
+        var B = f.B;
+        if (!f.has_tangent) {
+            // No tangents to orient it: an arbitrary direction in the surface (glTF requires
+            // tangents here; the loader makes them).
+            let basis = orthonormal_basis(f.Ng);
+            T = basis[0];
+            B = basis[1];
+        }
+        let d = anisotropic_direction(T, B, m.anisotropy_rotation, t.rg);
+        let in_plane = d - (*s).N * dot((*s).N, d);
+        if (dot(in_plane, in_plane) > 1e-12) {
+            (*s).anisotropy_T = normalize(in_plane);
+        } else {
+            (*s).anisotropy_T = orthonormal_basis((*s).N)[0];  // normal mapped onto T
+        }
+    }
+    if ((m.lobes & MATERIAL_LOBE_DISPERSION) != 0u) {
+        (*s).dispersion = m.dispersion;
+    }
+    if ((m.lobes & MATERIAL_LOBE_UNLIT) != 0u) {
+        // KHR_materials_unlit: radiance = base colour; every reflecting and transmitting lobe
+        // is zero (F0 = F90 = 0, black base), so every technique's lighting adds nothing.
+        (*s).emissive = (*s).base_color;
+        (*s).base_color = vec3f(0.0);
+        (*s).metallic = 0.0;
+        (*s).f0 = vec3f(0.0);
+        (*s).specular = 0.0;
+        (*s).transmission = 0.0;
+        (*s).lobes = MATERIAL_LOBE_UNLIT;
     }
 }
 
@@ -122,24 +227,9 @@ fn surface_at(material: u32, a: SurfaceAttributes, g: UvGradients) -> Surface {
     s.emissive = m.emissive * em.rgb;
     s.P = a.P;
     s.V = view_vector(s.P);
-    material_lobes(m, a, g, &s);
-
     let face = select(-1.0, 1.0, a.front_facing);
-    let Ng = normalize(a.normal);
-    var N = Ng * face;
-    let t_len = length(a.tangent.xyz);
-    if (has_texture(m, TEXTURE_NORMAL) && t_len > 0.0) {
-        let nt = material_texture(m, TEXTURE_NORMAL, a, g, vec4f(0.5, 0.5, 1.0, 1.0));
-        // glTF 3.7.2.1: bitangent = cross(normal, tangent.xyz) * tangent.w.
-        let T0 = a.tangent.xyz / t_len;
-        let T = normalize(T0 - Ng * dot(Ng, T0));
-        let B = cross(Ng, T) * a.tangent.w;
-        let n = (nt.xyz * 2.0 - 1.0) * vec3f(m.normal_scale, m.normal_scale, 1.0);
-        let mapped = T * n.x + B * n.y + Ng * n.z;
-        if (dot(mapped, mapped) > 0.0) {
-            N = normalize(mapped) * face;
-        }
-    }
-    s.N = N;
+    let frame = tangent_frame(a);
+    s.N = mapped_normal(m, TEXTURE_NORMAL, m.normal_scale, frame, a, g) * face;
+    material_lobes(m, a, g, frame, face, &s);
     return s;
 }

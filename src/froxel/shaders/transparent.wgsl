@@ -19,8 +19,10 @@ fn shade_transparent(in: MeshVaryings, front_facing: bool) -> TransparentLayer {
     var L = (unlit_radiance(s, c) + direct_radiance(s, c, in.clip.xy, view_depth))
         * frame.exposure;
     if (s.transmission > 0.0) {
-        // The part of the dielectric base layer that transmits (ibl.wgsl ibl_weights).
-        L += s.transmission * ibl_weights(s, c).base * transmitted_radiance(s);
+        // The part of the dielectric base layer that transmits (ibl.wgsl ibl_weights), under
+        // what a sheen or clearcoat over it lets through.
+        L += s.transmission * ibl_weights(s, c).base * transmitted_radiance(s)
+            * layer_transmittance(s, c);
     }
     var alpha = 1.0;
     if (materials[in.material].alpha_mode == ALPHA_BLEND) {

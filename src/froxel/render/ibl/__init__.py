@@ -7,6 +7,7 @@ from froxel.render.ibl.cache import (
     cache_dir,
     dfg_lut_cache_path,
     load_or_compute_dfg_lut,
+    load_or_compute_sheen_lut,
 )
 from froxel.render.ibl.maps import GpuEnvironment, environment_uniforms, read_cube
 from froxel.render.ibl.precompute import IblPrecompute, IblSettings, synthetic_equirect
@@ -20,6 +21,7 @@ __all__ = [
     "dfg_lut_cache_path",
     "environment_uniforms",
     "load_or_compute_dfg_lut",
+    "load_or_compute_sheen_lut",
     "read_cube",
     "synthetic_equirect",
 ]

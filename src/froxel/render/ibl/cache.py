@@ -21,6 +21,8 @@ from froxel.render.ibl.maps import GpuEnvironment, write_cube
 from froxel.render.ibl.precompute import PRECOMPUTE_SHADERS, IblPrecompute, IblSettings
 from froxel.render.passes import dfg_lut
 from froxel.render.passes.equirect_to_cube import CUBE_FORMAT
+from froxel.render.passes.lut import LUT_FORMAT, TablePass, compute_table
+from froxel.render.passes.sheen_lut import SheenLutPass
 from froxel.scene.environment import Environment
 
 if TYPE_CHECKING:
@@ -36,28 +38,28 @@ def cache_dir() -> Path:
     return Path(base) / "froxel"
 
 
-# --- the split-sum LUT ----------------------------------------------------------------------
-def dfg_lut_cache_path(size: int, sample_count: int) -> Path:
-    text = compose(dfg_lut.SOURCES).code
-    fmt = dfg_lut.LUT_FORMAT
-    digest = hashlib.sha256(f"{text}\n{size}:{sample_count}:{fmt}".encode()).hexdigest()
-    return cache_dir() / f"dfg_lut-{digest[:24]}.npy"
+# --- look-up tables (the split-sum LUT, the sheen LUT) ----------------------------------------
+def table_cache_path(name: str, pass_: TablePass) -> Path:
+    """Where table ``name`` of ``pass_`` is cached: keyed by its shaders' text and options."""
+    text = compose(pass_.SOURCES).code
+    key = f"{text}\n{pass_.size}:{sorted(pass_.constants().items())}:{LUT_FORMAT}"
+    return cache_dir() / f"{name}-{hashlib.sha256(key.encode()).hexdigest()[:24]}.npy"
 
 
-def load_or_compute_dfg_lut(shared: SharedResources, size: int, sample_count: int = 1024) -> Any:
-    """The split-sum LUT from the disk cache, or computed on the GPU (and then cached)."""
-    device = shared.device
-    path = dfg_lut_cache_path(size, sample_count)
+def load_or_compute_table(shared: SharedResources, name: str, pass_: TablePass) -> Any:
+    """The table of ``pass_`` from the disk cache, or computed on the GPU (and then cached)."""
+    device, size = shared.device, pass_.size
+    path = table_cache_path(name, pass_)
     try:
         data = np.load(path, allow_pickle=False)
         if data.shape != (size, size, 4) or data.dtype != np.float16:
             raise ValueError(f"cached LUT has shape {data.shape} {data.dtype}")
     except (OSError, ValueError):
-        lut = dfg_lut.compute_dfg_lut(shared, size, sample_count)
+        lut = compute_table(shared, name, pass_)
         _try_cache(lambda: write_npy(path, read_texture(device, lut)))
         return lut
     usage = TextureUsage.TEXTURE_BINDING | TextureUsage.COPY_DST | TextureUsage.COPY_SRC
-    lut = create_texture(device, "dfg lut (cached)", (size, size), dfg_lut.LUT_FORMAT, usage)
+    lut = create_texture(device, f"{name} (cached)", (size, size), LUT_FORMAT, usage)
     device.queue.write_texture(
         {"texture": lut, "mip_level": 0, "origin": (0, 0, 0)},
         np.ascontiguousarray(data),
@@ -65,6 +67,26 @@ def load_or_compute_dfg_lut(shared: SharedResources, size: int, sample_count: in
         (size, size, 1),
     )
     return lut
+
+
+def _dfg_pass(size: int, sample_count: int) -> dfg_lut.DfgLutPass:
+    return dfg_lut.DfgLutPass({"sample_count": sample_count, "size": size})
+
+
+def dfg_lut_cache_path(size: int, sample_count: int) -> Path:
+    return table_cache_path("dfg_lut", _dfg_pass(size, sample_count))
+
+
+def load_or_compute_dfg_lut(shared: SharedResources, size: int, sample_count: int = 1024) -> Any:
+    """The split-sum LUT from the disk cache, or computed on the GPU (and then cached)."""
+    return load_or_compute_table(shared, "dfg_lut", _dfg_pass(size, sample_count))
+
+
+def load_or_compute_sheen_lut(shared: SharedResources, size: int, sample_grid: int = 64) -> Any:
+    """The sheen albedo LUT (KHR_materials_sheen) from the disk cache, or computed."""
+    return load_or_compute_table(
+        shared, "sheen_lut", SheenLutPass({"sample_grid": sample_grid, "size": size})
+    )
 
 
 def _try_cache(write: Callable[[], Any]) -> None:

@@ -17,6 +17,7 @@ SCENE_TABLE: tuple[Binding, ...] = (
     Binding("vertex_attributes", "storage", "array<VertexAttributes>"),
     Binding("vertex_indices", "storage", "array<u32>"),
     Binding("dfg_lut", "texture", format="rgba16float"),
+    Binding("sheen_lut", "texture", format="rgba16float"),
     Binding("clamp_sampler", "sampler"),
     Binding("environment", "uniform", "EnvironmentUniforms"),
     Binding("irradiance_map", "texture", format="rgba16float", dimension="cube"),

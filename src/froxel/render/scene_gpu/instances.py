@@ -10,7 +10,7 @@ import numpy as np
 
 from froxel.gpu.layouts import CONSTANTS, INSTANCE, write_matrix
 from froxel.render.scene_gpu.geometry import GeometryStore
-from froxel.render.scene_gpu.materials import is_transmissive
+from froxel.render.scene_gpu.materials import is_layered, is_transmissive
 from froxel.scene.transforms import normal_matrix
 from froxel.scene.types import AlphaMode, Material, Scene
 
@@ -49,6 +49,9 @@ class DrawItem:
     state: MaterialState
     blend: bool  # alpha mode BLEND
     transmissive: bool  # KHR_materials_transmission: refracts the opaque frame behind it
+    # Its material has lobes the G-buffer does not hold (MATERIAL_LOBES_LAYERED): deferred
+    # techniques shade it again in a forward pass (docs/deferred.md).
+    layered: bool = False
 
     @property
     def transparent(self) -> bool:
@@ -120,6 +123,7 @@ def build_instances(
                     state,
                     m.alpha_mode == AlphaMode.BLEND,
                     is_transmissive(m),
+                    is_layered(m),
                 )
             )
     data = np.stack(records) if records else INSTANCE.zeros(0)

@@ -21,10 +21,28 @@ MATERIAL_TEXTURES: dict[str, Callable[[Material], TextureRef | None]] = {
     "emissive": lambda m: m.emissive_texture,
     "transmission": lambda m: m.transmission.texture if m.transmission else None,
     "thickness": lambda m: m.volume.thickness_texture if m.volume else None,
+    "specular": lambda m: m.specular.texture if m.specular else None,
+    "specular_color": lambda m: m.specular.color_texture if m.specular else None,
+    "clearcoat": lambda m: m.clearcoat.texture if m.clearcoat else None,
+    "clearcoat_roughness": lambda m: m.clearcoat.roughness_texture if m.clearcoat else None,
+    "clearcoat_normal": lambda m: m.clearcoat.normal_texture if m.clearcoat else None,
+    "sheen_color": lambda m: m.sheen.color_texture if m.sheen else None,
+    "sheen_roughness": lambda m: m.sheen.roughness_texture if m.sheen else None,
+    "iridescence": lambda m: m.iridescence.texture if m.iridescence else None,
+    "iridescence_thickness": lambda m: m.iridescence.thickness_texture if m.iridescence else None,
+    "anisotropy": lambda m: m.anisotropy.texture if m.anisotropy else None,
 }
-SRGB_TEXTURES = frozenset({"base_color", "emissive"})
+SRGB_TEXTURES = frozenset({"base_color", "emissive", "specular_color", "sheen_color"})
 LOBE_TRANSMISSION = CONSTANTS["MATERIAL_LOBE_TRANSMISSION"]
 LOBE_VOLUME = CONSTANTS["MATERIAL_LOBE_VOLUME"]
+LOBE_SPECULAR = CONSTANTS["MATERIAL_LOBE_SPECULAR"]
+LOBE_CLEARCOAT = CONSTANTS["MATERIAL_LOBE_CLEARCOAT"]
+LOBE_SHEEN = CONSTANTS["MATERIAL_LOBE_SHEEN"]
+LOBE_IRIDESCENCE = CONSTANTS["MATERIAL_LOBE_IRIDESCENCE"]
+LOBE_ANISOTROPY = CONSTANTS["MATERIAL_LOBE_ANISOTROPY"]
+LOBE_UNLIT = CONSTANTS["MATERIAL_LOBE_UNLIT"]
+LOBE_DISPERSION = CONSTANTS["MATERIAL_LOBE_DISPERSION"]
+LOBES_LAYERED = CONSTANTS["MATERIAL_LOBES_LAYERED"]
 
 ALPHA_MODE = {
     AlphaMode.OPAQUE: CONSTANTS["ALPHA_OPAQUE"],
@@ -43,8 +61,48 @@ def is_transmissive(m: Material) -> bool:
     return t is not None and t.factor > 0.0
 
 
+def material_lobes(m: Material) -> int:
+    """The MATERIAL_LOBE_* bits of the extension lobes that change how ``m`` shades: an
+    extension at its neutral values (a sheen of colour 0, say) sets none."""
+    lobes = 0
+    if is_transmissive(m):
+        lobes |= LOBE_TRANSMISSION
+    if m.volume is not None and m.volume.thickness_factor > 0.0:
+        # A volume of zero thickness is thin-walled (glTF): no refraction, no attenuation.
+        lobes |= LOBE_VOLUME
+    sp = m.specular
+    if sp is not None and (
+        sp.factor != 1.0
+        or tuple(sp.color_factor) != (1.0, 1.0, 1.0)
+        or sp.texture is not None
+        or sp.color_texture is not None
+    ):
+        lobes |= LOBE_SPECULAR
+    if m.clearcoat is not None and m.clearcoat.factor > 0.0:
+        lobes |= LOBE_CLEARCOAT
+    if m.sheen is not None and max(m.sheen.color_factor) > 0.0:
+        lobes |= LOBE_SHEEN
+    if m.iridescence is not None and m.iridescence.factor > 0.0:
+        lobes |= LOBE_IRIDESCENCE
+    if m.anisotropy is not None and m.anisotropy.strength > 0.0:
+        lobes |= LOBE_ANISOTROPY
+    if m.unlit:
+        lobes |= LOBE_UNLIT
+    if m.dispersion > 0.0 and lobes & LOBE_VOLUME:
+        lobes |= LOBE_DISPERSION  # only refraction through a volume disperses
+    return lobes
+
+
+def is_layered(m: Material) -> bool:
+    """Whether ``m`` has lobes the G-buffer does not hold (MATERIAL_LOBES_LAYERED): deferred
+    techniques shade its pixels again in a forward pass."""
+    return bool(material_lobes(m) & LOBES_LAYERED)
+
+
 def pack_material(m: Material, locate: Callable[[str, TextureRef], int]) -> np.ndarray:
-    """One ``MaterialParams`` record; ``locate(slot, ref)`` gives a texture's array location."""
+    """One ``MaterialParams`` record; ``locate(slot, ref)`` gives a texture's array location.
+    Every lobe's fields are filled (neutral without its extension); its bit decides whether
+    the shaders read them."""
     out = MATERIAL.zeros()
     out["base_color_factor"] = m.base_color_factor
     out["emissive"] = np.asarray(m.emissive_factor, float) * m.emissive_strength
@@ -55,20 +113,36 @@ def pack_material(m: Material, locate: Callable[[str, TextureRef], int]) -> np.n
     out["alpha_cutoff"] = m.alpha_cutoff
     out["alpha_mode"] = ALPHA_MODE[m.alpha_mode]
     out["ior"] = m.ior
-    lobes = 0
-    if is_transmissive(m):
-        assert m.transmission is not None
-        lobes |= LOBE_TRANSMISSION
+    lobes = material_lobes(m)
+    out["lobes"] = lobes
+    if m.transmission is not None:
         out["transmission"] = m.transmission.factor
-    if m.volume is not None and m.volume.thickness_factor > 0.0:
-        # A volume of zero thickness is thin-walled (glTF): no refraction, no attenuation.
-        lobes |= LOBE_VOLUME
+    if m.volume is not None:
         out["thickness"] = m.volume.thickness_factor
         out["attenuation_color"] = m.volume.attenuation_color
         distance = m.volume.attenuation_distance
         out["attenuation_distance"] = 0.0 if math.isinf(distance) else distance
-    out["lobes"] = lobes
-    out["specular"] = m.specular.factor if m.specular is not None else 1.0
+    sp = m.specular
+    out["specular"] = sp.factor if sp is not None else 1.0
+    out["specular_color"] = sp.color_factor if sp is not None else (1.0, 1.0, 1.0)
+    if m.clearcoat is not None:
+        out["clearcoat"] = m.clearcoat.factor
+        out["clearcoat_roughness"] = m.clearcoat.roughness_factor
+        normal = m.clearcoat.normal_texture
+        out["clearcoat_normal_scale"] = normal.scale if normal is not None else 1.0
+    if m.sheen is not None:
+        out["sheen_color"] = m.sheen.color_factor
+        out["sheen_roughness"] = m.sheen.roughness_factor
+    ir = m.iridescence
+    if ir is not None:
+        out["iridescence"] = ir.factor
+        out["iridescence_ior"] = ir.ior
+        out["iridescence_thickness_min"] = ir.thickness_minimum
+        out["iridescence_thickness_max"] = ir.thickness_maximum
+    if m.anisotropy is not None:
+        out["anisotropy"] = m.anisotropy.strength
+        out["anisotropy_rotation"] = m.anisotropy.rotation
+    out["dispersion"] = m.dispersion
     mask = 0
     for slot, name in enumerate(MATERIAL_TEXTURES):
         ref = texture_ref(m, name)

@@ -153,6 +153,7 @@ class GpuScene:
         self.draws: list[DrawItem] = draws
         self.opaque_draws = [d for d in draws if not d.transparent]
         self.transparent_draws = [d for d in draws if d.transparent]
+        self.layered_draws = [d for d in self.opaque_draws if d.layered]
         self._update_emissive()
 
     @property
@@ -163,6 +164,12 @@ class GpuScene:
     @property
     def has_transmission(self) -> bool:
         return any(d.transmissive for d in self.transparent_draws)
+
+    @property
+    def has_layered(self) -> bool:
+        """Whether an opaque draw has lobes the G-buffer does not hold (deferred techniques
+        then shade those again in a forward pass)."""
+        return bool(self.layered_draws)
 
     def _update_emissive(self) -> None:
         """The emissive-triangle table for light sampling: every triangle of an instance with
@@ -273,6 +280,7 @@ class GpuScene:
             g.attribute_buffer,
             g.index_buffer,
             shared.dfg_lut.create_view(),
+            shared.sheen_lut.create_view(),
             shared.clamp_sampler,
             self.environment_buffer,
             self.environment.irradiance_view,

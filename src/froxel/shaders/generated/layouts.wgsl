@@ -7,9 +7,27 @@ const TEXTURE_OCCLUSION: u32 = 3u;
 const TEXTURE_EMISSIVE: u32 = 4u;
 const TEXTURE_TRANSMISSION: u32 = 5u;
 const TEXTURE_THICKNESS: u32 = 6u;
-const MATERIAL_TEXTURE_COUNT: u32 = 7u;
+const TEXTURE_SPECULAR: u32 = 7u;
+const TEXTURE_SPECULAR_COLOR: u32 = 8u;
+const TEXTURE_CLEARCOAT: u32 = 9u;
+const TEXTURE_CLEARCOAT_ROUGHNESS: u32 = 10u;
+const TEXTURE_CLEARCOAT_NORMAL: u32 = 11u;
+const TEXTURE_SHEEN_COLOR: u32 = 12u;
+const TEXTURE_SHEEN_ROUGHNESS: u32 = 13u;
+const TEXTURE_IRIDESCENCE: u32 = 14u;
+const TEXTURE_IRIDESCENCE_THICKNESS: u32 = 15u;
+const TEXTURE_ANISOTROPY: u32 = 16u;
+const MATERIAL_TEXTURE_COUNT: u32 = 17u;
 const MATERIAL_LOBE_TRANSMISSION: u32 = 1u;
 const MATERIAL_LOBE_VOLUME: u32 = 2u;
+const MATERIAL_LOBE_SPECULAR: u32 = 4u;
+const MATERIAL_LOBE_CLEARCOAT: u32 = 8u;
+const MATERIAL_LOBE_SHEEN: u32 = 16u;
+const MATERIAL_LOBE_IRIDESCENCE: u32 = 32u;
+const MATERIAL_LOBE_ANISOTROPY: u32 = 64u;
+const MATERIAL_LOBE_UNLIT: u32 = 128u;
+const MATERIAL_LOBE_DISPERSION: u32 = 256u;
+const MATERIAL_LOBES_LAYERED: u32 = 252u;
 const TEXTURE_BUCKETS: u32 = 8u;
 const TEXTURE_LAYER_RANGE: u32 = 65536u;
 const LIGHT_DIRECTIONAL: u32 = 0u;
@@ -154,9 +172,21 @@ struct MaterialParams {
     thickness: f32,  // @80 volume: thicknessFactor, object-space units
     attenuation_distance: f32,  // @84 volume: distance; 0 = infinite (no tint)
     specular: f32,  // @88 specularFactor (1 without it)
-    _pad1: u32,  // @92
-    uv: array<TextureTransform, 7>,  // @96
-}  // 320 bytes
+    anisotropy: f32,  // @92 anisotropyStrength
+    specular_color: vec3f,  // @96 specularColorFactor (may exceed 1)
+    clearcoat: f32,  // @108 clearcoatFactor
+    clearcoat_roughness: f32,  // @112 clearcoatRoughnessFactor (perceptual)
+    clearcoat_normal_scale: f32,  // @116 clearcoatNormalTexture.scale
+    anisotropy_rotation: f32,  // @120 anisotropyRotation, radians
+    dispersion: f32,  // @124 KHR_materials_dispersion (20 / Abbe number)
+    sheen_color: vec3f,  // @128 sheenColorFactor (linear)
+    sheen_roughness: f32,  // @140 sheenRoughnessFactor
+    iridescence: f32,  // @144 iridescenceFactor
+    iridescence_ior: f32,  // @148 iridescenceIor of the film
+    iridescence_thickness_min: f32,  // @152 nm, at thickness texel 0
+    iridescence_thickness_max: f32,  // @156 nm, at texel 1 and without a texture
+    uv: array<TextureTransform, 17>,  // @160
+}  // 704 bytes
 
 // One transparent fragment of a per-pixel linked list (exact transparency).
 struct FragmentNode {
