@@ -282,6 +282,46 @@ def test_anisotropy_matches_twins(shared):
     )
 
 
+BENT = (
+    "test_bent_normal.wgsl",
+    """\
+// a.xyz: N, a.w: anisotropy; b.xyz: V, b.w: perceptual roughness; c.xyz: T; c.w: ior;
+// d.x: dispersion
+fn under_test(x: HarnessArgs) -> HarnessResult {
+    var r: HarnessResult;
+    r.a = vec4f(anisotropic_bent_normal(x.a.xyz, x.b.xyz, x.c.xyz, x.a.w, x.b.w),
+                dispersion_ior_spread(x.c.w, x.d.x));
+    return r;
+}
+""",
+)
+
+
+def test_bent_normal_and_dispersion_match_twins(shared):
+    """anisotropic_bent_normal on random frames (tilted N, T perpendicular to it, grazing V),
+    strengths 0..1 and roughness 0..1; dispersion_ior_spread over IORs and dispersions."""
+    g = _frames(60, seed=3)
+    rng = np.random.default_rng(4)
+    N = _unit(np.array([0.0, 0.0, 1.0]) + 0.3 * rng.normal(size=(60, 3)))
+    T = _unit(np.cross(N, rng.normal(size=(60, 3))))
+    rows = []
+    for k, (s, r) in itertools.product(
+        range(60), itertools.product((0.0, 0.5, 1.0), (0.0, 0.4, 1.0))
+    ):
+        V = _unit(g["V"][k] + N[k] * 0.2)
+        ior, d = (1.0, 1.33, 1.5, 2.4)[k % 4], (0.0, 0.3, 1.0, 5.0)[k % 4 - 1]
+        rows.append([*N[k], s, *V, r, *T[k], ior, d])
+    x = f32(np.array(rows))
+    out = map_rows(shared, LIBRARY, BENT, x).astype(np.float64)
+    want = ref.anisotropic_bent_normal(x[:, 0:3], x[:, 4:7], x[:, 8:11], x[:, 3:4], x[:, 7:8])
+    # The twin's form assumes B = N x T of unit length: float32 N and T are unit to 1e-7.
+    np.testing.assert_allclose(out[:, 0:3], want, atol=1e-5)
+    # Strength 0 or roughness 1 leave N unbent.
+    unbent = (x[:, 3] == 0.0) | (x[:, 7] == 1.0)
+    np.testing.assert_allclose(out[unbent, 0:3], x[unbent, 0:3], atol=2e-6)
+    np.testing.assert_allclose(out[:, 3], ref.dispersion_ior_spread(x[:, 11], x[:, 12]), rtol=RTOL)
+
+
 def test_anisotropic_terms_reduce_to_isotropic(shared):
     """Strength 0 gives at = ab = a: D and V equal brdf.wgsl's isotropic D_GGX and V."""
     g = _frames(200, seed=9)

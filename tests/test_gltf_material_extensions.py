@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from froxel.errors import AssetError, AssetWarning
+from froxel.scene import gltf_materials
 from froxel.scene.gltf import load_gltf
 from froxel.scene.types import Material
 from tests.gltf_builder import GltfBuilder, quad_scene
@@ -196,7 +197,14 @@ def test_out_of_range_factors_are_clamped_with_warnings(tmp_path):
     assert "KHR_materials_sheen/sheenColorFactor" in text
 
 
-def test_unrendered_extensions_warn_once_each(tmp_path):
+def test_unrendered_extensions_warn_once_each(tmp_path, monkeypatch):
+    """An extension read but not (yet) rendered warns once per file: sheen, pretended
+    unrendered (every extension froxel reads is rendered today)."""
+    monkeypatch.setattr(
+        gltf_materials,
+        "RENDERED_MATERIAL_EXTENSIONS",
+        gltf_materials.RENDERED_MATERIAL_EXTENSIONS - {"KHR_materials_sheen"},
+    )
     b = quad_scene({"extensions": {"KHR_materials_sheen": {}}})
     b.doc["materials"].append({"extensions": {"KHR_materials_sheen": {}}})
     b.use_extension("KHR_materials_sheen", required=True)
@@ -206,22 +214,31 @@ def test_unrendered_extensions_warn_once_each(tmp_path):
     assert len(messages) == 1 and "not yet rendered" in messages[0]
 
 
-def test_transmission_volume_and_ior_are_rendered(tmp_path):
+def test_every_read_material_extension_is_rendered(tmp_path):
+    """Each KHR_materials_* extension the loader reads loads without a warning."""
+    assert gltf_materials.MATERIAL_EXTENSIONS == gltf_materials.RENDERED_MATERIAL_EXTENSIONS
     b = quad_scene(
         {
             "extensions": {
                 "KHR_materials_transmission": {"transmissionFactor": 1.0},
                 "KHR_materials_volume": {"thicknessFactor": 0.5},
                 "KHR_materials_ior": {"ior": 1.33},
+                "KHR_materials_specular": {"specularFactor": 0.5},
+                "KHR_materials_clearcoat": {"clearcoatFactor": 1.0},
+                "KHR_materials_sheen": {"sheenColorFactor": [1.0, 1.0, 1.0]},
+                "KHR_materials_iridescence": {"iridescenceFactor": 1.0},
+                "KHR_materials_anisotropy": {"anisotropyStrength": 0.5},
+                "KHR_materials_dispersion": {"dispersion": 0.1},
             }
         }
     )
-    for name in ("KHR_materials_transmission", "KHR_materials_volume", "KHR_materials_ior"):
+    for name in b.doc["materials"][0]["extensions"]:
         b.use_extension(name, required=False)
     with warnings.catch_warnings():
         warnings.simplefilter("error", AssetWarning)
         m = load_gltf(b.write_gltf(tmp_path / "m.gltf")).materials[0]
     assert m.ior == 1.33 and m.transmission is not None and m.volume is not None
+    assert m.clearcoat is not None and m.sheen is not None and m.anisotropy is not None
 
 
 # --- variants ---------------------------------------------------------------------------------

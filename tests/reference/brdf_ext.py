@@ -22,6 +22,7 @@ from tests.reference.brdf import (
     F_Schlick_F90,
     V_SmithGGXCorrelated,
     energy_compensation,
+    sample_bilinear,
 )
 
 
@@ -188,6 +189,20 @@ def V_GGX_anisotropic(
     lv = smith_lambda_anisotropic(NoV, ToV, BoV, at, ab)
     ll = smith_lambda_anisotropic(NoL, ToL, BoL, at, ab)
     return 1.0 / (1.0 + lv + ll) / (4.0 * _f(NoV) * _f(NoL))
+
+
+def anisotropic_bent_normal(
+    N: np.ndarray, V: np.ndarray, T: np.ndarray, anisotropy: float, perceptual_roughness: float
+) -> np.ndarray:
+    """The Sample Renderer's bent normal, with N_a written as V less its component along
+    B = N x T (what cross(cross(B, V), B) is for a unit B), mixed with N by
+    (1 - strength (1 - r))^4 and normalised."""
+    N, V, T = _f(N), _f(V), _f(T)
+    B = np.cross(N, T)
+    n_a = V - B * np.sum(B * V, axis=-1, keepdims=True)
+    w = (1.0 - anisotropy * (1.0 - perceptual_roughness)) ** 4
+    bent = n_a * (1.0 - w) + N * w
+    return bent / np.linalg.norm(bent, axis=-1, keepdims=True)
 
 
 # --- KHR_materials_iridescence -----------------------------------------------------------------
@@ -375,7 +390,7 @@ def shade_layered(
         sheen_color = np.asarray(m.sheen_color, np.float64)
         sheen = brdf_sheen(sheen_color, np.array(m.sheen_roughness), NoV, safe_NoL, NoH)
         scale = sheen_albedo_scaling(sheen_color, np.array(E_sheen_V), np.array(E_sheen_L))
-        f = sheen + f * scale
+        f = sheen + f * np.asarray(scale)[..., None]
     radiance = f * NoL[..., None]
     if m.clearcoat > 0.0:
         NcoV = np.clip(_dot(Nc, V), 1e-4, 1.0)
@@ -384,6 +399,72 @@ def shade_layered(
         coat = brdf_clearcoat(NcoV, np.maximum(NcoL, 1e-6), NcoH, m.clearcoat_roughness) * NcoL
         radiance = fresnel_coat(NcoV, np.array(m.clearcoat), radiance, coat)
     return np.where((NoL > 0.0)[..., None] | (m.clearcoat > 0.0), radiance, 0.0)
+
+
+def sheen_albedo_from_lut(
+    lut: np.ndarray, NoX: np.ndarray, sheen_roughness: np.ndarray
+) -> np.ndarray:
+    """The sheen LUT's r at (NoX, roughness), filtered as shading.wgsl's sheen_albedo does."""
+    return sample_bilinear(lut, NoX, sheen_roughness)[..., 0]
+
+
+def _split_sum_albedo(
+    F0: np.ndarray, F90: np.ndarray, A: float, B: float, multiple_scattering: bool
+) -> tuple[np.ndarray, np.ndarray]:
+    """(single, multiple) directional albedo of a GGX lobe of Fresnel Schlick(F0, F90):
+    Fdez-Aguera 2019 (Favg = F0 + (F90 - F0) / 21) for gltf-ms, single scattering for gltf."""
+    single = F0 * A + F90 * B
+    if not multiple_scattering:
+        return single, np.zeros_like(single)
+    e_ms = 1.0 - (A + B)
+    f_avg = F0 + (F90 - F0) / 21.0
+    return single, single * f_avg * e_ms / (1.0 - e_ms * f_avg)
+
+
+def ibl_layered_uniform(
+    m: LayeredMaterial, NoV: float, radiance: float = 1.0, *, model: str = "gltf-ms"
+) -> np.ndarray:
+    """ibl.wgsl's layered image-based light (ibl_weights, then indirect_reflected) of a surface
+    in a constant environment of ``radiance`` (every prefiltered lookup sees it, the irradiance
+    is pi times it), seen at NoV (the clearcoat normal is the base's): the split sums from a
+    float64 quadrature (dfg_integrate), the sheen albedo from its own (sheen_directional_albedo)
+    at the roughness the shader clamps it to."""
+    from tests.reference.ibl import dfg_integrate
+
+    ms = model == "gltf-ms"
+    c = np.asarray(m.base_color, np.float64)
+    A, B = dfg_integrate(NoV, m.roughness)[:2]
+    d = _split_sum_albedo(m.f0 * m.specular, np.full(3, m.specular), A, B, ms)
+    mt = _split_sum_albedo(c, np.ones(3), A, B, ms)
+    if m.iridescence > 0.0:
+        t = m.iridescence
+        film = (m.iridescence_ior, NoV, m.iridescence_thickness)
+        I_d = m.specular * eval_iridescence(1.0, *film, m.f0)
+        I_m = eval_iridescence(1.0, *film, c)
+        di = _split_sum_albedo(I_d, I_d, A, B, ms)
+        mi = _split_sum_albedo(I_m, I_m, A, B, ms)
+        d = (d[0] + (di[0] - d[0]) * t, d[1] + (di[1] - d[1]) * t)
+        mt = (mt[0] + (mi[0] - mt[0]) * t, mt[1] + (mi[1] - mt[1]) * t)
+    metal = m.metallic
+    specular = d[0] * (1 - metal) + mt[0] * metal
+    white_diffuse = d[1] * (1 - metal) + mt[1] * metal
+    base = (1.0 - np.max(d[0] + d[1])) * (1.0 - metal)
+    out = specular + white_diffuse + base * c * (1.0 - m.transmission)
+    if m.sheen_color is not None:
+        sheen = np.asarray(m.sheen_color, np.float64)
+        r = max(m.sheen_roughness, MIN_PERCEPTUAL_ROUGHNESS)
+        E = sheen_directional_albedo(NoV, r, 256)
+        out = sheen * E + out * (1.0 - sheen.max() * E)
+    if m.clearcoat > 0.0:
+        Ac, Bc = dfg_integrate(NoV, m.clearcoat_roughness)[:2]
+        w = m.clearcoat * float(clearcoat_fresnel(NoV))
+        out = out * (1.0 - w) + (Ac + Bc) * w
+    return radiance * out
+
+
+def dispersion_ior_spread(ior: np.ndarray, dispersion: np.ndarray) -> np.ndarray:
+    """KHR_materials_dispersion as the Sample Renderer spreads it: (ior - 1) 0.025 dispersion."""
+    return (_f(ior) - 1.0) * 0.025 * _f(dispersion)
 
 
 # --- KHR_materials_transmission, KHR_materials_volume --------------------------------------------

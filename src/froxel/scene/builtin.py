@@ -14,7 +14,10 @@ from froxel.scene.geometry import box, cylinder, plane, quad_xy, uv_sphere
 from froxel.scene.transforms import translation, trs
 from froxel.scene.types import (
     AlphaMode,
+    Anisotropy,
     Camera,
+    Clearcoat,
+    Iridescence,
     Light,
     LightType,
     Material,
@@ -22,6 +25,8 @@ from froxel.scene.types import (
     Node,
     Primitive,
     Scene,
+    Sheen,
+    Specular,
     Transmission,
     Volume,
 )
@@ -398,6 +403,67 @@ def glass(n_lights: int = 48, seed: int = 7) -> Scene:
     return scene
 
 
+def material_spheres() -> list[tuple[str, Material]]:
+    """The spheres of builtin:materials, one glTF material extension each (name, material)."""
+
+    def base(rgb: tuple[float, float, float], metallic: float, roughness: float) -> Material:
+        return Material(
+            base_color_factor=(*rgb, 1.0), metallic_factor=metallic, roughness_factor=roughness
+        )
+
+    red = (0.7, 0.06, 0.04)
+    replace = dataclasses.replace
+    out = [
+        ("core", base(red, 0.0, 0.5)),
+        ("clearcoat", replace(base(red, 0.0, 0.5), clearcoat=Clearcoat(1.0, None, 0.05))),
+        ("sheen", replace(base((0.05, 0.08, 0.35), 0.0, 0.8),
+                          sheen=Sheen((0.9, 0.55, 0.75), None, 0.35))),
+        ("iridescence", replace(base((0.05, 0.05, 0.06), 1.0, 0.2),
+                                iridescence=Iridescence(1.0, None, 1.8, 100.0, 380.0))),
+        ("anisotropy", replace(base((0.95, 0.93, 0.88), 1.0, 0.45),
+                               anisotropy=Anisotropy(0.8, 0.0))),
+        ("specular", replace(base((0.04, 0.04, 0.05), 0.0, 0.25),
+                             specular=Specular(1.0, None, (6.0, 3.0, 0.5)))),
+        ("unlit", replace(base((0.1, 0.6, 0.3), 0.0, 1.0), unlit=True)),
+        ("dispersion", replace(base((1.0, 1.0, 1.0), 0.0, 0.0), ior=1.6, dispersion=1.0,
+                               transmission=Transmission(1.0), volume=Volume(0.8))),
+    ]  # fmt: skip
+    for name, m in out:
+        m.name = name
+    return out
+
+
+def materials() -> Scene:
+    """The glTF material extensions side by side (docs/shading.md): two rows of spheres on a
+    grey floor (behind: a plain red dielectric, clearcoat over it, sheen, an iridescent film
+    over a dark metal; in front: brushed anisotropic metal, a coloured specular, unlit, and
+    dispersive glass), under the sky and one directional light."""
+    scene = Scene(name="materials")
+    sphere = uv_sphere(0.4, 64, 32)
+    for k, (name, material) in enumerate(material_spheres()):
+        row, col = divmod(k, 4)
+        at = translation(((col - 1.5) * 1.0, 0.4, 1.0 * row - 0.6))
+        _add_mesh(scene, sphere, material, at, name=name)
+    floor = Material(
+        name="floor",
+        base_color_factor=(0.18, 0.18, 0.18, 1.0),
+        metallic_factor=0.0,
+        roughness_factor=0.7,
+    )
+    _add_mesh(scene, plane(12.0, 12.0), floor, np.eye(4), name="floor")
+    _add_light(
+        scene,
+        Light(LightType.DIRECTIONAL, intensity=2.0, name="sun"),
+        directional_light_matrix(np.array([-0.5, 0.8, 0.6])),
+    )
+    _add_camera(
+        scene,
+        Camera(yfov=math.radians(40.0), znear=0.05, name="front"),
+        look_at(np.array([0.0, 2.2, 4.3]), np.array([0.0, 0.35, -0.1])),
+    )
+    return scene
+
+
 def _quat_x(angle: float) -> tuple[float, float, float, float]:
     return (math.sin(angle / 2), 0.0, 0.0, math.cos(angle / 2))
 
@@ -415,6 +481,7 @@ BUILTIN_SCENES: dict[str, Callable[[], Scene]] = {
     "cornell": cornell,
     "lights": lights,
     "glass": glass,
+    "materials": materials,
 }
 
 

@@ -53,6 +53,13 @@ RENDERED_MATERIAL_EXTENSIONS: frozenset[str] = frozenset(
         "KHR_materials_ior",
         "KHR_materials_transmission",
         "KHR_materials_volume",
+        "KHR_materials_specular",
+        "KHR_materials_clearcoat",
+        "KHR_materials_sheen",
+        "KHR_materials_iridescence",
+        "KHR_materials_anisotropy",
+        "KHR_materials_unlit",
+        "KHR_materials_dispersion",
     }
 )
 
