@@ -183,3 +183,23 @@ def test_cornell_box_agrees_with_mitsuba(gpu, tmp_path) -> None:
     assert a[..., 0][1:3, 0].mean() > 2 * a[..., 1][1:3, 0].mean()  # red on the left
     np.testing.assert_allclose(a.mean(axis=(0, 1)), b.mean(axis=(0, 1)), rtol=0.02)
     np.testing.assert_allclose(a, b, rtol=0.06, atol=0.01 * float(b.max()))
+
+
+def test_accumulation_restarts_when_the_camera_or_the_lights_change(gpu) -> None:
+    """The viewer's progressive frames: samples add up while nothing changes; a moved camera
+    or a changed light starts the sum over."""
+    scene = lambertian_cornell()
+    camera = scene.camera_views()[0]
+    r = Renderer(size=(8, 8), technique="pathtrace", env=None, gpu=gpu)
+    for _ in range(3):
+        r.draw(scene, camera=camera)
+    path = r.graph().passes["path_trace"]
+    assert path.accumulated == 3  # type: ignore[attr-defined]
+    moved = CameraView(camera.camera, camera.world @ translation((0.0, 0.05, 0.0)))
+    r.draw(scene, camera=moved)
+    assert path.accumulated == 1  # type: ignore[attr-defined]
+    r.draw(scene, camera=moved, samples=4)
+    assert path.accumulated == 5  # type: ignore[attr-defined]
+    scene.lights[0] = dataclasses.replace(scene.lights[0], intensity=5.0)
+    r.draw(scene, camera=moved)
+    assert path.accumulated == 1  # type: ignore[attr-defined]
