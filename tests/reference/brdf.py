@@ -160,6 +160,7 @@ def brdf_gltf(
     *,
     model: str = "gltf",
     diffuse_model: str = "lambert",
+    specular_factor: float = 1.0,
 ) -> np.ndarray:
     """glTF 2.0 Appendix B.3.5:
         metal_brdf = specular_brdf * conductor_fresnel(f0 = baseColor)
@@ -168,7 +169,8 @@ def brdf_gltf(
     with specular_brdf = V D (B.3.2) and fresnel_mix's F0 = ((1 - ior) / (1 + ior))^2 = 0.04
     by default, or the given F0 (KHR_materials_ior); the diffuse lobe is scaled by
     ``diffuse_weight`` (1 - transmission). ``model = "gltf-ms"`` scales each specular lobe by
-    its energy_compensation."""
+    its energy_compensation. KHR_materials_specular's ``specular_factor`` s gives the dielectric
+    F0 s and F90 = s."""
     base_color = np.asarray(base_color, np.float64)
     m = np.asarray(metallic, np.float64)[..., None]
     pr = np.asarray(perceptual_roughness, np.float64)
@@ -178,7 +180,7 @@ def brdf_gltf(
     fd = diffuse(NoV, NoL, LoH, pr, diffuse_model=diffuse_model)[..., None]
     diffuse_brdf = base_color * fd * weight
     F0_dielectric = np.broadcast_to(
-        np.asarray(F0_dielectric, np.float64)[..., None], base_color.shape
+        np.asarray(F0_dielectric, np.float64)[..., None] * specular_factor, base_color.shape
     )
     if model == "gltf-ms":
         ec_dielectric = energy_compensation(F0_dielectric, E_ss)
@@ -187,7 +189,10 @@ def brdf_gltf(
         ec_dielectric = ec_metal = np.ones_like(base_color)
     else:
         raise ValueError(model)
-    F_dielectric = F_Schlick(VoH, F0_dielectric)
+    F_dielectric = (
+        F0_dielectric
+        + (specular_factor - F0_dielectric) * ((1.0 - np.asarray(VoH, np.float64)) ** 5)[..., None]
+    )
     dielectric = diffuse_brdf * (1.0 - F_dielectric) + specular * ec_dielectric * F_dielectric
     metal = specular * ec_metal * F_Schlick(VoH, base_color)
     return dielectric * (1.0 - m) + metal * m
@@ -208,8 +213,10 @@ def brdf(
     diffuse_weight: np.ndarray | float = 1.0,
     *,
     diffuse_model: str = "lambert",
+    specular_factor: float = 1.0,
 ) -> np.ndarray:
-    """The BRDF of ``model`` (seed, gltf, gltf-ms), without the NoL cosine."""
+    """The BRDF of ``model`` (seed, gltf, gltf-ms), without the NoL cosine (the seed model has
+    no specularFactor)."""
     if model == "seed":
         return brdf_seed(
             base_color,
@@ -238,6 +245,7 @@ def brdf(
         diffuse_weight,
         model=model,
         diffuse_model=diffuse_model,
+        specular_factor=specular_factor,
     )
 
 

@@ -159,6 +159,50 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
         metavar="NAME",
         help="the KHR_materials_variants material variant to draw",
     )
+    p.add_argument(
+        "--spp",
+        type=int,
+        default=64,
+        metavar="N",
+        help="pathtrace: samples per pixel of `render` (the viewer accumulates while still)",
+    )
+    p.add_argument(
+        "--max-bounces",
+        type=int,
+        default=8,
+        metavar="N",
+        help="pathtrace: surface scatterings per path (1 = direct light only)",
+    )
+    p.add_argument(
+        "--shadows",
+        choices=["off", "rt"],
+        default="off",
+        help="rt: ray-traced shadows (soft for lights with a source radius, the sun)",
+    )
+    p.add_argument(
+        "--ao",
+        choices=["off", "rt"],
+        default="off",
+        help="rt: ray-traced ambient occlusion of the indirect light",
+    )
+    p.add_argument(
+        "--reflections",
+        choices=["off", "rt"],
+        default="off",
+        help="rt: ray-traced reflections on smooth surfaces (IBL above roughness 0.4)",
+    )
+    p.add_argument(
+        "--gi",
+        choices=["off", "rt"],
+        default="off",
+        help="rt: one-bounce ray-traced diffuse global illumination",
+    )
+    p.add_argument(
+        "--denoise",
+        choices=["on", "off"],
+        default="on",
+        help="temporal + a-trous filtering of the ray-traced effects (default on)",
+    )
     p.add_argument("--debug", action="store_true", help="show Python tracebacks")
 
 
@@ -181,6 +225,13 @@ def _renderer(args: argparse.Namespace) -> object:
         transparency=args.transparency,
         sort_triangles=args.sort_triangles,
         transparency_nodes=args.transparency_nodes,
+        spp=args.spp,
+        max_bounces=args.max_bounces,
+        shadows=args.shadows,
+        ao=args.ao,
+        reflections=args.reflections,
+        gi=args.gi,
+        denoise=args.denoise == "on",
     )
 
 
@@ -310,6 +361,14 @@ def cmd_bench(args: argparse.Namespace) -> int:
         for stage, value in ms.items():
             print(f"  {stage:<18}{value:9.3f}")
         return 0
+    if args.rt:
+        from froxel.app.bench_rt import format_rt, run_rt_bench
+
+        rt = run_rt_bench(args.size, frames=args.frames, triangles=args.triangles)
+        if args.json:
+            write_json(args.json, {"ray_tracing": rt})
+        print(format_rt(rt, args.size))
+        return 0
     techniques = [t.strip() for t in args.techniques.split(",") if t.strip()]
     results, meta = run_bench(
         args.scene or "builtin:lights",
@@ -380,13 +439,13 @@ def build_parser() -> argparse.ArgumentParser:
         "light-count heat map (tiled/clustered) as PNGs",
     )
 
-    from froxel.render import TECHNIQUES
+    from froxel.render import RASTER_TECHNIQUES
 
     bench = sub.add_parser("bench", help="time every technique x light count on the GPU")
     bench.add_argument(
         "--scene", default=None, help="builtin:lights (builtin:spheres with --batch), or a glTF"
     )
-    bench.add_argument("--techniques", default=",".join(TECHNIQUES))
+    bench.add_argument("--techniques", default=",".join(RASTER_TECHNIQUES))
     bench.add_argument("--lights", type=_int_list, default=[1, 64, 1024, 16384, 65536])
     bench.add_argument(
         "--size", type=_size, default=None, metavar="WxH", help="1920x1080 (640x480 with --batch)"
@@ -429,6 +488,15 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="with --batch: the interpreter that has pyrender "
         "(default benchmarks/.venv-pyrender/bin/python, made by benchmarks/pyrender_env.sh)",
+    )
+    bench.add_argument(
+        "--rt",
+        action="store_true",
+        help="time ray tracing instead: BVH build/refit, shadow rays, path tracer, denoiser, "
+        "the hybrid frame (docs/raytracing.md)",
+    )
+    bench.add_argument(
+        "--triangles", type=int, default=1_000_000, help="--rt: triangles of the test scene"
     )
     bench.add_argument("--debug", action="store_true")
 

@@ -1,7 +1,10 @@
 // The G-buffer: one rgba32uint texel (16 bytes) per pixel, next to reversed-Z depth32float.
 //   x: base colour, sRGB-encoded 8:8:8, then metallic 8   (pack4x8unorm)
 //   y: octahedral normal 16:16                              (pack2x16unorm)
-//   z: perceptual roughness 16, occlusion 8, sqrt(dielectric F0) 8 (exact for IOR 1.5)
+//   z: perceptual roughness 16, occlusion 8, then 8 bits of the dielectric's reflectance:
+//      sqrt(F0 s) in 7 bits (x 125, so IOR 1.5's 0.04 is exact) and one bit "F90 = 1"; else
+//      F90 = F0 s / 0.04 (KHR_materials_specular's s < 1 at IOR 1.5, and s = 0: exact; s < 1
+//      at another IOR is not representable: its F90 comes out too high)
 //   w: emitted radiance, shared-exponent RGB9E5
 // World position is reconstructed from depth. docs/deferred.md compares the layout's bytes with
 // the seed's.
@@ -26,13 +29,30 @@ fn unpack_rgb9e5(v: u32) -> vec3f {
     return vec3f(f32(v & 511u), f32((v >> 9u) & 511u), f32((v >> 18u) & 511u)) * scale;
 }
 
+// The dielectric's F0 (IOR) and KHR_materials_specular factor in one byte (layout above).
+fn pack_dielectric(f0: f32, specular: f32) -> u32 {
+    let code = u32(round(sqrt(saturate(f0 * specular)) * 125.0));
+    return code | select(0u, 128u, specular >= 1.0);
+}
+
+fn unpack_dielectric(s: ptr<function, Surface>, v: u32) {
+    let root = f32(v & 127u) / 125.0;
+    let f0_s = root * root;
+    var f90 = 1.0;
+    if ((v & 128u) == 0u) {
+        f90 = saturate(f0_s / 0.04);
+    }
+    (*s).specular = f90;
+    (*s).f0 = select(0.04, f0_s / f90, f90 > 0.0);
+}
+
 fn gbuffer_encode(s: Surface) -> vec4u {
     return vec4u(
         pack4x8unorm(vec4f(linear_to_srgb(saturate3(s.base_color)), s.metallic)),
         pack2x16unorm(oct_encode(s.N)),
         (pack2x16unorm(vec2f(s.perceptual_roughness, 0.0)) & 0xffffu)
             | (u32(round(saturate(s.occlusion) * 255.0)) << 16u)
-            | (u32(round(sqrt(saturate(s.f0)) * 255.0)) << 24u),
+            | (pack_dielectric(s.f0, s.specular) << 24u),
         pack_rgb9e5(s.emissive),
     );
 }
@@ -46,8 +66,7 @@ fn gbuffer_decode(g: vec4u, P: vec3f) -> Surface {
     s.N = oct_decode(unpack2x16unorm(g.y));
     s.perceptual_roughness = unpack2x16unorm(g.z & 0xffffu).x;
     s.occlusion = f32((g.z >> 16u) & 255u) / 255.0;
-    let sqrt_f0 = f32(g.z >> 24u) / 255.0;
-    s.f0 = sqrt_f0 * sqrt_f0;
+    unpack_dielectric(&s, g.z >> 24u);
     s.emissive = unpack_rgb9e5(g.w);
     s.alpha = 1.0;
     s.P = P;

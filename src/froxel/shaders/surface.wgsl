@@ -115,6 +115,7 @@ fn surface_at(material: u32, a: SurfaceAttributes, g: UvGradients) -> Surface {
     s.alpha = color.a;
     s.base_color = color.rgb;
     s.metallic = saturate(m.metallic * mr.b);
+    s.specular = m.specular;
     s.perceptual_roughness = saturate(m.roughness * mr.g);
     s.occlusion = 1.0 + m.occlusion_strength * (ao.r - 1.0);
     s.emissive = m.emissive * em.rgb;

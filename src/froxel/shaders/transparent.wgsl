@@ -16,8 +16,8 @@ fn shade_transparent(in: MeshVaryings, front_facing: bool) -> TransparentLayer {
     s.thickness = instance_thickness(in.instance, s.thickness);
     let c = shading_context(s);
     let view_depth = -(view.view * vec4f(s.P, 1.0)).z;
-    var L = (unlit_radiance(s, c) + direct_radiance(s, c, in.clip.xy, view_depth))
-        * frame.exposure;
+    var L = (s.emissive + indirect_light(s, c, in.clip.xy)
+        + direct_radiance(s, c, in.clip.xy, view_depth)) * frame.exposure;
     if (s.transmission > 0.0) {
         // The part of the dielectric base layer that transmits (ibl.wgsl ibl_weights).
         L += s.transmission * ibl_weights(s, c).base * transmitted_radiance(s);
