@@ -154,12 +154,12 @@ class GpuScene:
         self.light_cutoff = light_cutoff
         device = shared.device
         self.frame_buffer = create_buffer(
-            device, "frame uniforms", BufferUsage.UNIFORM | BufferUsage.COPY_DST, size=FRAME.size
+            device, "frame uniforms", BufferUsage.STORAGE | BufferUsage.COPY_DST, size=FRAME.size
         )
         self.environment_buffer = create_buffer(
             device,
             "environment uniforms",
-            BufferUsage.UNIFORM | BufferUsage.COPY_DST,
+            BufferUsage.STORAGE | BufferUsage.COPY_DST,
             data=ENVIRONMENT.zeros(),
         )
         self.environment: GpuEnvironment = shared.black_environment

@@ -36,7 +36,10 @@ class SlotKind(Enum):
     COLOR = "color"  # colour attachment of a raster pass
     DEPTH = "depth"  # depth attachment
     BUFFER = "buffer"  # storage buffer (read-only when an input, read-write when an output)
-    UNIFORM = "uniform"  # uniform buffer
+    # A small block of constants, bound as a read-only storage buffer: Mesa 22.3's lavapipe
+    # recompiles every shader that branches on uniform-buffer values at each dispatch and never
+    # frees the copies (about 0.16 MB a dispatch), while storage loads are never inlined.
+    UNIFORM = "uniform"
 
 
 @dataclass(frozen=True)
@@ -81,7 +84,7 @@ _KIND_USAGE = {
     SlotKind.COLOR: TextureUsage.RENDER_ATTACHMENT,
     SlotKind.DEPTH: TextureUsage.RENDER_ATTACHMENT,
     SlotKind.BUFFER: BufferUsage.STORAGE,
-    SlotKind.UNIFORM: BufferUsage.UNIFORM,
+    SlotKind.UNIFORM: BufferUsage.STORAGE,
 }
 
 
@@ -420,7 +423,7 @@ def _layout_entry(s: Slot, output: bool) -> dict[str, Any]:
     elif s.kind == SlotKind.BUFFER:
         entry["buffer"] = {"type": "storage" if output else "read-only-storage"}
     elif s.kind == SlotKind.UNIFORM:
-        entry["buffer"] = {"type": "uniform"}
+        entry["buffer"] = {"type": "read-only-storage"}
         entry["visibility"] = compute_fragment | ShaderStage.VERTEX
     else:
         raise ValueError(f"slot {s.name!r} ({s.kind.value}) cannot be bound")

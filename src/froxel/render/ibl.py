@@ -281,7 +281,7 @@ class IblPrecompute:
             params = create_buffer(
                 device,
                 "atmosphere",
-                BufferUsage.UNIFORM,
+                BufferUsage.STORAGE,
                 data=pack_atmosphere(environment.sky_model),
             )
             sky = self._pass(

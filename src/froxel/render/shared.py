@@ -46,10 +46,6 @@ SRGB_TEXTURES = frozenset({"base_color", "emissive"})
 DFG_LUT_SIZE = 128
 
 
-def _uniform(binding: int) -> dict[str, Any]:
-    return {"binding": binding, "visibility": ALL_STAGES, "buffer": {"type": "uniform"}}
-
-
 def _storage(binding: int, read_only: bool = True) -> dict[str, Any]:
     # Vertex shaders may not write storage buffers.
     visibility = ALL_STAGES if read_only else ShaderStage.FRAGMENT | ShaderStage.COMPUTE
@@ -85,13 +81,15 @@ class SharedResources:
             self.device,
             "scene (group 0)",
             [
-                _uniform(0),
+                # Constant blocks are read-only storage, never uniform buffers (see
+                # render/graph.py SlotKind.UNIFORM: lavapipe leaks shaders that branch on those).
+                _storage(0),
                 _storage(1),
                 _storage(2),
                 _storage(3),
                 _texture(4),
                 _sampler(5),
-                _uniform(6),  # environment (image-based lighting, background)
+                _storage(6),  # environment (image-based lighting, background)
                 _texture(7, dimension="cube"),  # irradiance
                 _texture(8, dimension="cube"),  # prefiltered radiance
             ],

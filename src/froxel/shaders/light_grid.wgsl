@@ -1,7 +1,7 @@
 // The light grid shared by culling kernels and shading: which cell a pixel at a view depth
 // falls in. Tiles are grids with a single depth slice.
 
-@group(1) @binding(8) var<uniform> grid: LightGrid;
+@group(1) @binding(8) var<storage, read> grid: LightGrid;
 
 // Exponential depth slice of a view depth (Olsson et al. 2012, "Clustered Deferred and Forward
 // Shading", sec. 4.1), clamped to the grid.

@@ -10,7 +10,7 @@ override LOD_BIAS: f32 = 0.5;
 @group(0) @binding(0) var source: texture_cube<f32>;
 @group(0) @binding(1) var source_sampler: sampler;
 @group(0) @binding(2) var prefiltered: texture_storage_2d_array<rgba16float, write>;
-@group(0) @binding(3) var<uniform> level: PrefilterLevel;
+@group(0) @binding(3) var<storage, read> level: PrefilterLevel;
 
 // Duff et al. 2017, "Building an Orthonormal Basis, Revisited", listing 3
 fn orthonormal_basis(n: vec3f) -> mat3x3f {

@@ -1,13 +1,13 @@
 // Group 0, shared by every pass: the view, the lights, the drawn objects and their materials,
 // the split-sum LUT, and the environment (irradiance and prefiltered radiance cubes).
 
-@group(0) @binding(0) var<uniform> frame: FrameUniforms;
+@group(0) @binding(0) var<storage, read> frame: FrameUniforms;
 @group(0) @binding(1) var<storage, read> lights: array<Light>;
 @group(0) @binding(2) var<storage, read> objects: array<ObjectData>;
 @group(0) @binding(3) var<storage, read> materials: array<MaterialParams>;
 @group(0) @binding(4) var dfg_lut: texture_2d<f32>;
 @group(0) @binding(5) var clamp_sampler: sampler;
-@group(0) @binding(6) var<uniform> environment: EnvironmentUniforms;
+@group(0) @binding(6) var<storage, read> environment: EnvironmentUniforms;
 @group(0) @binding(7) var irradiance_map: texture_cube<f32>;
 @group(0) @binding(8) var prefiltered_map: texture_cube<f32>;
 

@@ -8,7 +8,7 @@
 override VIEW_STEPS: u32 = 32u;
 override LIGHT_STEPS: u32 = 16u;
 
-@group(0) @binding(0) var<uniform> atmosphere: AtmosphereParams;
+@group(0) @binding(0) var<storage, read> atmosphere: AtmosphereParams;
 @group(0) @binding(1) var cube: texture_storage_2d_array<rgba16float, write>;
 
 // Scattering and extinction coefficients (per km) at one point of the atmosphere.

@@ -20,7 +20,7 @@ if TYPE_CHECKING:
     from froxel.render.frame import FrameContext
     from froxel.render.shared import SharedResources
 
-# WebGPU's minUniformBufferOffsetAlignment: one PrefilterLevel per 256 bytes.
+# WebGPU's minStorageBufferOffsetAlignment (at most 256): one PrefilterLevel per 256 bytes.
 _LEVEL_STRIDE = 256
 
 
@@ -113,7 +113,7 @@ class PrefilterPass(Pass):
                     p.tobytes()
                 )
             self._level_buffers[key] = create_buffer(
-                self.shared.device, "prefilter levels", BufferUsage.UNIFORM, data=bytes(data)
+                self.shared.device, "prefilter levels", BufferUsage.STORAGE, data=bytes(data)
             )
         return self._level_buffers[key]
 
