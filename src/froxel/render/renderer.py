@@ -41,6 +41,11 @@ DEFAULT_LIGHT_LUX = math.pi
 DEFAULT_LIGHT_FROM_CAMERA = np.array([0.4, 0.7, 0.6])  # camera space: right, up, back
 
 
+# EV100 from a moonless night to a sun-lit disk; beyond it, pre-exposed radiance loses precision
+# in float16 (the default target) and reaches the limits of float32.
+EXPOSURE_RANGE = (-32.0, 32.0)
+
+
 def exposure_scale(ev100: float) -> float:
     """Lagarde & de Rousiers 2014, "Moving Frostbite to PBR", sec. 5.1: saturation-based
     exposure, 1 / (1.2 * 2^EV100). EV 0 maps radiance 1.2 to 1; +1 EV halves the image."""
@@ -186,6 +191,9 @@ class Renderer:
             raise ValueError(f"env_intensity must be finite and >= 0, not {self.env_intensity}")
         if not math.isfinite(self.env_rotation):
             raise ValueError("env_rotation must be finite")
+        lo, hi = EXPOSURE_RANGE
+        if not lo <= self.exposure <= hi:  # NaN fails too
+            raise ValueError(f"exposure must be an EV100 in {lo:g}..{hi:g}, not {self.exposure}")
         w, h = self.size
         limit = self.gpu.limits.get("max-texture-dimension-2d", 8192)
         if not (1 <= w <= limit and 1 <= h <= limit):
@@ -206,9 +214,12 @@ class Renderer:
             self._gpu_scene = cached
         return cached
 
-    def graph(self, aovs: bool = False, debug: bool = False) -> RenderGraph:
+    def graph(
+        self, aovs: bool = False, debug: bool = False, hdr_format: str | None = None
+    ) -> RenderGraph:
+        fmt = hdr_format or self.hdr_format
         settings = GraphSettings(
-            ShadingOptions(self.brdf, self.diffuse, self.hdr_format),  # type: ignore[arg-type]
+            ShadingOptions(self.brdf, self.diffuse, fmt),  # type: ignore[arg-type]
             tonemap=self.tonemap,
             with_aovs=aovs,
             with_debug=debug,
@@ -265,15 +276,17 @@ class Renderer:
         time_s: float = 0.0,
         update_lights: bool = True,
         sync: bool = True,
+        hdr_format: str | None = None,
     ) -> DrawnFrame:
         """Encode and submit one frame without reading pixels back (viewers present
         ``drawn.texture("ldr")`` themselves). ``update_lights`` False keeps the lights of the
         previous frame of this scene (benchmarks of static lights). With ``sync`` False the
         call returns without waiting for the GPU; :meth:`collect` reads the frame's timings
-        later (light lists are then not grown for that frame). GPU failures (out of memory,
-        device lost) raise GpuError."""
+        later (light lists are then not grown for that frame). ``hdr_format`` overrides the
+        renderer's radiance target for this frame. GPU failures (out of memory, device lost)
+        raise GpuError."""
         with gpu_operation(self.gpu, f"drawing {scene.name or 'a scene'}"):
-            return self._draw(scene, camera, aovs, debug, time_s, update_lights, sync)
+            return self._draw(scene, camera, aovs, debug, time_s, update_lights, sync, hdr_format)
 
     def _draw(
         self,
@@ -284,6 +297,7 @@ class Renderer:
         time_s: float,
         update_lights: bool,
         sync: bool,
+        hdr_format: str | None = None,
     ) -> DrawnFrame:
         self._validate()
         t0 = time.perf_counter()
@@ -308,7 +322,7 @@ class Renderer:
         uniforms = gscene.write_frame(
             cam, (w, h), exposure=exposure, frame_index=self._frame_index, time=time_s
         )
-        graph = self.graph(aovs, debug)
+        graph = self.graph(aovs, debug, hdr_format)
         local = gscene.light_count - gscene.directional_count
         while True:
             view = View(
@@ -350,10 +364,21 @@ class Renderer:
         """Render one frame and read it back: the sRGB image, and on request linear HDR
         radiance (scene units, before exposure), the surface AOVs, and ``debug`` views (the
         decoded G-buffer layers and per-pixel light-list lengths, where the technique has
-        them)."""
-        drawn = self.draw(scene, camera=camera, aovs=aovs, debug=debug, time_s=time_s)
+        them). With ``hdr`` the frame renders into an rgba32float target, so the radiance read
+        back does not clip or lose precision at any exposure."""
+        fmt = self.full_range_hdr_format() if hdr else None
+        drawn = self.draw(
+            scene, camera=camera, aovs=aovs, debug=debug, time_s=time_s, hdr_format=fmt
+        )
         with gpu_operation(self.gpu, "reading the frame back"):
             return self._read_back(drawn, hdr=hdr, aovs=aovs, debug=debug)
+
+    def full_range_hdr_format(self) -> str:
+        """The radiance target that HDR readback uses: rgba32float, unless the technique
+        blends into it and the adapter cannot blend float32 (then the renderer's own)."""
+        if self.technique == "deferred-volumes" and "float32-blendable" not in self.gpu.features:
+            return self.hdr_format
+        return "rgba32float"
 
     def _read_back(self, drawn: DrawnFrame, *, hdr: bool, aovs: bool, debug: bool) -> Frame:
         device = self.gpu.device

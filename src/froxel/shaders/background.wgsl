@@ -1,7 +1,8 @@
 // Background (compute): pixels that no surface covers (reversed-Z depth still at its clear
 // value 0) get the environment seen along the pixel's view ray, with the sky's sun disk, or a
 // colour, or stay transparent (alpha 0). Radiance is pre-exposed like every radiance target.
-// The storage binding of the radiance target comes from background_target_<format>.wgsl.
+// The storage binding of the radiance target and its RADIANCE_MAX come from
+// background_target_<format>.wgsl.
 
 @group(1) @binding(0) var depth: texture_depth_2d;
 
@@ -34,5 +35,5 @@ fn cs_background(@builtin(global_invocation_id) id: vec3u) {
     }
     let uv = (vec2f(id.xy) + 0.5) / vec2f(size);
     let L = background_radiance(view_ray_direction(uv)) * frame.exposure;
-    textureStore(radiance, vec2i(id.xy), vec4f(min(L, vec3f(HALF_MAX)), 1.0));
+    textureStore(radiance, vec2i(id.xy), vec4f(min(L, vec3f(RADIANCE_MAX)), 1.0));
 }
