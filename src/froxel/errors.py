@@ -52,6 +52,19 @@ class AssetWarning(UserWarning):
     and the JSON pointer."""
 
 
+class UsageError(FroxelError):
+    """A command-line value or option combination that cannot work (found before any work)."""
+
+    exit_code = 2
+
+
+class OutputError(FroxelError):
+    """An output file could not be written (disk full, permissions, a library's write error);
+    nothing of the command's outputs was left behind."""
+
+    exit_code = 5
+
+
 class GpuError(FroxelError):
     """The GPU refused or lost work: validation, out of memory, device lost, no adapter."""
 

@@ -2,13 +2,24 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
-from froxel.io import write_npy, write_png
+from froxel.io import OutputSet, save_npy, save_png
 
 AOV_FILES = ("depth", "position", "normal", "base_color", "metallic", "roughness", "occlusion")
+GBUFFER_LAYERS = ("albedo", "normal", "metal_rough", "depth", "emissive")
+# Every file name the two folders can receive (checked before rendering).
+AOV_FILE_NAMES = tuple(f"{n}.{ext}" for n in AOV_FILES for ext in ("npy", "png"))
+DEBUG_VIEW_FILE_NAMES = (
+    *(f"gbuffer_{n}.png" for n in GBUFFER_LAYERS),
+    "light_count.npy",
+    "light_count.png",
+    "gbuffer.png",
+)
+Writer = Callable[[Path], None]
 
 
 def _to_u8(values: np.ndarray) -> np.ndarray:
@@ -36,13 +47,35 @@ def preview(name: str, values: np.ndarray, coverage: np.ndarray) -> np.ndarray:
     return _to_u8(img)
 
 
-def write_aovs(directory: Path, aovs: dict[str, np.ndarray]) -> list[Path]:
+def _npy(values: np.ndarray) -> Writer:
+    return lambda p: save_npy(p, values)
+
+
+def _png(image: np.ndarray) -> Writer:
+    return lambda p: save_png(p, image)
+
+
+def aov_files(aovs: dict[str, np.ndarray]) -> dict[str, Writer]:
+    """File name -> writer of each AOV file (float32 .npy and its PNG preview)."""
     coverage = aovs["coverage"]
-    written = []
+    files: dict[str, Writer] = {}
     for name in AOV_FILES:
-        written.append(write_npy(directory / f"{name}.npy", aovs[name].astype(np.float32)))
-        written.append(write_png(directory / f"{name}.png", preview(name, aovs[name], coverage)))
-    return written
+        files[f"{name}.npy"] = _npy(aovs[name].astype(np.float32))
+        files[f"{name}.png"] = _png(preview(name, aovs[name], coverage))
+    return files
+
+
+def write_aovs(directory: Path, aovs: dict[str, np.ndarray]) -> list[Path]:
+    """Write the AOV files into ``directory``, all or none."""
+    return _write_all(directory, aov_files(aovs))
+
+
+def _write_all(directory: Path, files: dict[str, Writer]) -> list[Path]:
+    out = OutputSet()
+    for name, write in files.items():
+        out.add(directory / name, write)
+    out.commit()
+    return [directory / name for name in files]
 
 
 # Mikhailov 2019, "Turbo, An Improved Rainbow Colormap for Visualization": polynomial fit.
@@ -63,10 +96,11 @@ def heat_map(counts: np.ndarray, peak: float) -> np.ndarray:
     return _to_u8(np.where((counts > 0)[..., None], rgb, 0.0))
 
 
-def write_debug_views(directory: Path, debug: dict[str, np.ndarray]) -> list[Path]:
-    """PNG views of the G-buffer layers (albedo, normal, metallic/roughness, depth, emissive)
-    and the light-count heat map, plus gbuffer.png with the layers side by side."""
-    written: list[Path] = []
+def debug_view_files(debug: dict[str, np.ndarray]) -> dict[str, Writer]:
+    """File name -> writer of each debug view: the G-buffer layers (albedo, normal,
+    metallic/roughness, depth, emissive), the light-count heat map, and gbuffer.png with the
+    views side by side."""
+    files: dict[str, Writer] = {}
     views: list[np.ndarray] = []
     if "gbuffer.albedo_metallic" in debug:
         am = debug["gbuffer.albedo_metallic"]
@@ -91,14 +125,19 @@ def write_debug_views(directory: Path, debug: dict[str, np.ndarray]) -> list[Pat
             ),
         }
         for name, image in layers.items():
-            written.append(write_png(directory / f"gbuffer_{name}.png", image))
+            files[f"gbuffer_{name}.png"] = _png(image)
             views.append(image)
     if "light_count" in debug:
         counts = debug["light_count"][..., 0]
-        written.append(write_npy(directory / "light_count.npy", counts.astype(np.float32)))
+        files["light_count.npy"] = _npy(counts.astype(np.float32))
         image = heat_map(counts, float(counts.max()))
-        written.append(write_png(directory / "light_count.png", image))
+        files["light_count.png"] = _png(image)
         views.append(image)
     if views:
-        written.append(write_png(directory / "gbuffer.png", np.concatenate(views, axis=1)))
-    return written
+        files["gbuffer.png"] = _png(np.concatenate(views, axis=1))
+    return files
+
+
+def write_debug_views(directory: Path, debug: dict[str, np.ndarray]) -> list[Path]:
+    """Write the debug views into ``directory``, all or none."""
+    return _write_all(directory, debug_view_files(debug))

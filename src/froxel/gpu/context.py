@@ -34,18 +34,70 @@ _ADAPTER_RANK = {"DiscreteGPU": 0, "IntegratedGPU": 1, "VirtualGPU": 2, "CPU": 3
 # Backends froxel renders with. wgpu's OpenGL backend lacks compute features froxel needs
 # (textureLoad of depth textures, cube copies), so its adapters are never chosen implicitly.
 SUPPORTED_BACKENDS = ("Vulkan", "Metal", "D3D12")
+# --backend names and wgpu's backend_type of each.
+BACKENDS = {"vulkan": "Vulkan", "metal": "Metal", "d3d12": "D3D12", "gl": "OpenGL"}
 NO_ADAPTER_HELP = (
     "wgpu needs a Vulkan, Metal or D3D12 driver. On Debian/Ubuntu without a GPU install Mesa's "
     "software Vulkan driver: `sudo apt-get install mesa-vulkan-drivers libvulkan1`."
 )
+UNSUPPORTED_BACKEND_HELP = (
+    "froxel cannot render through wgpu's OpenGL backend (it has no textureLoad of depth "
+    "textures and no cube-map copies); use a Vulkan, Metal or D3D12 adapter (`froxel info` "
+    "lists them; without a GPU on Debian/Ubuntu: `sudo apt-get install mesa-vulkan-drivers "
+    "libvulkan1`)"
+)
+
+
+@dataclass(frozen=True)
+class AdapterChoice:
+    """Which adapter :func:`get_context` takes: a --backend name (``vulkan``, ``metal``,
+    ``d3d12``, ``gl``) and an --adapter index (as ``froxel info`` numbers them) or name part;
+    ``None`` leaves the choice to froxel (the adapter falls back to $FROXEL_ADAPTER)."""
+
+    backend: str | None = None
+    adapter: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.backend is not None and self.backend not in BACKENDS:
+            raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, not {self.backend!r}")
+
+
+_choice = AdapterChoice()
+
+
+def choose_adapter(backend: str | None = None, adapter: str | None = None) -> None:
+    """Set the adapter the next context is created on (the CLI's --backend and --adapter)."""
+    global _choice
+    _choice = AdapterChoice(backend, adapter)
+
+
+def usable(adapter: Any) -> bool:
+    return adapter.info.get("backend_type") in SUPPORTED_BACKENDS
 
 
 def usable_adapters() -> list[Any]:
     """The adapters of a backend froxel supports, in wgpu's order."""
+    return [a for a in wgpu.gpu.enumerate_adapters_sync() if usable(a)]
+
+
+def adapter_label(adapter: Any) -> str:
+    info = adapter.info
+    name = info.get("device") or info.get("description") or "unknown adapter"
+    return f"{name} ({info.get('backend_type', '?')}, {info.get('adapter_type', '?')})"
+
+
+def describe_adapters() -> list[dict[str, Any]]:
+    """Every adapter wgpu finds, in the order --adapter N counts them."""
     return [
-        a
-        for a in wgpu.gpu.enumerate_adapters_sync()
-        if a.info.get("backend_type") in SUPPORTED_BACKENDS
+        {
+            "index": i,
+            "adapter": str(a.info.get("device") or a.info.get("description") or ""),
+            "backend": str(a.info.get("backend_type", "")),
+            "adapter_type": str(a.info.get("adapter_type", "")),
+            "driver": str(a.info.get("description", "")),
+            "usable": usable(a),
+        }
+        for i, a in enumerate(wgpu.gpu.enumerate_adapters_sync())
     ]
 
 
@@ -80,28 +132,68 @@ class GpuContext:
         }
 
 
-def _choose_adapter() -> Any:
-    adapters = usable_adapters()
-    if not adapters:
-        others = [str(a.info.get("backend_type")) for a in wgpu.gpu.enumerate_adapters_sync()]
-        found = f" (found only: {', '.join(others)})" if others else ""
-        raise GpuError(f"no usable GPU adapter{found}: {NO_ADAPTER_HELP}")
-    wanted = os.environ.get("FROXEL_ADAPTER", "").strip()
+def _choose_adapter(choice: AdapterChoice) -> Any:
+    """The adapter ``choice`` names, else the best usable one (discrete GPUs first); an
+    adapter of a backend froxel cannot render with is refused, even when named."""
+    everything = list(wgpu.gpu.enumerate_adapters_sync())
+    wanted = choice.adapter if choice.adapter is not None else os.environ.get("FROXEL_ADAPTER")
+    wanted = (wanted or "").strip()
+    source = "--adapter" if choice.adapter is not None else "FROXEL_ADAPTER"
+    pool = everything
+    if choice.backend is not None:
+        backend = BACKENDS[choice.backend]
+        pool = [a for a in everything if a.info.get("backend_type") == backend]
+        if not pool:
+            found = ", ".join(adapter_label(a) for a in everything) or "none"
+            raise GpuError(f"--backend {choice.backend}: no {backend} adapter (found: {found})")
     if wanted:
-        if wanted.isdigit() and int(wanted) < len(adapters):
-            return adapters[int(wanted)]
-        for a in adapters:
-            text = " ".join(str(v) for v in a.info.values()).lower()
-            if wanted.lower() in text:
-                return a
-        names = ", ".join(f"{i}: {a.info.get('device')}" for i, a in enumerate(adapters))
-        raise GpuError(f"FROXEL_ADAPTER={wanted!r} matches no adapter (have {names})")
-    return min(adapters, key=lambda a: _ADAPTER_RANK.get(a.info.get("adapter_type", ""), 5))
+        if wanted.isdigit():
+            index = int(wanted)
+            if index >= len(everything) or everything[index] not in pool:
+                raise GpuError(
+                    f"{source}={wanted}: no such adapter{_backend_note(choice)} "
+                    f"(`froxel info` lists {_listing(everything)})"
+                )
+            named = [everything[index]]
+        else:
+            named = [
+                a
+                for a in pool
+                if wanted.lower() in " ".join(str(v) for v in a.info.values()).lower()
+            ]
+            if not named:
+                raise GpuError(
+                    f"{source}={wanted!r} matches no adapter{_backend_note(choice)} "
+                    f"(have {_listing(everything)})"
+                )
+        good = [a for a in named if usable(a)]
+        if not good:
+            raise GpuError(
+                f"{source}={wanted}: {adapter_label(named[0])}: {UNSUPPORTED_BACKEND_HELP}"
+            )
+        return good[0]
+    candidates = [a for a in pool if usable(a)]
+    if not candidates:
+        if choice.backend is not None:
+            raise GpuError(f"--backend {choice.backend}: {UNSUPPORTED_BACKEND_HELP}")
+        found = ", ".join(adapter_label(a) for a in everything)
+        found = f" (found only: {found})" if found else ""
+        raise GpuError(f"no usable GPU adapter{found}: {NO_ADAPTER_HELP}")
+    return min(candidates, key=lambda a: _ADAPTER_RANK.get(a.info.get("adapter_type", ""), 5))
 
 
-def create_context() -> GpuContext:
-    """A fresh adapter and device (use :func:`get_context` for the shared one)."""
-    adapter = _choose_adapter()
+def _backend_note(choice: AdapterChoice) -> str:
+    return "" if choice.backend is None else f" of --backend {choice.backend}"
+
+
+def _listing(adapters: list[Any]) -> str:
+    return ", ".join(f"{i}: {adapter_label(a)}" for i, a in enumerate(adapters)) or "none"
+
+
+def create_context(choice: AdapterChoice | None = None) -> GpuContext:
+    """A fresh adapter and device (use :func:`get_context` for the shared one), on the
+    adapter ``choice`` names (default: the one :func:`choose_adapter` set)."""
+    adapter = _choose_adapter(choice or _choice)
     features = [f for f in OPTIONAL_FEATURES if f in adapter.features]
     limits = {k: adapter.limits[k] for k in RAISED_LIMITS if k in adapter.limits}
     try:
@@ -120,14 +212,16 @@ def create_context() -> GpuContext:
 
 
 _shared: GpuContext | None = None
+_shared_choice: AdapterChoice | None = None
 
 
 def get_context(*, fresh: bool = False) -> GpuContext:
-    """The process-wide context, created on first use, and again after its device was lost
-    (or when ``fresh``)."""
-    global _shared
-    if _shared is None or fresh or _shared.lost:
-        _shared = create_context()
+    """The process-wide context, created on first use, and again after its device was lost,
+    when :func:`choose_adapter` named another adapter, or when ``fresh``."""
+    global _shared, _shared_choice
+    if _shared is None or fresh or _shared.lost or _shared_choice != _choice:
+        _shared = create_context(_choice)
+        _shared_choice = _choice
     return _shared
 
 

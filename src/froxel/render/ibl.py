@@ -257,11 +257,9 @@ class IblPrecompute:
         """The passes that build ``environment``'s maps, and the irradiance and prefiltered
         textures they fill."""
         device = self.device
-        equirect = (
-            None
-            if environment.kind == "sky"
-            else _fit_equirect(environment.equirect(), self.shared)
-        )
+        # A map wider than the device's textures is reduced (2x2 means) while it is read.
+        limit = int(self.shared.gpu.limits.get("max-texture-dimension-2d", 8192))
+        equirect = None if environment.kind == "sky" else environment.equirect(max_width=limit)
         size = settings.face_size(environment, None if equirect is None else equirect.shape[1])
         storage = TextureUsage.STORAGE_BINDING | TextureUsage.TEXTURE_BINDING
         source = create_texture(
@@ -297,13 +295,7 @@ class IblPrecompute:
             tex = create_texture(
                 device, f"equirect {environment.name}", (w, h), "rgba32float", usage
             )
-            rgba = np.concatenate([equirect, np.ones((h, w, 1), np.float32)], axis=-1)
-            device.queue.write_texture(
-                {"texture": tex, "mip_level": 0, "origin": (0, 0, 0)},
-                np.ascontiguousarray(rgba, dtype=np.float32),
-                {"offset": 0, "bytes_per_row": w * 16, "rows_per_image": h},
-                (w, h, 1),
-            )
+            _upload_rgb(device, tex, equirect)
             supersample = max(1, min(8, math.ceil(w / (4 * size))))
             convert = self._pass(EquirectToCubePass, supersample=supersample)
             res = Resources(
@@ -385,14 +377,21 @@ class IblPrecompute:
         self.device.queue.submit([encoder.finish()])
 
 
-def _fit_equirect(pixels: np.ndarray, shared: SharedResources) -> np.ndarray:
-    """Halve a map (2x2 mean) until the device can hold it as a texture."""
-    limit = int(shared.gpu.limits.get("max-texture-dimension-2d", 8192))
-    out = np.asarray(pixels, dtype=np.float32)
-    while out.shape[1] > limit:
-        h, w = out.shape[0] // 2 * 2, out.shape[1] // 2 * 2
-        out = out[:h, :w].reshape(h // 2, 2, w // 2, 2, 3).mean(axis=(1, 3))
-    return out
+def _upload_rgb(device: Any, texture: Any, rgb: np.ndarray, rows: int = 256) -> None:
+    """(H, W, 3) float32 into an rgba32float texture, a band of rows at a time: no RGBA copy
+    of a whole (possibly 8192-wide) map."""
+    h, w = rgb.shape[:2]
+    for y in range(0, h, rows):
+        band = rgb[y : y + rows]
+        rgba = np.empty((band.shape[0], w, 4), np.float32)
+        rgba[..., :3] = band
+        rgba[..., 3] = 1.0
+        device.queue.write_texture(
+            {"texture": texture, "mip_level": 0, "origin": (0, y, 0)},
+            rgba,
+            {"offset": 0, "bytes_per_row": w * 16, "rows_per_image": band.shape[0]},
+            (w, band.shape[0], 1),
+        )
 
 
 # --- caches ---------------------------------------------------------------------------------

@@ -15,14 +15,17 @@ from __future__ import annotations
 
 import hashlib
 import math
+import os
 import re
+import stat
+import warnings
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, ClassVar, Literal
 
 import numpy as np
 
-from froxel.errors import AssetError, UnsupportedError
+from froxel.errors import AssetError, AssetWarning, UnsupportedError
 
 EnvironmentKind = Literal["file", "image", "sky", "uniform", "none"]
 BackgroundMode = Literal["env", "color", "transparent"]
@@ -62,36 +65,130 @@ def compass_direction(elevation_deg: float, azimuth_deg: float) -> np.ndarray:
 
 
 # --- HDR image files ------------------------------------------------------------------------
-def load_equirect(path: str | Path) -> np.ndarray:
+# Largest map read, in pixels (16384 x 8192: 1.5 GiB as float32 RGB at full size; with a
+# ``max_width`` the decoders reduce while reading, so a GPU's 8192 limit needs a quarter of it).
+MAX_ENV_PIXELS = 1 << 27
+MAX_ENV_FILE_BYTES = 1 << 30
+_CHUNK_ROWS = 256  # rows checked and clipped at a time: no full-size temporaries
+_BAND_SCANLINES = 64  # RGBE scanlines decoded before converting them to float32
+
+
+def load_equirect(path: str | Path, max_width: int | None = None) -> np.ndarray:
     """An equirectangular HDR map as float32 linear RGB (H, W, 3), row 0 at the top.
 
-    Radiance ``.hdr`` (RGBE) and OpenEXR ``.exr``. Negative values (lossy EXR codecs make
-    them) become 0 and +inf becomes the largest float16; a broken, truncated or non-2:1 file
-    raises :class:`AssetError` naming it.
+    Radiance ``.hdr`` (RGBE) and OpenEXR ``.exr``. With ``max_width``, a wider map is reduced
+    by 2x2 box filtering (while decoding, for .hdr) until it fits. Negative values (lossy EXR
+    codecs make them) become 0 and values beyond the largest float16 are clipped to it, with
+    a warning; a broken, truncated, oversized or non-2:1 file raises :class:`AssetError`
+    naming it. Peak memory is about the result plus a few scanlines (.hdr), or the file's
+    pixels as the OpenEXR library reads them (.exr).
     """
     p = Path(path)
     if not p.is_file():
         raise AssetError("no such environment file", path=p)
     suffix = p.suffix.lower()
     if suffix == ".hdr":
-        rgb = read_rgbe(p)
+        rgb = read_rgbe(p, max_width)
     elif suffix == ".exr":
-        rgb = read_exr(p)
+        rgb = read_exr(p, max_width)
     else:
         raise UnsupportedError("environment maps must be .hdr (Radiance RGBE) or .exr", path=p)
-    if np.isnan(rgb).any():
-        raise AssetError("image holds NaN values", path=p)
     h, w = rgb.shape[:2]
     if h < 1 or abs(w / h - 2.0) > 0.02:
         raise UnsupportedError(f"expected an equirectangular (2:1) panorama, got {w}x{h}", path=p)
-    return np.clip(rgb, 0.0, HALF_MAX).astype(np.float32)
+    _sanitize(rgb, p)
+    return rgb
 
 
-def read_exr(path: Path) -> np.ndarray:
-    """RGB of an OpenEXR file (channels RGB, RGBA, R/G/B or luminance Y) via OpenEXR 3."""
+def _sanitize(rgb: np.ndarray, path: Path) -> None:
+    """Refuse NaN, set negative values to 0 and clip to the largest float16, in place."""
+    clipped = 0
+    for y in range(0, rgb.shape[0], _CHUNK_ROWS):
+        rows = rgb[y : y + _CHUNK_ROWS]
+        if np.isnan(rows).any():
+            raise AssetError("image holds NaN values", path=path)
+        clipped += int(np.count_nonzero(rows > HALF_MAX))
+        np.clip(rows, 0.0, HALF_MAX, out=rows)
+    if clipped:
+        warnings.warn(
+            AssetWarning(
+                f"{path}: {clipped} values brighter than {HALF_MAX:g} were clipped "
+                "(environment maps are stored as float16)"
+            ),
+            stacklevel=3,
+        )
+
+
+def reduction(width: int, max_width: int | None) -> int:
+    """The power of two a map ``width`` wide is divided by to fit ``max_width``."""
+    factor = 1
+    while max_width is not None and width // factor > max_width:
+        factor *= 2
+    return factor
+
+
+def halve_to_width(pixels: np.ndarray, max_width: int | None) -> np.ndarray:
+    """Box-filter (H, W, 3) float32 down by powers of two until it is at most ``max_width``
+    wide; odd rows and columns at the edge are dropped."""
+    out = np.asarray(pixels, dtype=np.float32)
+    f = reduction(out.shape[1], max_width)
+    if f == 1:
+        return out
+    h, w = out.shape[0] // f, out.shape[1] // f
+    reduced = np.empty((h, w, 3), np.float32)
+    step = max(1, _CHUNK_ROWS // f)
+    for y in range(0, h, step):
+        n = min(step, h - y)
+        block = out[y * f : (y + n) * f, : w * f]
+        reduced[y : y + n] = block.reshape(n, f, w, f, 3).mean(axis=(1, 3))
+    return reduced
+
+
+def _read_env_file(path: Path) -> bytes:
+    """The bytes of a regular file of at most MAX_ENV_FILE_BYTES, opened non-blocking (a FIFO
+    named like a map must not hang)."""
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0)
+    try:
+        fd = os.open(path, flags)
+    except OSError as exc:
+        raise AssetError(f"cannot open: {exc.strerror}", path=path) from None
+    try:
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode):
+            raise AssetError("not a regular file", path=path)
+        if info.st_size > MAX_ENV_FILE_BYTES:
+            raise AssetError(
+                f"file is {info.st_size} bytes; the limit is {MAX_ENV_FILE_BYTES}", path=path
+            )
+        with os.fdopen(os.dup(fd), "rb") as f:
+            data = f.read(MAX_ENV_FILE_BYTES + 1)
+    except OSError as exc:
+        raise AssetError(f"cannot read: {exc.strerror}", path=path) from None
+    finally:
+        os.close(fd)
+    if len(data) > MAX_ENV_FILE_BYTES:
+        raise AssetError(f"file grew beyond {MAX_ENV_FILE_BYTES} bytes while read", path=path)
+    return data
+
+
+def _check_pixels(width: int, height: int, path: Path, offset: int | None = None) -> None:
+    if width * height > MAX_ENV_PIXELS:
+        raise AssetError(
+            f"map is {width}x{height} = {width * height} pixels; the limit is {MAX_ENV_PIXELS}",
+            path=path,
+            offset=offset,
+        )
+
+
+def read_exr(path: Path, max_width: int | None = None) -> np.ndarray:
+    """RGB of an OpenEXR file (channels RGB, RGBA, R/G/B or luminance Y) via OpenEXR 3; the
+    size in the header is checked before any pixel is read."""
     import OpenEXR
 
     try:
+        with OpenEXR.File(str(path), header_only=True) as f:
+            lo, hi = f.header()["dataWindow"]
+        _check_pixels(int(hi[0]) - int(lo[0]) + 1, int(hi[1]) - int(lo[1]) + 1, path)
         with OpenEXR.File(str(path)) as f:
             channels = f.channels()
             if "RGB" in channels or "RGBA" in channels:
@@ -103,23 +200,27 @@ def read_exr(path: Path) -> np.ndarray:
             else:
                 names = ", ".join(sorted(channels)) or "none"
                 raise UnsupportedError(f"no RGB or Y channels (has {names})", path=path)
-            return np.asarray(pixels, dtype=np.float32)
-    except (RuntimeError, ValueError, OSError, KeyError) as exc:
+            rgb = np.asarray(pixels, dtype=np.float32)
+    except (RuntimeError, ValueError, OSError, KeyError, TypeError) as exc:
         raise AssetError(f"cannot read OpenEXR image: {exc}", path=path) from exc
+    if rgb.ndim != 3:
+        raise AssetError(f"unexpected OpenEXR pixel array of shape {rgb.shape}", path=path)
+    return halve_to_width(rgb, max_width)
 
 
 _RESOLUTION = re.compile(rb"^([-+])([XY]) (\d+) ([-+])([XY]) (\d+)$")
 
 
-def read_rgbe(path: Path) -> np.ndarray:
+def read_rgbe(path: Path, max_width: int | None = None) -> np.ndarray:
     """Decode a Radiance RGBE (.hdr) file: header, then flat, old-RLE or new-RLE scanlines.
 
     Written here rather than taken from a library: Pillow has no Radiance reader, imageio's
     needs FreeImage (a binary downloaded at run time), and OpenCV or imagecodecs would add tens
     of MB for one small format. Being ours, it is strict and reports the byte where a file
-    goes wrong (Ward, "Real Pixels", Graphics Gems II, and Radiance's color.c).
+    goes wrong (Ward, "Real Pixels", Graphics Gems II, and Radiance's color.c). Scanlines are
+    decoded a few at a time straight into the float32 result (reduced to ``max_width``).
     """
-    data = path.read_bytes()
+    data = _read_env_file(path)
     if not data.startswith(b"#?"):
         raise AssetError("not a Radiance HDR file (no '#?' signature)", path=path, offset=0)
     pos, exposure = 0, 1.0
@@ -128,7 +229,7 @@ def read_rgbe(path: Path) -> np.ndarray:
         if end < 0:
             raise AssetError("truncated header (no resolution line)", path=path, offset=pos)
         line = data[pos:end].strip()
-        pos = end + 1
+        at, pos = pos, end + 1
         if not line:
             break
         if line.startswith(b"FORMAT="):
@@ -137,88 +238,141 @@ def read_rgbe(path: Path) -> np.ndarray:
                 raise UnsupportedError(f"pixel format {fmt!r} (only RGBE)", path=path)
         elif line.startswith(b"EXPOSURE="):
             try:
-                exposure *= float(line[9:])
+                value = float(line[9:])
             except ValueError:
-                raise AssetError("bad EXPOSURE value", path=path, offset=pos) from None
+                value = math.nan
+            if not (math.isfinite(value) and value > 0.0):
+                raise AssetError(
+                    f"EXPOSURE must be a positive number, not {line[9:].decode('latin-1')!r}",
+                    path=path,
+                    offset=at,
+                )
+            exposure *= value
+    if not (math.isfinite(exposure) and exposure > 0.0):
+        raise AssetError("the EXPOSURE lines multiply to 0 or infinity", path=path)
     end = data.find(b"\n", pos)
     m = _RESOLUTION.match(data[pos : end if end >= 0 else len(data)].strip())
     if m is None or m.group(2) == m.group(5):
         raise AssetError("bad resolution line", path=path, offset=pos)
-    pos = end + 1
-    rows, cols = int(m.group(3)), int(m.group(6))
-    if not (0 < rows <= 65536 and 0 < cols <= 65536):
-        raise AssetError(f"implausible size {cols}x{rows}", path=path, offset=pos)
+    resolution_at, pos = pos, end + 1
+    lines, length = int(m.group(3)), int(m.group(6))
+    if not (0 < lines <= 65536 and 0 < length <= 65536):
+        raise AssetError(f"implausible size {length}x{lines}", path=path, offset=resolution_at)
+    rows_major = m.group(2) == b"Y"  # scanlines are rows (else columns: the transpose)
+    width, height = (length, lines) if rows_major else (lines, length)
+    _check_pixels(width, height, path, resolution_at)
+    # "-Y H +X W" is top-to-bottom, left-to-right; "+Y" flips the rows, "-X" the columns.
+    y_sign, x_sign = (m.group(1), m.group(4)) if rows_major else (m.group(4), m.group(1))
+    along_flip, across_flip = (x_sign == b"-", y_sign == b"+")
+    if not rows_major:
+        along_flip, across_flip = across_flip, along_flip
+    f = reduction(width, max_width)
+    out = np.empty((height // f, width // f, 3), np.float32)
+    kept = lines // f  # output lines; a last partial group is read (checked), not kept
     raw = np.frombuffer(data, dtype=np.uint8)
-    rgbe = np.empty((rows, cols, 4), dtype=np.uint8)
-    for y in range(rows):
-        pos = _read_scanline(raw, pos, rgbe[y], path, y)
-    # Row/column order: "-Y H +X W" is top-to-bottom, left-to-right; others are flips or the
-    # transpose of it.
-    if m.group(2) == b"X":
-        rgbe = rgbe.transpose(1, 0, 2)
-    y_sign, x_sign = (m.group(1), m.group(4)) if m.group(2) == b"Y" else (m.group(4), m.group(1))
-    if y_sign == b"+":
-        rgbe = rgbe[::-1]
-    if x_sign == b"-":
-        rgbe = rgbe[:, ::-1]
-    e = rgbe[..., 3].astype(np.int32)
-    scale = np.where(e > 0, np.ldexp(1.0, e - 136), 0.0)
-    return ((rgbe[..., :3] + 0.5) * scale[..., None] / exposure).astype(np.float32)
+    band = max(1, _BAND_SCANLINES // f)  # output lines decoded and converted together
+    block = np.empty((band * f, length, 4), dtype=np.uint8)
+    scale = np.float32(1.0 / exposure)
+    for first in range(0, (lines + f - 1) // f, band):
+        count = min(band, kept - first) if first < kept else 0
+        for k in range(min(band * f, lines - first * f)):
+            pos = _read_scanline(raw, pos, block[k], path, first * f + k, data)
+        if count <= 0:
+            continue
+        decoded = _decode_block(block[: count * f], f) * scale  # (count, length // f, 3)
+        if along_flip:
+            decoded = decoded[:, ::-1]
+        if across_flip:
+            # Output line g of the stored order is kept - 1 - g of the image.
+            decoded = decoded[::-1]
+            start = kept - first - count
+        else:
+            start = first
+        if rows_major:
+            out[start : start + count] = decoded
+        else:
+            out[:, start : start + count] = decoded.transpose(1, 0, 2)
+    return out
 
 
-def _read_scanline(raw: np.ndarray, pos: int, out: np.ndarray, path: Path, y: int) -> int:
+# Radiance's decoding, (m + 0.5) 2^(e - 136), as two 256-entry tables (e = 0 is black).
+_RGBE_MANTISSA = np.arange(256, dtype=np.float32) + np.float32(0.5)
+_RGBE_EXPONENT = np.where(
+    np.arange(256) > 0, np.ldexp(np.float32(1.0), np.arange(256, dtype=np.int32) - 136), 0.0
+).astype(np.float32)
+
+
+def _decode_block(block: np.ndarray, f: int) -> np.ndarray:
+    """RGBE scanlines (k f, L, 4) -> float32 lines (k, L // f, 3), each f x f box filtered."""
+    rgb = _RGBE_MANTISSA[block[..., :3]]
+    rgb *= _RGBE_EXPONENT[block[..., 3]][..., None]
+    if f == 1:
+        return rgb
+    k, n = rgb.shape[0] // f, rgb.shape[1] // f
+    # Sum the f scanlines of each group, then f neighbours along them.
+    lines = rgb.reshape(k, f, rgb.shape[1], 3).sum(axis=1)
+    return lines[:, : n * f].reshape(k, n, f, 3).sum(axis=2) * np.float32(1.0 / (f * f))
+
+
+def _read_scanline(
+    raw: np.ndarray, pos: int, out: np.ndarray, path: Path, y: int, data: bytes
+) -> int:
+    """Decode scanline ``y`` at ``pos`` into ``out`` (W, 4); returns the position after it.
+    ``data`` is ``raw``'s bytes: indexing bytes is much faster than indexing numpy."""
     width = out.shape[0]
-    n = raw.size
+    n = len(data)
 
     def fail(why: str, at: int) -> AssetError:
         return AssetError(f"scanline {y}: {why}", path=path, offset=at)
 
     if pos + 4 > n:
         raise fail("truncated (file ends)", pos)
-    if 8 <= width < 0x8000 and raw[pos] == 2 and raw[pos + 1] == 2 and raw[pos + 2] < 0x80:
+    if 8 <= width < 0x8000 and data[pos] == 2 and data[pos + 1] == 2 and data[pos + 2] < 0x80:
         # New run-length encoding: each of the four channels coded separately.
-        if (int(raw[pos + 2]) << 8 | int(raw[pos + 3])) != width:
+        if (data[pos + 2] << 8 | data[pos + 3]) != width:
             raise fail("run-length scanline width does not match the image", pos)
         pos += 4
         for c in range(4):
-            x = 0
+            channel, x = bytearray(), 0
             while x < width:
                 if pos >= n:
                     raise fail("truncated (file ends inside a run)", pos)
-                count = int(raw[pos])
+                count = data[pos]
                 if count > 128:
                     count -= 128
                     if x + count > width or pos + 1 >= n:
                         raise fail("run overflows the scanline or the file", pos)
-                    out[x : x + count, c] = raw[pos + 1]
+                    channel += data[pos + 1 : pos + 2] * count
                     pos += 2
                 else:
                     if count == 0 or x + count > width or pos + 1 + count > n:
                         raise fail("literal run is empty or overflows", pos)
-                    out[x : x + count, c] = raw[pos + 1 : pos + 1 + count]
+                    channel += data[pos + 1 : pos + 1 + count]
                     pos += 1 + count
                 x += count
+            out[:, c] = np.frombuffer(channel, dtype=np.uint8)
         return pos
-    # Flat pixels, where (1, 1, 1, n) repeats the previous pixel (old run-length encoding).
+    # Flat pixels, where (1, 1, 1, n) repeats the previous pixel (old run-length encoding):
+    # pixels up to the next marker are copied at once.
     x, shift = 0, 0
     while x < width:
-        if pos + 4 > n:
+        avail = min(width - x, (n - pos) // 4)
+        if avail <= 0:
             raise fail("truncated (file ends)", pos)
-        px = raw[pos : pos + 4]
-        pos += 4
-        if px[0] == 1 and px[1] == 1 and px[2] == 1:
-            if x == 0:
-                raise fail("repeat marker with no pixel before it", pos - 4)
-            count = int(px[3]) << shift
-            if x + count > width:
-                raise fail("repeat overflows the scanline", pos - 4)
-            out[x : x + count] = out[x - 1]
-            x += count
-            shift += 8
-        else:
-            out[x] = px
-            x += 1
-            shift = 0
+        px = raw[pos : pos + 4 * avail].reshape(-1, 4)
+        marks = np.flatnonzero((px[:, 0] == 1) & (px[:, 1] == 1) & (px[:, 2] == 1))
+        take = avail if marks.size == 0 else int(marks[0])
+        if take:
+            out[x : x + take] = px[:take]
+            x, pos, shift = x + take, pos + 4 * take, 0
+            continue
+        if x == 0:
+            raise fail("repeat marker with no pixel before it", pos)
+        count = int(px[0, 3]) << shift
+        if x + count > width:
+            raise fail("repeat overflows the scanline", pos)
+        out[x : x + count] = out[x - 1]
+        x, pos, shift = x + count, pos + 4, shift + 8
     return pos
 
 
@@ -248,6 +402,19 @@ SUN_ANGULAR_RADIUS = math.radians(0.2667)
 DEFAULT_SKY_SCALE = 2.0**-14
 
 
+# Each Sky field's accepted range (inclusive; the altitude stays below the atmosphere's top).
+# Illuminance: up to about eight times the sun's at the top of the atmosphere; the maps are
+# float16, so the sky around such a sun clips at 65504.
+SKY_RANGES: dict[str, tuple[float, float, str]] = {
+    "sun_elevation": (-90.0, 90.0, " degrees"),
+    "sun_azimuth": (-360.0, 360.0, " degrees"),
+    "turbidity": (1.0, 10.0, ""),
+    "ground_albedo": (0.0, 1.0, ""),
+    "sun_illuminance": (0.0, 1.0e6, " lux"),
+    "observer_altitude_km": (0.0, ATMOSPHERE_TOP_KM - EARTH_RADIUS_KM, " km"),
+}
+
+
 @dataclass(frozen=True)
 class Sky:
     """A clear-sky atmosphere (single Rayleigh + Mie scattering, ozone absorption) around an
@@ -266,24 +433,25 @@ class Sky:
     sun: bool = True  # add the sun as a directional light
 
     def __post_init__(self) -> None:
-        if not -90.0 <= self.sun_elevation <= 90.0:
-            raise ValueError(f"sun elevation must be in -90..90 degrees, not {self.sun_elevation}")
-        if self.turbidity < 1.0:
-            raise ValueError(f"turbidity must be at least 1, not {self.turbidity}")
-        if not 0.0 <= self.ground_albedo <= 1.0:
-            raise ValueError("ground albedo must be in 0..1")
-        if self.sun_illuminance < 0.0:
-            raise ValueError("sun illuminance must not be negative")
-        top = ATMOSPHERE_TOP_KM - EARTH_RADIUS_KM
-        if not 0.0 <= self.observer_altitude_km < top:
-            raise ValueError(f"observer altitude must be in 0..{top} km")
+        for name, (lo, hi, unit) in SKY_RANGES.items():
+            value = getattr(self, name)
+            # Comparisons are False for NaN, so it fails too.
+            if not (lo <= value <= hi and (name != "observer_altitude_km" or value < hi)):
+                raise ValueError(f"{name} must be in {lo:g}..{hi:g}{unit}, not {value}")
 
     @classmethod
     def at_time(
         cls, hour: float, *, latitude: float = 45.0, day_of_year: int = 172, **kwargs: Any
     ) -> Sky:
-        """The sky at a local solar time (hours, 12 = noon) on a day of the year and latitude
-        (degrees north)."""
+        """The sky at a local solar time (hours 0..24, 12 = noon) on a day of the year (1..366)
+        and latitude (degrees north, -90..90)."""
+        for name, value, lo, hi in (
+            ("hour", hour, 0.0, 24.0),
+            ("latitude", latitude, -90.0, 90.0),
+            ("day_of_year", day_of_year, 1, 366),
+        ):
+            if not lo <= value <= hi:
+                raise ValueError(f"{name} must be in {lo:g}..{hi:g}, not {value}")
         elevation, azimuth = solar_position(hour, latitude, day_of_year)
         return cls(sun_elevation=elevation, sun_azimuth=azimuth, **kwargs)
 
@@ -379,7 +547,9 @@ class Environment:
     def from_file(cls, path: str | Path) -> Environment:
         p = Path(path)
         if not p.is_file():
-            raise AssetError("no such environment file", path=p)
+            raise AssetError(
+                "not a regular file" if p.exists() else "no such environment file", path=p
+            )
         return cls("file", path=p, name=p.name)
 
     @classmethod
@@ -393,8 +563,7 @@ class Environment:
 
     @classmethod
     def uniform(cls, r: float, g: float, b: float) -> Environment:
-        if min(r, g, b) < 0.0:
-            raise ValueError("uniform radiance must not be negative")
+        check_radiance("uniform radiance", (r, g, b))
         return cls("uniform", radiance=(float(r), float(g), float(b)), name=f"uniform:{r},{g},{b}")
 
     @classmethod
@@ -452,14 +621,15 @@ class Environment:
             return "uniform:" + repr(self.radiance)
         return "none"
 
-    def equirect(self) -> np.ndarray:
-        """The equirectangular radiance map of a file or image environment."""
+    def equirect(self, max_width: int | None = None) -> np.ndarray:
+        """The equirectangular radiance map of a file or image environment, reduced by
+        powers of two to at most ``max_width`` pixels wide."""
         if self.kind == "file":
             assert self.path is not None
-            return load_equirect(self.path)
+            return load_equirect(self.path, max_width)
         if self.kind == "image":
             assert self.image is not None
-            return self.image
+            return halve_to_width(self.image, max_width)
         if self.kind == "uniform":
             return np.broadcast_to(np.asarray(self.radiance, np.float32), (2, 4, 3)).copy()
         raise ValueError(f"a {self.kind} environment has no equirect image")
@@ -474,6 +644,19 @@ _SKY_KEYS = {
     "altitude": "observer_altitude_km",
 }
 _TIME_KEYS = {"time", "latitude", "day"}
+_SPEC_RANGES: dict[str, tuple[float, float, str]] = {
+    **{key: SKY_RANGES[field] for key, field in _SKY_KEYS.items()},
+    "time": (0.0, 24.0, " hours"),
+    "latitude": (-90.0, 90.0, " degrees"),
+    "day": (1.0, 366.0, ""),
+}
+
+
+def check_radiance(what: str, rgb: tuple[float, ...]) -> None:
+    """User-given radiance: finite and within 0..65504, since it is stored as float16."""
+    if not all(0.0 <= v <= HALF_MAX for v in rgb):  # NaN fails the comparison
+        values = ",".join(f"{v:g}" for v in rgb)
+        raise ValueError(f"{what} must be in 0..{HALF_MAX:g} per channel (float16), not {values}")
 
 
 def _parse_sky(text: str) -> Sky:
@@ -495,6 +678,11 @@ def _parse_sky(text: str) -> Sky:
             number = float(value)
         except ValueError:
             raise ValueError(f"sky parameter {key} must be a number, not {value!r}") from None
+        lo, hi, unit = _SPEC_RANGES[key]
+        if not lo <= number <= hi:
+            raise ValueError(f"sky parameter {key} must be in {lo:g}..{hi:g}{unit}, not {value}")
+        if key == "day" and not number.is_integer():
+            raise ValueError(f"sky parameter day must be a whole day of the year, not {value}")
         if key in _TIME_KEYS:
             time_params[key] = number
         else:
@@ -540,6 +728,11 @@ class Background:
     color: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     SPEC_HELP: ClassVar[str] = "env | color:R,G,B | transparent"
+
+    def __post_init__(self) -> None:
+        if self.mode not in ("env", "color", "transparent"):
+            raise ValueError(f"background must be {self.SPEC_HELP}; not {self.mode!r}")
+        check_radiance("background color", self.color)
 
     @classmethod
     def parse(cls, spec: str) -> Background:

@@ -120,6 +120,7 @@ class LoadContext:
     path: Path
     limits: Limits
     _warned_once: set[str] = field(default_factory=set)
+    files: list[Path] = field(default_factory=list)  # every file read (outputs must spare them)
 
     def error(
         self, message: str, pointer: str | None = None, offset: int | None = None
@@ -464,6 +465,7 @@ def read_regular_file(
         info = os.fstat(fd)
         if not stat.S_ISREG(info.st_mode):
             raise ctx.error(f"{path} is not a regular file", pointer)
+        ctx.files.append(path)
         if info.st_size > max_bytes and not prefix:
             raise ctx.error(f"{path} is {info.st_size} bytes; the limit is {max_bytes}", pointer)
         # One byte more than allowed tells a file that grew while being read.
@@ -1546,6 +1548,7 @@ def load_gltf(
     scene.roots, scene_name = reader.roots(root, scene.nodes)
     scene.name = scene_name or scene.name
     reader.check_world_matrices(scene)
+    scene.inputs = list(ctx.files)
     if root.has("animations"):
         root.warn("animations are not supported; the scene is static", "animations")
     return scene

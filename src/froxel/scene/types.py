@@ -182,6 +182,7 @@ class Scene:
     lights: list[Light] = field(default_factory=list)
     name: str = ""
     source: Path | None = None
+    inputs: list[Path] = field(default_factory=list)  # the files it was read from
     # Changes whenever geometry or materials change, so a GPU upload knows to redo itself.
     version: int = 0
     # Optional procedural animation: sets node transforms for a time in seconds.
