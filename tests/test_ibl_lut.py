@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from froxel.cache import CacheWarning
 from tests.reference.ibl import dfg_integrate
 
 pytestmark = pytest.mark.gpu
@@ -71,7 +72,7 @@ def test_lut_disk_cache_round_trip(shared, cache, monkeypatch, gpu_lut):
     monkeypatch.setattr(dfg_lut, "compute_dfg_lut", counting)
     first = read_texture(shared.device, ibl.load_or_compute_dfg_lut(shared, SIZE))
     assert len(runs) == 1
-    files = list(cache.glob("dfg_lut-*.npy"))
+    files = list(cache.glob("dfg_lut-*.fxc"))
     assert len(files) == 1
     second = read_texture(shared.device, ibl.load_or_compute_dfg_lut(shared, SIZE))
     assert len(runs) == 1, "the second start recomputed the LUT instead of loading it"
@@ -91,11 +92,12 @@ def test_lut_cache_used_by_a_new_device_context(gpu, cache, monkeypatch):
         dfg_lut, "compute_dfg_lut", lambda *a, **k: runs.append(1) or compute(*a, **k)
     )
     SharedResources(gpu)
-    SharedResources(gpu)
+    shared = SharedResources(gpu)
     assert len(runs) == 1
-    path = ibl.dfg_lut_cache_path(SIZE, 1024)
-    path.write_bytes(b"not a numpy file")
-    SharedResources(gpu)
+    path = ibl.dfg_lut_cache_key(shared, SIZE, 1024).path
+    path.write_bytes(b"not a cache entry")
+    with pytest.warns(CacheWarning, match="ignoring the cache entry"):
+        SharedResources(gpu)
     assert len(runs) == 2
 
 

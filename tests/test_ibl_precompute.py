@@ -28,7 +28,7 @@ def precompute(shared, environment, settings=SMALL):
     """Run every stage; return the source cube's mips, the irradiance and the prefiltered mips
     as float64 (6, n, n, 3) arrays."""
     pre = IblPrecompute(shared)
-    stages, irradiance, prefiltered = pre.stages(environment, settings)
+    stages, irradiance, prefiltered, _ = pre.stages(environment, settings)
     pre.encode(stages)
     source = stages[0].resources.texture("cube")
     dev = shared.device
@@ -177,7 +177,7 @@ def test_environment_cache_memory_and_disk(shared, tmp_path, monkeypatch):
     cache = EnvironmentCache(shared)
     first = cache.get(environment, SMALL)
     assert cache.get(environment, SMALL) is first and cache.builds == 1
-    assert len(list(tmp_path.glob("ibl-*.npz"))) == 1
+    assert len(list(tmp_path.glob("ibl-*.fxc"))) == 1
     fresh = EnvironmentCache(shared)
     loaded = fresh.get(environment, SMALL)
     assert fresh.builds == 0

@@ -10,8 +10,11 @@ the same on any adapter.
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import gc
 import os
+import statistics
 from collections.abc import Callable
 from pathlib import Path
 
@@ -24,33 +27,48 @@ pytestmark = pytest.mark.gpu
 
 SIZE = (32, 32)
 WARMUP = 16  # pipelines, caches and allocator pools settle
-FRAMES = 160
-SAMPLE_EVERY = 8
+FRAMES = 200
+SAMPLE_EVERY = 10
 MAX_GROWTH_PER_FRAME = 16 * 1024  # bytes; the leak was 54 to 1900 KB a frame
+
+
+def _libc_trim() -> Callable[[], object]:
+    """glibc's malloc_trim: hands freed heap pages back, so the resident size follows live
+    memory instead of what earlier tests freed (without it, the first samples can be 10 MB
+    lower than the later ones after a test that freed a lot)."""
+    name = ctypes.util.find_library("c")
+    trim = getattr(ctypes.CDLL(name), "malloc_trim", None) if name else None
+    return (lambda: trim(0)) if trim is not None else (lambda: None)
+
+
+TRIM = _libc_trim()
 
 
 def resident_bytes() -> int:
     statm = Path("/proc/self/statm")
     if not statm.exists():
         pytest.skip("needs /proc/self/statm (Linux) to read the resident set size")
+    gc.collect()
+    TRIM()
     return int(statm.read_text().split()[1]) * os.sysconf("SC_PAGE_SIZE")
 
 
 def growth_per_frame(frame: Callable[[int], object]) -> float:
-    """Resident bytes gained per call of ``frame``, after WARMUP calls. The lowest of several
-    samples at the start and at the end are compared: allocators and lavapipe's threads make
-    transient spikes of tens of MB that a single sample could catch."""
+    """Resident bytes gained per call of ``frame``, after WARMUP calls: the median sample of
+    the last quarter against the median of the second. A leak grows steadily; what this
+    ignores are single samples 10-20 MB off either way (allocator pools of lavapipe's threads
+    come and go) and one-off steps early on (a pool's first allocation)."""
     for i in range(WARMUP):
         frame(i)
     samples: list[int] = []
     for i in range(FRAMES):
         frame(WARMUP + i)
         if i % SAMPLE_EVERY == 0:
-            gc.collect()
             samples.append(resident_bytes())
-    window = len(samples) // 4
-    frames_between = (len(samples) - window) * SAMPLE_EVERY
-    return (min(samples[-window:]) - min(samples[:window])) / frames_between
+    quarter = len(samples) // 4
+    frames_between = 2 * quarter * SAMPLE_EVERY
+    late, early = samples[-quarter:], samples[quarter : 2 * quarter]
+    return (statistics.median(late) - statistics.median(early)) / frames_between
 
 
 def check(per_frame: float) -> None:

@@ -173,7 +173,7 @@ def test_viewer_shows_the_offscreen_render(make_viewer, tmp_path):
     shot = tmp_path / "shot.png"
     v = make_viewer(screenshot=shot, hdr_screenshot=True)
     shown = bitmap(v.canvas)
-    frame = v.renderer.render(v.scene, camera=0, hdr=True)
+    frame = v.renderer.render(v.scene, camera=0)
     # The first view is the scene's first glTF camera, exactly as `froxel render` uses it.
     np.testing.assert_array_equal(v.last.camera.world, frame.camera.world)
     assert_images_close(shown, frame.image[..., :3])
@@ -181,8 +181,10 @@ def test_viewer_shows_the_offscreen_render(make_viewer, tmp_path):
     from PIL import Image
 
     assert_images_close(np.asarray(Image.open(shot)), frame.image[..., :3], max_diff=0)
+    # Radiance comes from a float32 render of the same view, as `froxel render --hdr-out`.
     hdr = np.load(shot.with_suffix(".npy"))
-    np.testing.assert_allclose(hdr, frame.hdr, rtol=1e-3, atol=1e-4)
+    expected = v.renderer.render(v.scene, camera=0, hdr=True).hdr
+    np.testing.assert_allclose(hdr, expected, rtol=1e-5, atol=1e-6)
 
 
 def test_camera_less_scene_starts_auto_framed(make_viewer, gpu):
@@ -496,13 +498,16 @@ def test_window_screenshot_matches_offscreen_render(display, gpu, tmp_path):
     np.testing.assert_allclose(np.load(shot.with_suffix(".npy")), frame.hdr, rtol=1e-3, atol=1e-4)
 
 
-def test_window_with_a_bad_asset_keeps_running(display, tmp_path):
+def test_window_with_a_bad_asset_keeps_running_and_exits_non_zero(display, tmp_path):
+    """The window shows the error for all its frames; a batch caller sees exit status 3 and
+    no (empty) screenshot."""
     shot = tmp_path / "empty.png"
     cmd = ["-m", "froxel", "view", "builtin:nope", "--size", "64x48", "--frames", "2"]
     result = _run(display, *cmd, "--screenshot", str(shot))
-    assert result.returncode == 0, result.stderr
+    assert result.returncode == 3, result.stderr
     assert "no built-in scene 'nope'" in result.stderr
-    assert shot.is_file()
+    assert "no screenshot" in result.stderr
+    assert not shot.exists()
 
 
 WINDOW_SCRIPT = """

@@ -19,10 +19,10 @@ from typing import Any
 
 import numpy as np
 
-from froxel.errors import FroxelError
+from froxel.errors import AssetError, FroxelError
 from froxel.gpu.resources import read_texture
 from froxel.gpu.timers import GpuTimer
-from froxel.io import write_npy, write_png
+from froxel.io import OutputSet, save_npy, save_png
 from froxel.render.frame import FrameContext
 from froxel.render.passes.options import BRDF_MODELS, DIFFUSE_MODELS
 from froxel.render.passes.tonemap import TONEMAPPERS
@@ -277,6 +277,11 @@ class Viewer:
         self.stats = FrameStats()
         self.debug_view: str | None = None
         self.frames_drawn = 0
+        # Whether a scene ever loaded (an error-screen start has none), and the error that
+        # ends a --frames run with a non-zero exit (a failed screenshot, a GPU error).
+        self.scene_loaded = error is None
+        self.failure: FroxelError | None = None
+        self._time_s = 0.0  # the animation time of the last frame
         self.last: DrawnFrame | None = None
         self._shown: Any = None  # the display texture of the last frame
         self._revert: tuple[str, Any] | None = None
@@ -320,6 +325,7 @@ class Viewer:
         self.lights.restore()
         self._start_scene(scene, None)
         self.error = None
+        self.scene_loaded = True
         return True
 
     def select_camera(self, index: int) -> None:
@@ -391,6 +397,17 @@ class Viewer:
         self.input.handle(event)
 
     def draw_frame(self) -> None:
+        """One frame; a FroxelError (GPU, output) is shown and ends a --frames run, which then
+        exits non-zero (the canvas loop would only log it and go on)."""
+        try:
+            self._draw_frame()
+        except FroxelError as exc:
+            self.show_error(str(exc))
+            self.failure = exc
+            if self.options.frames is not None:
+                self.canvas.close()
+
+    def _draw_frame(self) -> None:
         now = time.perf_counter()
         dt, self._time = min(now - self._time, 0.25), now
         w, h = self.canvas.get_physical_size()
@@ -400,7 +417,8 @@ class Viewer:
         self.input.viewport = (w, h)
         self.input.update(dt)
         self.lights.advance(dt)
-        drawn, image = self._render(now - self._start)
+        self._time_s = now - self._start
+        drawn, image = self._render(self._time_s)
         surface = self.context.get_current_texture()
         device = self.gpu.device
         encoder = device.create_command_encoder(label="viewer")
@@ -430,8 +448,11 @@ class Viewer:
         if last_frame and self.options.screenshot is not None:
             self._screenshot_wanted = self.options.screenshot
         if self._screenshot_wanted is not None:
-            self.save_screenshot(self._screenshot_wanted)
-            self._screenshot_wanted = None
+            wanted, self._screenshot_wanted = self._screenshot_wanted, None
+            if self.scene_loaded:
+                self.save_screenshot(wanted)
+            else:
+                self.show_error(f"no screenshot {wanted}: no scene was loaded")
         if last_frame:
             self.canvas.close()
 
@@ -454,17 +475,22 @@ class Viewer:
         return drawn, drawn.texture("ldr")
 
     def save_screenshot(self, path: Path) -> list[Path]:
-        """The last frame as shown without the overlay (PNG), and linear radiance on request."""
+        """The last frame as shown without the overlay (PNG), and on request linear radiance
+        (.npy, rendered again in float32 like ``froxel render --hdr-out``), written together;
+        a failure raises OutputError naming the path."""
         if self.last is None:
             raise RuntimeError("no frame drawn yet")
-        device = self.gpu.device
-        image = read_texture(device, self._shown)
-        written = [write_png(path, image[..., :3])]
+        image = read_texture(self.gpu.device, self._shown)[..., :3]
+        out = OutputSet()
+        out.add(path, lambda p: save_png(p, image))
         if self.options.hdr_screenshot:
-            radiance = read_texture(device, self.last.texture("radiance")).astype(np.float32)
-            written.append(
-                write_npy(path.with_suffix(".npy"), radiance[..., :3] / self.last.exposure)
+            frame = self.renderer.render(
+                self.scene, camera=self.last.camera, hdr=True, time_s=self._time_s
             )
+            assert frame.hdr is not None
+            hdr = frame.hdr
+            out.add(path.with_suffix(".npy"), lambda p: save_npy(p, hdr))
+        written = [Path(p) for p in out.commit()]
         for p in written:
             print(f"wrote {p}")
         return written
@@ -678,7 +704,15 @@ def run_window(
     viewer = Viewer(canvas, scene, renderer, options, loader=loader, error=error)
     loop.run()
     viewer.lights.restore()
-    return 0
+    return exit_status(viewer)
+
+
+def exit_status(viewer: Viewer) -> int:
+    """0, or the exit code of what went wrong: the scene never loaded (a batch caller must
+    see it), a screenshot or a frame failed."""
+    if viewer.failure is not None:
+        return viewer.failure.exit_code
+    return 0 if viewer.scene_loaded else AssetError.exit_code
 
 
 def _require_display() -> None:

@@ -16,12 +16,8 @@ LUT), in :func:`cache_dir`.
 
 from __future__ import annotations
 
-import hashlib
 import math
-import os
-import warnings
 from collections import OrderedDict
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
@@ -29,6 +25,7 @@ from typing import TYPE_CHECKING, Any, cast
 import numpy as np
 from tqdm import tqdm
 
+from froxel.cache import CacheKey, cache_dir  # noqa: F401 (cache_dir: documented here too)
 from froxel.gpu.layouts import CONSTANTS, ENVIRONMENT, write_matrix
 from froxel.gpu.resources import (
     BufferUsage,
@@ -38,9 +35,8 @@ from froxel.gpu.resources import (
     read_buffer,
     read_texture,
 )
-from froxel.gpu.shaders import compose
 from froxel.gpu.timers import GpuTimer
-from froxel.io import atomic_write, write_npy
+from froxel.render import ibl_cache
 from froxel.render.frame import FrameContext
 from froxel.render.graph import Pass, Resources, View
 from froxel.render.passes import dfg_lut
@@ -80,15 +76,6 @@ _PRECOMPUTE_SHADERS = (
     "irradiance.wgsl",
     "prefilter.wgsl",
 )
-
-
-def cache_dir() -> Path:
-    """Where froxel keeps computed data: $FROXEL_CACHE_DIR, else $XDG_CACHE_HOME/froxel, else
-    ~/.cache/froxel."""
-    if os.environ.get("FROXEL_CACHE_DIR"):
-        return Path(os.environ["FROXEL_CACHE_DIR"])
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "froxel"
 
 
 def _is_power_of_two(n: int) -> bool:
@@ -143,6 +130,7 @@ class GpuEnvironment:
     irradiance: Any  # cube texture, E(n) in lux
     prefiltered: Any  # cube texture with the roughness mip chain; mip 0 = source radiance
     key: str
+    source_mean: np.ndarray | None = None  # mean radiance of an equirect source (cache check)
 
     def __post_init__(self) -> None:
         self.irradiance_view = self.irradiance.create_view(dimension="cube")
@@ -187,23 +175,18 @@ def _write_cube(device: Any, texture: Any, level: int, data: np.ndarray) -> None
 
 
 # --- the split-sum LUT, cached on disk ------------------------------------------------------
-def dfg_lut_cache_path(size: int, sample_count: int) -> Path:
-    text = compose(dfg_lut.SOURCES).code
-    digest = hashlib.sha256(f"{text}\n{size}:{sample_count}:rgba16float".encode()).hexdigest()
-    return cache_dir() / f"dfg_lut-{digest[:24]}.npy"
+def dfg_lut_cache_key(shared: SharedResources, size: int, sample_count: int) -> CacheKey:
+    return ibl_cache.lut_key(shared.gpu, dfg_lut.SOURCES, size, sample_count)
 
 
 def load_or_compute_dfg_lut(shared: SharedResources, size: int, sample_count: int = 1024) -> Any:
     """The split-sum LUT from the disk cache, or computed on the GPU (and then cached)."""
     device = shared.device
-    path = dfg_lut_cache_path(size, sample_count)
-    try:
-        data = np.load(path, allow_pickle=False)
-        if data.shape != (size, size, 4) or data.dtype != np.float16:
-            raise ValueError(f"cached LUT has shape {data.shape} {data.dtype}")
-    except (OSError, ValueError):
+    key = dfg_lut_cache_key(shared, size, sample_count)
+    data = ibl_cache.load_lut(key, size)
+    if data is None:
         lut = dfg_lut.compute_dfg_lut(shared, size, sample_count)
-        _try_cache(lambda: write_npy(path, read_texture(device, lut)))
+        ibl_cache.store_lut(shared.gpu, key, read_texture(device, lut))
         return lut
     usage = TextureUsage.TEXTURE_BINDING | TextureUsage.COPY_DST | TextureUsage.COPY_SRC
     lut = create_texture(device, "dfg lut (cached)", (size, size), "rgba16float", usage)
@@ -214,14 +197,6 @@ def load_or_compute_dfg_lut(shared: SharedResources, size: int, sample_count: in
         (size, size, 1),
     )
     return lut
-
-
-def _try_cache(write: Callable[[], Any]) -> None:
-    """Write a cache file; a cache that cannot be written only costs time, so warn."""
-    try:
-        write()
-    except OSError as exc:
-        warnings.warn(f"froxel: cannot write to the cache in {cache_dir()}: {exc}", stacklevel=3)
 
 
 # --- precomputation -------------------------------------------------------------------------
@@ -253,9 +228,9 @@ class IblPrecompute:
 
     def stages(
         self, environment: Environment, settings: IblSettings
-    ) -> tuple[list[Stage], Any, Any]:
-        """The passes that build ``environment``'s maps, and the irradiance and prefiltered
-        textures they fill."""
+    ) -> tuple[list[Stage], Any, Any, np.ndarray | None]:
+        """The passes that build ``environment``'s maps, the irradiance and prefiltered
+        textures they fill, and the mean radiance of an equirect source."""
         device = self.device
         # A map wider than the device's textures is reduced (2x2 means) while it is read.
         limit = int(self.shared.gpu.limits.get("max-texture-dimension-2d", 8192))
@@ -342,13 +317,14 @@ class IblPrecompute:
                 Resources({"source": source, "prefiltered": prefiltered}, {}),
             )
         )
-        return stages, irradiance, prefiltered
+        source_mean = None if equirect is None else ibl_cache.equirect_mean(equirect)
+        return stages, irradiance, prefiltered, source_mean
 
     def build(
         self, environment: Environment, settings: IblSettings, key: str = ""
     ) -> GpuEnvironment:
         """Precompute ``environment``'s maps, one submission per stage, with a progress bar."""
-        stages, irradiance, prefiltered = self.stages(environment, settings)
+        stages, irradiance, prefiltered, source_mean = self.stages(environment, settings)
         bar = tqdm(
             total=len(stages),
             desc=f"environment {environment.name}",
@@ -362,7 +338,7 @@ class IblPrecompute:
                 self.encode([stage])
                 read_buffer(self.device, self._fence, np.uint32)  # waits for the stage
                 bar.update()
-        return GpuEnvironment(irradiance, prefiltered, key or environment.source_key())
+        return GpuEnvironment(irradiance, prefiltered, key or environment.source_key(), source_mean)
 
     def encode(self, stages: list[Stage], timer: GpuTimer | None = None) -> None:
         encoder = self.device.create_command_encoder(label="ibl precompute")
@@ -395,10 +371,6 @@ def _upload_rgb(device: Any, texture: Any, rgb: np.ndarray, rows: int = 256) -> 
 
 
 # --- caches ---------------------------------------------------------------------------------
-def _shader_digest() -> str:
-    return hashlib.sha256(compose(_PRECOMPUTE_SHADERS).code.encode()).hexdigest()
-
-
 class EnvironmentCache:
     """Precomputed environments of one renderer: in memory (the last few, so animating the sun
     does not pile up GPU memory) and, for files and skies, on disk."""
@@ -432,63 +404,48 @@ class EnvironmentCache:
             self._maps.move_to_end(key)
             return self._maps[key]
         on_disk = environment.kind in ("file", "sky")
-        # The file name also hashes the shaders, so editing one invalidates old maps.
-        digest = hashlib.sha256(f"{key}|{_shader_digest()}".encode()).hexdigest()
-        path = cache_dir() / f"ibl-{digest[:24]}.npz"
-        gpu_env = _load_cached(self.shared.device, path, key, settings) if on_disk else None
-        if gpu_env is None:
+        limit = int(self.shared.gpu.limits.get("max-texture-dimension-2d", 8192))
+        disk = ibl_cache.maps_key(self.shared.gpu, key, _PRECOMPUTE_SHADERS, limit)
+        arrays = ibl_cache.load_maps(disk, settings, environment) if on_disk else None
+        if arrays is not None:
+            gpu_env = _upload_maps(self.shared.device, arrays, key)
+        else:
             gpu_env = self.precompute.build(environment, settings, key)
             self.builds += 1
             if on_disk:
-                _try_cache(lambda: _save_cached(self.shared.device, path, gpu_env))
+                maps = gpu_env.read(self.shared.device)
+                ibl_cache.store_maps(
+                    self.shared.gpu, disk, maps, settings, environment, gpu_env.source_mean
+                )
         self._maps[key] = gpu_env
         while len(self._maps) > self.capacity:
             self._maps.popitem(last=False)
         return gpu_env
 
 
-def _save_cached(device: Any, path: Path, env: GpuEnvironment) -> None:
-    arrays: dict[str, Any] = {k: v.astype(np.float16) for k, v in env.read(device).items()}
-    atomic_write(path, lambda p: np.savez(p, **arrays))
-
-
-def _load_cached(device: Any, path: Path, key: str, settings: IblSettings) -> GpuEnvironment | None:
-    """The maps from a cache file, or None when it is missing or unreadable, or its maps do not
-    have the sizes ``settings`` asks for."""
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            arrays = {name: data[name] for name in data.files}
-    except (OSError, ValueError, EOFError):
-        return None
-    levels = [f"prefiltered_{m}" for m in range(sum(k.startswith("prefiltered_") for k in arrays))]
-    if "irradiance" not in arrays or not levels or not all(k in arrays for k in levels):
-        return None
-    size = arrays["prefiltered_0"].shape[1]
-    n = settings.irradiance_size
-    shapes_ok = arrays["irradiance"].shape == (6, n, n, 4) and all(
-        arrays[f"prefiltered_{m}"].shape == (6, max(1, size >> m), max(1, size >> m), 4)
-        for m in range(len(levels))
-    )
-    if not shapes_ok or len(levels) != settings.levels(size):
-        return None
+def _upload_maps(device: Any, arrays: dict[str, np.ndarray], key: str) -> GpuEnvironment:
+    """Cube textures of maps loaded from the cache (checked by ibl_cache.check_maps)."""
     usage = TextureUsage.TEXTURE_BINDING | TextureUsage.COPY_DST | TextureUsage.COPY_SRC
     irr = arrays["irradiance"]
     irradiance = create_texture(
         device, "irradiance (cached)", irr.shape[1:3][::-1], CUBE_FORMAT, usage, layers=6
     )
     _write_cube(device, irradiance, 0, irr)
+    levels = sum(k.startswith("prefiltered_") for k in arrays)
+    size = arrays["prefiltered_0"].shape[1]
     prefiltered = create_texture(
         device,
         "prefiltered (cached)",
         (size, size),
         CUBE_FORMAT,
         usage,
-        mip_levels=len(levels),
+        mip_levels=levels,
         layers=6,
     )
-    for level in range(len(levels)):
+    for level in range(levels):
         _write_cube(device, prefiltered, level, arrays[f"prefiltered_{level}"])
-    return GpuEnvironment(irradiance, prefiltered, key)
+    source = arrays.get("source_mean")
+    return GpuEnvironment(irradiance, prefiltered, key, source)
 
 
 # --- per-frame uniforms ---------------------------------------------------------------------

@@ -1,0 +1,192 @@
+"""The disk cache of image-based lighting (froxel/cache.py): keys and plausibility checks of
+the split-sum LUT and of precomputed environment maps.
+
+A key holds everything that produced an entry: the shader text, the adapter with its backend
+and driver (a broken driver's maps never reach another), the settings and the source. Entries
+are checked on load and before they are stored, against properties the maps must have
+whatever the environment:
+
+- LUT: values in 0..1, each lobe's A + B (a directional albedo) at most 1, and near 1 for a
+  smooth surface seen head-on.
+- maps: finite, in 0..65504 (float16); the mean irradiance is pi times the mean radiance
+  (for every environment: the mean over normals of the cosine-weighted integral); for a map
+  read from a file, the mean radiance matches the file's (stored with the entry); a lit sky
+  is not black.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import warnings
+from collections.abc import Mapping
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from froxel import cache
+from froxel.cache import CacheKey, CacheWarning
+from froxel.gpu.shaders import compose
+from froxel.scene.environment import HALF_MAX, Environment
+
+if TYPE_CHECKING:
+    from froxel.gpu.context import GpuContext
+    from froxel.render.ibl import IblSettings
+
+# Relative tolerances of the map checks: the irradiance is convolved from a 32^2 source mip
+# and both are float16; a file's mean survives the cube resampling to within a few percent.
+IRRADIANCE_TOLERANCE = 0.1
+SOURCE_TOLERANCE = 0.1
+
+
+def adapter_key(gpu: GpuContext) -> str:
+    info = gpu.info
+    return "|".join(
+        str(info.get(k, ""))
+        for k in ("device", "backend_type", "adapter_type", "description", "vendor_id")
+    )
+
+
+def shader_digest(sources: tuple[str, ...]) -> str:
+    return hashlib.sha256(compose(sources).code.encode()).hexdigest()
+
+
+def _not_cached(gpu: GpuContext, what: str, why: str) -> None:
+    warnings.warn(
+        CacheWarning(f"{what} computed on {gpu.name} looks wrong ({why}); it is not cached"),
+        stacklevel=3,
+    )
+
+
+# --- the split-sum LUT ------------------------------------------------------------------------
+def lut_key(gpu: GpuContext, sources: tuple[str, ...], size: int, samples: int) -> CacheKey:
+    return CacheKey.of(
+        "dfg_lut",
+        shaders=shader_digest(sources),
+        size=size,
+        samples=samples,
+        format="rgba16float",
+        adapter=adapter_key(gpu),
+    )
+
+
+def check_lut(arrays: Mapping[str, np.ndarray], size: int) -> str | None:
+    lut = arrays.get("lut")
+    if lut is None or lut.shape != (size, size, 4) or lut.dtype != np.float16:
+        return "not a LUT of this size"
+    bad = cache.finite_within(arrays, 0.0, 1.01)  # float16 rounds 1 up to 1.001
+    if bad:
+        return bad
+    v = lut.astype(np.float32)
+    albedo = np.stack([v[..., 0] + v[..., 1], v[..., 2] + v[..., 3]])
+    if albedo.max() > 1.01:
+        return "a directional albedo above 1"
+    if albedo[:, 0, -1].min() < 0.9:  # roughness ~0, NoV ~1: nearly all light reflects
+        return "a smooth surface seen head-on reflects too little"
+    return None
+
+
+def load_lut(key: CacheKey, size: int) -> np.ndarray | None:
+    arrays = cache.load(key, lambda a: check_lut(a, size))
+    return None if arrays is None else arrays["lut"]
+
+
+def store_lut(gpu: GpuContext, key: CacheKey, lut: np.ndarray) -> None:
+    why = check_lut({"lut": lut}, lut.shape[0])
+    if why is not None:
+        _not_cached(gpu, "the split-sum LUT", why)
+    else:
+        cache.store(key, {"lut": lut})
+
+
+# --- environment maps ---------------------------------------------------------------------
+def maps_key(gpu: GpuContext, source: str, sources: tuple[str, ...], max_texture: int) -> CacheKey:
+    """``source``: the environment's content key and the settings; ``max_texture`` decides
+    how far a large map is reduced before it becomes a cube."""
+    return CacheKey.of(
+        "ibl",
+        source=source,
+        shaders=shader_digest(sources),
+        adapter=adapter_key(gpu),
+        max_texture=max_texture,
+    )
+
+
+def cube_mean(cube: np.ndarray) -> np.ndarray:
+    """Solid-angle weighted mean RGB of a (6, n, n, 4) cube map."""
+    n = cube.shape[1]
+    c = (np.arange(n) + 0.5) / n * 2.0 - 1.0
+    s, t = np.meshgrid(c, c)
+    w = (1.0 + s * s + t * t) ** -1.5  # texel solid angle, up to a constant factor
+    rgb = cube[..., :3].astype(np.float64)
+    return np.einsum("fyxc,yx->c", rgb, w) / (6.0 * w.sum())
+
+
+def equirect_mean(pixels: np.ndarray) -> np.ndarray:
+    """Solid-angle weighted mean RGB of an equirectangular map (H, W, 3)."""
+    h = pixels.shape[0]
+    w = np.sin((np.arange(h) + 0.5) / h * math.pi)
+    rows = pixels.astype(np.float64).mean(axis=1)
+    return (rows * w[:, None]).sum(axis=0) / w.sum()
+
+
+def _is_lit(environment: Environment) -> bool:
+    sky = environment.sky_model
+    return sky is not None and sky.sun_illuminance > 0.0 and sky.sun_elevation > 0.0
+
+
+def check_maps(
+    arrays: Mapping[str, np.ndarray], settings: IblSettings, environment: Environment
+) -> str | None:
+    levels = sum(k.startswith("prefiltered_") for k in arrays)
+    names = ["irradiance", *(f"prefiltered_{m}" for m in range(levels))]
+    if not levels or any(k not in arrays for k in names):
+        return "maps are missing"
+    size, n = arrays["prefiltered_0"].shape[1], settings.irradiance_size
+    shapes_ok = arrays["irradiance"].shape == (6, n, n, 4) and all(
+        arrays[f"prefiltered_{m}"].shape == (6, max(1, size >> m), max(1, size >> m), 4)
+        for m in range(levels)
+    )
+    if not shapes_ok or levels != settings.levels(size):
+        return "maps of other sizes"
+    bad = cache.finite_within({k: arrays[k] for k in names}, 0.0, HALF_MAX)
+    if bad:
+        return bad
+    radiance = cube_mean(arrays["prefiltered_0"])
+    irradiance = cube_mean(arrays["irradiance"])
+    scale = max(float(radiance.max()), 1e-30)
+    if np.abs(irradiance - math.pi * radiance).max() > IRRADIANCE_TOLERANCE * math.pi * scale:
+        return "irradiance does not match the radiance"
+    source = arrays.get("source_mean")
+    if source is not None:
+        expected = np.asarray(source, np.float64).reshape(-1)[:3]
+        if np.abs(radiance - expected).max() > SOURCE_TOLERANCE * max(expected.max(), 1e-30):
+            return "radiance does not match the source map"
+    if _is_lit(environment) and scale <= 1e-30:
+        return "the sky is lit but the maps are black"
+    return None
+
+
+def load_maps(
+    key: CacheKey, settings: IblSettings, environment: Environment
+) -> dict[str, np.ndarray] | None:
+    return cache.load(key, lambda a: check_maps(a, settings, environment))
+
+
+def store_maps(
+    gpu: GpuContext,
+    key: CacheKey,
+    arrays: dict[str, np.ndarray],
+    settings: IblSettings,
+    environment: Environment,
+    source_mean: np.ndarray | None,
+) -> None:
+    """Store maps that pass :func:`check_maps` (with the source's mean, when known)."""
+    entry = {k: v.astype(np.float16) for k, v in arrays.items()}
+    if source_mean is not None:
+        entry["source_mean"] = np.asarray(source_mean, np.float32)
+    why = check_maps(entry, settings, environment)
+    if why is not None:
+        _not_cached(gpu, f"the maps of environment {environment.name}", why)
+    else:
+        cache.store(key, entry)
