@@ -1,62 +1,128 @@
-"""The ``froxel`` command line: render, view, info (and the commands later issues add)."""
+"""The ``froxel`` command line: render, view, info (and the commands later issues add).
+
+Every option is checked before any work starts (app/validate.py for values, app/outputs.py
+for output paths); errors are one line ``froxel: error: ...`` with the exit status of their
+kind (docs/robustness.md), warnings one line ``froxel: warning: ...`` each, once.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
-from collections.abc import Callable, Sequence
+import warnings
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
+from types import FrameType
+from typing import Any, NoReturn
 
-from froxel.errors import FroxelError
+from froxel.app import validate
+from froxel.errors import FroxelError, UsageError
 
 EXIT_USAGE = 2
 
 
-def _size(text: str) -> tuple[int, int]:
-    try:
-        w, h = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"size must look like 640x480, not {text!r}") from None
-    if w < 1 or h < 1:
-        raise argparse.ArgumentTypeError("size must be positive")
-    return w, h
+class Parser(argparse.ArgumentParser):
+    """argparse with one-line errors and option defaults in --help."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs.setdefault("formatter_class", HelpFormatter)
+        super().__init__(*args, **kwargs)
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
-def _clusters(text: str) -> tuple[int, int]:
-    try:
-        tile, slices = (int(v) for v in text.split(","))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected TILE,SLICES like 32,32, not {text!r}") from None
-    return tile, slices
+class HelpFormatter(argparse.HelpFormatter):
+    """Appends "(default: X)" to options that have a default their help does not state."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        default = action.default
+        if (
+            "default" in text
+            or default in (None, False, argparse.SUPPRESS, [])
+            or not action.option_strings
+        ):
+            return text
+        return f"{text} (default: %(default)s)" if text else "(default: %(default)s)"
+
+
+def _spec(parse: Callable[[str], Any]) -> Callable[[str], Any]:
+    """An argparse type from a spec parser: its ValueError message becomes the error."""
+
+    def convert(text: str) -> Any:
+        try:
+            return parse(text)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+
+    convert.__name__ = "spec"
+    return convert
+
+
+def add_gpu_options(p: argparse.ArgumentParser) -> None:
+    """--backend and --adapter, for every command that uses the GPU."""
+    from froxel.gpu.context import BACKENDS
+
+    p.add_argument(
+        "--backend",
+        choices=list(BACKENDS),
+        default=None,
+        help="use an adapter of this wgpu backend (froxel renders with vulkan, metal or d3d12; "
+        "gl adapters are refused)",
+    )
+    p.add_argument(
+        "--adapter",
+        default=None,
+        metavar="N|NAME",
+        help="the N-th adapter `froxel info` lists, or the first whose name contains NAME "
+        "(default: $FROXEL_ADAPTER, else the best one)",
+    )
 
 
 def add_render_options(p: argparse.ArgumentParser) -> None:
     """Options shared by ``render`` and ``view``."""
     from froxel.render.passes.options import BRDF_MODELS, DIFFUSE_MODELS
     from froxel.render.passes.tonemap import TONEMAPPERS
+    from froxel.render.renderer import EXPOSURE_RANGE
     from froxel.render.techniques import TECHNIQUES
     from froxel.scene.environment import Background, Environment
 
     p.add_argument("scene", help="a .gltf or .glb file, or builtin:NAME (spheres, cornell, ...)")
-    p.add_argument("--size", type=_size, default=(640, 480), metavar="WxH")
-    p.add_argument("--technique", choices=list(TECHNIQUES), default="forward")
-    p.add_argument("--brdf", choices=list(BRDF_MODELS), default="gltf-ms")
-    p.add_argument("--diffuse", choices=list(DIFFUSE_MODELS), default="lambert")
+    p.add_argument(
+        "--size",
+        type=validate.size,
+        default="640x480",
+        metavar="WxH",
+        help=f"image size, each side 1..{validate.MAX_SIDE}",
+    )
+    p.add_argument(
+        "--technique", choices=list(TECHNIQUES), default="forward", help="lighting technique"
+    )
+    p.add_argument(
+        "--brdf", choices=list(BRDF_MODELS), default="gltf-ms", help="BRDF model (docs/shading.md)"
+    )
+    p.add_argument(
+        "--diffuse", choices=list(DIFFUSE_MODELS), default="lambert", help="diffuse lobe"
+    )
+    lo, hi = EXPOSURE_RANGE
     p.add_argument(
         "--exposure",
-        type=float,
+        type=validate.real(lo, hi, what="an EV100"),
         default=0.0,
         metavar="EV",
-        help="EV100: the image is scaled by 1 / (1.2 * 2^EV) (default 0)",
+        help=f"EV100 in {lo:g}..{hi:g}: the image is scaled by 1 / (1.2 * 2^EV)",
     )
-    p.add_argument("--tonemap", choices=list(TONEMAPPERS), default="aces")
+    p.add_argument("--tonemap", choices=list(TONEMAPPERS), default="aces", help="tonemapping curve")
     p.add_argument(
         "--camera",
-        type=int,
+        type=validate.integer(0, 1 << 20),
         default=None,
         metavar="N",
-        help="the scene's N-th glTF camera (default: the first, else auto framing)",
+        help="the scene's N-th glTF camera, from 0 (default: the first, else auto framing)",
     )
     p.add_argument(
         "--default-light",
@@ -73,31 +139,32 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--env-intensity",
-        type=float,
+        type=validate.real(0.0, 1e6),
         default=1.0,
         metavar="X",
-        help="scale of the environment's radiance (and the sky's sun)",
+        help="scale of the environment's radiance (and the sky's sun), 0..1e6",
     )
     p.add_argument(
         "--env-rotation",
-        type=float,
+        type=validate.real(-360.0, 360.0),
         default=0.0,
         metavar="DEG",
-        help="turn the environment about +Y by DEG degrees",
+        help="turn the environment about +Y by DEG degrees, -360..360",
     )
     p.add_argument(
         "--background",
-        type=Background.parse,
+        type=_spec(Background.parse),
         default=Background(),
         metavar="MODE",
         help=f"{Background.SPEC_HELP}: what shows where no surface is (default: env)",
     )
     p.add_argument(
         "--lights",
-        type=int,
+        type=validate.integer(0, validate.MAX_LIGHTS),
         default=None,
         metavar="N",
-        help="builtin:lights with N lights, or N coloured lights scattered over any other scene",
+        help="builtin:lights with N lights, or N coloured lights scattered over any other "
+        f"scene (0..{validate.MAX_LIGHTS})",
     )
     p.add_argument(
         "--allow-path",
@@ -109,11 +176,12 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--clusters",
-        type=_clusters,
-        default=(32, 32),
+        type=validate.clusters,
+        default="32,32",
         metavar="TILE,SLICES",
-        help="froxel grid of clustered techniques: tile size in pixels, depth slices (32,32)",
+        help="froxel grid of clustered techniques: tile size 4..4096 pixels, 1..256 depth slices",
     )
+    add_gpu_options(p)
     p.add_argument("--debug", action="store_true", help="show Python tracebacks")
 
 
@@ -131,10 +199,23 @@ def load_scene(spec: str, lights: int | None = None, allow_paths: Sequence[str] 
     return scene
 
 
-def _renderer(args: argparse.Namespace) -> object:
+def environment(args: argparse.Namespace) -> object:
+    """The --env spec as an Environment; a bad spec is a usage error naming the option."""
+    from froxel.scene.environment import Environment
+
+    try:
+        return Environment.parse(args.env)
+    except ValueError as exc:
+        raise UsageError(f"--env {args.env}: {exc}") from None
+
+
+def _renderer(args: argparse.Namespace, env: object | None = None) -> object:
     from froxel.render.passes.cluster_bounds import ClusterOptions
     from froxel.render.renderer import Renderer
+    from froxel.scene.environment import Environment
 
+    spec = env if env is not None else environment(args)
+    assert isinstance(spec, Environment)
     return Renderer(
         size=args.size,
         technique=args.technique,
@@ -143,7 +224,7 @@ def _renderer(args: argparse.Namespace) -> object:
         tonemap=args.tonemap,
         exposure=args.exposure,
         default_light=args.default_light,
-        env=args.env,
+        env=spec,
         env_intensity=args.env_intensity,
         env_rotation=args.env_rotation,
         background=args.background,
@@ -151,55 +232,92 @@ def _renderer(args: argparse.Namespace) -> object:
     )
 
 
+def render_outputs(args: argparse.Namespace) -> tuple[Any, Path, Path | None]:
+    """Check every output of ``render`` before any work: returns the plan and the -o and
+    --hdr-out targets (the folders are checked in it too)."""
+    from froxel.app.aov import AOV_FILE_NAMES, DEBUG_VIEW_FILE_NAMES
+    from froxel.app.outputs import OutputPlan
+    from froxel.io import HDR_FORMATS, IMAGE_FORMATS
+
+    plan = OutputPlan()
+    if not args.scene.startswith("builtin:"):
+        plan.protect([args.scene], "scene")
+    if Path(args.env).suffix.lower() in (".hdr", ".exr"):
+        plan.protect([args.env], "environment map")
+    image = plan.file("-o", args.output, tuple(IMAGE_FORMATS))
+    if image.suffix.lower() != ".png" and args.background.mode == "transparent":
+        raise UsageError(
+            f"-o {args.output}: JPEG has no alpha; use .png with a transparent background"
+        )
+    hdr = None if args.hdr_out is None else plan.file("--hdr-out", args.hdr_out, HDR_FORMATS)
+    if args.aov_dir is not None:
+        plan.folder("--aov-dir", args.aov_dir, AOV_FILE_NAMES)
+    if args.debug_views is not None:
+        plan.folder("--debug-views", args.debug_views, DEBUG_VIEW_FILE_NAMES)
+    return plan, image, hdr
+
+
 def cmd_render(args: argparse.Namespace) -> int:
-    from froxel.io import write_hdr, write_png
+    from froxel.app.aov import aov_files, debug_view_files
+    from froxel.io import IMAGE_FORMATS, save_hdr
     from froxel.render.renderer import Renderer
     from froxel.scene.types import Scene
 
+    plan, image_path, hdr_path = render_outputs(args)
+    env = environment(args)
     scene = load_scene(args.scene, args.lights, args.allow_path)
     assert isinstance(scene, Scene)
-    renderer = _renderer(args)
+    plan.protect(scene.inputs, "scene's file")
+    renderer = _renderer(args, env)
     assert isinstance(renderer, Renderer)
-    want_aovs = args.aov_dir is not None
     frame = renderer.render(
         scene,
         camera=args.camera,
-        hdr=args.hdr_out is not None,
-        aovs=want_aovs,
+        hdr=hdr_path is not None,
+        aovs=args.aov_dir is not None,
         debug=args.debug_views is not None,
     )
     # Compositing needs the coverage alpha; otherwise the image is opaque RGB.
     transparent = renderer.background.mode == "transparent"
-    out = write_png(args.output, frame.image if transparent else frame.image[..., :3])
-    print(f"wrote {out} ({frame.image.shape[1]}x{frame.image.shape[0]})")
-    if args.hdr_out is not None:
+    pixels = frame.image if transparent else frame.image[..., :3]
+    encode = IMAGE_FORMATS[image_path.suffix.lower()]
+    plan.add(image_path, lambda p: encode(p, pixels), args.output)
+    notes = {args.output: f" ({frame.image.shape[1]}x{frame.image.shape[0]})"}
+    if hdr_path is not None:
         assert frame.hdr is not None
-        print(f"wrote {write_hdr(args.hdr_out, frame.hdr)} (linear radiance, float32)")
-    if want_aovs:
-        from froxel.app.aov import write_aovs
-
-        for path in write_aovs(Path(args.aov_dir), frame.aovs):
-            print(f"wrote {path}")
+        radiance = frame.hdr
+        plan.add(hdr_path, lambda p: save_hdr(p, radiance, hdr_path.suffix), args.hdr_out)
+        notes[args.hdr_out] = " (linear radiance, float32)"
+    folders = []
+    if args.aov_dir is not None:
+        folders.append((args.aov_dir, aov_files(frame.aovs)))
     if args.debug_views is not None:
-        from froxel.app.aov import write_debug_views
-
-        written = write_debug_views(Path(args.debug_views), frame.debug)
-        if not written:
-            print(f"{args.technique} has no G-buffer or light lists to show")
-        for path in written:
-            print(f"wrote {path}")
-        if "light_count" in frame.debug:
-            peak = int(frame.debug["light_count"].max())
-            print(f"light_count.png: black = 0 lights, red = {peak} lights per pixel")
+        folders.append((args.debug_views, debug_view_files(frame.debug)))
+    for folder, files in folders:
+        for name, write in files.items():
+            plan.add(Path(folder) / name, write, str(Path(folder) / name))
+    for path in plan.write():
+        print(f"wrote {path}{notes.get(path, '')}")
+    if args.debug_views is not None and not folders[-1][1]:
+        print(f"{args.technique} has no G-buffer or light lists to show")
+    if args.debug_views is not None and "light_count" in frame.debug:
+        peak = int(frame.debug["light_count"].max())
+        print(f"light_count.png: black = 0 lights, red = {peak} lights per pixel")
     return 0
 
 
 def cmd_view(args: argparse.Namespace) -> int:
+    from froxel.app.outputs import OutputPlan
     from froxel.app.viewer import ViewerOptions, run_window
     from froxel.render.renderer import Renderer
 
-    if args.frames is not None and args.frames < 1:
-        raise ValueError(f"--frames must be at least 1, not {args.frames}")
+    if args.screenshot is not None:
+        plan = OutputPlan()
+        if not args.scene.startswith("builtin:"):
+            plan.protect([args.scene], "scene")
+        plan.file("--screenshot", args.screenshot, (".png",))
+        if args.hdr_screenshot:
+            plan.file("--screenshot", str(Path(args.screenshot).with_suffix(".npy")), (".npy",))
     renderer = _renderer(args)
     assert isinstance(renderer, Renderer)
     options = ViewerOptions(
@@ -219,32 +337,62 @@ def cmd_view(args: argparse.Namespace) -> int:
 
 
 def cmd_info(args: argparse.Namespace) -> int:
-    from froxel.gpu.context import get_context
+    from froxel.cache import cache_dir
+    from froxel.gpu.context import describe_adapters, get_context
 
-    info = get_context().describe()
-    if args.json:
-        print(json.dumps(info, indent=2))
-        return 0
-    for key in ("adapter", "vendor", "backend", "adapter_type", "driver"):
-        print(f"{key:>13}: {info[key]}")
-    print(f"{'features':>13}: {', '.join(info['features']) or 'none'}")
-    print(f"{'limits':>13}:")
-    for key, value in info["limits"].items():
-        print(f"{'':>15}{key} = {value}")
-    return 0
-
-
-def _int_list(text: str) -> list[int]:
+    adapters = describe_adapters()
     try:
-        return [int(v) for v in text.split(",") if v]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected numbers like 1,64,1024, not {text!r}") from None
+        chosen: dict[str, Any] | None = get_context().describe()
+        error = None
+    except FroxelError as exc:
+        chosen, error = None, exc
+    if args.json:
+        print(
+            json.dumps(
+                {**(chosen or {}), "adapters": adapters, "cache": str(cache_dir())}, indent=2
+            )
+        )
+    else:
+        print("adapters (--adapter N):")
+        for a in adapters:
+            mark = (
+                "  (chosen)"
+                if chosen
+                and a["adapter"] == chosen["adapter"]
+                and a["backend"] == chosen["backend"]
+                else ""
+            )
+            if not a["usable"]:
+                mark = "  (not usable: froxel needs Vulkan, Metal or D3D12)"
+            print(
+                f"  {a['index']}: {a['adapter']}, {a['backend']}, {a['adapter_type']}, "
+                f"{a['driver']}{mark}"
+            )
+        if not adapters:
+            print("  none")
+        if chosen is not None:
+            for key in ("adapter", "vendor", "backend", "adapter_type", "driver"):
+                print(f"{key:>13}: {chosen[key]}")
+            print(f"{'features':>13}: {', '.join(chosen['features']) or 'none'}")
+            print(f"{'limits':>13}:")
+            for key, value in chosen["limits"].items():
+                print(f"{'':>15}{key} = {value}")
+        print(f"{'cache':>13}: {cache_dir()}")
+    if error is not None:
+        raise error
+    return 0
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
     from froxel.app.bench import format_table, run_bench, to_json
+    from froxel.app.outputs import OutputPlan
     from froxel.io import write_json
 
+    if args.json:
+        plan = OutputPlan()
+        if args.ibl_map:
+            plan.protect([args.ibl_map], "environment map")
+        plan.file("--json", args.json, (".json",))
     if args.ibl:
         from froxel.render.ibl import benchmark_precompute
 
@@ -258,10 +406,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
         for stage, value in ms.items():
             print(f"  {stage:<18}{value:9.3f}")
         return 0
-    techniques = [t.strip() for t in args.techniques.split(",") if t.strip()]
     results, meta = run_bench(
         args.scene,
-        techniques,
+        args.techniques,
         args.lights,
         args.size,
         frames=args.frames,
@@ -284,13 +431,19 @@ COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="froxel", description=__doc__)
+    import froxel
+
+    parser = Parser(prog="froxel", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"froxel {froxel.__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
 
     render = sub.add_parser("render", help="render a scene to an image")
     add_render_options(render)
     render.add_argument(
-        "-o", "--output", required=True, help="output PNG (RGBA with --background transparent)"
+        "-o",
+        "--output",
+        required=True,
+        help="output image, .png (RGBA with --background transparent) or .jpg",
     )
     render.add_argument(
         "--hdr-out",
@@ -316,20 +469,48 @@ def build_parser() -> argparse.ArgumentParser:
     from froxel.render.techniques import TECHNIQUES
 
     bench = sub.add_parser("bench", help="time every technique x light count on the GPU")
-    bench.add_argument("--scene", default="builtin:lights")
-    bench.add_argument("--techniques", default=",".join(TECHNIQUES))
-    bench.add_argument("--lights", type=_int_list, default=[1, 64, 1024, 16384, 65536])
-    bench.add_argument("--size", type=_size, default=(1920, 1080), metavar="WxH")
-    bench.add_argument("--frames", type=int, default=60)
-    bench.add_argument("--warmup", type=int, default=10)
+    bench.add_argument(
+        "--scene", default="builtin:lights", help="builtin:NAME or a glTF file to light"
+    )
+    bench.add_argument(
+        "--techniques",
+        type=validate.names(list(TECHNIQUES), "technique"),
+        default=",".join(TECHNIQUES),
+        metavar="A,B,...",
+        help="comma-separated lighting techniques",
+    )
+    bench.add_argument(
+        "--lights",
+        type=validate.integers(0, validate.MAX_LIGHTS),
+        default="1,64,1024,16384,65536",
+        metavar="N,N,...",
+        help=f"light counts to measure, each 0..{validate.MAX_LIGHTS}",
+    )
+    bench.add_argument(
+        "--size", type=validate.size, default="1920x1080", metavar="WxH", help="image size"
+    )
+    bench.add_argument(
+        "--frames",
+        type=validate.integer(1, 100_000),
+        default=60,
+        help="measured frames per combination, 1..100000",
+    )
+    bench.add_argument(
+        "--warmup",
+        type=validate.integer(0, 10_000),
+        default=10,
+        help="unmeasured frames first, 0..10000",
+    )
     bench.add_argument("--animate", action="store_true", help="move the lights every frame")
     bench.add_argument(
         "--max-seconds",
-        type=float,
+        type=validate.real(0.001, 86_400.0),
         default=30.0,
-        help="stop measuring a combination after this long (>= 3 frames)",
+        help="stop measuring a combination after this long (>= 3 frames), 0.001..86400",
     )
-    bench.add_argument("--json", metavar="FILE", default=None)
+    bench.add_argument(
+        "--json", metavar="FILE", default=None, help="also write the results as JSON here"
+    )
     bench.add_argument(
         "--ibl", action="store_true", help="time the image-based-lighting precomputation instead"
     )
@@ -339,14 +520,15 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="equirect .hdr/.exr for --ibl (default: a synthetic 2048x1024 map)",
     )
-    bench.add_argument("--debug", action="store_true")
+    add_gpu_options(bench)
+    bench.add_argument("--debug", action="store_true", help="show Python tracebacks")
 
     view = sub.add_parser("view", help="open a window and render the scene interactively")
     add_render_options(view)
     view.add_argument("--no-vsync", action="store_true", help="render as fast as possible")
     view.add_argument(
         "--frames",
-        type=int,
+        type=validate.integer(1, 1 << 30),
         default=None,
         metavar="N",
         help="close after N frames (for tests and scripts)",
@@ -364,30 +546,84 @@ def build_parser() -> argparse.ArgumentParser:
         help="save linear radiance (float32 .npy, same name) with every screenshot",
     )
 
-    info = sub.add_parser("info", help="show the GPU adapter, features and limits")
-    info.add_argument("--json", action="store_true")
-    info.add_argument("--debug", action="store_true")
+    info = sub.add_parser("info", help="list the GPU adapters; show the chosen one's features")
+    info.add_argument("--json", action="store_true", help="print JSON")
+    add_gpu_options(info)
+    info.add_argument("--debug", action="store_true", help="show Python tracebacks")
     return parser
+
+
+class Terminated(BaseException):
+    """SIGTERM or SIGHUP arrived: unwinds like KeyboardInterrupt, so output sets remove their
+    temporary files on the way out."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _terminate(signum: int, frame: FrameType | None) -> None:
+    raise Terminated(signum)
+
+
+@contextmanager
+def _signals() -> Iterator[None]:
+    previous = {s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGHUP)}
+    try:
+        for s in previous:
+            signal.signal(s, _terminate)
+    except ValueError:  # not the main thread: leave signals alone
+        previous = {}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+
+
+@contextmanager
+def _warnings_as_lines() -> Iterator[None]:
+    """Warnings print as ``froxel: warning: MESSAGE``, each message once."""
+    seen: set[str] = set()
+
+    def show(message: Warning | str, *args: Any, **kwargs: Any) -> None:
+        text = str(message).strip()
+        text = text.removeprefix("froxel: ")
+        if text not in seen:
+            seen.add(text)
+            print(f"froxel: warning: {text}", file=sys.stderr)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")
+        warnings.showwarning = show
+        yield
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    try:
-        return COMMANDS[args.command](args)
-    except FroxelError as exc:
-        if args.debug:
-            raise
-        print(f"froxel: error: {exc}", file=sys.stderr)
-        return exc.exit_code
-    except (ValueError, OSError) as exc:
-        if args.debug:
-            raise
-        print(f"froxel: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
-    except KeyboardInterrupt:
-        print("froxel: interrupted", file=sys.stderr)
-        return 130
+    with _signals(), _warnings_as_lines():
+        try:
+            from froxel.gpu.context import choose_adapter
+
+            choose_adapter(getattr(args, "backend", None), getattr(args, "adapter", None))
+            return COMMANDS[args.command](args)
+        except FroxelError as exc:
+            if args.debug:
+                raise
+            print(f"froxel: error: {exc}", file=sys.stderr)
+            return exc.exit_code
+        except (ValueError, OSError) as exc:
+            if args.debug:
+                raise
+            print(f"froxel: error: {exc}", file=sys.stderr)
+            return EXIT_USAGE
+        except KeyboardInterrupt:
+            print("froxel: interrupted", file=sys.stderr)
+            return 130
+        except Terminated as exc:
+            print(f"froxel: terminated by signal {exc.signum}", file=sys.stderr)
+            return 128 + exc.signum
 
 
 if __name__ == "__main__":

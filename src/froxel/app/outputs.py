@@ -43,7 +43,7 @@ def _kind(mode: int) -> str:
         return "a FIFO"
     if stat.S_ISSOCK(mode):
         return "a socket"
-    return "not a regular file"
+    return "a file" if stat.S_ISREG(mode) else "not a regular file"
 
 
 @dataclass
@@ -70,12 +70,12 @@ class OutputPlan:
         may have (lower case, with the dot)."""
         if not given.strip():
             raise UsageError(f"{option}: empty path")
+        target = resolve_target(given)
+        self._check_target(option, given, target)  # a device or folder first: clearer
         suffix = Path(given).suffix.lower()
         if suffix not in formats:
             what = f"format {suffix!r}" if suffix else "file without an extension"
             raise UsageError(f"{option} {given}: unsupported {what}; use {', '.join(formats)}")
-        target = resolve_target(given)
-        self._check_target(option, given, target)
         self._check_folder(option, given, target.parent)
         return target
 
@@ -86,7 +86,7 @@ class OutputPlan:
         target = resolve_target(given)
         try:
             mode = os.stat(target).st_mode
-        except FileNotFoundError:
+        except (FileNotFoundError, NotADirectoryError):
             self._check_folder(option, given, target)
         except OSError as exc:
             raise UsageError(f"{option} {given}: {exc.strerror}") from None
@@ -100,7 +100,7 @@ class OutputPlan:
 
     def add(self, target: Path, write: Callable[[Path], Any], given: str) -> None:
         """Queue a checked output for :meth:`write`."""
-        self._pending.append((target, given, write))
+        self._pending.append((resolve_target(target), given, write))
 
     def write(self) -> list[str]:
         """Write every queued output as a unit; returns the paths as given."""
@@ -117,7 +117,7 @@ class OutputPlan:
             raise UsageError(f"{option} {given}: {self._targets[target]} writes it too")
         try:
             mode = os.stat(target).st_mode
-        except FileNotFoundError:
+        except (FileNotFoundError, NotADirectoryError):
             mode = None
         except OSError as exc:
             raise UsageError(f"{option} {given}: {exc.strerror}") from None
@@ -145,7 +145,7 @@ class OutputPlan:
             try:
                 mode = os.stat(ancestor).st_mode
                 break
-            except FileNotFoundError:
+            except (FileNotFoundError, NotADirectoryError):
                 ancestor = ancestor.parent
             except OSError as exc:
                 raise UsageError(f"{option} {given}: {ancestor}: {exc.strerror}") from None
