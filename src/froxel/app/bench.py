@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import statistics
+import sys
 import time
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
@@ -85,7 +86,9 @@ def run_bench(
     max_seconds: float = 30.0,
 ) -> tuple[list[BenchResult], dict[str, Any]]:
     """``max_seconds`` bounds each combination's measured frames (at least 3 are kept), so a
-    brute-force technique at 65,536 lights does not take the whole run."""
+    brute-force technique at 65,536 lights does not take the whole run. With ``progress`` a
+    terminal gets a progress bar; a log (stderr not a terminal) gets one line per combination
+    instead of a bar's carriage returns."""
     unknown = [t for t in techniques if t not in TECHNIQUES]
     if unknown:
         raise ValueError(f"unknown technique(s) {', '.join(unknown)}; have {', '.join(TECHNIQUES)}")
@@ -95,9 +98,10 @@ def run_bench(
     bar = tqdm(
         total=len(light_counts) * len(techniques) * (frames + warmup),
         unit="frame",
-        disable=not progress,
+        disable=None if progress else True,  # None: only on a terminal
         desc="bench",
     )
+    log_lines = progress and bar.disable
     for n in light_counts:
         scene = bench_scene(scene_spec, n)
         # Resolved once: finding the camera walks every node (tens of thousands of light nodes
@@ -149,6 +153,13 @@ def run_bench(
                 done += len(batch)
                 bar.update(len(batch))
             bar.update(warmup + frames - done)
+            if log_lines:
+                print(
+                    f"bench: {technique}, {n} lights: {len(gpu_totals)} frames, "
+                    f"{statistics.median(gpu_totals):.3f} ms",
+                    file=sys.stderr,
+                    flush=True,
+                )
             assert drawn is not None
             gbuffer = sum(drawn.compiled.bytes_written_by(p) for p in GBUFFER_PASSES)
             results.append(
