@@ -121,6 +121,8 @@ class LoadContext:
     limits: Limits
     _warned_once: set[str] = field(default_factory=set)
     files: list[Path] = field(default_factory=list)  # every file read (outputs must spare them)
+    input_bytes: int = 0  # bytes of those files (the geometry budget is relative to them)
+    zero_filled: int = 0  # elements of accessors without a bufferView so far
 
     def error(
         self, message: str, pointer: str | None = None, offset: int | None = None
@@ -405,6 +407,7 @@ def _parse_json(ctx: LoadContext, data: bytes | memoryview, offset: int = 0) -> 
     raw = bytes(data)
     if raw.startswith(b"\xef\xbb\xbf"):  # tolerated though glTF forbids a BOM
         raw, offset = raw[3:], offset + 3
+    _check_json_size(ctx, raw, offset)
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -424,6 +427,38 @@ def _parse_json(ctx: LoadContext, data: bytes | memoryview, offset: int = 0) -> 
     if not isinstance(root, dict):
         raise ctx.error(f"the glTF document must be a JSON object, not {_json_type(root)}")
     return JsonNode(ctx, root, "")
+
+
+# A JSON string, escapes included (the unrolled form: linear time, no backtracking).
+_JSON_STRING = re.compile(rb'"[^"\\]*(?:\\.[^"\\]*)*"', re.S)
+
+
+def _check_json_size(ctx: LoadContext, raw: bytes, offset: int) -> None:
+    """Containers and values of the document, counted on its text before parsing: brackets
+    and commas, which bound them from above (strings are removed first only when the quick
+    count of the raw text is over a limit)."""
+    lim = ctx.limits
+
+    def counts(text: bytes) -> tuple[int, int]:
+        containers = text.count(b"[") + text.count(b"{")
+        return containers, containers + text.count(b",") + 1
+
+    containers, values = counts(raw)
+    if containers > lim.max_json_containers or values > lim.max_json_values:
+        containers, values = counts(_JSON_STRING.sub(b'""', raw))
+    where = offset if offset else None
+    if containers > lim.max_json_containers:
+        raise ctx.error(
+            f"JSON has {containers} arrays and objects; the limit is {lim.max_json_containers} "
+            "(Limits.max_json_containers)",
+            offset=where,
+        )
+    if values > lim.max_json_values:
+        raise ctx.error(
+            f"JSON has about {values} values; the limit is {lim.max_json_values} "
+            "(Limits.max_json_values)",
+            offset=where,
+        )
 
 
 def _check_depth(ctx: LoadContext, root: Any) -> None:
@@ -483,6 +518,7 @@ def read_regular_file(
     data = b"".join(chunks)
     if len(data) > max_bytes:
         raise ctx.error(f"{path} grew beyond {max_bytes} bytes while being read", pointer)
+    ctx.input_bytes += len(data)
     return data
 
 
@@ -599,6 +635,7 @@ class BufferStore:
         self.resolver = resolver
         self._data: dict[int, memoryview] = {}
         self.lengths: list[int] = []
+        self.loaded_bytes = 0  # of buffers read from URIs (files and data: URIs)
         total = 0
         for i, b in enumerate(buffers):
             length = b.integer("byteLength", lo=1)
@@ -660,6 +697,8 @@ class BufferStore:
                 f"byteLength declares {length} bytes but {source} holds only {len(data)}",
                 "byteLength",
             )
+        if node.has("uri"):  # a GLB's BIN chunk is already in ctx.input_bytes
+            self.loaded_bytes += length
         return data[:length]
 
 
@@ -795,6 +834,15 @@ class AccessorReader:
         if view is None:
             if offset:
                 raise node.error("byteOffset needs a bufferView", "byteOffset")
+            self.ctx.zero_filled += info.count
+            limit = self.ctx.limits.max_zero_filled_elements
+            if self.ctx.zero_filled > limit:
+                raise node.error(
+                    f"accessors without a bufferView (all zeros but their sparse values) reach "
+                    f"{self.ctx.zero_filled} elements; the limit is {limit} "
+                    "(Limits.max_zero_filled_elements)",
+                    "count",
+                )
             data = np.zeros(shape, dtype)  # glTF 3.6.2.3: no bufferView means zeros
         else:
             data = self._view_slice(view, offset, shape, dtype, node.pointer, strided=True)
@@ -1087,6 +1135,7 @@ class GeometryBudget:
     primitives: int = 0
     vertices: int = 0
     indices: int = 0
+    decoded_bytes: int = 0
 
     def add(self, node: JsonNode, vertices: int, indices: int) -> None:
         self.primitives += 1
@@ -1099,6 +1148,19 @@ class GeometryBudget:
         ):
             if total > limit:
                 raise node.error(f"the scene exceeds Limits.{name} = {limit}")
+
+    def decoded(self, node: JsonNode, prim: Primitive, input_bytes: int) -> None:
+        """Charge a decoded primitive's arrays against the geometry budget: at most
+        max_geometry_ratio times the bytes read, plus max_geometry_base_bytes."""
+        arrays = [prim.positions, prim.indices, prim.normals, prim.tangents, prim.colors]
+        self.decoded_bytes += sum(a.nbytes for a in [*arrays, *prim.texcoords] if a is not None)
+        allowed = self.limits.max_geometry_ratio * input_bytes + self.limits.max_geometry_base_bytes
+        if self.decoded_bytes > allowed:
+            raise node.error(
+                f"decoded geometry reaches {self.decoded_bytes} bytes from {input_bytes} bytes "
+                f"of files; the budget is {allowed} (Limits.max_geometry_ratio x input + "
+                "Limits.max_geometry_base_bytes)"
+            )
 
 
 class MeshReader:
@@ -1223,6 +1285,7 @@ class MeshReader:
                 )
             else:
                 node.warn(f"the normal texture uses TEXCOORD_{uv_set}, which the primitive lacks")
+        self.budget.decoded(node, prim, self.ctx.input_bytes + self.accessors.buffers.loaded_bytes)
         return prim
 
 
@@ -1396,12 +1459,20 @@ class NodeReader:
             )
 
     def check_world_matrices(self, scene: Scene) -> None:
-        """Finite local matrices can still multiply to an overflow; the GPU gets float32."""
+        """Finite local matrices can still multiply to an overflow; the GPU gets float32. A
+        camera's frame must have three independent axes (a scale of 0 collapses it), since
+        its view matrix is the inverse."""
         for inst in scene.walk():
             if not np.all(np.abs(inst.world) <= FLOAT32_MAX):
                 raise self.ctx.error(
                     "the world matrix overflows float32 (its ancestors' transforms multiply to "
                     "a value beyond 3.4e38)",
+                    self.json[inst.node].pointer,
+                )
+            if scene.nodes[inst.node].camera is not None and not _has_frame(inst.world):
+                raise self.ctx.error(
+                    "the camera's world matrix is singular (a scale of 0 on it or an ancestor): "
+                    "it has no view direction",
                     self.json[inst.node].pointer,
                 )
 
@@ -1424,6 +1495,16 @@ class NodeReader:
         if len(set(roots)) != len(roots):
             raise scene.error("a node is listed twice", "nodes")
         return roots, scene.string("name", "")
+
+
+def _has_frame(world: np.ndarray) -> bool:
+    """Whether the 3x3 part of ``world`` has three independent axes once each is normalised
+    (a camera ignores scale, so only its directions must survive)."""
+    axes = world[:3, :3].astype(np.float64)
+    norms = np.linalg.norm(axes, axis=0)
+    if not np.all(norms > 0.0):
+        return False
+    return bool(abs(np.linalg.det(axes / norms)) > 1e-6)
 
 
 def node_matrix(node: JsonNode) -> np.ndarray:

@@ -4,6 +4,11 @@ The image's declared size is read from its header (Pillow opens lazily) and chec
 limits before any pixel is decoded, so a decompression bomb (a small file claiming a huge image)
 is refused unread. Pillow's own global bomb check (``Image.MAX_IMAGE_PIXELS``) is left alone;
 ours replaces it for these calls.
+
+A size is also checked against what the file can hold: deflate expands at most 1032-fold, so a
+PNG's scanlines are at most 1032 times its bytes; a JPEG codes each 8x8 block of each component
+in at least one bit, so it holds at most 512 pixels per byte (1024 is allowed). A header that
+claims more is refused: its pixels are not in the file (decoders would make up grey padding).
 """
 
 from __future__ import annotations
@@ -18,6 +23,10 @@ from froxel.errors import AssetError
 from froxel.scene.limits import DEFAULT_LIMITS, Limits
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+DEFLATE_MAX_RATIO = 1032
+JPEG_MAX_PIXELS_PER_BYTE = 1024
+# PNG colour type -> channels (ISO/IEC 15948, 11.2.2).
+PNG_CHANNELS = {0: 1, 2: 3, 3: 1, 4: 2, 6: 4}
 JPEG_SIGNATURE = b"\xff\xd8\xff"
 MIME_TYPES = {"image/png": "PNG", "image/jpeg": "JPEG"}
 
@@ -78,6 +87,9 @@ def decode_image(
                 f"image is {width}x{height} = {width * height} pixels; the limit is "
                 f"{limits.max_image_pixels} (Limits.max_image_pixels)"
             )
+        held = _what_it_can_hold(kind, data, width, height)
+        if held is not None:
+            raise fail(held)
         if pixels_left is not None and width * height > pixels_left:
             raise fail(
                 f"image is {width}x{height}; the images before it leave {pixels_left} of "
@@ -91,6 +103,27 @@ def decode_image(
     if pixels.shape != (height, width, 4):
         raise fail(f"decoded image has shape {pixels.shape}, expected ({height}, {width}, 4)")
     return pixels
+
+
+def _what_it_can_hold(kind: str, data: bytes | memoryview, width: int, height: int) -> str | None:
+    """Why a ``width`` x ``height`` claim cannot be real for this many bytes, or None."""
+    size = len(data)
+    if kind == "JPEG" and width * height > JPEG_MAX_PIXELS_PER_BYTE * size:
+        return (
+            f"image claims {width}x{height} pixels in {size} bytes; a JPEG holds at most "
+            f"{JPEG_MAX_PIXELS_PER_BYTE} pixels per byte, so its data is missing"
+        )
+    if kind == "PNG" and size >= 29:
+        head = bytes(data[24:26])  # IHDR: bit depth, colour type
+        bits = head[0] * PNG_CHANNELS.get(head[1], 4)
+        scanlines = height * (1 + (width * bits + 7) // 8)
+        if scanlines > DEFLATE_MAX_RATIO * size:
+            return (
+                f"image claims {width}x{height} pixels ({scanlines} bytes of scanlines) in "
+                f"{size} bytes; deflate expands at most {DEFLATE_MAX_RATIO}-fold, so its data "
+                "is missing"
+            )
+    return None
 
 
 def _rgba8(img: object) -> np.ndarray:

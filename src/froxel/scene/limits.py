@@ -40,6 +40,16 @@ class Limits:
         max_total_image_pixels: pixels over all decoded images (2^28: 1 GiB as RGBA8).
         max_array_items: entries of any other array (materials, meshes, accessors, ...)
             (100,000); JSON objects cost Python far more memory than their text.
+        max_json_containers: JSON arrays and objects in the document (2^20), and
+        max_json_values: values in it (2^22), counted before parsing: an empty list costs
+            Python 56 bytes for its 2 bytes of text, a float 32 for 2 to 4.
+        max_zero_filled_elements: elements of accessors without a bufferView (all zeros but
+            their sparse values), over the file (2^20): memory the file does not pay for.
+        max_geometry_ratio: decoded vertex and index arrays, over all primitives, may take this
+            many times the bytes of the files read (16; float32 geometry decodes to about 1x,
+            quantized to 4.5x, a uint8 triangle strip to 12x; an accessor shared by many
+            primitives is decoded for each), plus
+        max_geometry_base_bytes: bytes any file may decode to regardless (128 MiB).
     """
 
     max_file_bytes: int = 1 * GIB
@@ -58,6 +68,11 @@ class Limits:
     max_image_dimension: int = 8_192
     max_total_image_pixels: int = 2**28
     max_array_items: int = 100_000
+    max_json_containers: int = 2**20
+    max_json_values: int = 2**22
+    max_zero_filled_elements: int = 2**20
+    max_geometry_ratio: int = 16
+    max_geometry_base_bytes: int = 128 * MIB
 
     def __post_init__(self) -> None:
         for f in fields(self):
