@@ -19,7 +19,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from froxel.app import cli
 from froxel.app.cli import main
 from tests.gltf_builder import png_bytes
 from tests.test_hostile_assets import mutated, set_in
@@ -124,12 +123,8 @@ def hdr_out_is_the_environment_map(tmp: Path) -> list[str]:
     from froxel.io import write_exr
 
     env = write_exr(tmp / "env.exr", np.ones((4, 8, 3), np.float32))
-    return ["render", "builtin:spheres", "--size", "8x8", "--env", str(env)] + [
-        "-o",
-        str(tmp / "o.png"),
-        "--hdr-out",
-        str(env),
-    ]
+    outputs = ["-o", str(tmp / "o.png"), "--hdr-out", str(env)]
+    return ["render", "builtin:spheres", "--size", "8x8", "--env", str(env), *outputs]
 
 
 @case("unsupported format '.exr'")
