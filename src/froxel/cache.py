@@ -6,7 +6,7 @@ stored inside the entry again and compared on load, with each array's dtype, sha
 and a plausibility check of the values the caller gives. Only regular files are read, opened
 without blocking (a FIFO named like an entry cannot hang a render), and entries are written
 to a temporary file and renamed. A bad entry costs one warning and a recomputation (which
-replaces it); a cache that cannot be written costs one warning per folder.
+replaces it); a cache that cannot be written costs one warning.
 
 Layout of an entry: ``FROXEL-CACHE\\0\\0\\0\\1``, a little-endian u32 header length, the UTF-8
 JSON header ``{"key": ..., "arrays": [{"name", "dtype", "shape", "offset", "nbytes",
@@ -20,6 +20,7 @@ import json
 import os
 import stat
 import struct
+import tempfile
 import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -27,8 +28,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-
-from froxel.io import atomic_write
 
 MAGIC = b"FROXEL-CACHE\0\0\0\1"
 MAX_ENTRY_BYTES = 1 << 30
@@ -104,15 +103,28 @@ def load(key: CacheKey, validate: Validator | None = None) -> dict[str, np.ndarr
 
 
 def store(key: CacheKey, arrays: Mapping[str, np.ndarray]) -> None:
-    """Write ``key``'s entry; failures only warn (a missing cache costs time, not results)."""
+    """Write ``key``'s entry (through a temporary file and a rename, which also replaces a
+    FIFO or link squatting on the name: the folder is froxel's); failures only warn, since a
+    missing cache costs time, not results."""
     path = key.path
     blob = encode(key, arrays)
+    tmp: Path | None = None
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        atomic_write(path, lambda p: p.write_bytes(blob))
+        fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        tmp = Path(name)
+        with os.fdopen(fd, "wb") as f:
+            f.write(blob)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+        tmp = None
     except OSError as exc:
         why = exc.strerror or str(exc)
         _warn(f"cannot write to the cache in {path.parent} ({why}); results are not kept")
+    finally:
+        if tmp is not None:
+            tmp.unlink(missing_ok=True)
 
 
 def encode(key: CacheKey, arrays: Mapping[str, np.ndarray]) -> bytes:
@@ -144,7 +156,7 @@ def _read_entry(path: Path) -> bytes | None:
     flags |= getattr(os, "O_NOFOLLOW", 0)  # a link planted in the cache is not followed
     try:
         fd = os.open(path, flags)
-    except FileNotFoundError:
+    except (FileNotFoundError, NotADirectoryError):  # no entry (or no cache folder)
         return None
     try:
         info = os.fstat(fd)
