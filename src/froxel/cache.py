@@ -165,7 +165,7 @@ def _read_entry(path: Path) -> bytes | None:
         if info.st_size > MAX_ENTRY_BYTES:
             raise ValueError(f"{info.st_size} bytes, more than any entry")
         with os.fdopen(os.dup(fd), "rb") as f:
-            return f.read(MAX_ENTRY_BYTES + 1)
+            return f.read(info.st_size)  # read(n) allocates n bytes: never more than the file
     finally:
         os.close(fd)
 

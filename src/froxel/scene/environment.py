@@ -85,7 +85,7 @@ def load_equirect(path: str | Path, max_width: int | None = None) -> np.ndarray:
     """
     p = Path(path)
     if not p.is_file():
-        raise AssetError("no such environment file", path=p)
+        raise AssetError("not a regular file" if p.exists() else "no such environment file", path=p)
     suffix = p.suffix.lower()
     if suffix == ".hdr":
         rgb = read_rgbe(p, max_width)
@@ -161,13 +161,14 @@ def _read_env_file(path: Path) -> bytes:
                 f"file is {info.st_size} bytes; the limit is {MAX_ENV_FILE_BYTES}", path=path
             )
         with os.fdopen(os.dup(fd), "rb") as f:
-            data = f.read(MAX_ENV_FILE_BYTES + 1)
+            # One byte more than it said tells a file that grew (read(n) allocates n bytes).
+            data = f.read(info.st_size + 1)
     except OSError as exc:
         raise AssetError(f"cannot read: {exc.strerror}", path=path) from None
     finally:
         os.close(fd)
-    if len(data) > MAX_ENV_FILE_BYTES:
-        raise AssetError(f"file grew beyond {MAX_ENV_FILE_BYTES} bytes while read", path=path)
+    if len(data) > info.st_size:
+        raise AssetError("file grew while it was read", path=path)
     return data
 
 
