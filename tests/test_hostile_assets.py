@@ -748,6 +748,34 @@ CASES["world_matrix_overflows"] = Hostile(
     ),
     "/nodes/0",
 )
+CAMERA = {"type": "perspective", "perspective": {"yfov": 0.8, "znear": 0.1}}
+
+
+def _camera_node(**node: object) -> Callable[[Path], Path]:
+    """A camera on node 1 (with ``node``'s fields), beside the quad's node 0."""
+
+    def mutate(d: dict) -> None:
+        d["cameras"] = [CAMERA]
+        d["nodes"].append({"camera": 0, **node})
+        d["scenes"][0]["nodes"].append(1)
+
+    return lambda t: mutated(t, mutate)
+
+
+CASES["camera_scale_zero"] = Hostile(_camera_node(scale=[0, 0, 0]), "/nodes/1")
+CASES["camera_scale_flattens_it"] = Hostile(_camera_node(scale=[1, 0, 1]), "/nodes/1")
+CASES["camera_parent_scale_zero"] = Hostile(
+    lambda t: mutated(
+        t,
+        lambda d: (
+            d.__setitem__("cameras", [CAMERA]),
+            d["nodes"].append({"camera": 0}),
+            d["nodes"].append({"children": [1], "scale": [0, 0, 0]}),
+            d["scenes"][0]["nodes"].append(2),
+        ),
+    ),
+    "/nodes/1",
+)
 CASES["emissive_strength_negative"] = Hostile(
     setter("materials/0/extensions", {"KHR_materials_emissive_strength": {"emissiveStrength": -2}}),
     "/materials/0/extensions/KHR_materials_emissive_strength/emissiveStrength",
