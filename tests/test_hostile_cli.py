@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import subprocess
 import sys
 import warnings
@@ -229,12 +230,7 @@ def test_bench_logs_one_line_per_combination(tmp_path):
         [sys.executable, "-m", "froxel", "bench", "--size", "16x16", "--lights", "1,2", *SHORT],
         capture_output=True,
         text=True,
-        env={
-            "PYTHONPATH": str(src),
-            "XDG_RUNTIME_DIR": "/tmp",
-            "PATH": "/usr/bin:/bin",
-            "FROXEL_CACHE_DIR": str(tmp_path / "cache"),
-        },
+        env={**os.environ, "PYTHONPATH": str(src), "XDG_RUNTIME_DIR": "/tmp"},
         timeout=300,
         check=False,
     )

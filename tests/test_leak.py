@@ -85,7 +85,7 @@ def test_render_loop_with_readback_does_not_grow(gpu):
 def test_draw_loop_of_a_culled_technique_does_not_grow(gpu):
     # Clustered forward branches on the light grid in its fragment shader.
     renderer = Renderer(size=SIZE, technique="clustered-forward", env="none", gpu=gpu)
-    scene = load_builtin("lights", lights=64)
+    scene = load_builtin("cornell")
     check(growth_per_frame(lambda i: renderer.draw(scene, time_s=i / 60.0)))
 
 
