@@ -195,7 +195,7 @@ def test_every_option_has_help_and_shows_its_default(command, capsys):
         parser.parse_args([command, "--help"])
     text = " ".join(capsys.readouterr().out.split())
     expected = {
-        "render": ["(default: 640x480)", "(default: forward)", "(default: aces)"],
+        "render": ["(default: 640x480)", "(default: forward)", "(default: 0.0)", "(default: aces)"],
         "view": ["(default: 640x480)", "(default: gltf-ms)"],
         "bench": ["(default: 1920x1080)", "(default: 60)", "(default: 1,64,1024,16384,65536)"],
         "info": [],

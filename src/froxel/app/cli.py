@@ -41,11 +41,9 @@ class HelpFormatter(argparse.HelpFormatter):
     def _get_help_string(self, action: argparse.Action) -> str:
         text = action.help or ""
         default = action.default
-        if (
-            "default" in text
-            or default in (None, False, argparse.SUPPRESS, [])
-            or not action.option_strings
-        ):
+        # Identity, not ==: 0.0 == False would hide a default of 0.
+        nothing = default is None or default is False or default is argparse.SUPPRESS
+        if "default" in text or nothing or default == [] or not action.option_strings:
             return text
         return f"{text} (default: %(default)s)" if text else "(default: %(default)s)"
 
