@@ -110,7 +110,12 @@ def _submit(
 ) -> _InFlight[T]:
     with prepare(item) as call:
         drawn = renderer.draw(
-            call.scene, camera=call.camera, aovs=bool(aovs), time_s=call.time_s, sync=False
+            call.scene,
+            camera=call.camera,
+            aovs=bool(aovs),
+            time_s=call.time_s,
+            sync=False,
+            hdr_format=renderer.full_range_hdr_format() if hdr else None,
         )
     names = _texture_names(hdr, aovs)
     sources: list[Any] = [drawn.texture(n) for n in names]

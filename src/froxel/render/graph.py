@@ -55,7 +55,10 @@ class SlotKind(Enum):
     COLOR = "color"  # colour attachment of a raster pass
     DEPTH = "depth"  # depth attachment
     BUFFER = "buffer"  # storage buffer (read-only when an input, read-write when an output)
-    UNIFORM = "uniform"  # uniform buffer
+    # A small block of constants, bound as a read-only storage buffer, never a uniform one:
+    # Mesa 22.3's lavapipe recompiles every shader that branches on uniform-buffer values at
+    # each dispatch and never frees the copies (about 0.16 MB a dispatch; tests/test_leak.py).
+    UNIFORM = "uniform"
     SAMPLER = "sampler"  # one of the shared samplers (``Slot.sampler``)
     COPY_SRC = "copy_src"  # read by a copy command (not bound)
     COPY_DST = "copy_dst"  # written by a copy command (not bound)
@@ -141,8 +144,8 @@ class Slot:
     def binding(self, output: bool) -> Binding:
         """This row as a bind-group entry (gpu/bindings.py)."""
         var = self.wgsl_name
-        if self.kind == SlotKind.UNIFORM:
-            return Binding(var, "uniform", self.wgsl_type)
+        if self.kind == SlotKind.UNIFORM:  # read-only storage (see SlotKind.UNIFORM)
+            return Binding(var, "storage", self.wgsl_type)
         if self.kind == SlotKind.BUFFER:
             access = self.access or ("read_write" if output else "read")
             return Binding(var, "storage", self.wgsl_type, access=access)
@@ -167,7 +170,7 @@ _KIND_USAGE = {
     SlotKind.COLOR: TextureUsage.RENDER_ATTACHMENT,
     SlotKind.DEPTH: TextureUsage.RENDER_ATTACHMENT,
     SlotKind.BUFFER: BufferUsage.STORAGE,
-    SlotKind.UNIFORM: BufferUsage.UNIFORM,
+    SlotKind.UNIFORM: BufferUsage.STORAGE,
     SlotKind.SAMPLER: 0,
     SlotKind.COPY_SRC: TextureUsage.COPY_SRC,
     SlotKind.COPY_DST: TextureUsage.COPY_DST,

@@ -40,6 +40,11 @@ GRAPH_CACHE = 4  # compiled graphs kept per renderer (each holds its transient t
 PATH_SAMPLES_PER_FRAME = 16
 
 
+# EV100 from a moonless night to a sun-lit disk; beyond it, pre-exposed radiance loses precision
+# in float16 (the default target) and reaches the limits of float32.
+EXPOSURE_RANGE = (-32.0, 32.0)
+
+
 def exposure_scale(ev100: float) -> float:
     """Lagarde & de Rousiers 2014, "Moving Frostbite to PBR", sec. 5.1: saturation-based
     exposure, 1 / (1.2 * 2^EV100). EV 0 maps radiance 1.2 to 1; +1 EV halves the image."""
@@ -226,6 +231,9 @@ class Renderer:
             raise ValueError(f"env_intensity must be finite and >= 0, not {self.env_intensity}")
         if not math.isfinite(self.env_rotation):
             raise ValueError("env_rotation must be finite")
+        lo, hi = EXPOSURE_RANGE
+        if not lo <= self.exposure <= hi:  # NaN fails too
+            raise ValueError(f"exposure must be an EV100 in {lo:g}..{hi:g}, not {self.exposure}")
         w, h = self.size
         limit = self.gpu.limits.get("max-texture-dimension-2d", 8192)
         if not (1 <= w <= limit and 1 <= h <= limit):
@@ -244,11 +252,11 @@ class Renderer:
             nodes_per_pixel=self.transparency_nodes,
         )
 
-    def _shading(self) -> ShadingOptions:
+    def _shading(self, hdr_format: str | None = None) -> ShadingOptions:
         return ShadingOptions(
             self.brdf,  # type: ignore[arg-type]
             self.diffuse,  # type: ignore[arg-type]
-            self.hdr_format,  # type: ignore[arg-type]
+            hdr_format or self.hdr_format,  # type: ignore[arg-type]
             self.shadows,  # type: ignore[arg-type]
             self.ao,  # type: ignore[arg-type]
             self.reflections,  # type: ignore[arg-type]
@@ -282,12 +290,13 @@ class Renderer:
         *,
         transparent: bool = False,
         transmission: bool = False,
+        hdr_format: str | None = None,
     ) -> RenderGraph:
         """The render graph of the current settings; ``transparent`` adds the transparent
         passes (the scene has alpha-blended or transmissive surfaces), ``transmission`` the
-        opaque frame's mip chain they refract."""
+        opaque frame's mip chain they refract; ``hdr_format`` overrides the radiance target's."""
         settings = self.graph_settings(
-            aovs, debug, transparent=transparent, transmission=transmission
+            aovs, debug, transparent=transparent, transmission=transmission, hdr_format=hdr_format
         )
         key = (self.technique, settings)
         if key in self._graphs:
@@ -306,10 +315,11 @@ class Renderer:
         *,
         transparent: bool = False,
         transmission: bool = False,
+        hdr_format: str | None = None,
     ) -> GraphSettings:
         blendable = "float32-blendable" in self.gpu.features
         return GraphSettings(
-            self._shading(),
+            self._shading(hdr_format),
             tonemap=self.tonemap,
             with_aovs=aovs,
             with_debug=debug,
@@ -349,6 +359,7 @@ class Renderer:
         sync: bool = True,
         samples: int = 1,
         restart: bool = False,
+        hdr_format: str | None = None,
     ) -> DrawnFrame:
         """Encode and submit one frame without reading pixels back (viewers present
         ``drawn.texture("ldr")`` themselves). ``update_lights`` False keeps the lights of the
@@ -356,12 +367,13 @@ class Renderer:
         call returns without waiting for the GPU; :meth:`collect` reads the frame's timings
         later (light lists are then not grown for that frame). The path tracer adds
         ``samples`` samples per pixel to its accumulation, which starts over on ``restart``
-        or when the camera or scene changed. GPU failures (out of memory, device lost) raise
-        GpuError."""
+        or when the camera or scene changed. ``hdr_format`` overrides the renderer's radiance
+        target for this frame. GPU failures (out of memory, device lost) raise GpuError."""
         with gpu_operation(self.gpu, f"drawing {scene.name or 'a scene'}"):
             return self._draw(
-                scene, camera, aovs, debug, time_s, update_lights, sync, samples, restart
-            )
+                scene, camera, aovs, debug, time_s, update_lights, sync, samples, restart,
+                hdr_format,
+            )  # fmt: skip
 
     def _draw(
         self,
@@ -374,6 +386,7 @@ class Renderer:
         sync: bool,
         samples: int = 1,
         restart: bool = False,
+        hdr_format: str | None = None,
     ) -> DrawnFrame:
         self._validate()
         t0 = time.perf_counter()
@@ -413,6 +426,7 @@ class Renderer:
             debug,
             transparent=gscene.has_transparency,
             transmission=gscene.has_transmission,
+            hdr_format=hdr_format,
         )
         while True:
             sizes = Sizes(
@@ -506,19 +520,31 @@ class Renderer:
         """Render one frame and read it back: the sRGB image, and on request linear HDR
         radiance (scene units, before exposure), the surface AOVs, and ``debug`` views (the
         decoded G-buffer layers and per-pixel light-list lengths, where the technique has
-        them)."""
+        them). With ``hdr`` the frame renders into an rgba32float target, so the radiance read
+        back does not clip or lose precision at any exposure."""
+        fmt = self.full_range_hdr_format() if hdr else None
+        first = min(self.spp, PATH_SAMPLES_PER_FRAME)
         drawn = self.draw(scene, camera=camera, aovs=aovs, debug=debug, time_s=time_s,
-                          samples=min(self.spp, PATH_SAMPLES_PER_FRAME), restart=True)  # fmt: skip
+                          samples=first, restart=True, hdr_format=fmt)  # fmt: skip
         if self.technique == "pathtrace":
-            done = min(self.spp, PATH_SAMPLES_PER_FRAME)
+            done = first
             while done < self.spp:
                 n = min(self.spp - done, PATH_SAMPLES_PER_FRAME)
                 drawn = self.draw(
-                    scene, camera=camera, aovs=aovs, debug=debug, time_s=time_s, samples=n
-                )
+                    scene, camera=camera, aovs=aovs, debug=debug, time_s=time_s, samples=n,
+                    hdr_format=fmt,
+                )  # fmt: skip
                 done += n
         with gpu_operation(self.gpu, "reading the frame back"):
             return self._read_back(drawn, hdr=hdr, aovs=aovs, debug=debug)
+
+    def full_range_hdr_format(self) -> str:
+        """The radiance target that HDR readback uses: rgba32float, unless the adapter cannot
+        blend float32 (deferred light volumes and sorted transparency blend into it; then the
+        renderer's own)."""
+        if "float32-blendable" not in self.gpu.features:
+            return self.hdr_format
+        return "rgba32float"
 
     def _read_back(self, drawn: DrawnFrame, *, hdr: bool, aovs: bool, debug: bool) -> Frame:
         device = self.gpu.device

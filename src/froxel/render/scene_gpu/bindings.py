@@ -9,7 +9,9 @@ from froxel.gpu.layouts import CONSTANTS
 BUCKETS = CONSTANTS["TEXTURE_BUCKETS"]
 
 SCENE_TABLE: tuple[Binding, ...] = (
-    Binding("frame", "uniform", "FrameUniforms"),
+    # Constant blocks are read-only storage, never uniform buffers (render/graph.py
+    # SlotKind.UNIFORM: lavapipe leaks shaders that branch on uniform values).
+    Binding("frame", "storage", "FrameUniforms"),
     Binding("lights", "storage", "array<Light>"),
     Binding("instances", "storage", "array<Instance>"),
     Binding("materials", "storage", "array<MaterialParams>"),
@@ -18,7 +20,7 @@ SCENE_TABLE: tuple[Binding, ...] = (
     Binding("vertex_indices", "storage", "array<u32>"),
     Binding("dfg_lut", "texture", format="rgba16float"),
     Binding("clamp_sampler", "sampler"),
-    Binding("environment", "uniform", "EnvironmentUniforms"),
+    Binding("environment", "storage", "EnvironmentUniforms"),
     Binding("irradiance_map", "texture", format="rgba16float", dimension="cube"),
     Binding("prefiltered_map", "texture", format="rgba16float", dimension="cube"),
     *(

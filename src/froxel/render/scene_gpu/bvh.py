@@ -46,7 +46,7 @@ def _rw(var: str, wgsl_type: str) -> Binding:
 
 # The builder's own bind group (its pipelines bind neither the scene nor a view).
 BUILD_TABLE: tuple[Binding, ...] = (
-    Binding("params", "uniform", "BvhBuildParams", dynamic_offset=True),
+    Binding("params", "storage", "BvhBuildParams", dynamic_offset=True),
     Binding("segments", "storage", "array<BvhSegment>"),
     Binding("leaf_segment", "storage", "array<u32>"),
     Binding("instances", "storage", "array<Instance>"),
@@ -325,7 +325,7 @@ class SceneBvh:
                 rec["shift"] = RADIX_BITS * (p - morton_passes if segment_pass else p)
             data[p * PARAM_STRIDE : p * PARAM_STRIDE + BVH_BUILD.size] = rec.tobytes()
         params = create_buffer(
-            device, f"{label} params", BufferUsage.UNIFORM | BufferUsage.COPY_DST, data=bytes(data)
+            device, f"{label} params", BufferUsage.STORAGE | BufferUsage.COPY_DST, data=bytes(data)
         )
         return _Level(n, segments, b, params, passes, top)
 
