@@ -477,18 +477,22 @@ def test_gltf_dielectric_exceeds_one_at_grazing_views_recorded():
 
 def test_sheen_lut_texels_hold_the_albedo(shared):
     """render/passes/sheen_lut.py: texel (i, j) holds E at NoV = (i + 0.5) / 16 and sheen
-    roughness (j + 0.5) / 16 (float16 storage: rtol 2e-3)."""
+    roughness (j + 0.5) / 16, clamped to 1 (float16 storage: rtol 2e-3); and the clamp
+    bites: the fitted Lambda's albedo passes 1 at grazing views of smooth sheens."""
     from froxel.gpu.resources import read_texture
     from froxel.render.passes.sheen_lut import compute_sheen_lut
 
     lut = read_texture(shared.device, compute_sheen_lut(shared, 16, sample_grid=32))
     lut = np.asarray(lut, np.float64)
     assert lut.shape == (16, 16, 4)
+    above = 0
     for j in range(0, 16, 3):
         for i in range(0, 16, 3):
             NoV, r = f32((i + 0.5) / 16), f32((j + 0.5) / 16)
-            expected = ref.sheen_directional_albedo(NoV, r, 32)
-            assert lut[j, i, 0] == pytest.approx(expected, rel=2e-3, abs=1e-4), (i, j)
+            E = ref.sheen_directional_albedo(NoV, r, 32)
+            above += E > 1.0
+            assert lut[j, i, 0] == pytest.approx(min(E, 1.0), rel=2e-3, abs=1e-4), (i, j)
+    assert above > 0
     np.testing.assert_array_equal(lut[..., 1:], 0.0)
 
 

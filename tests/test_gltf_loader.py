@@ -608,8 +608,9 @@ def test_unknown_optional_extensions_warn_once_each(tmp_path):
     with pytest.warns(AssetWarning) as record:
         load_gltf(b.write_gltf(tmp_path / "o.gltf"))
     messages = [str(w.message) for w in record]
-    assert sum("KHR_materials_clearcoat" in m for m in messages) == 1
     assert sum("EXT_foo" in m for m in messages) == 1
+    # Supported and rendered (KHR_materials_clearcoat since the materials work): no warning.
+    assert not any("KHR_materials_clearcoat" in m for m in messages)
     assert not any("KHR_texture_transform" in m for m in messages)
 
 

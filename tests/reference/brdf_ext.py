@@ -453,7 +453,7 @@ def ibl_layered_uniform(
     if m.sheen_color is not None:
         sheen = np.asarray(m.sheen_color, np.float64)
         r = max(m.sheen_roughness, MIN_PERCEPTUAL_ROUGHNESS)
-        E = sheen_directional_albedo(NoV, r, 256)
+        E = min(sheen_directional_albedo(NoV, r, 256), 1.0)  # as the LUT clamps it
         out = sheen * E + out * (1.0 - sheen.max() * E)
     if m.clearcoat > 0.0:
         Ac, Bc = dfg_integrate(NoV, m.clearcoat_roughness)[:2]

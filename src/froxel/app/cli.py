@@ -1,35 +1,85 @@
-"""The ``froxel`` command line: render, view, info (and the commands later issues add)."""
+"""The ``froxel`` command line: render, view, batch, bench, info.
+
+Every option is checked before any work starts (app/validate.py for values, app/outputs.py
+for output paths); errors are one line ``froxel: error: ...`` with the exit status of their
+kind (docs/robustness.md), warnings one line ``froxel: warning: ...`` each, once.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
-from collections.abc import Callable, Sequence
+import warnings
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
+from types import FrameType
+from typing import Any, NoReturn
 
+from froxel.app import validate
 from froxel.app.scenes import load_scene, pose_scene
-from froxel.errors import FroxelError
+from froxel.errors import FroxelError, UsageError
 
 EXIT_USAGE = 2
 
 
-def _size(text: str) -> tuple[int, int]:
-    try:
-        w, h = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"size must look like 640x480, not {text!r}") from None
-    if w < 1 or h < 1:
-        raise argparse.ArgumentTypeError("size must be positive")
-    return w, h
+class Parser(argparse.ArgumentParser):
+    """argparse with one-line errors and option defaults in --help."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs.setdefault("formatter_class", HelpFormatter)
+        super().__init__(*args, **kwargs)
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
-def _clusters(text: str) -> tuple[int, int]:
-    try:
-        tile, slices = (int(v) for v in text.split(","))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected TILE,SLICES like 32,32, not {text!r}") from None
-    return tile, slices
+class HelpFormatter(argparse.HelpFormatter):
+    """Appends "(default: X)" to options that have a default their help does not state."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        default = action.default
+        # Identity, not ==: 0.0 == False would hide a default of 0.
+        nothing = default is None or default is False or default is argparse.SUPPRESS
+        if "default" in text or nothing or default == [] or not action.option_strings:
+            return text
+        return f"{text} (default: %(default)s)" if text else "(default: %(default)s)"
+
+
+def _spec(parse: Callable[[str], Any]) -> Callable[[str], Any]:
+    """An argparse type from a spec parser: its ValueError message becomes the error."""
+
+    def convert(text: str) -> Any:
+        try:
+            return parse(text)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+
+    convert.__name__ = "spec"
+    return convert
+
+
+def add_gpu_options(p: argparse.ArgumentParser) -> None:
+    """--backend and --adapter, for every command that uses the GPU."""
+    from froxel.gpu.context import BACKENDS
+
+    p.add_argument(
+        "--backend",
+        choices=list(BACKENDS),
+        default=None,
+        help="use an adapter of this wgpu backend (froxel renders with vulkan, metal or d3d12; "
+        "gl adapters are refused)",
+    )
+    p.add_argument(
+        "--adapter",
+        default=None,
+        metavar="N|NAME",
+        help="the N-th adapter `froxel info` lists, or the first whose name contains NAME "
+        "(default: $FROXEL_ADAPTER, else the best one)",
+    )
 
 
 def add_render_options(p: argparse.ArgumentParser) -> None:
@@ -37,6 +87,9 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
     from froxel.render import (
         BRDF_MODELS,
         DIFFUSE_MODELS,
+        EFFECT_MODES,
+        EXPOSURE_RANGE,
+        SHADOW_MODES,
         TECHNIQUES,
         TONEMAPPERS,
         TRANSPARENCY_MODES,
@@ -44,24 +97,37 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
     from froxel.scene.environment import Background, Environment
 
     p.add_argument("scene", help="a .gltf or .glb file, or builtin:NAME (spheres, cornell, ...)")
-    p.add_argument("--size", type=_size, default=(640, 480), metavar="WxH")
-    p.add_argument("--technique", choices=list(TECHNIQUES), default="forward")
-    p.add_argument("--brdf", choices=list(BRDF_MODELS), default="gltf-ms")
-    p.add_argument("--diffuse", choices=list(DIFFUSE_MODELS), default="lambert")
+    p.add_argument(
+        "--size",
+        type=validate.size,
+        default="640x480",
+        metavar="WxH",
+        help=f"image size, each side 1..{validate.MAX_SIDE}",
+    )
+    p.add_argument(
+        "--technique", choices=list(TECHNIQUES), default="forward", help="lighting technique"
+    )
+    p.add_argument(
+        "--brdf", choices=list(BRDF_MODELS), default="gltf-ms", help="BRDF model (docs/shading.md)"
+    )
+    p.add_argument(
+        "--diffuse", choices=list(DIFFUSE_MODELS), default="lambert", help="diffuse lobe"
+    )
+    lo, hi = EXPOSURE_RANGE
     p.add_argument(
         "--exposure",
-        type=float,
+        type=validate.real(lo, hi, what="an EV100"),
         default=0.0,
         metavar="EV",
-        help="EV100: the image is scaled by 1 / (1.2 * 2^EV) (default 0)",
+        help=f"EV100 in {lo:g}..{hi:g}: the image is scaled by 1 / (1.2 * 2^EV)",
     )
-    p.add_argument("--tonemap", choices=list(TONEMAPPERS), default="aces")
+    p.add_argument("--tonemap", choices=list(TONEMAPPERS), default="aces", help="tonemapping curve")
     p.add_argument(
         "--camera",
-        type=int,
+        type=validate.integer(0, 1 << 20),
         default=None,
         metavar="N",
-        help="the scene's N-th glTF camera (default: the first, else auto framing)",
+        help="the scene's N-th glTF camera, from 0 (default: the first, else auto framing)",
     )
     p.add_argument(
         "--default-light",
@@ -78,31 +144,32 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--env-intensity",
-        type=float,
+        type=validate.real(0.0, 1e6),
         default=1.0,
         metavar="X",
-        help="scale of the environment's radiance (and the sky's sun)",
+        help="scale of the environment's radiance (and the sky's sun), 0..1e6",
     )
     p.add_argument(
         "--env-rotation",
-        type=float,
+        type=validate.real(-360.0, 360.0),
         default=0.0,
         metavar="DEG",
-        help="turn the environment about +Y by DEG degrees",
+        help="turn the environment about +Y by DEG degrees, -360..360",
     )
     p.add_argument(
         "--background",
-        type=Background.parse,
+        type=_spec(Background.parse),
         default=Background(),
         metavar="MODE",
         help=f"{Background.SPEC_HELP}: what shows where no surface is (default: env)",
     )
     p.add_argument(
         "--lights",
-        type=int,
+        type=validate.integer(0, validate.MAX_LIGHTS),
         default=None,
         metavar="N",
-        help="builtin:lights with N lights, or N coloured lights scattered over any other scene",
+        help="builtin:lights with N lights, or N coloured lights scattered over any other "
+        f"scene (0..{validate.MAX_LIGHTS})",
     )
     p.add_argument(
         "--allow-path",
@@ -114,17 +181,17 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--clusters",
-        type=_clusters,
-        default=(32, 32),
+        type=validate.clusters,
+        default="32,32",
         metavar="TILE,SLICES",
-        help="froxel grid of clustered techniques: tile size in pixels, depth slices (32,32)",
+        help="froxel grid of clustered techniques: tile size 4..4096 pixels, 1..256 depth slices",
     )
     p.add_argument(
         "--transparency",
         choices=list(TRANSPARENCY_MODES),
         default="sorted",
         help="how alpha-blended and transmissive surfaces composite: sorted back to front per "
-        "object, oit (weighted blended), exact (per-pixel sorted lists) (default: sorted)",
+        "object, oit (weighted blended), exact (per-pixel sorted lists)",
     )
     p.add_argument(
         "--sort-triangles",
@@ -133,22 +200,22 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--transparency-nodes",
-        type=int,
+        type=validate.integer(1, 64),
         default=4,
         metavar="N",
-        help="exact transparency: fragment nodes per pixel of the frame (default 4; beyond "
-        "them fragments blend order-independently)",
+        help="exact transparency: fragment nodes per pixel of the frame, 1..64 (beyond them "
+        "fragments blend order-independently)",
     )
     p.add_argument(
         "--time",
-        type=float,
+        type=validate.real(-1e6, 1e6),
         default=None,
         metavar="T",
         help="pose the scene at T seconds of its glTF animation (see --animation)",
     )
     p.add_argument(
         "--animation",
-        type=int,
+        type=validate.integer(0, 1 << 20),
         default=None,
         metavar="N",
         help="which glTF animation --time (or the viewer's player) uses (default 0)",
@@ -161,39 +228,39 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--spp",
-        type=int,
+        type=validate.integer(1, 1 << 20),
         default=64,
         metavar="N",
         help="pathtrace: samples per pixel of `render` (the viewer accumulates while still)",
     )
     p.add_argument(
         "--max-bounces",
-        type=int,
+        type=validate.integer(1, 64),
         default=8,
         metavar="N",
         help="pathtrace: surface scatterings per path (1 = direct light only)",
     )
     p.add_argument(
         "--shadows",
-        choices=["off", "rt"],
+        choices=list(SHADOW_MODES),
         default="off",
         help="rt: ray-traced shadows (soft for lights with a source radius, the sun)",
     )
     p.add_argument(
         "--ao",
-        choices=["off", "rt"],
+        choices=list(EFFECT_MODES),
         default="off",
         help="rt: ray-traced ambient occlusion of the indirect light",
     )
     p.add_argument(
         "--reflections",
-        choices=["off", "rt"],
+        choices=list(EFFECT_MODES),
         default="off",
         help="rt: ray-traced reflections on smooth surfaces (IBL above roughness 0.4)",
     )
     p.add_argument(
         "--gi",
-        choices=["off", "rt"],
+        choices=list(EFFECT_MODES),
         default="off",
         help="rt: one-bounce ray-traced diffuse global illumination",
     )
@@ -201,14 +268,28 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
         "--denoise",
         choices=["on", "off"],
         default="on",
-        help="temporal + a-trous filtering of the ray-traced effects (default on)",
+        help="temporal + a-trous filtering of the ray-traced effects",
     )
+    add_gpu_options(p)
     p.add_argument("--debug", action="store_true", help="show Python tracebacks")
 
 
-def _renderer(args: argparse.Namespace) -> object:
-    from froxel.render import ClusterOptions, Renderer
+def environment(args: argparse.Namespace) -> object:
+    """The --env spec as an Environment; a bad spec is a usage error naming the option."""
+    from froxel.scene.environment import Environment
 
+    try:
+        return Environment.parse(args.env)
+    except ValueError as exc:
+        raise UsageError(f"--env {args.env}: {exc}") from None
+
+
+def _renderer(args: argparse.Namespace, env: object | None = None) -> object:
+    from froxel.render import ClusterOptions, Renderer
+    from froxel.scene.environment import Environment
+
+    spec = env if env is not None else environment(args)
+    assert isinstance(spec, Environment)
     return Renderer(
         size=args.size,
         technique=args.technique,
@@ -217,7 +298,7 @@ def _renderer(args: argparse.Namespace) -> object:
         tonemap=args.tonemap,
         exposure=args.exposure,
         default_light=args.default_light,
-        env=args.env,
+        env=spec,
         env_intensity=args.env_intensity,
         env_rotation=args.env_rotation,
         background=args.background,
@@ -235,59 +316,98 @@ def _renderer(args: argparse.Namespace) -> object:
     )
 
 
+def render_outputs(args: argparse.Namespace) -> tuple[Any, Path, Path | None]:
+    """Check every output of ``render`` before any work: returns the plan and the -o and
+    --hdr-out targets (the folders are checked in it too)."""
+    from froxel.app.aov import AOV_FILE_NAMES, DEBUG_VIEW_FILE_NAMES
+    from froxel.app.outputs import OutputPlan
+    from froxel.io import HDR_FORMATS, IMAGE_FORMATS
+
+    plan = OutputPlan()
+    if not args.scene.startswith("builtin:"):
+        plan.protect([args.scene], "scene")
+    if Path(args.env).suffix.lower() in (".hdr", ".exr"):
+        plan.protect([args.env], "environment map")
+    image = plan.file("-o", args.output, tuple(IMAGE_FORMATS))
+    if image.suffix.lower() != ".png" and args.background.mode == "transparent":
+        raise UsageError(
+            f"-o {args.output}: JPEG has no alpha; use .png with a transparent background"
+        )
+    hdr = None if args.hdr_out is None else plan.file("--hdr-out", args.hdr_out, HDR_FORMATS)
+    if args.aov_dir is not None:
+        plan.folder("--aov-dir", args.aov_dir, AOV_FILE_NAMES)
+    if args.debug_views is not None:
+        plan.folder("--debug-views", args.debug_views, DEBUG_VIEW_FILE_NAMES)
+    if args.camera_json is not None:
+        plan.file("--camera-json", args.camera_json, (".json",))
+    return plan, image, hdr
+
+
 def cmd_render(args: argparse.Namespace) -> int:
-    from froxel.io import write_hdr, write_png
+    from froxel.app.aov import aov_files, debug_view_files
+    from froxel.io import IMAGE_FORMATS, save_hdr, save_json
     from froxel.render import Renderer
 
+    plan, image_path, hdr_path = render_outputs(args)
+    env = environment(args)
     scene = load_scene(args.scene, args.lights, args.allow_path)
+    plan.protect(scene.inputs, "scene's file")
     pose_scene(scene, args.time, args.animation, args.variant)
-    renderer = _renderer(args)
+    renderer = _renderer(args, env)
     assert isinstance(renderer, Renderer)
-    want_aovs = args.aov_dir is not None
     frame = renderer.render(
         scene,
         camera=args.camera,
-        hdr=args.hdr_out is not None,
-        aovs=want_aovs,
+        hdr=hdr_path is not None,
+        aovs=args.aov_dir is not None,
         debug=args.debug_views is not None,
     )
     # Compositing needs the coverage alpha; otherwise the image is opaque RGB.
     transparent = renderer.background.mode == "transparent"
-    out = write_png(args.output, frame.image if transparent else frame.image[..., :3])
-    print(f"wrote {out} ({frame.image.shape[1]}x{frame.image.shape[0]})")
-    if args.hdr_out is not None:
+    pixels = frame.image if transparent else frame.image[..., :3]
+    encode = IMAGE_FORMATS[image_path.suffix.lower()]
+    plan.add(image_path, lambda p: encode(p, pixels), args.output)
+    notes = {args.output: f" ({frame.image.shape[1]}x{frame.image.shape[0]})"}
+    if hdr_path is not None:
         assert frame.hdr is not None
-        print(f"wrote {write_hdr(args.hdr_out, frame.hdr)} (linear radiance, float32)")
-    if want_aovs:
-        from froxel.app.aov import write_aovs
-
-        for path in write_aovs(Path(args.aov_dir), frame.aovs):
-            print(f"wrote {path}")
+        radiance = frame.hdr
+        plan.add(hdr_path, lambda p: save_hdr(p, radiance, hdr_path.suffix), args.hdr_out)
+        notes[args.hdr_out] = " (linear radiance, float32)"
     if args.camera_json is not None:
-        from froxel.io import write_json
         from froxel.scene.camera import camera_metadata
 
-        print(f"wrote {write_json(args.camera_json, camera_metadata(frame.camera, args.size))}")
+        metadata = camera_metadata(frame.camera, args.size)
+        plan.add(Path(args.camera_json), lambda p: save_json(p, metadata), args.camera_json)
+    folders = []
+    if args.aov_dir is not None:
+        folders.append((args.aov_dir, aov_files(frame.aovs)))
     if args.debug_views is not None:
-        from froxel.app.aov import write_debug_views
-
-        written = write_debug_views(Path(args.debug_views), frame.debug)
-        if not written:
-            print(f"{args.technique} has no G-buffer or light lists to show")
-        for path in written:
-            print(f"wrote {path}")
-        if "light_count" in frame.debug:
-            peak = int(frame.debug["light_count"].max())
-            print(f"light_count.png: black = 0 lights, red = {peak} lights per pixel")
+        folders.append((args.debug_views, debug_view_files(frame.debug)))
+    for folder, files in folders:
+        for name, write in files.items():
+            plan.add(Path(folder) / name, write, str(Path(folder) / name))
+    for path in plan.write():
+        print(f"wrote {path}{notes.get(path, '')}")
+    if args.debug_views is not None and not folders[-1][1]:
+        print(f"{args.technique} has no G-buffer or light lists to show")
+    if args.debug_views is not None and "light_count" in frame.debug:
+        peak = int(frame.debug["light_count"].max())
+        print(f"light_count.png: black = 0 lights, red = {peak} lights per pixel")
     return 0
 
 
 def cmd_view(args: argparse.Namespace) -> int:
+    from froxel.app.outputs import OutputPlan
     from froxel.app.viewer import ViewerOptions, run_window
     from froxel.render import Renderer
 
-    if args.frames is not None and args.frames < 1:
-        raise ValueError(f"--frames must be at least 1, not {args.frames}")
+    if args.screenshot is not None:
+        plan = OutputPlan()
+        if not args.scene.startswith("builtin:"):
+            plan.protect([args.scene], "scene")
+        plan.file("--screenshot", args.screenshot, (".png",))
+        if args.hdr_screenshot:
+            plan.file("--screenshot", str(Path(args.screenshot).with_suffix(".npy")), (".npy",))
     renderer = _renderer(args)
     assert isinstance(renderer, Renderer)
     options = ViewerOptions(
@@ -310,32 +430,62 @@ def cmd_view(args: argparse.Namespace) -> int:
 
 
 def cmd_info(args: argparse.Namespace) -> int:
-    from froxel.gpu.context import get_context
+    from froxel.cache import cache_dir
+    from froxel.gpu.context import describe_adapters, get_context
 
-    info = get_context().describe()
-    if args.json:
-        print(json.dumps(info, indent=2))
-        return 0
-    for key in ("adapter", "vendor", "backend", "adapter_type", "driver"):
-        print(f"{key:>13}: {info[key]}")
-    print(f"{'features':>13}: {', '.join(info['features']) or 'none'}")
-    print(f"{'limits':>13}:")
-    for key, value in info["limits"].items():
-        print(f"{'':>15}{key} = {value}")
-    return 0
-
-
-def _int_list(text: str) -> list[int]:
+    adapters = describe_adapters()
     try:
-        return [int(v) for v in text.split(",") if v]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected numbers like 1,64,1024, not {text!r}") from None
+        chosen: dict[str, Any] | None = get_context().describe()
+        error = None
+    except FroxelError as exc:
+        chosen, error = None, exc
+    if args.json:
+        print(
+            json.dumps(
+                {**(chosen or {}), "adapters": adapters, "cache": str(cache_dir())}, indent=2
+            )
+        )
+    else:
+        print("adapters (--adapter N):")
+        for a in adapters:
+            mark = (
+                "  (chosen)"
+                if chosen
+                and a["adapter"] == chosen["adapter"]
+                and a["backend"] == chosen["backend"]
+                else ""
+            )
+            if not a["usable"]:
+                mark = "  (not usable: froxel needs Vulkan, Metal or D3D12)"
+            print(
+                f"  {a['index']}: {a['adapter']}, {a['backend']}, {a['adapter_type']}, "
+                f"{a['driver']}{mark}"
+            )
+        if not adapters:
+            print("  none")
+        if chosen is not None:
+            for key in ("adapter", "vendor", "backend", "adapter_type", "driver"):
+                print(f"{key:>13}: {chosen[key]}")
+            print(f"{'features':>13}: {', '.join(chosen['features']) or 'none'}")
+            print(f"{'limits':>13}:")
+            for key, value in chosen["limits"].items():
+                print(f"{'':>15}{key} = {value}")
+        print(f"{'cache':>13}: {cache_dir()}")
+    if error is not None:
+        raise error
+    return 0
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
     from froxel.app.bench import format_table, run_bench, to_json
+    from froxel.app.outputs import OutputPlan
     from froxel.io import write_json
 
+    if args.json:
+        plan = OutputPlan()
+        if args.ibl_map:
+            plan.protect([args.ibl_map], "environment map")
+        plan.file("--json", args.json, (".json",))
     if args.batch:
         from froxel.app.bench import format_batch, run_batch_bench
 
@@ -364,23 +514,21 @@ def cmd_bench(args: argparse.Namespace) -> int:
     if args.rt:
         from froxel.app.bench_rt import format_rt, run_rt_bench
 
-        rt_size = args.size or (1920, 1080)
-        rt = run_rt_bench(rt_size, frames=args.frames, triangles=args.triangles)
+        rt = run_rt_bench(args.size or (1920, 1080), frames=args.frames, triangles=args.triangles)
         if args.json:
             write_json(args.json, {"ray_tracing": rt})
-        print(format_rt(rt, rt_size))
+        print(format_rt(rt, args.size or (1920, 1080)))
         return 0
-    techniques = [t.strip() for t in args.techniques.split(",") if t.strip()]
     results, meta = run_bench(
         args.scene or "builtin:lights",
-        techniques,
+        args.techniques,
         args.lights,
         args.size or (1920, 1080),
         frames=args.frames,
         warmup=args.warmup,
         animate=args.animate,
         max_seconds=args.max_seconds,
-        transparency=[m.strip() for m in args.transparency.split(",") if m.strip()],
+        transparency=args.transparency,
     )
     if args.json:
         write_json(args.json, to_json(results, meta))
@@ -404,13 +552,19 @@ COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="froxel", description=__doc__)
+    import froxel
+
+    parser = Parser(prog="froxel", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"froxel {froxel.__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
 
     render = sub.add_parser("render", help="render a scene to an image")
     add_render_options(render)
     render.add_argument(
-        "-o", "--output", required=True, help="output PNG (RGBA with --background transparent)"
+        "-o",
+        "--output",
+        required=True,
+        help="output image, .png (RGBA with --background transparent) or .jpg",
     )
     render.add_argument(
         "--hdr-out",
@@ -422,8 +576,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--aov-dir",
         metavar="DIR",
         default=None,
-        help="also write depth, position, normal, base_color, metallic, "
-        "roughness, occlusion as .npy plus PNG previews",
+        help="also write the surface AOVs (depth, distance, position, normals, base colour, "
+        "metallic, roughness, occlusion, alpha, uv) as float32 .npy plus PNG previews, and "
+        "instance / mesh / material / semantic ids as uint32 .npy plus colourised PNGs",
     )
     render.add_argument(
         "--camera-json",
@@ -440,34 +595,58 @@ def build_parser() -> argparse.ArgumentParser:
         "light-count heat map (tiled/clustered) as PNGs",
     )
 
-    from froxel.render import RASTER_TECHNIQUES
+    from froxel.render import RASTER_TECHNIQUES, TECHNIQUES, TRANSPARENCY_MODES
 
     bench = sub.add_parser("bench", help="time every technique x light count on the GPU")
     bench.add_argument(
-        "--scene", default=None, help="builtin:lights (builtin:spheres with --batch), or a glTF"
+        "--scene",
+        default=None,
+        help="builtin:NAME or a glTF file to light (default builtin:lights; builtin:spheres "
+        "with --batch)",
     )
-    bench.add_argument("--techniques", default=",".join(RASTER_TECHNIQUES))
-    bench.add_argument("--lights", type=_int_list, default=[1, 64, 1024, 16384, 65536])
     bench.add_argument(
-        "--size", type=_size, default=None, metavar="WxH", help="1920x1080 (640x480 with --batch)"
+        "--techniques",
+        type=validate.names(list(TECHNIQUES), "technique"),
+        default=",".join(RASTER_TECHNIQUES),
+        metavar="A,B,...",
+        help="comma-separated lighting techniques",
     )
-    bench.add_argument("--frames", type=int, default=60)
-    bench.add_argument("--warmup", type=int, default=10)
+    bench.add_argument(
+        "--lights",
+        type=validate.integers(0, validate.MAX_LIGHTS),
+        default="1,64,1024,16384,65536",
+        metavar="N,N,...",
+        help=f"light counts to measure, each 0..{validate.MAX_LIGHTS}",
+    )
+    bench.add_argument(
+        "--size",
+        type=validate.size,
+        default=None,
+        metavar="WxH",
+        help="image size; --batch uses 640x480 unless given (default: 1920x1080)",
+    )
+    bench.add_argument(
+        "--frames",
+        type=validate.integer(1, 100_000),
+        default=60,
+        help="measured frames per combination, 1..100000",
+    )
+    bench.add_argument(
+        "--warmup",
+        type=validate.integer(0, 10_000),
+        default=10,
+        help="unmeasured frames first, 0..10000",
+    )
     bench.add_argument("--animate", action="store_true", help="move the lights every frame")
     bench.add_argument(
-        "--transparency",
-        default="sorted",
-        metavar="MODES",
-        help="transparency modes to time each technique with, e.g. sorted,oit,exact "
-        "(scenes with transparent surfaces such as builtin:glass; default sorted)",
+        "--max-seconds",
+        type=validate.real(0.001, 86_400.0),
+        default=30.0,
+        help="stop measuring a combination after this long (>= 3 frames), 0.001..86400",
     )
     bench.add_argument(
-        "--max-seconds",
-        type=float,
-        default=30.0,
-        help="stop measuring a combination after this long (>= 3 frames)",
+        "--json", metavar="FILE", default=None, help="also write the results as JSON here"
     )
-    bench.add_argument("--json", metavar="FILE", default=None)
     bench.add_argument(
         "--ibl", action="store_true", help="time the image-based-lighting precomputation instead"
     )
@@ -476,6 +655,14 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="FILE",
         default=None,
         help="equirect .hdr/.exr for --ibl (default: a synthetic 2048x1024 map)",
+    )
+    bench.add_argument(
+        "--transparency",
+        type=validate.names(list(TRANSPARENCY_MODES), "transparency mode"),
+        default="sorted",
+        metavar="MODES",
+        help="transparency modes to time each technique with, e.g. sorted,oit,exact "
+        "(scenes with transparent surfaces such as builtin:glass)",
     )
     bench.add_argument(
         "--batch",
@@ -497,16 +684,24 @@ def build_parser() -> argparse.ArgumentParser:
         "the hybrid frame (docs/raytracing.md)",
     )
     bench.add_argument(
-        "--triangles", type=int, default=1_000_000, help="--rt: triangles of the test scene"
+        "--triangles",
+        type=validate.integer(1, 100_000_000),
+        default=1_000_000,
+        help="--rt: triangles of the test scene",
     )
-    bench.add_argument("--debug", action="store_true")
+    add_gpu_options(bench)
+    bench.add_argument("--debug", action="store_true", help="show Python tracebacks")
+
+    from froxel.batch.cli import add_parser as add_batch_parser
+
+    add_batch_parser(sub)
 
     view = sub.add_parser("view", help="open a window and render the scene interactively")
     add_render_options(view)
     view.add_argument("--no-vsync", action="store_true", help="render as fast as possible")
     view.add_argument(
         "--frames",
-        type=int,
+        type=validate.integer(1, 1 << 30),
         default=None,
         metavar="N",
         help="close after N frames (for tests and scripts)",
@@ -524,34 +719,84 @@ def build_parser() -> argparse.ArgumentParser:
         help="save linear radiance (float32 .npy, same name) with every screenshot",
     )
 
-    from froxel.batch.cli import add_parser as add_batch_parser
-
-    add_batch_parser(sub)
-
-    info = sub.add_parser("info", help="show the GPU adapter, features and limits")
-    info.add_argument("--json", action="store_true")
-    info.add_argument("--debug", action="store_true")
+    info = sub.add_parser("info", help="list the GPU adapters; show the chosen one's features")
+    info.add_argument("--json", action="store_true", help="print JSON")
+    add_gpu_options(info)
+    info.add_argument("--debug", action="store_true", help="show Python tracebacks")
     return parser
+
+
+class Terminated(BaseException):
+    """SIGTERM or SIGHUP arrived: unwinds like KeyboardInterrupt, so output sets remove their
+    temporary files on the way out."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _terminate(signum: int, frame: FrameType | None) -> None:
+    raise Terminated(signum)
+
+
+@contextmanager
+def _signals() -> Iterator[None]:
+    previous = {s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGHUP)}
+    try:
+        for s in previous:
+            signal.signal(s, _terminate)
+    except ValueError:  # not the main thread: leave signals alone
+        previous = {}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+
+
+@contextmanager
+def _warnings_as_lines() -> Iterator[None]:
+    """Warnings print as ``froxel: warning: MESSAGE``, each message once."""
+    seen: set[str] = set()
+
+    def show(message: Warning | str, *args: Any, **kwargs: Any) -> None:
+        text = str(message).strip()
+        text = text.removeprefix("froxel: ")
+        if text not in seen:
+            seen.add(text)
+            print(f"froxel: warning: {text}", file=sys.stderr)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")
+        warnings.showwarning = show
+        yield
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    try:
-        return COMMANDS[args.command](args)
-    except FroxelError as exc:
-        if args.debug:
-            raise
-        print(f"froxel: error: {exc}", file=sys.stderr)
-        return exc.exit_code
-    except (ValueError, OSError) as exc:
-        if args.debug:
-            raise
-        print(f"froxel: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
-    except KeyboardInterrupt:
-        print("froxel: interrupted", file=sys.stderr)
-        return 130
+    with _signals(), _warnings_as_lines():
+        try:
+            from froxel.gpu.context import choose_adapter
+
+            choose_adapter(getattr(args, "backend", None), getattr(args, "adapter", None))
+            return COMMANDS[args.command](args)
+        except FroxelError as exc:
+            if args.debug:
+                raise
+            print(f"froxel: error: {exc}", file=sys.stderr)
+            return exc.exit_code
+        except (ValueError, OSError) as exc:
+            if args.debug:
+                raise
+            print(f"froxel: error: {exc}", file=sys.stderr)
+            return EXIT_USAGE
+        except KeyboardInterrupt:
+            print("froxel: interrupted", file=sys.stderr)
+            return 130
+        except Terminated as exc:
+            print(f"froxel: terminated by signal {exc.signum}", file=sys.stderr)
+            return 128 + exc.signum
 
 
 if __name__ == "__main__":

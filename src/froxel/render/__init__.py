@@ -12,7 +12,7 @@ from froxel.render.passes.path_trace import read_stats as read_path_stats
 from froxel.render.passes.tonemap import TONEMAPPERS
 from froxel.render.passes.transparent import TRANSPARENCY_MODES
 from froxel.render.present import DEBUG_VIEWS
-from froxel.render.renderer import DrawnFrame, Frame, Renderer, exposure_scale
+from froxel.render.renderer import EXPOSURE_RANGE, DrawnFrame, Frame, Renderer, exposure_scale
 from froxel.render.techniques import AOV_OUTPUTS, RASTER_TECHNIQUES, TECHNIQUES
 
 __all__ = [
@@ -21,6 +21,7 @@ __all__ = [
     "DEBUG_VIEWS",
     "DIFFUSE_MODELS",
     "EFFECT_MODES",
+    "EXPOSURE_RANGE",
     "RASTER_TECHNIQUES",
     "SHADOW_MODES",
     "TECHNIQUES",

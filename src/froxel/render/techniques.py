@@ -387,6 +387,10 @@ TECHNIQUES: dict[str, Callable[[GraphSettings], RenderGraph]] = {
     "pathtrace": pathtrace,
 }
 
+# Techniques that shade opaque surfaces from the G-buffer: only their graphs have a layered
+# forward pass (GraphSettings.layered), the others shade every material forward already.
+DEFERRED_TECHNIQUES = frozenset({"deferred", "deferred-volumes", "tiled", "clustered"})
+
 # Techniques that trace rays whatever their settings; the others rasterise the first surface
 # and must all give the same image (tests/test_techniques.py).
 RAY_TRACED_TECHNIQUES = frozenset({"pathtrace"})

@@ -154,7 +154,7 @@ fn brdf_pdf(s: Surface, c: ShadingContext, p_spec: f32, L: vec3f) -> f32 {
     if (NoL <= 0.0) {
         return 0.0;
     }
-    let a = c.roughness * c.roughness;
+    let a = c.roughness * c.roughness;  // the lobe brdf_cosine evaluates
     let H = normalize(s.V + L);
     let spec = ggx_vndf_pdf(c.NoV, saturate(dot(s.N, H)), a);
     return p_spec * spec + (1.0 - p_spec) * NoL * INV_PI;
@@ -163,7 +163,7 @@ fn brdf_pdf(s: Surface, c: ShadingContext, p_spec: f32, L: vec3f) -> f32 {
 fn sample_brdf(s: Surface, c: ShadingContext, p_spec: f32, rng: ptr<function, Rng>) -> vec3f {
     let u = rng_next2(rng);
     if (rng_next(rng) < p_spec) {
-        let a = c.roughness * c.roughness;
+        let a = c.roughness * c.roughness;  // the lobe brdf_cosine evaluates
         let H = sample_ggx_vndf(orthonormal_basis(s.N), s.V, a, u);
         return reflect(-s.V, H);
     }

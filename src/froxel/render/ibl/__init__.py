@@ -1,11 +1,11 @@
 """Image-based lighting: an Environment's maps precomputed on the GPU (``precompute``), held
 as GPU textures with their per-frame uniforms (``maps``), and cached in memory and on disk
-(``cache``). See docs/ibl.md."""
+(``cache``, checked by ``checks``). See docs/ibl.md."""
 
+from froxel.cache import cache_dir
 from froxel.render.ibl.cache import (
     EnvironmentCache,
-    cache_dir,
-    dfg_lut_cache_path,
+    dfg_lut_cache_key,
     load_or_compute_dfg_lut,
     load_or_compute_sheen_lut,
 )
@@ -18,7 +18,7 @@ __all__ = [
     "IblPrecompute",
     "IblSettings",
     "cache_dir",
-    "dfg_lut_cache_path",
+    "dfg_lut_cache_key",
     "environment_uniforms",
     "load_or_compute_dfg_lut",
     "load_or_compute_sheen_lut",

@@ -1,66 +1,68 @@
-"""Caches of precomputed IBL data: the split-sum LUT and environments' maps, in memory per
-renderer (the last few) and on disk in :func:`cache_dir` (files and skies), keyed by the
-source's content, the settings and the text of the shaders that made them."""
+"""Caches of precomputed IBL data: the split-sum and sheen LUTs and environments' maps, in
+memory per renderer (the last few) and on disk (files and skies) through froxel's validated
+cache (froxel/cache.py), keyed and checked by ``checks``."""
 
 from __future__ import annotations
 
-import hashlib
-import os
-import warnings
 from collections import OrderedDict
-from collections.abc import Callable
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from froxel.cache import CacheKey
 from froxel.gpu.resources import TextureUsage, create_texture, read_texture
-from froxel.gpu.shaders import compose
-from froxel.io import atomic_write, write_npy
+from froxel.render.ibl import checks
 from froxel.render.ibl.maps import GpuEnvironment, write_cube
 from froxel.render.ibl.precompute import PRECOMPUTE_SHADERS, IblPrecompute, IblSettings
-from froxel.render.passes import dfg_lut
+from froxel.render.passes import dfg_lut, sheen_lut
 from froxel.render.passes.equirect_to_cube import CUBE_FORMAT
-from froxel.render.passes.lut import LUT_FORMAT, TablePass, compute_table
-from froxel.render.passes.sheen_lut import SheenLutPass
+from froxel.render.passes.lut import LUT_FORMAT
 from froxel.scene.environment import Environment
 
 if TYPE_CHECKING:
     from froxel.render.shared import SharedResources
 
 
-def cache_dir() -> Path:
-    """Where froxel keeps computed data: $FROXEL_CACHE_DIR, else $XDG_CACHE_HOME/froxel, else
-    ~/.cache/froxel."""
-    if os.environ.get("FROXEL_CACHE_DIR"):
-        return Path(os.environ["FROXEL_CACHE_DIR"])
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "froxel"
+# --- look-up tables: the split-sum LUT and the sheen LUT --------------------------------------
+def dfg_lut_cache_key(shared: SharedResources, size: int, sample_count: int) -> CacheKey:
+    return checks.lut_key(shared.gpu, dfg_lut.SOURCES, size, sample_count)
 
 
-# --- look-up tables (the split-sum LUT, the sheen LUT) ----------------------------------------
-def table_cache_path(name: str, pass_: TablePass) -> Path:
-    """Where table ``name`` of ``pass_`` is cached: keyed by its shaders' text and options."""
-    text = compose(pass_.SOURCES).code
-    key = f"{text}\n{pass_.size}:{sorted(pass_.constants().items())}:{LUT_FORMAT}"
-    return cache_dir() / f"{name}-{hashlib.sha256(key.encode()).hexdigest()[:24]}.npy"
-
-
-def load_or_compute_table(shared: SharedResources, name: str, pass_: TablePass) -> Any:
-    """The table of ``pass_`` from the disk cache, or computed on the GPU (and then cached)."""
-    device, size = shared.device, pass_.size
-    path = table_cache_path(name, pass_)
-    try:
-        data = np.load(path, allow_pickle=False)
-        if data.shape != (size, size, 4) or data.dtype != np.float16:
-            raise ValueError(f"cached LUT has shape {data.shape} {data.dtype}")
-    except (OSError, ValueError):
-        lut = compute_table(shared, name, pass_)
-        _try_cache(lambda: write_npy(path, read_texture(device, lut)))
+def load_or_compute_dfg_lut(shared: SharedResources, size: int, sample_count: int = 1024) -> Any:
+    """The split-sum LUT from the disk cache, or computed on the GPU (and then cached)."""
+    device = shared.device
+    key = dfg_lut_cache_key(shared, size, sample_count)
+    data = checks.load_lut(key, size)
+    if data is None:
+        lut = dfg_lut.compute_dfg_lut(shared, size, sample_count)
+        checks.store_lut(shared.gpu, key, read_texture(device, lut))
         return lut
+    return _cached_table(shared, "dfg lut (cached)", data)
+
+
+def sheen_lut_cache_key(shared: SharedResources, size: int, sample_grid: int) -> CacheKey:
+    return checks.lut_key(shared.gpu, sheen_lut.SOURCES, size, sample_grid, kind="sheen_lut")
+
+
+def load_or_compute_sheen_lut(shared: SharedResources, size: int, sample_grid: int = 64) -> Any:
+    """The sheen albedo LUT of KHR_materials_sheen from the disk cache, or computed on the GPU
+    (and then cached)."""
+    key = sheen_lut_cache_key(shared, size, sample_grid)
+    data = checks.load_lut(key, size, checks.check_sheen_lut)
+    if data is None:
+        lut = sheen_lut.compute_sheen_lut(shared, size, sample_grid)
+        table = read_texture(shared.device, lut)
+        checks.store_lut(shared.gpu, key, table, "the sheen LUT", checks.check_sheen_lut)
+        return lut
+    return _cached_table(shared, "sheen lut (cached)", data)
+
+
+def _cached_table(shared: SharedResources, label: str, data: np.ndarray) -> Any:
+    """A LUT texture filled from its cache entry."""
+    size = data.shape[0]
     usage = TextureUsage.TEXTURE_BINDING | TextureUsage.COPY_DST | TextureUsage.COPY_SRC
-    lut = create_texture(device, f"{name} (cached)", (size, size), LUT_FORMAT, usage)
-    device.queue.write_texture(
+    lut = create_texture(shared.device, label, (size, size), LUT_FORMAT, usage)
+    shared.device.queue.write_texture(
         {"texture": lut, "mip_level": 0, "origin": (0, 0, 0)},
         np.ascontiguousarray(data),
         {"offset": 0, "bytes_per_row": size * 8, "rows_per_image": size},
@@ -69,39 +71,7 @@ def load_or_compute_table(shared: SharedResources, name: str, pass_: TablePass) 
     return lut
 
 
-def _dfg_pass(size: int, sample_count: int) -> dfg_lut.DfgLutPass:
-    return dfg_lut.DfgLutPass({"sample_count": sample_count, "size": size})
-
-
-def dfg_lut_cache_path(size: int, sample_count: int) -> Path:
-    return table_cache_path("dfg_lut", _dfg_pass(size, sample_count))
-
-
-def load_or_compute_dfg_lut(shared: SharedResources, size: int, sample_count: int = 1024) -> Any:
-    """The split-sum LUT from the disk cache, or computed on the GPU (and then cached)."""
-    return load_or_compute_table(shared, "dfg_lut", _dfg_pass(size, sample_count))
-
-
-def load_or_compute_sheen_lut(shared: SharedResources, size: int, sample_grid: int = 64) -> Any:
-    """The sheen albedo LUT (KHR_materials_sheen) from the disk cache, or computed."""
-    return load_or_compute_table(
-        shared, "sheen_lut", SheenLutPass({"sample_grid": sample_grid, "size": size})
-    )
-
-
-def _try_cache(write: Callable[[], Any]) -> None:
-    """Write a cache file; a cache that cannot be written only costs time, so warn."""
-    try:
-        write()
-    except OSError as exc:
-        warnings.warn(f"froxel: cannot write to the cache in {cache_dir()}: {exc}", stacklevel=3)
-
-
 # --- environments ---------------------------------------------------------------------------
-def _shader_digest() -> str:
-    return hashlib.sha256(compose(PRECOMPUTE_SHADERS).code.encode()).hexdigest()
-
-
 class EnvironmentCache:
     """Precomputed environments of one renderer: in memory (the last few, so animating the sun
     does not pile up GPU memory) and, for files and skies, on disk."""
@@ -135,60 +105,44 @@ class EnvironmentCache:
             self._maps.move_to_end(key)
             return self._maps[key]
         on_disk = environment.kind in ("file", "sky")
-        # The file name also hashes the shaders, so editing one invalidates old maps.
-        digest = hashlib.sha256(f"{key}|{_shader_digest()}".encode()).hexdigest()
-        path = cache_dir() / f"ibl-{digest[:24]}.npz"
-        gpu_env = _load_cached(self.shared.device, path, key, settings) if on_disk else None
-        if gpu_env is None:
+        gpu = self.shared.gpu
+        # The device's texture limit decides how far a large map is reduced: part of the key.
+        limit = int(gpu.limits.get("max-texture-dimension-2d", 8192))
+        disk = checks.maps_key(gpu, key, PRECOMPUTE_SHADERS, limit)
+        arrays = checks.load_maps(disk, settings, environment) if on_disk else None
+        if arrays is not None:
+            gpu_env = _upload_maps(self.shared.device, arrays, key)
+        else:
             gpu_env = self.precompute.build(environment, settings, key)
             self.builds += 1
             if on_disk:
-                _try_cache(lambda: _save_cached(self.shared.device, path, gpu_env))
+                maps = gpu_env.read(self.shared.device)
+                checks.store_maps(gpu, disk, maps, settings, environment, gpu_env.source_mean)
         self._maps[key] = gpu_env
         while len(self._maps) > self.capacity:
             self._maps.popitem(last=False)
         return gpu_env
 
 
-def _save_cached(device: Any, path: Path, env: GpuEnvironment) -> None:
-    arrays: dict[str, Any] = {k: v.astype(np.float16) for k, v in env.read(device).items()}
-    atomic_write(path, lambda p: np.savez(p, **arrays))
-
-
-def _load_cached(device: Any, path: Path, key: str, settings: IblSettings) -> GpuEnvironment | None:
-    """The maps from a cache file, or None when it is missing or unreadable, or its maps do not
-    have the sizes ``settings`` asks for."""
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            arrays = {name: data[name] for name in data.files}
-    except (OSError, ValueError, EOFError):
-        return None
-    levels = [f"prefiltered_{m}" for m in range(sum(k.startswith("prefiltered_") for k in arrays))]
-    if "irradiance" not in arrays or not levels or not all(k in arrays for k in levels):
-        return None
-    size = arrays["prefiltered_0"].shape[1]
-    n = settings.irradiance_size
-    shapes_ok = arrays["irradiance"].shape == (6, n, n, 4) and all(
-        arrays[f"prefiltered_{m}"].shape == (6, max(1, size >> m), max(1, size >> m), 4)
-        for m in range(len(levels))
-    )
-    if not shapes_ok or len(levels) != settings.levels(size):
-        return None
+def _upload_maps(device: Any, arrays: dict[str, np.ndarray], key: str) -> GpuEnvironment:
+    """Cube textures of maps loaded from the cache (already checked by checks.check_maps)."""
     usage = TextureUsage.TEXTURE_BINDING | TextureUsage.COPY_DST | TextureUsage.COPY_SRC
     irr = arrays["irradiance"]
     irradiance = create_texture(
         device, "irradiance (cached)", irr.shape[1:3][::-1], CUBE_FORMAT, usage, layers=6
     )
     write_cube(device, irradiance, 0, irr)
+    levels = sum(k.startswith("prefiltered_") for k in arrays)
+    size = arrays["prefiltered_0"].shape[1]
     prefiltered = create_texture(
         device,
         "prefiltered (cached)",
         (size, size),
         CUBE_FORMAT,
         usage,
-        mip_levels=len(levels),
+        mip_levels=levels,
         layers=6,
     )
-    for level in range(len(levels)):
+    for level in range(levels):
         write_cube(device, prefiltered, level, arrays[f"prefiltered_{level}"])
-    return GpuEnvironment(irradiance, prefiltered, key)
+    return GpuEnvironment(irradiance, prefiltered, key, arrays.get("source_mean"))

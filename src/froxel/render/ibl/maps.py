@@ -27,6 +27,7 @@ class GpuEnvironment:
     irradiance: Any  # cube texture, E(n) in lux
     prefiltered: Any  # cube texture with the roughness mip chain; mip 0 = source radiance
     key: str
+    source_mean: np.ndarray | None = None  # mean radiance of an equirect source (cache check)
 
     def __post_init__(self) -> None:
         self.irradiance_view = self.irradiance.create_view(dimension="cube")

@@ -14,6 +14,10 @@ if TYPE_CHECKING:
     from froxel.render.shared import SharedResources
 
 
+# The brightest value each radiance format holds (float16's largest; float32's, about).
+RADIANCE_MAX = {"rgba16float": 65504.0, "rgba32float": 3.0e38}
+
+
 class BackgroundPass(Pass):
     Options = ShadingOptions
     options: ShadingOptions
@@ -48,6 +52,7 @@ class BackgroundPass(Pass):
             f"background {self.options.hdr_format}",
             [*SHADING_LIBRARY, "cubemap.wgsl", "background_radiance.wgsl", "background.wgsl"],
             "cs_background",
+            {"RADIANCE_MAX": RADIANCE_MAX[self.options.hdr_format]},
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:

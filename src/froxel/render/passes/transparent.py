@@ -184,6 +184,9 @@ class TransparentPass(Pass):
         sources = [
             "light_grid.wgsl",
             "lights_culled.wgsl",
+            # Ray-traced indirect effects are screen-space targets of the opaque surface:
+            # transparent surfaces take the environment's.
+            "indirect_ibl.wgsl",
             "transparency.wgsl",
             refraction,
             "transparent.wgsl",
