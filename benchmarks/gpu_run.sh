@@ -18,4 +18,8 @@ python3 -m froxel bench --scene builtin:glass --size 1920x1080 --lights 48 \
     --techniques forward,deferred,tiled,clustered,clustered-forward --transparency sorted,oit,exact \
     --frames ${FRAMES:-60} --warmup 10 --max-seconds ${MAX_SECONDS:-12} \
     --json "$OUT/glass.json" 2>>"$OUT/bench.log" | tee "$OUT/glass.txt"
+python3 -m froxel bench --scene builtin:materials --size 1920x1080 --lights 64,1024 \
+    --techniques forward,deferred,tiled,clustered,clustered-forward \
+    --frames ${FRAMES:-60} --warmup 10 --max-seconds ${MAX_SECONDS:-12} \
+    --json "$OUT/materials.json" 2>>"$OUT/bench.log" | tee "$OUT/materials.txt"
 nvidia-smi --query-gpu=clocks.sm,power.draw,temperature.gpu --format=csv | tee -a "$OUT/nvidia-smi.txt"

@@ -304,3 +304,31 @@ def test_hostile_variants(tmp_path, edit, pattern):
     with pytest.raises(AssetError, match=pattern) as info:
         load_gltf(b.write_gltf(tmp_path / "v.gltf"))
     assert "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize(
+    "extension",
+    [
+        {
+            "KHR_materials_clearcoat": {
+                "clearcoatFactor": 1.0,
+                "clearcoatNormalTexture": {"index": 0},
+            }
+        },
+        {"KHR_materials_anisotropy": {"anisotropyStrength": 0.5}},
+    ],
+    ids=["clearcoat normal", "anisotropy"],
+)
+def test_tangents_made_for_extension_tangent_frames(tmp_path, extension):
+    """Without TANGENT, a clearcoat normal texture or anisotropy gets generated tangents (the
+    frame their directions are given in), as a normal texture does; a plain material none."""
+    for ext, want in ((extension, True), ({}, False)):
+        b = quad_scene({"extensions": ext} if ext else {})
+        if ext:
+            b.texture(np.full((2, 2, 4), 255, np.uint8))
+            b.use_extension(next(iter(ext)))
+        prim = load_gltf(b.write_gltf(tmp_path / "t.gltf")).meshes[0].primitives[0]
+        assert (prim.tangents is not None) == want
+        if want:
+            assert prim.tangents is not None
+            np.testing.assert_allclose(np.abs(prim.tangents[:, 3]), 1.0)

@@ -442,7 +442,7 @@ def materials() -> Scene:
     sphere = uv_sphere(0.4, 64, 32)
     for k, (name, material) in enumerate(material_spheres()):
         row, col = divmod(k, 4)
-        at = translation(((col - 1.5) * 1.0, 0.4, 1.0 * row - 0.6))
+        at = translation(((col - 1.5) * 1.05, 0.4, 1.2 * row - 0.7))
         _add_mesh(scene, sphere, material, at, name=name)
     floor = Material(
         name="floor",
@@ -459,7 +459,7 @@ def materials() -> Scene:
     _add_camera(
         scene,
         Camera(yfov=math.radians(40.0), znear=0.05, name="front"),
-        look_at(np.array([0.0, 2.2, 4.3]), np.array([0.0, 0.35, -0.1])),
+        look_at(np.array([0.0, 3.0, 4.0]), np.array([0.0, 0.3, -0.1])),
     )
     return scene
 

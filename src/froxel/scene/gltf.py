@@ -1397,7 +1397,7 @@ def _valid_tangents(
     if not np.all(ok):
         attributes.warn(
             "TANGENT has NaN, infinite, zero or normal-parallel vectors; tangents regenerated "
-            "(or dropped without a normal texture)",
+            "(or dropped where the material needs none)",
             "TANGENT",
         )
         return None

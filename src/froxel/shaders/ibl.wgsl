@@ -86,12 +86,14 @@ fn ibl_weights(s: Surface, c: ShadingContext) -> IblWeights {
     return w;
 }
 
-// Incident light that image-based lighting weighs (indirect_reflected), averaged over each lobe.
+// Incident light that image-based lighting weighs (indirect_reflected), averaged over each
+// lobe. The sheen's lobe spreads over the hemisphere, strongest towards its horizon (a
+// Charlie-prefiltered map, as the Sample Renderer makes, averages the light around there):
+// it takes the diffuse average too (docs/shading.md, [ibl-light]).
 struct IndirectRadiance {
     diffuse: vec3f,   // E / pi at N: what a white Lambertian surface reflects
     specular: vec3f,  // incident radiance averaged over the base's specular lobe
     coat: vec3f,      // ... over the clearcoat's lobe (KHR_materials_clearcoat)
-    sheen: vec3f,     // ... over the sheen lobe (KHR_materials_sheen)
 }
 
 // Where the base's specular lobe looks for light: V mirrored about N, or about the bent normal
@@ -106,17 +108,13 @@ fn specular_direction(s: Surface) -> vec3f {
 }
 
 // The environment's light for each lobe of `s`: the irradiance at N, and the GGX-prefiltered
-// radiance at each specular lobe's direction and roughness. The sheen looks it up at its own
-// roughness along V mirrored about N (Filament's approximation of a Charlie-prefiltered map).
+// radiance at each specular lobe's direction and roughness.
 fn environment_light(s: Surface) -> IndirectRadiance {
     var l: IndirectRadiance;
     l.diffuse = sample_irradiance(s.N) * INV_PI;
     l.specular = sample_prefiltered(specular_direction(s), s.perceptual_roughness);
     if (has_lobe(s, MATERIAL_LOBE_CLEARCOAT)) {
         l.coat = sample_prefiltered(reflect(-s.V, s.clearcoat_N), s.clearcoat_roughness);
-    }
-    if (has_lobe(s, MATERIAL_LOBE_SHEEN)) {
-        l.sheen = sample_prefiltered(reflect(-s.V, s.N), s.sheen_roughness);
     }
     return l;
 }
@@ -140,7 +138,7 @@ fn indirect_reflected(s: Surface, c: ShadingContext, l: IndirectRadiance) -> vec
     var reflected = w.specular * l.specular
         + (w.white_diffuse + w.base * s.base_color * (1.0 - s.transmission)) * l.diffuse;
     if (has_lobe(s, MATERIAL_LOBE_SHEEN)) {
-        reflected = s.sheen_color * c.E_sheen * l.sheen
+        reflected = s.sheen_color * c.E_sheen * l.diffuse
             + reflected * (1.0 - max3(s.sheen_color) * c.E_sheen);
     }
     if (has_lobe(s, MATERIAL_LOBE_CLEARCOAT)) {

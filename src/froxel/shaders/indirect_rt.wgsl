@@ -11,7 +11,7 @@ override RT_GI: bool = false;
 
 fn indirect_light(s: Surface, c: ShadingContext, pixel: vec2f) -> vec3f {
     let p = vec2i(pixel);
-    var l = IndirectRadiance(vec3f(0.0), vec3f(0.0), vec3f(0.0), vec3f(0.0));
+    var l = IndirectRadiance(vec3f(0.0), vec3f(0.0), vec3f(0.0));
     if (environment.enabled != 0u) {
         l = environment_light(s);
     }
@@ -28,16 +28,14 @@ fn indirect_light(s: Surface, c: ShadingContext, pixel: vec2f) -> vec3f {
         diffuse_occlusion = s.occlusion;
     }
     if (RT_REFLECTIONS) {
-        // One reflection ray, traced about the base's normal, stands for every specular lobe.
+        // One reflection ray, traced about the base's normal, stands for both specular lobes.
         let r = textureLoad(rt_reflections, p, 0);
         l.specular = mix(l.specular, r.rgb, r.a);
         l.coat = mix(l.coat, r.rgb, r.a);
-        l.sheen = mix(l.sheen, r.rgb, r.a);
         specular_occlusion = mix(specular_occlusion, s.occlusion, r.a);
     }
     l.diffuse *= diffuse_occlusion;
     l.specular *= specular_occlusion;
     l.coat *= specular_occlusion;
-    l.sheen *= specular_occlusion;
     return indirect_reflected(s, c, l);
 }
