@@ -69,10 +69,55 @@ def srgb_to_linear(c: np.ndarray) -> np.ndarray:
     return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
 
 
+# Wrensch 2023, "Minimal AgX Implementation" (GLSL mat3 constructors are column-major: these
+# are their transposes, out = M @ in).
+AGX_INSET = np.array(
+    [
+        [0.842479062253094, 0.0784335999999992, 0.0792237451477643],
+        [0.0423282422610123, 0.878468636469772, 0.0791661274605434],
+        [0.0423756549057051, 0.0784336, 0.879142973793104],
+    ]
+)
+AGX_OUTSET = np.array(
+    [
+        [1.19687900512017, -0.0980208811401368, -0.0990297440797205],
+        [-0.0528968517574562, 1.15190312990417, -0.0989611768448433],
+        [-0.0529716355144438, -0.0980434501171241, 1.15107367264116],
+    ]
+)
+AGX_MIN_EV, AGX_MAX_EV = -12.47393, 4.026069
+# look -> (slope, power, saturation) of the ASC CDL applied to the display-encoded signal.
+AGX_LOOKS = {
+    "base": ((1.0, 1.0, 1.0), (1.0, 1.0, 1.0), 1.0),
+    "punchy": ((1.0, 1.0, 1.0), (1.35, 1.35, 1.35), 1.4),
+    "golden": ((1.0, 0.9, 0.5), (0.8, 0.8, 0.8), 0.8),
+}
+
+
+def agx_contrast(x: np.ndarray) -> np.ndarray:
+    """The 6th-order polynomial fit of AgX's default contrast sigmoid."""
+    return (
+        15.5 * x**6 - 40.14 * x**5 + 31.96 * x**4 - 6.868 * x**3 + 0.4298 * x**2 + 0.1191 * x
+    ) - 0.00232
+
+
+def tonemap_agx(color: np.ndarray, look: str = "base") -> np.ndarray:
+    """Inset, log2 encoding, sigmoid, look (ASC CDL), outset, 2.2 EOTF; clamped to [0, 1]."""
+    c = np.asarray(color, np.float64)
+    v = np.clip(np.log2(np.maximum(c @ AGX_INSET.T, 1e-10)), AGX_MIN_EV, AGX_MAX_EV)
+    v = agx_contrast((v - AGX_MIN_EV) / (AGX_MAX_EV - AGX_MIN_EV))
+    slope, power, saturation = AGX_LOOKS[look]
+    luma = (v @ np.array([0.2126, 0.7152, 0.0722]))[..., None]
+    graded = np.maximum(v * np.array(slope), 0.0) ** np.array(power)
+    v = luma + saturation * (graded - luma)
+    return np.clip(np.maximum(v @ AGX_OUTSET.T, 0.0) ** 2.2, 0.0, 1.0)
+
+
 TONEMAPPERS = {
     "none": lambda c: np.clip(c, 0.0, 1.0),
     "aces": tonemap_aces_fitted,
     "neutral": tonemap_pbr_neutral,
+    "agx": tonemap_agx,
 }
 
 

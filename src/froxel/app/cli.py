@@ -32,6 +32,107 @@ def _clusters(text: str) -> tuple[int, int]:
     return tile, slices
 
 
+def _exposure(text: str) -> float | str:
+    if text == "auto":
+        return text
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"exposure must be an EV100 or auto, not {text!r}"
+        ) from None
+
+
+def add_camera_options(p: argparse.ArgumentParser) -> None:
+    """The camera pipeline's options (docs/camera.md), shared by ``render`` and ``view``."""
+    from froxel.render import AA_MODES, AGX_LOOKS
+
+    p.add_argument(
+        "--aa",
+        choices=list(AA_MODES),
+        default=None,
+        help="antialiasing (default: render: --spp jittered frames; view: taa); none gives the "
+        "single-sample image aligned with the AOVs",
+    )
+    p.add_argument(
+        "--msaa",
+        type=int,
+        choices=[2, 4, 8],
+        default=4,
+        metavar="N",
+        help="samples per pixel of --aa msaa (forward techniques; default 4)",
+    )
+    p.add_argument(
+        "--bloom",
+        type=float,
+        nargs="?",
+        const=0.04,
+        default=0.0,
+        metavar="STRENGTH",
+        help="energy-conserving bloom mixed in at STRENGTH (0.04 when given alone; default off)",
+    )
+    p.add_argument(
+        "--exposure-compensation",
+        type=float,
+        default=0.0,
+        metavar="EV",
+        help="with --exposure auto: brighten (> 0) or darken the metered exposure by EV stops",
+    )
+    p.add_argument(
+        "--look",
+        choices=list(AGX_LOOKS),
+        default="base",
+        help="the look of --tonemap agx (default base)",
+    )
+    p.add_argument(
+        "--lut",
+        default=None,
+        metavar="FILE.cube",
+        help="colour-grading 3D LUT applied to the display image (Adobe/Resolve .cube)",
+    )
+    p.add_argument(
+        "--ao",
+        choices=["none", "gtao", "rt"],
+        default="none",
+        help="ambient occlusion on indirect light: gtao (screen space), rt (ray traced, with "
+        "the ray-tracing engine) (default none)",
+    )
+    p.add_argument(
+        "--ao-radius",
+        type=float,
+        default=0.5,
+        metavar="M",
+        help="distance within which --ao gtao counts occluders (scene units, default 0.5)",
+    )
+
+
+def add_spp_option(p: argparse.ArgumentParser) -> None:
+    """``--spp``: one flag for every technique: jittered frames averaged by raster techniques,
+    path samples per pixel for the path tracer."""
+    p.add_argument(
+        "--spp",
+        type=int,
+        default=None,
+        metavar="N",
+        help="samples per pixel: raster techniques average N jittered frames into an exact "
+        "supersampled image (default 4; 1 with --aa fxaa, smaa or msaa, 16 frames with taa)",
+    )
+
+
+def samples_per_pixel(args: argparse.Namespace) -> int:
+    """The --spp of a still render, from --spp and --aa (see add_spp_option)."""
+    spp = getattr(args, "spp", None)
+    if spp is not None and spp < 1:
+        raise ValueError(f"--spp must be at least 1, not {spp}")
+    if args.aa == "none":
+        if spp not in (None, 1):
+            raise ValueError("--aa none is the single-sample image: it takes no --spp")
+        return 1
+    if spp is not None:
+        return int(spp)
+    return {None: 4, "taa": 16}.get(args.aa, 1)
+
+
 def add_render_options(p: argparse.ArgumentParser) -> None:
     """Options shared by ``render`` and ``view``."""
     from froxel.render import BRDF_MODELS, DIFFUSE_MODELS, TECHNIQUES, TONEMAPPERS
@@ -44,10 +145,11 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--diffuse", choices=list(DIFFUSE_MODELS), default="lambert")
     p.add_argument(
         "--exposure",
-        type=float,
+        type=_exposure,
         default=0.0,
-        metavar="EV",
-        help="EV100: the image is scaled by 1 / (1.2 * 2^EV) (default 0)",
+        metavar="EV|auto",
+        help="EV100: the image is scaled by 1 / (1.2 * 2^EV) (default 0); auto: metered from "
+        "a luminance histogram, adapting over time in the viewer",
     )
     p.add_argument("--tonemap", choices=list(TONEMAPPERS), default="aces")
     p.add_argument(
@@ -133,10 +235,11 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
         metavar="NAME",
         help="the KHR_materials_variants material variant to draw",
     )
+    add_camera_options(p)
     p.add_argument("--debug", action="store_true", help="show Python tracebacks")
 
 
-def _renderer(args: argparse.Namespace) -> object:
+def _renderer(args: argparse.Namespace, *, aa: str, spp: int = 1) -> object:
     from froxel.render import ClusterOptions, Renderer
 
     return Renderer(
@@ -146,6 +249,15 @@ def _renderer(args: argparse.Namespace) -> object:
         diffuse=args.diffuse,
         tonemap=args.tonemap,
         exposure=args.exposure,
+        aa=aa,
+        msaa_samples=args.msaa,
+        spp=spp,
+        bloom=args.bloom,
+        exposure_compensation=args.exposure_compensation,
+        look=args.look,
+        color_lut=args.lut,
+        ao=args.ao,
+        ao_radius=args.ao_radius,
         default_light=args.default_light,
         env=args.env,
         env_intensity=args.env_intensity,
@@ -159,9 +271,10 @@ def cmd_render(args: argparse.Namespace) -> int:
     from froxel.io import write_hdr, write_png
     from froxel.render import Renderer
 
+    spp = samples_per_pixel(args)
     scene = load_scene(args.scene, args.lights, args.allow_path)
     pose_scene(scene, args.time, args.animation, args.variant)
-    renderer = _renderer(args)
+    renderer = _renderer(args, aa=args.aa or "none", spp=spp)
     assert isinstance(renderer, Renderer)
     want_aovs = args.aov_dir is not None
     frame = renderer.render(
@@ -208,7 +321,7 @@ def cmd_view(args: argparse.Namespace) -> int:
 
     if args.frames is not None and args.frames < 1:
         raise ValueError(f"--frames must be at least 1, not {args.frames}")
-    renderer = _renderer(args)
+    renderer = _renderer(args, aa=args.aa or "taa")
     assert isinstance(renderer, Renderer)
     options = ViewerOptions(
         camera=args.camera,
@@ -319,6 +432,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     render = sub.add_parser("render", help="render a scene to an image")
     add_render_options(render)
+    add_spp_option(render)
     render.add_argument(
         "-o", "--output", required=True, help="output PNG (RGBA with --background transparent)"
     )

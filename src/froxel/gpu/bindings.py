@@ -42,6 +42,7 @@ class Binding:
     access: Access = "read"  # storage buffers and storage textures
     sampler: Literal["filtering", "non-filtering", "comparison"] = "filtering"
     filterable: bool = False  # float32 textures sampled through a filtering sampler
+    multisampled: bool = False  # a multisampled texture (read per sample with textureLoad)
     dynamic_offset: bool = False  # uniform buffers holding several records (views)
     visibility: int | None = None  # default: every stage that may use it
 
@@ -60,9 +61,13 @@ class Binding:
             kind = "read-only-storage" if self.access == "read" else "storage"
             entry["buffer"] = {"type": kind, "has_dynamic_offset": self.dynamic_offset}
         elif self.kind == "texture":
+            kind = sample_type(self.format, filterable=self.filterable)
+            if self.multisampled and kind == "float":
+                kind = "unfilterable-float"  # multisampled textures are never filtered
             entry["texture"] = {
-                "sample_type": sample_type(self.format, filterable=self.filterable),
+                "sample_type": kind,
                 "view_dimension": self.dimension,
+                "multisampled": self.multisampled,
             }
         elif self.kind == "storage_texture":
             entry["storage_texture"] = {
@@ -92,10 +97,11 @@ class Binding:
             access = {"read": "read", "write": "write", "read_write": "read_write"}[self.access]
             return f"texture_storage_{dim}<{self.format}, {access}>"
         kind = sample_type(self.format)
+        ms = "multisampled_" if self.multisampled else ""
         if kind == "depth":
-            return f"texture_depth_{dim}"
+            return f"texture_depth_{ms}{dim}"
         scalar = {"uint": "u32", "sint": "i32"}.get(kind, "f32")
-        return f"texture_{dim}<{scalar}>"
+        return f"texture_{ms}{dim}<{scalar}>"
 
 
 _DIMENSION = {

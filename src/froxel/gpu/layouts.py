@@ -167,6 +167,10 @@ CONSTANTS: dict[str, int] = {
     "BACKGROUND_COLOR": 1,
     "BACKGROUND_TRANSPARENT": 2,
     "CUBE_FACES": 6,
+    # Auto-exposure: bins of the luminance histogram (bin 0 holds black pixels) and the
+    # fixed-point scale of each pixel's position within its bin.
+    "EXPOSURE_BINS": 256,
+    "EXPOSURE_FRACTION_SCALE": 256,
 }
 
 # --- Schemas --------------------------------------------------------------------------------
@@ -358,8 +362,12 @@ ENVIRONMENT = Struct(
         Field("background_color", "vec3f", doc="linear radiance of a colour background"),
         Field("sun_cos_radius", "f32", doc="cosine of the sun disk's angular radius; > 1: none"),
         Field("sun_direction", "vec3f", doc="world-space unit vector towards the sun"),
+        Field("sun_sin_radius", "f32", doc="sine of the sun disk's angular radius"),
+        Field("sun_radiance", "vec3f", doc="radiance at the sun disk's centre (limb darkened)"),
+        Field("aerial_perspective", "u32", doc="1: the sky's aerial perspective applies"),
+        Field("km_per_unit", "f32", doc="kilometres per scene unit (aerial perspective)"),
+        Field("aerial_max_km", "f32", doc="distance of the aerial-perspective LUT's last slice"),
         Field("_pad0", "f32"),
-        Field("sun_radiance", "vec3f", doc="radiance of the sun disk drawn in the background"),
         Field("_pad1", "f32"),
     ),
     doc="Image-based lighting and background, bound at group 0 binding 6 (docs/ibl.md).",
@@ -394,9 +402,102 @@ ATMOSPHERE = Struct(
         Field("ground_radius", "f32", doc="km"),
         Field("top_radius", "f32", doc="km"),
         Field("observer_altitude", "f32", doc="km above ground"),
+        Field("multiple_scattering", "f32", doc="scale of the multiple-scattering term (1)"),
+        Field("aerial_max_km", "f32", doc="distance of the aerial-perspective LUT's last slice"),
+        Field("_pad0", "f32"),
+        Field("_pad1", "f32"),
+        Field("_pad2", "f32"),
+    ),
+    doc="The sky's atmosphere (Hillaire 2020, parameters of Bruneton 2017).",
+)
+
+ACCUMULATE = Struct(
+    "AccumulateParams",
+    (
+        Field("sample_index", "u32", doc="0 for the first sample: it replaces the mean"),
+        Field("_pad0", "u32"),
+        Field("_pad1", "u32"),
+        Field("_pad2", "u32"),
+    ),
+    doc="Supersampling: the running mean of jittered frames (render/passes/accumulate.py).",
+)
+
+TAA = Struct(
+    "TaaParams",
+    (
+        Field("history_valid", "u32", doc="0: the history is discarded (first frame, resize)"),
+        Field("max_samples", "f32", doc="cap of the per-pixel sample count (1 / minimum blend)"),
+        Field("disocclusion", "f32", doc="relative view-depth change that drops the history"),
+        Field("clip_gamma", "f32", doc="variance clipping: box half-size in standard deviations"),
+    ),
+    doc="Temporal antialiasing (render/passes/taa.py).",
+)
+
+BLOOM = Struct(
+    "BloomParams",
+    (
+        Field("strength", "f32", doc="share of the image replaced by its blur"),
+        Field("levels", "u32", doc="mip levels of the chain"),
+        Field("_pad0", "f32"),
+        Field("_pad1", "f32"),
+    ),
+    doc="Energy-conserving bloom (render/passes/bloom.py).",
+)
+
+EXPOSURE = Struct(
+    "ExposureParams",
+    (
+        Field("min_log2_luminance", "f32", doc="histogram range: first bin's log2 luminance"),
+        Field("log2_luminance_range", "f32", doc="histogram range in stops"),
+        Field("pre_exposure", "f32", doc="the radiance targets' exposure (undone by the meter)"),
+        Field("compensation", "f32", doc="EV added to the metered exposure (brighter when > 0)"),
+        Field("min_ev100", "f32"),
+        Field("max_ev100", "f32"),
+        Field("low_percent", "f32", doc="fraction of darkest pixels the average ignores"),
+        Field("high_percent", "f32", doc="fraction of pixels below the brightest ignored ones"),
+        Field("speed_up", "f32", doc="adaptation rate (1/s) towards a brighter scene"),
+        Field("speed_down", "f32", doc="adaptation rate (1/s) towards a darker scene"),
+        Field("delta_time", "f32", doc="seconds since the last frame"),
+        Field("reset", "u32", doc="1: jump to the target (first frame, still renders)"),
+        Field("pixel_count", "u32"),
+        Field("_pad0", "u32"),
+        Field("_pad1", "u32"),
+        Field("_pad2", "u32"),
+    ),
+    doc="Auto-exposure from a luminance histogram (render/passes/exposure.py).",
+)
+
+EXPOSURE_STATE = Struct(
+    "ExposureState",
+    (
+        Field("ev100", "f32", doc="the adapted exposure value"),
+        Field("scale", "f32", doc="what the tone mapper multiplies pre-exposed radiance by"),
+        Field("average_luminance", "f32", doc="the metered scene luminance (cd/m^2)"),
+        Field("target_ev100", "f32", doc="the EV this frame's histogram asks for"),
+    ),
+    doc="Auto-exposure's state, kept across frames.",
+)
+
+TONEMAP = Struct(
+    "TonemapParams",
+    (
+        Field("lut_domain_min", "vec3f", doc="colour-grading LUT input range (.cube DOMAIN_MIN)"),
+        Field("lut_size", "f32", doc="texels along each LUT axis; 0 = no LUT"),
+        Field("lut_domain_max", "vec3f"),
         Field("_pad0", "f32"),
     ),
-    doc="A single-scattering atmosphere (Bruneton 2017, Hillaire 2020 parameters).",
+    doc="Tone mapping and colour grading (render/passes/tonemap.py).",
+)
+
+GTAO = Struct(
+    "GtaoParams",
+    (
+        Field("radius", "f32", doc="world-space radius of the horizon search"),
+        Field("power", "f32", doc="exponent applied to the visibility (1: physical)"),
+        Field("max_pixel_radius", "f32", doc="cap of the projected radius in pixels"),
+        Field("_pad0", "f32"),
+    ),
+    doc="Ground-truth ambient occlusion (render/passes/gtao.py).",
 )
 
 STRUCTS: tuple[Struct, ...] = (
@@ -415,6 +516,13 @@ STRUCTS: tuple[Struct, ...] = (
     ENVIRONMENT,
     PREFILTER_LEVEL,
     ATMOSPHERE,
+    ACCUMULATE,
+    TAA,
+    BLOOM,
+    EXPOSURE,
+    EXPOSURE_STATE,
+    TONEMAP,
+    GTAO,
 )
 
 GENERATED_WGSL = Path(__file__).resolve().parent.parent / "shaders" / "generated" / "layouts.wgsl"

@@ -108,7 +108,11 @@ def create_texture(
     *,
     mip_levels: int = 1,
     layers: int = 1,
+    samples: int = 1,
+    dimension: str = "2d",
 ) -> Any:
+    """A texture of ``layers`` array layers (or, with ``dimension="3d"``, that depth) and
+    ``samples`` samples per texel (multisampled render targets)."""
     w, h = size
     try:
         return device.create_texture(
@@ -117,9 +121,11 @@ def create_texture(
             format=fmt,
             usage=usage,
             mip_level_count=mip_levels,
+            sample_count=samples,
+            dimension=dimension,
         )
     except Exception as exc:
-        nbytes = w * h * layers * _FORMAT_INFO.get(fmt, (4, 4, None))[1]
+        nbytes = w * h * layers * samples * _FORMAT_INFO.get(fmt, (4, 4, None))[1]
         raise _allocation_error(f"texture {label!r} {w}x{h} {fmt}", nbytes, exc) from exc
 
 

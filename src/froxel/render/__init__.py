@@ -8,18 +8,21 @@ from froxel.render.ibl import IblSettings
 from froxel.render.ibl.benchmark import benchmark_precompute
 from froxel.render.passes.cluster_bounds import ClusterOptions
 from froxel.render.passes.options import BRDF_MODELS, DIFFUSE_MODELS
-from froxel.render.passes.tonemap import TONEMAPPERS
+from froxel.render.passes.tonemap import AGX_LOOKS, TONEMAPPERS
 from froxel.render.present import DEBUG_VIEWS
-from froxel.render.renderer import DrawnFrame, Frame, Renderer, exposure_scale
-from froxel.render.techniques import AOV_OUTPUTS, TECHNIQUES
+from froxel.render.renderer import AutoExposure, DrawnFrame, Frame, Renderer, exposure_scale
+from froxel.render.techniques import AA_MODES, AOV_OUTPUTS, TECHNIQUES
 
 __all__ = [
+    "AA_MODES",
+    "AGX_LOOKS",
     "AOV_OUTPUTS",
     "BRDF_MODELS",
     "DEBUG_VIEWS",
     "DIFFUSE_MODELS",
     "TECHNIQUES",
     "TONEMAPPERS",
+    "AutoExposure",
     "ClusterOptions",
     "DrawnFrame",
     "Frame",

@@ -64,18 +64,28 @@ class ComputeKernel:
         )
 
     def dispatch(
-        self, cp: Any, ctx: FrameContext, res: Resources, x: int, y: int = 1, z: int = 1
+        self,
+        cp: Any,
+        ctx: FrameContext,
+        res: Resources,
+        x: int,
+        y: int = 1,
+        z: int = 1,
+        *,
+        view: int = 0,
     ) -> None:
         cp.set_pipeline(self.pipeline)
-        self.pass_.bind(cp, ctx, res)
+        self.pass_.bind(cp, ctx, res, view)
         cp.dispatch_workgroups(max(1, x), max(1, y), max(1, z))
 
-    def run(self, ctx: FrameContext, res: Resources, x: int, y: int = 1, z: int = 1) -> None:
-        """One timed compute pass with one dispatch."""
+    def run(
+        self, ctx: FrameContext, res: Resources, x: int, y: int = 1, z: int = 1, *, view: int = 0
+    ) -> None:
+        """One timed compute pass with one dispatch (``view``: index in the frame's views)."""
         cp = ctx.compute_pass()
-        self.dispatch(cp, ctx, res, x, y, z)
+        self.dispatch(cp, ctx, res, x, y, z, view=view)
         cp.end()
 
-    def run_per_pixel(self, ctx: FrameContext, res: Resources) -> None:
+    def run_per_pixel(self, ctx: FrameContext, res: Resources, *, view: int = 0) -> None:
         """One timed compute pass with an 8x8 workgroup per block of the frame's pixels."""
-        self.run(ctx, res, (ctx.extent.width + 7) // 8, (ctx.extent.height + 7) // 8)
+        self.run(ctx, res, (ctx.extent.width + 7) // 8, (ctx.extent.height + 7) // 8, view=view)

@@ -3,7 +3,7 @@ frame's extent and views, and the timer."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 from froxel.gpu.bindings import VIEW_GROUP
@@ -16,6 +16,25 @@ if TYPE_CHECKING:
     from froxel.render.view import View, ViewSet
 
 
+@dataclass(frozen=True)
+class CameraFrame:
+    """Per-frame values of the camera pipeline (docs/camera.md): uniforms of its passes, which
+    change from frame to frame without rebuilding the graph. Structural choices (which AA,
+    how many bloom levels) are graph options instead (``techniques.CameraOptions``)."""
+
+    time: float = 0.0  # the frame's clock in seconds (temporal passes adapt over its steps)
+    reset_history: bool = False  # temporal passes drop what they accumulated (a camera cut)
+    sample_index: int = 0  # supersampling: this frame's index among the accumulated ones
+    bloom_strength: float = 0.04
+    exposure_compensation: float = 0.0  # EV; > 0 brightens the auto-exposed image
+    exposure_range: tuple[float, float] = (-10.0, 20.0)  # EV100 the meter may choose
+    exposure_speed: tuple[float, float] = (3.0, 1.0)  # 1/s towards brighter, darker scenes
+    exposure_percentiles: tuple[float, float] = (0.5, 0.95)
+    pre_exposure: float = 1.0  # the radiance targets' exposure (FrameUniforms.exposure)
+    gtao_radius: float = 1.0  # world units
+    gtao_power: float = 1.0
+
+
 @dataclass
 class FrameContext:
     device: Any
@@ -26,6 +45,7 @@ class FrameContext:
     views: ViewSet | None = None  # view 0 is the main camera
     timer: GpuTimer | None = None
     node: str = ""  # the render-graph node being encoded, for timings
+    camera: CameraFrame = field(default_factory=CameraFrame)
 
     @property
     def extent(self) -> Sizes:
@@ -42,6 +62,12 @@ class FrameContext:
         if self.views is None or not self.views.views:
             raise RuntimeError(f"pass {self.node!r} needs a view, but this graph has none")
         return self.views.views[0]
+
+    @property
+    def unjittered_view(self) -> int:
+        """Index of the main view without its sub-pixel jitter (AOVs are sampled at pixel
+        centres whatever the antialiasing): ``ViewSet.unjittered``."""
+        return 0 if self.views is None else self.views.unjittered
 
     def bind_view(self, encoder_pass: Any, index: int = 0) -> None:
         if self.views is None:

@@ -119,6 +119,7 @@ class Slot:
     mips: int = 1  # 0: the full chain
     layers: int = 1  # e.g. a cube has 6
     mip: int | None = None  # bind only this mip level (else all)
+    samples: int = 1  # > 1: a multisampled render target (MSAA)
     # Buffers: bytes for the frame's sizes.
     buffer_size: BufferSize | None = None
     lifetime: Lifetime = Lifetime.TRANSIENT
@@ -149,7 +150,7 @@ class Slot:
         if self.kind == SlotKind.SAMPLED:
             return Binding(
                 var, "texture", format=self.format, dimension=self.dimension,
-                filterable=self.filterable,
+                filterable=self.filterable, multisampled=self.samples > 1,
             )  # fmt: skip
         if self.kind == SlotKind.STORAGE:
             access = self.access or ("write" if output else "read")
@@ -327,7 +328,7 @@ class Pass:
             if s.kind not in _UNBOUND and out_vars.get(s.name) != s.wgsl_name
         ]
         rows += [(s, True) for s in self.outputs if s.kind not in _UNBOUND]
-        rows += [(s, True) for s in self.internals]
+        rows += [(s, True) for s in self.internals if s.kind not in _UNBOUND]
         return rows
 
     def io_table(self) -> tuple[Binding, ...]:
@@ -692,7 +693,7 @@ def _allocate(device: Any, sizes: Sizes, resources: list[_Resource]) -> None:
         else:
             w, h = s.texture_size(extent)
             levels = s.mip_levels(extent)
-            key = ("texture", (w, h), s.format, res.usage, s.layers, levels)
+            key = ("texture", (w, h), s.format, res.usage, s.layers, levels, s.samples)
         aliasable = s.lifetime == Lifetime.TRANSIENT and s.kind not in _BUFFERS
         reuse = (
             next((p for p in pool if p[0] == key and p[1] < res.first), None) if aliasable else None
@@ -721,6 +722,7 @@ def _create(device: Any, res: _Resource, extent: Extent, sizes: Sizes) -> Any:
         res.usage,
         layers=s.layers,
         mip_levels=s.mip_levels(extent),
+        samples=s.samples,
     )
 
 
@@ -731,7 +733,7 @@ def _nbytes(res: _Resource, extent: Extent, sizes: Sizes) -> int:
     w, h = s.texture_size(extent)
     levels = s.mip_levels(extent)
     texels = sum(max(1, w >> m) * max(1, h >> m) for m in range(levels))
-    return texels * s.layers * texel_bytes(s.format or "rgba16float")
+    return texels * s.layers * s.samples * texel_bytes(s.format or "rgba16float")
 
 
 def _grow_buffers(device: Any, compiled: CompiledGraph, sizes: Sizes) -> None:

@@ -58,6 +58,7 @@ class MeshPipelines:
         *,
         vertex_entry: str = "vs_mesh",
         fragment_only_when_masked: bool = False,
+        samples: int = 1,
     ) -> None:
         self.shared = shared
         self.label = label
@@ -68,6 +69,7 @@ class MeshPipelines:
         self.depth_stencil = depth_stencil
         self.constants = constants
         self.fragment_only_when_masked = fragment_only_when_masked
+        self.samples = samples  # MSAA sample count of the pass's targets
         self.layout = pass_.pipeline_layout(shared)
         self._pipelines: dict[MaterialState, Any] = {}
 
@@ -103,6 +105,7 @@ class MeshPipelines:
                     "front_face": state.front_face,
                 },
                 depth_stencil=self.depth_stencil,
+                multisample={"count": self.samples},
             )
         return self._pipelines[state]
 

@@ -2,36 +2,86 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections import OrderedDict
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from froxel.gpu.context import GpuContext, get_context, gpu_operation
-from froxel.gpu.layouts import CONSTANTS
-from froxel.gpu.resources import read_buffer, read_texture
+from froxel.gpu.layouts import CONSTANTS, TONEMAP
+from froxel.gpu.resources import (
+    BufferUsage,
+    TextureUsage,
+    create_buffer,
+    create_texture,
+    read_buffer,
+    read_texture,
+)
 from froxel.gpu.timers import GpuTimer
-from froxel.render.frame import FrameContext
+from froxel.render.frame import CameraFrame, FrameContext
 from froxel.render.graph import CompiledGraph, RenderGraph, Sizes
 from froxel.render.ibl import EnvironmentCache, GpuEnvironment, IblSettings, environment_uniforms
 from froxel.render.lighting import DefaultLight, frame_lights
+from froxel.render.passes.bloom import bloom_levels
 from froxel.render.passes.cluster_bounds import ClusterOptions
 from froxel.render.passes.options import ShadingOptions
-from froxel.render.passes.tonemap import TONEMAPPERS
+from froxel.render.passes.taa import supersample_offsets, taa_jitter
+from froxel.render.passes.tonemap import (
+    AGX_LOOKS,
+    LUT_FORMAT,
+    LUT_IMPORT,
+    LUT_PARAMS_IMPORT,
+    LUT_PARAMS_SLOT,
+    LUT_SLOT,
+    TONEMAPPERS,
+)
 from froxel.render.present import DEBUG_VIEWS, DebugViewRunner, Presenter
 from froxel.render.scene_gpu import GpuScene
 from froxel.render.shared import SharedResources, shared_resources
-from froxel.render.techniques import TECHNIQUES, GraphSettings, build_graph
+from froxel.render.techniques import (
+    AA_MODES,
+    TECHNIQUES,
+    CameraOptions,
+    GraphSettings,
+    build_graph,
+)
 from froxel.render.view import View, ViewSet
 from froxel.scene.camera import frame_scene
+from froxel.scene.color_lut import ColorLut, read_cube
 from froxel.scene.environment import Background, Environment
 from froxel.scene.types import CameraView, Scene
 
 CULL_STATS = CONSTANTS["CULL_STAT_COUNT"]
 GRAPH_CACHE = 4  # compiled graphs kept per renderer (each holds its transient textures)
+AO_MODES = ("none", "gtao", "rt")
+TAA_PERIOD = 16  # frames of the Halton jitter sequence
+
+
+@dataclass(frozen=True)
+class AutoExposure:
+    """How ``exposure="auto"`` meters (docs/camera.md): the EV100 range it may choose, how fast
+    it adapts (1/s) towards a brighter and a darker scene, and the fractions of darkest and
+    brightest pixels it ignores."""
+
+    min_ev100: float = -10.0
+    max_ev100: float = 20.0
+    speed_up: float = 3.0
+    speed_down: float = 1.0
+    low_percent: float = 0.5
+    high_percent: float = 0.95
+
+    def __post_init__(self) -> None:
+        if not self.min_ev100 <= self.max_ev100:
+            raise ValueError("auto exposure: min_ev100 must not exceed max_ev100")
+        if self.speed_up < 0.0 or self.speed_down < 0.0:
+            raise ValueError("auto exposure: adaptation speeds must not be negative")
+        if not 0.0 <= self.low_percent < self.high_percent <= 1.0:
+            raise ValueError("auto exposure: need 0 <= low_percent < high_percent <= 1")
 
 
 def exposure_scale(ev100: float) -> float:
@@ -95,7 +145,18 @@ class Renderer:
         brdf: str = "gltf-ms",
         diffuse: str = "lambert",
         tonemap: str = "aces",
-        exposure: float = 0.0,
+        exposure: float | str = 0.0,
+        aa: str = "none",
+        msaa_samples: int = 4,
+        spp: int = 1,
+        bloom: float = 0.0,
+        exposure_compensation: float = 0.0,
+        auto_exposure: AutoExposure | None = None,
+        look: str = "base",
+        color_lut: ColorLut | str | Path | None = None,
+        ao: str = "none",
+        ao_radius: float = 0.5,
+        aerial_perspective: bool = True,
         hdr_format: str = "rgba16float",
         default_light: DefaultLight = "auto",
         light_cutoff: float = 1e-4,
@@ -116,6 +177,19 @@ class Renderer:
         self.diffuse = diffuse
         self.tonemap = tonemap
         self.exposure = exposure
+        # The camera pipeline (docs/camera.md).
+        self.aa = aa
+        self.msaa_samples = msaa_samples
+        self.spp = spp
+        self.bloom = bloom
+        self.exposure_compensation = exposure_compensation
+        self.auto_exposure = auto_exposure or AutoExposure()
+        self.look = look
+        self.color_lut = color_lut  # the setter reads .cube files
+        self.ao = ao
+        self.ao_radius = ao_radius
+        self.aerial_perspective = aerial_perspective
+        self.persist_environments = True  # False: a moving sun's maps stay in memory only
         self.hdr_format = hdr_format
         self.default_light = default_light
         self.light_cutoff = light_cutoff
@@ -130,6 +204,8 @@ class Renderer:
         self._gpu_scene: GpuScene | None = None
         self._views = ViewSet(self.gpu.device, self.shared.view_layout, label="camera view")
         self._previous_view: View | None = None
+        self._taa_frame = 0
+        self._reset_history = True
         self._presenter: Presenter | None = None
         self._debug_runner: DebugViewRunner | None = None
         self._frame_index = 0
@@ -158,7 +234,23 @@ class Renderer:
 
     def environment_maps(self) -> GpuEnvironment:
         """The precomputed maps of ``env`` (computed now unless cached)."""
-        return self.environments.get(self.env, self.ibl)
+        return self.environments.get(self.env, self.ibl, persist=self.persist_environments)
+
+    @property
+    def color_lut(self) -> ColorLut | None:
+        """The colour-grading 3D LUT applied after tone mapping (a ``.cube`` path or a
+        :class:`ColorLut`), or None."""
+        return self._color_lut
+
+    @color_lut.setter
+    def color_lut(self, value: ColorLut | str | Path | None) -> None:
+        self._color_lut = read_cube(value) if isinstance(value, (str, Path)) else value
+        self._lut_gpu: tuple[Any, Any] | None = None
+
+    def reset_history(self) -> None:
+        """Start temporal effects (TAA, auto-exposure's adaptation) over on the next frame: a
+        camera cut."""
+        self._reset_history = True
 
     def _validate(self) -> None:
         if self.technique not in TECHNIQUES:
@@ -167,6 +259,7 @@ class Renderer:
             )
         if self.tonemap not in TONEMAPPERS:
             raise ValueError(f"tonemap must be one of {', '.join(TONEMAPPERS)}")
+        self._validate_camera()
         if self.default_light not in ("auto", "on", "off"):
             raise ValueError("default_light must be auto, on or off")
         if not (math.isfinite(self.env_intensity) and self.env_intensity >= 0.0):
@@ -178,6 +271,94 @@ class Renderer:
         if not (1 <= w <= limit and 1 <= h <= limit):
             raise ValueError(f"size {w}x{h} is outside 1..{limit}")
         ShadingOptions(self.brdf, self.diffuse, self.hdr_format)  # type: ignore[arg-type]
+
+    def _validate_camera(self) -> None:
+        if self.aa not in AA_MODES:
+            raise ValueError(f"aa must be one of {', '.join(AA_MODES)}, not {self.aa!r}")
+        if self.msaa_samples not in (2, 4, 8):
+            raise ValueError(f"msaa samples must be 2, 4 or 8, not {self.msaa_samples}")
+        if not (isinstance(self.spp, int) and 1 <= self.spp <= 4096):
+            raise ValueError(f"spp must be an integer in 1..4096, not {self.spp!r}")
+        if not (math.isfinite(self.bloom) and 0.0 <= self.bloom <= 1.0):
+            raise ValueError(f"bloom strength must be in 0..1, not {self.bloom}")
+        if self.exposure != "auto" and not (
+            isinstance(self.exposure, (int, float)) and math.isfinite(self.exposure)
+        ):
+            raise ValueError(f"exposure must be a finite EV100 or 'auto', not {self.exposure!r}")
+        if not math.isfinite(self.exposure_compensation):
+            raise ValueError("exposure compensation must be finite")
+        if self.look not in AGX_LOOKS:
+            raise ValueError(f"look must be one of {', '.join(AGX_LOOKS)}, not {self.look!r}")
+        if self.ao not in AO_MODES:
+            raise ValueError(f"ao must be one of {', '.join(AO_MODES)}, not {self.ao!r}")
+        if self.ao == "rt":
+            raise ValueError(
+                "ao rt (ray-traced ambient occlusion) comes with the ray-tracing engine, which "
+                "this build does not have yet; use --ao gtao"
+            )
+        if not (math.isfinite(self.ao_radius) and self.ao_radius > 0.0):
+            raise ValueError(f"ao radius must be positive, not {self.ao_radius}")
+
+    def camera_options(self) -> CameraOptions:
+        """The camera pipeline's part of the graph for the current settings."""
+        bloom = bloom_levels(self.size) if self.bloom > 0.0 else 0
+        return CameraOptions(
+            aa=self.aa,  # type: ignore[arg-type]
+            msaa_samples=self.msaa_samples,
+            accumulate=self.spp > 1 and self.aa != "taa",
+            bloom_levels=bloom if bloom >= 2 else 0,
+            auto_exposure=self.exposure == "auto",
+            look=self.look,  # type: ignore[arg-type]
+            grading=self._color_lut is not None,
+            ao="gtao" if self.ao == "gtao" else "none",
+            aerial_perspective=self.aerial_perspective and self.env.kind == "sky",
+        )
+
+    @property
+    def pre_exposure(self) -> float:
+        """What radiance targets are multiplied by: the manual exposure, or EV 0's with
+        auto-exposure (which then rescales in the tone mapper)."""
+        return exposure_scale(0.0 if self.exposure == "auto" else float(self.exposure))
+
+    def _camera_frame(self, time_s: float, sample_index: int, reset: bool) -> CameraFrame:
+        a = self.auto_exposure
+        return CameraFrame(
+            time=time_s,
+            reset_history=reset,
+            sample_index=sample_index,
+            bloom_strength=self.bloom,
+            exposure_compensation=self.exposure_compensation,
+            exposure_range=(a.min_ev100, a.max_ev100),
+            exposure_speed=(a.speed_up, a.speed_down),
+            exposure_percentiles=(a.low_percent, a.high_percent),
+            pre_exposure=self.pre_exposure,
+            gtao_radius=self.ao_radius,
+        )
+
+    def _import_lut(self, graph: RenderGraph) -> None:
+        """Upload the colour-grading LUT (once) and import it into ``graph``."""
+        lut = self._color_lut
+        assert lut is not None
+        if self._lut_gpu is None:
+            device, n = self.gpu.device, lut.size
+            usage = TextureUsage.TEXTURE_BINDING | TextureUsage.COPY_DST
+            tex = create_texture(
+                device, f"LUT {lut.name}", (n, n), LUT_FORMAT, usage, layers=n, dimension="3d"
+            )
+            rgba = np.concatenate([lut.table, np.ones((n, n, n, 1), np.float32)], axis=-1)
+            device.queue.write_texture(
+                {"texture": tex, "mip_level": 0, "origin": (0, 0, 0)},
+                np.ascontiguousarray(rgba, dtype=np.float16),
+                {"offset": 0, "bytes_per_row": n * 8, "rows_per_image": n},
+                (n, n, n),
+            )
+            params = TONEMAP.zeros()
+            params["lut_domain_min"], params["lut_domain_max"] = lut.domain_min, lut.domain_max
+            params["lut_size"] = n
+            buffer = create_buffer(device, "LUT domain", BufferUsage.UNIFORM, data=params)
+            self._lut_gpu = (tex, buffer)
+        graph.import_resource(LUT_IMPORT, LUT_SLOT, self._lut_gpu[0])
+        graph.import_resource(LUT_PARAMS_IMPORT, LUT_PARAMS_SLOT, self._lut_gpu[1])
 
     # --- scene upload --------------------------------------------------------------------
     def gpu_scene(self, scene: Scene) -> GpuScene:
@@ -200,12 +381,17 @@ class Renderer:
             with_aovs=aovs,
             with_debug=debug,
             clusters=self.clusters,
+            camera=self.camera_options(),
         )
-        key = (self.technique, settings)
+        # A new LUT is a new graph: its import is part of the graph.
+        key = (self.technique, settings, id(self._color_lut))
         if key in self._graphs:
             self._graphs.move_to_end(key)
         else:
-            self._graphs[key] = build_graph(self.technique, settings)
+            graph = build_graph(self.technique, settings)
+            if settings.camera.grading:
+                self._import_lut(graph)
+            self._graphs[key] = graph
             while len(self._graphs) > GRAPH_CACHE:
                 _, evicted = self._graphs.popitem(last=False)
                 evicted.release()  # its textures and buffers go now, not at exit
@@ -237,15 +423,18 @@ class Renderer:
         time_s: float = 0.0,
         update_lights: bool = True,
         sync: bool = True,
+        jitter: tuple[float, float] | None = None,
     ) -> DrawnFrame:
         """Encode and submit one frame without reading pixels back (viewers present
         ``drawn.texture("ldr")`` themselves). ``update_lights`` False keeps the lights of the
         previous frame of this scene (benchmarks of static lights). With ``sync`` False the
         call returns without waiting for the GPU; :meth:`collect` reads the frame's timings
-        later (light lists are then not grown for that frame). GPU failures (out of memory,
-        device lost) raise GpuError."""
+        later (light lists are then not grown for that frame). ``jitter`` shifts the
+        projection by a sub-pixel offset (pixels, x right, y down; default: none, or the TAA
+        sequence with ``aa="taa"``). GPU failures (out of memory, device lost) raise
+        GpuError."""
         with gpu_operation(self.gpu, f"drawing {scene.name or 'a scene'}"):
-            return self._draw(scene, camera, aovs, debug, time_s, update_lights, sync)
+            return self._draw(scene, camera, aovs, debug, time_s, update_lights, sync, jitter)
 
     def _draw(
         self,
@@ -256,7 +445,13 @@ class Renderer:
         time_s: float,
         update_lights: bool,
         sync: bool,
+        jitter: tuple[float, float] | None,
+        sample_index: int = 0,
+        advance: bool = True,
     ) -> DrawnFrame:
+        """``advance`` False (supersampling's frames but the last) keeps last frame's view and
+        transforms as the "previous" ones, so the velocity AOV reports the motion since the
+        frame before the still."""
         self._validate()
         t0 = time.perf_counter()
         cam = self.camera_for(scene, camera)
@@ -285,11 +480,24 @@ class Renderer:
                 )
             )
         w, h = self.size
-        exposure = exposure_scale(self.exposure)
+        exposure = self.pre_exposure
         gscene.write_frame(exposure=exposure, frame_index=self._frame_index, time=time_s)
+        if jitter is None and self.aa == "taa":
+            jitter = taa_jitter(self._taa_frame, TAA_PERIOD)
+            self._taa_frame += 1
         view = View.from_camera(cam, (w, h))
-        self._views.write([view], [self._previous_view])
-        self._previous_view = view
+        if jitter is not None and jitter != (0.0, 0.0):
+            # View 1 is the same camera without the jitter: AOVs are drawn through it.
+            jittered = dataclasses.replace(view, jitter=(float(jitter[0]), float(jitter[1])))
+            previous = self._previous_view
+            self._views.write([jittered, view], [previous, previous], unjittered=1)
+            view = jittered
+        else:
+            self._views.write([view], [self._previous_view])
+        if advance:
+            self._previous_view = view
+        reset, self._reset_history = self._reset_history, False
+        camera_frame = self._camera_frame(time_s, sample_index, reset)
         graph = self.graph(aovs, debug)
         while True:
             sizes = Sizes(
@@ -299,7 +507,9 @@ class Renderer:
                 light_list=self.light_list_capacity,
             )
             compiled = graph.compile(self.gpu.device, sizes, self.shared)
-            ticket, cpu_ms = self._encode_and_submit(gscene, graph, compiled, sizes)
+            ticket, cpu_ms = self._encode_and_submit(
+                gscene, graph, compiled, sizes, camera_frame, advance
+            )
             drawn = DrawnFrame(
                 compiled,
                 cam,
@@ -375,8 +585,23 @@ class Renderer:
         """Render one frame and read it back: the sRGB image, and on request linear HDR
         radiance (scene units, before exposure), the surface AOVs, and ``debug`` views (the
         decoded G-buffer layers and per-pixel light-list lengths, where the technique has
-        them)."""
-        drawn = self.draw(scene, camera=camera, aovs=aovs, debug=debug, time_s=time_s)
+        them).
+
+        With ``spp`` > 1 it is the mean of that many jittered frames of the static scene (the
+        supersampled image; with ``aa="taa"``, that many TAA frames); AOVs stay at pixel
+        centres. Each call starts temporal effects afresh."""
+        self.reset_history()
+        taa = self.aa == "taa"
+        self._taa_frame = 0
+        offsets = supersample_offsets(self.spp) if self.spp > 1 and not taa else None
+        with gpu_operation(self.gpu, f"drawing {scene.name or 'a scene'}"):
+            for k in range(self.spp):
+                jitter = None if offsets is None else (float(offsets[k, 0]), float(offsets[k, 1]))
+                # TAA's frames are frames; supersampling's are one still.
+                last = taa or k == self.spp - 1
+                drawn = self._draw(
+                    scene, camera, aovs, debug, time_s, True, True, jitter, k, advance=last
+                )
         with gpu_operation(self.gpu, "reading the frame back"):
             return self._read_back(drawn, hdr=hdr, aovs=aovs, debug=debug)
 
@@ -403,7 +628,13 @@ class Renderer:
         return frame
 
     def _encode_and_submit(
-        self, gscene: GpuScene, graph: RenderGraph, compiled: CompiledGraph, sizes: Sizes
+        self,
+        gscene: GpuScene,
+        graph: RenderGraph,
+        compiled: CompiledGraph,
+        sizes: Sizes,
+        camera: CameraFrame,
+        advance: bool = True,
     ) -> tuple[int | None, float]:
         """Encode the graph and submit it; returns the frame's timer ticket and the CPU ms spent
         encoding and submitting."""
@@ -411,13 +642,22 @@ class Renderer:
         device = self.gpu.device
         encoder = device.create_command_encoder(label=f"frame {self._frame_index}")
         ctx = FrameContext(
-            device, encoder, self.shared, sizes, scene=gscene, views=self._views, timer=self.timer
+            device,
+            encoder,
+            self.shared,
+            sizes,
+            scene=gscene,
+            views=self._views,
+            timer=self.timer,
+            camera=camera,
         )
         ticket = self.timer.begin_frame() if self.timer is not None else None
         graph.execute(ctx, compiled)
         if self.timer is not None:
             self.timer.resolve(encoder)
         device.queue.submit([encoder.finish()])
+        if advance:
+            gscene.end_frame()
         cpu_ms = (time.perf_counter() - t0) * 1e3
         self._frame_index += 1
         return ticket, cpu_ms
@@ -443,7 +683,7 @@ def decode_cull_stats(raw: np.ndarray) -> dict[str, int]:
 
 
 # Graph outputs that hold the surface AOVs (see decode_aovs).
-AOV_TEXTURES = ("position_depth", "normal", "base_color", "material")
+AOV_TEXTURES = ("position_depth", "normal", "base_color", "material", "velocity")
 
 
 def read_aovs(device: Any, compiled: CompiledGraph) -> dict[str, np.ndarray]:
@@ -465,4 +705,7 @@ def decode_aovs(textures: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     if "material" in textures:
         mat = textures["material"]
         out |= {"metallic": mat[..., 0], "roughness": mat[..., 1], "occlusion": mat[..., 2]}
+    if "velocity" in textures:
+        # Pixels moved since the last frame (x right, y down), 0 where nothing was drawn.
+        out["velocity"] = np.where(covered[..., None], textures["velocity"][..., :2], 0.0)
     return out

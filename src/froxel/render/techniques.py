@@ -3,31 +3,81 @@
 Every graph produces the outputs ``radiance`` (pre-exposed HDR, with the background where no
 surface is) and ``ldr`` (tonemapped sRGB); culled techniques add ``cull_stats`` and their
 light lists; ``with_aovs`` adds the full-precision surface outputs, ``with_debug`` the decoded
-G-buffer and light-count heat map.
+G-buffer and light-count heat map. The camera pipeline (``CameraOptions``, docs/camera.md)
+adds ambient occlusion before lighting, aerial perspective, temporal antialiasing or
+supersampling, bloom, auto-exposure and post-filter antialiasing around the tone mapper.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Literal
 
 from froxel.render.graph import RenderGraph
+from froxel.render.passes.accumulate import AccumulatePass
+from froxel.render.passes.aerial_perspective import AerialPerspectivePass
 from froxel.render.passes.background import BackgroundPass
+from froxel.render.passes.bloom import BloomCompositePass, BloomDownPass, BloomUpPass
 from froxel.render.passes.cluster_bounds import ClusterBoundsPass, ClusterOptions
 from froxel.render.passes.deferred_lighting import DeferredLightingPass
 from froxel.render.passes.depth_prepass import DepthPrepass
+from froxel.render.passes.depth_resolve import DepthResolvePass
+from froxel.render.passes.exposure import ExposurePass, HistogramPass
 from froxel.render.passes.forward import ForwardPass
+from froxel.render.passes.fxaa import FxaaPass
 from froxel.render.passes.gbuffer import GBufferPass
 from froxel.render.passes.gbuffer_debug import GBUFFER_LAYERS, GBufferDebugPass, LightCountPass
+from froxel.render.passes.gtao import GtaoDenoisePass, GtaoPass
 from froxel.render.passes.light_cull import LightCullPass
 from froxel.render.passes.light_setup import LightSetupPass
 from froxel.render.passes.light_volumes import LightVolumesPass
 from froxel.render.passes.options import ShadingOptions
+from froxel.render.passes.smaa import SmaaBlendPass, SmaaEdgesPass, SmaaWeightsPass
 from froxel.render.passes.surface_aov import SurfaceAovPass
+from froxel.render.passes.taa import TaaPass
 from froxel.render.passes.tile_bounds import TileBoundsPass
-from froxel.render.passes.tonemap import TonemapPass
+from froxel.render.passes.tonemap import LUT_IMPORT, LUT_PARAMS_IMPORT, TonemapPass
+from froxel.render.passes.velocity import CameraVelocityPass, ObjectVelocityPass
 
-AOV_OUTPUTS = ("position_depth", "normal", "base_color", "material")
+AOV_OUTPUTS = ("position_depth", "normal", "base_color", "material", "velocity")
+AA_MODES = ("none", "fxaa", "smaa", "taa", "msaa")
+AO_MODES = ("none", "gtao")
+# Techniques whose surfaces are shaded in a raster pass: MSAA needs one.
+FORWARD_TECHNIQUES = ("forward", "forward-plus", "clustered-forward")
+
+
+@dataclass(frozen=True)
+class CameraOptions:
+    """What the camera pipeline adds to a graph (docs/camera.md); values that change per frame
+    (bloom strength, exposure compensation, AO radius) are uniforms (frame.CameraFrame)."""
+
+    aa: Literal["none", "fxaa", "smaa", "taa", "msaa"] = "none"
+    msaa_samples: int = 4  # with aa "msaa": 2, 4 or 8
+    accumulate: bool = False  # supersampling: the mean of jittered frames
+    bloom_levels: int = 0  # 0: no bloom
+    auto_exposure: bool = False
+    look: Literal["base", "punchy", "golden"] = "base"  # AgX's look
+    grading: bool = False  # a colour-grading LUT is imported (LUT_IMPORT, LUT_PARAMS_IMPORT)
+    ao: Literal["none", "gtao"] = "none"
+    aerial_perspective: bool = False  # the sky's haze over distant surfaces
+
+    def __post_init__(self) -> None:
+        if self.aa not in AA_MODES:
+            raise ValueError(f"aa must be one of {', '.join(AA_MODES)}, not {self.aa!r}")
+        if self.msaa_samples not in (2, 4, 8):
+            raise ValueError(f"msaa samples must be 2, 4 or 8, not {self.msaa_samples}")
+        if self.ao not in AO_MODES:
+            raise ValueError(f"ao must be one of {', '.join(AO_MODES)}, not {self.ao!r}")
+
+    @property
+    def samples(self) -> int:
+        """Samples per pixel of the raster targets."""
+        return self.msaa_samples if self.aa == "msaa" else 1
+
+    @property
+    def velocity(self) -> bool:
+        return self.aa == "taa"
 
 
 @dataclass(frozen=True)
@@ -38,6 +88,7 @@ class GraphSettings:
     # G-buffer layers decoded to float, and the light-count heat map of culled techniques.
     with_debug: bool = False
     clusters: ClusterOptions = field(default_factory=ClusterOptions)
+    camera: CameraOptions = field(default_factory=CameraOptions)
 
 
 def _shading(s: GraphSettings) -> dict[str, str]:
@@ -82,34 +133,74 @@ def _clusters(g: RenderGraph, s: GraphSettings) -> None:
     _cull(g, "cluster_bounds", s.clusters)
 
 
+def _resolved_depth(g: RenderGraph, s: GraphSettings, depth: str) -> str:
+    """A single-sample copy of a multisampled depth (MSAA), else ``depth`` itself."""
+    if s.camera.samples == 1:
+        return depth
+    name = f"{depth.partition('.')[0]}_resolve"
+    g.add(name, DepthResolvePass({"samples": s.camera.samples}), depth=depth)
+    return f"{name}.depth"
+
+
+def _forward_prepass(g: RenderGraph, s: GraphSettings) -> tuple[dict[str, str], str]:
+    """The depth pre-pass forward techniques add for screen-space AO (forward+ always has one):
+    the forward pass's edges and its single-sample depth (``""`` without a pre-pass)."""
+    g.add("depth_prepass", DepthPrepass({"samples": s.camera.samples}))
+    depth = _resolved_depth(g, s, "depth_prepass.depth")
+    edges = {"depth": "depth_prepass.depth"}
+    ao = _ambient_occlusion(g, s, depth)
+    if ao:
+        edges["ao"] = ao
+    return edges, depth
+
+
+def _forward_options(s: GraphSettings, lights: str, prepass: bool) -> dict[str, object]:
+    return {
+        **_shading(s),
+        "lights": lights,
+        "depth_prepass": prepass,
+        "samples": s.camera.samples,
+        "ambient_occlusion": s.camera.ao != "none",
+    }
+
+
 def forward(s: GraphSettings) -> RenderGraph:
     g = RenderGraph()
-    g.add("forward", ForwardPass(_shading(s)))
-    return _finish(g, s, "forward.radiance", "forward.depth")
+    prepass = s.camera.ao != "none"
+    edges, _ = _forward_prepass(g, s) if prepass else ({}, "")
+    g.add("forward", ForwardPass(_forward_options(s, "all", prepass)), **edges)
+    return _finish(g, s, "forward.radiance", _resolved_depth(g, s, "forward.depth"))
 
 
 def forward_plus(s: GraphSettings) -> RenderGraph:
     g = RenderGraph()
-    g.add("depth_prepass", DepthPrepass())
-    _tiles(g, "depth_prepass.depth")
+    edges, depth = _forward_prepass(g, s)
+    _tiles(g, depth)
     g.add(
         "forward",
-        ForwardPass({**_shading(s), "lights": "culled", "depth_prepass": True}),
-        depth="depth_prepass.depth",
+        ForwardPass(_forward_options(s, "culled", True)),
+        **edges,
         **_lists("tile_bounds"),
     )
-    return _finish(g, s, "forward.radiance", "forward.depth", lists="tile_bounds")
+    return _finish(
+        g, s, "forward.radiance", _resolved_depth(g, s, "forward.depth"), lists="tile_bounds"
+    )
 
 
 def clustered_forward(s: GraphSettings) -> RenderGraph:
     g = RenderGraph()
     _clusters(g, s)
+    prepass = s.camera.ao != "none"
+    edges, _ = _forward_prepass(g, s) if prepass else ({}, "")
     g.add(
         "forward",
-        ForwardPass({**_shading(s), "lights": "culled"}),
+        ForwardPass(_forward_options(s, "culled", prepass)),
+        **edges,
         **_lists("cluster_bounds"),
     )
-    return _finish(g, s, "forward.radiance", "forward.depth", lists="cluster_bounds")
+    return _finish(
+        g, s, "forward.radiance", _resolved_depth(g, s, "forward.depth"), lists="cluster_bounds"
+    )
 
 
 def _gbuffer(g: RenderGraph) -> dict[str, str]:
@@ -117,10 +208,24 @@ def _gbuffer(g: RenderGraph) -> dict[str, str]:
     return {"depth": "gbuffer.depth", "gbuffer": "gbuffer.gbuffer"}
 
 
+def _deferred_options(s: GraphSettings, lights: str) -> dict[str, object]:
+    return {**_shading(s), "lights": lights, "ambient_occlusion": s.camera.ao != "none"}
+
+
+def _lighting_inputs(g: RenderGraph, s: GraphSettings, surface: dict[str, str]) -> dict[str, str]:
+    """The G-buffer edges of a lighting pass, with the AO of its depth when asked for."""
+    ao = _ambient_occlusion(g, s, surface["depth"])
+    return {**surface, "ao": ao} if ao else surface
+
+
 def deferred(s: GraphSettings) -> RenderGraph:
     g = RenderGraph()
     surface = _gbuffer(g)
-    g.add("deferred_lighting", DeferredLightingPass({**_shading(s), "lights": "all"}), **surface)
+    g.add(
+        "deferred_lighting",
+        DeferredLightingPass(_deferred_options(s, "all")),
+        **_lighting_inputs(g, s, surface),
+    )
     return _finish(g, s, "deferred_lighting.radiance", "gbuffer.depth", gbuffer=surface)
 
 
@@ -129,8 +234,8 @@ def deferred_volumes(s: GraphSettings) -> RenderGraph:
     surface = _gbuffer(g)
     g.add(
         "directional_lighting",
-        DeferredLightingPass({**_shading(s), "lights": "directional"}),
-        **surface,
+        DeferredLightingPass(_deferred_options(s, "directional")),
+        **_lighting_inputs(g, s, surface),
     )
     g.add(
         "light_volumes",
@@ -148,8 +253,8 @@ def tiled(s: GraphSettings) -> RenderGraph:
     _tiles(g, "gbuffer.depth")
     g.add(
         "deferred_lighting",
-        DeferredLightingPass({**_shading(s), "lights": "culled"}),
-        **surface,
+        DeferredLightingPass(_deferred_options(s, "culled")),
+        **_lighting_inputs(g, s, surface),
         **_lists("tile_bounds"),
     )
     return _finish(
@@ -163,8 +268,8 @@ def clustered(s: GraphSettings) -> RenderGraph:
     _clusters(g, s)
     g.add(
         "deferred_lighting",
-        DeferredLightingPass({**_shading(s), "lights": "culled"}),
-        **surface,
+        DeferredLightingPass(_deferred_options(s, "culled")),
+        **_lighting_inputs(g, s, surface),
         **_lists("cluster_bounds"),
     )
     return _finish(
@@ -187,15 +292,26 @@ def _finish(
 ) -> RenderGraph:
     """Background, tonemapping and the optional outputs, after the lit ``radiance``; ``depth``
     tells where no surface was drawn."""
-    g.add("background", BackgroundPass(s.shading), radiance=radiance, depth=depth)
+    radiance = _aerial_perspective(g, s, radiance, depth)
+    background = {**s.shading.to_dict(), "coverage": s.camera.samples > 1}
+    g.add("background", BackgroundPass(background), radiance=radiance, depth=depth)
     radiance = "background.radiance"
-    g.add("tonemap", TonemapPass({"tonemap": s.tonemap}), hdr=radiance)
+    radiance = _temporal(g, s, radiance, depth)
     g.output("radiance", radiance)
-    g.output("ldr", "tonemap.ldr")
+    g.output("ldr", _post_aa(g, s, _tonemap(g, s, _lens(g, s, radiance))))
     if s.with_aovs:
         g.add("surface_aov", SurfaceAovPass())
-        for name in AOV_OUTPUTS:
+        for name in AOV_OUTPUTS[:-1]:
             g.output(name, f"surface_aov.{name}")
+        unjittered = {"unjittered": True}
+        g.add("aov_velocity", CameraVelocityPass(unjittered), depth="surface_aov.depth")
+        g.add(
+            "aov_object_velocity",
+            ObjectVelocityPass(unjittered),
+            depth_test="surface_aov.depth",
+            velocity="aov_velocity.velocity",
+        )
+        g.output("velocity", "aov_object_velocity.velocity")
     if s.with_debug:
         if gbuffer is not None:
             g.add("gbuffer_debug", GBufferDebugPass(), **gbuffer)
@@ -213,6 +329,126 @@ def _finish(
     return g
 
 
+# --- the camera pipeline (docs/camera.md) ------------------------------------------------------
+def _ambient_occlusion(g: RenderGraph, s: GraphSettings, depth: str) -> str:
+    """GTAO of ``depth`` (once per graph): the edge of its visibility and bent normals, or
+    ``""`` without AO."""
+    if s.camera.ao == "none":
+        return ""
+    if "gtao" not in g.passes:
+        g.add("gtao", GtaoPass(), depth=depth)
+        g.add("gtao_denoise", GtaoDenoisePass(), ao="gtao.ao", depth=depth)
+    return "gtao_denoise.ao"
+
+
+def _aerial_perspective(g: RenderGraph, s: GraphSettings, radiance: str, depth: str) -> str:
+    if not s.camera.aerial_perspective:
+        return radiance
+    g.add(
+        "aerial_perspective",
+        AerialPerspectivePass(_shading(s)),
+        radiance=radiance,
+        depth=depth,
+    )
+    return "aerial_perspective.radiance"
+
+
+def _temporal(g: RenderGraph, s: GraphSettings, radiance: str, depth: str) -> str:
+    """Supersampling's running mean or TAA's resolve of the jittered ``radiance``."""
+    c = s.camera
+    if c.accumulate:
+        g.add("accumulate", AccumulatePass(), radiance=radiance, previous="accumulate.mean@prev")
+        return "accumulate.mean"
+    if not c.velocity:
+        return radiance
+    velocity = _velocity(g, depth)
+    g.add(
+        "taa",
+        TaaPass(),
+        radiance=radiance,
+        velocity=velocity,
+        depth=depth,
+        history="taa.resolved@prev",
+        history_state="taa.state@prev",
+    )
+    g.output("velocity_buffer", velocity)
+    return "taa.resolved"
+
+
+def _velocity(g: RenderGraph, depth: str) -> str:
+    """Screen-space motion: the camera's from depth, then moving objects drawn over it."""
+    g.add("camera_velocity", CameraVelocityPass(), depth=depth)
+    g.add(
+        "object_velocity",
+        ObjectVelocityPass(),
+        depth_test=depth,
+        velocity="camera_velocity.velocity",
+    )
+    return "object_velocity.velocity"
+
+
+def _lens(g: RenderGraph, s: GraphSettings, radiance: str) -> str:
+    """Bloom of the HDR image (the lens's veiling glare), when on."""
+    levels = s.camera.bloom_levels
+    if levels < 2:
+        return radiance
+    g.add("bloom_down/0", BloomDownPass({"level": 0, "levels": levels}), hdr=radiance)
+    for level in range(1, levels):
+        g.add(
+            f"bloom_down/{level}",
+            BloomDownPass({"level": level, "levels": levels}),
+            chain=f"bloom_down/{level - 1}.chain",
+        )
+    chain = f"bloom_down/{levels - 1}.chain"
+    coarse = chain
+    for level in range(levels - 2, -1, -1):
+        edges = {"chain": chain, "coarse": coarse}
+        if level < levels - 2:
+            edges["blur"] = coarse
+        g.add(f"bloom_up/{level}", BloomUpPass({"level": level, "levels": levels}), **edges)
+        coarse = f"bloom_up/{level}.blur"
+    g.add(
+        "bloom",
+        BloomCompositePass({"levels": levels, "hdr_format": s.shading.hdr_format}),
+        hdr=radiance,
+        blur=coarse,
+    )
+    return "bloom.radiance"
+
+
+def _tonemap(g: RenderGraph, s: GraphSettings, hdr: str) -> str:
+    c = s.camera
+    edges = {"hdr": hdr}
+    if c.auto_exposure:
+        g.add("exposure_histogram", HistogramPass(), hdr=hdr)
+        g.add("exposure", ExposurePass(), histogram="exposure_histogram.histogram")
+        edges["exposure"] = "exposure.state"
+        g.output("exposure_state", "exposure.state")
+    if c.grading:
+        edges |= {"lut": f"{LUT_IMPORT}.value", "lut_params": f"{LUT_PARAMS_IMPORT}.value"}
+    options = {
+        "tonemap": s.tonemap,
+        "look": c.look,
+        "grading": c.grading,
+        "auto_exposure": c.auto_exposure,
+    }
+    g.add("tonemap", TonemapPass(options), **edges)
+    return "tonemap.ldr"
+
+
+def _post_aa(g: RenderGraph, s: GraphSettings, ldr: str) -> str:
+    """FXAA or SMAA on the display image."""
+    if s.camera.aa == "fxaa":
+        g.add("fxaa", FxaaPass(), ldr=ldr)
+        return "fxaa.ldr"
+    if s.camera.aa == "smaa":
+        g.add("smaa_edges", SmaaEdgesPass(), ldr=ldr)
+        g.add("smaa_weights", SmaaWeightsPass(), edges="smaa_edges.edges")
+        g.add("smaa_blend", SmaaBlendPass(), ldr=ldr, weights="smaa_weights.weights")
+        return "smaa_blend.ldr"
+    return ldr
+
+
 TECHNIQUES: dict[str, Callable[[GraphSettings], RenderGraph]] = {
     "forward": forward,
     "deferred": deferred,
@@ -227,4 +463,9 @@ TECHNIQUES: dict[str, Callable[[GraphSettings], RenderGraph]] = {
 def build_graph(technique: str, settings: GraphSettings) -> RenderGraph:
     if technique not in TECHNIQUES:
         raise ValueError(f"unknown technique {technique!r}; have {', '.join(TECHNIQUES)}")
+    if settings.camera.aa == "msaa" and technique not in FORWARD_TECHNIQUES:
+        raise ValueError(
+            f"--aa msaa needs a forward technique ({', '.join(FORWARD_TECHNIQUES)}), not "
+            f"{technique}: deferred techniques shade one G-buffer sample per pixel"
+        )
     return TECHNIQUES[technique](settings)

@@ -108,6 +108,9 @@ class ViewSet:
     def __init__(self, device: Any, layout: Any, capacity: int = 1, label: str = "views") -> None:
         self.device, self.layout, self.label = device, layout, label
         self.views: list[View] = []
+        # The view that is view 0 without its jitter (AOVs are drawn through it); the renderer
+        # uploads it after the others when view 0 is jittered.
+        self.unjittered = 0
         self._allocate(max(1, capacity))
 
     def _allocate(self, capacity: int) -> None:
@@ -126,8 +129,15 @@ class ViewSet:
             ],
         )
 
-    def write(self, views: Sequence[View], previous: Sequence[View | None] = ()) -> None:
-        """Upload ``views`` (index i at offset i * VIEW_STRIDE)."""
+    def write(
+        self,
+        views: Sequence[View],
+        previous: Sequence[View | None] = (),
+        *,
+        unjittered: int = 0,
+    ) -> None:
+        """Upload ``views`` (index i at offset i * VIEW_STRIDE); ``unjittered`` is the index of
+        view 0 without its jitter."""
         if len(views) > self.capacity:
             self.buffer.destroy()
             self._allocate(1 << (len(views) - 1).bit_length())
@@ -137,6 +147,7 @@ class ViewSet:
             data[i * VIEW_STRIDE : i * VIEW_STRIDE + VIEW.size] = v.uniforms(before).tobytes()
         self.device.queue.write_buffer(self.buffer, 0, bytes(data))
         self.views = list(views)
+        self.unjittered = unjittered
 
     def offset(self, index: int) -> int:
         if not 0 <= index < len(self.views):

@@ -240,9 +240,12 @@ OZONE_HALF_WIDTH_KM = 15.0
 # its angular radius.
 SOLAR_ILLUMINANCE_LUX = 128000.0
 SUN_ANGULAR_RADIUS = math.radians(0.2667)
+# Limb darkening of the sun's disk: I(mu) / I(1) = mu^alpha per channel (mu the cosine on the
+# sun's surface), the power-law fit at 680, 550 and 440 nm that Hillaire 2016, "Physically
+# Based Sky, Atmosphere and Cloud Rendering in Frostbite", sec. 5.2, uses.
+SUN_LIMB_DARKENING = (0.397, 0.503, 0.652)
 # The default sky is the physical one scaled by 2^-14, so that EV 0 shows it as a camera at
-# EV100 14 would show real daylight: one stop over the "sunny 16" exposure (EV100 15), because
-# this single-scattering sky is about half as bright as a measured clear sky (docs/ibl.md).
+# EV100 14 would show real daylight (one stop over the "sunny 16" exposure, EV100 15).
 # Sky(sun_illuminance=SOLAR_ILLUMINANCE_LUX) with --exposure 14 gives the same image in physical
 # units (lux, cd/m^2).
 DEFAULT_SKY_SCALE = 2.0**-14
@@ -250,8 +253,10 @@ DEFAULT_SKY_SCALE = 2.0**-14
 
 @dataclass(frozen=True)
 class Sky:
-    """A clear-sky atmosphere (single Rayleigh + Mie scattering, ozone absorption) around an
-    observer near the ground, lit by the sun; the sun itself becomes a directional light.
+    """A clear-sky atmosphere (Rayleigh and Mie scattering of every order, ozone absorption;
+    Hillaire 2020) around an observer near the ground, lit by the sun; the sun itself becomes
+    a directional light. ``multiple_scattering`` scales the light scattered more than once (0
+    gives the single-scattering sky).
 
     ``turbidity`` is Linke's: (Rayleigh + aerosol) / Rayleigh vertical optical depth at 550 nm;
     1 is an aerosol-free sky, 2 a clear day, 4-6 haze.
@@ -264,6 +269,7 @@ class Sky:
     sun_illuminance: float = SOLAR_ILLUMINANCE_LUX * DEFAULT_SKY_SCALE  # lux, top of atmosphere
     observer_altitude_km: float = 0.2
     sun: bool = True  # add the sun as a directional light
+    multiple_scattering: float = 1.0
 
     def __post_init__(self) -> None:
         if not -90.0 <= self.sun_elevation <= 90.0:
@@ -274,6 +280,8 @@ class Sky:
             raise ValueError("ground albedo must be in 0..1")
         if self.sun_illuminance < 0.0:
             raise ValueError("sun illuminance must not be negative")
+        if not 0.0 <= self.multiple_scattering <= 1.0:
+            raise ValueError("multiple scattering must be in 0..1")
         top = ATMOSPHERE_TOP_KM - EARTH_RADIUS_KM
         if not 0.0 <= self.observer_altitude_km < top:
             raise ValueError(f"observer altitude must be in 0..{top} km")
@@ -330,9 +338,11 @@ class Sky:
         return (float(t[0]), float(t[1]), float(t[2])), self.sun_illuminance
 
     def sun_disk_radiance(self) -> np.ndarray:
-        """Radiance of the sun's disk (the sun's illuminance spread over its solid angle)."""
+        """Radiance at the centre of the sun's disk: the sun's illuminance spread over its solid
+        angle with the limb darkening mu^alpha, whose mean over the disk is 2 / (alpha + 2)."""
         solid_angle = 2.0 * math.pi * (1.0 - math.cos(SUN_ANGULAR_RADIUS))
-        return self.sun_transmittance() * self.sun_illuminance / solid_angle
+        mean_darkening = 2.0 / (np.asarray(SUN_LIMB_DARKENING) + 2.0)
+        return self.sun_transmittance() * self.sun_illuminance / (solid_angle * mean_darkening)
 
 
 def solar_position(hour: float, latitude: float, day_of_year: int) -> tuple[float, float]:
@@ -372,7 +382,8 @@ class Environment:
 
     SPEC_HELP: ClassVar[str] = (
         "FILE.hdr | FILE.exr | sky[:elevation=DEG,azimuth=DEG,turbidity=T,albedo=A,"
-        "illuminance=LUX,sun=on|off] | sky:time=HOURS[,latitude=DEG,day=N] | uniform:R,G,B | none"
+        "illuminance=LUX,multiple_scattering=0..1,sun=on|off] | "
+        "sky:time=HOURS[,latitude=DEG,day=N] | uniform:R,G,B | none"
     )
 
     @classmethod
@@ -472,6 +483,7 @@ _SKY_KEYS = {
     "albedo": "ground_albedo",
     "illuminance": "sun_illuminance",
     "altitude": "observer_altitude_km",
+    "multiple_scattering": "multiple_scattering",
 }
 _TIME_KEYS = {"time", "latitude", "day"}
 

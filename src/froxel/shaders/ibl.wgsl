@@ -29,11 +29,18 @@ fn specular_albedo_ms(F0: vec3f, A: f32, B: f32) -> SpecularAlbedo {
 
 // Radiance reflected towards the eye from the environment.
 fn ibl_radiance(s: Surface, c: ShadingContext) -> vec3f {
+    return ibl_radiance_bent(s, c, s.N);
+}
+
+// The same with the diffuse irradiance gathered around `diffuse_normal` (a bent normal: the
+// mean unoccluded direction, from ambient occlusion).
+fn ibl_radiance_bent(s: Surface, c: ShadingContext, diffuse_normal: vec3f) -> vec3f {
     if (environment.enabled == 0u) {
         return vec3f(0.0);
     }
     let R = reflect(-s.V, s.N);
-    let diffuse_radiance = sample_irradiance(s.N) * INV_PI;  // reflected by a white Lambertian
+    // Reflected by a white Lambertian surface.
+    let diffuse_radiance = sample_irradiance(diffuse_normal) * INV_PI;
     let specular_radiance = sample_prefiltered(R, s.perceptual_roughness);
     let dfg = dfg_lookup(c.NoV, s.perceptual_roughness);
     var reflected: vec3f;

@@ -1,13 +1,7 @@
-// A physically based clear sky rendered into mip 0 of a cube map (compute): single Rayleigh and
-// Mie scattering with ozone absorption in a spherical atmosphere, marched along each view ray
-// from an observer near the ground, in the style of Hillaire 2020, "A Scalable and Production
-// Ready Sky and Atmosphere Rendering Technique" (without its multiple-scattering LUT).
-// Lengths are in km; radiance comes out in the units of atmosphere.sun_illuminance (lux -> nit).
-// The sun's disk is not in the map: the renderer adds the sun as a directional light.
-
-override VIEW_STEPS: u32 = 32u;
-override LIGHT_STEPS: u32 = 16u;
-
+// The sky of Hillaire 2020, "A Scalable and Production Ready Sky and Atmosphere Rendering
+// Technique" (EGSR): what its LUT passes share (render/passes/sky.py, docs/camera.md).
+// Lengths are in km, the planet's centre at the origin, environment space (+Y up); radiance
+// comes out in the units of atmosphere.sun_illuminance (lux -> cd/m^2).
 
 // Scattering and extinction coefficients (per km) at one point of the atmosphere.
 struct Medium {
@@ -32,13 +26,22 @@ fn atmosphere_medium(altitude: f32) -> Medium {
     return m;
 }
 
-// Altitude after a distance t along a ray leaving altitude h at cosine mu to the zenith.
-// r'^2 - R^2 is formed from h, never as a difference of squared planet radii (float32).
+// A point of a ray that starts at altitude h with cosine mu to the zenith: its altitude after
+// a distance t. r'^2 - R^2 is formed from h, never as a difference of squared planet radii
+// (float32).
 fn altitude_along_ray(h: f32, mu: f32, t: f32) -> f32 {
     let R = atmosphere.ground_radius;
     let r = R + h;
     let r2_minus_R2 = h * (2.0 * R + h) + t * (t + 2.0 * r * mu);
     return r2_minus_R2 / (sqrt(max(r * r + t * (t + 2.0 * r * mu), 0.0)) + R);
+}
+
+// The zenith cosine of the sun seen from that point (at altitude h_t): the zenith there is
+// (r up + t d) / r_t, so its cosine to the sun is (r mu_s + t nu) / r_t with mu_s the sun's
+// zenith cosine at the start and nu = d . sun.
+fn sun_cosine_along_ray(h: f32, t: f32, h_t: f32, mu_s: f32, nu: f32) -> f32 {
+    let r = atmosphere.ground_radius + h;
+    return clamp((r * mu_s + t * nu) / (atmosphere.ground_radius + h_t), -1.0, 1.0);
 }
 
 // Distance along the ray to the top of the atmosphere (from inside it).
@@ -64,26 +67,6 @@ fn distance_to_ground(h: f32, mu: f32) -> f32 {
     return c / (-r * mu + sqrt(disc));
 }
 
-// Beer-Lambert transmittance from altitude h towards the sun at zenith cosine mu_s; 0 where the
-// planet shadows the sun. Samples crowd near the start, where the air is dense (quadratic
-// spacing: with uniform steps the first one already misses most of the optical depth).
-fn transmittance_to_sun(h: f32, mu_s: f32) -> vec3f {
-    if (distance_to_ground(h, mu_s) >= 0.0) {
-        return vec3f(0.0);
-    }
-    let length = distance_to_top(h, mu_s);
-    var depth = vec3f(0.0);
-    var t0 = 0.0;
-    for (var i = 0u; i < LIGHT_STEPS; i++) {
-        let f = f32(i + 1u) / f32(LIGHT_STEPS);
-        let t1 = length * f * f;
-        depth += atmosphere_medium(altitude_along_ray(h, mu_s, 0.5 * (t0 + t1))).extinction
-               * (t1 - t0);
-        t0 = t1;
-    }
-    return exp(-depth);
-}
-
 // Rayleigh 1871 phase function: 3 / (16 pi) (1 + cos^2)
 fn phase_rayleigh(cos_theta: f32) -> f32 {
     return 3.0 / (16.0 * PI) * (1.0 + cos_theta * cos_theta);
@@ -97,55 +80,64 @@ fn phase_cornette_shanks(cos_theta: f32, g: f32) -> f32 {
     return k * (1.0 + cos_theta * cos_theta) / pow(1.0 + g2 - 2.0 * g * cos_theta, 1.5);
 }
 
-// Radiance arriving at the observer from direction d (environment space, +Y up): in-scattered
-// sunlight along the ray, plus the Lambertian ground where the ray meets it.
-fn sky_radiance(d: vec3f) -> vec3f {
-    let R = atmosphere.ground_radius;
-    let h0 = atmosphere.observer_altitude;
-    let r0 = R + h0;
-    let s = atmosphere.sun_direction;
-    let mu = d.y;
-    let nu = dot(d, s);
-    let t_ground = distance_to_ground(h0, mu);
-    let hits_ground = t_ground >= 0.0;
-    let t_max = select(distance_to_top(h0, mu), t_ground, hits_ground);
-    let phase_r = phase_rayleigh(nu);
-    let phase_m = phase_cornette_shanks(nu, atmosphere.mie_g);
-    var radiance = vec3f(0.0);
-    var transmittance = vec3f(1.0);
-    var t0 = 0.0;
-    for (var i = 0u; i < VIEW_STEPS; i++) {
-        // Samples crowd near the observer, where the air is dense (quadratic spacing).
-        let f = f32(i + 1u) / f32(VIEW_STEPS);
-        let t1 = t_max * f * f;
-        let dt = t1 - t0;
-        let t = t0 + 0.5 * dt;
-        let h = altitude_along_ray(h0, mu, t);
-        let mu_s = (r0 * s.y + t * nu) / (R + h);
-        let m = atmosphere_medium(h);
-        let sun = transmittance_to_sun(h, mu_s) * atmosphere.sun_illuminance;
-        let scattered = (m.rayleigh * phase_r + m.mie * phase_m) * sun;
-        let segment = exp(-m.extinction * dt);
-        // Hillaire 2015, "Physically Based and Unified Volumetric Rendering in Frostbite":
-        // in-scattering integrated exactly over a segment of constant medium
-        radiance += transmittance * (scattered - scattered * segment) / max(m.extinction, vec3f(1e-9));
-        transmittance *= segment;
-        t0 = t1;
-    }
-    if (hits_ground) {
-        let mu_s = (r0 * s.y + t_ground * nu) / R;
-        let irradiance = atmosphere.sun_illuminance * transmittance_to_sun(0.0, mu_s) * max(mu_s, 0.0);
-        radiance += transmittance * atmosphere.ground_albedo * INV_PI * irradiance;
-    }
-    return radiance;
+// --- LUT parametrisations ------------------------------------------------------------------
+
+// Bruneton 2017, sec. 4 "GetTransmittanceTextureUvFromRMu": x_mu = the distance to the top
+// between its minimum (straight up) and maximum (the horizon), x_r = the distance to the
+// horizon over its maximum; texel centres span [0, 1].
+fn unit_to_texel(x: f32, size: f32) -> f32 {
+    return 0.5 / size + x * (1.0 - 1.0 / size);
 }
 
-@compute @workgroup_size(8, 8, 1)
-fn cs_sky(@builtin(global_invocation_id) id: vec3u) {
-    let size = textureDimensions(cube).x;
-    if (id.x >= size || id.y >= size) {
-        return;
+fn texel_to_unit(u: f32, size: f32) -> f32 {
+    return (u - 0.5 / size) / (1.0 - 1.0 / size);
+}
+
+fn transmittance_uv(h: f32, mu: f32, size: vec2f) -> vec2f {
+    let R = atmosphere.ground_radius;
+    let H2 = (atmosphere.top_radius - R) * (atmosphere.top_radius + R);
+    let H = sqrt(H2);
+    let rho = sqrt(max(h * (2.0 * R + h), 0.0));
+    let d = distance_to_top(h, mu);
+    let d_min = atmosphere.top_radius - R - h;
+    let d_max = rho + H;
+    let x_mu = (d - d_min) / max(d_max - d_min, 1e-6);
+    return vec2f(unit_to_texel(x_mu, size.x), unit_to_texel(rho / H, size.y));
+}
+
+// (altitude, mu) of a transmittance texel (the inverse of transmittance_uv).
+fn transmittance_altitude_mu(uv: vec2f, size: vec2f) -> vec2f {
+    let R = atmosphere.ground_radius;
+    let H = sqrt((atmosphere.top_radius - R) * (atmosphere.top_radius + R));
+    let x_mu = texel_to_unit(uv.x, size.x);
+    let rho = H * texel_to_unit(uv.y, size.y);
+    let r = sqrt(rho * rho + R * R);
+    let h = rho * rho / (r + R);
+    let d_min = atmosphere.top_radius - r;
+    let d_max = rho + H;
+    let d = d_min + x_mu * (d_max - d_min);
+    let mu = select(clamp((H * H - rho * rho - d * d) / (2.0 * r * d), -1.0, 1.0), 1.0, d == 0.0);
+    return vec2f(h, mu);
+}
+
+// The transmittance LUT: from altitude h along zenith cosine mu to the top of the atmosphere;
+// 0 where the ray meets the ground.
+fn transmittance_to_top(lut: texture_2d<f32>, s: sampler, h: f32, mu: f32) -> vec3f {
+    if (distance_to_ground(h, mu) >= 0.0) {
+        return vec3f(0.0);
     }
-    let L = sky_radiance(cube_texel_direction(id.z, id.xy, size));
-    textureStore(cube, vec2i(id.xy), i32(id.z), vec4f(min(L, vec3f(HALF_MAX)), 1.0));
+    let size = vec2f(textureDimensions(lut));
+    return textureSampleLevel(lut, s, transmittance_uv(h, mu, size), 0.0).rgb;
+}
+
+// The multiple-scattering LUT (Hillaire 2020, sec. 5.5): x = sun zenith cosine, y = altitude.
+fn multiple_scattering_uv(h: f32, mu_s: f32, size: vec2f) -> vec2f {
+    let top = atmosphere.top_radius - atmosphere.ground_radius;
+    return vec2f(unit_to_texel(mu_s * 0.5 + 0.5, size.x),
+                 unit_to_texel(saturate(h / top), size.y));
+}
+
+fn sample_multiple_scattering(lut: texture_2d<f32>, s: sampler, h: f32, mu_s: f32) -> vec3f {
+    let size = vec2f(textureDimensions(lut));
+    return textureSampleLevel(lut, s, multiple_scattering_uv(h, mu_s, size), 0.0).rgb;
 }

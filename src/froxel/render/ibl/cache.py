@@ -21,6 +21,7 @@ from froxel.render.ibl.maps import GpuEnvironment, write_cube
 from froxel.render.ibl.precompute import PRECOMPUTE_SHADERS, IblPrecompute, IblSettings
 from froxel.render.passes import dfg_lut
 from froxel.render.passes.equirect_to_cube import CUBE_FORMAT
+from froxel.render.passes.sky import AERIAL_SIZE, AERIAL_SLICES, LUT_FORMAT
 from froxel.scene.environment import Environment
 
 if TYPE_CHECKING:
@@ -105,20 +106,24 @@ class EnvironmentCache:
             self._source_keys[environment] = cached
         return cached[1]
 
-    def get(self, environment: Environment, settings: IblSettings) -> GpuEnvironment:
+    def get(
+        self, environment: Environment, settings: IblSettings, *, persist: bool = True
+    ) -> GpuEnvironment:
+        """The maps of ``environment``; ``persist`` False (a sky whose sun a slider moves)
+        builds them in one submission and keeps them in memory only."""
         if environment.kind == "none":
             return self.shared.black_environment
         key = f"{self.source_key(environment)}|{settings!r}"
         if key in self._maps:
             self._maps.move_to_end(key)
             return self._maps[key]
-        on_disk = environment.kind in ("file", "sky")
+        on_disk = persist and environment.kind in ("file", "sky")
         # The file name also hashes the shaders, so editing one invalidates old maps.
         digest = hashlib.sha256(f"{key}|{_shader_digest()}".encode()).hexdigest()
         path = cache_dir() / f"ibl-{digest[:24]}.npz"
         gpu_env = _load_cached(self.shared.device, path, key, settings) if on_disk else None
         if gpu_env is None:
-            gpu_env = self.precompute.build(environment, settings, key)
+            gpu_env = self.precompute.build(environment, settings, key, progress=persist)
             self.builds += 1
             if on_disk:
                 _try_cache(lambda: _save_cached(self.shared.device, path, gpu_env))
@@ -169,4 +174,14 @@ def _load_cached(device: Any, path: Path, key: str, settings: IblSettings) -> Gp
     )
     for level in range(len(levels)):
         write_cube(device, prefiltered, level, arrays[f"prefiltered_{level}"])
-    return GpuEnvironment(irradiance, prefiltered, key)
+    aerial = None
+    if "aerial" in arrays:
+        lut = arrays["aerial"]
+        if lut.shape != (AERIAL_SLICES, AERIAL_SIZE[1], AERIAL_SIZE[0], 4):
+            return None
+        aerial = create_texture(
+            device, "aerial perspective (cached)", lut.shape[1:3][::-1], LUT_FORMAT, usage,
+            layers=lut.shape[0],
+        )  # fmt: skip
+        write_cube(device, aerial, 0, lut)
+    return GpuEnvironment(irradiance, prefiltered, key, aerial=aerial)

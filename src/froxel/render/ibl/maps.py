@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -11,7 +11,10 @@ import numpy as np
 from froxel.gpu.layouts import CONSTANTS, ENVIRONMENT, write_matrix
 from froxel.gpu.resources import TextureUsage, create_texture, read_texture
 from froxel.render.passes.equirect_to_cube import CUBE_FORMAT
+from froxel.render.passes.sky import AERIAL_MAX_KM, LUT_FORMAT
 from froxel.scene.environment import SUN_ANGULAR_RADIUS, Background, Environment, rotation_y
+
+KM_PER_UNIT = 1e-3  # scene units are glTF metres
 
 _BACKGROUND_MODE = {
     "env": CONSTANTS["BACKGROUND_ENVIRONMENT"],
@@ -27,10 +30,15 @@ class GpuEnvironment:
     irradiance: Any  # cube texture, E(n) in lux
     prefiltered: Any  # cube texture with the roughness mip chain; mip 0 = source radiance
     key: str
+    # A sky's aerial-perspective LUT (passes/sky.py), a 2D array; None for other maps.
+    aerial: Any = field(default=None)
 
     def __post_init__(self) -> None:
         self.irradiance_view = self.irradiance.create_view(dimension="cube")
         self.prefiltered_view = self.prefiltered.create_view(dimension="cube")
+        self.aerial_view = (
+            None if self.aerial is None else self.aerial.create_view(dimension="2d-array")
+        )
 
     @property
     def levels(self) -> int:
@@ -44,6 +52,7 @@ class GpuEnvironment:
             create_texture(device, "no irradiance", (1, 1), CUBE_FORMAT, usage, layers=6),
             create_texture(device, "no environment", (1, 1), CUBE_FORMAT, usage, layers=6),
             key="none",
+            aerial=create_texture(device, "no aerial perspective", (1, 1), LUT_FORMAT, usage),
         )
 
     def read(self, device: Any) -> dict[str, np.ndarray]:
@@ -51,6 +60,9 @@ class GpuEnvironment:
         out = {"irradiance": read_cube(device, self.irradiance)}
         for level in range(self.levels):
             out[f"prefiltered_{level}"] = read_cube(device, self.prefiltered, level)
+        if self.aerial is not None:
+            layers = range(self.aerial.depth_or_array_layers)
+            out["aerial"] = np.stack([read_texture(device, self.aerial, layer=k) for k in layers])
         return out
 
 
@@ -61,12 +73,14 @@ def read_cube(device: Any, texture: Any, level: int = 0) -> np.ndarray:
 
 
 def write_cube(device: Any, texture: Any, level: int, data: np.ndarray) -> None:
-    size = data.shape[1]
+    """Every layer of one mip from (layers, height, width, 4) float16 data (cube faces, or the
+    slices of a 2D array)."""
+    layers, height, width = data.shape[:3]
     device.queue.write_texture(
         {"texture": texture, "mip_level": level, "origin": (0, 0, 0)},
         np.ascontiguousarray(data, dtype=np.float16),
-        {"offset": 0, "bytes_per_row": size * 8, "rows_per_image": size},
-        (size, size, 6),
+        {"offset": 0, "bytes_per_row": width * 8, "rows_per_image": height},
+        (width, height, layers),
     )
 
 
@@ -90,9 +104,13 @@ def environment_uniforms(
     u["background"] = _BACKGROUND_MODE[background.mode]
     u["background_color"] = background.color
     u["sun_cos_radius"] = 2.0  # no disk
+    u["km_per_unit"] = KM_PER_UNIT
+    u["aerial_max_km"] = AERIAL_MAX_KM
     sun = environment.sky_model
     if sun is not None:
         u["sun_cos_radius"] = math.cos(SUN_ANGULAR_RADIUS)
+        u["sun_sin_radius"] = math.sin(SUN_ANGULAR_RADIUS)
         u["sun_direction"] = rotation_y(rotation) @ sun.sun_direction
         u["sun_radiance"] = sun.sun_disk_radiance() * intensity
+        u["aerial_perspective"] = int(maps.aerial_view is not None)
     return u

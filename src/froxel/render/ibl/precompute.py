@@ -1,8 +1,9 @@
 """Image-based lighting maps precomputed on the GPU, as a render graph per environment
 (docs/ibl.md):
 
-1. source cube: equirect -> cube (``EquirectToCubePass``) or the sky (``SkyPass``), then its
-   box-filtered mip chain (one ``CubeMipPass`` node per level);
+1. source cube: equirect -> cube (``EquirectToCubePass``) or the sky (its LUTs, then
+   ``SkyPass``: passes/sky.py), then its box-filtered mip chain (one ``CubeMipPass`` node per
+   level);
 2. irradiance cube: cosine convolution of a small source mip (``IrradiancePass``);
 3. prefiltered radiance cube: mip 0 = source (``PrefilterCopyPass``), mip m = GGX of roughness
    m / (levels - 1) (one ``PrefilterPass`` node per level).
@@ -15,7 +16,7 @@ in-out slots: the outputs persist, nothing is transient. The same executor as a 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -36,7 +37,20 @@ from froxel.render.passes.cube_mips import CubeMipPass
 from froxel.render.passes.equirect_to_cube import CUBE_FORMAT, EquirectToCubePass
 from froxel.render.passes.irradiance import IrradiancePass, source_level
 from froxel.render.passes.prefilter import PrefilterCopyPass, PrefilterPass
-from froxel.render.passes.sky import SkyPass, pack_atmosphere
+from froxel.render.passes.sky import (
+    AERIAL_SIZE,
+    AERIAL_SLICES,
+    LUT_FORMAT,
+    MULTIPLE_SCATTERING_SIZE,
+    SKY_VIEW_SIZE,
+    TRANSMITTANCE_SIZE,
+    SkyAerialPass,
+    SkyMultipleScatteringPass,
+    SkyPass,
+    SkyTransmittancePass,
+    SkyViewPass,
+    pack_atmosphere,
+)
 from froxel.scene.environment import Environment
 
 if TYPE_CHECKING:
@@ -51,6 +65,12 @@ PRECOMPUTE_SHADERS = (
     "cubemap.wgsl",
     "equirect_to_cube.wgsl",
     "sky.wgsl",
+    "sky_directions.wgsl",
+    "sky_transmittance.wgsl",
+    "sky_multiple_scattering.wgsl",
+    "sky_view.wgsl",
+    "sky_aerial.wgsl",
+    "sky_cube.wgsl",
     "cube_downsample.wgsl",
     "irradiance.wgsl",
     "prefilter.wgsl",
@@ -70,14 +90,16 @@ class IblSettings:
     """
 
     cube_size: int | None = None
-    sky_size: int = 256
+    sky_size: int = 128  # the sky-view LUT it is made from is 192 x 108
     irradiance_size: int = 32
     irradiance_source_size: int = 32
     min_face_size: int = 8  # the smallest prefiltered mip (roughness 1)
     prefilter_samples: int = 128  # per texel of mip 1, x4 per further level ...
     prefilter_max_samples: int = 4096  # ... up to this
-    sky_view_steps: int = 32
-    sky_light_steps: int = 16
+    sky_view_steps: int = 32  # along each ray of the sky-view LUT
+    sky_transmittance_steps: int = 128
+    sky_multiple_scattering_steps: int = 20
+    sky_aerial_substeps: int = 4  # per slice of the aerial-perspective LUT
 
     def __post_init__(self) -> None:
         for name in ("sky_size", "irradiance_source_size", "min_face_size"):
@@ -113,6 +135,7 @@ class PrecomputeJob:
     source: Any  # the source cube and its box-filtered mips (kept for tests and debugging)
     irradiance: Any
     prefiltered: Any
+    sky_luts: dict[str, Any] = field(default_factory=dict)  # a sky's LUTs, by name
 
 
 class IblPrecompute:
@@ -171,21 +194,10 @@ class IblPrecompute:
         g.import_resource("source_cube", _CUBE, source)
         g.import_resource("irradiance_cube", _CUBE, irradiance)
         g.import_resource("prefiltered_cube", _CUBE, prefiltered)
+        luts: dict[str, Any] = {}
         if equirect is None:
             assert environment.sky_model is not None
-            params = create_buffer(
-                device,
-                "atmosphere",
-                BufferUsage.UNIFORM,
-                data=pack_atmosphere(environment.sky_model),
-            )
-            g.import_resource(
-                "atmosphere", Slot("value", SlotKind.UNIFORM, "atmosphere parameters"), params
-            )
-            sky = self._pass(
-                SkyPass, view_steps=settings.sky_view_steps, light_steps=settings.sky_light_steps
-            )
-            g.add("sky", sky, atmosphere="atmosphere.value", cube="source_cube.value")
+            luts = self._sky(g, environment, settings)
             cube = "sky.cube"
         else:
             g.import_resource(
@@ -223,14 +235,93 @@ class IblPrecompute:
             g.add(f"prefilter/{level}", prefilter, source=cube, prefiltered=out)
             out = f"prefilter/{level}.prefiltered"
         g.output("prefiltered", out)
-        return PrecomputeJob(g, source, irradiance, prefiltered)
+        return PrecomputeJob(g, source, irradiance, prefiltered, luts)
+
+    def _sky(self, g: RenderGraph, environment: Environment, settings: IblSettings) -> dict:
+        """The sky's LUT passes into ``g``, ending in node "sky" (the source cube); returns the
+        LUT textures (imported, so they outlive the graph)."""
+        assert environment.sky_model is not None
+        device = self.device
+        params = create_buffer(
+            device, "atmosphere", BufferUsage.UNIFORM, data=pack_atmosphere(environment.sky_model)
+        )
+        g.import_resource(
+            "atmosphere", Slot("value", SlotKind.UNIFORM, "atmosphere parameters"), params
+        )
+        usage = TextureUsage.STORAGE_BINDING | TextureUsage.TEXTURE_BINDING | TextureUsage.COPY_SRC
+        usage |= TextureUsage.COPY_DST
+        luts = {
+            name: create_texture(device, f"sky {name} LUT", size, LUT_FORMAT, usage, layers=layers)
+            for name, size, layers in (
+                ("transmittance", TRANSMITTANCE_SIZE, 1),
+                ("multiple_scattering", MULTIPLE_SCATTERING_SIZE, 1),
+                ("sky_view", SKY_VIEW_SIZE, 1),
+                ("aerial", AERIAL_SIZE, AERIAL_SLICES),
+            )
+        }
+        for name, tex in luts.items():
+            layers = tex.depth_or_array_layers
+            slot = Slot("value", SlotKind.STORAGE, f"the sky's {name} LUT", format=LUT_FORMAT,
+                        layers=layers, dimension="2d-array" if layers > 1 else "2d")  # fmt: skip
+            g.import_resource(f"{name}_lut", slot, tex)
+        atmosphere = "atmosphere.value"
+        g.add(
+            "sky_transmittance",
+            self._pass(SkyTransmittancePass, steps=settings.sky_transmittance_steps),
+            atmosphere=atmosphere,
+            transmittance="transmittance_lut.value",
+        )
+        transmittance = "sky_transmittance.transmittance"
+        g.add(
+            "sky_multiple_scattering",
+            self._pass(SkyMultipleScatteringPass, steps=settings.sky_multiple_scattering_steps),
+            atmosphere=atmosphere,
+            transmittance=transmittance,
+            multiple_scattering="multiple_scattering_lut.value",
+        )
+        lookups = {
+            "atmosphere": atmosphere,
+            "transmittance": transmittance,
+            "multiple_scattering": "sky_multiple_scattering.multiple_scattering",
+        }
+        g.add(
+            "sky_view",
+            self._pass(SkyViewPass, steps=settings.sky_view_steps),
+            sky_view="sky_view_lut.value",
+            **lookups,
+        )
+        g.add(
+            "sky_aerial",
+            self._pass(SkyAerialPass, steps=settings.sky_aerial_substeps),
+            aerial="aerial_lut.value",
+            **lookups,
+        )
+        g.output("aerial", "sky_aerial.aerial")
+        g.add(
+            "sky",
+            self._pass(SkyPass),
+            atmosphere=atmosphere,
+            sky_view="sky_view.sky_view",
+            cube="source_cube.value",
+        )
+        return luts
 
     def build(
-        self, environment: Environment, settings: IblSettings, key: str = ""
+        self,
+        environment: Environment,
+        settings: IblSettings,
+        key: str = "",
+        *,
+        progress: bool = True,
     ) -> GpuEnvironment:
-        """Precompute ``environment``'s maps, one submission per pass, with a progress bar."""
+        """Precompute ``environment``'s maps: one submission per pass with a progress bar, or
+        (``progress`` False: a sky whose sun moves) one submission without waiting."""
         job = self.job(environment, settings)
         compiled = job.graph.compile(self.device, Sizes(1, 1), self.shared)
+        if not progress:
+            self.run(job)
+            job.graph.release()
+            return self._maps(job, environment, key)
         bar = tqdm(
             total=len(compiled.order),
             desc=f"environment {environment.name}",
@@ -245,7 +336,16 @@ class IblPrecompute:
                 read_buffer(self.device, self._fence, np.uint32)  # waits for the pass
                 bar.update()
         job.graph.release()
-        return GpuEnvironment(job.irradiance, job.prefiltered, key or environment.source_key())
+        return self._maps(job, environment, key)
+
+    @staticmethod
+    def _maps(job: PrecomputeJob, environment: Environment, key: str) -> GpuEnvironment:
+        return GpuEnvironment(
+            job.irradiance,
+            job.prefiltered,
+            key or environment.source_key(),
+            aerial=job.sky_luts.get("aerial"),
+        )
 
     def run(
         self, job: PrecomputeJob, timer: GpuTimer | None = None, only: str | None = None

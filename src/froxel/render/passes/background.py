@@ -1,8 +1,10 @@
 """Background: the environment, a colour or transparency where no surface was drawn (compute):
-see shaders/background.wgsl."""
+see shaders/background.wgsl. Behind an MSAA-resolved image (``coverage``) it also fills the
+uncovered part of edge pixels (shaders/background_msaa.wgsl)."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from froxel.render.compute import SHADING_LIBRARY, ComputeKernel
@@ -14,20 +16,41 @@ if TYPE_CHECKING:
     from froxel.render.shared import SharedResources
 
 
-class BackgroundPass(Pass):
-    Options = ShadingOptions
-    options: ShadingOptions
+@dataclass(frozen=True)
+class BackgroundOptions(ShadingOptions):
+    # The radiance's alpha is the pixel's coverage (an MSAA resolve): composite by it. The
+    # radiance is then read and written anew, instead of written in place where depth is 0.
+    coverage: bool = False
 
-    def __init__(self, options: ShadingOptions | dict | None = None) -> None:
+
+class BackgroundPass(Pass):
+    Options = BackgroundOptions
+    options: BackgroundOptions
+
+    def __init__(self, options: BackgroundOptions | ShadingOptions | dict | None = None) -> None:
+        if isinstance(options, ShadingOptions) and not isinstance(options, BackgroundOptions):
+            options = BackgroundOptions(**options.to_dict())
         super().__init__(options)
         fmt = self.options.hdr_format
+        depth = Slot(
+            "depth",
+            SlotKind.SAMPLED,
+            "reversed-Z depth (0 = nothing drawn)",
+            format="depth32float",
+        )
+        if self.options.coverage:
+            self.inputs = (
+                depth,
+                Slot("radiance", SlotKind.SAMPLED, "resolved radiance, alpha = coverage",
+                     format=fmt, var="surfaces"),
+            )  # fmt: skip
+            self.outputs = (
+                Slot("radiance", SlotKind.STORAGE, "pre-exposed radiance with the background",
+                     format=fmt),
+            )  # fmt: skip
+            return
         self.inputs = (
-            Slot(
-                "depth",
-                SlotKind.SAMPLED,
-                "reversed-Z depth (0 = nothing drawn)",
-                format="depth32float",
-            ),
+            depth,
             # Bound through the in-out output row.
             Slot("radiance", SlotKind.STORAGE, "pre-exposed radiance of the surfaces", format=fmt),
         )
@@ -42,12 +65,18 @@ class BackgroundPass(Pass):
         )
 
     def setup(self, shared: SharedResources) -> None:
+        coverage = self.options.coverage
         self.kernel = ComputeKernel(
             shared,
             self,
             f"background {self.options.hdr_format}",
-            [*SHADING_LIBRARY, "cubemap.wgsl", "background.wgsl"],
-            "cs_background",
+            [
+                *SHADING_LIBRARY,
+                "cubemap.wgsl",
+                "background.wgsl",
+                *(["background_msaa.wgsl"] if coverage else []),
+            ],
+            "cs_background_coverage" if coverage else "cs_background",
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:

@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Literal
 from froxel.render.compute import SHADING_LIBRARY, ComputeKernel
 from froxel.render.graph import Pass, Resources, Slot, SlotKind
 from froxel.render.passes.gbuffer import GBUFFER_FORMAT
+from froxel.render.passes.gtao import AO_FORMAT
 from froxel.render.passes.light_lists import list_inputs
 from froxel.render.passes.options import ShadingOptions
 
@@ -26,6 +27,8 @@ LIGHT_LOOPS = {
 @dataclass(frozen=True)
 class DeferredLightingOptions(ShadingOptions):
     lights: Literal["all", "directional", "culled"] = "all"
+    # Screen-space AO (input ``ao``) scales the indirect light (shaders/ambient_gtao.wgsl).
+    ambient_occlusion: bool = False
 
 
 class DeferredLightingPass(Pass):
@@ -47,6 +50,11 @@ class DeferredLightingPass(Pass):
             ),
             Slot("gbuffer", SlotKind.SAMPLED, "packed surface", format=GBUFFER_FORMAT),
             *(list_inputs() if o.lights == "culled" else ()),
+            *(
+                (Slot("ao", SlotKind.SAMPLED, "visibility and bent normals", format=AO_FORMAT),)
+                if o.ambient_occlusion
+                else ()
+            ),
         )
         self.outputs = (
             Slot(
@@ -65,6 +73,7 @@ class DeferredLightingPass(Pass):
             "packing.wgsl",
             "gbuffer_codec.wgsl",
             *LIGHT_LOOPS[o.lights],
+            "ambient_gtao.wgsl" if o.ambient_occlusion else "ambient_none.wgsl",
             "deferred_lighting.wgsl",
         ]
         self.kernel = ComputeKernel(

@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from froxel.render.graph import Pass, Resources, Slot, SlotKind
+from froxel.render.graph import Pass, PassOptions, Resources, Slot, SlotKind
 from froxel.render.mesh_draw import (
     REVERSED_Z_DEPTH,
     MeshPipelines,
@@ -17,8 +18,25 @@ if TYPE_CHECKING:
     from froxel.render.shared import SharedResources
 
 
+@dataclass(frozen=True)
+class DepthPrepassOptions(PassOptions):
+    samples: int = 1  # MSAA: the depth of the forward pass that follows
+
+    def __post_init__(self) -> None:
+        if self.samples not in (1, 2, 4, 8):
+            raise ValueError(f"samples must be 1, 2, 4 or 8, not {self.samples}")
+
+
 class DepthPrepass(Pass):
-    outputs = (Slot("depth", SlotKind.DEPTH, "reversed-Z depth", format="depth32float"),)
+    Options = DepthPrepassOptions
+    options: DepthPrepassOptions
+
+    def __init__(self, options: DepthPrepassOptions | dict | None = None) -> None:
+        super().__init__(options)
+        self.outputs = (
+            Slot("depth", SlotKind.DEPTH, "reversed-Z depth", format="depth32float",
+                 samples=self.options.samples),
+        )  # fmt: skip
 
     def setup(self, shared: SharedResources) -> None:
         self.pipelines = MeshPipelines(
@@ -31,6 +49,7 @@ class DepthPrepass(Pass):
             depth_stencil=REVERSED_Z_DEPTH,
             constants={},
             fragment_only_when_masked=True,
+            samples=self.options.samples,
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:

@@ -13,6 +13,7 @@ from froxel.render.mesh_draw import (
     depth_attachment,
     draw_meshes,
 )
+from froxel.render.passes.gtao import AO_FORMAT
 from froxel.render.passes.light_lists import list_inputs
 from froxel.render.passes.options import ShadingOptions
 
@@ -28,6 +29,14 @@ class ForwardOptions(ShadingOptions):
     lights: Literal["all", "culled"] = "all"
     # Depth comes from a pre-pass: test against it (greater-equal), never write it.
     depth_prepass: bool = False
+    samples: int = 1  # > 1: MSAA; the radiance is resolved, the depth stays multisampled
+    # Screen-space AO (input ``ao``) scales the indirect light (shaders/ambient_gtao.wgsl).
+    ambient_occlusion: bool = False
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.samples not in (1, 2, 4, 8):
+            raise ValueError(f"samples must be 1, 2, 4 or 8, not {self.samples}")
 
 
 class ForwardPass(Pass):
@@ -37,17 +46,29 @@ class ForwardPass(Pass):
     def __init__(self, options: ForwardOptions | dict | None = None) -> None:
         super().__init__(options)
         o = self.options
+        n = o.samples
         radiance = Slot(
             "radiance", SlotKind.COLOR, "pre-exposed linear radiance", format=o.hdr_format
         )
         depth_out = Slot(
-            "depth", SlotKind.DEPTH, "reversed-Z depth", format=DEPTH, inout=o.depth_prepass
-        )
+            "depth", SlotKind.DEPTH, "reversed-Z depth", format=DEPTH, inout=o.depth_prepass,
+            samples=n,
+        )  # fmt: skip
         inputs: tuple[Slot, ...] = list_inputs() if o.lights == "culled" else ()
         if o.depth_prepass:
-            inputs += (Slot("depth", SlotKind.DEPTH, "pre-pass depth", format=DEPTH),)
+            inputs += (Slot("depth", SlotKind.DEPTH, "pre-pass depth", format=DEPTH, samples=n),)
+        if o.ambient_occlusion:
+            inputs += (
+                Slot("ao", SlotKind.SAMPLED, "visibility and bent normals", format=AO_FORMAT),
+            )
         self.inputs = inputs
         self.outputs = (radiance, depth_out)
+        if n > 1:
+            # Shaded per pixel, covered per sample; resolved into ``radiance`` as the pass ends.
+            self.internals = (
+                Slot("radiance_samples", SlotKind.COLOR, "multisampled radiance",
+                     format=o.hdr_format, samples=n),
+            )  # fmt: skip
 
     def setup(self, shared: SharedResources) -> None:
         o = self.options
@@ -56,29 +77,34 @@ class ForwardPass(Pass):
         if o.depth_prepass:
             depth.update(depth_write_enabled=False, depth_compare="greater-equal")
         lights = ["light_grid.wgsl", "lights_culled.wgsl"] if culled else ["lights_all.wgsl"]
+        ambient = "ambient_gtao.wgsl" if o.ambient_occlusion else "ambient_none.wgsl"
         self.pipelines = MeshPipelines(
             shared,
             self,
-            f"forward ({o.lights})",
-            [*lights, "forward.wgsl"],
+            f"forward ({o.lights}, {o.samples}x)",
+            [*lights, ambient, "forward.wgsl"],
             "fs_forward",
             targets=[{"format": o.hdr_format}],
             depth_stencil=depth,
             constants=o.constants,
+            samples=o.samples,
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:
         depth = depth_attachment(res.view("depth"), clear=not self.options.depth_prepass)
-        rp = ctx.render_pass(
-            color_attachments=[
-                {
-                    "view": res.view("radiance"),
-                    "load_op": "clear",
-                    "store_op": "store",
-                    "clear_value": (0, 0, 0, 0),
-                }
-            ],
-            depth_stencil_attachment=depth,
-        )
+        color: dict[str, object] = {
+            "view": res.view("radiance"),
+            "load_op": "clear",
+            "store_op": "store",
+            "clear_value": (0, 0, 0, 0),
+        }
+        if self.options.samples > 1:
+            # Samples are averaged into the radiance target (coverage in alpha) and dropped.
+            color |= {
+                "view": res.view("radiance_samples"),
+                "resolve_target": res.view("radiance"),
+                "store_op": "discard",
+            }
+        rp = ctx.render_pass(color_attachments=[color], depth_stencil_attachment=depth)
         draw_meshes(rp, ctx, self, res, self.pipelines)
         rp.end()

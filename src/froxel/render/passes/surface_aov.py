@@ -1,4 +1,5 @@
-"""Full-precision surface AOVs of the visible surface (float32), for outputs and tests."""
+"""Full-precision surface AOVs of the visible surface (float32), for outputs and tests; drawn
+through the unjittered view, so they are sampled at pixel centres whatever the antialiasing."""
 
 from __future__ import annotations
 
@@ -55,5 +56,5 @@ class SurfaceAovPass(Pass):
             color_attachments=colors,
             depth_stencil_attachment=depth_attachment(res.view("depth")),
         )
-        draw_meshes(rp, ctx, self, res, self.pipelines)
+        draw_meshes(rp, ctx, self, res, self.pipelines, view=ctx.unjittered_view)
         rp.end()

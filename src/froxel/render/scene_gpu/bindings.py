@@ -21,6 +21,8 @@ SCENE_TABLE: tuple[Binding, ...] = (
     Binding("environment", "uniform", "EnvironmentUniforms"),
     Binding("irradiance_map", "texture", format="rgba16float", dimension="cube"),
     Binding("prefiltered_map", "texture", format="rgba16float", dimension="cube"),
+    # The sky's aerial perspective by direction and distance (render/passes/sky.py).
+    Binding("aerial_perspective_lut", "texture", format="rgba16float", dimension="2d-array"),
     *(
         Binding(f"material_textures_{b}", "texture", format="rgba8unorm", dimension="2d-array")
         for b in range(BUCKETS)

@@ -131,8 +131,20 @@ class GpuScene:
         self._previous_models = records["model"].copy()
         self.instances = records
         self.instance_buffer.write(records if len(records) else INSTANCE.zeros(1))
+        # Instances whose transform changed: the velocity pass draws only these.
+        self.moving = np.any(records["model"] != records["previous_model"], axis=(1, 2))
+        self._transforms_updated = True
         self.bounds = self.scene.bounds()
         self.draws: list[DrawItem] = draws
+
+    def end_frame(self) -> None:
+        """A frame was drawn: transforms not updated since the last one are at rest, so their
+        previous_model becomes their model (no motion is reported twice)."""
+        if not self._transforms_updated and self.moving.any():
+            self.instances["previous_model"] = self.instances["model"]
+            self.instance_buffer.write(self.instances)
+            self.moving = np.zeros(len(self.instances), bool)
+        self._transforms_updated = False
 
     def set_environment(self, environment: GpuEnvironment, uniforms: np.ndarray) -> None:
         """Light the scene with precomputed environment maps (render/environment_maps.py);
@@ -165,6 +177,7 @@ class GpuScene:
             self.environment_buffer,
             self.environment.irradiance_view,
             self.environment.prefiltered_view,
+            self.environment.aerial_view or shared.black_environment.aerial_view,
             *self.textures.views,
             *self.textures.samplers,
         ]

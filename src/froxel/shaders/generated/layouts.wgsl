@@ -31,6 +31,8 @@ const BACKGROUND_ENVIRONMENT: u32 = 0u;
 const BACKGROUND_COLOR: u32 = 1u;
 const BACKGROUND_TRANSPARENT: u32 = 2u;
 const CUBE_FACES: u32 = 6u;
+const EXPOSURE_BINS: u32 = 256u;
+const EXPOSURE_FRACTION_SCALE: u32 = 256u;
 
 // One view (a camera and its viewport): bound at group 1 with a dynamic offset.
 struct ViewUniforms {
@@ -181,10 +183,14 @@ struct EnvironmentUniforms {
     background_color: vec3f,  // @80 linear radiance of a colour background
     sun_cos_radius: f32,  // @92 cosine of the sun disk's angular radius; > 1: none
     sun_direction: vec3f,  // @96 world-space unit vector towards the sun
-    _pad0: f32,  // @108
-    sun_radiance: vec3f,  // @112 radiance of the sun disk drawn in the background
-    _pad1: f32,  // @124
-}  // 128 bytes
+    sun_sin_radius: f32,  // @108 sine of the sun disk's angular radius
+    sun_radiance: vec3f,  // @112 radiance at the sun disk's centre (limb darkened)
+    aerial_perspective: u32,  // @124 1: the sky's aerial perspective applies
+    km_per_unit: f32,  // @128 kilometres per scene unit (aerial perspective)
+    aerial_max_km: f32,  // @132 distance of the aerial-perspective LUT's last slice
+    _pad0: f32,  // @136
+    _pad1: f32,  // @140
+}  // 144 bytes
 
 // One mip level of the GGX-prefiltered radiance cube.
 struct PrefilterLevel {
@@ -194,7 +200,7 @@ struct PrefilterLevel {
     _pad0: f32,  // @12
 }  // 16 bytes
 
-// A single-scattering atmosphere (Bruneton 2017, Hillaire 2020 parameters).
+// The sky's atmosphere (Hillaire 2020, parameters of Bruneton 2017).
 struct AtmosphereParams {
     sun_direction: vec3f,  // @0 environment-space unit vector towards the sun
     sun_illuminance: f32,  // @12 lux at the top of the atmosphere
@@ -211,8 +217,80 @@ struct AtmosphereParams {
     ground_radius: f32,  // @96 km
     top_radius: f32,  // @100 km
     observer_altitude: f32,  // @104 km above ground
-    _pad0: f32,  // @108
-}  // 112 bytes
+    multiple_scattering: f32,  // @108 scale of the multiple-scattering term (1)
+    aerial_max_km: f32,  // @112 distance of the aerial-perspective LUT's last slice
+    _pad0: f32,  // @116
+    _pad1: f32,  // @120
+    _pad2: f32,  // @124
+}  // 128 bytes
+
+// Supersampling: the running mean of jittered frames (render/passes/accumulate.py).
+struct AccumulateParams {
+    sample_index: u32,  // @0 0 for the first sample: it replaces the mean
+    _pad0: u32,  // @4
+    _pad1: u32,  // @8
+    _pad2: u32,  // @12
+}  // 16 bytes
+
+// Temporal antialiasing (render/passes/taa.py).
+struct TaaParams {
+    history_valid: u32,  // @0 0: the history is discarded (first frame, resize)
+    max_samples: f32,  // @4 cap of the per-pixel sample count (1 / minimum blend)
+    disocclusion: f32,  // @8 relative view-depth change that drops the history
+    clip_gamma: f32,  // @12 variance clipping: box half-size in standard deviations
+}  // 16 bytes
+
+// Energy-conserving bloom (render/passes/bloom.py).
+struct BloomParams {
+    strength: f32,  // @0 share of the image replaced by its blur
+    levels: u32,  // @4 mip levels of the chain
+    _pad0: f32,  // @8
+    _pad1: f32,  // @12
+}  // 16 bytes
+
+// Auto-exposure from a luminance histogram (render/passes/exposure.py).
+struct ExposureParams {
+    min_log2_luminance: f32,  // @0 histogram range: first bin's log2 luminance
+    log2_luminance_range: f32,  // @4 histogram range in stops
+    pre_exposure: f32,  // @8 the radiance targets' exposure (undone by the meter)
+    compensation: f32,  // @12 EV added to the metered exposure (brighter when > 0)
+    min_ev100: f32,  // @16
+    max_ev100: f32,  // @20
+    low_percent: f32,  // @24 fraction of darkest pixels the average ignores
+    high_percent: f32,  // @28 fraction of pixels below the brightest ignored ones
+    speed_up: f32,  // @32 adaptation rate (1/s) towards a brighter scene
+    speed_down: f32,  // @36 adaptation rate (1/s) towards a darker scene
+    delta_time: f32,  // @40 seconds since the last frame
+    reset: u32,  // @44 1: jump to the target (first frame, still renders)
+    pixel_count: u32,  // @48
+    _pad0: u32,  // @52
+    _pad1: u32,  // @56
+    _pad2: u32,  // @60
+}  // 64 bytes
+
+// Auto-exposure's state, kept across frames.
+struct ExposureState {
+    ev100: f32,  // @0 the adapted exposure value
+    scale: f32,  // @4 what the tone mapper multiplies pre-exposed radiance by
+    average_luminance: f32,  // @8 the metered scene luminance (cd/m^2)
+    target_ev100: f32,  // @12 the EV this frame's histogram asks for
+}  // 16 bytes
+
+// Tone mapping and colour grading (render/passes/tonemap.py).
+struct TonemapParams {
+    lut_domain_min: vec3f,  // @0 colour-grading LUT input range (.cube DOMAIN_MIN)
+    lut_size: f32,  // @12 texels along each LUT axis; 0 = no LUT
+    lut_domain_max: vec3f,  // @16
+    _pad0: f32,  // @28
+}  // 32 bytes
+
+// Ground-truth ambient occlusion (render/passes/gtao.py).
+struct GtaoParams {
+    radius: f32,  // @0 world-space radius of the horizon search
+    power: f32,  // @4 exponent applied to the visibility (1: physical)
+    max_pixel_radius: f32,  // @8 cap of the projected radius in pixels
+    _pad0: f32,  // @12
+}  // 16 bytes
 
 // The vertex streams as vertex-stage inputs.
 struct VertexIn {

@@ -1,0 +1,4 @@
+// No colour grading.
+fn color_grade(srgb: vec3f) -> vec3f {
+    return srgb;
+}
