@@ -137,7 +137,10 @@ def test_orientation_of_cube_faces(shared):
 
 
 def test_sky_matches_brute_force_single_scattering(shared):
-    sky = Sky(sun_elevation=25.0, sun_azimuth=120.0, turbidity=2.5)
+    """Without its multiple scattering, the sky (LUTs, then the cube from the sky-view LUT) is
+    the single-scattering integral marched in plain 3D geometry (tests/test_sky.py checks the
+    full model against its own twins)."""
+    sky = Sky(sun_elevation=25.0, sun_azimuth=120.0, turbidity=2.5, multiple_scattering=0.0)
     sources, _, _ = precompute(
         shared, Environment.sky(sky), IblSettings(cube_size=16, min_face_size=8, irradiance_size=4)
     )

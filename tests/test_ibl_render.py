@@ -256,7 +256,9 @@ def test_default_light_rule_and_sky_sun(shared):
     r.env = Environment.sky(sky)
     r.env_rotation = 40.0
     r.env_intensity = 0.5
-    r.ibl = IblSettings(cube_size=16, irradiance_size=4, sky_view_steps=16, sky_light_steps=8)
+    r.ibl = IblSettings(
+        cube_size=16, irradiance_size=4, sky_view_steps=16, sky_transmittance_steps=32
+    )
     r.render(scene, camera=ORTHO)
     gscene = r.gpu_scene(scene)
     assert gscene.light_count == 1  # only the sky's sun
@@ -278,7 +280,9 @@ def test_default_light_rule_and_sky_sun(shared):
 def test_changing_the_sun_updates_the_lighting(shared):
     """A white sphere under the sky is brightest on the side of the sun, wherever it moves."""
     scene = sphere_scene(Material(metallic_factor=0.0, roughness_factor=1.0))
-    ibl = IblSettings(cube_size=16, irradiance_size=4, sky_view_steps=16, sky_light_steps=8)
+    ibl = IblSettings(
+        cube_size=16, irradiance_size=4, sky_view_steps=16, sky_transmittance_steps=32
+    )
     for azimuth in (60.0, 300.0):  # sun towards east (+X), then west (-X), behind the camera
         sky = Sky(sun_elevation=20.0, sun_azimuth=azimuth, sun=False)  # sky light only
         r = renderer(Environment.sky(sky), ibl=ibl)
@@ -293,7 +297,9 @@ def test_changing_the_sun_updates_the_lighting(shared):
 def test_sun_disk_in_the_background(shared):
     """Looking at the sun shows its disk, the sun's illuminance spread over its solid angle."""
     sky = Sky(sun_elevation=10.0, sun_azimuth=180.0)
-    ibl = IblSettings(cube_size=16, irradiance_size=4, sky_view_steps=16, sky_light_steps=8)
+    ibl = IblSettings(
+        cube_size=16, irradiance_size=4, sky_view_steps=16, sky_transmittance_steps=32
+    )
     eye = np.zeros(3)
     towards = sky.sun_direction
     cam = CameraView(Camera(yfov=math.radians(2.0), znear=0.01), look_at(eye, eye + towards))

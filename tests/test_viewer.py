@@ -484,8 +484,10 @@ def _run(display, *args, timeout=300):
 
 
 def test_window_screenshot_matches_offscreen_render(display, gpu, tmp_path):
+    """With the single-sample image (the viewer's TAA would blend its jittered frames)."""
     shot = tmp_path / "window.png"
     cmd = ["-m", "froxel", "view", "builtin:spheres", "--size", "96x64", "--frames", "3"]
+    cmd += ["--aa", "none"]
     result = _run(display, *cmd, "--screenshot", str(shot), "--hdr-screenshot", "--no-vsync")
     assert result.returncode == 0, result.stderr
     from PIL import Image

@@ -14,10 +14,10 @@
 override SLICES: u32 = 2u;
 override STEPS: u32 = 8u;
 
-// R v, the rotation that takes `from` to `to` (unit vectors; Moller & Hughes 1999).
-fn rotate_from_to(from: vec3f, to: vec3f, v: vec3f) -> vec3f {
-    let e = dot(from, to);
-    let c = cross(from, to);
+// R v, the rotation that takes unit vector a to unit vector b (Moller & Hughes 1999).
+fn rotate_from_to(a: vec3f, b: vec3f, v: vec3f) -> vec3f {
+    let e = dot(a, b);
+    let c = cross(a, b);
     return e * v + cross(c, v) + dot(c, v) / (1.0 + e) * c;
 }
 

@@ -1,17 +1,20 @@
 // Sky LUT 2 (compute, one workgroup per texel): Hillaire 2020, sec. 5.5. At altitude h with
 // the sun at zenith cosine mu_s, the light scattered twice towards a point, L2, and the
 // fraction f_ms of isotropic light a point gets back by one more scattering, both integrated
-// over 64 directions of the sphere with the isotropic phase function 1 / (4 pi) (the ground
+// over 256 directions of the sphere with the isotropic phase function 1 / (4 pi) (the ground
 // reflecting the sun with its albedo). Scattering of every higher order is then a geometric
-// series: Psi_ms = L2 / (1 - f_ms), per unit sun illuminance.
+// series: Psi_ms = L2 / (1 - f_ms), per unit sun illuminance. Hillaire uses 64 directions;
+// against the converged integral (tests/reference/sky.py) they overestimate Psi by up to 50 %
+// when the sun is low, 256 by a few per cent.
 
-override STEPS: u32 = 20u;
-const DIRECTIONS: u32 = 64u;
+override STEPS: u32 = 40u;
+const GRID: u32 = 16u;  // GRID x GRID directions, one per thread
+const DIRECTIONS: u32 = 256u;
 
-var<workgroup> shared_l2: array<vec3f, 64>;
-var<workgroup> shared_f: array<vec3f, 64>;
+var<workgroup> shared_l2: array<vec3f, 256>;
+var<workgroup> shared_f: array<vec3f, 256>;
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(256)
 fn cs_sky_multiple_scattering(@builtin(workgroup_id) group: vec3u,
                               @builtin(local_invocation_index) index: u32) {
     let size = vec2f(textureDimensions(multiple_scattering_out));
@@ -19,8 +22,8 @@ fn cs_sky_multiple_scattering(@builtin(workgroup_id) group: vec3u,
     let mu_s = texel_to_unit(uv.x, size.x) * 2.0 - 1.0;
     let h = texel_to_unit(uv.y, size.y) * (atmosphere.top_radius - atmosphere.ground_radius);
     let sun = vec3f(sqrt(max(1.0 - mu_s * mu_s, 0.0)), mu_s, 0.0);
-    // An 8 x 8 grid of equal solid angles: uniform in z = cos theta and in phi.
-    let cell = vec2f(f32(index % 8u) + 0.5, f32(index / 8u) + 0.5) / 8.0;
+    // A grid of equal solid angles: uniform in z = cos theta and in phi.
+    let cell = (vec2f(f32(index % GRID), f32(index / GRID)) + 0.5) / f32(GRID);
     let z = 1.0 - 2.0 * cell.y;
     let rxy = sqrt(max(1.0 - z * z, 0.0));
     let d = vec3f(rxy * cos(TWO_PI * cell.x), z, rxy * sin(TWO_PI * cell.x));
@@ -55,7 +58,8 @@ fn cs_sky_multiple_scattering(@builtin(workgroup_id) group: vec3u,
             * max(mu_g, 0.0)
             * atmosphere.ground_albedo * INV_PI;
     }
-    // Mean over the sphere: each direction's integral weighs 4 pi / 64, times the phase.
+    // Mean over the sphere: each direction's integral weighs 4 pi / DIRECTIONS, times the
+    // phase.
     shared_l2[index] = l2 / f32(DIRECTIONS);
     shared_f[index] = f * phase * 4.0 * PI / f32(DIRECTIONS);
     workgroupBarrier();

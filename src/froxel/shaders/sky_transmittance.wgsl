@@ -1,7 +1,7 @@
 // Sky LUT 1 (compute): the transmittance from altitude h along zenith cosine mu to the top of
 // the atmosphere, exp(-optical depth), by the midpoint rule (Hillaire 2020, sec. 5.1).
 
-override STEPS: u32 = 128u;
+override STEPS: u32 = 512u;
 
 @compute @workgroup_size(8, 8)
 fn cs_sky_transmittance(@builtin(global_invocation_id) id: vec3u) {

@@ -97,8 +97,8 @@ class IblSettings:
     prefilter_samples: int = 128  # per texel of mip 1, x4 per further level ...
     prefilter_max_samples: int = 4096  # ... up to this
     sky_view_steps: int = 32  # along each ray of the sky-view LUT
-    sky_transmittance_steps: int = 128
-    sky_multiple_scattering_steps: int = 20
+    sky_transmittance_steps: int = 512
+    sky_multiple_scattering_steps: int = 40
     sky_aerial_substeps: int = 4  # per slice of the aerial-perspective LUT
 
     def __post_init__(self) -> None:

@@ -153,7 +153,7 @@ class SkyMultipleScatteringPass(_SkyLutPass):
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:
         tex = res.texture("multiple_scattering")
-        self.kernel.run(ctx, res, tex.width, tex.height)  # a workgroup of 64 per texel
+        self.kernel.run(ctx, res, tex.width, tex.height)  # a workgroup of 256 per texel
 
 
 class SkyViewPass(_SkyLutPass):

@@ -86,6 +86,7 @@ class TonemapPass(Pass):
             self,
             "tonemap",
             [
+                "generated/layouts.wgsl",
                 "common.wgsl",
                 "tonemap.wgsl",
                 "exposure_metered.wgsl" if o.auto_exposure else "exposure_fixed.wgsl",
