@@ -12,8 +12,14 @@ import wgpu
 
 from froxel.errors import GpuError
 
-# Features froxel uses when the adapter has them; none is required.
-OPTIONAL_FEATURES = ("timestamp-query", "float32-filterable", "float32-blendable")
+# Features froxel uses when the adapter has them; none is required. The adapter-specific
+# format features allow MSAA at the sample counts the GPU has besides WebGPU's 4.
+OPTIONAL_FEATURES = (
+    "timestamp-query",
+    "float32-filterable",
+    "float32-blendable",
+    "texture-adapter-specific-format-features",
+)
 
 # Limits raised to the adapter's maximum: many-light buffers and G-buffer passes need them.
 RAISED_LIMITS = (

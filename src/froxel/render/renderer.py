@@ -277,6 +277,15 @@ class Renderer:
             raise ValueError(f"aa must be one of {', '.join(AA_MODES)}, not {self.aa!r}")
         if self.msaa_samples not in (2, 4, 8):
             raise ValueError(f"msaa samples must be 2, 4 or 8, not {self.msaa_samples}")
+        if self.aa == "msaa" and self.hdr_format != "rgba16float":
+            raise ValueError(
+                "aa msaa needs hdr_format rgba16float: float32 targets cannot be multisampled"
+            )
+        if self.aa == "msaa" and not self.shared.msaa_supported(self.msaa_samples):
+            raise ValueError(
+                f"this adapter ({self.gpu.name}) cannot multisample at {self.msaa_samples} "
+                "samples per pixel; 4 always works"
+            )
         if not (isinstance(self.spp, int) and 1 <= self.spp <= 4096):
             raise ValueError(f"spp must be an integer in 1..4096, not {self.spp!r}")
         if not (math.isfinite(self.bloom) and 0.0 <= self.bloom <= 1.0):
@@ -457,6 +466,7 @@ class Renderer:
         cam = self.camera_for(scene, camera)
         fresh = self._gpu_scene is None or self._gpu_scene.scene is not scene
         gscene = self.gpu_scene(scene)
+        gscene.begin_frame()
         maps = self.environment_maps()
         gscene.set_environment(
             maps,

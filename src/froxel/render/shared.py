@@ -36,6 +36,7 @@ class SharedResources:
         self.empty_layout = create_bind_group_layout(self.device, "empty", [])
         self.empty_bind_group = self.device.create_bind_group(layout=self.empty_layout, entries=[])
         self._samplers: dict[tuple[Any, ...], Any] = {}
+        self._msaa: dict[int, bool] = {1: True, 4: True}
         self._software = gpu.info.get("adapter_type") == "CPU"
         self.clamp_sampler = self.device.create_sampler(
             label="clamp linear",
@@ -49,6 +50,21 @@ class SharedResources:
         self.white_texture_array = self._white_array()
         self.dfg_lut = load_or_compute_dfg_lut(self, DFG_LUT_SIZE)
         self.black_environment = GpuEnvironment.black(self.device)
+
+    def msaa_supported(self, samples: int) -> bool:
+        """Whether the device multisamples depth32float and rgba16float targets (what MSAA
+        forward rendering uses) at ``samples`` per pixel: WebGPU guarantees 1 and 4."""
+        if samples not in self._msaa:
+            usage = TextureUsage.RENDER_ATTACHMENT
+            try:
+                for fmt in ("depth32float", "rgba16float"):
+                    self.device.create_texture(
+                        size=(1, 1, 1), format=fmt, usage=usage, sample_count=samples
+                    ).destroy()
+                self._msaa[samples] = True
+            except Exception:  # wgpu raises a validation error for unsupported counts
+                self._msaa[samples] = False
+        return self._msaa[samples]
 
     def named_sampler(self, name: str) -> Any:
         """Samplers passes bind by name in their I/O tables (graph.SlotKind.SAMPLER)."""

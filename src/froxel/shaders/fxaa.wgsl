@@ -7,6 +7,8 @@
 //      the edge's average (steps grow along QUALITY);
 //   4. move the lookup across the edge by how near this pixel is to the nearer end (a
 //      triangle's area), or by the sub-pixel blend of single-pixel features, whichever is more.
+//      FXAA's bilinear fetch there mixes the encoded colours; this mixes the pixel and its
+//      neighbour across the edge in linear light (coverage adds up in light, not in sRGB).
 
 const EDGE_THRESHOLD_MIN: f32 = 0.0312;
 const EDGE_THRESHOLD_MAX: f32 = 0.125;
@@ -124,13 +126,11 @@ fn fxaa(p: vec2i, size: vec2i) -> vec4f {
     let sub_1 = saturate(abs(luma_average - luma_c) / range);
     let sub_2 = (-2.0 * sub_1 + 3.0) * sub_1 * sub_1;
     final_offset = max(final_offset, sub_2 * sub_2 * SUBPIXEL_QUALITY);
-    var final_uv = uv;
-    if (horizontal) {
-        final_uv.y += final_offset * step_length;
-    } else {
-        final_uv.x += final_offset * step_length;
-    }
-    return vec4f(textureSampleLevel(image, image_sampler, final_uv, 0.0).rgb, centre.a);
+    let step = select(vec2i(i32(sign(step_length)), 0), vec2i(0, i32(sign(step_length))),
+                      horizontal);
+    let across = textureLoad(image, clamp(p + step, vec2i(0), size - 1), 0).rgb;
+    let mixed = mix(srgb_to_linear(centre.rgb), srgb_to_linear(across), final_offset);
+    return vec4f(linear_to_srgb(mixed), centre.a);
 }
 
 @compute @workgroup_size(8, 8)

@@ -6,7 +6,12 @@
 //   3. that history clipped towards the centre of the AABB of the current 3x3 neighbourhood in
 //      YCoCg: colours the neighbourhood cannot produce (disocclusions, changed shading) go;
 //   4. the history dropped where the position left the screen or the view depth there differs
-//      from the one it was accumulated at (disocclusion), or the history is not valid;
+//      from the one it was accumulated at (disocclusion), or the history is not valid.
+//      Clipping and the depth test apply where something moves (from a hundredth of a pixel
+//      per frame, fully from a quarter, now or in the history): where nothing does, the jitter alone makes edge
+//      pixels flip between surface and background and their sub-pixel coverage lies outside
+//      what one frame's neighbourhood shows; testing them would undo the convergence. (A
+//      still view keeps changes of lighting for about max_samples frames.)
 //   5. blended with weight 1/n, n = samples so far + 1 up to max_samples: a static view gets
 //      the exact mean of its first max_samples jittered frames.
 
@@ -92,21 +97,24 @@ fn cs_taa(@builtin(global_invocation_id) id: vec3u) {
     var samples = 0.0;
     var history_value = current;
     let on_screen = all(previous_uv >= vec2f(0.0)) && all(previous_uv <= vec2f(1.0));
+    let moved = length(motion);
     if (params.history_valid != 0u && on_screen) {
         let texel = clamp(vec2i(previous_uv * sizef), vec2i(0), size - 1);
-        let before = textureLoad(history_state, texel, 0).xy;
+        let before = textureLoad(history_state, texel, 0).xyz;
+        // 0 below a hundredth of a pixel (the reprojection's float noise), 1 from a quarter.
+        let moving = saturate((max(moved, before.z) - 0.01) / 0.24);
         // The surface seen now was at about the same depth when the history saw this place.
         let tolerance = params.disocclusion * max(view_z, before.y);
-        if (abs(before.y - view_z) <= tolerance) {
+        if (moving == 0.0 || abs(before.y - view_z) <= tolerance) {
             samples = before.x;
             let h = sample_history(previous_uv, sizef);
-            history_value = vec4f(ycocg_to_rgb(clip_aabb(lo, hi, rgb_to_ycocg(h.rgb))),
-                                  saturate(h.a));
+            let clipped = ycocg_to_rgb(clip_aabb(lo, hi, rgb_to_ycocg(h.rgb)));
+            history_value = vec4f(mix(h.rgb, clipped, moving), saturate(h.a));
         }
     }
     let n = min(samples + 1.0, params.max_samples);
     let blend = 1.0 / n;
     let out = mix(history_value, current, blend);
     textureStore(resolved, p, vec4f(max(out.rgb, vec3f(0.0)), out.a));
-    textureStore(state, p, vec4f(n, view_z, 0.0, 0.0));
+    textureStore(state, p, vec4f(n, view_z, moved, 0.0));
 }

@@ -19,7 +19,7 @@ if TYPE_CHECKING:
     from froxel.render.shared import SharedResources
 
 TAA_FORMAT = "rgba16float"
-STATE_FORMAT = "rg32float"  # samples accumulated, view depth
+STATE_FORMAT = "rgba32float"  # samples accumulated, view depth, pixels moved
 
 
 @dataclass(frozen=True)

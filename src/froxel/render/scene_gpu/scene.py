@@ -137,13 +137,16 @@ class GpuScene:
         self.bounds = self.scene.bounds()
         self.draws: list[DrawItem] = draws
 
-    def end_frame(self) -> None:
-        """A frame was drawn: transforms not updated since the last one are at rest, so their
-        previous_model becomes their model (no motion is reported twice)."""
+    def begin_frame(self) -> None:
+        """Before drawing a frame: transforms not updated since the last frame are at rest, so
+        their previous_model becomes their model (a motion is reported for one frame)."""
         if not self._transforms_updated and self.moving.any():
             self.instances["previous_model"] = self.instances["model"]
             self.instance_buffer.write(self.instances)
             self.moving = np.zeros(len(self.instances), bool)
+
+    def end_frame(self) -> None:
+        """A frame was drawn with the transforms as they are."""
         self._transforms_updated = False
 
     def set_environment(self, environment: GpuEnvironment, uniforms: np.ndarray) -> None:
