@@ -187,7 +187,7 @@ def test_velocity_buffer_of_a_moving_camera_removes_the_jitter():
     # The buffer's samples are jittered: compare where a pixel's neighbourhood is one surface.
     inner = covered & np.roll(covered, 1, 0) & np.roll(covered, -1, 0)
     inner &= np.roll(covered, 1, 1) & np.roll(covered, -1, 1)
-    full = np.zeros(size[::-1] + (2,))
+    full = np.zeros((*size[::-1], 2))
     full[covered] = expected
     err = np.abs(buffer[inner] - full[inner])
     assert np.median(err) < 0.02 and np.percentile(err, 95) < 0.1

@@ -338,6 +338,7 @@ def _ambient_occlusion(g: RenderGraph, s: GraphSettings, depth: str) -> str:
     if "gtao" not in g.passes:
         g.add("gtao", GtaoPass(), depth=depth)
         g.add("gtao_denoise", GtaoDenoisePass(), ao="gtao.ao", depth=depth)
+        g.output("ao", "gtao_denoise.ao")
     return "gtao_denoise.ao"
 
 
@@ -413,6 +414,7 @@ def _lens(g: RenderGraph, s: GraphSettings, radiance: str) -> str:
         hdr=radiance,
         blur=coarse,
     )
+    g.output("bloom", "bloom.radiance")
     return "bloom.radiance"
 
 

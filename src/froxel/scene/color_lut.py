@@ -15,6 +15,7 @@ is read as a domain. 1D LUTs (``LUT_1D_SIZE``) are refused with a clear error.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -23,6 +24,17 @@ import numpy as np
 from froxel.errors import AssetError, UnsupportedError
 
 MAX_LUT_SIZE = 256  # the specification's largest 3D size
+_KEYWORD = re.compile(r"^[A-Z][A-Z0-9_]*$")
+
+
+def _is_number(word: str) -> bool:
+    try:
+        float(word)
+    except ValueError:
+        return False
+    return True
+
+
 MAX_FILE_BYTES = 1 << 30  # a 256^3 LUT is ~600 MB of text at most
 
 
@@ -101,8 +113,8 @@ def parse_cube(text: str, path: str | Path = "<cube>") -> ColorLut:
         if not line or line.startswith("#"):
             continue
         words = line.split()
-        key = words[0].upper()
-        if key[0].isalpha():
+        key = words[0]
+        if _KEYWORD.match(key) and not _is_number(key):
             if rows:
                 raise fail(f"keyword {words[0]} after the table's first entry", number)
             if key in seen:

@@ -28,11 +28,18 @@ MAX_LEVELS = 6
 _LIBRARY = ["generated/layouts.wgsl", "common.wgsl", "bloom.wgsl"]
 
 
+MIN_LEVEL_SIZE = 8  # pixels: smaller mips' filters no longer keep the mean (borders)
+
+
 def bloom_levels(size: tuple[int, int], most: int = MAX_LEVELS) -> int:
-    """Levels of the chain for an image of ``size``: from half resolution down, at most
-    ``most``, never below 1x1."""
-    half = max(1, min(size) // 2)
-    return max(1, min(most, half.bit_length()))
+    """Levels of the chain for an image of ``size``: from half resolution down while the
+    mip is at least MIN_LEVEL_SIZE pixels, at most ``most``."""
+    side = min(size) // 2
+    levels = 0
+    while side >= MIN_LEVEL_SIZE and levels < most:
+        levels += 1
+        side //= 2
+    return levels
 
 
 @dataclass(frozen=True)
