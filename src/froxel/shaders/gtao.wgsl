@@ -17,8 +17,11 @@ fn gtao_normal(p: vec2i, P: vec3f, size: vec2f) -> vec3f {
     let left = P - gtao_view_position(max(p - vec2i(1, 0), vec2i(0)), size);
     let down = gtao_view_position(min(p + vec2i(0, 1), hi), size) - P;
     let up = P - gtao_view_position(max(p - vec2i(0, 1), vec2i(0)), size);
-    let dx = select(left, right, abs(right.z) < abs(left.z));
-    let dy = select(up, down, abs(down.z) < abs(up.z));
+    // At the image's border only the inner neighbour exists.
+    let use_right = p.x == 0 || (p.x < hi.x && abs(right.z) < abs(left.z));
+    let use_down = p.y == 0 || (p.y < hi.y && abs(down.z) < abs(up.z));
+    let dx = select(left, right, use_right);
+    let dy = select(up, down, use_down);
     // x grows right and y down on screen: dy x dx points towards the camera.
     return normalize(cross(dy, dx));
 }
