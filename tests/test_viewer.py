@@ -572,3 +572,30 @@ def test_window_without_a_display_says_so():
     )
     assert result.returncode == 1
     assert "needs a display" in result.stderr
+
+
+def test_camera_pipeline_settings_and_sun_time(make_viewer, tmp_path):
+    """The overlay's Camera section: AA, bloom, auto-exposure, AO and LUT settings change the
+    graph, a broken LUT shows its error, the sun-time slider moves the sky's sun (maps kept
+    in memory only) and camera cuts restart TAA."""
+    v = make_viewer(overlay=True, size=(160, 120))
+    bitmap(v.canvas)
+    for name, value in [("aa", "taa"), ("bloom", 0.1), ("exposure", "auto"), ("ao", "gtao")]:
+        v.set_setting(name, value)
+    bitmap(v.canvas)
+    names = set(v.last.compiled.outputs)
+    assert {"velocity_buffer", "bloom", "exposure_state", "ao"} <= names
+    bad = tmp_path / "bad.cube"
+    bad.write_text("LUT_3D_SIZE 2\n0 0 0\n")
+    v.set_setting("color_lut", str(bad))
+    assert "truncated" in (v.error or "") and v.renderer.color_lut is None
+    before = v.renderer.env.sky_model
+    assert before is not None
+    v.set_sun_time(7.0)
+    bitmap(v.canvas)
+    after = v.renderer.env.sky_model
+    assert after is not None and after.sun_elevation < before.sun_elevation
+    assert v.renderer.persist_environments is False
+    assert after.turbidity == before.turbidity  # only the sun moved
+    v.frame_all()
+    assert v.renderer._reset_history

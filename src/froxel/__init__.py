@@ -9,7 +9,7 @@ from froxel.errors import (
     UnsupportedError,
 )
 from froxel.notebook import show
-from froxel.render.renderer import Frame, Renderer, exposure_scale
+from froxel.render.renderer import AutoExposure, Frame, Renderer, exposure_scale
 from froxel.scene import Limits, Scene, load_builtin, load_gltf
 from froxel.scene.camera import IntrinsicsCamera, camera_from_opencv, camera_metadata
 from froxel.scene.types import Camera, CameraView, Light, LightType, Material
@@ -19,6 +19,7 @@ __version__ = "0.1.0"
 __all__ = [
     "AssetError",
     "AssetWarning",
+    "AutoExposure",
     "Camera",
     "CameraView",
     "Frame",

@@ -8,7 +8,16 @@ import numpy as np
 
 from froxel.io import write_npy, write_png
 
-AOV_FILES = ("depth", "position", "normal", "base_color", "metallic", "roughness", "occlusion")
+AOV_FILES = (
+    "depth",
+    "position",
+    "normal",
+    "base_color",
+    "metallic",
+    "roughness",
+    "occlusion",
+    "velocity",
+)
 
 
 def _to_u8(values: np.ndarray) -> np.ndarray:
@@ -17,7 +26,8 @@ def _to_u8(values: np.ndarray) -> np.ndarray:
 
 def preview(name: str, values: np.ndarray, coverage: np.ndarray) -> np.ndarray:
     """An 8-bit picture of one AOV: depth near = bright, position normalised to the covered
-    bounds, normals as 0.5 + 0.5 n, base colour sRGB-encoded, scalars as grey."""
+    bounds, normals as 0.5 + 0.5 n, base colour sRGB-encoded, velocity's x and y in red and
+    green around grey, scalars as grey."""
     if name == "depth":
         d = np.where(coverage, values, np.nan)
         lo, hi = (np.nanmin(d), np.nanmax(d)) if coverage.any() else (0.0, 1.0)
@@ -31,6 +41,11 @@ def preview(name: str, values: np.ndarray, coverage: np.ndarray) -> np.ndarray:
     elif name == "base_color":
         c = np.clip(values, 0.0, 1.0)
         img = np.where(c <= 0.0031308, c * 12.92, 1.055 * np.power(c, 1 / 2.4) - 0.055)
+    elif name == "velocity":
+        # x in red, y in green around mid grey, the largest motion at the extremes.
+        peak = max(float(np.abs(values).max()), 1e-6)
+        rg = 0.5 + 0.5 * values / peak
+        img = np.concatenate([rg, np.full((*values.shape[:2], 1), 0.5)], axis=-1)
     else:
         img = values
     return _to_u8(img)

@@ -28,6 +28,28 @@ from froxel.scene.types import CameraView, LightType, Material, Scene
 # lighting) and is counted as lighting.
 GEOMETRY_PASSES = frozenset({"gbuffer", "depth_prepass"})
 POST_PASSES = frozenset({"tonemap", "surface_aov", "background"})
+# The camera pipeline's stages (froxel bench --camera): graph nodes summed into each, with the
+# issue's GPU budget at 1920x1080 in ms.
+CAMERA_STAGES: dict[str, tuple[tuple[str, ...], float | None]] = {
+    "taa": (("camera_velocity", "object_velocity", "taa"), 0.3),
+    "bloom": (("bloom_down", "bloom_up", "bloom"), 0.3),
+    "exposure": (("exposure_histogram", "exposure"), 0.1),
+    "gtao": (("gtao", "gtao_denoise"), 0.5),
+    "fxaa": (("fxaa",), None),
+    "smaa": (("smaa_edges", "smaa_weights", "smaa_blend"), None),
+    "msaa resolve": (("forward_resolve", "depth_prepass_resolve"), None),
+    "aerial perspective": (("aerial_perspective",), None),
+    "tonemap": (("tonemap",), None),
+}
+# Renderer settings of each configuration --camera times.
+CAMERA_CONFIGS: dict[str, dict[str, Any]] = {
+    "taa + bloom + auto exposure + gtao": {
+        "aa": "taa", "bloom": 0.04, "exposure": "auto", "ao": "gtao",
+    },
+    "fxaa": {"aa": "fxaa"},
+    "smaa": {"aa": "smaa"},
+    "msaa 4x": {"aa": "msaa"},
+}  # fmt: skip
 GBUFFER_PASSES = frozenset({"gbuffer"})
 BATCH = 8  # frames in flight between waits (the timer's ring must hold them)
 
@@ -181,6 +203,100 @@ def run_bench(
         else "CPU wall clock per frame (adapter has no timestamp queries)",
     }
     return results, meta
+
+
+def camera_stage(name: str, times: dict[str, float]) -> float:
+    """GPU ms of one camera-pipeline stage: its nodes, per-level ones ("bloom_down/3")
+    included."""
+    nodes = CAMERA_STAGES[name][0]
+    return sum(v for k, v in times.items() if k.split("/")[0] in nodes)
+
+
+def run_camera_bench(
+    scene_spec: str = "builtin:spheres",
+    size: tuple[int, int] = (1920, 1080),
+    frames: int = 60,
+    warmup: int = 10,
+    progress: bool = True,
+    sky_repeats: int = 9,
+) -> tuple[dict[str, dict[str, Stat]], dict[str, float], dict[str, Any]]:
+    """Per-pass GPU time of the camera pipeline (docs/camera.md) on one scene under the sky:
+    each configuration of CAMERA_CONFIGS drawn ``frames`` times after ``warmup`` (the view
+    orbits slowly, so TAA reprojects), with medians per graph node and per CAMERA_STAGES
+    stage; and the sky's rebuild when its sun moves (benchmark_sky)."""
+    from froxel.render import benchmark_sky
+
+    scene = bench_scene(scene_spec, 0) if scene_spec == "builtin:lights" else None
+    if scene is None:
+        from froxel.app.scenes import load_scene
+
+        loaded = load_scene(scene_spec)
+        assert isinstance(loaded, Scene)
+        scene = loaded
+    renderer = Renderer(size=size, env="sky")
+    if renderer.timer is None:
+        raise RuntimeError(f"{renderer.gpu.name} has no timestamp queries; cannot time the GPU")
+    base = renderer.camera_for(scene, None)
+    results: dict[str, dict[str, Stat]] = {}
+    bar = tqdm(total=len(CAMERA_CONFIGS) * (frames + warmup), unit="frame",
+               disable=not progress, desc="bench --camera")  # fmt: skip
+    for label, settings in CAMERA_CONFIGS.items():
+        renderer = Renderer(size=size, env="sky", **settings)
+        per: dict[str, list[float]] = {}
+        for i in range(warmup + frames):
+            angle = 0.002 * i  # a slow orbit about +Y: every pixel moves a little
+            c, s = math.cos(angle), math.sin(angle)
+            turn = np.array([[c, 0, s, 0], [0, 1, 0, 0], [-s, 0, c, 0], [0, 0, 0, 1.0]])
+            camera = CameraView(base.camera, turn @ base.world)
+            drawn = renderer.draw(scene, camera=camera, time_s=i / 60.0)
+            bar.update()
+            if i < warmup:
+                continue
+            times = drawn.gpu_times_ms
+            for k, v in times.items():
+                per.setdefault(k, []).append(v)
+            for stage in CAMERA_STAGES:
+                per.setdefault(f"[{stage}]", []).append(camera_stage(stage, times))
+            per.setdefault("[frame]", []).append(sum(times.values()))
+        results[label] = {k: Stat.of(v) for k, v in per.items() if any(v)}
+    bar.close()
+    sky = benchmark_sky(repeats=sky_repeats)
+    meta = {
+        "adapter": renderer.gpu.describe()["adapter"],
+        "backend": renderer.gpu.describe()["backend"],
+        "scene": scene_spec,
+        "size": list(size),
+        "frames": frames,
+        "warmup": warmup,
+    }
+    return results, sky, meta
+
+
+def format_camera(
+    results: dict[str, dict[str, Stat]], sky: dict[str, float], meta: dict[str, Any]
+) -> str:
+    w, h = meta["size"]
+    lines = [
+        f"froxel bench --camera: {meta['scene']} at {w}x{h} on {meta['adapter']} "
+        f"({meta['backend']}), {meta['frames']} frames after {meta['warmup']}; GPU timestamps"
+    ]
+    for label, stats in results.items():
+        lines.append(f"{label}:")
+        for stage, (_, budget) in CAMERA_STAGES.items():
+            stat = stats.get(f"[{stage}]")
+            if stat is None:
+                continue
+            target = f"  (budget {budget:.2f} ms)" if budget is not None else ""
+            lines.append(f"  {stage:<20}{stat.median:9.3f} ms  p95 {stat.p95:7.3f}{target}")
+        lines.append(f"  {'frame':<20}{stats['[frame]'].median:9.3f} ms")
+        passes = ", ".join(f"{k} {v.median:.3f}" for k, v in stats.items() if not k.startswith("["))
+        lines.append(f"  per pass: {passes}")
+    lines.append(
+        "sky rebuild when the sun moves (median ms): "
+        + ", ".join(f"{k} {v:.3f}" for k, v in sky.items())
+        + "  (LUT budget 0.50 ms)"
+    )
+    return "\n".join(lines)
 
 
 def ratios(results: list[BenchResult], baseline: str = "deferred") -> dict[str, dict[str, float]]:

@@ -381,6 +381,28 @@ def cmd_bench(args: argparse.Namespace) -> int:
             )
         print(format_batch(rates, meta))
         return 0
+    if args.camera_pipeline:
+        from froxel.app.bench import format_camera, run_camera_bench
+
+        stats, sky, meta = run_camera_bench(
+            args.scene or "builtin:spheres",
+            args.size or (1920, 1080),
+            frames=args.frames,
+            warmup=args.warmup,
+        )
+        if args.json:
+            write_json(
+                args.json,
+                {
+                    "meta": meta,
+                    "configs": {
+                        label: {k: v.__dict__ for k, v in s.items()} for label, s in stats.items()
+                    },
+                    "sky_ms": sky,
+                },
+            )
+        print(format_camera(stats, sky, meta))
+        return 0
     if args.ibl:
         from froxel.render import benchmark_precompute
 
@@ -487,6 +509,13 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--json", metavar="FILE", default=None)
     bench.add_argument(
         "--ibl", action="store_true", help="time the image-based-lighting precomputation instead"
+    )
+    bench.add_argument(
+        "--camera",
+        dest="camera_pipeline",
+        action="store_true",
+        help="time the camera pipeline instead: TAA, bloom, auto-exposure, GTAO, FXAA, SMAA, "
+        "MSAA per pass (default builtin:spheres at 1920x1080), and the sky's rebuild",
     )
     bench.add_argument(
         "--ibl-map",

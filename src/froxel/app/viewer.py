@@ -8,6 +8,7 @@ the Jupyter canvas in a notebook. See docs/viewer.md for controls.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 import time
@@ -24,6 +25,8 @@ from froxel.gpu.resources import read_texture
 from froxel.gpu.timers import GpuTimer
 from froxel.io import write_npy, write_png
 from froxel.render import (
+    AA_MODES,
+    AGX_LOOKS,
     AOV_OUTPUTS,
     BRDF_MODELS,
     DEBUG_VIEWS,
@@ -33,6 +36,7 @@ from froxel.render import (
     DrawnFrame,
     Renderer,
 )
+from froxel.scene.environment import Environment, solar_position
 from froxel.scene.orbit import FlyController, OrbitController
 from froxel.scene.types import CameraView, Scene
 
@@ -297,7 +301,14 @@ SETTING_CHOICES: dict[str, Callable[[], list[str]]] = {
     "brdf": lambda: list(BRDF_MODELS),
     "diffuse": lambda: list(DIFFUSE_MODELS),
     "tonemap": lambda: list(TONEMAPPERS),
+    "look": lambda: list(AGX_LOOKS),
+    "aa": lambda: list(AA_MODES),
+    "ao": lambda: ["none", "gtao"],
 }
+# The camera pipeline's other settings (docs/camera.md): the overlay's "Camera" section.
+CAMERA_SETTINGS = frozenset(
+    {"msaa_samples", "bloom", "exposure_compensation", "ao_radius", "color_lut", "env"}
+)
 
 
 class Viewer:
@@ -335,6 +346,8 @@ class Viewer:
         self._revert: tuple[str, Any] | None = None
         self._screenshot_wanted: Path | None = None
         self._start = self._time = time.perf_counter()
+        self.sky_hour = 12.0  # the sun-time slider (a sky environment)
+        self.sky_latitude = 45.0
         self.scene = scene
         o = self.options
         if o.variant is not None:
@@ -399,6 +412,7 @@ class Viewer:
         views = self.scene.camera_views()
         if 0 <= index < len(views):
             self.input.reset(views[index], self.scene, pinned=True)
+            self.renderer.reset_history()  # a cut: TAA and exposure start over
 
     def pinned_camera(self) -> int | None:
         """Which glTF camera is shown exactly, if the user has not moved away from it."""
@@ -415,6 +429,7 @@ class Viewer:
         self.input.set_mode("orbit")
         self.input.orbit = OrbitController.framing(self.scene, w / h)
         self.input.pinned = None
+        self.renderer.reset_history()
 
     def show_error(self, message: str) -> None:
         self.error = message
@@ -426,12 +441,29 @@ class Viewer:
         If the next frame fails with it, the old value comes back and the error is shown."""
         if name in SETTING_CHOICES and value not in SETTING_CHOICES[name]():
             raise ValueError(f"{name} must be one of {', '.join(SETTING_CHOICES[name]())}")
-        if name not in SETTING_CHOICES and name != "exposure" and name not in OPTIONAL_SETTINGS:
+        known = name in SETTING_CHOICES or name in OPTIONAL_SETTINGS or name in CAMERA_SETTINGS
+        if not known and name != "exposure":
             raise ValueError(f"the viewer has no setting {name!r}")
         if not hasattr(self.renderer, name):
             raise ValueError(f"this renderer has no setting {name!r}")
         self._revert = (name, getattr(self.renderer, name))
-        setattr(self.renderer, name, value)
+        try:
+            setattr(self.renderer, name, value)
+        except (FroxelError, OSError, ValueError) as exc:  # e.g. a broken .cube file
+            self._revert = None
+            self.show_error(f"{name}: {exc}")
+
+    def set_sun_time(self, hour: float) -> None:
+        """Move the sky's sun to a local solar time (the viewer's slider): the sky's maps are
+        rebuilt in memory only, in one submission."""
+        sky = self.renderer.env.sky_model
+        if sky is None:
+            raise ValueError("the environment is not a sky")
+        elevation, azimuth = solar_position(hour, self.sky_latitude, 172)
+        self.sky_hour = hour
+        self.renderer.persist_environments = False
+        moved = dataclasses.replace(sky, sun_elevation=elevation, sun_azimuth=azimuth)
+        self.set_setting("env", Environment.sky(moved))
 
     def debug_views(self) -> list[str]:
         """The debug views the current technique's graph can show."""
@@ -556,6 +588,7 @@ class Overlay:
         self.viewer = viewer
         self.visible = True
         self.scene_spec = ""
+        self.lut_path = ""
         self.renderer = ImguiRenderer(viewer.gpu.device, viewer.canvas)
         self.renderer.set_gui(self._gui)
         imgui.get_io().set_ini_filename("")  # no imgui.ini next to the user's files
@@ -589,6 +622,8 @@ class Overlay:
                 self._animation()
             if imgui.collapsing_header("Shading", imgui.TreeNodeFlags_.default_open):
                 self._shading()
+            if imgui.collapsing_header("Camera"):
+                self._camera()
             if imgui.collapsing_header("Debug view"):
                 self._debug_view()
             imgui.text_disabled(
@@ -679,12 +714,52 @@ class Overlay:
             changed, index = imgui.combo(name, items.index(current), items)
             if changed:
                 v.set_setting(name, items[index])
-        changed, ev = imgui.slider_float("exposure (EV)", v.renderer.exposure, -10.0, 20.0, "%.1f")
-        if changed:
-            v.set_setting("exposure", ev)
+        exposure = v.renderer.exposure
+        if exposure != "auto":
+            changed, ev = imgui.slider_float("exposure (EV)", float(exposure), -10.0, 20.0, "%.1f")
+            if changed:
+                v.set_setting("exposure", ev)
         for name, (label, span) in OPTIONAL_SETTINGS.items():
             if hasattr(v.renderer, name):
                 self._optional(name, label, span)
+
+    def _camera(self) -> None:
+        """The camera pipeline: AA samples, bloom, auto-exposure, colour grading, AO, the sun."""
+        imgui, v = self.imgui, self.viewer
+        r = v.renderer
+        if r.aa == "msaa":
+            counts = [2, 4, 8]
+            changed, i = imgui.combo("msaa samples", counts.index(r.msaa_samples), ["2", "4", "8"])
+            if changed:
+                v.set_setting("msaa_samples", counts[i])
+        changed, on = imgui.checkbox("bloom", r.bloom > 0.0)
+        if changed:
+            v.set_setting("bloom", 0.04 if on else 0.0)
+        if r.bloom > 0.0:
+            changed, strength = imgui.slider_float("bloom strength", r.bloom, 0.001, 0.3, "%.3f")
+            if changed:
+                v.set_setting("bloom", strength)
+        changed, auto = imgui.checkbox("auto exposure", r.exposure == "auto")
+        if changed:
+            v.set_setting("exposure", "auto" if auto else 0.0)
+        if r.exposure == "auto":
+            changed, ev = imgui.slider_float(
+                "compensation (EV)", r.exposure_compensation, -5.0, 5.0, "%.1f"
+            )
+            if changed:
+                v.set_setting("exposure_compensation", ev)
+        if r.ao == "gtao":
+            changed, radius = imgui.slider_float("AO radius", r.ao_radius, 0.05, 5.0, "%.2f")
+            if changed:
+                v.set_setting("ao_radius", radius)
+        flags = imgui.InputTextFlags_.enter_returns_true
+        changed, self.lut_path = imgui.input_text("LUT (.cube)", self.lut_path, flags)
+        if changed:
+            v.set_setting("color_lut", self.lut_path or None)
+        if r.env.sky_model is not None:
+            changed, hour = imgui.slider_float("sun time (h)", v.sky_hour, 4.0, 20.0, "%.2f")
+            if changed:
+                v.set_sun_time(hour)
 
     def _optional(self, name: str, label: str, span: tuple[float, float] | None) -> None:
         imgui, v = self.imgui, self.viewer

@@ -5,7 +5,7 @@ them are the architecture of docs/architecture.md.
 """
 
 from froxel.render.ibl import IblSettings
-from froxel.render.ibl.benchmark import benchmark_precompute
+from froxel.render.ibl.benchmark import benchmark_precompute, benchmark_sky
 from froxel.render.passes.cluster_bounds import ClusterOptions
 from froxel.render.passes.options import BRDF_MODELS, DIFFUSE_MODELS
 from froxel.render.passes.tonemap import AGX_LOOKS, TONEMAPPERS
@@ -29,5 +29,6 @@ __all__ = [
     "IblSettings",
     "Renderer",
     "benchmark_precompute",
+    "benchmark_sky",
     "exposure_scale",
 ]

@@ -59,3 +59,36 @@ def benchmark_precompute(
         times["dfg_lut"] = timer.read().get("dfg_lut", 0.0)
         runs.append(times)
     return {k: float(np.median([r[k] for r in runs[1:]])) for k in runs[0]}
+
+
+SKY_LUTS = ("sky_transmittance", "sky_multiple_scattering", "sky_view", "sky_aerial")
+
+
+def benchmark_sky(
+    *, repeats: int = 9, settings: IblSettings | None = None, gpu: GpuContext | None = None
+) -> dict[str, float]:
+    """Median GPU milliseconds of rebuilding a sky whose sun moved: each of its LUT passes,
+    their sum ("luts"), the cube and its filtering ("maps": cube, mips, irradiance,
+    prefilter) and "total"; at the default IblSettings (what the viewer's slider does)."""
+    from froxel.scene.environment import Sky
+
+    ctx = gpu or get_context()
+    if not ctx.has_timestamps:
+        raise RuntimeError(f"{ctx.name} has no timestamp queries; cannot time the GPU")
+    shared = shared_resources(ctx)
+    precompute = IblPrecompute(shared)
+    timer = GpuTimer(ctx.device)
+    runs: list[dict[str, float]] = []
+    for k in range(repeats + 1):  # the first run warms pipelines up
+        environment = Environment.sky(Sky.at_time(8.0 + 0.5 * k))
+        job = precompute.job(environment, settings or IblSettings())
+        timer.begin_frame()
+        precompute.run(job, timer)
+        per_node = timer.read()
+        job.graph.release()
+        times = {name: per_node.get(name, 0.0) for name in SKY_LUTS}
+        times["luts"] = sum(times.values())
+        times["maps"] = sum(per_node.values()) - times["luts"]
+        times["total"] = times["luts"] + times["maps"]
+        runs.append(times)
+    return {k: float(np.median([r[k] for r in runs[1:]])) for k in runs[0]}
