@@ -131,8 +131,8 @@ def test_cli_render_writes_every_aov(tmp_path, gpu):
     assert Image.open(out).size == (24, 16)
     for name in AOV_FILES:
         values = np.load(aov_dir / f"{name}.npy")
-        channels = 3 if name in ("position", "normal", "base_color") else None
-        assert values.shape == ((16, 24, 3) if channels else (16, 24)), name
+        channels = {"position": 3, "normal": 3, "base_color": 3, "velocity": 2}.get(name)
+        assert values.shape == ((16, 24, channels) if channels else (16, 24)), name
         assert values.dtype == np.float32
         preview = np.asarray(Image.open(aov_dir / f"{name}.png"))
         assert preview.shape[:2] == (16, 24), name

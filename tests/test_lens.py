@@ -302,3 +302,23 @@ def test_lut_grades_the_display_image_like_its_twin(tmp_path: Path):
     np.testing.assert_array_equal(
         graded.render(scene, camera=CAMERA).image[64, [16, 48, 80, 112], :3], a
     )
+
+
+def test_cli_camera_options(tmp_path: Path, capsys):
+    """Every camera option through froxel render; a bad LUT exits 3 naming the file, --ao rt
+    exits 2 saying why."""
+    from froxel.app.cli import main
+
+    out = tmp_path / "camera.png"
+    argv = ["render", "builtin:spheres", "--size", "32x24", "-o", str(out), "--aa", "fxaa"]
+    argv += ["--bloom", "--exposure", "auto", "--exposure-compensation", "0.5", "--tonemap"]
+    argv += ["agx", "--look", "punchy", "--ao", "gtao", "--ao-radius", "0.3"]
+    assert main(argv) == 0 and out.is_file()
+    bad = tmp_path / "bad.cube"
+    bad.write_text("LUT_3D_SIZE 2\n")
+    assert (
+        main(["render", "builtin:spheres", "--size", "8x8", "-o", str(out), "--lut", str(bad)]) == 3
+    )
+    assert "bad.cube" in capsys.readouterr().err
+    assert main(["render", "builtin:spheres", "--size", "8x8", "-o", str(out), "--ao", "rt"]) == 2
+    assert "ray-tracing" in capsys.readouterr().err

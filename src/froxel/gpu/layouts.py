@@ -428,7 +428,7 @@ TAA = Struct(
         Field("history_valid", "u32", doc="0: the history is discarded (first frame, resize)"),
         Field("max_samples", "f32", doc="cap of the per-pixel sample count (1 / minimum blend)"),
         Field("disocclusion", "f32", doc="relative view-depth change that drops the history"),
-        Field("clip_gamma", "f32", doc="variance clipping: box half-size in standard deviations"),
+        Field("_pad0", "f32"),
     ),
     doc="Temporal antialiasing (render/passes/taa.py).",
 )

@@ -120,9 +120,12 @@ class ExposurePass(Pass):
     def execute(self, ctx: FrameContext, res: Resources) -> None:
         state = res.buffer("state")
         camera = ctx.camera
-        # A state this pass never wrote (a new graph), or a cut: jump to the metered value.
-        reset = camera.reset_history or self._state_written != id(state)
-        dt = 0.0 if reset else min(max(camera.time - self._time, 0.0), 1.0)
+        # A state this pass never wrote (a new graph), a cut, or a clock that does not advance
+        # (stills, batch frames): jump to the metered value.
+        reset = (
+            camera.reset_history or self._state_written != id(state) or camera.time <= self._time
+        )
+        dt = 0.0 if reset else min(camera.time - self._time, 1.0)
         self._state_written, self._time = id(state), camera.time
         pixels = ctx.extent.width * ctx.extent.height
         params = exposure_params(camera, pixels, reset, dt)

@@ -87,7 +87,6 @@ class TaaPass(Pass):
         p["history_valid"] = int(valid)
         p["max_samples"] = self.options.max_samples
         p["disocclusion"] = self.options.disocclusion
-        p["clip_gamma"] = 1.0
         ctx.device.queue.write_buffer(res.buffer("params"), 0, p.tobytes())
         self.kernel.run_per_pixel(ctx, res)
 

@@ -237,7 +237,7 @@ struct TaaParams {
     history_valid: u32,  // @0 0: the history is discarded (first frame, resize)
     max_samples: f32,  // @4 cap of the per-pixel sample count (1 / minimum blend)
     disocclusion: f32,  // @8 relative view-depth change that drops the history
-    clip_gamma: f32,  // @12 variance clipping: box half-size in standard deviations
+    _pad0: f32,  // @12
 }  // 16 bytes
 
 // Energy-conserving bloom (render/passes/bloom.py).
