@@ -296,3 +296,35 @@ def test_cli_spp_defaults_and_conflicts():
         spp("--aa", "none", "--spp", "4")
     with pytest.raises(ValueError, match="at least 1"):
         spp("--spp", "0")
+
+
+def test_taa_reprojects_a_moving_object_without_ghosts():
+    """A bright square moving 6 pixels a frame over a wall: TAA reprojects its history along
+    the velocity buffer (the square stays solid) and drops it where the wall reappears
+    (disocclusion, neighbourhood clipping): no trail behind the square."""
+    scene = Scene()
+    add_mesh(scene, quad_xy(8.0, 8.0), emissive(0.2), translation((0, 0, -0.5)))
+    square = add_mesh(scene, quad_xy(1.0, 1.0), emissive(1.0), np.eye(4))
+    size = (64, 64)
+    px_per_unit = size[1] / (2 * HALF)
+    step = 6.0 / px_per_unit
+    r = renderer(size, aa="taa")
+    plain = renderer(size)
+    for k in range(8):
+        scene.nodes[square].matrix = translation((-1.5 + step * k, 0.0, 0.0))
+        r.gpu_scene(scene).update_transforms()
+        drawn = r.draw(scene, camera=CAMERA)
+    resolved = read_texture(r.gpu.device, drawn.texture("radiance"))[..., :3] / drawn.exposure
+    truth = plain.render(scene, camera=CAMERA, hdr=True).hdr
+    assert truth is not None
+    # Inside the square (a pixel in from its edges) and on the wall it left (more than a
+    # pixel away from where it is now), TAA shows what one frame does.
+    square_now = truth[..., 0] > 0.9
+    inner = square_now & np.roll(square_now, 2, 1) & np.roll(square_now, -2, 1)
+    assert inner.sum() > 60
+    np.testing.assert_allclose(resolved[inner], truth[inner], atol=0.05)
+    left_behind = np.zeros(square_now.shape, bool)
+    ys, xs = np.nonzero(square_now)
+    left_behind[ys.min() + 2 : ys.max() - 1, max(xs.min() - 24, 0) : xs.min() - 2] = True
+    assert left_behind.sum() > 200
+    assert np.abs(resolved[left_behind] - truth[left_behind]).max() < 0.05
