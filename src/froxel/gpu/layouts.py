@@ -493,9 +493,9 @@ GTAO = Struct(
     "GtaoParams",
     (
         Field("radius", "f32", doc="world-space radius of the horizon search"),
-        Field("power", "f32", doc="exponent applied to the visibility (1: physical)"),
         Field("max_pixel_radius", "f32", doc="cap of the projected radius in pixels"),
         Field("_pad0", "f32"),
+        Field("_pad1", "f32"),
     ),
     doc="Ground-truth ambient occlusion (render/passes/gtao.py).",
 )

@@ -31,8 +31,7 @@ class CameraFrame:
     exposure_speed: tuple[float, float] = (3.0, 1.0)  # 1/s towards brighter, darker scenes
     exposure_percentiles: tuple[float, float] = (0.5, 0.95)
     pre_exposure: float = 1.0  # the radiance targets' exposure (FrameUniforms.exposure)
-    gtao_radius: float = 1.0  # world units
-    gtao_power: float = 1.0
+    gtao_radius: float = 0.5  # world units
 
 
 @dataclass

@@ -94,7 +94,7 @@ fn cs_gtao(@builtin(global_invocation_id) id: vec3u) {
         let local = vec3f(direction.x * t0, direction.y * t0, t1);
         bent += rotate_from_to(vec3f(0.0, 0.0, 1.0), V, local) * projected_length;
     }
-    visibility = pow(saturate(visibility / f32(SLICES)), params.power);
+    visibility = saturate(visibility / f32(SLICES));
     let world_bent = (view.inv_view * vec4f(normalize(bent + N * 1e-6), 0.0)).xyz;
     textureStore(ao, p, vec4f(world_bent, visibility));
 }

@@ -43,7 +43,7 @@ class GtaoPass(Pass):
         Slot("ao", SlotKind.STORAGE, "world bent normal, visibility (noisy)", format=AO_FORMAT),
     )
     internals = (
-        Slot("params", SlotKind.UNIFORM, "radius and power", wgsl_type="GtaoParams",
+        Slot("params", SlotKind.UNIFORM, "radius and its cap", wgsl_type="GtaoParams",
              buffer_size=lambda s: GTAO.size),
     )  # fmt: skip
 
@@ -61,7 +61,6 @@ class GtaoPass(Pass):
     def execute(self, ctx: FrameContext, res: Resources) -> None:
         p = GTAO.zeros()
         p["radius"] = ctx.camera.gtao_radius
-        p["power"] = ctx.camera.gtao_power
         p["max_pixel_radius"] = self.options.max_pixel_radius
         ctx.device.queue.write_buffer(res.buffer("params"), 0, p.tobytes())
         self.kernel.run_per_pixel(ctx, res)

@@ -287,9 +287,9 @@ struct TonemapParams {
 // Ground-truth ambient occlusion (render/passes/gtao.py).
 struct GtaoParams {
     radius: f32,  // @0 world-space radius of the horizon search
-    power: f32,  // @4 exponent applied to the visibility (1: physical)
-    max_pixel_radius: f32,  // @8 cap of the projected radius in pixels
-    _pad0: f32,  // @12
+    max_pixel_radius: f32,  // @4 cap of the projected radius in pixels
+    _pad0: f32,  // @8
+    _pad1: f32,  // @12
 }  // 16 bytes
 
 // The vertex streams as vertex-stage inputs.
