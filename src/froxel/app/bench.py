@@ -27,7 +27,7 @@ from froxel.scene.types import CameraView, LightType, Material, Scene
 # counts as lighting + culling. In forward techniques the forward pass does both (raster and
 # lighting) and is counted as lighting.
 GEOMETRY_PASSES = frozenset({"gbuffer", "depth_prepass"})
-POST_PASSES = frozenset({"tonemap", "surface_aov", "background"})
+POST_PASSES = frozenset({"tonemap", "surface_aov", "background", "aerial_perspective"})
 # The camera pipeline's stages (froxel bench --camera): graph nodes summed into each, with the
 # issue's GPU budget at 1920x1080 in ms.
 CAMERA_STAGES: dict[str, tuple[tuple[str, ...], float | None]] = {
