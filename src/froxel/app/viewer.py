@@ -307,7 +307,15 @@ SETTING_CHOICES: dict[str, Callable[[], list[str]]] = {
 }
 # The camera pipeline's other settings (docs/camera.md): the overlay's "Camera" section.
 CAMERA_SETTINGS = frozenset(
-    {"msaa_samples", "bloom", "exposure_compensation", "ao_radius", "color_lut", "env"}
+    {
+        "msaa_samples",
+        "bloom",
+        "exposure_compensation",
+        "ao_radius",
+        "color_lut",
+        "env",
+        "aerial_perspective",
+    }
 )
 
 
@@ -760,6 +768,9 @@ class Overlay:
             changed, hour = imgui.slider_float("sun time (h)", v.sky_hour, 4.0, 20.0, "%.2f")
             if changed:
                 v.set_sun_time(hour)
+            changed, on = imgui.checkbox("aerial perspective", r.aerial_perspective)
+            if changed:
+                v.set_setting("aerial_perspective", on)
 
     def _optional(self, name: str, label: str, span: tuple[float, float] | None) -> None:
         imgui, v = self.imgui, self.viewer
