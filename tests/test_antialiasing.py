@@ -67,11 +67,23 @@ def renderer(size: tuple[int, int], **kwargs: object) -> Renderer:
     )
 
 
+def edge_on_scene() -> Scene:
+    """The slanted quads and a plane seen almost edge-on (tilted 87 degrees from facing the
+    camera): a sliver a few pixels thick, lit and textured nowhere, all edge."""
+    scene = edges_scene()
+    tilt = np.eye(4)
+    c, s = math.cos(math.radians(87.0)), math.sin(math.radians(87.0))
+    tilt[1:3, 1:3] = [[c, -s], [s, c]]
+    m = translation((0.0, -1.3, 0.0)) @ rotation_z(4.0) @ tilt
+    add_mesh(scene, quad_xy(3.4, 3.0), emissive(0.9), m)
+    return scene
+
+
 def test_supersampling_equals_a_box_downsampled_render_at_4x():
     """--spp 16 (a 4x4 grid of jittered frames) is the mean of the 16 pixels of a render at
-    4x the resolution: the same sample positions. Pixels differ only where a sample lies on
-    an edge to float precision (1/16 each)."""
-    scene = edges_scene()
+    4x the resolution: the same sample positions, on slanted edges and a plane seen edge-on.
+    Pixels differ only where a sample lies on an edge to float precision (1/16 each)."""
+    scene = edge_on_scene()
     fine = renderer((192, 192)).render(scene, camera=CAMERA, hdr=True).hdr
     assert fine is not None
     box = fine.reshape(48, 4, 48, 4, 3).mean(axis=(1, 3))
