@@ -18,6 +18,7 @@ fn cs_deferred_lighting(@builtin(global_invocation_id) id: vec3u) {
     let uv = pixel * view.viewport.zw;
     let s = gbuffer_decode(textureLoad(gbuffer, vec2i(id.xy), 0), world_from_depth(depth, uv));
     let c = shading_context(s);
-    let radiance = ambient_radiance(s, c, pixel) + direct_radiance(s, c, pixel, view_depth(depth, uv));
+    let radiance = s.emissive + indirect_light(s, c, pixel)
+        + direct_radiance(s, c, pixel, view_depth(depth, uv));
     textureStore(radiance_out, vec2i(id.xy), vec4f(radiance * frame.exposure, 1.0));
 }

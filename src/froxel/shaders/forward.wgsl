@@ -6,6 +6,7 @@ fn fs_forward(in: MeshVaryings, @builtin(front_facing) front_facing: bool) -> @l
     let s = surface_from_mesh(in, front_facing);
     let c = shading_context(s);
     let view_depth = -(view.view * vec4f(s.P, 1.0)).z;
-    let radiance = ambient_radiance(s, c, in.clip.xy) + direct_radiance(s, c, in.clip.xy, view_depth);
+    let radiance = s.emissive + indirect_light(s, c, in.clip.xy)
+        + direct_radiance(s, c, in.clip.xy, view_depth);
     return vec4f(radiance * frame.exposure, 1.0);
 }

@@ -29,19 +29,21 @@ fn specular_albedo_ms(F0: vec3f, A: f32, B: f32) -> SpecularAlbedo {
 
 // Radiance reflected towards the eye from the environment.
 fn ibl_radiance(s: Surface, c: ShadingContext) -> vec3f {
-    return ibl_radiance_bent(s, c, s.N);
-}
-
-// The same with the diffuse irradiance gathered around `diffuse_normal` (a bent normal: the
-// mean unoccluded direction, from ambient occlusion).
-fn ibl_radiance_bent(s: Surface, c: ShadingContext, diffuse_normal: vec3f) -> vec3f {
     if (environment.enabled == 0u) {
         return vec3f(0.0);
     }
     let R = reflect(-s.V, s.N);
-    // Reflected by a white Lambertian surface.
-    let diffuse_radiance = sample_irradiance(diffuse_normal) * INV_PI;
+    let diffuse_radiance = sample_irradiance(s.N) * INV_PI;  // reflected by a white Lambertian
     let specular_radiance = sample_prefiltered(R, s.perceptual_roughness);
+    return indirect_reflected(s, c, diffuse_radiance, specular_radiance) * s.occlusion;
+}
+
+// Light arriving from every direction reflected towards the eye: `diffuse_radiance` is what a
+// white Lambertian surface would reflect (E / pi), `specular_radiance` the incident radiance
+// averaged over the specular lobe (the environment's, or another source's: ambient occlusion's
+// bent normal gathers the diffuse irradiance elsewhere).
+fn indirect_reflected(s: Surface, c: ShadingContext, diffuse_radiance: vec3f,
+                      specular_radiance: vec3f) -> vec3f {
     let dfg = dfg_lookup(c.NoV, s.perceptual_roughness);
     var reflected: vec3f;
     if (BRDF_MODEL == 0u) {
@@ -68,5 +70,5 @@ fn ibl_radiance_bent(s: Surface, c: ShadingContext, diffuse_normal: vec3f) -> ve
         let metal = m.single * specular_radiance + m.multiple * diffuse_radiance;
         reflected = mix(dielectric, metal, s.metallic);
     }
-    return reflected * s.occlusion;
+    return reflected;
 }

@@ -27,7 +27,7 @@ LIGHT_LOOPS = {
 @dataclass(frozen=True)
 class DeferredLightingOptions(ShadingOptions):
     lights: Literal["all", "directional", "culled"] = "all"
-    # Screen-space AO (input ``ao``) scales the indirect light (shaders/ambient_gtao.wgsl).
+    # Screen-space AO (input ``ao``) scales the indirect light (shaders/indirect_gtao.wgsl).
     ambient_occlusion: bool = False
 
 
@@ -73,7 +73,7 @@ class DeferredLightingPass(Pass):
             "packing.wgsl",
             "gbuffer_codec.wgsl",
             *LIGHT_LOOPS[o.lights],
-            "ambient_gtao.wgsl" if o.ambient_occlusion else "ambient_none.wgsl",
+            "indirect_gtao.wgsl" if o.ambient_occlusion else "indirect_ibl.wgsl",
             "deferred_lighting.wgsl",
         ]
         self.kernel = ComputeKernel(

@@ -30,7 +30,7 @@ class ForwardOptions(ShadingOptions):
     # Depth comes from a pre-pass: test against it (greater-equal), never write it.
     depth_prepass: bool = False
     samples: int = 1  # > 1: MSAA; the radiance is resolved, the depth stays multisampled
-    # Screen-space AO (input ``ao``) scales the indirect light (shaders/ambient_gtao.wgsl).
+    # Screen-space AO (input ``ao``) scales the indirect light (shaders/indirect_gtao.wgsl).
     ambient_occlusion: bool = False
 
     def __post_init__(self) -> None:
@@ -77,12 +77,12 @@ class ForwardPass(Pass):
         if o.depth_prepass:
             depth.update(depth_write_enabled=False, depth_compare="greater-equal")
         lights = ["light_grid.wgsl", "lights_culled.wgsl"] if culled else ["lights_all.wgsl"]
-        ambient = "ambient_gtao.wgsl" if o.ambient_occlusion else "ambient_none.wgsl"
+        indirect = "indirect_gtao.wgsl" if o.ambient_occlusion else "indirect_ibl.wgsl"
         self.pipelines = MeshPipelines(
             shared,
             self,
             f"forward ({o.lights}, {o.samples}x)",
-            [*lights, ambient, "forward.wgsl"],
+            [*lights, indirect, "forward.wgsl"],
             "fs_forward",
             targets=[{"format": o.hdr_format}],
             depth_stencil=depth,

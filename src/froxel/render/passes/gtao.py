@@ -3,7 +3,7 @@ Strategies for Accurate Indirect Occlusion", from the depth buffer. ``GtaoPass``
 cosine-weighted visibility between the horizons found in a few screen-space slices per pixel,
 and their bent normal; ``GtaoDenoisePass`` averages the rotating slice pattern away (see
 shaders/gtao.wgsl, docs/camera.md). Lighting passes multiply it with the material's occlusion
-on indirect light only (shaders/ambient_gtao.wgsl)."""
+on indirect light only (shaders/indirect_gtao.wgsl)."""
 
 from __future__ import annotations
 
