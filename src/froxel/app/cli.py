@@ -92,8 +92,8 @@ def add_camera_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--ao",
-        choices=["none", "gtao", "rt"],
-        default="none",
+        choices=["off", "gtao", "rt"],
+        default="off",
         help="ambient occlusion on indirect light: gtao (screen space), rt (ray traced, with "
         "the ray-tracing engine) (default none)",
     )

@@ -303,7 +303,7 @@ SETTING_CHOICES: dict[str, Callable[[], list[str]]] = {
     "tonemap": lambda: list(TONEMAPPERS),
     "look": lambda: list(AGX_LOOKS),
     "aa": lambda: list(AA_MODES),
-    "ao": lambda: ["none", "gtao"],
+    "ao": lambda: ["off", "gtao"],
 }
 # The camera pipeline's other settings (docs/camera.md): the overlay's "Camera" section.
 CAMERA_SETTINGS = frozenset(

@@ -58,7 +58,7 @@ from froxel.scene.types import CameraView, Scene
 
 CULL_STATS = CONSTANTS["CULL_STAT_COUNT"]
 GRAPH_CACHE = 4  # compiled graphs kept per renderer (each holds its transient textures)
-AO_MODES = ("none", "gtao", "rt")
+AO_MODES = ("off", "gtao", "rt")
 TAA_PERIOD = 16  # frames of the Halton jitter sequence
 
 
@@ -154,7 +154,7 @@ class Renderer:
         auto_exposure: AutoExposure | None = None,
         look: str = "base",
         color_lut: ColorLut | str | Path | None = None,
-        ao: str = "none",
+        ao: str = "off",
         ao_radius: float = 0.5,
         aerial_perspective: bool = True,
         hdr_format: str = "rgba16float",
@@ -319,7 +319,7 @@ class Renderer:
             auto_exposure=self.exposure == "auto",
             look=self.look,  # type: ignore[arg-type]
             grading=self._color_lut is not None,
-            ao="gtao" if self.ao == "gtao" else "none",
+            ao="gtao" if self.ao == "gtao" else "off",
             aerial_perspective=self.aerial_perspective and self.env.kind == "sky",
         )
 

@@ -42,7 +42,7 @@ from froxel.render.passes.velocity import CameraVelocityPass, ObjectVelocityPass
 
 AOV_OUTPUTS = ("position_depth", "normal", "base_color", "material", "velocity")
 AA_MODES = ("none", "fxaa", "smaa", "taa", "msaa")
-AO_MODES = ("none", "gtao")
+AO_MODES = ("off", "gtao")
 # Techniques whose surfaces are shaded in a raster pass: MSAA needs one.
 FORWARD_TECHNIQUES = ("forward", "forward-plus", "clustered-forward")
 
@@ -59,7 +59,7 @@ class CameraOptions:
     auto_exposure: bool = False
     look: Literal["base", "punchy", "golden"] = "base"  # AgX's look
     grading: bool = False  # a colour-grading LUT is imported (LUT_IMPORT, LUT_PARAMS_IMPORT)
-    ao: Literal["none", "gtao"] = "none"
+    ao: Literal["off", "gtao"] = "off"
     aerial_perspective: bool = False  # the sky's haze over distant surfaces
 
     def __post_init__(self) -> None:
@@ -160,13 +160,13 @@ def _forward_options(s: GraphSettings, lights: str, prepass: bool) -> dict[str, 
         "lights": lights,
         "depth_prepass": prepass,
         "samples": s.camera.samples,
-        "ambient_occlusion": s.camera.ao != "none",
+        "ambient_occlusion": s.camera.ao != "off",
     }
 
 
 def forward(s: GraphSettings) -> RenderGraph:
     g = RenderGraph()
-    prepass = s.camera.ao != "none"
+    prepass = s.camera.ao != "off"
     edges, _ = _forward_prepass(g, s) if prepass else ({}, "")
     g.add("forward", ForwardPass(_forward_options(s, "all", prepass)), **edges)
     return _finish(g, s, "forward.radiance", _resolved_depth(g, s, "forward.depth"))
@@ -190,7 +190,7 @@ def forward_plus(s: GraphSettings) -> RenderGraph:
 def clustered_forward(s: GraphSettings) -> RenderGraph:
     g = RenderGraph()
     _clusters(g, s)
-    prepass = s.camera.ao != "none"
+    prepass = s.camera.ao != "off"
     edges, _ = _forward_prepass(g, s) if prepass else ({}, "")
     g.add(
         "forward",
@@ -209,7 +209,7 @@ def _gbuffer(g: RenderGraph) -> dict[str, str]:
 
 
 def _deferred_options(s: GraphSettings, lights: str) -> dict[str, object]:
-    return {**_shading(s), "lights": lights, "ambient_occlusion": s.camera.ao != "none"}
+    return {**_shading(s), "lights": lights, "ambient_occlusion": s.camera.ao != "off"}
 
 
 def _lighting_inputs(g: RenderGraph, s: GraphSettings, surface: dict[str, str]) -> dict[str, str]:
@@ -333,7 +333,7 @@ def _finish(
 def _ambient_occlusion(g: RenderGraph, s: GraphSettings, depth: str) -> str:
     """GTAO of ``depth`` (once per graph): the edge of its visibility and bent normals, or
     ``""`` without AO."""
-    if s.camera.ao == "none":
+    if s.camera.ao == "off":
         return ""
     if "gtao" not in g.passes:
         g.add("gtao", GtaoPass(), depth=depth)
