@@ -13,8 +13,8 @@ def defined_names() -> set[str]:
     names: set[str] = set()
     pattern = re.compile(r"^\s*(?:def|class|fn|override|const)\s+([A-Za-z_]\w*)", re.M)
     attribute = re.compile(r"^\s*(?:self\.)?([a-z_]\w*)\s*(?::[^=]*)?=", re.M)
-    # Structs and fields shared with WGSL (gpu/layouts.py).
-    schema = re.compile(r"(?:Struct|Field)\(\s*\"(\w+)\"")
+    # Structs and fields shared with WGSL (gpu/layouts.py), and render-graph outputs.
+    schema = re.compile(r"(?:Struct|Field|output)\(\s*\"(\w+)\"")
     for path in [*ROOT.glob("src/froxel/**/*.py"), *ROOT.glob("src/froxel/shaders/*.wgsl"),
                  *ROOT.glob("tests/reference/*.py"), *ROOT.glob("tests/test_*.py")]:  # fmt: skip
         text = path.read_text()
