@@ -43,8 +43,16 @@ def main() -> None:
         print(f"{technique:<18} PSNR {psnr:8.2f} dB   max |diff| / peak {diff.max() / peak:.2e}")
     if args.json:
         with open(args.json, "w") as f:
-            json.dump({"adapter": renderer.gpu.name, "lights": args.lights, "size": [w, h],
-                       "techniques": rows}, f, indent=2)
+            json.dump(
+                {
+                    "adapter": renderer.gpu.name,
+                    "lights": args.lights,
+                    "size": [w, h],
+                    "techniques": rows,
+                },
+                f,
+                indent=2,
+            )
 
 
 if __name__ == "__main__":

@@ -180,7 +180,7 @@ def test_environment_cache_memory_and_disk(shared, tmp_path, monkeypatch):
     cache = EnvironmentCache(shared)
     first = cache.get(environment, SMALL)
     assert cache.get(environment, SMALL) is first and cache.builds == 1
-    assert len(list(tmp_path.glob("ibl-*.npz"))) == 1
+    assert len(list(tmp_path.glob("ibl-*.fxc"))) == 1
     fresh = EnvironmentCache(shared)
     loaded = fresh.get(environment, SMALL)
     assert fresh.builds == 0

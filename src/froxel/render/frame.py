@@ -45,6 +45,10 @@ class FrameContext:
     timer: GpuTimer | None = None
     node: str = ""  # the render-graph node being encoded, for timings
     camera: CameraFrame = field(default_factory=CameraFrame)
+    # Progressive passes (the path tracer): samples per pixel to add this frame, and whether
+    # to drop what was accumulated.
+    path_samples: int = 1
+    restart: bool = False
 
     @property
     def extent(self) -> Sizes:

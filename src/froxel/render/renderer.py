@@ -6,6 +6,7 @@ import dataclasses
 import math
 import time
 from collections import OrderedDict
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -13,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from froxel.gpu.context import GpuContext, get_context, gpu_operation
-from froxel.gpu.layouts import CONSTANTS, TONEMAP
+from froxel.gpu.layouts import CONSTANTS, FRAGMENT_NODE, TONEMAP
 from froxel.gpu.resources import (
     BufferUsage,
     TextureUsage,
@@ -30,6 +31,7 @@ from froxel.render.lighting import DefaultLight, frame_lights
 from froxel.render.passes.bloom import bloom_levels
 from froxel.render.passes.cluster_bounds import ClusterOptions
 from froxel.render.passes.options import ShadingOptions
+from froxel.render.passes.path_trace import MAX_BOUNCES
 from froxel.render.passes.taa import supersample_offsets, taa_jitter
 from froxel.render.passes.tonemap import (
     AGX_LOOKS,
@@ -40,15 +42,18 @@ from froxel.render.passes.tonemap import (
     LUT_SLOT,
     TONEMAPPERS,
 )
+from froxel.render.passes.transparent import TransparencyOptions
 from froxel.render.present import DEBUG_VIEWS, DebugViewRunner, Presenter
 from froxel.render.scene_gpu import GpuScene
 from froxel.render.shared import SharedResources, shared_resources
 from froxel.render.techniques import (
     AA_MODES,
+    RAY_TRACED_TECHNIQUES,
     TECHNIQUES,
     CameraOptions,
     GraphSettings,
     build_graph,
+    needs_bvh,
 )
 from froxel.render.view import View, ViewSet
 from froxel.scene.camera import frame_scene
@@ -58,8 +63,23 @@ from froxel.scene.types import CameraView, Scene
 
 CULL_STATS = CONSTANTS["CULL_STAT_COUNT"]
 GRAPH_CACHE = 4  # compiled graphs kept per renderer (each holds its transient textures)
+# --ao: screen-space (GTAO, the camera pipeline) or ray-traced (an rt effect).
 AO_MODES = ("off", "gtao", "rt")
 TAA_PERIOD = 16  # frames of the Halton jitter sequence
+# Supersampled frames of a raster render() when spp is not given (the path tracer: its own
+# samples per pixel, PATH_SPP).
+PATH_SPP = 64
+# The path tracer adds at most this many samples per pixel in one frame (one submission), so
+# that no single dispatch runs long enough for a driver to call the GPU hung.
+PATH_SAMPLES_PER_FRAME = 16
+
+
+# EV100 from a moonless night to a sun-lit disk; beyond it, pre-exposed radiance loses precision
+# in float16 (the default target) and reaches the limits of float32.
+EXPOSURE_RANGE = (-32.0, 32.0)
+# EV added to auto-exposure's metered value; GTAO's search radius (scene units: metres).
+EXPOSURE_COMPENSATION_RANGE = (-16.0, 16.0)
+AO_RADIUS_RANGE = (1e-4, 1e4)
 
 
 @dataclass(frozen=True)
@@ -103,6 +123,17 @@ class DrawnFrame:
     cull_stats: dict[str, int]  # light-list totals of culled techniques (else empty)
     cpu_time_ms: float  # the whole draw() call (waiting for the GPU included when sync)
     timer_ticket: int | None = None
+    # The light lists of transparent surfaces, where the technique has no clusters of its own.
+    transparent_cull_stats: dict[str, int] = field(default_factory=dict)
+    transparency_stats: dict[str, int] = field(default_factory=dict)  # exact mode's node pool
+
+    @property
+    def list_overflow(self) -> int | None:
+        """When some light list was too short: the entries the longest one needed."""
+        stats = [s for s in (self.cull_stats, self.transparent_cull_stats) if s]
+        if not any(s["overflow"] > 0 for s in stats):
+            return None
+        return max(s["total"] for s in stats)
 
     def texture(self, name: str) -> Any:
         return self.compiled.output(name)
@@ -120,6 +151,9 @@ class Frame:
     cpu_time_ms: float = 0.0
     cull_stats: dict[str, int] = field(default_factory=dict)
     debug: dict[str, np.ndarray] = field(default_factory=dict)
+    # Exact transparency: fragments, node capacity, fragments the pool could not hold, pixels
+    # and fragments past TRANSPARENCY_LAYERS (both composited by the fallback).
+    transparency_stats: dict[str, int] = field(default_factory=dict)
 
     def __array__(self, dtype: Any = None, copy: bool | None = None) -> np.ndarray:
         return self.image if dtype is None else self.image.astype(dtype)
@@ -132,6 +166,24 @@ class Renderer:
     ``"studio.exr"``, ``"uniform:1,1,1"``, or ``None``/``"none"``) lights the scene and, with
     ``background="env"``, is drawn behind it; ``env_intensity`` scales its radiance and
     ``env_rotation`` turns it about +Y (degrees). Its maps are precomputed once and cached.
+
+    Transparent surfaces (alpha BLEND, KHR_materials_transmission) are composited by
+    ``transparency``: ``"sorted"`` (back to front per object; ``sort_triangles`` also per
+    triangle), ``"oit"`` (weighted blended) or ``"exact"`` (per-pixel linked lists of at most
+    ``transparency_nodes`` nodes a pixel on average); docs/transparency.md.
+
+    Ray tracing: ``technique="pathtrace"`` renders ``spp`` samples per pixel of paths of up to
+    ``max_bounces`` scatterings; ``shadows="rt"`` traces shadow rays in every technique, and
+    ``ao``, ``reflections``, ``gi`` = ``"rt"`` add ray-traced effects to the indirect light of
+    the raster techniques (``denoise`` filters them over space and time).
+
+    The camera pipeline (docs/camera.md): ``aa`` (``"none"``, ``"fxaa"``, ``"smaa"``,
+    ``"taa"``, ``"msaa"`` with ``msaa_samples``), supersampling (``render`` averages ``spp``
+    jittered frames of a raster technique), ``bloom``, ``exposure="auto"`` (metered, with
+    ``exposure_compensation`` and ``auto_exposure``), AgX ``look``, a ``color_lut``
+    (``.cube``), ``ao="gtao"`` (screen-space, ``ao_radius``) and the sky's
+    ``aerial_perspective``. ``spp`` None means 1 for raster techniques and 64 (PATH_SPP) for
+    the path tracer, which antialiases and accumulates by itself (TAA leaves it alone).
 
     >>> r = Renderer(size=(256, 256), brdf="gltf-ms", env="sky")
     >>> frame = r.render(load_builtin("spheres"), hdr=True)
@@ -148,18 +200,17 @@ class Renderer:
         exposure: float | str = 0.0,
         aa: str = "none",
         msaa_samples: int = 4,
-        spp: int = 1,
         bloom: float = 0.0,
         exposure_compensation: float = 0.0,
         auto_exposure: AutoExposure | None = None,
         look: str = "base",
         color_lut: ColorLut | str | Path | None = None,
-        ao: str = "off",
         ao_radius: float = 0.5,
         aerial_perspective: bool = True,
         hdr_format: str = "rgba16float",
         default_light: DefaultLight = "auto",
         light_cutoff: float = 1e-4,
+        semantic_classes: Mapping[str, int] | None = None,
         light_list_capacity: int = 1 << 16,
         clusters: ClusterOptions | None = None,
         env: Environment | str | None = "sky",
@@ -167,6 +218,16 @@ class Renderer:
         env_rotation: float = 0.0,
         background: Background | str = "env",
         ibl: IblSettings | None = None,
+        transparency: str = "sorted",
+        sort_triangles: bool = False,
+        transparency_nodes: int = 4,
+        spp: int | None = None,
+        max_bounces: int = 8,
+        shadows: str = "off",
+        ao: str = "off",
+        reflections: str = "off",
+        gi: str = "off",
+        denoise: bool = True,
         gpu: GpuContext | None = None,
     ) -> None:
         self.gpu = gpu or get_context()
@@ -180,24 +241,31 @@ class Renderer:
         # The camera pipeline (docs/camera.md).
         self.aa = aa
         self.msaa_samples = msaa_samples
-        self.spp = spp
         self.bloom = bloom
         self.exposure_compensation = exposure_compensation
         self.auto_exposure = auto_exposure or AutoExposure()
         self.look = look
         self.color_lut = color_lut  # the setter reads .cube files
-        self.ao = ao
         self.ao_radius = ao_radius
         self.aerial_perspective = aerial_perspective
         self.persist_environments = True  # False: a moving sun's maps stay in memory only
         self.hdr_format = hdr_format
         self.default_light = default_light
         self.light_cutoff = light_cutoff
+        # Semantic id of each class name (scene/semantics.py class_table); others follow it.
+        self.semantic_classes: Mapping[str, int] = dict(semantic_classes or {})
         self.env = env  # the setter parses specs
         self.env_intensity = env_intensity
         self.env_rotation = env_rotation
         self.background = background
         self.ibl = ibl or IblSettings()
+        self.spp = spp
+        self.max_bounces = max_bounces
+        self.shadows = shadows
+        self.ao = ao
+        self.reflections = reflections
+        self.gi = gi
+        self.denoise = denoise
         self.environments = EnvironmentCache(self.shared)
         self.timer = GpuTimer(self.gpu.device) if self.gpu.has_timestamps else None
         self._graphs: OrderedDict[tuple[Any, ...], RenderGraph] = OrderedDict()
@@ -214,6 +282,9 @@ class Renderer:
         self.light_list_capacity = light_list_capacity
         # The froxel grid of clustered techniques: square screen tiles x depth slices.
         self.clusters = clusters or ClusterOptions()
+        self.transparency = transparency
+        self.sort_triangles = sort_triangles
+        self.transparency_nodes = transparency_nodes
         self._validate()
 
     @property
@@ -252,6 +323,13 @@ class Renderer:
         camera cut."""
         self._reset_history = True
 
+    @property
+    def samples_per_pixel(self) -> int:
+        """``spp``, or its technique's default: PATH_SPP for the path tracer, else 1."""
+        if self.spp is not None:
+            return self.spp
+        return PATH_SPP if self.technique in RAY_TRACED_TECHNIQUES else 1
+
     def _validate(self) -> None:
         if self.technique not in TECHNIQUES:
             raise ValueError(
@@ -259,18 +337,48 @@ class Renderer:
             )
         if self.tonemap not in TONEMAPPERS:
             raise ValueError(f"tonemap must be one of {', '.join(TONEMAPPERS)}")
-        self._validate_camera()
         if self.default_light not in ("auto", "on", "off"):
             raise ValueError("default_light must be auto, on or off")
         if not (math.isfinite(self.env_intensity) and self.env_intensity >= 0.0):
             raise ValueError(f"env_intensity must be finite and >= 0, not {self.env_intensity}")
         if not math.isfinite(self.env_rotation):
             raise ValueError("env_rotation must be finite")
+        lo, hi = EXPOSURE_RANGE
+        if self.exposure != "auto" and not (
+            isinstance(self.exposure, (int, float)) and lo <= self.exposure <= hi  # NaN fails
+        ):
+            raise ValueError(
+                f"exposure must be an EV100 in {lo:g}..{hi:g} or 'auto', not {self.exposure!r}"
+            )
+        self._validate_camera()
         w, h = self.size
         limit = self.gpu.limits.get("max-texture-dimension-2d", 8192)
         if not (1 <= w <= limit and 1 <= h <= limit):
             raise ValueError(f"size {w}x{h} is outside 1..{limit}")
-        ShadingOptions(self.brdf, self.diffuse, self.hdr_format)  # type: ignore[arg-type]
+        self._shading()
+        self.transparency_options()
+        if not (self.spp is None or (isinstance(self.spp, int) and self.spp >= 1)):
+            raise ValueError(f"spp must be None or an integer >= 1, not {self.spp!r}")
+        if not (isinstance(self.max_bounces, int) and 1 <= self.max_bounces <= MAX_BOUNCES):
+            raise ValueError(f"max_bounces must be in 1..{MAX_BOUNCES}, not {self.max_bounces!r}")
+
+    def transparency_options(self) -> TransparencyOptions:
+        return TransparencyOptions(
+            self.transparency,  # type: ignore[arg-type]
+            sort_triangles=self.sort_triangles,
+            nodes_per_pixel=self.transparency_nodes,
+        )
+
+    def _shading(self, hdr_format: str | None = None) -> ShadingOptions:
+        return ShadingOptions(
+            self.brdf,  # type: ignore[arg-type]
+            self.diffuse,  # type: ignore[arg-type]
+            hdr_format or self.hdr_format,  # type: ignore[arg-type]
+            self.shadows,  # type: ignore[arg-type]
+            "rt" if self.ao == "rt" else "off",
+            self.reflections,  # type: ignore[arg-type]
+            self.gi,  # type: ignore[arg-type]
+        )
 
     def _validate_camera(self) -> None:
         if self.aa not in AA_MODES:
@@ -286,35 +394,38 @@ class Renderer:
                 f"this adapter ({self.gpu.name}) cannot multisample at {self.msaa_samples} "
                 "samples per pixel; 4 always works"
             )
-        if not (isinstance(self.spp, int) and 1 <= self.spp <= 4096):
-            raise ValueError(f"spp must be an integer in 1..4096, not {self.spp!r}")
         if not (math.isfinite(self.bloom) and 0.0 <= self.bloom <= 1.0):
             raise ValueError(f"bloom strength must be in 0..1, not {self.bloom}")
-        if self.exposure != "auto" and not (
-            isinstance(self.exposure, (int, float)) and math.isfinite(self.exposure)
-        ):
-            raise ValueError(f"exposure must be a finite EV100 or 'auto', not {self.exposure!r}")
-        if not math.isfinite(self.exposure_compensation):
-            raise ValueError("exposure compensation must be finite")
+        lo, hi = EXPOSURE_COMPENSATION_RANGE
+        if not lo <= self.exposure_compensation <= hi:  # NaN fails too
+            raise ValueError(
+                f"exposure compensation must be in {lo:g}..{hi:g} EV, not "
+                f"{self.exposure_compensation}"
+            )
         if self.look not in AGX_LOOKS:
             raise ValueError(f"look must be one of {', '.join(AGX_LOOKS)}, not {self.look!r}")
         if self.ao not in AO_MODES:
             raise ValueError(f"ao must be one of {', '.join(AO_MODES)}, not {self.ao!r}")
-        if self.ao == "rt":
+        if self.ao == "gtao" and "rt" in (self.reflections, self.gi):
             raise ValueError(
-                "ao rt (ray-traced ambient occlusion) comes with the ray-tracing engine, which "
-                "this build does not have yet; use --ao gtao"
+                "ao gtao does not combine with ray-traced reflections or gi (their indirect "
+                "light has its own occlusion); use ao rt"
             )
-        if not (math.isfinite(self.ao_radius) and self.ao_radius > 0.0):
-            raise ValueError(f"ao radius must be positive, not {self.ao_radius}")
+        lo, hi = AO_RADIUS_RANGE
+        if not lo <= self.ao_radius <= hi:
+            raise ValueError(
+                f"ao radius must be in {lo:g}..{hi:g} scene units, not {self.ao_radius}"
+            )
 
     def camera_options(self) -> CameraOptions:
         """The camera pipeline's part of the graph for the current settings."""
         bloom = bloom_levels(self.size) if self.bloom > 0.0 else 0
+        traced = self.technique in RAY_TRACED_TECHNIQUES
         return CameraOptions(
-            aa=self.aa,  # type: ignore[arg-type]
+            # The path tracer jitters its samples and accumulates them itself.
+            aa="none" if traced and self.aa == "taa" else self.aa,  # type: ignore[arg-type]
             msaa_samples=self.msaa_samples,
-            accumulate=self.spp > 1 and self.aa != "taa",
+            accumulate=not traced and self.samples_per_pixel > 1 and self.aa != "taa",
             bloom_levels=bloom if bloom >= 2 else 0,
             auto_exposure=self.exposure == "auto",
             look=self.look,  # type: ignore[arg-type]
@@ -364,7 +475,7 @@ class Renderer:
             params = TONEMAP.zeros()
             params["lut_domain_min"], params["lut_domain_max"] = lut.domain_min, lut.domain_max
             params["lut_size"] = n
-            buffer = create_buffer(device, "LUT domain", BufferUsage.UNIFORM, data=params)
+            buffer = create_buffer(device, "LUT domain", BufferUsage.STORAGE, data=params)
             self._lut_gpu = (tex, buffer)
         graph.import_resource(LUT_IMPORT, LUT_SLOT, self._lut_gpu[0])
         graph.import_resource(LUT_PARAMS_IMPORT, LUT_PARAMS_SLOT, self._lut_gpu[1])
@@ -378,19 +489,31 @@ class Renderer:
             or cached.scene is not scene
             or cached.version != scene.version
             or cached.light_cutoff != self.light_cutoff
+            or cached.semantic_classes != dict(self.semantic_classes)
         ):
-            cached = GpuScene(self.shared, scene, light_cutoff=self.light_cutoff)
+            cached = GpuScene(
+                self.shared,
+                scene,
+                light_cutoff=self.light_cutoff,
+                semantic_classes=self.semantic_classes,
+            )
             self._gpu_scene = cached
         return cached
 
-    def graph(self, aovs: bool = False, debug: bool = False) -> RenderGraph:
-        settings = GraphSettings(
-            ShadingOptions(self.brdf, self.diffuse, self.hdr_format),  # type: ignore[arg-type]
-            tonemap=self.tonemap,
-            with_aovs=aovs,
-            with_debug=debug,
-            clusters=self.clusters,
-            camera=self.camera_options(),
+    def graph(
+        self,
+        aovs: bool = False,
+        debug: bool = False,
+        *,
+        transparent: bool = False,
+        transmission: bool = False,
+        hdr_format: str | None = None,
+    ) -> RenderGraph:
+        """The render graph of the current settings; ``transparent`` adds the transparent
+        passes (the scene has alpha-blended or transmissive surfaces), ``transmission`` the
+        opaque frame's mip chain they refract; ``hdr_format`` overrides the radiance target's."""
+        settings = self.graph_settings(
+            aovs, debug, transparent=transparent, transmission=transmission, hdr_format=hdr_format
         )
         # A new LUT is a new graph: its import is part of the graph.
         key = (self.technique, settings, id(self._color_lut))
@@ -405,6 +528,30 @@ class Renderer:
                 _, evicted = self._graphs.popitem(last=False)
                 evicted.release()  # its textures and buffers go now, not at exit
         return self._graphs[key]
+
+    def graph_settings(
+        self,
+        aovs: bool = False,
+        debug: bool = False,
+        *,
+        transparent: bool = False,
+        transmission: bool = False,
+        hdr_format: str | None = None,
+    ) -> GraphSettings:
+        blendable = "float32-blendable" in self.gpu.features
+        return GraphSettings(
+            self._shading(hdr_format),
+            tonemap=self.tonemap,
+            with_aovs=aovs,
+            with_debug=debug,
+            clusters=self.clusters,
+            transparency=self.transparency_options() if transparent else None,
+            transmission=transparent and transmission,
+            accum_format="rgba32float" if blendable else "rgba16float",
+            max_bounces=self.max_bounces,
+            denoise=self.denoise,
+            camera=self.camera_options(),
+        )
 
     @property
     def cached_graphs(self) -> int:
@@ -432,18 +579,29 @@ class Renderer:
         time_s: float = 0.0,
         update_lights: bool = True,
         sync: bool = True,
+        samples: int = 1,
+        restart: bool = False,
+        hdr_format: str | None = None,
         jitter: tuple[float, float] | None = None,
+        previous_camera: CameraView | None = None,
     ) -> DrawnFrame:
         """Encode and submit one frame without reading pixels back (viewers present
         ``drawn.texture("ldr")`` themselves). ``update_lights`` False keeps the lights of the
         previous frame of this scene (benchmarks of static lights). With ``sync`` False the
         call returns without waiting for the GPU; :meth:`collect` reads the frame's timings
-        later (light lists are then not grown for that frame). ``jitter`` shifts the
-        projection by a sub-pixel offset (pixels, x right, y down; default: none, or the TAA
-        sequence with ``aa="taa"``). GPU failures (out of memory, device lost) raise
-        GpuError."""
+        later (light lists are then not grown for that frame). The path tracer adds
+        ``samples`` samples per pixel to its accumulation, which starts over on ``restart``
+        or when the camera or scene changed. ``hdr_format`` overrides the renderer's radiance
+        target for this frame. ``jitter`` shifts a raster technique's projection by a
+        sub-pixel offset (pixels, x right, y down; default: none, or the TAA sequence with
+        ``aa="taa"``). Motion (TAA, the velocity AOV) is measured from the last frame drawn,
+        or from ``previous_camera`` when given. GPU failures (out of memory, device lost)
+        raise GpuError."""
         with gpu_operation(self.gpu, f"drawing {scene.name or 'a scene'}"):
-            return self._draw(scene, camera, aovs, debug, time_s, update_lights, sync, jitter)
+            return self._draw(
+                scene, camera, aovs, debug, time_s, update_lights, sync, samples, restart,
+                hdr_format, jitter=jitter, previous_camera=previous_camera,
+            )  # fmt: skip
 
     def _draw(
         self,
@@ -454,7 +612,12 @@ class Renderer:
         time_s: float,
         update_lights: bool,
         sync: bool,
-        jitter: tuple[float, float] | None,
+        samples: int = 1,
+        restart: bool = False,
+        hdr_format: str | None = None,
+        *,
+        jitter: tuple[float, float] | None = None,
+        previous_camera: CameraView | None = None,
         sample_index: int = 0,
         advance: bool = True,
     ) -> DrawnFrame:
@@ -492,23 +655,32 @@ class Renderer:
         w, h = self.size
         exposure = self.pre_exposure
         gscene.write_frame(exposure=exposure, frame_index=self._frame_index, time=time_s)
-        if jitter is None and self.aa == "taa":
+        traced = self.technique in RAY_TRACED_TECHNIQUES
+        if jitter is None and self.aa == "taa" and not traced:
             jitter = taa_jitter(self._taa_frame, TAA_PERIOD)
             self._taa_frame += 1
         view = View.from_camera(cam, (w, h))
-        if jitter is not None and jitter != (0.0, 0.0):
+        previous = self._previous_view
+        if previous_camera is not None:
+            previous = View.from_camera(previous_camera, (w, h))
+        if jitter is not None and jitter != (0.0, 0.0) and not traced:
             # View 1 is the same camera without the jitter: AOVs are drawn through it.
             jittered = dataclasses.replace(view, jitter=(float(jitter[0]), float(jitter[1])))
-            previous = self._previous_view
             self._views.write([jittered, view], [previous, previous], unjittered=1)
             view = jittered
         else:
-            self._views.write([view], [self._previous_view])
+            self._views.write([view], [previous])
         if advance:
             self._previous_view = view
         reset, self._reset_history = self._reset_history, False
         camera_frame = self._camera_frame(time_s, sample_index, reset)
-        graph = self.graph(aovs, debug)
+        graph = self.graph(
+            aovs,
+            debug,
+            transparent=gscene.has_transparency,
+            transmission=gscene.has_transmission,
+            hdr_format=hdr_format,
+        )
         while True:
             sizes = Sizes(
                 w,
@@ -518,8 +690,9 @@ class Renderer:
             )
             compiled = graph.compile(self.gpu.device, sizes, self.shared)
             ticket, cpu_ms = self._encode_and_submit(
-                gscene, graph, compiled, sizes, camera_frame, advance
-            )
+                gscene, graph, compiled, sizes, camera_frame,
+                needs_bvh(self.technique, self.graph_settings()), samples, restart, advance,
+            )  # fmt: skip
             drawn = DrawnFrame(
                 compiled,
                 cam,
@@ -535,8 +708,9 @@ class Renderer:
                 return drawn
             self.collect(drawn)
             # Light lists too short for this frame: grow them and draw it again.
-            if drawn.cull_stats and drawn.cull_stats["overflow"] > 0:
-                self.light_list_capacity = _pow2(drawn.cull_stats["total"])
+            needed = drawn.list_overflow
+            if needed is not None:
+                self.light_list_capacity = _pow2(needed)
                 continue
             drawn.cpu_time_ms = (time.perf_counter() - t0) * 1e3
             return drawn
@@ -579,7 +753,11 @@ class Renderer:
         statistics. Frames must be collected before ``timer.ring`` newer ones are drawn."""
         if self.timer is not None and drawn.timer_ticket is not None:
             drawn.gpu_times_ms = self.timer.read(drawn.timer_ticket)
-        drawn.cull_stats = _read_cull_stats(self.gpu.device, drawn.compiled)
+        drawn.cull_stats = _read_cull_stats(self.gpu.device, drawn.compiled, "cull_stats")
+        drawn.transparent_cull_stats = _read_cull_stats(
+            self.gpu.device, drawn.compiled, "transparent_cull_stats"
+        )
+        drawn.transparency_stats = _read_transparency_stats(self.gpu.device, drawn.compiled)
         return drawn
 
     def render(
@@ -591,29 +769,56 @@ class Renderer:
         aovs: bool = False,
         debug: bool = False,
         time_s: float = 0.0,
+        previous_camera: CameraView | None = None,
     ) -> Frame:
         """Render one frame and read it back: the sRGB image, and on request linear HDR
         radiance (scene units, before exposure), the surface AOVs, and ``debug`` views (the
         decoded G-buffer layers and per-pixel light-list lengths, where the technique has
-        them).
+        them). With ``hdr`` the frame renders into an rgba32float target, so the radiance read
+        back does not clip or lose precision at any exposure.
 
-        With ``spp`` > 1 it is the mean of that many jittered frames of the static scene (the
-        supersampled image; with ``aa="taa"``, that many TAA frames); AOVs stay at pixel
-        centres. Each call starts temporal effects afresh."""
-        self.reset_history()
-        taa = self.aa == "taa"
-        self._taa_frame = 0
-        offsets = supersample_offsets(self.spp) if self.spp > 1 and not taa else None
-        with gpu_operation(self.gpu, f"drawing {scene.name or 'a scene'}"):
-            for k in range(self.spp):
-                jitter = None if offsets is None else (float(offsets[k, 0]), float(offsets[k, 1]))
-                # TAA's frames are frames; supersampling's are one still.
-                last = taa or k == self.spp - 1
-                drawn = self._draw(
-                    scene, camera, aovs, debug, time_s, True, True, jitter, k, advance=last
-                )
+        The path tracer renders ``spp`` samples per pixel. For raster techniques, ``spp`` > 1
+        gives the mean of that many jittered frames of the static scene (the supersampled
+        image; with ``aa="taa"``, that many TAA frames); AOVs stay at pixel centres. Each call
+        starts temporal effects afresh. The velocity AOV is the motion since the frame drawn
+        before, or since ``previous_camera``."""
+        fmt = self.full_range_hdr_format() if hdr else None
+        spp = self.samples_per_pixel
+        if self.technique in RAY_TRACED_TECHNIQUES:
+            done = 0
+            while done < spp:
+                n = min(spp - done, PATH_SAMPLES_PER_FRAME)
+                drawn = self.draw(
+                    scene, camera=camera, aovs=aovs, debug=debug, time_s=time_s, samples=n,
+                    restart=done == 0, hdr_format=fmt, previous_camera=previous_camera,
+                )  # fmt: skip
+                done += n
+        else:
+            self.reset_history()
+            taa = self.aa == "taa"
+            self._taa_frame = 0
+            jitters: list[tuple[float, float] | None] = [None] * spp  # TAA jitters by itself
+            if spp > 1 and not taa:
+                jitters = [(float(x), float(y)) for x, y in supersample_offsets(spp)]
+            with gpu_operation(self.gpu, f"drawing {scene.name or 'a scene'}"):
+                for k, jitter in enumerate(jitters):
+                    # TAA's frames are frames; supersampling's are one still.
+                    last = taa or k == spp - 1
+                    drawn = self._draw(
+                        scene, camera, aovs, debug, time_s, True, True, hdr_format=fmt,
+                        jitter=jitter, previous_camera=previous_camera, sample_index=k,
+                        advance=last,
+                    )  # fmt: skip
         with gpu_operation(self.gpu, "reading the frame back"):
             return self._read_back(drawn, hdr=hdr, aovs=aovs, debug=debug)
+
+    def full_range_hdr_format(self) -> str:
+        """The radiance target that HDR readback uses: rgba32float, unless the adapter cannot
+        blend float32 (deferred light volumes and sorted transparency blend into it) or the
+        frame is multisampled (float32 targets cannot be): then the renderer's own."""
+        if "float32-blendable" not in self.gpu.features or self.aa == "msaa":
+            return self.hdr_format
+        return "rgba32float"
 
     def _read_back(self, drawn: DrawnFrame, *, hdr: bool, aovs: bool, debug: bool) -> Frame:
         device = self.gpu.device
@@ -623,12 +828,13 @@ class Renderer:
             gpu_times_ms=drawn.gpu_times_ms,
             cpu_time_ms=drawn.cpu_time_ms,
             cull_stats=drawn.cull_stats,
+            transparency_stats=drawn.transparency_stats,
         )
         if hdr:
             radiance = read_texture(device, drawn.texture("radiance")).astype(np.float32)
             frame.hdr = radiance[..., :3] / drawn.exposure
         if aovs:
-            frame.aovs = read_aovs(device, drawn.compiled)
+            frame.aovs = read_aovs(device, drawn.compiled, drawn.camera)
         if debug:
             frame.debug = {
                 name: read_texture(device, drawn.texture(name))
@@ -644,10 +850,13 @@ class Renderer:
         compiled: CompiledGraph,
         sizes: Sizes,
         camera: CameraFrame,
+        trace_rays: bool = False,
+        samples: int = 1,
+        restart: bool = False,
         advance: bool = True,
     ) -> tuple[int | None, float]:
-        """Encode the graph and submit it; returns the frame's timer ticket and the CPU ms spent
-        encoding and submitting."""
+        """Encode the graph (after the scene's BVH, when the graph traces rays) and submit it;
+        returns the frame's timer ticket and the CPU ms spent encoding and submitting."""
         t0 = time.perf_counter()
         device = self.gpu.device
         encoder = device.create_command_encoder(label=f"frame {self._frame_index}")
@@ -660,8 +869,12 @@ class Renderer:
             views=self._views,
             timer=self.timer,
             camera=camera,
+            path_samples=samples,
+            restart=restart,
         )
         ticket = self.timer.begin_frame() if self.timer is not None else None
+        if trace_rays:
+            gscene.update_bvh(encoder, self.timer)
         graph.execute(ctx, compiled)
         if self.timer is not None:
             self.timer.resolve(encoder)
@@ -677,10 +890,10 @@ def _pow2(n: int) -> int:
     return 1 << max(0, math.ceil(math.log2(max(n, 1))))
 
 
-def _read_cull_stats(device: Any, compiled: CompiledGraph) -> dict[str, int]:
-    if "cull_stats" not in compiled.outputs:
+def _read_cull_stats(device: Any, compiled: CompiledGraph, output: str) -> dict[str, int]:
+    if output not in compiled.outputs:
         return {}
-    raw = read_buffer(device, compiled.output("cull_stats"), np.uint32, CULL_STATS)
+    raw = read_buffer(device, compiled.output(output), np.uint32, CULL_STATS)
     return decode_cull_stats(raw)
 
 
@@ -692,17 +905,59 @@ def decode_cull_stats(raw: np.ndarray) -> dict[str, int]:
     }
 
 
-# Graph outputs that hold the surface AOVs (see decode_aovs).
-AOV_TEXTURES = ("position_depth", "normal", "base_color", "material", "velocity")
+def _read_transparency_stats(device: Any, compiled: CompiledGraph) -> dict[str, int]:
+    if "transparency_stats" not in compiled.outputs:
+        return {}
+    raw = read_buffer(device, compiled.output("transparency_stats"), np.uint32)
+    capacity = int(compiled.output("transparency_nodes").size) // FRAGMENT_NODE.size
+    fragments = int(raw[CONSTANTS["TRANSPARENCY_STAT_FRAGMENTS"]])
+    return {
+        "fragments": fragments,
+        "capacity": capacity,
+        "overflow": max(0, fragments - capacity),
+        "tail_pixels": int(raw[CONSTANTS["TRANSPARENCY_STAT_TAIL_PIXELS"]]),
+        "tail_fragments": int(raw[CONSTANTS["TRANSPARENCY_STAT_TAIL_FRAGMENTS"]]),
+    }
 
 
-def read_aovs(device: Any, compiled: CompiledGraph) -> dict[str, np.ndarray]:
-    return decode_aovs({name: read_texture(device, compiled.output(name)) for name in AOV_TEXTURES})
+# Which graph output (texture) each surface AOV is decoded from; "normal" also holds coverage.
+AOV_SOURCES: dict[str, str] = {
+    "depth": "position_depth",
+    "distance": "position_depth",
+    "position": "position_depth",
+    "normal": "normal",
+    "normal_camera": "normal",
+    "coverage": "normal",
+    "base_color": "base_color",
+    "metallic": "material",
+    "roughness": "material",
+    "occlusion": "material",
+    "alpha": "material",
+    "instance_id": "ids",
+    "mesh_id": "ids",
+    "material_id": "ids",
+    "semantic_id": "ids",
+    "uv": "uv",
+    "velocity": "velocity",
+}
+AOV_TEXTURES = tuple(dict.fromkeys(AOV_SOURCES.values()))
+_IDS = ("instance_id", "mesh_id", "material_id", "semantic_id")
 
 
-def decode_aovs(textures: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """The named AOVs from read-back AOV_TEXTURES; "normal" (which holds the coverage) is
-    needed, the others are optional (pipelined readback fetches only what it needs)."""
+def read_aovs(
+    device: Any, compiled: CompiledGraph, camera: CameraView | None = None
+) -> dict[str, np.ndarray]:
+    textures = {name: read_texture(device, compiled.output(name)) for name in AOV_TEXTURES}
+    return decode_aovs(textures, camera)
+
+
+def decode_aovs(
+    textures: dict[str, np.ndarray], camera: CameraView | None = None
+) -> dict[str, np.ndarray]:
+    """The named AOVs (AOV_SOURCES) from read-back AOV textures; "normal" (which holds the
+    coverage) is needed, the others are optional (pipelined readback fetches only what it
+    needs). ``camera`` adds the camera-relative ones: ``distance`` (along the pixel's ray) and
+    ``normal_camera`` (camera axes: x right, y up, z towards the viewer)."""
     normal = textures["normal"]
     covered = normal[..., 3] > 0.5
     out = {"normal": normal[..., :3], "coverage": covered}
@@ -710,12 +965,33 @@ def decode_aovs(textures: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         pd = textures["position_depth"]
         out["depth"] = np.where(covered, pd[..., 3], np.inf).astype(np.float32)
         out["position"] = pd[..., :3]
+        if camera is not None:
+            if camera.camera.type == "orthographic":
+                distance = pd[..., 3]  # parallel rays start on the camera's plane
+            else:
+                distance = np.linalg.norm(pd[..., :3] - camera.position.astype(np.float32), axis=-1)
+            out["distance"] = np.where(covered, distance, np.inf).astype(np.float32)
+    if camera is not None:
+        rotation = camera.world[:3, :3].astype(np.float32)
+        unit = rotation / np.linalg.norm(rotation, axis=0, keepdims=True)
+        out["normal_camera"] = (normal[..., :3] @ unit).astype(np.float32)
     if "base_color" in textures:
         out["base_color"] = textures["base_color"][..., :3]
     if "material" in textures:
         mat = textures["material"]
-        out |= {"metallic": mat[..., 0], "roughness": mat[..., 1], "occlusion": mat[..., 2]}
+        out |= {
+            "metallic": mat[..., 0],
+            "roughness": mat[..., 1],
+            "occlusion": mat[..., 2],
+            "alpha": np.where(covered, mat[..., 3], 0.0).astype(np.float32),
+        }
+    if "ids" in textures:
+        ids = textures["ids"]
+        out |= {name: np.ascontiguousarray(ids[..., k]) for k, name in enumerate(_IDS)}
+    if "uv" in textures:
+        out["uv"] = np.ascontiguousarray(textures["uv"][..., :2])
     if "velocity" in textures:
         # Pixels moved since the last frame (x right, y down), 0 where nothing was drawn.
-        out["velocity"] = np.where(covered[..., None], textures["velocity"][..., :2], 0.0)
+        velocity = np.where(covered[..., None], textures["velocity"][..., :2], 0.0)
+        out["velocity"] = velocity.astype(np.float32)
     return out

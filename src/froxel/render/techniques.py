@@ -3,9 +3,11 @@
 Every graph produces the outputs ``radiance`` (pre-exposed HDR, with the background where no
 surface is) and ``ldr`` (tonemapped sRGB); culled techniques add ``cull_stats`` and their
 light lists; ``with_aovs`` adds the full-precision surface outputs, ``with_debug`` the decoded
-G-buffer and light-count heat map. The camera pipeline (``CameraOptions``, docs/camera.md)
-adds ambient occlusion before lighting, aerial perspective, temporal antialiasing or
-supersampling, bloom, auto-exposure and post-filter antialiasing around the tone mapper.
+G-buffer and light-count heat map. Scenes with transparent surfaces get the same transparent
+passes after the opaque frame in every technique (``_transparent``). The camera pipeline
+(``CameraOptions``, docs/camera.md) adds ambient occlusion before lighting, aerial
+perspective, temporal antialiasing or supersampling, bloom, auto-exposure and post-filter
+antialiasing around the tone mapper.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from froxel.render.passes.background import BackgroundPass
 from froxel.render.passes.bloom import BloomCompositePass, BloomDownPass, BloomUpPass
 from froxel.render.passes.cluster_bounds import ClusterBoundsPass, ClusterOptions
 from froxel.render.passes.deferred_lighting import DeferredLightingPass
+from froxel.render.passes.denoise import DenoisePass
 from froxel.render.passes.depth_prepass import DepthPrepass
 from froxel.render.passes.depth_resolve import DepthResolvePass
 from froxel.render.passes.exposure import ExposurePass, HistogramPass
@@ -33,16 +36,22 @@ from froxel.render.passes.light_cull import LightCullPass
 from froxel.render.passes.light_setup import LightSetupPass
 from froxel.render.passes.light_volumes import LightVolumesPass
 from froxel.render.passes.options import ShadingOptions
+from froxel.render.passes.path_trace import PathTracePass
+from froxel.render.passes.rt_effects import EFFECTS, RtEffectsPass
 from froxel.render.passes.smaa import SmaaBlendPass, SmaaEdgesPass, SmaaWeightsPass
 from froxel.render.passes.surface_aov import SurfaceAovPass
 from froxel.render.passes.taa import TaaPass
 from froxel.render.passes.tile_bounds import TileBoundsPass
 from froxel.render.passes.tonemap import LUT_IMPORT, LUT_PARAMS_IMPORT, TonemapPass
+from froxel.render.passes.transmission_source import TransmissionCopyPass, TransmissionMipsPass
+from froxel.render.passes.transparent import TransparencyOptions, TransparentPass
+from froxel.render.passes.transparent_composite import TransparentCompositePass
 from froxel.render.passes.velocity import CameraVelocityPass, ObjectVelocityPass
 
-AOV_OUTPUTS = ("position_depth", "normal", "base_color", "material", "velocity")
+# The surface AOV pass's outputs, then the velocity passes' (drawn through the unjittered view).
+AOV_OUTPUTS = ("position_depth", "normal", "base_color", "material", "ids", "uv", "velocity")
 AA_MODES = ("none", "fxaa", "smaa", "taa", "msaa")
-AO_MODES = ("off", "gtao")
+SCREEN_AO_MODES = ("off", "gtao")
 # Techniques whose surfaces are shaded in a raster pass: MSAA needs one.
 FORWARD_TECHNIQUES = ("forward", "forward-plus", "clustered-forward")
 
@@ -67,8 +76,8 @@ class CameraOptions:
             raise ValueError(f"aa must be one of {', '.join(AA_MODES)}, not {self.aa!r}")
         if self.msaa_samples not in (2, 4, 8):
             raise ValueError(f"msaa samples must be 2, 4 or 8, not {self.msaa_samples}")
-        if self.ao not in AO_MODES:
-            raise ValueError(f"ao must be one of {', '.join(AO_MODES)}, not {self.ao!r}")
+        if self.ao not in SCREEN_AO_MODES:
+            raise ValueError(f"ao must be one of {', '.join(SCREEN_AO_MODES)}, not {self.ao!r}")
 
     @property
     def samples(self) -> int:
@@ -88,6 +97,13 @@ class GraphSettings:
     # G-buffer layers decoded to float, and the light-count heat map of culled techniques.
     with_debug: bool = False
     clusters: ClusterOptions = field(default_factory=ClusterOptions)
+    # Transparent surfaces: None when the scene has none (the graph then has no such pass);
+    # ``transmission`` when some refract the opaque frame.
+    transparency: TransparencyOptions | None = None
+    transmission: bool = False
+    accum_format: str = "rgba32float"  # weighted blended targets (without float32-blendable: 16f)
+    max_bounces: int = 8  # the path tracer's
+    denoise: bool = True  # temporal + a-trous filtering of the ray-traced effects
     camera: CameraOptions = field(default_factory=CameraOptions)
 
 
@@ -96,7 +112,39 @@ def _shading(s: GraphSettings) -> dict[str, str]:
         "brdf": s.shading.brdf,
         "diffuse": s.shading.diffuse,
         "hdr_format": s.shading.hdr_format,
+        "shadows": s.shading.shadows,
+        "ao": s.shading.ao,
+        "reflections": s.shading.reflections,
+        "gi": s.shading.gi,
     }
+
+
+ATROUS_STEPS = (1, 2)
+
+
+def _effects(g: RenderGraph, s: GraphSettings) -> dict[str, str]:
+    """The ray-traced effects of a raster technique, denoised, as input edges of its shading
+    pass (none without effects). Forward techniques get the G-buffer they need for them."""
+    if not s.shading.has_effects:
+        return {}
+    if "gbuffer" not in g.passes:
+        g.add("gbuffer", GBufferPass())
+    surface = {"depth": "gbuffer.depth", "gbuffer": "gbuffer.gbuffer"}
+    g.add("rt_effects", RtEffectsPass(_shading(s)), **surface)
+    edges = {}
+    for name in EFFECTS:
+        edge = f"rt_effects.{name}"
+        if s.denoise and getattr(s.shading, name) == "rt":
+            node = f"{name}_temporal"
+            g.add(node, DenoisePass({"step": 0}), noisy=edge, previous=f"{node}.value@prev",
+                  previous_guide=f"{node}.guide@prev", **surface)  # fmt: skip
+            edge = f"{node}.value"
+            for step in ATROUS_STEPS:
+                node = f"{name}_atrous{step}"
+                g.add(node, DenoisePass({"step": step}), source=edge, **surface)
+                edge = f"{node}.filtered"
+        edges[name] = edge
+    return edges
 
 
 def _lists(bounds: str) -> dict[str, str]:
@@ -168,7 +216,7 @@ def forward(s: GraphSettings) -> RenderGraph:
     g = RenderGraph()
     prepass = s.camera.ao != "off"
     edges, _ = _forward_prepass(g, s) if prepass else ({}, "")
-    g.add("forward", ForwardPass(_forward_options(s, "all", prepass)), **edges)
+    g.add("forward", ForwardPass(_forward_options(s, "all", prepass)), **edges, **_effects(g, s))
     return _finish(g, s, "forward.radiance", _resolved_depth(g, s, "forward.depth"))
 
 
@@ -181,6 +229,7 @@ def forward_plus(s: GraphSettings) -> RenderGraph:
         ForwardPass(_forward_options(s, "culled", True)),
         **edges,
         **_lists("tile_bounds"),
+        **_effects(g, s),
     )
     return _finish(
         g, s, "forward.radiance", _resolved_depth(g, s, "forward.depth"), lists="tile_bounds"
@@ -197,6 +246,7 @@ def clustered_forward(s: GraphSettings) -> RenderGraph:
         ForwardPass(_forward_options(s, "culled", prepass)),
         **edges,
         **_lists("cluster_bounds"),
+        **_effects(g, s),
     )
     return _finish(
         g, s, "forward.radiance", _resolved_depth(g, s, "forward.depth"), lists="cluster_bounds"
@@ -225,6 +275,7 @@ def deferred(s: GraphSettings) -> RenderGraph:
         "deferred_lighting",
         DeferredLightingPass(_deferred_options(s, "all")),
         **_lighting_inputs(g, s, surface),
+        **_effects(g, s),
     )
     return _finish(g, s, "deferred_lighting.radiance", "gbuffer.depth", gbuffer=surface)
 
@@ -236,6 +287,7 @@ def deferred_volumes(s: GraphSettings) -> RenderGraph:
         "directional_lighting",
         DeferredLightingPass(_deferred_options(s, "directional")),
         **_lighting_inputs(g, s, surface),
+        **_effects(g, s),
     )
     g.add(
         "light_volumes",
@@ -256,6 +308,7 @@ def tiled(s: GraphSettings) -> RenderGraph:
         DeferredLightingPass(_deferred_options(s, "culled")),
         **_lighting_inputs(g, s, surface),
         **_lists("tile_bounds"),
+        **_effects(g, s),
     )
     return _finish(
         g, s, "deferred_lighting.radiance", "gbuffer.depth", gbuffer=surface, lists="tile_bounds"
@@ -271,6 +324,7 @@ def clustered(s: GraphSettings) -> RenderGraph:
         DeferredLightingPass(_deferred_options(s, "culled")),
         **_lighting_inputs(g, s, surface),
         **_lists("cluster_bounds"),
+        **_effects(g, s),
     )
     return _finish(
         g,
@@ -282,21 +336,36 @@ def clustered(s: GraphSettings) -> RenderGraph:
     )
 
 
+def pathtrace(s: GraphSettings) -> RenderGraph:
+    """The path tracer: its camera rays see the background themselves."""
+    g = RenderGraph()
+    g.add(
+        "path_trace",
+        PathTracePass({**_shading(s), "max_bounces": s.max_bounces}),
+        previous="path_trace.accumulation@prev",
+    )
+    g.output("path_stats", "path_trace.stats")
+    return _finish(g, s, "path_trace.radiance", None)
+
+
 def _finish(
     g: RenderGraph,
     s: GraphSettings,
     radiance: str,
-    depth: str,
+    depth: str | None,
     gbuffer: dict[str, str] | None = None,
     lists: str | None = None,
 ) -> RenderGraph:
     """Background, tonemapping and the optional outputs, after the lit ``radiance``; ``depth``
-    tells where no surface was drawn."""
-    radiance = _aerial_perspective(g, s, radiance, depth)
-    background = {**s.shading.to_dict(), "coverage": s.camera.samples > 1}
-    g.add("background", BackgroundPass(background), radiance=radiance, depth=depth)
-    radiance = "background.radiance"
-    radiance = _temporal(g, s, radiance, depth)
+    tells where no surface was drawn (None: ``radiance`` has its background already)."""
+    if depth is not None:
+        radiance = _aerial_perspective(g, s, radiance, depth)
+        background = {**s.shading.to_dict(), "coverage": s.camera.samples > 1}
+        g.add("background", BackgroundPass(background), radiance=radiance, depth=depth)
+        radiance = "background.radiance"
+        if s.transparency is not None:
+            radiance = _transparent(g, s, s.transparency, radiance, depth, lists)
+        radiance = _temporal(g, s, radiance, depth)
     g.output("radiance", radiance)
     g.output("ldr", _post_aa(g, s, _tonemap(g, s, _lens(g, s, radiance))))
     if s.with_aovs:
@@ -317,7 +386,7 @@ def _finish(
             g.add("gbuffer_debug", GBufferDebugPass(), **gbuffer)
             for layer in GBUFFER_LAYERS:
                 g.output(f"gbuffer.{layer}", f"gbuffer_debug.{layer}")
-        if lists is not None:
+        if lists is not None and depth is not None:
             g.add(
                 "light_count",
                 LightCountPass(),
@@ -327,6 +396,68 @@ def _finish(
             )
             g.output("light_count", "light_count.light_count")
     return g
+
+
+def _transparent(
+    g: RenderGraph,
+    s: GraphSettings,
+    t: TransparencyOptions,
+    radiance: str,
+    depth: str,
+    lists: str | None,
+) -> str:
+    """Transparent surfaces over the opaque ``radiance`` (docs/transparency.md); returns the
+    composited radiance. They are lit through froxel-cluster light lists, which do not depend
+    on the opaque depth: the technique's own when it has clusters, else a grid of their own."""
+    if lists == "cluster_bounds":
+        grid, cull = "cluster_bounds", "light_cull"
+    else:
+        if "light_setup" not in g.passes:
+            g.add("light_setup", LightSetupPass())
+        grid, cull = "transparent_clusters", "transparent_light_cull"
+        g.add(grid, ClusterBoundsPass(s.clusters))
+        g.add(
+            cull,
+            LightCullPass({"clusters": s.clusters}),
+            grid=f"{grid}.grid",
+            cell_bounds=f"{grid}.cell_bounds",
+            column_planes=f"{grid}.column_planes",
+            light_bounds="light_setup.light_bounds",
+        )
+        g.output("transparent_cull_stats", f"{cull}.cull_stats")
+    edges = {
+        "grid": f"{grid}.grid",
+        "cell_ranges": f"{cull}.cell_ranges",
+        "cell_lights": f"{cull}.cell_lights",
+        "depth": depth,
+    }
+    if s.transmission:
+        g.add("transmission_copy", TransmissionCopyPass(_shading(s)), radiance=radiance)
+        g.add("transmission_mips", TransmissionMipsPass(), source="transmission_copy.source")
+        edges["transmission"] = "transmission_mips.source"
+    options = {
+        **_shading(s),
+        "transparency": t,
+        "transmission": s.transmission,
+        "accum_format": s.accum_format,
+    }
+    if t.mode == "sorted":
+        g.add("transparent", TransparentPass(options), radiance=radiance, **edges)
+        return "transparent.radiance"
+    g.add("transparent", TransparentPass(options), **edges)
+    layers = {"accum": "transparent.accum", "revealage": "transparent.revealage"}
+    if t.mode == "exact":
+        layers |= {name: f"transparent.{name}" for name in ("heads", "nodes", "stats")}
+        g.output("transparency_stats", "transparent.stats")
+        g.output("transparency_nodes", "transparent.nodes")
+    composite = {**_shading(s), "mode": t.mode, "accum_format": s.accum_format}
+    g.add(
+        "transparent_composite",
+        TransparentCompositePass(composite),
+        radiance=radiance,
+        **layers,
+    )
+    return "transparent_composite.radiance"
 
 
 # --- the camera pipeline (docs/camera.md) ------------------------------------------------------
@@ -365,7 +496,7 @@ def _temporal(g: RenderGraph, s: GraphSettings, radiance: str, depth: str) -> st
     velocity = _velocity(g, depth)
     g.add(
         "taa",
-        TaaPass(),
+        TaaPass({"hdr_format": s.shading.hdr_format}),
         radiance=radiance,
         velocity=velocity,
         depth=depth,
@@ -459,7 +590,22 @@ TECHNIQUES: dict[str, Callable[[GraphSettings], RenderGraph]] = {
     "clustered": clustered,
     "forward-plus": forward_plus,
     "clustered-forward": clustered_forward,
+    "pathtrace": pathtrace,
 }
+
+# Techniques that trace rays whatever their settings; the others rasterise the first surface
+# and must all give the same image (tests/test_techniques.py).
+RAY_TRACED_TECHNIQUES = frozenset({"pathtrace"})
+RASTER_TECHNIQUES = tuple(t for t in TECHNIQUES if t not in RAY_TRACED_TECHNIQUES)
+
+
+def needs_bvh(technique: str, settings: GraphSettings) -> bool:
+    """Whether a frame of this graph traces rays (the renderer then builds the scene's BVH)."""
+    return (
+        technique in RAY_TRACED_TECHNIQUES
+        or settings.shading.shadows == "rt"
+        or settings.shading.has_effects
+    )
 
 
 def build_graph(technique: str, settings: GraphSettings) -> RenderGraph:

@@ -14,6 +14,7 @@ is read as a domain. 1D LUTs (``LUT_1D_SIZE``) are refused with a clear error.
 
 from __future__ import annotations
 
+import io
 import math
 import re
 from dataclasses import dataclass, field
@@ -22,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from froxel.errors import AssetError, UnsupportedError
+from froxel.scene.environment import read_asset_file
 
 MAX_LUT_SIZE = 256  # the specification's largest 3D size
 _KEYWORD = re.compile(r"^[A-Z][A-Z0-9_]*$")
@@ -76,12 +78,11 @@ def read_cube(path: str | Path) -> ColorLut:
     """Parse a ``.cube`` 3D LUT; a malformed, truncated or hostile file raises AssetError
     naming it and the line."""
     p = Path(path)
-    if not p.is_file():
-        raise AssetError("no such colour-grading LUT file (or not a regular file)", path=p)
-    if p.stat().st_size > MAX_FILE_BYTES:
-        raise AssetError(f"file is larger than {MAX_FILE_BYTES >> 20} MiB", path=p)
+    if not p.exists():
+        raise AssetError("no such colour-grading LUT file", path=p)
+    data = read_asset_file(p, MAX_FILE_BYTES)
     try:
-        text = p.read_bytes().decode("utf-8")
+        text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise AssetError(f"not a text .cube file: {exc}", path=p, offset=exc.start) from None
     return parse_cube(text, p)
@@ -92,7 +93,9 @@ def parse_cube(text: str, path: str | Path = "<cube>") -> ColorLut:
     domain_min, domain_max = (0.0, 0.0, 0.0), (1.0, 1.0, 1.0)
     title = ""
     seen: set[str] = set()
-    rows: list[tuple[float, float, float]] = []
+    # Filled as entries arrive (12 bytes each, not a Python tuple's ~130).
+    table = np.zeros((0, 3), np.float32)
+    rows = 0
 
     def fail(message: str, line: int) -> AssetError:
         return AssetError(f"line {line}: {message}", path=path)
@@ -108,7 +111,8 @@ def parse_cube(text: str, path: str | Path = "<cube>") -> ColorLut:
             raise fail(f"{what}: values must be finite, not {' '.join(words)}", line)
         return values
 
-    for number, raw in enumerate(text.splitlines(), start=1):
+    # Line by line, without a list of every line (a large LUT has millions).
+    for number, raw in enumerate(io.StringIO(text, newline=None), start=1):
         line = raw.strip()
         if not line or line.startswith("#"):
             continue
@@ -131,6 +135,7 @@ def parse_cube(text: str, path: str | Path = "<cube>") -> ColorLut:
                 if value != int(value) or not 2 <= value <= MAX_LUT_SIZE:
                     raise fail(f"LUT_3D_SIZE must be an integer in 2..{MAX_LUT_SIZE}", number)
                 size = int(value)
+                table = np.empty((size**3, 3), np.float32)
             elif key == "DOMAIN_MIN":
                 domain_min = numbers(words[1:], 3, number, "DOMAIN_MIN")  # type: ignore[assignment]
             elif key == "DOMAIN_MAX":
@@ -143,17 +148,19 @@ def parse_cube(text: str, path: str | Path = "<cube>") -> ColorLut:
             continue
         if size is None:
             raise fail("table entries before LUT_3D_SIZE", number)
-        if len(rows) >= size**3:
+        if rows >= size**3:
             raise fail(f"more than LUT_3D_SIZE^3 = {size**3} table entries", number)
-        rows.append(numbers(words, 3, number, "a table entry"))  # type: ignore[arg-type]
+        table[rows] = numbers(words, 3, number, "a table entry")
+        rows += 1
     if size is None:
         raise AssetError("no LUT_3D_SIZE: not a 3D .cube LUT", path=path)
-    if len(rows) != size**3:
+    if rows != size**3:
         raise AssetError(
-            f"truncated: {len(rows)} table entries, LUT_3D_SIZE {size} needs {size**3}",
+            f"truncated: {rows} table entries, LUT_3D_SIZE {size} needs {size**3}",
             path=path,
         )
     if any(hi <= lo for lo, hi in zip(domain_min, domain_max, strict=True)):
         raise AssetError(f"DOMAIN_MIN {domain_min} must be below DOMAIN_MAX {domain_max}", path)
-    table = np.asarray(rows, np.float32).reshape(size, size, size, 3)
-    return ColorLut(table, domain_min, domain_max, title, Path(path).name)
+    return ColorLut(
+        table.reshape(size, size, size, 3), domain_min, domain_max, title, Path(path).name
+    )

@@ -17,6 +17,6 @@ fn cs_background_coverage(@builtin(global_invocation_id) id: vec3u) {
         return;
     }
     let uv = (vec2f(id.xy) + 0.5) / vec2f(size);
-    let L = min(background_radiance(view_ray_direction(uv)) * frame.exposure, vec3f(HALF_MAX));
+    let L = min(background_radiance(view_ray_direction(uv)) * frame.exposure, vec3f(RADIANCE_MAX));
     textureStore(radiance, p, vec4f(surface.rgb + (1.0 - coverage) * L, 1.0));
 }

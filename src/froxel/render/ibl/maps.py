@@ -30,6 +30,7 @@ class GpuEnvironment:
     irradiance: Any  # cube texture, E(n) in lux
     prefiltered: Any  # cube texture with the roughness mip chain; mip 0 = source radiance
     key: str
+    source_mean: np.ndarray | None = None  # mean radiance of an equirect source (cache check)
     # A sky's aerial-perspective LUT (passes/sky.py), a 2D array; None for other maps.
     aerial: Any = field(default=None)
 

@@ -16,6 +16,10 @@ if TYPE_CHECKING:
     from froxel.render.shared import SharedResources
 
 
+# The brightest value each radiance format holds (float16's largest; float32's, about).
+RADIANCE_MAX = {"rgba16float": 65504.0, "rgba32float": 3.0e38}
+
+
 @dataclass(frozen=True)
 class BackgroundOptions(ShadingOptions):
     # The radiance's alpha is the pixel's coverage (an MSAA resolve): composite by it. The
@@ -73,10 +77,12 @@ class BackgroundPass(Pass):
             [
                 *SHADING_LIBRARY,
                 "cubemap.wgsl",
+                "background_radiance.wgsl",
                 "background.wgsl",
                 *(["background_msaa.wgsl"] if coverage else []),
             ],
             "cs_background_coverage" if coverage else "cs_background",
+            {"RADIANCE_MAX": RADIANCE_MAX[self.options.hdr_format]},
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:

@@ -11,7 +11,8 @@ from froxel.render.graph import Pass, Resources, Slot, SlotKind
 from froxel.render.passes.gbuffer import GBUFFER_FORMAT
 from froxel.render.passes.gtao import AO_FORMAT
 from froxel.render.passes.light_lists import list_inputs
-from froxel.render.passes.options import ShadingOptions
+from froxel.render.passes.options import ShadingOptions, indirect_source
+from froxel.render.passes.rt_effects import effect_inputs
 
 if TYPE_CHECKING:
     from froxel.render.frame import FrameContext
@@ -55,6 +56,7 @@ class DeferredLightingPass(Pass):
                 if o.ambient_occlusion
                 else ()
             ),
+            *(effect_inputs() if o.has_effects else ()),
         )
         self.outputs = (
             Slot(
@@ -73,7 +75,7 @@ class DeferredLightingPass(Pass):
             "packing.wgsl",
             "gbuffer_codec.wgsl",
             *LIGHT_LOOPS[o.lights],
-            "indirect_gtao.wgsl" if o.ambient_occlusion else "indirect_ibl.wgsl",
+            indirect_source(o, o.ambient_occlusion),
             "deferred_lighting.wgsl",
         ]
         self.kernel = ComputeKernel(
@@ -82,7 +84,7 @@ class DeferredLightingPass(Pass):
             f"deferred lighting ({o.lights})",
             sources,
             "cs_deferred_lighting",
-            o.constants,
+            {**o.constants, **(o.effect_constants if o.has_effects else {})},
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:

@@ -15,7 +15,8 @@ from froxel.render.mesh_draw import (
 )
 from froxel.render.passes.gtao import AO_FORMAT
 from froxel.render.passes.light_lists import list_inputs
-from froxel.render.passes.options import ShadingOptions
+from froxel.render.passes.options import ShadingOptions, indirect_source
+from froxel.render.passes.rt_effects import effect_inputs
 
 if TYPE_CHECKING:
     from froxel.render.frame import FrameContext
@@ -61,6 +62,8 @@ class ForwardPass(Pass):
             inputs += (
                 Slot("ao", SlotKind.SAMPLED, "visibility and bent normals", format=AO_FORMAT),
             )
+        if o.has_effects:
+            inputs += effect_inputs()
         self.inputs = inputs
         self.outputs = (radiance, depth_out)
         if n > 1:
@@ -77,7 +80,7 @@ class ForwardPass(Pass):
         if o.depth_prepass:
             depth.update(depth_write_enabled=False, depth_compare="greater-equal")
         lights = ["light_grid.wgsl", "lights_culled.wgsl"] if culled else ["lights_all.wgsl"]
-        indirect = "indirect_gtao.wgsl" if o.ambient_occlusion else "indirect_ibl.wgsl"
+        indirect = indirect_source(o, o.ambient_occlusion)
         self.pipelines = MeshPipelines(
             shared,
             self,
@@ -86,7 +89,7 @@ class ForwardPass(Pass):
             "fs_forward",
             targets=[{"format": o.hdr_format}],
             depth_stencil=depth,
-            constants=o.constants,
+            constants={**o.constants, **(o.effect_constants if o.has_effects else {})},
             samples=o.samples,
         )
 

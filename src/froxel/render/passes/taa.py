@@ -12,13 +12,13 @@ import numpy as np
 from froxel.gpu.layouts import TAA
 from froxel.render.compute import SCENE_LIBRARY, ComputeKernel
 from froxel.render.graph import Lifetime, Pass, PassOptions, Resources, Slot, SlotKind
+from froxel.render.passes.options import HDR_FORMATS
 from froxel.render.passes.velocity import VELOCITY_FORMAT
 
 if TYPE_CHECKING:
     from froxel.render.frame import FrameContext
     from froxel.render.shared import SharedResources
 
-TAA_FORMAT = "rgba16float"
 STATE_FORMAT = "rgba32float"  # samples accumulated, view depth, pixels moved
 
 
@@ -29,8 +29,11 @@ class TaaOptions(PassOptions):
     # blend stays at 1 / max_samples.
     max_samples: int = 16
     disocclusion: float = 0.1  # relative change of view depth that drops a pixel's history
+    hdr_format: str = "rgba16float"  # the radiance's (float32 for full-range HDR readback)
 
     def __post_init__(self) -> None:
+        if self.hdr_format not in HDR_FORMATS:
+            raise ValueError(f"hdr_format must be one of {', '.join(HDR_FORMATS)}")
         if self.max_samples < 1:
             raise ValueError("max_samples must be at least 1")
         if not self.disocclusion > 0.0:
@@ -41,24 +44,6 @@ class TaaPass(Pass):
     uses_scene = False
     Options = TaaOptions
     options: TaaOptions
-    inputs = (
-        Slot("radiance", SlotKind.SAMPLED, "this frame's jittered radiance"),
-        Slot("velocity", SlotKind.SAMPLED, "pixels moved since the last frame",
-             format=VELOCITY_FORMAT),
-        Slot("depth", SlotKind.SAMPLED, "reversed-Z depth", format="depth32float",
-             var="depth_texture"),
-        Slot("history", SlotKind.SAMPLED, "last frame's resolved image (taa.resolved@prev)",
-             format=TAA_FORMAT),
-        Slot("history_state", SlotKind.SAMPLED, "last frame's state (taa.state@prev)",
-             format=STATE_FORMAT),
-        Slot("history_sampler", SlotKind.SAMPLER, "bilinear, clamped"),
-    )  # fmt: skip
-    outputs = (
-        Slot("resolved", SlotKind.STORAGE, "the antialiased image", format=TAA_FORMAT,
-             lifetime=Lifetime.HISTORY),
-        Slot("state", SlotKind.STORAGE, "samples accumulated per pixel and its view depth",
-             format=STATE_FORMAT, lifetime=Lifetime.HISTORY),
-    )  # fmt: skip
     internals = (
         Slot("params", SlotKind.UNIFORM, "history validity and limits", wgsl_type="TaaParams",
              buffer_size=lambda s: TAA.size),
@@ -66,6 +51,25 @@ class TaaPass(Pass):
 
     def __init__(self, options: TaaOptions | dict | None = None) -> None:
         super().__init__(options)
+        fmt = self.options.hdr_format  # the resolved image keeps the radiance's range
+        self.inputs = (
+            Slot("radiance", SlotKind.SAMPLED, "this frame's jittered radiance"),
+            Slot("velocity", SlotKind.SAMPLED, "pixels moved since the last frame",
+                 format=VELOCITY_FORMAT),
+            Slot("depth", SlotKind.SAMPLED, "reversed-Z depth", format="depth32float",
+                 var="depth_texture"),
+            Slot("history", SlotKind.SAMPLED, "last frame's resolved image (taa.resolved@prev)",
+                 format=fmt),
+            Slot("history_state", SlotKind.SAMPLED, "last frame's state (taa.state@prev)",
+                 format=STATE_FORMAT),
+            Slot("history_sampler", SlotKind.SAMPLER, "bilinear, clamped"),
+        )  # fmt: skip
+        self.outputs = (
+            Slot("resolved", SlotKind.STORAGE, "the antialiased image", format=fmt,
+                 lifetime=Lifetime.HISTORY),
+            Slot("state", SlotKind.STORAGE, "samples accumulated per pixel and its view depth",
+                 format=STATE_FORMAT, lifetime=Lifetime.HISTORY),
+        )  # fmt: skip
         self._written: int | None = None  # id of the history this pass wrote last frame
 
     def setup(self, shared: SharedResources) -> None:

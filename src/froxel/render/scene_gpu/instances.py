@@ -10,6 +10,7 @@ import numpy as np
 
 from froxel.gpu.layouts import CONSTANTS, INSTANCE, write_matrix
 from froxel.render.scene_gpu.geometry import GeometryStore
+from froxel.render.scene_gpu.materials import is_transmissive
 from froxel.scene.transforms import normal_matrix
 from froxel.scene.types import AlphaMode, Material, Scene
 
@@ -46,7 +47,13 @@ class DrawItem:
     instance: int  # index in the instance table (the draw's first_instance)
     material: int
     state: MaterialState
-    blend: bool  # alpha mode BLEND (drawn as opaque until transparency lands)
+    blend: bool  # alpha mode BLEND
+    transmissive: bool  # KHR_materials_transmission: refracts the opaque frame behind it
+
+    @property
+    def transparent(self) -> bool:
+        """Drawn by the transparent pass, after every opaque surface (docs/transparency.md)."""
+        return self.blend or self.transmissive
 
 
 def world_bounds(world: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -60,11 +67,16 @@ def world_bounds(world: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.
 
 
 def build_instances(
-    scene: Scene, geometry: GeometryStore, materials: list[Material], default_material: int
+    scene: Scene,
+    geometry: GeometryStore,
+    materials: list[Material],
+    default_material: int,
+    semantic: np.ndarray,
 ) -> tuple[np.ndarray, list[DrawItem]]:
-    """The instance records and draw items of the scene's current transforms; draws are sorted
-    by pipeline state, then material."""
-    records = []
+    """The instance records and draw items of the scene's current transforms (``semantic``:
+    the semantic id of each instance, in instance order); draws are sorted by pipeline state,
+    then material."""
+    records: list[np.ndarray] = []
     draws: list[DrawItem] = []
     for inst in scene.mesh_instances():
         mesh_index = scene.nodes[inst.node].mesh
@@ -95,6 +107,7 @@ def build_instances(
             rec["mesh"] = mesh_index
             rec["node"] = inst.node
             rec["primitive"] = p
+            rec["semantic"] = semantic[len(records)]
             records.append(rec)
             state = MaterialState(m.double_sided, mirrored, m.alpha_mode == AlphaMode.MASK)
             draws.append(
@@ -106,6 +119,7 @@ def build_instances(
                     material,
                     state,
                     m.alpha_mode == AlphaMode.BLEND,
+                    is_transmissive(m),
                 )
             )
     data = np.stack(records) if records else INSTANCE.zeros(0)

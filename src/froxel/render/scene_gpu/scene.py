@@ -8,14 +8,16 @@ lights or transforms when asked (they never rebuild pipelines).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from froxel.gpu.bindings import bind_group
-from froxel.gpu.layouts import ENVIRONMENT, FRAME, INSTANCE, LIGHT
+from froxel.gpu.layouts import EMISSIVE_TRIANGLE, ENVIRONMENT, FRAME, INSTANCE, LIGHT
 from froxel.gpu.resources import BufferUsage, GrowableBuffer, create_buffer
 from froxel.render.lighting import LightInstance, kind_counts, pack_lights
+from froxel.render.scene_gpu.bvh import SceneBvh
 from froxel.render.scene_gpu.geometry import GeometryStore
 from froxel.render.scene_gpu.instances import DrawItem, build_instances
 from froxel.render.scene_gpu.materials import (
@@ -24,6 +26,7 @@ from froxel.render.scene_gpu.materials import (
     used_textures,
 )
 from froxel.render.scene_gpu.textures import MaterialTextures, TextureRequest
+from froxel.scene.semantics import instance_table
 from froxel.scene.types import DEFAULT_MATERIAL, Scene, TextureRef
 
 if TYPE_CHECKING:
@@ -35,20 +38,27 @@ class GpuScene:
     """The GPU copy of a Scene. Build with ``GpuScene(shared, scene)``."""
 
     def __init__(
-        self, shared: SharedResources, scene: Scene, *, light_cutoff: float = 1e-4
+        self,
+        shared: SharedResources,
+        scene: Scene,
+        *,
+        light_cutoff: float = 1e-4,
+        semantic_classes: Mapping[str, int] | None = None,
     ) -> None:
         self.shared = shared
         self.scene = scene
         self.version = scene.version
         self.light_cutoff = light_cutoff
+        # Class name -> semantic id; names it does not cover are numbered after it.
+        self.semantic_classes = dict(semantic_classes or {})
         device = shared.device
         self.frame_buffer = create_buffer(
-            device, "frame uniforms", BufferUsage.UNIFORM | BufferUsage.COPY_DST, size=FRAME.size
+            device, "frame uniforms", BufferUsage.STORAGE | BufferUsage.COPY_DST, size=FRAME.size
         )
         self.environment_buffer = create_buffer(
             device,
             "environment uniforms",
-            BufferUsage.UNIFORM | BufferUsage.COPY_DST,
+            BufferUsage.STORAGE | BufferUsage.COPY_DST,
             data=ENVIRONMENT.zeros(),
         )
         self.environment: GpuEnvironment = shared.black_environment
@@ -62,8 +72,15 @@ class GpuScene:
         self.lights_array = LIGHT.zeros(0)
         self.update_lights()
         self._previous_models: np.ndarray | None = None
+        self.emissive_buffer = GrowableBuffer(
+            device, "emissive triangles", storage, EMISSIVE_TRIANGLE.size * 16
+        )
+        self.emissive_count = 0
+        self.environment_uniforms = ENVIRONMENT.zeros()
+        self._bvh: SceneBvh | None = None
+        self.bvh_placeholder = create_buffer(device, "no bvh", storage, size=256)
         self.update_transforms()
-        self._bind_generation: tuple[int, int, int] = (-1, -1, -1)
+        self._bind_generation: tuple[int, ...] = ()
         self.bind_group: Any = None
         self._rebind()
 
@@ -123,8 +140,9 @@ class GpuScene:
     def update_transforms(self) -> None:
         """Re-read node transforms into the instance table and rebuild the draw list; the
         previous transforms become each instance's ``previous_model``."""
+        semantic = instance_table(self.scene, self.semantic_classes)["semantic_id"]
         records, draws = build_instances(
-            self.scene, self.geometry, self.materials, self.default_material
+            self.scene, self.geometry, self.materials, self.default_material, semantic
         )
         if self._previous_models is not None and len(self._previous_models) == len(records):
             records["previous_model"] = self._previous_models
@@ -136,6 +154,96 @@ class GpuScene:
         self._transforms_updated = True
         self.bounds = self.scene.bounds()
         self.draws: list[DrawItem] = draws
+        self.opaque_draws = [d for d in draws if not d.transparent]
+        self.transparent_draws = [d for d in draws if d.transparent]
+        self._update_emissive()
+
+    @property
+    def has_transparency(self) -> bool:
+        """Whether any draw needs the transparent pass (alpha BLEND or transmission)."""
+        return bool(self.transparent_draws)
+
+    @property
+    def has_transmission(self) -> bool:
+        return any(d.transmissive for d in self.transparent_draws)
+
+    def _update_emissive(self) -> None:
+        """The emissive-triangle table for light sampling: every triangle of an instance with
+        an emissive material, chosen in proportion to its world area times the luminance of
+        the material's emissive factor (textures are not weighed in)."""
+        entries, weights = [], []
+        glow = np.array(
+            [
+                float(np.asarray(m.emissive_factor, float) @ (0.2126, 0.7152, 0.0722))
+                * m.emissive_strength
+                for m in self.materials
+            ]
+        )
+        records = self.instances
+        emissive = (
+            np.nonzero((glow[records["material"]] > 0.0) & (records["index_count"] >= 3))[0]
+            if len(records)
+            else np.zeros(0, np.int64)
+        )
+        for index in emissive:
+            rec = records[index]
+            luminance = glow[int(rec["material"])]
+            prim = self.scene.meshes[int(rec["mesh"])].primitives[int(rec["primitive"])]
+            world = rec["model"].astype(np.float64).T  # stored column-major
+            p = prim.positions.astype(np.float64) @ world[:3, :3].T + world[:3, 3]
+            tri = prim.indices.reshape(-1, 3)
+            area = 0.5 * np.linalg.norm(
+                np.cross(p[tri[:, 1]] - p[tri[:, 0]], p[tri[:, 2]] - p[tri[:, 0]]), axis=1
+            )
+            entries.append(np.stack([np.full(len(tri), index), np.arange(len(tri))], 1))
+            weights.append(area * luminance)
+        table = EMISSIVE_TRIANGLE.zeros(0)
+        if entries:
+            w = np.concatenate(weights)
+            ids = np.concatenate(entries)
+            keep = w > 0.0
+            w, ids = w[keep], ids[keep]
+            if len(w):
+                table = EMISSIVE_TRIANGLE.zeros(len(w))
+                table["instance"] = ids[:, 0]
+                table["triangle"] = ids[:, 1]
+                table["pdf"] = w / w.sum()
+                cdf = np.cumsum(w) / w.sum()
+                cdf[-1] = 1.0
+                table["cdf"] = cdf
+        self.emissive_count = len(table)
+        # Light sampling picks a triangle with probability area * luminance / emissive_total.
+        self.emissive_total = float(np.sum(np.concatenate(weights))) if entries else 0.0
+        self.emissive_table = table
+        self.emissive_buffer.write(table if len(table) else EMISSIVE_TRIANGLE.zeros(1))
+
+    # --- ray tracing ------------------------------------------------------------------------
+    @property
+    def bvh(self) -> SceneBvh:
+        """The scene's BVH (made on first use; built on the GPU by :meth:`update_bvh`)."""
+        if self._bvh is None:
+            self._bvh = SceneBvh(self)
+        return self._bvh
+
+    def update_bvh(self, encoder: Any, timer: Any = None) -> None:
+        """Encode the BVH work of a frame that traces rays (bottom levels once, refit after
+        moved vertices, the top level every frame) and bind the result in group 0."""
+        self.bvh.update(encoder, timer)
+        self._rebind()
+
+    def update_positions(self, mesh: int, primitive: int, positions: np.ndarray) -> None:
+        """Move the vertices of one primitive in place (same count, same triangles): the
+        vertex store is rewritten and the BVH refits on its next update."""
+        r = self.geometry.ranges[mesh][primitive]
+        prim = self.scene.meshes[mesh].primitives[primitive]
+        positions = np.asarray(positions, np.float32)
+        if positions.shape != (prim.vertex_count, 3):
+            raise ValueError(f"positions must be ({prim.vertex_count}, 3), not {positions.shape}")
+        self.shared.device.queue.write_buffer(
+            self.geometry.position_buffer, r.base_vertex * 12, positions.tobytes()
+        )
+        if self._bvh is not None:
+            self._bvh.mark_moved_vertices()
 
     def begin_frame(self) -> None:
         """Before drawing a frame: transforms not updated since the last frame are at rest, so
@@ -155,13 +263,17 @@ class GpuScene:
         if environment is not self.environment:
             self.environment = environment
             self._environment_generation += 1
+        self.environment_uniforms = uniforms.copy()
         self.shared.device.queue.write_buffer(self.environment_buffer, 0, uniforms.tobytes())
 
     def _rebind(self) -> None:
+        bvh = self._bvh
         generation = (
             self.light_buffer.generation,
             self.instance_buffer.generation,
             self._environment_generation,
+            self.emissive_buffer.generation,
+            -1 if bvh is None else bvh.generation,
         )
         if generation == self._bind_generation:
             return
@@ -183,10 +295,18 @@ class GpuScene:
             self.environment.aerial_view or shared.black_environment.aerial_view,
             *self.textures.views,
             *self.textures.samplers,
+            *self.bvh_bindings(),
+            self.emissive_buffer.buffer,
         ]
         self.bind_group = bind_group(
             shared.device, shared.scene_layout, "scene (group 0)", resources
         )
+
+    def bvh_bindings(self) -> list[Any]:
+        bvh = self._bvh
+        if bvh is None:
+            return [self.bvh_placeholder] * 4
+        return [bvh.blas_nodes, bvh.triangles, bvh.instance_blas, bvh.tlas_nodes]
 
     def write_frame(
         self, *, exposure: float, frame_index: int = 0, time: float = 0.0
