@@ -5,15 +5,17 @@ a supersampled reference."""
 
 from __future__ import annotations
 
+import argparse
 import math
 
 import numpy as np
 import pytest
 
 from froxel.app.cli import build_parser, samples_per_pixel
+from froxel.errors import UsageError
 from froxel.gpu.resources import read_texture
 from froxel.render.passes.taa import supersample_offsets, taa_jitter
-from froxel.render.renderer import Renderer
+from froxel.render.renderer import PATH_SPP, Renderer
 from froxel.render.techniques import FORWARD_TECHNIQUES
 from froxel.scene.camera import look_at
 from froxel.scene.geometry import quad_xy
@@ -290,13 +292,15 @@ def test_msaa_composites_the_background_by_coverage():
 
 def test_cli_spp_defaults_and_conflicts():
     """froxel render supersamples 4 frames unless told; --aa none is one sample; --spp with
-    --aa none is an error; taa renders 16 frames by default."""
+    --aa none is an error; taa renders 16 frames by default; the path tracer's --spp is its
+    samples per pixel (64 by default: Renderer's PATH_SPP), whatever --aa."""
     parser = build_parser()
 
-    def spp(*argv: str) -> int:
-        return samples_per_pixel(
-            parser.parse_args(["render", "builtin:spheres", "-o", "x.png", *argv])
-        )
+    def args(*argv: str) -> argparse.Namespace:
+        return parser.parse_args(["render", "builtin:spheres", "-o", "x.png", *argv])
+
+    def spp(*argv: str) -> int | None:
+        return samples_per_pixel(args(*argv))
 
     assert spp() == 4
     assert spp("--spp", "9") == 9
@@ -304,10 +308,14 @@ def test_cli_spp_defaults_and_conflicts():
     assert spp("--aa", "fxaa") == 1
     assert spp("--aa", "taa") == 16
     assert spp("--aa", "msaa", "--spp", "4") == 4
-    with pytest.raises(ValueError, match="aa none"):
+    with pytest.raises(UsageError, match="aa none"):
         spp("--aa", "none", "--spp", "4")
-    with pytest.raises(ValueError, match="at least 1"):
+    with pytest.raises(SystemExit):  # argparse: the range is 1..2^20
         spp("--spp", "0")
+    assert spp("--technique", "pathtrace") is None
+    assert spp("--technique", "pathtrace", "--aa", "none", "--spp", "8") == 8
+    assert Renderer(size=(8, 8), technique="pathtrace").samples_per_pixel == PATH_SPP
+    assert Renderer(size=(8, 8)).samples_per_pixel == 1
 
 
 def test_taa_reprojects_a_moving_object_without_ghosts():

@@ -134,6 +134,13 @@ def test_ao_scales_indirect_light_only():
     np.testing.assert_allclose(with_ao, without, rtol=1e-5, atol=1e-6)
 
 
-def test_ao_rt_is_a_clear_error_until_ray_tracing_lands():
-    with pytest.raises(ValueError, match="ray-tracing"):
-        Renderer(size=(8, 8), ao="rt")
+def test_one_ao_option_picks_screen_space_or_ray_traced():
+    """--ao gtao adds the GTAO passes, --ao rt main's ray-traced AO effect (never both); GTAO
+    with ray-traced reflections or GI (whose indirect light has its own occlusion) is refused."""
+    for technique in ("forward", "deferred"):
+        gtao = Renderer(size=(8, 8), technique=technique, ao="gtao").graph()
+        rt = Renderer(size=(8, 8), technique=technique, ao="rt").graph()
+        assert "gtao" in gtao.passes and "rt_effects" not in gtao.passes
+        assert "rt_effects" in rt.passes and "gtao" not in rt.passes
+    with pytest.raises(ValueError, match="does not combine"):
+        Renderer(size=(8, 8), ao="gtao", gi="rt")

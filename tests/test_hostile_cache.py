@@ -262,7 +262,26 @@ def _white(arrays: dict[str, np.ndarray]) -> None:
         arrays[name] = np.ones_like(arrays[name])
 
 
-POISONED_MAPS = {"all zero": _zero, "NaN irradiance": _nan, "all one": _white}
+def _no_aerial(arrays: dict[str, np.ndarray]) -> None:
+    del arrays["aerial"]
+
+
+def _nan_aerial(arrays: dict[str, np.ndarray]) -> None:
+    arrays["aerial"] = np.full_like(arrays["aerial"], np.nan)
+
+
+def _opaque_air(arrays: dict[str, np.ndarray]) -> None:
+    arrays["aerial"][..., 3] = 2.0  # a transmittance above 1: the air would add light
+
+
+POISONED_MAPS = {
+    "all zero": _zero,
+    "NaN irradiance": _nan,
+    "all one": _white,
+    "no aerial LUT": _no_aerial,
+    "NaN aerial LUT": _nan_aerial,
+    "aerial transmittance above 1": _opaque_air,
+}
 
 
 @pytest.mark.parametrize("name", sorted(POISONED_MAPS))

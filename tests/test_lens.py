@@ -127,7 +127,7 @@ def test_exposure_compensation_and_limits():
     ev, scale = exposure_state(r, drawn)[:2]
     assert ev == pytest.approx(3.0 - 1.0, abs=1e-3)
     assert drawn.exposure * scale == pytest.approx(2 / 9.6, rel=1e-3)
-    r = uniform_renderer(1e5, auto_exposure=AutoExposure(max_ev100=10.0))
+    r = uniform_renderer(6e4, auto_exposure=AutoExposure(max_ev100=10.0))
     assert exposure_state(r, r.draw(Scene(), camera=CAMERA))[0] == pytest.approx(10.0)
 
 
@@ -305,8 +305,9 @@ def test_lut_grades_the_display_image_like_its_twin(tmp_path: Path):
 
 
 def test_cli_camera_options(tmp_path: Path, capsys):
-    """Every camera option through froxel render; a bad LUT exits 3 naming the file, --ao rt
-    exits 2 saying why."""
+    """Every camera option through froxel render; a bad LUT exits 3 naming the file and line;
+    GTAO with ray-traced reflections exits 2 saying why; out-of-range values exit 2 naming the
+    option."""
     from froxel.app.cli import main
 
     out = tmp_path / "camera.png"
@@ -319,6 +320,14 @@ def test_cli_camera_options(tmp_path: Path, capsys):
     assert (
         main(["render", "builtin:spheres", "--size", "8x8", "-o", str(out), "--lut", str(bad)]) == 3
     )
-    assert "bad.cube" in capsys.readouterr().err
-    assert main(["render", "builtin:spheres", "--size", "8x8", "-o", str(out), "--ao", "rt"]) == 2
-    assert "ray-tracing" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "bad.cube" in err and "truncated" in err
+    small = ["render", "builtin:spheres", "--size", "8x8", "-o", str(out)]
+    assert main([*small, "--ao", "gtao", "--reflections", "rt"]) == 2
+    assert "does not combine" in capsys.readouterr().err
+    for option, value in [("--bloom", "2"), ("--ao-radius", "0"), ("--msaa", "3"),
+                          ("--exposure-compensation", "nan"), ("--exposure", "autumn")]:  # fmt: skip
+        with pytest.raises(SystemExit) as exit_info:
+            main([*small, option, value])
+        assert exit_info.value.code == 2
+        assert option in capsys.readouterr().err

@@ -242,12 +242,19 @@ def test_sun_disk_limb_darkening_keeps_the_suns_illuminance(shared):
 
 
 def test_moving_sun_rebuilds_fast_and_in_memory_only(shared, tmp_path, monkeypatch):
-    """A sky whose sun a slider moves is built in one submission and not written to disk."""
+    """A sky whose sun a slider moves is built in one submission and not written to disk; a
+    still sky's maps and aerial-perspective LUT are, and load back unchanged."""
     monkeypatch.setenv("FROXEL_CACHE_DIR", str(tmp_path))
     cache = EnvironmentCache(shared)
     for hour in (9.0, 9.5, 10.0):
         maps = cache.get(Environment.sky(Sky.at_time(hour)), SMALL, persist=False)
         assert maps.aerial is not None
     assert cache.builds == 3 and not list(tmp_path.glob("ibl-*"))
-    cache.get(Environment.sky(Sky.at_time(11.0)), SMALL)
-    assert len(list(tmp_path.glob("ibl-*.npz"))) == 1
+    built = cache.get(Environment.sky(Sky.at_time(11.0)), SMALL)
+    assert len(list(tmp_path.glob("ibl-*.fxc"))) == 1
+    # The persisted entry holds the aerial-perspective LUT too.
+    again = EnvironmentCache(shared)
+    loaded = again.get(Environment.sky(Sky.at_time(11.0)), SMALL)
+    assert again.builds == 0 and loaded.aerial is not None
+    device = shared.device
+    np.testing.assert_array_equal(loaded.read(device)["aerial"], built.read(device)["aerial"])

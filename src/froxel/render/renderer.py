@@ -432,6 +432,7 @@ class Renderer:
             grading=self._color_lut is not None,
             ao="gtao" if self.ao == "gtao" else "off",
             aerial_perspective=self.aerial_perspective and self.env.kind == "sky",
+            float32_filterable="float32-filterable" in self.gpu.features,
         )
 
     @property

@@ -70,6 +70,8 @@ class CameraOptions:
     grading: bool = False  # a colour-grading LUT is imported (LUT_IMPORT, LUT_PARAMS_IMPORT)
     ao: Literal["off", "gtao"] = "off"
     aerial_perspective: bool = False  # the sky's haze over distant surfaces
+    # The device filters float32 textures: TAA's history can keep a float32 radiance's range.
+    float32_filterable: bool = False
 
     def __post_init__(self) -> None:
         if self.aa not in AA_MODES:
@@ -494,9 +496,11 @@ def _temporal(g: RenderGraph, s: GraphSettings, radiance: str, depth: str) -> st
     if not c.velocity:
         return radiance
     velocity = _velocity(g, depth)
+    fmt = s.shading.hdr_format
+    history = fmt if fmt == "rgba16float" or c.float32_filterable else "rgba16float"
     g.add(
         "taa",
-        TaaPass({"hdr_format": s.shading.hdr_format}),
+        TaaPass({"hdr_format": history}),
         radiance=radiance,
         velocity=velocity,
         depth=depth,

@@ -29,7 +29,9 @@ class TaaOptions(PassOptions):
     # blend stays at 1 / max_samples.
     max_samples: int = 16
     disocclusion: float = 0.1  # relative change of view depth that drops a pixel's history
-    hdr_format: str = "rgba16float"  # the radiance's (float32 for full-range HDR readback)
+    # The history's: the radiance's format (float32 for full-range HDR readback, where the
+    # device can filter float32 textures).
+    hdr_format: str = "rgba16float"
 
     def __post_init__(self) -> None:
         if self.hdr_format not in HDR_FORMATS:
@@ -52,6 +54,7 @@ class TaaPass(Pass):
     def __init__(self, options: TaaOptions | dict | None = None) -> None:
         super().__init__(options)
         fmt = self.options.hdr_format  # the resolved image keeps the radiance's range
+        filterable = fmt == "rgba32float"  # sampled bilinearly (float32-filterable)
         self.inputs = (
             Slot("radiance", SlotKind.SAMPLED, "this frame's jittered radiance"),
             Slot("velocity", SlotKind.SAMPLED, "pixels moved since the last frame",
@@ -59,7 +62,7 @@ class TaaPass(Pass):
             Slot("depth", SlotKind.SAMPLED, "reversed-Z depth", format="depth32float",
                  var="depth_texture"),
             Slot("history", SlotKind.SAMPLED, "last frame's resolved image (taa.resolved@prev)",
-                 format=fmt),
+                 format=fmt, filterable=filterable),
             Slot("history_state", SlotKind.SAMPLED, "last frame's state (taa.state@prev)",
                  format=STATE_FORMAT),
             Slot("history_sampler", SlotKind.SAMPLER, "bilinear, clamped"),
