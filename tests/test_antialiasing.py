@@ -348,3 +348,59 @@ def test_taa_reprojects_a_moving_object_without_ghosts():
     left_behind[ys.min() + 2 : ys.max() - 1, max(xs.min() - 24, 0) : xs.min() - 2] = True
     assert left_behind.sum() > 200
     assert np.abs(resolved[left_behind] - truth[left_behind]).max() < 0.05
+
+
+# --- with main's transparency and ray tracing -----------------------------------------------
+
+
+def _mean_radiance(r: Renderer, scene: Scene) -> np.ndarray:
+    hdr = r.render(scene, hdr=True).hdr
+    assert hdr is not None and np.isfinite(hdr).all()
+    return hdr.reshape(-1, 3).mean(axis=0)
+
+
+@pytest.mark.parametrize("transparency", ["sorted", "oit", "exact"])
+def test_every_aa_mode_composites_transparent_surfaces(transparency: str):
+    """builtin:glass (alpha-blended panes, transmission) in every AA mode and transparency
+    mode: finite, and the image's mean radiance within 3 % of the single-sample image's
+    (antialiasing moves light between pixels, it does not make any)."""
+    from froxel.scene.builtin import glass
+
+    scene = glass(n_lights=4)
+    size = (48, 32)
+    kw: dict[str, object] = {"transparency": transparency, "env": "uniform:0.5,0.5,0.5"}
+    base = _mean_radiance(Renderer(size=size, aa="none", **kw), scene)  # type: ignore[arg-type]
+    for aa, spp in [("none", 4), ("fxaa", 1), ("smaa", 1), ("taa", 4), ("msaa", 1)]:
+        r = Renderer(size=size, aa=aa, spp=spp, **kw)  # type: ignore[arg-type]
+        np.testing.assert_allclose(_mean_radiance(r, scene), base, rtol=0.03, err_msg=aa)
+
+
+def test_aa_with_ray_traced_effects_and_the_path_tracer():
+    """The hybrid technique (rt shadows and AO) in every AA mode keeps the single-sample
+    image's mean radiance; the path tracer accumulates by itself: with aa="taa" it renders
+    exactly the image of aa="none" (no jitter, no TAA resolve), and FXAA only filters its
+    display image."""
+    from froxel.scene.builtin import load_builtin
+
+    scene = load_builtin("cornell")
+    size = (32, 32)
+    kw: dict[str, object] = {"shadows": "rt", "ao": "rt", "denoise": False}
+    base = _mean_radiance(Renderer(size=size, aa="none", **kw), scene)  # type: ignore[arg-type]
+    # MSAA shades an edge pixel's fragments at its centre, extrapolated past the triangle:
+    # there a shadow ray may start behind the neighbouring wall (docs/camera.md), which at
+    # 32 px darkens the box by about 4 %.
+    for aa, spp, rtol in [("none", 4, 0.03), ("fxaa", 1, 0.03), ("taa", 4, 0.03),
+                          ("msaa", 1, 0.06)]:  # fmt: skip
+        r = Renderer(size=size, aa=aa, spp=spp, **kw)  # type: ignore[arg-type]
+        np.testing.assert_allclose(_mean_radiance(r, scene), base, rtol=rtol, err_msg=aa)
+    r = Renderer(size=size, aa="msaa", ao="rt", denoise=False)
+    ao_only = Renderer(size=size, ao="rt", denoise=False)
+    np.testing.assert_allclose(_mean_radiance(r, scene), _mean_radiance(ao_only, scene), rtol=0.02)
+    traced = {"technique": "pathtrace", "spp": 4, "max_bounces": 2}
+    plain = Renderer(size=size, aa="none", **traced).render(scene, hdr=True)  # type: ignore[arg-type]
+    taa = Renderer(size=size, aa="taa", **traced)  # type: ignore[arg-type]
+    assert "taa" not in taa.graph().passes and "accumulate" not in taa.graph().passes
+    np.testing.assert_array_equal(taa.render(scene, hdr=True).hdr, plain.hdr)
+    fxaa = Renderer(size=size, aa="fxaa", **traced).render(scene, hdr=True)  # type: ignore[arg-type]
+    np.testing.assert_array_equal(fxaa.hdr, plain.hdr)
+    assert not np.array_equal(fxaa.image, plain.image)

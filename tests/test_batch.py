@@ -307,3 +307,52 @@ def test_the_documented_job_parses(tmp_path: Path) -> None:
         ("chair", 1),
         ("table", 2),
     )
+
+
+def test_velocity_output_is_the_motion_from_the_entrys_previous_view(tmp_path: Path) -> None:
+    """A job's velocity: view k of a camera entry against view k-1 of the same entry (an
+    orbit's previous azimuth), computed here in numpy from the position output and both
+    cameras' projections; an entry's first view, and a lone look_at, report no motion. Frames
+    rendered alone or out of order give the same values."""
+    from froxel.render.view import View
+
+    size = (40, 30)
+    job = dict(
+        JOB,
+        size=list(size),
+        times=[0.0],
+        lights=["scene"],
+        environments=["sky"],
+        cameras=[
+            {"type": "orbit", "count": 12, "elevation": 20},
+            {"type": "look_at", "eye": [0, 1, 6], "target": [0, 0, 0]},
+        ],
+        outputs=["position", "velocity", "depth"],
+    )
+    loaded = load_job(write_job(tmp_path, job))
+    plan = make_plan(loaded)
+    views = [v.view for v in plan.views[0]]
+    got = {f.spec.view: f.arrays for f in frames(loaded)}
+    # Reversed and one at a time: the same motion (it depends on the plan, not the order).
+    for k in (3, 1):
+        (alone,) = frames(loaded, indices=[k])
+        np.testing.assert_allclose(alone.arrays["velocity"], got[k]["velocity"], atol=1e-4)
+
+    def pixels(cam: CameraView, points: np.ndarray) -> np.ndarray:
+        clip = np.c_[points, np.ones(len(points))] @ View.from_camera(cam, size).view_proj.T
+        ndc = clip[:, :2] / clip[:, 3:]
+        return np.c_[(ndc[:, 0] + 1) * 0.5 * size[0], (1 - ndc[:, 1]) * 0.5 * size[1]]
+
+    for k in range(1, 12):
+        arrays = got[k]
+        velocity = arrays["velocity"]
+        assert velocity.shape == (30, 40, 2) and velocity.dtype == np.float32
+        covered = np.isfinite(arrays["depth"])
+        assert covered.sum() > 100
+        points = arrays["position"][covered].astype(np.float64)
+        expected = pixels(views[k], points) - pixels(views[k - 1], points)
+        assert np.abs(expected).max() > 2.0  # 30 degrees of orbit move pixels
+        np.testing.assert_allclose(velocity[covered], expected, atol=2e-3)
+        assert np.all(velocity[~covered] == 0.0)
+    for first in (0, 12):  # the orbit's first view; the look_at entry's only one
+        np.testing.assert_allclose(got[first]["velocity"], 0.0, atol=1e-4)

@@ -138,7 +138,9 @@ def test_a_later_vulkan_render_is_unaffected(tmp_path, gpu):
     after = froxel(tmp_path, *args, "-o", str(tmp_path / "after.png"))
     assert after.returncode == 0, after.stderr
     image = np.asarray(Image.open(tmp_path / "after.png"), dtype=np.int32)
-    # The same render in this process, whose cache the failed run never saw.
-    expected = Renderer(size=(32, 24), gpu=gpu).render(load_builtin("spheres")).image[..., :3]
+    # The same render in this process, whose cache the failed run never saw (froxel render
+    # supersamples 4 jittered frames by default).
+    r = Renderer(size=(32, 24), spp=4, gpu=gpu)
+    expected = r.render(load_builtin("spheres")).image[..., :3]
     np.testing.assert_array_equal(image, expected)
     assert image[:4, :, 2].mean() > 40  # the sky at the top is blue, not black

@@ -16,7 +16,7 @@ import pytest
 
 from froxel.app import cli
 from froxel.app.cli import build_parser, main
-from froxel.render.renderer import EXPOSURE_RANGE
+from froxel.render.renderer import AO_RADIUS_RANGE, EXPOSURE_COMPENSATION_RANGE, EXPOSURE_RANGE
 
 NOT_NUMBERS = ["nan", "inf", "-inf", "1e308", "-1e308", "x", "", "1,2"]
 
@@ -36,7 +36,14 @@ RENDER = ["render", "builtin:spheres", "-o", "{out}"]
 BENCH = ["bench"]
 VIEW = ["view", "builtin:spheres"]
 OPTIONS: list[tuple[list[str], str, list[str]]] = [
-    (RENDER, "--exposure", _numbers(*EXPOSURE_RANGE)),
+    (RENDER, "--exposure", [*_numbers(*EXPOSURE_RANGE), "Auto", "auto,1"]),
+    (RENDER, "--exposure-compensation", _numbers(*EXPOSURE_COMPENSATION_RANGE)),
+    (RENDER, "--bloom", _numbers(0.0, 1.0)),
+    (RENDER, "--ao-radius", [*_numbers(*AO_RADIUS_RANGE), "0"]),
+    (RENDER, "--msaa", ["0", "1", "3", "16", "nan", "x", "1.5"]),
+    (RENDER, "--spp", _numbers(1, 1 << 20, whole=True)),
+    (RENDER, "--aa", ["ssaa", "TAA"]),
+    (RENDER, "--ao", ["on", "hbao"]),
     (RENDER, "--env-intensity", _numbers(0.0, 1e6)),
     (RENDER, "--env-rotation", _numbers(-360.0, 360.0)),
     (RENDER, "--lights", [*_numbers(0, 65536, whole=True), "1000000"]),
@@ -139,6 +146,49 @@ def test_values_at_the_ends_of_the_ranges_are_accepted():
     assert parser.parse_args(["render", "x", "-o", "o.png", f"--exposure={hi}"]).exposure == hi
     b = parser.parse_args(["bench", "--frames=1", "--warmup=0", "--max-seconds=0.001"])
     assert (b.frames, b.warmup, b.max_seconds) == (1, 0, 0.001)
+
+
+def test_camera_values_at_the_ends_of_their_ranges_are_accepted():
+    parser = build_parser()
+    lo, hi = EXPOSURE_COMPENSATION_RANGE
+    r_lo, r_hi = AO_RADIUS_RANGE
+    args = parser.parse_args(
+        ["render", "x.glb", "-o", "o.png", "--exposure=auto", f"--exposure-compensation={lo}",
+         "--bloom=1", f"--ao-radius={r_hi}", "--msaa=8", "--spp=1"]
+    )  # fmt: skip
+    assert (args.exposure, args.exposure_compensation, args.bloom) == ("auto", lo, 1.0)
+    assert (args.ao_radius, args.msaa, args.spp) == (r_hi, 8, 1)
+    args = parser.parse_args(
+        ["render", "x.glb", "-o", "o.png", f"--exposure-compensation={hi}", "--bloom",
+         f"--ao-radius={r_lo}", "--msaa=2"]
+    )  # fmt: skip
+    assert (args.exposure_compensation, args.bloom, args.ao_radius) == (hi, 0.04, r_lo)
+
+
+def test_a_hostile_lut_is_refused_before_the_scene_loads(tmp_path, capsys, monkeypatch):
+    """--lut names an input: a folder, a FIFO (never opened blocking), a missing or malformed
+    file exits 3 with one line naming it, before the scene is loaded; an output that is the
+    LUT is refused (exit 2)."""
+
+    def no_work(*args: object, **kwargs: object) -> None:
+        raise AssertionError("the scene was loaded before --lut was read")
+
+    monkeypatch.setattr(cli, "load_scene", no_work)
+    fifo = tmp_path / "fifo.cube"
+    os.mkfifo(fifo)
+    bad = tmp_path / "bad.cube"
+    bad.write_text("LUT_3D_SIZE 2\n0 0 0\n0 0 x\n")
+    out = tmp_path / "out.png"
+    for lut, message in [(tmp_path, "not a regular file"), (fifo, "not a regular file"),
+                         (tmp_path / "none.cube", "no such"), (bad, "line 3")]:  # fmt: skip
+        assert main(["render", "builtin:spheres", "-o", str(out), "--lut", str(lut)]) == 3
+        line = _line(capsys.readouterr().err)
+        assert str(lut) in line and message in line, line
+    lut = tmp_path / "grade.png"  # a LUT named like an image: -o may not overwrite it
+    lut.write_bytes(b"not a png")
+    assert main(["render", "builtin:spheres", "-o", str(lut), "--lut", str(lut)]) == 2
+    assert "LUT" in _line(capsys.readouterr().err)
+    assert not out.exists() and lut.read_bytes() == b"not a png"
 
 
 def test_sky_spec_fields_accept_their_whole_ranges():

@@ -306,8 +306,8 @@ def test_lut_grades_the_display_image_like_its_twin(tmp_path: Path):
 
 def test_cli_camera_options(tmp_path: Path, capsys):
     """Every camera option through froxel render; a bad LUT exits 3 naming the file and line;
-    GTAO with ray-traced reflections exits 2 saying why; out-of-range values exit 2 naming the
-    option."""
+    GTAO with ray-traced reflections exits 2 saying why (tests/test_hostile_cli.py: the
+    values' ranges)."""
     from froxel.app.cli import main
 
     out = tmp_path / "camera.png"
@@ -325,9 +325,3 @@ def test_cli_camera_options(tmp_path: Path, capsys):
     small = ["render", "builtin:spheres", "--size", "8x8", "-o", str(out)]
     assert main([*small, "--ao", "gtao", "--reflections", "rt"]) == 2
     assert "does not combine" in capsys.readouterr().err
-    for option, value in [("--bloom", "2"), ("--ao-radius", "0"), ("--msaa", "3"),
-                          ("--exposure-compensation", "nan"), ("--exposure", "autumn")]:  # fmt: skip
-        with pytest.raises(SystemExit) as exit_info:
-            main([*small, option, value])
-        assert exit_info.value.code == 2
-        assert option in capsys.readouterr().err

@@ -368,14 +368,30 @@ def environment(args: argparse.Namespace) -> object:
         raise UsageError(f"--env {args.env}: {exc}") from None
 
 
+def read_lut(args: argparse.Namespace) -> object | None:
+    """The --lut file, read before any other work: a malformed or hostile file is one line
+    naming it and the line (docs/camera.md)."""
+    from froxel.scene.color_lut import read_cube
+
+    return None if args.lut is None else read_cube(args.lut)
+
+
 def _renderer(
-    args: argparse.Namespace, env: object | None = None, *, aa: str, spp: int | None = None
+    args: argparse.Namespace,
+    env: object | None = None,
+    lut: object | None = None,
+    *,
+    aa: str,
+    spp: int | None = None,
 ) -> object:
     from froxel.render import ClusterOptions, Renderer
+    from froxel.scene.color_lut import ColorLut
     from froxel.scene.environment import Environment
 
     spec = env if env is not None else environment(args)
     assert isinstance(spec, Environment)
+    grading = lut if lut is not None else read_lut(args)
+    assert grading is None or isinstance(grading, ColorLut)
     return Renderer(
         size=args.size,
         technique=args.technique,
@@ -388,7 +404,7 @@ def _renderer(
         bloom=args.bloom,
         exposure_compensation=args.exposure_compensation,
         look=args.look,
-        color_lut=args.lut,
+        color_lut=grading,
         ao_radius=args.ao_radius,
         default_light=args.default_light,
         env=spec,
@@ -446,10 +462,11 @@ def cmd_render(args: argparse.Namespace) -> int:
     plan, image_path, hdr_path = render_outputs(args)
     spp = samples_per_pixel(args)
     env = environment(args)
+    lut = read_lut(args)
     scene = load_scene(args.scene, args.lights, args.allow_path)
     plan.protect(scene.inputs, "scene's file")
     pose_scene(scene, args.time, args.animation, args.variant)
-    renderer = _renderer(args, env, aa=args.aa or "none", spp=spp)
+    renderer = _renderer(args, env, lut, aa=args.aa or "none", spp=spp)
     assert isinstance(renderer, Renderer)
     frame = renderer.render(
         scene,
@@ -501,6 +518,8 @@ def cmd_view(args: argparse.Namespace) -> int:
         plan = OutputPlan()
         if not args.scene.startswith("builtin:"):
             plan.protect([args.scene], "scene")
+        if args.lut is not None:
+            plan.protect([args.lut], "colour-grading LUT")
         plan.file("--screenshot", args.screenshot, (".png",))
         if args.hdr_screenshot:
             plan.file("--screenshot", str(Path(args.screenshot).with_suffix(".npy")), (".npy",))
