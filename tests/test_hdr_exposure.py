@@ -46,6 +46,23 @@ def test_hdr_of_a_bright_environment_is_the_same_at_every_exposure(gpu, techniqu
         np.testing.assert_allclose(hdr, reference, rtol=1e-5, atol=1e-3, err_msg=f"EV {ev}")
 
 
+@pytest.mark.parametrize("aa", ["none", "taa"])
+def test_hdr_through_the_camera_pipeline_is_the_same_at_every_exposure(gpu, aa):
+    """Under the sky the surfaces pass aerial perspective, and with TAA its float32 history
+    (or supersampling's mean): at EV -32 their pre-exposed radiance is far above float16's
+    range, and none of those passes may clip it."""
+    renderer = Renderer(size=(24, 16), aa=aa, spp=4, env="sky")
+    scene = load_builtin("spheres")
+    frames = {}
+    for ev in (EXPOSURE_RANGE[0], 0.0):
+        renderer.exposure = ev
+        frames[ev] = renderer.render(scene, hdr=True).hdr
+    low, reference = frames[EXPOSURE_RANGE[0]], frames[0.0]
+    assert low is not None and reference is not None
+    assert float(reference.max()) / 1.2 * 2.0**32 > 65504  # pre-exposed, beyond float16
+    np.testing.assert_allclose(low, reference, rtol=1e-4, atol=1e-9)
+
+
 def test_hdr_of_the_sun_disk_is_its_radiance_at_every_exposure(gpu):
     sky = Sky()
     renderer = Renderer(size=(9, 9), env=Environment.sky(sky), default_light="off")

@@ -2,7 +2,10 @@
 // direction d is seen through the air: L T(d, t) + S(d, t), S the light the air scatters
 // towards the camera, from the environment's LUT (layers end at aerial_slice_distance; the
 // air before the first one is interpolated from zero). Scene units are metres
-// (environment.km_per_unit), the observer is at the sky's altitude.
+// (environment.km_per_unit), the observer is at the sky's altitude. RADIANCE_MAX is the
+// brightest value the target's format holds (as in background.wgsl).
+
+override RADIANCE_MAX: f32 = 65504.0;
 
 @compute @workgroup_size(8, 8)
 fn cs_aerial_perspective(@builtin(global_invocation_id) id: vec3u) {
@@ -38,5 +41,5 @@ fn cs_aerial_perspective(@builtin(global_invocation_id) id: vec3u) {
                                    0.0);
     let air = mix(before, after, f);
     let L = c.rgb * air.a + air.rgb * environment.intensity * frame.exposure;
-    textureStore(radiance, p, vec4f(min(L, vec3f(HALF_MAX)), c.a));
+    textureStore(radiance, p, vec4f(min(L, vec3f(RADIANCE_MAX)), c.a));
 }

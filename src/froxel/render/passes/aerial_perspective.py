@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 
 from froxel.render.compute import SHADING_LIBRARY, ComputeKernel
 from froxel.render.graph import Pass, Resources, Slot, SlotKind
+from froxel.render.passes.background import RADIANCE_MAX
 from froxel.render.passes.options import ShadingOptions
 
 if TYPE_CHECKING:
@@ -40,6 +41,7 @@ class AerialPerspectivePass(Pass):
             f"aerial perspective {self.options.hdr_format}",
             [*SHADING_LIBRARY, "cubemap.wgsl", "sky_directions.wgsl", "aerial_perspective.wgsl"],
             "cs_aerial_perspective",
+            {"RADIANCE_MAX": RADIANCE_MAX[self.options.hdr_format]},
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:
