@@ -66,8 +66,7 @@ GRAPH_CACHE = 4  # compiled graphs kept per renderer (each holds its transient t
 # --ao: screen-space (GTAO, the camera pipeline) or ray-traced (an rt effect).
 AO_MODES = ("off", "gtao", "rt")
 TAA_PERIOD = 16  # frames of the Halton jitter sequence
-# Supersampled frames of a raster render() when spp is not given (the path tracer: its own
-# samples per pixel, PATH_SPP).
+# The path tracer's samples per pixel when spp is not given (a raster render(): one frame).
 PATH_SPP = 64
 # The path tracer adds at most this many samples per pixel in one frame (one submission), so
 # that no single dispatch runs long enough for a driver to call the GPU hung.
