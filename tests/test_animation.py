@@ -16,9 +16,6 @@ from froxel.scene.gltf import load_gltf
 from tests.gltf_builder import GltfBuilder
 from tests.reference import skinning as ref
 
-# The loader's bind-pose notice is tested in test_animation_render.py.
-pytestmark = pytest.mark.filterwarnings("ignore:.*skins and morph targets are not drawn yet")
-
 TRIANGLE = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], np.float32)
 UP = np.tile(np.array([0, 0, 1], np.float32), (3, 1))
 

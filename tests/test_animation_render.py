@@ -101,31 +101,45 @@ def test_render_time_without_animations(tmp_path, capsys):
     assert code == 2 and "has no animations" in capsys.readouterr().err
 
 
-def test_skinned_meshes_warn_once_that_they_draw_in_bind_pose(tmp_path):
+def skinned_quad(tmp_path):
+    """moving_quad's quad, camera and animations, but moved by the one joint it is skinned to
+    (identity inverse bind matrix); the mesh node's own transform, 5 up, is ignored by
+    skinning (glTF 2.0 sec. 3.7.3), so the quad stays in view."""
     b = GltfBuilder()
-    prim = b.primitive(QUAD_POSITIONS, indices=QUAD_INDICES)
+    prim = b.primitive(QUAD_POSITIONS, normals=QUAD_NORMALS, indices=QUAD_INDICES)
     prim["attributes"]["JOINTS_0"] = b.accessor(np.zeros((4, 4)), component_type=5121)
     prim["attributes"]["WEIGHTS_0"] = b.accessor(np.tile([1, 0, 0, 0], (4, 1)).astype(np.float32))
     joint = b.node()
-    skin = b.skin([joint])
-    b.scene([joint, b.node(mesh=b.mesh(prim), skin=skin), b.node(mesh=0, skin=skin)])
+    body = b.node(mesh=b.mesh(prim), skin=b.skin([joint]), translation=[0, 5, 0])
+    cam = b.camera(type="perspective", perspective={"yfov": math.radians(60), "znear": 0.1})
+    b.scene([joint, body, b.node(camera=cam, translation=[0, 0, 5])])
+    b.animation((joint, "translation", [0, 1], [[0, 0, 0], [1, 0, 0]], "LINEAR"))
+    b.animation((joint, "translation", [0, 2], [[0, 0, 0], [0, -1, 0]], "LINEAR"))
+    return b.write_gltf(tmp_path / "skinned.gltf")
+
+
+def test_render_time_draws_skinned_meshes_posed(tmp_path):
+    """Skinned meshes load without a warning and ``--time`` draws them posed by their joints."""
+    path = skinned_quad(tmp_path)
     with warnings.catch_warnings(record=True) as record:
         warnings.simplefilter("always")
-        load_gltf(b.write_gltf(tmp_path / "s.gltf"))
-    bind = [
-        r for r in record if issubclass(r.category, AssetWarning) and "bind pose" in str(r.message)
-    ]
-    assert len(bind) == 1
+        load_gltf(path)
+    assert not [r for r in record if issubclass(r.category, AssetWarning)]
+    lo0, hi0 = _covered_x(_render(tmp_path, path, "--time", "0"))
+    lo1, hi1 = _covered_x(_render(tmp_path, path, "--time", "1"))
+    assert lo1 - lo0 == pytest.approx(1.0, abs=0.15) and hi1 - hi0 == pytest.approx(1.0, abs=0.15)
 
 
-def test_viewer_player_poses_the_drawn_scene(gpu, tmp_path):
-    """The player's seek moves the quad on screen exactly as a fresh render at that time."""
+@pytest.mark.parametrize("make", [moving_quad, skinned_quad], ids=["node", "skin"])
+def test_viewer_player_poses_the_drawn_scene(gpu, tmp_path, make):
+    """The player's seek moves the quad (by its node, or by its skin's joint) on screen exactly
+    as a fresh render at that time."""
     from rendercanvas.offscreen import RenderCanvas
 
     from froxel.app.viewer import Viewer, ViewerOptions
     from froxel.render.renderer import Renderer
 
-    path = moving_quad(tmp_path)
+    path = make(tmp_path)
     canvas = RenderCanvas(size=SIZE)
     v = Viewer(canvas, load_gltf(path), Renderer(size=SIZE), ViewerOptions(overlay=False))
     try:

@@ -9,6 +9,8 @@ against ``posed_primitive``).
 - Skinning (sec. 3.7.3): ``skin_matrix`` = sum_i w_i J_i with J_i = inverse(world(mesh node))
   world(joint_i) inverse_bind_i; positions by it, normals by its inverse transpose.
 - Morphing (sec. 3.7.2.2): ``morph`` adds the weighted displacements; normals renormalised.
+- Tangents (``posed_tangents``): morphed by their TANGENT displacements, then carried by the
+  skin matrix like any surface direction, renormalised; the handedness stays the rest pose's.
 """
 
 from __future__ import annotations
@@ -167,3 +169,16 @@ def posed_primitive(
         p = np.einsum("nij,nj->ni", m[:, :3, :3], p) + m[:, :3, 3]
         n = np.einsum("nji,nj->ni", np.linalg.inv(m[:, :3, :3]), n)
     return p, n / np.linalg.norm(n, axis=1, keepdims=True)
+
+
+def posed_tangents(scene: Scene, node: int, prim: Primitive, weights: np.ndarray) -> np.ndarray:
+    """(N, 4) tangents of ``prim`` drawn by ``node``, in the node's space, as posed_primitive
+    poses its positions."""
+    assert prim.tangents is not None
+    t = morph(prim.tangents, [tg.tangents for tg in prim.targets], weights)
+    assert t is not None
+    if scene.nodes[node].skin is not None and prim.joints:
+        m = skin_matrix(prim, joint_matrices(scene, node))
+        t = np.einsum("nij,nj->ni", m[:, :3, :3], t)
+    t = t / np.linalg.norm(t, axis=1, keepdims=True)
+    return np.concatenate([t, np.asarray(prim.tangents, np.float64)[:, 3:]], axis=1)

@@ -26,7 +26,7 @@ from froxel.scene.types import CameraView, LightType, Material, Scene
 # Passes that build surfaces rather than light them; everything else but post-processing
 # counts as lighting + culling. In forward techniques the forward pass does both (raster and
 # lighting) and is counted as lighting.
-GEOMETRY_PASSES = frozenset({"gbuffer", "depth_prepass"})
+GEOMETRY_PASSES = frozenset({"gbuffer", "depth_prepass", "deform"})
 POST_PASSES = frozenset({"tonemap", "surface_aov", "background"})
 GBUFFER_PASSES = frozenset({"gbuffer"})
 BATCH = 8  # frames in flight between waits (the timer's ring must hold them)
@@ -72,6 +72,16 @@ def bench_scene(scene_spec: str, lights: int) -> Scene:
         animate_lights(scene, scatter_lights(scene, lights))
         return scene
     return load_builtin(scene_spec.split(":", 1)[1], lights=lights)
+
+
+def _animate(scene: Scene, t: float) -> None:
+    """--animate: procedural motion (builtin:lights moves its lights) and the first glTF
+    animation, looped (skins and morph targets are then deformed every frame)."""
+    if scene.animate is not None:
+        scene.animate(t)
+    if scene.animations:
+        duration = scene.animations[0].duration
+        scene.set_time(t % duration if duration > 0 else 0.0)
 
 
 def run_bench(
@@ -130,8 +140,8 @@ def run_bench(
                 batch: list[DrawnFrame] = []
                 for _ in range(min(BATCH, frames - len(gpu_totals) - len(batch))):
                     t = (warmup + len(gpu_totals) + len(batch)) / 60.0
-                    if animate and scene.animate is not None:
-                        scene.animate(t)
+                    if animate:
+                        _animate(scene, t)
                     batch.append(
                         renderer.draw(
                             scene, time_s=t, update_lights=animate, sync=not has_timestamps

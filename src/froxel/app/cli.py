@@ -363,7 +363,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     bench.add_argument("--frames", type=int, default=60)
     bench.add_argument("--warmup", type=int, default=10)
-    bench.add_argument("--animate", action="store_true", help="move the lights every frame")
+    bench.add_argument(
+        "--animate",
+        action="store_true",
+        help="move the lights and play the scene's glTF animation every frame (builtin:skinned: "
+        "skins and morph targets)",
+    )
     bench.add_argument(
         "--max-seconds",
         type=float,

@@ -201,8 +201,8 @@ class AnimationPlayer:
     """Plays, pauses and scrubs the scene's glTF animations (``Scene.set_time``).
 
     While playing, time advances with the frame clock and loops over the animation's duration.
-    ``sync`` re-reads node transforms into the uploaded scene when they changed (a pose change
-    never re-uploads geometry).
+    The renderer re-reads a changed pose into the uploaded scene (``Scene.transforms_version``;
+    skins and morph targets are deformed on the GPU, geometry is never re-uploaded).
     """
 
     def __init__(self, scene: Scene, animation: int = 0, time_s: float = 0.0) -> None:
@@ -211,7 +211,6 @@ class AnimationPlayer:
         self.time = time_s
         self.playing = False
         self.speed = 1.0
-        self._synced = scene.transforms_version
         if scene.animations:
             scene.set_time(self.time, self.index)
 
@@ -237,11 +236,6 @@ class AnimationPlayer:
     def advance(self, dt: float) -> None:
         if self.playing and self.duration > 0.0:
             self.seek((self.time + dt * self.speed) % self.duration)
-
-    def sync(self, renderer: Renderer) -> None:
-        if self.scene.transforms_version != self._synced:
-            renderer.gpu_scene(self.scene).update_transforms()
-            self._synced = self.scene.transforms_version
 
 
 class FrameStats:
@@ -475,7 +469,6 @@ class Viewer:
         self.input.update(dt)
         self.lights.advance(dt)
         self.player.advance(dt)
-        self.player.sync(self.renderer)
         drawn = self._render(now - self._start)
         surface = self.context.get_current_texture()
         _, radius = scene_center_radius(self.scene)

@@ -148,7 +148,7 @@ CONSTANTS: dict[str, int] = {
     "ALPHA_MASK": 1,
     "ALPHA_BLEND": 2,
     # Instance.flags bits.
-    "INSTANCE_MIRRORED": 1,  # the transform flips handedness (det < 0)
+    "INSTANCE_MIRRORED": 1,  # the transform (and a skin's joints) flips handedness (det < 0)
     "INSTANCE_DOUBLE_SIDED": 2,
     "INSTANCE_MASKED": 4,  # alpha mode MASK
     "INSTANCE_BLEND": 8,  # alpha mode BLEND
@@ -163,6 +163,10 @@ CONSTANTS: dict[str, int] = {
     # Workgroup sizes shared by kernels and their dispatch code.
     "TILE_SIZE": 16,
     "CULL_WORKGROUP": 64,
+    # Vertex deformation (skins, morph targets): vertices per workgroup, and the group-table
+    # entry of workgroups past the last job.
+    "DEFORM_WORKGROUP": 64,
+    "DEFORM_NO_JOB": 0xFFFFFFFF,
     "BACKGROUND_ENVIRONMENT": 0,
     "BACKGROUND_COLOR": 1,
     "BACKGROUND_TRANSPARENT": 2,
@@ -231,6 +235,56 @@ VERTEX_ATTRIBUTES = Struct(
 # The vertex streams, in vertex-buffer slot order.
 VERTEX_STREAMS: tuple[Struct, ...] = (VERTEX_POSITION, VERTEX_ATTRIBUTES)
 
+REST_VERTEX = Struct(
+    "RestVertex",
+    (
+        Field("position", "f32", count=3, doc="mesh space, bind pose and base shape"),
+        Field("normal", "f32", count=3),
+        Field("tangent", "f32", count=4, doc="xyz, w handedness"),
+    ),
+    doc="The rest pose of a deformed primitive's vertex, kept apart from the vertex store.",
+)
+
+SKIN_INFLUENCES = Struct(
+    "SkinInfluences",
+    (
+        Field("joints", "vec4u", doc="8 joint indices, two u16 a word: JOINTS_0 then JOINTS_1"),
+        Field("weights0", "vec4f", doc="WEIGHTS_0"),
+        Field("weights1", "vec4f", doc="WEIGHTS_1 (0 with 4 influences)"),
+    ),
+    doc="Up to 8 joint influences of one vertex.",
+)
+
+MORPH_DELTA = Struct(
+    "MorphDelta",
+    (
+        Field("position", "f32", count=3),
+        Field("normal", "f32", count=3),
+        Field("tangent", "f32", count=3, doc="xyz: glTF morphs no handedness"),
+    ),
+    doc="One morph target's displacement of one vertex (0 where the target has none).",
+)
+
+DEFORM_JOB = Struct(
+    "DeformJob",
+    (
+        Field("first_group", "u32", doc="its first workgroup in the deformation dispatch"),
+        Field("vertex_count", "u32"),
+        Field("rest_base", "u32", doc="first RestVertex of the primitive"),
+        Field("out_base", "u32", doc="first vertex of the node's copy in the vertex store"),
+        Field("influence_base", "u32", doc="first SkinInfluences of the primitive"),
+        Field("skinned", "u32", doc="1 when the node's skin applies"),
+        Field("joint_base", "u32", doc="first skinning matrix of the node"),
+        Field("target_base", "u32", doc="first MorphDelta: target k, vertex v at + k * count + v"),
+        Field("target_count", "u32"),
+        Field("weight_base", "u32", doc="first morph weight of the node"),
+        Field("_pad0", "u32"),
+        Field("_pad1", "u32"),
+    ),
+    doc="One deformed primitive of one node: morph targets, then the skin (render/scene_gpu/"
+    "deform.py).",
+)
+
 LIGHT = Struct(
     "Light",
     (
@@ -256,7 +310,7 @@ INSTANCE = Struct(
         Field("model", "mat4x4f", doc="object -> world"),
         Field("normal_matrix", "mat4x4f", doc="inverse transpose of model (upper 3x3 used)"),
         Field("previous_model", "mat4x4f", doc="model a frame earlier (motion vectors)"),
-        Field("bounds_min", "vec3f", doc="world-space AABB of the primitive"),
+        Field("bounds_min", "vec3f", doc="world-space AABB of the primitive (as deformed)"),
         Field("material", "u32", doc="index into the material table"),
         Field("bounds_max", "vec3f"),
         Field("flags", "u32", doc="INSTANCE_* bits"),
@@ -405,6 +459,10 @@ STRUCTS: tuple[Struct, ...] = (
     FRAME,
     VERTEX_POSITION,
     VERTEX_ATTRIBUTES,
+    REST_VERTEX,
+    SKIN_INFLUENCES,
+    MORPH_DELTA,
+    DEFORM_JOB,
     LIGHT,
     INSTANCE,
     TEXTURE_TRANSFORM,

@@ -272,6 +272,8 @@ class Renderer:
         cam = self.camera_for(scene, camera)
         fresh = self._gpu_scene is None or self._gpu_scene.scene is not scene
         gscene = self.gpu_scene(scene)
+        if gscene.transforms_version != scene.transforms_version:  # posed (Scene.set_time)
+            gscene.update_transforms()
         maps = self.environment_maps()
         gscene.set_environment(
             maps,
@@ -415,7 +417,8 @@ class Renderer:
     def _encode_and_submit(
         self, gscene: GpuScene, graph: RenderGraph, compiled: CompiledGraph, sizes: Sizes
     ) -> tuple[int | None, float]:
-        """Encode the graph and submit it; returns the frame's timer ticket and the CPU ms spent
+        """Encode the graph (after the deformation of skinned and morphed meshes, when the
+        pose changed) and submit it; returns the frame's timer ticket and the CPU ms spent
         encoding and submitting."""
         t0 = time.perf_counter()
         device = self.gpu.device
@@ -424,6 +427,7 @@ class Renderer:
             device, encoder, self.shared, sizes, scene=gscene, views=self._views, timer=self.timer
         )
         ticket = self.timer.begin_frame() if self.timer is not None else None
+        gscene.deform(encoder, self.timer)
         graph.execute(ctx, compiled)
         if self.timer is not None:
             self.timer.resolve(encoder)

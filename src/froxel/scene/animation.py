@@ -158,8 +158,22 @@ def apply_animation(scene: Scene, animation: Animation, t: float) -> None:
 
 
 def world_matrices(scene: Scene) -> dict[int, np.ndarray]:
-    """World matrix of every node reached from the scene's roots."""
-    return {inst.node: inst.world for inst in scene.walk()}
+    """World matrix of every node: those reached from the scene's roots, and the others (a
+    skin's joints may lie outside the drawn hierarchy) from their parents' chain."""
+    worlds = {inst.node: inst.world for inst in scene.walk()}
+    if len(worlds) < len(scene.nodes):
+        parent = {c: p for p, node in enumerate(scene.nodes) for c in node.children}
+        for start in range(len(scene.nodes)):
+            chain = []
+            i: int | None = start
+            while i is not None and i not in worlds:
+                chain.append(i)
+                i = parent.get(i)
+            world = np.eye(4) if i is None else worlds[i]
+            for j in reversed(chain):
+                world = world @ scene.nodes[j].matrix
+                worlds[j] = world
+    return worlds
 
 
 def joint_matrices(

@@ -9,10 +9,22 @@ from collections.abc import Callable
 import numpy as np
 
 from froxel.errors import AssetError
+from froxel.scene.animation import Animation, AnimationSampler, Channel, Path, Skin
 from froxel.scene.camera import directional_light_matrix, look_at
-from froxel.scene.geometry import box, cylinder, plane, uv_sphere
+from froxel.scene.geometry import box, cylinder, plane, tube, uv_sphere
 from froxel.scene.transforms import translation, trs
-from froxel.scene.types import Camera, Light, LightType, Material, Mesh, Node, Primitive, Scene
+from froxel.scene.types import (
+    TRS,
+    Camera,
+    Light,
+    LightType,
+    Material,
+    Mesh,
+    MorphTarget,
+    Node,
+    Primitive,
+    Scene,
+)
 
 
 def _add_mesh(
@@ -291,6 +303,103 @@ def lights(n: int = 256, seed: int = 7) -> Scene:
     return scene
 
 
+def skinned(grid: int = 8, joints: int = 16) -> Scene:
+    """Skins and morph targets under load: a ``grid`` x ``grid`` field of tentacles, each a tube
+    of 2,145 vertices (one mesh, drawn by every tentacle's node) skinned to its own chain of
+    ``joints`` joints with 8 influences a vertex (JOINTS_0/1, WEIGHTS_0/1), swaying through a
+    4 s loop of joint rotations; and a blob breathing through two morph targets with animated
+    weights. 8 x 8 tentacles: 137,280 skinned vertices and 1,024 joints."""
+    scene = Scene(name="skinned")
+    height, period, keys = 3.0, 4.0, 9
+    spacing = height / (joints - 1)
+    body = tube(0.12, height, 32, 64)
+    y = body.positions[:, 1:2].astype(np.float64)
+    falloff = np.exp(-(((y - spacing * np.arange(joints)[None]) / (1.2 * spacing)) ** 2))
+    nearest = np.argsort(-falloff, axis=1)[:, :8]
+    weights = np.take_along_axis(falloff, nearest, axis=1)
+    weights /= weights.sum(axis=1, keepdims=True)
+    body.joints = [nearest[:, :4].astype(np.uint16), nearest[:, 4:].astype(np.uint16)]
+    body.joint_weights = [weights[:, :4].astype(np.float32), weights[:, 4:].astype(np.float32)]
+    skin_colour = Material(
+        name="tentacle",
+        base_color_factor=(0.85, 0.35, 0.3, 1.0),
+        metallic_factor=0.0,
+        roughness_factor=0.5,
+    )
+    scene.materials.append(skin_colour)
+    body.material = 0
+    scene.meshes.append(Mesh([body], name="tentacle"))
+    inverse_bind = np.stack([translation((0.0, -k * spacing, 0.0)) for k in range(joints)])
+    times = np.linspace(0.0, period, keys)
+    animation = Animation(name="sway")
+    rng = np.random.default_rng(11)
+    for i in range(grid * grid):
+        base = ((i % grid - (grid - 1) / 2) * 1.0, 0.0, (i // grid - (grid - 1) / 2) * 1.0)
+        chain = []
+        for k in range(joints):
+            offset = base if k == 0 else (0.0, spacing, 0.0)
+            node = Node(
+                name=f"tentacle {i} joint {k}",
+                matrix=translation(offset),
+                trs=TRS(translation=offset),
+            )
+            chain.append(scene.add_node(node, root=k == 0))
+            if k:
+                scene.nodes[chain[k - 1]].children.append(chain[k])
+        scene.skins.append(Skin(chain, inverse_bind.copy(), skeleton=chain[0]))
+        mesh_node = Node(name=f"tentacle {i}", matrix=translation(base), mesh=0, skin=i)
+        scene.add_node(mesh_node)
+        heading, phase = rng.uniform(0.0, 2 * np.pi, 2)
+        axis = np.array([math.cos(heading), 0.0, math.sin(heading)])
+        for k in range(1, joints):
+            angles = 0.12 * np.sin(2 * np.pi * times / period + phase + 0.35 * k)
+            quats = np.concatenate(
+                [np.sin(angles / 2)[:, None] * axis, np.cos(angles / 2)[:, None]], axis=1
+            )
+            animation.samplers.append(AnimationSampler(times, quats))
+            animation.channels.append(Channel(len(animation.samplers) - 1, chain[k], Path.ROTATION))
+    blob = uv_sphere(0.8, 48, 24)
+    n = blob.positions.astype(np.float64) / 0.8
+    squash = np.stack([0.25 * n[:, 0], -0.35 * n[:, 1], 0.25 * n[:, 2]], axis=1) * 0.8
+    ripple = 0.2 * n * np.sin(4.0 * np.arctan2(n[:, :1], n[:, 2:]))
+    blob.targets = [MorphTarget(positions=d.astype(np.float32)) for d in (squash, ripple)]
+    blob.material = 1
+    scene.materials.append(
+        Material(
+            name="blob",
+            base_color_factor=(0.3, 0.5, 0.9, 1.0),
+            metallic_factor=0.2,
+            roughness_factor=0.35,
+        )
+    )
+    scene.meshes.append(Mesh([blob], name="blob", weights=np.zeros(2)))
+    blob_node = scene.add_node(Node(name="blob", matrix=translation((0.0, 4.2, 0.0)), mesh=1))
+    phases = 2 * np.pi * times / period
+    values = np.stack([0.5 + 0.5 * np.sin(phases), 0.5 + 0.5 * np.cos(phases)], axis=1)
+    animation.samplers.append(AnimationSampler(times, values))
+    animation.channels.append(Channel(len(animation.samplers) - 1, blob_node, Path.WEIGHTS))
+    scene.animations.append(animation)
+    _add_mesh(
+        scene,
+        plane(12.0, 12.0, uv_scale=4.0),
+        Material(name="ground", base_color_factor=(0.5, 0.5, 0.5, 1.0), metallic_factor=0.0),
+        np.eye(4),
+        name="ground",
+    )
+    _add_light(
+        scene,
+        Light(LightType.DIRECTIONAL, color=(1.0, 0.96, 0.9), intensity=3.0, name="sun"),
+        directional_light_matrix(np.array([0.4, 1.0, 0.3])),
+    )
+    _add_camera(
+        scene,
+        Camera(yfov=math.radians(50.0), znear=0.1, name="overview"),
+        look_at(np.array([7.0, 5.5, 9.0]), np.array([0.0, 1.8, 0.0])),
+    )
+    scene.set_time(0.0)
+    return scene
+
+
 def _quat_x(angle: float) -> tuple[float, float, float, float]:
     return (math.sin(angle / 2), 0.0, 0.0, math.cos(angle / 2))
 
@@ -307,6 +416,7 @@ BUILTIN_SCENES: dict[str, Callable[[], Scene]] = {
     "spheres": spheres,
     "cornell": cornell,
     "lights": lights,
+    "skinned": skinned,
 }
 
 

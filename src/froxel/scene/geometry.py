@@ -190,6 +190,26 @@ def uv_sphere(radius: float = 1.0, segments: int = 48, rings: int = 24) -> Primi
     )
 
 
+def tube(
+    radius: float = 0.1, height: float = 1.0, segments: int = 32, rings: int = 64
+) -> Primitive:
+    """An open tube along +Y from y=0 to y=height, ``rings`` bands high (so that it can bend
+    smoothly under a skin)."""
+    ang = np.linspace(0, 2 * np.pi, segments + 1)
+    y = np.linspace(0.0, height, rings + 1)
+    a, yy = np.meshgrid(ang, y)
+    n = np.stack([np.sin(a), np.zeros_like(a), np.cos(a)], axis=-1).reshape(-1, 3)
+    p = n * radius + np.stack([np.zeros_like(yy), yy, np.zeros_like(yy)], -1).reshape(-1, 3)
+    uv = np.stack([a / (2 * np.pi), 1.0 - yy / height], axis=-1).reshape(-1, 2)
+    cols = segments + 1
+    quads = []
+    for r in range(rings):
+        for k in range(segments):
+            v0, v1 = r * cols + k, r * cols + k + 1
+            quads += [(v0, v1, v1 + cols), (v0, v1 + cols, v0 + cols)]
+    return _primitive(p, n, uv, np.array(quads))
+
+
 def plane(size_x: float = 1.0, size_z: float = 1.0, uv_scale: float = 1.0) -> Primitive:
     """A quad in the XZ plane facing +Y, centred on the origin."""
     hx, hz = size_x / 2, size_z / 2

@@ -36,7 +36,6 @@ import numpy as np
 
 from froxel.errors import AssetError, AssetWarning, UnsupportedError
 from froxel.scene.accessors import COMPONENT_DTYPES, dequantize
-from froxel.scene.animation import deformed_nodes
 from froxel.scene.geometry import flat_normals, split_tangents
 from froxel.scene.gltf_animation import (
     check_mesh_targets,
@@ -1644,10 +1643,4 @@ def load_gltf(
     reader.check_world_matrices(scene)
     check_skinned_nodes(node_json, scene)
     scene.animations = read_animations(root, accessors, node_json, scene)
-    if deformed_nodes(scene):
-        ctx.warn(
-            "skins and morph targets are not drawn yet (they need GPU skinning): such meshes "
-            "appear in their bind pose and base shape",
-            once="bind-pose",
-        )
     return scene

@@ -37,3 +37,8 @@ fn linear_to_srgb(c: vec3f) -> vec3f {
     let hi = 1.055 * pow(c, vec3f(1.0 / 2.4)) - 0.055;
     return select(hi, lo, c <= vec3f(0.0031308));
 }
+
+// Three floats of a vertex stream (gpu/layouts.py VERTEX_STREAMS) as a vector.
+fn vec3_of(a: array<f32, 3>) -> vec3f {
+    return vec3f(a[0], a[1], a[2]);
+}

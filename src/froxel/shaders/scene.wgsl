@@ -1,11 +1,6 @@
 // Helpers over bind groups 0 (the GPU scene: render/scene_gpu/bindings.py) and 1 (the view:
 // render/view.py), whose declarations are generated from their tables.
 
-// Three floats of a vertex stream (gpu/layouts.py VERTEX_STREAMS) as a vector.
-fn vec3_of(a: array<f32, 3>) -> vec3f {
-    return vec3f(a[0], a[1], a[2]);
-}
-
 // A world-space direction in the environment map's frame (the map turns about +Y).
 fn environment_direction(d: vec3f) -> vec3f {
     return (environment.rotation * vec4f(d, 0.0)).xyz;

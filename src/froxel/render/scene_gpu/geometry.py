@@ -1,9 +1,14 @@
 """The vertex and index stores: every primitive of a scene in one buffer per vertex stream and
 one index buffer, usable as vertex/index buffers by raster passes and as storage buffers by
-compute passes (the layout of each stream is declared once, in gpu/layouts.py)."""
+compute passes (the layout of each stream is declared once, in gpu/layouts.py).
+
+A node whose mesh is deformed (a skin, morph targets: ``scene.animation.deformed_nodes``) draws
+its own copy of the mesh's vertices, which the deformation pass (deform.py) rewrites whenever
+the pose changes; the copies share the mesh's indices. Meshes drawn undeformed stay shared."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -22,8 +27,9 @@ class PrimitiveRange:
     index_count: int
     base_vertex: int
     material: int | None
-    bounds_min: np.ndarray
+    bounds_min: np.ndarray  # of the rest pose
     bounds_max: np.ndarray
+    vertex_count: int = 0
 
 
 def pack_vertices(prim: Primitive) -> tuple[np.ndarray, np.ndarray]:
@@ -43,31 +49,60 @@ def pack_vertices(prim: Primitive) -> tuple[np.ndarray, np.ndarray]:
 
 
 class GeometryStore:
-    """Vertex streams and indices of every mesh; ``ranges[mesh][primitive]``."""
+    """Vertex streams and indices of every mesh: ``ranges[mesh][primitive]`` where undeformed
+    nodes draw it, ``deformed[node][primitive]`` the copy a deformed node draws. A mesh that
+    only deformed nodes draw has no shared copy: its ``ranges`` are its first node's copy."""
 
-    def __init__(self, device: Any, scene: Scene) -> None:
-        positions, attributes, indices = [], [], []
-        self.ranges: list[list[PrimitiveRange]] = []
-        vertex_base = index_base = 0
-        for mesh in scene.meshes:
+    def __init__(self, device: Any, scene: Scene, deformed: Sequence[int] = ()) -> None:
+        drawn: dict[int, int] = {
+            i.node: scene.nodes[i.node].mesh  # type: ignore[misc]
+            for i in scene.mesh_instances()
+        }
+        own_copy = set(deformed)
+        shared = {m for n, m in drawn.items() if n not in own_copy}
+        only_deformed = {drawn[n] for n in deformed} - shared
+        positions: list[np.ndarray] = []
+        attributes: list[np.ndarray] = []
+        vertex_base = 0
+
+        def copy(mesh: int, first_indices: list[int]) -> list[PrimitiveRange]:
+            nonlocal vertex_base
             ranges = []
-            for prim in mesh.primitives:
+            for prim, first in zip(scene.meshes[mesh].primitives, first_indices, strict=True):
                 p, a = pack_vertices(prim)
                 positions.append(p)
                 attributes.append(a)
-                indices.append(prim.indices.astype(np.uint32))
-                lo = prim.positions.min(axis=0) if prim.vertex_count else np.zeros(3)
-                hi = prim.positions.max(axis=0) if prim.vertex_count else np.zeros(3)
+                n = prim.vertex_count
+                lo = prim.positions.min(axis=0) if n else np.zeros(3)
+                hi = prim.positions.max(axis=0) if n else np.zeros(3)
                 ranges.append(
-                    PrimitiveRange(
-                        index_base, prim.indices.size, vertex_base, prim.material, lo, hi
-                    )
+                    PrimitiveRange(first, prim.indices.size, vertex_base, prim.material, lo, hi, n)
                 )
-                vertex_base += prim.vertex_count
+                vertex_base += n
+            return ranges
+
+        indices, first_indices = [], []
+        index_base = 0
+        for mesh_data in scene.meshes:
+            firsts = []
+            for prim in mesh_data.primitives:
+                indices.append(prim.indices.astype(np.uint32))
+                firsts.append(index_base)
                 index_base += prim.indices.size
-            self.ranges.append(ranges)
+            first_indices.append(firsts)
+        self.ranges: list[list[PrimitiveRange]] = [
+            [] if m in only_deformed else copy(m, first_indices[m])
+            for m in range(len(scene.meshes))
+        ]
+        self.deformed: dict[int, list[PrimitiveRange]] = {}
+        for node in deformed:
+            mesh = drawn[node]
+            self.deformed[node] = copy(mesh, first_indices[mesh])
+            if not self.ranges[mesh] and len(scene.meshes[mesh].primitives):
+                self.ranges[mesh] = self.deformed[node]
         self.vertex_count, self.index_count = vertex_base, index_base
-        vertex = BufferUsage.VERTEX | BufferUsage.STORAGE
+        # COPY_SRC: the deformed vertices can be read back (tests, exports).
+        vertex = BufferUsage.VERTEX | BufferUsage.STORAGE | BufferUsage.COPY_SRC
         self.position_buffer = create_buffer(
             device, "vertex positions", vertex, data=_concat(positions, VERTEX_POSITION.dtype)
         )
@@ -83,6 +118,10 @@ class GeometryStore:
         self.bytes = int(
             self.position_buffer.size + self.attribute_buffer.size + self.index_buffer.size
         )
+
+    def ranges_of(self, node: int, mesh: int) -> list[PrimitiveRange]:
+        """Where node ``node`` drawing mesh ``mesh`` finds its primitives' vertices."""
+        return self.deformed.get(node, self.ranges[mesh])
 
     @property
     def vertex_buffers(self) -> tuple[Any, Any]:

@@ -4,11 +4,13 @@ the draw list raster passes walk."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from froxel.gpu.layouts import CONSTANTS, INSTANCE, write_matrix
+from froxel.render.scene_gpu.deform import PrimitivePose
 from froxel.render.scene_gpu.geometry import GeometryStore
 from froxel.scene.transforms import normal_matrix
 from froxel.scene.types import AlphaMode, Material, Scene
@@ -65,19 +67,26 @@ def build_instances(
     materials: list[Material],
     default_material: int,
     semantic: np.ndarray,
+    poses: Mapping[int, Sequence[PrimitivePose]] | None = None,
 ) -> tuple[np.ndarray, list[DrawItem]]:
     """The instance records and draw items of the scene's current transforms (``semantic``:
-    the semantic id of each instance, in instance order); draws are sorted by pipeline state,
-    then material."""
+    the semantic id of each instance, in instance order; ``poses``: the deformed nodes'
+    primitives, whose bounds and handedness replace the rest pose's); draws are sorted by
+    pipeline state, then material."""
     records: list[np.ndarray] = []
     draws: list[DrawItem] = []
     for inst in scene.mesh_instances():
         mesh_index = scene.nodes[inst.node].mesh
         assert mesh_index is not None
-        mirrored = bool(np.linalg.det(inst.world[:3, :3]) < 0)
+        node_mirrored = bool(np.linalg.det(inst.world[:3, :3]) < 0)
         model = write_matrix(inst.world)
         normals = write_matrix(normal_matrix(inst.world))
-        for p, r in enumerate(geometry.ranges[mesh_index]):
+        deformed = (poses or {}).get(inst.node)
+        for p, r in enumerate(geometry.ranges_of(inst.node, mesh_index)):
+            lo, hi, mirrored = r.bounds_min, r.bounds_max, node_mirrored
+            if deformed is not None:
+                pose = deformed[p]
+                lo, hi, mirrored = pose.bounds_min, pose.bounds_max, mirrored != pose.mirrors
             material = default_material if r.material is None else r.material
             m = materials[material]
             flags = CASTS_SHADOWS | RECEIVES_SHADOWS
@@ -89,9 +98,7 @@ def build_instances(
             rec["model"] = model
             rec["normal_matrix"] = normals
             rec["previous_model"] = model
-            rec["bounds_min"], rec["bounds_max"] = world_bounds(
-                inst.world, r.bounds_min, r.bounds_max
-            )
+            rec["bounds_min"], rec["bounds_max"] = world_bounds(inst.world, lo, hi)
             rec["material"] = material
             rec["flags"] = flags
             rec["first_index"] = r.first_index

@@ -3,7 +3,9 @@ frame constants, lights, the instance table, the material table and texture arra
 and index stores, and the environment's maps.
 
 Uploading happens once per scene version; per frame only the frame constants change, and
-lights or transforms when asked (they never rebuild pipelines).
+lights or transforms when asked (they never rebuild pipelines). Skinned and morphed meshes are
+deformed on the GPU (deform.py) into the vertex store when the pose changed: ``deform`` encodes
+it, and the renderer calls it before every frame's graph.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from froxel.gpu.bindings import bind_group
 from froxel.gpu.layouts import ENVIRONMENT, FRAME, INSTANCE, LIGHT
 from froxel.gpu.resources import BufferUsage, GrowableBuffer, create_buffer
 from froxel.render.lighting import LightInstance, kind_counts, pack_lights
+from froxel.render.scene_gpu.deform import Deformer
 from froxel.render.scene_gpu.geometry import GeometryStore
 from froxel.render.scene_gpu.instances import DrawItem, build_instances
 from froxel.render.scene_gpu.materials import (
@@ -25,10 +28,12 @@ from froxel.render.scene_gpu.materials import (
     used_textures,
 )
 from froxel.render.scene_gpu.textures import MaterialTextures, TextureRequest
+from froxel.scene.animation import deformed_nodes
 from froxel.scene.semantics import instance_table
 from froxel.scene.types import DEFAULT_MATERIAL, Scene, TextureRef
 
 if TYPE_CHECKING:
+    from froxel.gpu.timers import GpuTimer
     from froxel.render.ibl.maps import GpuEnvironment
     from froxel.render.shared import SharedResources
 
@@ -65,7 +70,8 @@ class GpuScene:
         storage = BufferUsage.STORAGE | BufferUsage.COPY_DST
         self.light_buffer = GrowableBuffer(device, "lights", storage, LIGHT.size * 16)
         self.instance_buffer = GrowableBuffer(device, "instances", storage, INSTANCE.size * 16)
-        self.geometry = GeometryStore(device, scene)
+        self.geometry = GeometryStore(device, scene, deformed_nodes(scene))
+        self.deformer = Deformer(shared, scene, self.geometry) if self.geometry.deformed else None
         self._upload_materials()
         self.light_count = self.directional_count = self.point_count = self.spot_count = 0
         self.lights_array = LIGHT.zeros(0)
@@ -131,18 +137,31 @@ class GpuScene:
 
     def update_transforms(self) -> None:
         """Re-read node transforms into the instance table and rebuild the draw list; the
-        previous transforms become each instance's ``previous_model``."""
+        previous transforms become each instance's ``previous_model``. A new pose of skins and
+        morph targets is uploaded too, and applied by the next :meth:`deform`."""
         semantic = instance_table(self.scene, self.semantic_classes)["semantic_id"]
+        poses = self.deformer.pose() if self.deformer is not None else None
         records, draws = build_instances(
-            self.scene, self.geometry, self.materials, self.default_material, semantic
+            self.scene, self.geometry, self.materials, self.default_material, semantic, poses
         )
         if self._previous_models is not None and len(self._previous_models) == len(records):
             records["previous_model"] = self._previous_models
         self._previous_models = records["model"].copy()
         self.instances = records
         self.instance_buffer.write(records if len(records) else INSTANCE.zeros(1))
-        self.bounds = self.scene.bounds()
+        drawn = records[records["index_count"] > 0] if len(records) else records
+        self.bounds = (
+            (drawn["bounds_min"].min(axis=0), drawn["bounds_max"].max(axis=0))
+            if len(drawn)
+            else None
+        )
         self.draws: list[DrawItem] = draws
+        self.transforms_version = self.scene.transforms_version
+
+    def deform(self, encoder: Any, timer: GpuTimer | None = None) -> bool:
+        """Encode the deformation of skinned and morphed meshes into the vertex store when the
+        pose changed since the last one (timed as node ``deform``); returns whether it did."""
+        return self.deformer is not None and self.deformer.encode(encoder, timer)
 
     def set_environment(self, environment: GpuEnvironment, uniforms: np.ndarray) -> None:
         """Light the scene with precomputed environment maps (render/environment_maps.py);

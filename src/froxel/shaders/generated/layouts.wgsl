@@ -27,6 +27,8 @@ const CULL_STAT_CELLS: u32 = 3u;
 const CULL_STAT_COUNT: u32 = 4u;
 const TILE_SIZE: u32 = 16u;
 const CULL_WORKGROUP: u32 = 64u;
+const DEFORM_WORKGROUP: u32 = 64u;
+const DEFORM_NO_JOB: u32 = 4294967295u;
 const BACKGROUND_ENVIRONMENT: u32 = 0u;
 const BACKGROUND_COLOR: u32 = 1u;
 const BACKGROUND_TRANSPARENT: u32 = 2u;
@@ -78,6 +80,43 @@ struct VertexAttributes {
     uv1: array<f32, 2>,  // @36
     color: array<f32, 4>,  // @44 linear RGBA (COLOR_0, else white)
 }  // 60 bytes
+
+// The rest pose of a deformed primitive's vertex, kept apart from the vertex store.
+struct RestVertex {
+    position: array<f32, 3>,  // @0 mesh space, bind pose and base shape
+    normal: array<f32, 3>,  // @12
+    tangent: array<f32, 4>,  // @24 xyz, w handedness
+}  // 40 bytes
+
+// Up to 8 joint influences of one vertex.
+struct SkinInfluences {
+    joints: vec4u,  // @0 8 joint indices, two u16 a word: JOINTS_0 then JOINTS_1
+    weights0: vec4f,  // @16 WEIGHTS_0
+    weights1: vec4f,  // @32 WEIGHTS_1 (0 with 4 influences)
+}  // 48 bytes
+
+// One morph target's displacement of one vertex (0 where the target has none).
+struct MorphDelta {
+    position: array<f32, 3>,  // @0
+    normal: array<f32, 3>,  // @12
+    tangent: array<f32, 3>,  // @24 xyz: glTF morphs no handedness
+}  // 36 bytes
+
+// One deformed primitive of one node: morph targets, then the skin (render/scene_gpu/deform.py).
+struct DeformJob {
+    first_group: u32,  // @0 its first workgroup in the deformation dispatch
+    vertex_count: u32,  // @4
+    rest_base: u32,  // @8 first RestVertex of the primitive
+    out_base: u32,  // @12 first vertex of the node's copy in the vertex store
+    influence_base: u32,  // @16 first SkinInfluences of the primitive
+    skinned: u32,  // @20 1 when the node's skin applies
+    joint_base: u32,  // @24 first skinning matrix of the node
+    target_base: u32,  // @28 first MorphDelta: target k, vertex v at + k * count + v
+    target_count: u32,  // @32
+    weight_base: u32,  // @36 first morph weight of the node
+    _pad0: u32,  // @40
+    _pad1: u32,  // @44
+}  // 48 bytes
 
 // A punctual light in KHR_lights_punctual units.
 struct Light {

@@ -1,0 +1,444 @@
+"""Skins and morph targets on the GPU: a step of the GPU scene that the renderer runs before
+the frame's graph, whenever the pose changed (shaders/deform.wgsl).
+
+Each deformed node (``scene.animation.deformed_nodes``) draws its own copy of its mesh's
+vertices in the vertex store (geometry.py). The rest pose of those meshes (bind pose, base
+shape), their joint influences and morph displacements live in storage buffers of their own.
+On a pose change (:meth:`Deformer.pose`, from ``GpuScene.update_transforms``) the CPU computes
+the joint matrices of each skinned node (``joint_matrices``: relative to the node, whose world
+matrix the instance table still applies) and each node's morph weights, and conservative
+bounds of the deformed primitives; :meth:`Deformer.encode` then rewrites every copy with one
+compute dispatch. Every pass, raster or compute, reads the deformed vertices without knowing.
+
+Bounds (conservative): a morphed vertex lies in the rest box grown by the weighted boxes of
+the targets' displacements. Skinned vertices are grouped by their heaviest joint d; a vertex p
+of such a group B with weights w_i summing to s goes to ``sum_i w_i J_i p = s J_d p +
+sum_{i != d} w_i (J_i - J_d) p``, so it lies in ``[s_min, s_max] J_d(B) + sum_i [0, w_max_i]
+(J_i - J_d)(B)``, with w_max_i the group's largest weight of joint i: a box that stays close
+to the pose where the other joints' weights are small or they move together.
+"""
+
+from __future__ import annotations
+
+import weakref
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from froxel.gpu.bindings import Binding, create_layout, wgsl_declarations
+from froxel.gpu.layouts import (
+    CONSTANTS,
+    DEFORM_JOB,
+    MORPH_DELTA,
+    REST_VERTEX,
+    SKIN_INFLUENCES,
+    Struct,
+)
+from froxel.gpu.pipelines import create_compute_pipeline
+from froxel.gpu.resources import BufferUsage, create_buffer
+from froxel.render.scene_gpu.geometry import GeometryStore
+from froxel.scene.animation import joint_matrices, morph_weights, world_matrices
+from froxel.scene.types import Primitive, Scene
+
+if TYPE_CHECKING:
+    from froxel.gpu.timers import GpuTimer
+    from froxel.render.shared import SharedResources
+
+WORKGROUP = CONSTANTS["DEFORM_WORKGROUP"]
+NO_JOB = CONSTANTS["DEFORM_NO_JOB"]
+
+# The deformation kernel's own bind group: it binds neither the scene (group 0 holds the
+# vertex store read-only) nor a view.
+DEFORM_TABLE: tuple[Binding, ...] = (
+    Binding("jobs", "storage", "array<DeformJob>"),
+    Binding("group_jobs", "storage", "array<u32>"),
+    Binding("rest_vertices", "storage", "array<RestVertex>"),
+    Binding("influences", "storage", "array<SkinInfluences>"),
+    Binding("morph_deltas", "storage", "array<MorphDelta>"),
+    Binding("joint_matrices", "storage", "array<mat4x4f>"),
+    Binding("morph_weights", "storage", "array<f32>"),
+    Binding("vertex_positions", "storage", "array<VertexPosition>", access="read_write"),
+    Binding("vertex_attributes", "storage", "array<VertexAttributes>", access="read_write"),
+)
+_SOURCES = (
+    "generated/layouts.wgsl",
+    "common.wgsl",
+    ("<deform bindings>", wgsl_declarations(0, DEFORM_TABLE, "vertex deformation")),
+    "deform.wgsl",
+)
+
+
+class DeformKernel:
+    """The deformation pipeline, made once per device."""
+
+    def __init__(self, shared: SharedResources) -> None:
+        self.layout = create_layout(shared.device, "deform", DEFORM_TABLE)
+        self.pipeline = create_compute_pipeline(
+            shared.device,
+            "deform",
+            layout=shared.device.create_pipeline_layout(bind_group_layouts=[self.layout]),
+            compute={
+                "module": shared.shaders.module(list(_SOURCES), "deform"),
+                "entry_point": "cs_deform",
+            },
+        )
+
+
+_kernels: weakref.WeakKeyDictionary[SharedResources, DeformKernel] = weakref.WeakKeyDictionary()
+
+
+def deform_kernel(shared: SharedResources) -> DeformKernel:
+    if shared not in _kernels:
+        _kernels[shared] = DeformKernel(shared)
+    return _kernels[shared]
+
+
+@dataclass(frozen=True)
+class PrimitivePose:
+    """A deformed primitive of a node in its current pose: node-space bounds, and whether the
+    skin mirrors it (most of its joints' matrices have a negative determinant)."""
+
+    bounds_min: np.ndarray
+    bounds_max: np.ndarray
+    mirrors: bool
+
+
+@dataclass
+class _Rest:
+    """What a mesh primitive's deformation needs on the CPU, and where its rest data lives."""
+
+    prim: Primitive
+    rest_base: int
+    influence_base: int  # -1: no joint influences
+    target_base: int
+    lo: np.ndarray  # rest-pose box
+    hi: np.ndarray
+    delta_lo: np.ndarray  # (T, 3) box of each target's position displacements
+    delta_hi: np.ndarray
+    joints: np.ndarray  # (U,) skin joints with a positive weight somewhere
+    # Vertex groups by heaviest joint: that joint (index into ``joints``), the group's rest
+    # box, each joint's largest weight in the group (C, U) and its weight sums' range (C, 2).
+    dominant: np.ndarray
+    group_lo: np.ndarray
+    group_hi: np.ndarray
+    group_weights: np.ndarray
+    group_sums: np.ndarray
+
+
+@dataclass
+class _Job:
+    node: int
+    primitive: int
+    rest: _Rest
+    skinned: bool
+    joint_base: int
+    weight_base: int
+    target_count: int
+
+
+class Deformer:
+    """The deformed nodes of a GpuScene: their rest data, jobs and per-pose buffers."""
+
+    def __init__(self, shared: SharedResources, scene: Scene, geometry: GeometryStore) -> None:
+        self.shared, self.scene = shared, scene
+        rest_records: list[np.ndarray] = []
+        influence_records: list[np.ndarray] = []
+        delta_records: list[np.ndarray] = []
+        rests: dict[tuple[int, int], _Rest] = {}
+        counts = {"rest": 0, "influence": 0, "delta": 0, "joint": 0, "weight": 0}
+        self.jobs: list[_Job] = []
+        self._skins: dict[int, int] = {}  # skinned node -> its first joint matrix
+        self._weights: dict[int, tuple[int, int]] = {}  # node -> (first morph weight, count)
+        for node in geometry.deformed:
+            mesh_index = scene.nodes[node].mesh
+            assert mesh_index is not None
+            mesh = scene.meshes[mesh_index]
+            skin = scene.nodes[node].skin
+            skinned = skin is not None and any(p.joints for p in mesh.primitives)
+            if skinned:
+                self._skins[node] = counts["joint"]
+                counts["joint"] += len(scene.skins[skin].joints)  # type: ignore[index]
+            weight_base = counts["weight"]
+            targets = max((len(p.targets) for p in mesh.primitives), default=0)
+            self._weights[node] = (weight_base, targets)
+            counts["weight"] += targets
+            for p, prim in enumerate(mesh.primitives):
+                key = (mesh_index, p)
+                if key not in rests:
+                    rests[key] = _rest(prim, counts)
+                    rest_records.append(_rest_vertices(prim))
+                    if prim.joints:
+                        influence_records.append(_influences(prim))
+                    delta_records.extend(_deltas(prim))
+                rest = rests[key]
+                if skinned and prim.joints and rest.joints.size:
+                    joint_count = len(scene.skins[skin].joints)  # type: ignore[index]
+                    if int(rest.joints.max()) >= joint_count:
+                        raise ValueError(
+                            f"node {node}: its mesh uses joint {int(rest.joints.max())} but its "
+                            f"skin has {joint_count} joints"
+                        )
+                self.jobs.append(
+                    _Job(
+                        node,
+                        p,
+                        rest,
+                        skinned and bool(prim.joints),
+                        self._skins.get(node, 0),
+                        weight_base,
+                        len(prim.targets),
+                    )
+                )
+        self._weight_count = counts["weight"]
+        records, groups = self._job_table(geometry)
+        device = shared.device
+        storage = BufferUsage.STORAGE | BufferUsage.COPY_DST
+        self.joint_buffer = create_buffer(
+            device, "joint matrices", storage, size=64 * max(1, counts["joint"])
+        )
+        self.weight_buffer = create_buffer(
+            device, "morph weights", storage, size=4 * max(1, counts["weight"])
+        )
+        self._joint_count = counts["joint"]
+        buffers = [
+            create_buffer(device, "deform jobs", storage, data=records),
+            create_buffer(device, "deform groups", storage, data=groups),
+            create_buffer(
+                device, "rest vertices", storage, data=_records(rest_records, REST_VERTEX)
+            ),
+            create_buffer(
+                device,
+                "skin influences",
+                storage,
+                data=_records(influence_records, SKIN_INFLUENCES),
+            ),
+            create_buffer(
+                device, "morph deltas", storage, data=_records(delta_records, MORPH_DELTA)
+            ),
+            self.joint_buffer,
+            self.weight_buffer,
+            geometry.position_buffer,
+            geometry.attribute_buffer,
+        ]
+        self.bytes = sum(int(b.size) for b in buffers[:7])
+        self.kernel = deform_kernel(shared)
+        self.bind_group = device.create_bind_group(
+            label="deform",
+            layout=self.kernel.layout,
+            entries=[{"binding": i, "resource": {"buffer": b}} for i, b in enumerate(buffers)],
+        )
+        self.dirty = True
+
+    def _job_table(self, geometry: GeometryStore) -> tuple[np.ndarray, np.ndarray]:
+        """The DeformJob records and the workgroup -> job table of the dispatch
+        (``self.groups``: its x and y workgroup counts)."""
+        records = DEFORM_JOB.zeros(max(1, len(self.jobs)))
+        first_group = 0
+        owners = []
+        for i, job in enumerate(self.jobs):
+            out = geometry.deformed[job.node][job.primitive]
+            n = job.rest.prim.vertex_count
+            rec = records[i]
+            rec["first_group"] = first_group
+            rec["vertex_count"] = n
+            rec["rest_base"] = job.rest.rest_base
+            rec["out_base"] = out.base_vertex
+            rec["influence_base"] = max(job.rest.influence_base, 0)
+            rec["skinned"] = job.skinned
+            rec["joint_base"] = job.joint_base
+            rec["target_base"] = job.rest.target_base
+            rec["target_count"] = job.target_count
+            rec["weight_base"] = job.weight_base
+            groups = -(-n // WORKGROUP)
+            owners.append(np.full(groups, i, np.uint32))
+            first_group += groups
+        limit = int(self.shared.gpu.limits.get("max-compute-workgroups-per-dimension", 65535))
+        x = max(1, min(first_group, limit))
+        y = max(1, -(-first_group // x))
+        table = np.full(x * y, NO_JOB, np.uint32)
+        if owners:
+            table[:first_group] = np.concatenate(owners)
+        self.groups = (x, y)
+        self.vertex_count = sum(j.rest.prim.vertex_count for j in self.jobs)
+        return records, table
+
+    def pose(self) -> dict[int, list[PrimitivePose]]:
+        """Upload the scene's current joint matrices and morph weights (the next
+        :meth:`encode` applies them); returns each deformed node's primitive poses."""
+        scene = self.scene
+        worlds = world_matrices(scene)
+        joints = np.zeros((max(1, self._joint_count), 4, 4), np.float32)
+        node_joints: dict[int, np.ndarray] = {}
+        for node, base in self._skins.items():
+            m = joint_matrices(scene, node, worlds)
+            node_joints[node] = m
+            joints[base : base + len(m)] = m.transpose(0, 2, 1)  # WGSL matrices are column-major
+        weights = np.zeros(max(1, self._weight_count), np.float32)
+        node_weights: dict[int, np.ndarray] = {}
+        for node, (base, count) in self._weights.items():
+            w = np.zeros(count)
+            given = morph_weights(scene, node)[:count]
+            w[: len(given)] = given
+            node_weights[node] = w
+            weights[base : base + count] = w
+        queue = self.shared.device.queue
+        queue.write_buffer(self.joint_buffer, 0, joints.tobytes())
+        queue.write_buffer(self.weight_buffer, 0, weights.tobytes())
+        self.dirty = True
+        poses: dict[int, list[PrimitivePose]] = {}
+        for job in self.jobs:
+            w = node_weights[job.node][: job.target_count]
+            skin = node_joints[job.node] if job.skinned else None
+            poses.setdefault(job.node, []).append(_pose_bounds(job.rest, w, skin))
+        return poses
+
+    def encode(self, encoder: Any, timer: GpuTimer | None = None) -> bool:
+        """Encode the deformation if the pose changed since the last one; returns whether it
+        did. Timed as the render-graph node ``deform``."""
+        if not self.dirty or not self.jobs:
+            return False
+        descriptor: dict[str, Any] = {"label": "deform"}
+        writes = timer.writes("deform") if timer is not None else None
+        if writes is not None:
+            descriptor["timestamp_writes"] = writes
+        cp = encoder.begin_compute_pass(**descriptor)
+        cp.set_pipeline(self.kernel.pipeline)
+        cp.set_bind_group(0, self.bind_group)
+        cp.dispatch_workgroups(*self.groups)
+        cp.end()
+        self.dirty = False
+        return True
+
+
+# --- rest data --------------------------------------------------------------------------------
+def _rest(prim: Primitive, counts: dict[str, int]) -> _Rest:
+    """The CPU side of a primitive's rest data; advances the buffers' running counts."""
+    n = prim.vertex_count
+    p = prim.positions.astype(np.float64)
+    lo = p.min(axis=0) if n else np.zeros(3)
+    hi = p.max(axis=0) if n else np.zeros(3)
+    deltas = [t.positions for t in prim.targets]
+    delta_lo = np.array([d.min(axis=0) if d is not None and n else np.zeros(3) for d in deltas])
+    delta_hi = np.array([d.max(axis=0) if d is not None and n else np.zeros(3) for d in deltas])
+    joints = np.zeros(0, np.int64)
+    dominant = np.zeros(0, np.int64)
+    group_lo = group_hi = np.zeros((0, 3))
+    group_weights, group_sums = np.zeros((0, 0)), np.zeros((0, 2))
+    if prim.joints and n:
+        j = np.concatenate(prim.joints, axis=1).astype(np.int64)  # (N, 4 * sets)
+        w = np.concatenate(prim.joint_weights, axis=1).astype(np.float64)
+        used = w > 0.0
+        joints = np.unique(j[used])
+        per_joint = np.zeros((n, len(joints)))  # each vertex's weight of each used joint
+        rows = np.nonzero(used)[0]
+        np.add.at(per_joint, (rows, np.searchsorted(joints, j[used])), w[used])
+        heaviest = np.argmax(per_joint, axis=1) if len(joints) else np.zeros(n, np.int64)
+        dominant, group = np.unique(heaviest, return_inverse=True)
+        count = len(dominant)
+        group_lo, group_hi = np.full((count, 3), np.inf), np.full((count, 3), -np.inf)
+        np.minimum.at(group_lo, group, p)
+        np.maximum.at(group_hi, group, p)
+        group_weights = np.zeros((count, len(joints)))
+        np.maximum.at(group_weights, group, per_joint)
+        sums = per_joint.sum(axis=1)
+        group_sums = np.stack([np.full(count, np.inf), np.full(count, -np.inf)], axis=1)
+        np.minimum.at(group_sums[:, 0], group, sums)
+        np.maximum.at(group_sums[:, 1], group, sums)
+    rest = _Rest(
+        prim,
+        counts["rest"],
+        counts["influence"] if prim.joints else -1,
+        counts["delta"],
+        lo,
+        hi,
+        delta_lo.reshape(-1, 3),
+        delta_hi.reshape(-1, 3),
+        joints,
+        dominant,
+        group_lo,
+        group_hi,
+        group_weights,
+        group_sums,
+    )
+    counts["rest"] += n
+    counts["influence"] += n if prim.joints else 0
+    counts["delta"] += n * len(prim.targets)
+    return rest
+
+
+def _rest_vertices(prim: Primitive) -> np.ndarray:
+    out = REST_VERTEX.zeros(prim.vertex_count)
+    out["position"] = prim.positions
+    if prim.normals is not None:
+        out["normal"] = prim.normals
+    if prim.tangents is not None:
+        out["tangent"] = prim.tangents
+    return out
+
+
+def _influences(prim: Primitive) -> np.ndarray:
+    """JOINTS_0/1 and WEIGHTS_0/1 as SkinInfluences (joints of weight 0 read joint 0, so no
+    influence reaches past the node's joints)."""
+    n = prim.vertex_count
+    joints = np.zeros((n, 8), np.uint32)
+    weights = np.zeros((n, 8), np.float32)
+    for s, (j, w) in enumerate(zip(prim.joints[:2], prim.joint_weights[:2], strict=True)):
+        weights[:, 4 * s : 4 * s + 4] = w
+        joints[:, 4 * s : 4 * s + 4] = np.where(w > 0.0, j, 0)
+    out = SKIN_INFLUENCES.zeros(n)
+    out["joints"] = joints[:, 0::2] | (joints[:, 1::2] << 16)
+    out["weights0"], out["weights1"] = weights[:, :4], weights[:, 4:]
+    return out
+
+
+def _deltas(prim: Primitive) -> list[np.ndarray]:
+    out = []
+    for target in prim.targets:
+        d = MORPH_DELTA.zeros(prim.vertex_count)
+        for name in ("position", "normal", "tangent"):
+            values = getattr(target, f"{name}s")
+            if values is not None:
+                d[name] = np.asarray(values)[:, :3]
+        out.append(d)
+    return out
+
+
+def _records(parts: list[np.ndarray], struct: Struct) -> np.ndarray:
+    """Concatenated records, at least one (a binding holds one element or more)."""
+    return np.concatenate(parts) if parts and sum(len(p) for p in parts) else struct.zeros(1)
+
+
+# --- bounds -----------------------------------------------------------------------------------
+def _pose_bounds(rest: _Rest, weights: np.ndarray, joints: np.ndarray | None) -> PrimitivePose:
+    """Conservative node-space bounds of a primitive morphed with ``weights`` and skinned by
+    ``joints`` (the node's joint matrices, or None); see the module's notes."""
+    grow_lo = np.minimum(weights[:, None] * rest.delta_lo, weights[:, None] * rest.delta_hi)
+    grow_hi = np.maximum(weights[:, None] * rest.delta_lo, weights[:, None] * rest.delta_hi)
+    e_lo, e_hi = grow_lo.sum(axis=0), grow_hi.sum(axis=0)
+    if joints is None:
+        return PrimitivePose(rest.lo + e_lo, rest.hi + e_hi, False)
+    if not rest.joints.size:  # no weight anywhere: every vertex goes to the origin
+        return PrimitivePose(np.zeros(3), np.zeros(3), False)
+    m = joints[rest.joints]  # (U, 4, 4)
+    center = (rest.group_lo + rest.group_hi + e_lo + e_hi) / 2.0  # (C, 3)
+    half = (rest.group_hi - rest.group_lo + e_hi - e_lo) / 2.0
+    main_lo, main_hi = _box_image(m[rest.dominant], center, half)
+    s_lo, s_hi = rest.group_sums[:, :1], rest.group_sums[:, 1:]
+    lo = np.minimum(s_lo * main_lo, s_hi * main_lo)
+    hi = np.maximum(s_lo * main_hi, s_hi * main_hi)
+    # The other joints' pull, (J_i - J_d)(B) scaled by [0, w_max_i], summed over i.
+    diff = m[None, :, :, :] - m[rest.dominant][:, None, :, :]  # (C, U, 4, 4)
+    dev_lo, dev_hi = _box_image(diff, center[:, None, :], half[:, None, :])
+    w = rest.group_weights[:, :, None]
+    lo = lo + np.minimum(0.0, w * dev_lo).sum(axis=1)
+    hi = hi + np.maximum(0.0, w * dev_hi).sum(axis=1)
+    mirrors = 2 * int(np.sum(np.linalg.det(m[:, :3, :3]) < 0.0)) > len(m)
+    return PrimitivePose(lo.min(axis=0), hi.max(axis=0), mirrors)
+
+
+def _box_image(m: np.ndarray, center: np.ndarray, half: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The AABB of affine maps ``m`` (..., 4, 4) of boxes (center, half extents) (Arvo 1990)."""
+    c = np.einsum("...ij,...j->...i", m[..., :3, :3], center) + m[..., :3, 3]
+    e = np.einsum("...ij,...j->...i", np.abs(m[..., :3, :3]), half)
+    return c - e, c + e
