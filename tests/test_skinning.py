@@ -491,3 +491,22 @@ def test_bench_animate_deforms_every_frame(gpu):
     if meta["timing"] == "gpu timestamps":
         assert result.passes_ms["deform"].median > 0.0
     assert _lighting_culling({"deform": 1.0, "forward": 2.0}) == 2.0
+
+
+def test_a_joint_beyond_the_skin_is_refused(gpu):
+    """Scenes made in Python skip the loader's checks: a weighted joint index past the node's
+    skin is a clear error, not a read past its joint matrices."""
+    from froxel.scene.animation import Skin
+    from froxel.scene.types import Node, Primitive
+
+    r = ribbon(3, 2)
+    n = len(r["positions"])
+    prim = Primitive(r["positions"], r["indices"].ravel(), normals=r["normals"])
+    prim.joints = [np.tile(np.uint16([2, 0, 0, 0]), (n, 1))]
+    prim.joint_weights = [np.tile(np.float32([1, 0, 0, 0]), (n, 1))]
+    scene = Scene(meshes=[Mesh([prim])], skins=[Skin([0, 1], np.stack([np.eye(4)] * 2))])
+    scene.add_node(Node())
+    scene.add_node(Node())
+    scene.add_node(Node(mesh=0, skin=0))
+    with pytest.raises(ValueError, match="node 2: its mesh uses joint 2 but its skin has 2"):
+        renderer().draw(scene)

@@ -205,7 +205,8 @@ def morph_weights(scene: Scene, node: int) -> np.ndarray:
 
 
 def deformed_nodes(scene: Scene) -> list[int]:
-    """Mesh nodes drawn in bind pose today: skinned, or with morph targets."""
+    """Mesh nodes whose vertices are deformed (on the GPU: render/scene_gpu/deform.py): skinned
+    ones, and those whose mesh has morph targets."""
     out = []
     for inst in scene.mesh_instances():
         node = scene.nodes[inst.node]

@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from froxel.errors import GpuError
 from froxel.gpu.bindings import Binding, create_layout, wgsl_declarations
 from froxel.gpu.layouts import (
     CONSTANTS,
@@ -142,10 +143,8 @@ class Deformer:
 
     def __init__(self, shared: SharedResources, scene: Scene, geometry: GeometryStore) -> None:
         self.shared, self.scene = shared, scene
-        rest_records: list[np.ndarray] = []
-        influence_records: list[np.ndarray] = []
-        delta_records: list[np.ndarray] = []
         rests: dict[tuple[int, int], _Rest] = {}
+        records: dict[str, list[np.ndarray]] = {"rest": [], "influence": [], "delta": []}
         counts = {"rest": 0, "influence": 0, "delta": 0, "joint": 0, "weight": 0}
         self.jobs: list[_Job] = []
         self._skins: dict[int, int] = {}  # skinned node -> its first joint matrix
@@ -155,73 +154,59 @@ class Deformer:
             assert mesh_index is not None
             mesh = scene.meshes[mesh_index]
             skin = scene.nodes[node].skin
-            skinned = skin is not None and any(p.joints for p in mesh.primitives)
-            if skinned:
+            joint_count = len(scene.skins[skin].joints) if skin is not None else 0
+            if skin is not None and any(p.joints for p in mesh.primitives):
                 self._skins[node] = counts["joint"]
-                counts["joint"] += len(scene.skins[skin].joints)  # type: ignore[index]
-            weight_base = counts["weight"]
+                counts["joint"] += joint_count
             targets = max((len(p.targets) for p in mesh.primitives), default=0)
-            self._weights[node] = (weight_base, targets)
+            self._weights[node] = (counts["weight"], targets)
             counts["weight"] += targets
             for p, prim in enumerate(mesh.primitives):
-                key = (mesh_index, p)
-                if key not in rests:
-                    rests[key] = _rest(prim, counts)
-                    rest_records.append(_rest_vertices(prim))
-                    if prim.joints:
-                        influence_records.append(_influences(prim))
-                    delta_records.extend(_deltas(prim))
-                rest = rests[key]
-                if skinned and prim.joints and rest.joints.size:
-                    joint_count = len(scene.skins[skin].joints)  # type: ignore[index]
-                    if int(rest.joints.max()) >= joint_count:
-                        raise ValueError(
-                            f"node {node}: its mesh uses joint {int(rest.joints.max())} but its "
-                            f"skin has {joint_count} joints"
-                        )
-                self.jobs.append(
-                    _Job(
-                        node,
-                        p,
-                        rest,
-                        skinned and bool(prim.joints),
-                        self._skins.get(node, 0),
-                        weight_base,
-                        len(prim.targets),
+                if (mesh_index, p) not in rests:
+                    rests[mesh_index, p] = _rest(prim, counts)
+                    records["rest"].append(_rest_vertices(prim))
+                    records["influence"] += [_influences(prim)] if prim.joints else []
+                    records["delta"] += _deltas(prim)
+                rest = rests[mesh_index, p]
+                skinned = node in self._skins and bool(prim.joints)
+                if skinned and rest.joints.size and int(rest.joints.max()) >= joint_count:
+                    raise ValueError(
+                        f"node {node}: its mesh uses joint {int(rest.joints.max())} but its skin "
+                        f"has {joint_count} joints"
                     )
-                )
-        self._weight_count = counts["weight"]
-        records, groups = self._job_table(geometry)
+                base = self._weights[node][0]
+                joint_base = self._skins.get(node, 0)
+                self.jobs.append(_Job(node, p, rest, skinned, joint_base, base, len(prim.targets)))
+        self._joint_count, self._weight_count = counts["joint"], counts["weight"]
+        jobs, groups, self.groups = self._job_table(geometry)
         device = shared.device
         storage = BufferUsage.STORAGE | BufferUsage.COPY_DST
-        self.joint_buffer = create_buffer(
-            device, "joint matrices", storage, size=64 * max(1, counts["joint"])
+        limit = int(shared.gpu.limits.get("max-storage-buffer-binding-size", 1 << 27))
+
+        def buffer(label: str, data: np.ndarray) -> Any:
+            if data.nbytes > limit:
+                raise GpuError(
+                    f"the {label} of the scene's skins and morph targets take "
+                    f"{data.nbytes / 2**20:.0f} MiB, more than the device binds "
+                    f"({limit / 2**20:.0f} MiB)"
+                )
+            return create_buffer(device, label, storage, data=data)
+
+        self.joint_buffer = buffer(
+            "joint matrices", np.zeros((max(1, counts["joint"]), 16), np.float32)
         )
-        self.weight_buffer = create_buffer(
-            device, "morph weights", storage, size=4 * max(1, counts["weight"])
-        )
-        self._joint_count = counts["joint"]
+        self.weight_buffer = buffer("morph weights", np.zeros(max(1, counts["weight"]), np.float32))
         buffers = [
-            create_buffer(device, "deform jobs", storage, data=records),
-            create_buffer(device, "deform groups", storage, data=groups),
-            create_buffer(
-                device, "rest vertices", storage, data=_records(rest_records, REST_VERTEX)
-            ),
-            create_buffer(
-                device,
-                "skin influences",
-                storage,
-                data=_records(influence_records, SKIN_INFLUENCES),
-            ),
-            create_buffer(
-                device, "morph deltas", storage, data=_records(delta_records, MORPH_DELTA)
-            ),
+            buffer("deform jobs", jobs),
+            buffer("deform groups", groups),
+            buffer("rest vertices", _records(records["rest"], REST_VERTEX)),
+            buffer("skin influences", _records(records["influence"], SKIN_INFLUENCES)),
+            buffer("morph deltas", _records(records["delta"], MORPH_DELTA)),
             self.joint_buffer,
             self.weight_buffer,
             geometry.position_buffer,
             geometry.attribute_buffer,
         ]
-        self.bytes = sum(int(b.size) for b in buffers[:7])
         self.kernel = deform_kernel(shared)
         self.bind_group = device.create_bind_group(
             label="deform",
@@ -230,20 +215,19 @@ class Deformer:
         )
         self.dirty = True
 
-    def _job_table(self, geometry: GeometryStore) -> tuple[np.ndarray, np.ndarray]:
-        """The DeformJob records and the workgroup -> job table of the dispatch
-        (``self.groups``: its x and y workgroup counts)."""
+    def _job_table(self, geometry: GeometryStore) -> tuple[np.ndarray, np.ndarray, tuple[int, int]]:
+        """The DeformJob records, the workgroup -> job table of the dispatch, and its x and y
+        workgroup counts (y > 1 only past the device's workgroups per dimension)."""
         records = DEFORM_JOB.zeros(max(1, len(self.jobs)))
         first_group = 0
         owners = []
         for i, job in enumerate(self.jobs):
-            out = geometry.deformed[job.node][job.primitive]
             n = job.rest.prim.vertex_count
             rec = records[i]
             rec["first_group"] = first_group
             rec["vertex_count"] = n
             rec["rest_base"] = job.rest.rest_base
-            rec["out_base"] = out.base_vertex
+            rec["out_base"] = geometry.deformed[job.node][job.primitive].base_vertex
             rec["influence_base"] = max(job.rest.influence_base, 0)
             rec["skinned"] = job.skinned
             rec["joint_base"] = job.joint_base
@@ -259,9 +243,7 @@ class Deformer:
         table = np.full(x * y, NO_JOB, np.uint32)
         if owners:
             table[:first_group] = np.concatenate(owners)
-        self.groups = (x, y)
-        self.vertex_count = sum(j.rest.prim.vertex_count for j in self.jobs)
-        return records, table
+        return records, table, (x, y)
 
     def pose(self) -> dict[int, list[PrimitivePose]]:
         """Upload the scene's current joint matrices and morph weights (the next

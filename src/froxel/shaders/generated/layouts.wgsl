@@ -137,7 +137,7 @@ struct Instance {
     model: mat4x4f,  // @0 object -> world
     normal_matrix: mat4x4f,  // @64 inverse transpose of model (upper 3x3 used)
     previous_model: mat4x4f,  // @128 model a frame earlier (motion vectors)
-    bounds_min: vec3f,  // @192 world-space AABB of the primitive
+    bounds_min: vec3f,  // @192 world-space AABB of the primitive (as deformed)
     material: u32,  // @204 index into the material table
     bounds_max: vec3f,  // @208
     flags: u32,  // @220 INSTANCE_* bits
