@@ -257,6 +257,13 @@ def test_vertex_store_matches_the_reference(tmp_path, gpu, influence_count, morp
         assert_store_matches(r, scene, rig.body, weights)
     posed = store(r, scene, rig.body)[0]
     assert np.abs(posed - prim.positions).max() > 0.5  # the pose moved it far from its rest
+    # Frames without a pose change deform nothing; a new pose deforms once.
+    g = r.gpu_scene(scene)
+    encoder = gpu.device.create_command_encoder()
+    assert not g.deform(encoder)
+    scene.set_time(0.3)
+    g.update_transforms()
+    assert g.deform(encoder) and not g.deform(encoder)
 
 
 def test_morph_targets_default_node_and_animated_weights(tmp_path, gpu):
