@@ -156,12 +156,23 @@ class GpuScene:
             else None
         )
         self.draws: list[DrawItem] = draws
+        self.opaque_draws = [d for d in draws if not d.transparent]
+        self.transparent_draws = [d for d in draws if d.transparent]
         self.transforms_version = self.scene.transforms_version
 
     def deform(self, encoder: Any, timer: GpuTimer | None = None) -> bool:
         """Encode the deformation of skinned and morphed meshes into the vertex store when the
         pose changed since the last one (timed as node ``deform``); returns whether it did."""
         return self.deformer is not None and self.deformer.encode(encoder, timer)
+
+    @property
+    def has_transparency(self) -> bool:
+        """Whether any draw needs the transparent pass (alpha BLEND or transmission)."""
+        return bool(self.transparent_draws)
+
+    @property
+    def has_transmission(self) -> bool:
+        return any(d.transmissive for d in self.transparent_draws)
 
     def set_environment(self, environment: GpuEnvironment, uniforms: np.ndarray) -> None:
         """Light the scene with precomputed environment maps (render/environment_maps.py);
