@@ -268,11 +268,21 @@ class Deformer:
         queue.write_buffer(self.joint_buffer, 0, joints.tobytes())
         queue.write_buffer(self.weight_buffer, 0, weights.tobytes())
         self.dirty = True
+        # Bounds in one batch per rest primitive and kind (a mesh drawn by many nodes).
+        batches: dict[tuple[int, bool], list[_Job]] = {}
+        for job in self.jobs:
+            batches.setdefault((id(job.rest), job.skinned), []).append(job)
+        found: dict[tuple[int, int], PrimitivePose] = {}
+        for (_, skinned), jobs in batches.items():
+            rest = jobs[0].rest
+            w = np.stack([node_weights[j.node][: j.target_count] for j in jobs])
+            skin = np.stack([node_joints[j.node][rest.joints] for j in jobs]) if skinned else None
+            lo, hi, mirrors = _pose_bounds(rest, w, skin)
+            for k, j in enumerate(jobs):
+                found[j.node, j.primitive] = PrimitivePose(lo[k], hi[k], bool(mirrors[k]))
         poses: dict[int, list[PrimitivePose]] = {}
         for job in self.jobs:
-            w = node_weights[job.node][: job.target_count]
-            skin = node_joints[job.node] if job.skinned else None
-            poses.setdefault(job.node, []).append(_pose_bounds(job.rest, w, skin))
+            poses.setdefault(job.node, []).append(found[job.node, job.primitive])
         return poses
 
     def encode(self, encoder: Any, timer: GpuTimer | None = None) -> bool:
@@ -312,18 +322,27 @@ def _rest(prim: Primitive, counts: dict[str, int]) -> _Rest:
         w = np.concatenate(prim.joint_weights, axis=1).astype(np.float64)
         used = w > 0.0
         joints = np.unique(j[used])
-        per_joint = np.zeros((n, len(joints)))  # each vertex's weight of each used joint
-        rows = np.nonzero(used)[0]
-        np.add.at(per_joint, (rows, np.searchsorted(joints, j[used])), w[used])
-        heaviest = np.argmax(per_joint, axis=1) if len(joints) else np.zeros(n, np.int64)
+        # (vertex, joint, weight) with a joint named twice in one vertex summed: sparse, as
+        # meshes may have hundreds of joints.
+        vertex = np.nonzero(used)[0]
+        keys = vertex * len(joints) + np.searchsorted(joints, j[used])
+        pair, slot = np.unique(keys, return_inverse=True)
+        weight = np.zeros(len(pair))
+        np.add.at(weight, slot, w[used])
+        vertex, slot = pair // max(len(joints), 1), pair % max(len(joints), 1)
+        best = np.zeros(n)
+        np.maximum.at(best, vertex, weight)
+        heaviest = np.zeros(n, np.int64)
+        top = weight >= best[vertex]
+        heaviest[vertex[top]] = slot[top]
         dominant, group = np.unique(heaviest, return_inverse=True)
         count = len(dominant)
         group_lo, group_hi = np.full((count, 3), np.inf), np.full((count, 3), -np.inf)
         np.minimum.at(group_lo, group, p)
         np.maximum.at(group_hi, group, p)
         group_weights = np.zeros((count, len(joints)))
-        np.maximum.at(group_weights, group, per_joint)
-        sums = per_joint.sum(axis=1)
+        np.maximum.at(group_weights, (group[vertex], slot), weight)
+        sums = w.sum(axis=1)
         group_sums = np.stack([np.full(count, np.inf), np.full(count, -np.inf)], axis=1)
         np.minimum.at(group_sums[:, 0], group, sums)
         np.maximum.at(group_sums[:, 1], group, sums)
@@ -392,31 +411,36 @@ def _records(parts: list[np.ndarray], struct: Struct) -> np.ndarray:
 
 
 # --- bounds -----------------------------------------------------------------------------------
-def _pose_bounds(rest: _Rest, weights: np.ndarray, joints: np.ndarray | None) -> PrimitivePose:
-    """Conservative node-space bounds of a primitive morphed with ``weights`` and skinned by
-    ``joints`` (the node's joint matrices, or None); see the module's notes."""
-    grow_lo = np.minimum(weights[:, None] * rest.delta_lo, weights[:, None] * rest.delta_hi)
-    grow_hi = np.maximum(weights[:, None] * rest.delta_lo, weights[:, None] * rest.delta_hi)
-    e_lo, e_hi = grow_lo.sum(axis=0), grow_hi.sum(axis=0)
+def _pose_bounds(
+    rest: _Rest, weights: np.ndarray, joints: np.ndarray | None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Conservative node-space bounds (lo, hi: (K, 3)) of a primitive in K poses: morphed with
+    ``weights`` (K, T) and skinned by ``joints`` (K, U, 4, 4, the matrices of ``rest.joints``)
+    or not skinned (None); and whether each skin mirrors it (K,). See the module's notes."""
+    count = len(weights)
+    w_delta = weights[:, :, None]
+    e_lo = np.minimum(w_delta * rest.delta_lo, w_delta * rest.delta_hi).sum(axis=1)[:, None]
+    e_hi = np.maximum(w_delta * rest.delta_lo, w_delta * rest.delta_hi).sum(axis=1)[:, None]
+    no = np.zeros(count, bool)
     if joints is None:
-        return PrimitivePose(rest.lo + e_lo, rest.hi + e_hi, False)
+        return rest.lo + e_lo[:, 0], rest.hi + e_hi[:, 0], no
     if not rest.joints.size:  # no weight anywhere: every vertex goes to the origin
-        return PrimitivePose(np.zeros(3), np.zeros(3), False)
-    m = joints[rest.joints]  # (U, 4, 4)
-    center = (rest.group_lo + rest.group_hi + e_lo + e_hi) / 2.0  # (C, 3)
+        return np.zeros((count, 3)), np.zeros((count, 3)), no
+    center = (rest.group_lo + rest.group_hi + e_lo + e_hi) / 2.0  # (K, C, 3)
     half = (rest.group_hi - rest.group_lo + e_hi - e_lo) / 2.0
-    main_lo, main_hi = _box_image(m[rest.dominant], center, half)
+    dominant = joints[:, rest.dominant]  # (K, C, 4, 4)
+    main_lo, main_hi = _box_image(dominant, center, half)
     s_lo, s_hi = rest.group_sums[:, :1], rest.group_sums[:, 1:]
     lo = np.minimum(s_lo * main_lo, s_hi * main_lo)
     hi = np.maximum(s_lo * main_hi, s_hi * main_hi)
     # The other joints' pull, (J_i - J_d)(B) scaled by [0, w_max_i], summed over i.
-    diff = m[None, :, :, :] - m[rest.dominant][:, None, :, :]  # (C, U, 4, 4)
-    dev_lo, dev_hi = _box_image(diff, center[:, None, :], half[:, None, :])
+    diff = joints[:, None, :, :, :] - dominant[:, :, None, :, :]  # (K, C, U, 4, 4)
+    dev_lo, dev_hi = _box_image(diff, center[:, :, None, :], half[:, :, None, :])
     w = rest.group_weights[:, :, None]
-    lo = lo + np.minimum(0.0, w * dev_lo).sum(axis=1)
-    hi = hi + np.maximum(0.0, w * dev_hi).sum(axis=1)
-    mirrors = 2 * int(np.sum(np.linalg.det(m[:, :3, :3]) < 0.0)) > len(m)
-    return PrimitivePose(lo.min(axis=0), hi.max(axis=0), mirrors)
+    lo = lo + np.minimum(0.0, w * dev_lo).sum(axis=2)
+    hi = hi + np.maximum(0.0, w * dev_hi).sum(axis=2)
+    mirrors = 2 * np.sum(np.linalg.det(joints[..., :3, :3]) < 0.0, axis=1) > joints.shape[1]
+    return lo.min(axis=1), hi.max(axis=1), mirrors
 
 
 def _box_image(m: np.ndarray, center: np.ndarray, half: np.ndarray) -> tuple[np.ndarray, ...]:
