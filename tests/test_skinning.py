@@ -517,3 +517,27 @@ def test_a_joint_beyond_the_skin_is_refused(gpu):
     scene.add_node(Node(mesh=0, skin=0))
     with pytest.raises(ValueError, match="node 2: its mesh uses joint 2 but its skin has 2"):
         renderer().draw(scene)
+
+
+def test_a_skinned_node_scaled_to_nothing(tmp_path, gpu):
+    """An animation that scales the skinned node to zero (a common way to hide a part) has no
+    inverse to undo: the mesh collapses, as any mesh under a zero scale, and nothing fails."""
+    b = GltfBuilder()
+    r = ribbon(3, 2)
+    prim = b.primitive(r["positions"], normals=r["normals"], indices=r["indices"])
+    n = len(r["positions"])
+    prim["attributes"]["JOINTS_0"] = b.accessor(np.zeros((n, 4)), component_type=5121)
+    prim["attributes"]["WEIGHTS_0"] = b.accessor(np.tile(np.float32([1, 0, 0, 0]), (n, 1)))
+    joint = b.node()
+    body = b.node(mesh=b.mesh(prim), skin=b.skin([joint]))
+    b.scene([joint, body])
+    b.animation((body, "scale", [0, 1], [[1, 1, 1], [0, 0, 0]], "LINEAR"))
+    scene = load_gltf(b.write_gltf(tmp_path / "vanish.gltf"))
+    rend = renderer()
+    scene.set_time(1.0)
+    frame = rend.render(scene, camera=camera(), aovs=True)
+    assert not frame.aovs["coverage"].any()
+    np.testing.assert_array_equal(store(rend, scene, body)[0], 0.0)
+    scene.set_time(0.5)  # and back: half the scale, which the node-relative matrices undo
+    rend.draw(scene, camera=camera())
+    np.testing.assert_allclose(store(rend, scene, body)[0], 2 * r["positions"], atol=1e-6)

@@ -253,7 +253,7 @@ class Deformer:
         joints = np.zeros((max(1, self._joint_count), 4, 4), np.float32)
         node_joints: dict[int, np.ndarray] = {}
         for node, base in self._skins.items():
-            m = joint_matrices(scene, node, worlds)
+            m = _skinning_matrices(scene, node, worlds)
             node_joints[node] = m
             joints[base : base + len(m)] = m.transpose(0, 2, 1)  # WGSL matrices are column-major
         weights = np.zeros(max(1, self._weight_count), np.float32)
@@ -301,6 +301,18 @@ class Deformer:
         cp.end()
         self.dirty = False
         return True
+
+
+def _skinning_matrices(scene: Scene, node: int, worlds: dict[int, np.ndarray]) -> np.ndarray:
+    """``joint_matrices``, or zeros where the node's world matrix has no inverse (an animation
+    that scales it to nothing): its instance then collapses the mesh, as it does any mesh."""
+    skin = scene.nodes[node].skin
+    assert skin is not None
+    try:
+        m = joint_matrices(scene, node, worlds)
+    except np.linalg.LinAlgError:
+        return np.zeros((len(scene.skins[skin].joints), 4, 4))
+    return m if np.all(np.abs(m) < 1e30) else np.zeros_like(m)  # also False for NaN
 
 
 # --- rest data --------------------------------------------------------------------------------
