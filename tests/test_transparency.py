@@ -23,7 +23,7 @@ import pytest
 from froxel.gpu.layouts import CONSTANTS
 from froxel.gpu.resources import read_texture
 from froxel.render.renderer import Renderer
-from froxel.render.techniques import TECHNIQUES
+from froxel.render.techniques import RASTER_TECHNIQUES
 from froxel.scene.builtin import load_builtin
 from froxel.scene.geometry import box, plane, quad_xy, uv_sphere
 from froxel.scene.transforms import translation, trs
@@ -423,7 +423,7 @@ def corner_reference(gpu) -> dict[str, np.ndarray]:
     return out
 
 
-@pytest.mark.parametrize("technique", [t for t in TECHNIQUES if t != "forward"])
+@pytest.mark.parametrize("technique", [t for t in RASTER_TECHNIQUES if t != "forward"])
 def test_every_technique_gives_the_same_transparent_result(corner_reference, technique) -> None:
     """The same transparent surfaces over the same opaque frame: every technique matches
     forward within test_techniques' equivalence bounds (G-buffer quantisation of the opaque
@@ -468,7 +468,7 @@ def mask_quad(transmissive: bool) -> Scene:
     return scene
 
 
-@pytest.mark.parametrize("technique", TECHNIQUES)
+@pytest.mark.parametrize("technique", RASTER_TECHNIQUES)
 def test_mask_cutoff_in_every_pass(gpu, technique) -> None:
     """alpha MASK below the cutoff leaves no depth and no colour: the opaque passes of every
     technique and the transparent pass (a transmissive MASK quad) show the backdrop there."""

@@ -7,18 +7,23 @@ them are the architecture of docs/architecture.md.
 from froxel.render.ibl import IblSettings
 from froxel.render.ibl.benchmark import benchmark_precompute
 from froxel.render.passes.cluster_bounds import ClusterOptions
-from froxel.render.passes.options import BRDF_MODELS, DIFFUSE_MODELS
+from froxel.render.passes.options import BRDF_MODELS, DIFFUSE_MODELS, EFFECT_MODES, SHADOW_MODES
+from froxel.render.passes.path_trace import read_stats as read_path_stats
 from froxel.render.passes.tonemap import TONEMAPPERS
 from froxel.render.passes.transparent import TRANSPARENCY_MODES
 from froxel.render.present import DEBUG_VIEWS
-from froxel.render.renderer import DrawnFrame, Frame, Renderer, exposure_scale
-from froxel.render.techniques import AOV_OUTPUTS, TECHNIQUES
+from froxel.render.renderer import EXPOSURE_RANGE, DrawnFrame, Frame, Renderer, exposure_scale
+from froxel.render.techniques import AOV_OUTPUTS, RASTER_TECHNIQUES, TECHNIQUES
 
 __all__ = [
     "AOV_OUTPUTS",
     "BRDF_MODELS",
     "DEBUG_VIEWS",
     "DIFFUSE_MODELS",
+    "EFFECT_MODES",
+    "EXPOSURE_RANGE",
+    "RASTER_TECHNIQUES",
+    "SHADOW_MODES",
     "TECHNIQUES",
     "TONEMAPPERS",
     "TRANSPARENCY_MODES",
@@ -29,4 +34,5 @@ __all__ = [
     "Renderer",
     "benchmark_precompute",
     "exposure_scale",
+    "read_path_stats",
 ]

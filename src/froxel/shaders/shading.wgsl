@@ -7,6 +7,7 @@ struct Surface {
     base_color: vec3f,         // linear
     alpha: f32,
     metallic: f32,
+    specular: f32,             // KHR_materials_specular specularFactor (dielectric F0 = f0 s)
     perceptual_roughness: f32, // as the material gives it (lights clamp it: analytic_roughness)
     occlusion: f32,
     emissive: vec3f,           // emitted radiance
@@ -48,6 +49,21 @@ fn shading_context(s: Surface) -> ShadingContext {
     return c;
 }
 
+// The BRDF times the cosine, f(V, L) cos(theta_L), towards unit direction L (0 below the
+// surface), with the punctual lights' roughness (c.roughness).
+fn brdf_cosine(s: Surface, c: ShadingContext, L: vec3f) -> vec3f {
+    let NoL = dot(s.N, L);
+    if (NoL <= 0.0) {
+        return vec3f(0.0);
+    }
+    let H = normalize(s.V + L);
+    let NoH = saturate(dot(s.N, H));
+    let VoH = saturate(dot(s.V, H));
+    let f = brdf(s.base_color, s.metallic, s.specular, c.roughness, c.NoV, NoL, NoH, VoH, VoH,
+                 c.E_ss, s.f0, 1.0 - s.transmission);
+    return f * NoL;
+}
+
 // Exitant radiance from one light: f(V, L) E cos(theta_L) (rendering equation for a delta
 // light), plus the light a transmissive surface lets through.
 fn shade_light(s: Surface, c: ShadingContext, light: Light) -> vec3f {
@@ -56,16 +72,10 @@ fn shade_light(s: Surface, c: ShadingContext, light: Light) -> vec3f {
         radiance = shade_light_transmitted(s, light);
     }
     let ls = sample_light(light, s.P);
-    let NoL = dot(s.N, ls.L);
-    if (NoL <= 0.0 || max3(ls.illuminance) <= 0.0) {
+    if (max3(ls.illuminance) <= 0.0) {
         return radiance;
     }
-    let H = normalize(s.V + ls.L);
-    let NoH = saturate(dot(s.N, H));
-    let VoH = saturate(dot(s.V, H));
-    let f = brdf(s.base_color, s.metallic, c.roughness, c.NoV, NoL, NoH, VoH, VoH, c.E_ss, s.f0,
-                 1.0 - s.transmission);
-    return radiance + f * ls.illuminance * NoL;
+    return radiance + brdf_cosine(s, c, ls.L) * ls.illuminance;
 }
 
 // KHR_materials_transmission for a punctual light, as the Khronos Sample Renderer mixes it into
@@ -88,8 +98,12 @@ fn shade_light_transmitted(s: Surface, light: Light) -> vec3f {
     return weight * f * ls.illuminance * NoLm;
 }
 
-// Radiance that does not come from punctual lights: emission and image-based lighting
-// (ibl.wgsl). Every technique adds it once per pixel.
-fn unlit_radiance(s: Surface, c: ShadingContext) -> vec3f {
-    return s.emissive + ibl_radiance(s, c);
+// shade_light times the light's visibility (shadows.wgsl), for light `index` of the lights.
+fn shade_light_shadowed(s: Surface, c: ShadingContext, index: u32) -> vec3f {
+    let radiance = shade_light(s, c, lights[index]);
+    if (max3(radiance) <= 0.0) {
+        return radiance;
+    }
+    return radiance * shadow_visibility(index, s.P, s.N);
 }
+

@@ -1,13 +1,9 @@
 """Image-based lighting: an Environment's maps precomputed on the GPU (``precompute``), held
 as GPU textures with their per-frame uniforms (``maps``), and cached in memory and on disk
-(``cache``). See docs/ibl.md."""
+(``cache``, checked by ``checks``). See docs/ibl.md."""
 
-from froxel.render.ibl.cache import (
-    EnvironmentCache,
-    cache_dir,
-    dfg_lut_cache_path,
-    load_or_compute_dfg_lut,
-)
+from froxel.cache import cache_dir
+from froxel.render.ibl.cache import EnvironmentCache, dfg_lut_cache_key, load_or_compute_dfg_lut
 from froxel.render.ibl.maps import GpuEnvironment, environment_uniforms, read_cube
 from froxel.render.ibl.precompute import IblPrecompute, IblSettings, synthetic_equirect
 
@@ -17,7 +13,7 @@ __all__ = [
     "IblPrecompute",
     "IblSettings",
     "cache_dir",
-    "dfg_lut_cache_path",
+    "dfg_lut_cache_key",
     "environment_uniforms",
     "load_or_compute_dfg_lut",
     "read_cube",
