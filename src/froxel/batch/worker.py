@@ -116,6 +116,8 @@ class FrameRenderer:
         setup = job.lights[spec.lights]
         r.default_light = setup.default_light  # type: ignore[assignment]
         time_s = job.times[spec.time]
+        if scene.animations:  # the first glTF animation: nodes, skins, morph targets
+            scene.set_time(time_s)
         if scene.animate is not None:
             scene.animate(time_s)
         with light_setup(scene, setup):

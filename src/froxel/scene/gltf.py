@@ -38,6 +38,7 @@ from froxel.errors import AssetError, AssetWarning, UnsupportedError
 from froxel.scene.accessors import COMPONENT_DTYPES, dequantize
 from froxel.scene.geometry import flat_normals, split_tangents
 from froxel.scene.gltf_animation import (
+    check_deformed_copies,
     check_mesh_targets,
     check_skinned_nodes,
     read_animations,
@@ -1719,6 +1720,7 @@ def load_gltf(
         expand_instancing(node_json, scene, accessors, lim.max_nodes)
     reader.check_world_matrices(scene)
     check_skinned_nodes(node_json, scene)
+    check_deformed_copies(node_json, scene, lim)
     scene.animations = read_animations(root, accessors, node_json, scene)
     scene.inputs = list(ctx.files)
     return scene

@@ -13,11 +13,20 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from froxel.scene.animation import Animation, AnimationSampler, Channel, Interpolation, Path, Skin
+from froxel.scene.animation import (
+    Animation,
+    AnimationSampler,
+    Channel,
+    Interpolation,
+    Path,
+    Skin,
+    deformed_nodes,
+)
 from froxel.scene.types import MorphTarget, Primitive, Scene
 
 if TYPE_CHECKING:
     from froxel.scene.gltf import AccessorReader, JsonNode
+    from froxel.scene.limits import Limits
 
 UNSIGNED_BYTE, UNSIGNED_SHORT, FLOAT = 5121, 5123, 5126
 # Component types glTF allows for morph target displacements (with KHR_mesh_quantization:
@@ -169,6 +178,27 @@ def check_skinned_nodes(nodes: list[JsonNode], scene: Scene) -> None:
                         f"{joints} joints",
                         "skin",
                     )
+
+
+def check_deformed_copies(nodes: list[JsonNode], scene: Scene, limits: Limits) -> None:
+    """Each skinned or morphed node draws its own copy of its mesh's vertices (the GPU deforms
+    them: render/scene_gpu/geometry.py), so the copies count towards max_total_vertices: one
+    mesh on many such nodes cannot multiply what the file makes froxel allocate."""
+    limit = limits.max_total_vertices
+    total = sum(p.vertex_count for m in scene.meshes for p in m.primitives)
+    # Nodes past the file's are instances (EXT_mesh_gpu_instancing) of a file node.
+    owner = {c: i for i in range(len(nodes)) for c in scene.nodes[i].children}
+    for n in deformed_nodes(scene):
+        mesh = scene.nodes[n].mesh
+        assert mesh is not None
+        total += sum(p.vertex_count for p in scene.meshes[mesh].primitives)
+        if total > limit:
+            source = nodes[n] if n < len(nodes) else nodes[owner[n]]
+            raise source.error(
+                f"its skinned or morphed copy of mesh {mesh} takes the scene's vertices past "
+                f"Limits.max_total_vertices = {limit}",
+                "mesh",
+            )
 
 
 def read_animations(

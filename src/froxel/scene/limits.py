@@ -27,7 +27,8 @@ class Limits:
             (1 GiB).
         max_total_buffer_bytes: sum over all buffers read (2 GiB).
         max_accessor_count: ``count`` of one accessor, in elements (2^25 = 33.5 M).
-        max_total_vertices: vertices over all primitives (2^25).
+        max_total_vertices: vertices over all primitives, morph targets and the copies that
+            skinned or morphed nodes draw (2^25).
         max_total_indices: triangle-list indices over all primitives (2^27, 44.7 M triangles).
         max_primitives: primitives over all meshes (65,536).
         max_nodes: entries of ``nodes`` (100,000).

@@ -1,7 +1,8 @@
 """The progressive path tracer (compute): see shaders/path_trace.wgsl and docs/raytracing.md.
 
 Each frame adds ``ctx.path_samples`` samples per pixel to a history accumulation; it starts
-over when the camera, the scene (transforms, lights, environment) or ``ctx.restart`` says so.
+over when the camera, the scene (transforms, poses, lights, environment) or ``ctx.restart`` says
+so.
 Reads the scene's BVH (group 0), which the renderer builds for techniques that trace rays."""
 
 from __future__ import annotations
@@ -107,6 +108,7 @@ class PathTracePass(Pass):
                 id(g),
                 g.version,
                 g.instances["model"].tobytes(),
+                g.pose_generation,  # skins and morph targets
                 g.lights_array.tobytes(),
                 id(g.environment),
                 g.environment_uniforms.tobytes(),

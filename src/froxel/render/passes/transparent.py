@@ -169,7 +169,7 @@ class TransparentPass(Pass):
             self.outputs = (*weighted_outputs(o.accum_format), *list_buffers(o.transparency))
         self.inputs = tuple(inputs)
         self._sorted_indices: GrowableBuffer | None = None
-        self._centroids: dict[tuple[int, int], np.ndarray] = {}
+        self._centroids: dict[tuple[int, int, int], np.ndarray] = {}
         self._centroid_scene: GpuScene | None = None
 
     def setup(self, shared: SharedResources) -> None:
@@ -278,11 +278,16 @@ class TransparentPass(Pass):
         parts, calls, offset = [], [], 0
         for item in items:
             record = scene.instances[item.instance]
-            key = (int(record["mesh"]), int(record["primitive"]))
-            prim = scene.scene.meshes[key[0]].primitives[key[1]]
+            node, mesh, primitive = (int(record[k]) for k in ("node", "mesh", "primitive"))
+            prim = scene.scene.meshes[mesh].primitives[primitive]
             triangles = prim.indices.reshape(-1, 3).astype(np.uint32)
+            # A deformed node sorts its own copy, in its current pose.
+            deformed = node in scene.geometry.deformed
+            key = (node, primitive, scene.pose_generation) if deformed else (-1, mesh, primitive)
             if key not in self._centroids:
-                p = prim.positions.astype(np.float64)
+                if deformed:  # forget the node's previous poses
+                    self._centroids = {k: v for k, v in self._centroids.items() if k[:2] != key[:2]}
+                p = scene.vertex_positions(node, mesh, primitive).astype(np.float64)
                 self._centroids[key] = p[triangles].mean(axis=1)
             model = np.asarray(record["model"], np.float64).T  # stored column-major
             to_view = view @ model

@@ -241,11 +241,17 @@ class SceneBvh:
             if key[1] >= 3 and key not in ranges:
                 ranges[key] = len(segs)
                 segs.append(key)
+        # Each segment's Morton frame: the rest pose's box, a deformed node's copy the box of
+        # its current pose (refits keep the frame, and Morton codes clamp to it).
         bounds = {
             (r.first_index, r.index_count, r.base_vertex): (r.bounds_min, r.bounds_max)
             for mesh in g.geometry.ranges
             for r in mesh
         }
+        for node, copies in g.geometry.deformed.items():
+            for r, pose in zip(copies, g.poses[node], strict=True):
+                key = (r.first_index, r.index_count, r.base_vertex)
+                bounds[key] = (pose.bounds_min, pose.bounds_max)
         segments = BVH_SEGMENT.zeros(max(1, len(segs)))
         counts = [count // 3 for _, count, _ in segs]
         offsets = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)

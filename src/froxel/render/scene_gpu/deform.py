@@ -285,10 +285,10 @@ class Deformer:
             poses.setdefault(job.node, []).append(found[job.node, job.primitive])
         return poses
 
-    def encode(self, encoder: Any, timer: GpuTimer | None = None) -> bool:
-        """Encode the deformation if the pose changed since the last one; returns whether it
-        did. Timed as the render-graph node ``deform``."""
-        if not self.dirty or not self.jobs:
+    def encode(self, encoder: Any, timer: GpuTimer | None = None, again: bool = False) -> bool:
+        """Encode the deformation if the pose changed since the last one (or ``again``);
+        returns whether it did. Timed as the render-graph node ``deform``."""
+        if not (self.dirty or again) or not self.jobs:
             return False
         descriptor: dict[str, Any] = {"label": "deform"}
         writes = timer.writes("deform") if timer is not None else None

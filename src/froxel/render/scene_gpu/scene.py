@@ -16,11 +16,18 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from froxel.gpu.bindings import bind_group
-from froxel.gpu.layouts import EMISSIVE_TRIANGLE, ENVIRONMENT, FRAME, INSTANCE, LIGHT
+from froxel.gpu.layouts import (
+    EMISSIVE_TRIANGLE,
+    ENVIRONMENT,
+    FRAME,
+    INSTANCE,
+    LIGHT,
+    VERTEX_POSITION,
+)
 from froxel.gpu.resources import BufferUsage, GrowableBuffer, create_buffer
 from froxel.render.lighting import LightInstance, kind_counts, pack_lights
 from froxel.render.scene_gpu.bvh import SceneBvh
-from froxel.render.scene_gpu.deform import Deformer
+from froxel.render.scene_gpu.deform import Deformer, PrimitivePose
 from froxel.render.scene_gpu.geometry import GeometryStore
 from froxel.render.scene_gpu.instances import DrawItem, build_instances
 from froxel.render.scene_gpu.materials import (
@@ -78,6 +85,10 @@ class GpuScene:
         self.lights_array = LIGHT.zeros(0)
         self.update_lights()
         self._previous_models: np.ndarray | None = None
+        # The deformed nodes' primitive poses (bounds, handedness), counted up at each upload.
+        self.poses: dict[int, list[PrimitivePose]] = {}
+        self.pose_generation = 0
+        self._posed: dict[tuple[int, int], np.ndarray] = {}  # read back for this pose
         self.emissive_buffer = GrowableBuffer(
             device, "emissive triangles", storage, EMISSIVE_TRIANGLE.size * 16
         )
@@ -148,9 +159,12 @@ class GpuScene:
         previous transforms become each instance's ``previous_model``. A new pose of skins and
         morph targets is uploaded too, and applied by the next :meth:`deform`."""
         semantic = instance_table(self.scene, self.semantic_classes)["semantic_id"]
-        poses = self.deformer.pose() if self.deformer is not None else None
+        if self.deformer is not None:
+            self.poses = self.deformer.pose()
+            self.pose_generation += 1
+            self._posed = {}
         records, draws = build_instances(
-            self.scene, self.geometry, self.materials, self.default_material, semantic, poses
+            self.scene, self.geometry, self.materials, self.default_material, semantic, self.poses
         )
         if self._previous_models is not None and len(self._previous_models) == len(records):
             records["previous_model"] = self._previous_models
@@ -169,10 +183,39 @@ class GpuScene:
         self.transforms_version = self.scene.transforms_version
         self._update_emissive()
 
-    def deform(self, encoder: Any, timer: GpuTimer | None = None) -> bool:
+    def deform(self, encoder: Any, timer: GpuTimer | None = None, again: bool = False) -> bool:
         """Encode the deformation of skinned and morphed meshes into the vertex store when the
-        pose changed since the last one (timed as node ``deform``); returns whether it did."""
-        return self.deformer is not None and self.deformer.encode(encoder, timer)
+        pose changed since the last one, or ``again`` (timed as node ``deform``); returns
+        whether it did. The BVH then refits to the new pose on its next update."""
+        deformed = self.deformer is not None and self.deformer.encode(encoder, timer, again)
+        if deformed and self._bvh is not None:
+            self._bvh.mark_moved_vertices()
+        return deformed
+
+    def vertex_positions(self, node: int, mesh: int, primitive: int) -> np.ndarray:
+        """Object-space positions of the vertices ``node`` draws for a primitive of ``mesh``:
+        the mesh's own, or a deformed node's current pose, read back from the vertex store
+        once per pose. For CPU work on the posed surface: the emissive-triangle table and the
+        per-triangle sort of transparency."""
+        if node not in self.geometry.deformed:
+            return self.scene.meshes[mesh].primitives[primitive].positions
+        if (node, primitive) not in self._posed:
+            device = self.shared.device
+            if not self._posed:
+                # The first read of this pose: deform now, as a frame being encoded holds its
+                # deformation until it is submitted (it then writes the same vertices again).
+                encoder = device.create_command_encoder(label="deform for read-back")
+                self.deform(encoder, again=True)
+                device.queue.submit([encoder.finish()])
+            r = self.geometry.deformed[node][primitive]
+            raw = device.queue.read_buffer(
+                self.geometry.position_buffer,
+                r.base_vertex * VERTEX_POSITION.size,
+                max(r.vertex_count, 1) * VERTEX_POSITION.size,
+            )
+            positions = np.frombuffer(raw, VERTEX_POSITION.dtype)[: r.vertex_count]["position"]
+            self._posed[node, primitive] = positions.copy()
+        return self._posed[node, primitive]
 
     @property
     def has_transparency(self) -> bool:
@@ -185,8 +228,9 @@ class GpuScene:
 
     def _update_emissive(self) -> None:
         """The emissive-triangle table for light sampling: every triangle of an instance with
-        an emissive material, chosen in proportion to its world area times the luminance of
-        the material's emissive factor (textures are not weighed in)."""
+        an emissive material, chosen in proportion to its world area (a skinned or morphed
+        instance's in its current pose) times the luminance of the material's emissive factor
+        (textures are not weighed in)."""
         entries, weights = [], []
         glow = np.array(
             [
@@ -204,9 +248,11 @@ class GpuScene:
         for index in emissive:
             rec = records[index]
             luminance = glow[int(rec["material"])]
-            prim = self.scene.meshes[int(rec["mesh"])].primitives[int(rec["primitive"])]
+            mesh, primitive = int(rec["mesh"]), int(rec["primitive"])
+            prim = self.scene.meshes[mesh].primitives[primitive]
             world = rec["model"].astype(np.float64).T  # stored column-major
-            p = prim.positions.astype(np.float64) @ world[:3, :3].T + world[:3, 3]
+            local = self.vertex_positions(int(rec["node"]), mesh, primitive)
+            p = local.astype(np.float64) @ world[:3, :3].T + world[:3, 3]
             tri = prim.indices.reshape(-1, 3)
             area = 0.5 * np.linalg.norm(
                 np.cross(p[tri[:, 1]] - p[tri[:, 0]], p[tri[:, 2]] - p[tri[:, 0]]), axis=1
@@ -250,6 +296,12 @@ class GpuScene:
     def update_positions(self, mesh: int, primitive: int, positions: np.ndarray) -> None:
         """Move the vertices of one primitive in place (same count, same triangles): the
         vertex store is rewritten and the BVH refits on its next update."""
+        drawn_by = [n for n in self.geometry.deformed if self.scene.nodes[n].mesh == mesh]
+        if drawn_by:
+            raise ValueError(
+                f"mesh {mesh} is skinned or morphed (node {drawn_by[0]}): its vertices follow "
+                "the pose"
+            )
         r = self.geometry.ranges[mesh][primitive]
         prim = self.scene.meshes[mesh].primitives[primitive]
         positions = np.asarray(positions, np.float32)
