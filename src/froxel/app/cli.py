@@ -776,7 +776,12 @@ def build_parser() -> argparse.ArgumentParser:
         default=10,
         help="unmeasured frames first, 0..10000",
     )
-    bench.add_argument("--animate", action="store_true", help="move the lights every frame")
+    bench.add_argument(
+        "--animate",
+        action="store_true",
+        help="move the lights and play the scene's glTF animation every frame (builtin:skinned: "
+        "skins and morph targets)",
+    )
     bench.add_argument(
         "--max-seconds",
         type=validate.real(0.001, 86_400.0),

@@ -595,7 +595,8 @@ class Renderer:
         target for this frame. ``jitter`` shifts a raster technique's projection by a
         sub-pixel offset (pixels, x right, y down; default: none, or the TAA sequence with
         ``aa="taa"``). Motion (TAA, the velocity AOV) is measured from the last frame drawn,
-        or from ``previous_camera`` when given. GPU failures (out of memory, device lost)
+        or, with ``previous_camera``, from that camera's view of the scene as posed now (the
+        camera's motion alone). GPU failures (out of memory, device lost)
         raise GpuError."""
         with gpu_operation(self.gpu, f"drawing {scene.name or 'a scene'}"):
             return self._draw(
@@ -629,7 +630,11 @@ class Renderer:
         cam = self.camera_for(scene, camera)
         fresh = self._gpu_scene is None or self._gpu_scene.scene is not scene
         gscene = self.gpu_scene(scene)
-        gscene.begin_frame()
+        if gscene.transforms_version != scene.transforms_version:  # posed (Scene.set_time)
+            gscene.update_transforms()
+        # After a pose: transforms updated now are this frame's motion, unless the motion is
+        # the camera's alone (from previous_camera).
+        gscene.begin_frame(at_rest=previous_camera is not None)
         maps = self.environment_maps()
         gscene.set_environment(
             maps,
@@ -781,7 +786,7 @@ class Renderer:
         gives the mean of that many jittered frames of the static scene (the supersampled
         image; with ``aa="taa"``, that many TAA frames); AOVs stay at pixel centres. Each call
         starts temporal effects afresh. The velocity AOV is the motion since the frame drawn
-        before, or since ``previous_camera``."""
+        before, or from ``previous_camera`` (see :meth:`draw`)."""
         fmt = self.full_range_hdr_format() if hdr else None
         spp = self.samples_per_pixel
         if self.technique in RAY_TRACED_TECHNIQUES:
@@ -855,7 +860,8 @@ class Renderer:
         restart: bool = False,
         advance: bool = True,
     ) -> tuple[int | None, float]:
-        """Encode the graph (after the scene's BVH, when the graph traces rays) and submit it;
+        """Encode the graph (after the deformation of skinned and morphed meshes, when the
+        pose changed, and then the scene's BVH, when the graph traces rays) and submit it;
         returns the frame's timer ticket and the CPU ms spent encoding and submitting."""
         t0 = time.perf_counter()
         device = self.gpu.device
@@ -873,6 +879,7 @@ class Renderer:
             restart=restart,
         )
         ticket = self.timer.begin_frame() if self.timer is not None else None
+        gscene.deform(encoder, self.timer)  # before the BVH: it refits to the new pose
         if trace_rays:
             gscene.update_bvh(encoder, self.timer)
         graph.execute(ctx, compiled)
