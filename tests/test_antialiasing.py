@@ -167,6 +167,38 @@ def test_velocity_aov_of_a_moving_object():
         scene.nodes[node].matrix = np.eye(4)
 
 
+def test_velocity_aov_follows_a_gltf_pose():
+    """A node translated by a glTF animation (Scene.set_time) moves on screen by its
+    translation between the two poses; measured from a previous camera instead, the motion is
+    the camera's alone (objects at rest)."""
+    from froxel.scene.animation import Animation, AnimationSampler, Channel, Path
+    from froxel.scene.types import TRS
+
+    scene = Scene()
+    node = add_mesh(scene, quad_xy(1.0, 1.0), emissive(), np.eye(4))
+    scene.nodes[node].trs = TRS()
+    keys = np.array([0.0, 1.0])
+    moves = np.array([[0.0, 0.0, 0.0], [0.4, 0.2, 0.0]], np.float32)
+    scene.animations.append(
+        Animation([AnimationSampler(keys, moves)], [Channel(0, node, Path.TRANSLATION)])
+    )
+    size = (64, 64)
+    px_per_unit = size[1] / (2 * HALF)
+    r = renderer(size)
+    scene.set_time(0.0)
+    r.render(scene, camera=CAMERA)
+    scene.set_time(0.5)  # halfway: moved by (0.2, 0.1)
+    frame = r.render(scene, camera=CAMERA, aovs=True)
+    covered = frame.aovs["coverage"]
+    assert covered.sum() > 200
+    expected = (0.2 * px_per_unit, -0.1 * px_per_unit)  # world +y is up the screen: y < 0
+    v = frame.aovs["velocity"][covered]
+    np.testing.assert_allclose(v, np.broadcast_to(expected, v.shape), atol=1e-3)
+    scene.set_time(1.0)
+    at_rest = r.render(scene, camera=CAMERA, aovs=True, previous_camera=CAMERA)
+    np.testing.assert_allclose(at_rest.aovs["velocity"], 0.0, atol=1e-4)
+
+
 def test_velocity_buffer_of_a_moving_camera_removes_the_jitter():
     """A perspective camera that moves: every pixel's velocity is where its surface point
     projected last frame, computed in numpy from the position AOV and both cameras; TAA's
