@@ -21,4 +21,6 @@ python3 -m froxel bench --scene builtin:glass --size 1920x1080 --lights 48 \
 python3 -m froxel bench --scene builtin:skinned --animate --size 1920x1080 --lights 1,1024 \
     --techniques forward,deferred,clustered,pathtrace --frames 60 --warmup 10 --max-seconds 12 \
     --json "$OUT/skinned.json" 2>>"$OUT/bench.log" | tee "$OUT/skinned.txt"
+python3 -m froxel bench --camera --size 1920x1080 --frames ${FRAMES:-60} --warmup 10 \
+    --json "$OUT/camera.json" 2>>"$OUT/bench.log" | tee "$OUT/camera.txt"
 nvidia-smi --query-gpu=clocks.sm,power.draw,temperature.gpu --format=csv | tee -a "$OUT/nvidia-smi.txt"
