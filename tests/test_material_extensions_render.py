@@ -402,17 +402,23 @@ def test_every_technique_matches_forward(gpu, materials_scene, forward_reference
     r = renderer(gpu, size=(96, 64), env="sky", technique=technique)
     hdr = r.render(materials_scene, hdr=True).hdr
     assert psnr(hdr, forward_reference) >= 60.0
+    peak = float(forward_reference.max())
+    assert (np.abs(hdr - forward_reference) / (forward_reference + 0.01 * peak)).max() <= 0.02
     if technique in ("deferred", "tiled", "clustered", "deferred-volumes"):
         assert "layered" in r.graph(layered=True).passes
 
 
-def test_layered_pass_keeps_ray_traced_effects(gpu, materials_scene) -> None:
-    """Deferred with ray-traced AO (undenoised, the same rays in both) equals forward with it:
-    the layered pass reads the effects as the deferred lighting does."""
-    kw = dict(size=(48, 32), env="sky", ao="rt", denoise=False)
+@pytest.mark.parametrize("ao", ["rt", "gtao"])
+def test_layered_pass_keeps_the_techniques_ambient_occlusion(gpu, materials_scene, ao) -> None:
+    """Deferred with ray-traced AO (undenoised, the same rays in both) or GTAO equals forward
+    with it: the layered pass reads the effects and the screen-space AO as the deferred
+    lighting does."""
+    kw = dict(size=(48, 32), env="sky", ao=ao, denoise=False)
     a = renderer(gpu, technique="forward", **kw).render(materials_scene, hdr=True).hdr
     b = renderer(gpu, technique="deferred", **kw).render(materials_scene, hdr=True).hdr
     assert psnr(b, a) >= 60.0
+    # Per pixel as tests/test_techniques.py bounds it (a dim pixel without its AO fails).
+    assert (np.abs(b - a) / (a + 0.01 * float(a.max()))).max() <= 0.02
 
 
 # --- textures ---------------------------------------------------------------------------------
@@ -690,7 +696,10 @@ def test_unlit_is_its_base_colour(gpu, technique) -> None:
         unlit=True,
     )
     scene = sphere_scene(material, [SUN, LAMP])
-    r = renderer(gpu, env="sky", technique=technique, spp=4, size=(32, 24))
+    # No aerial perspective: the sky's haze would tint the sphere on its way to the camera.
+    r = renderer(
+        gpu, env="sky", technique=technique, spp=4, size=(32, 24), aerial_perspective=False
+    )
     frame = r.render(scene, camera=CAMERA, hdr=True, aovs=True)
     inside = eroded(frame.aovs["coverage"], 1)
     np.testing.assert_allclose(

@@ -43,6 +43,24 @@ def real(lo: float, hi: float, *, what: str = "a number") -> Callable[[str], flo
     return convert
 
 
+def real_or(
+    word: str, lo: float, hi: float, *, what: str = "a number"
+) -> Callable[[str], float | str]:
+    """``word`` itself, or a finite float in lo..hi (``--exposure auto``)."""
+    number = real(lo, hi, what=what)
+
+    def convert(text: str) -> float | str:
+        if text == word:
+            return word
+        try:
+            return number(text)
+        except argparse.ArgumentTypeError as exc:
+            raise _fail(f"{exc} (or {word})") from None
+
+    convert.__name__ = "number"
+    return convert
+
+
 def integer(lo: int, hi: int, *, what: str = "a whole number") -> Callable[[str], int]:
     """An int in lo..hi."""
 

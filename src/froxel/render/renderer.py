@@ -2,45 +2,73 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections import OrderedDict
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from froxel.gpu.context import GpuContext, get_context, gpu_operation
-from froxel.gpu.layouts import CONSTANTS, FRAGMENT_NODE
-from froxel.gpu.resources import read_buffer, read_texture
+from froxel.gpu.layouts import CONSTANTS, FRAGMENT_NODE, TONEMAP
+from froxel.gpu.resources import (
+    BufferUsage,
+    TextureUsage,
+    create_buffer,
+    create_texture,
+    read_buffer,
+    read_texture,
+)
 from froxel.gpu.timers import GpuTimer
-from froxel.render.frame import FrameContext
+from froxel.render.frame import CameraFrame, FrameContext
 from froxel.render.graph import CompiledGraph, RenderGraph, Sizes
 from froxel.render.ibl import EnvironmentCache, GpuEnvironment, IblSettings, environment_uniforms
 from froxel.render.lighting import DefaultLight, frame_lights
+from froxel.render.passes.bloom import bloom_levels
 from froxel.render.passes.cluster_bounds import ClusterOptions
 from froxel.render.passes.options import ShadingOptions
 from froxel.render.passes.path_trace import MAX_BOUNCES
-from froxel.render.passes.tonemap import TONEMAPPERS
+from froxel.render.passes.taa import supersample_offsets, taa_jitter
+from froxel.render.passes.tonemap import (
+    AGX_LOOKS,
+    LUT_FORMAT,
+    LUT_IMPORT,
+    LUT_PARAMS_IMPORT,
+    LUT_PARAMS_SLOT,
+    LUT_SLOT,
+    TONEMAPPERS,
+)
 from froxel.render.passes.transparent import TransparencyOptions
 from froxel.render.present import DEBUG_VIEWS, DebugViewRunner, Presenter
 from froxel.render.scene_gpu import GpuScene
 from froxel.render.shared import SharedResources, shared_resources
 from froxel.render.techniques import (
+    AA_MODES,
     DEFERRED_TECHNIQUES,
+    RAY_TRACED_TECHNIQUES,
     TECHNIQUES,
+    CameraOptions,
     GraphSettings,
     build_graph,
     needs_bvh,
 )
 from froxel.render.view import View, ViewSet
 from froxel.scene.camera import frame_scene
+from froxel.scene.color_lut import ColorLut, read_cube
 from froxel.scene.environment import Background, Environment
 from froxel.scene.types import CameraView, Scene
 
 CULL_STATS = CONSTANTS["CULL_STAT_COUNT"]
 GRAPH_CACHE = 4  # compiled graphs kept per renderer (each holds its transient textures)
+# --ao: screen-space (GTAO, the camera pipeline) or ray-traced (an rt effect).
+AO_MODES = ("off", "gtao", "rt")
+TAA_PERIOD = 16  # frames of the Halton jitter sequence
+# The path tracer's samples per pixel when spp is not given (a raster render(): one frame).
+PATH_SPP = 64
 # The path tracer adds at most this many samples per pixel in one frame (one submission), so
 # that no single dispatch runs long enough for a driver to call the GPU hung.
 PATH_SAMPLES_PER_FRAME = 16
@@ -49,6 +77,31 @@ PATH_SAMPLES_PER_FRAME = 16
 # EV100 from a moonless night to a sun-lit disk; beyond it, pre-exposed radiance loses precision
 # in float16 (the default target) and reaches the limits of float32.
 EXPOSURE_RANGE = (-32.0, 32.0)
+# EV added to auto-exposure's metered value; GTAO's search radius (scene units: metres).
+EXPOSURE_COMPENSATION_RANGE = (-16.0, 16.0)
+AO_RADIUS_RANGE = (1e-4, 1e4)
+
+
+@dataclass(frozen=True)
+class AutoExposure:
+    """How ``exposure="auto"`` meters (docs/camera.md): the EV100 range it may choose, how fast
+    it adapts (1/s) towards a brighter and a darker scene, and the fractions of darkest and
+    brightest pixels it ignores."""
+
+    min_ev100: float = -10.0
+    max_ev100: float = 20.0
+    speed_up: float = 3.0
+    speed_down: float = 1.0
+    low_percent: float = 0.5
+    high_percent: float = 0.95
+
+    def __post_init__(self) -> None:
+        if not self.min_ev100 <= self.max_ev100:
+            raise ValueError("auto exposure: min_ev100 must not exceed max_ev100")
+        if self.speed_up < 0.0 or self.speed_down < 0.0:
+            raise ValueError("auto exposure: adaptation speeds must not be negative")
+        if not 0.0 <= self.low_percent < self.high_percent <= 1.0:
+            raise ValueError("auto exposure: need 0 <= low_percent < high_percent <= 1")
 
 
 def exposure_scale(ev100: float) -> float:
@@ -124,6 +177,14 @@ class Renderer:
     ``ao``, ``reflections``, ``gi`` = ``"rt"`` add ray-traced effects to the indirect light of
     the raster techniques (``denoise`` filters them over space and time).
 
+    The camera pipeline (docs/camera.md): ``aa`` (``"none"``, ``"fxaa"``, ``"smaa"``,
+    ``"taa"``, ``"msaa"`` with ``msaa_samples``), supersampling (``render`` averages ``spp``
+    jittered frames of a raster technique), ``bloom``, ``exposure="auto"`` (metered, with
+    ``exposure_compensation`` and ``auto_exposure``), AgX ``look``, a ``color_lut``
+    (``.cube``), ``ao="gtao"`` (screen-space, ``ao_radius``) and the sky's
+    ``aerial_perspective``. ``spp`` None means 1 for raster techniques and 64 (PATH_SPP) for
+    the path tracer, which antialiases and accumulates by itself (TAA leaves it alone).
+
     >>> r = Renderer(size=(256, 256), brdf="gltf-ms", env="sky")
     >>> frame = r.render(load_builtin("spheres"), hdr=True)
     """
@@ -136,7 +197,16 @@ class Renderer:
         brdf: str = "gltf-ms",
         diffuse: str = "lambert",
         tonemap: str = "aces",
-        exposure: float = 0.0,
+        exposure: float | str = 0.0,
+        aa: str = "none",
+        msaa_samples: int = 4,
+        bloom: float = 0.0,
+        exposure_compensation: float = 0.0,
+        auto_exposure: AutoExposure | None = None,
+        look: str = "base",
+        color_lut: ColorLut | str | Path | None = None,
+        ao_radius: float = 0.5,
+        aerial_perspective: bool = True,
         hdr_format: str = "rgba16float",
         default_light: DefaultLight = "auto",
         light_cutoff: float = 1e-4,
@@ -151,7 +221,7 @@ class Renderer:
         transparency: str = "sorted",
         sort_triangles: bool = False,
         transparency_nodes: int = 4,
-        spp: int = 64,
+        spp: int | None = None,
         max_bounces: int = 8,
         shadows: str = "off",
         ao: str = "off",
@@ -168,6 +238,17 @@ class Renderer:
         self.diffuse = diffuse
         self.tonemap = tonemap
         self.exposure = exposure
+        # The camera pipeline (docs/camera.md).
+        self.aa = aa
+        self.msaa_samples = msaa_samples
+        self.bloom = bloom
+        self.exposure_compensation = exposure_compensation
+        self.auto_exposure = auto_exposure or AutoExposure()
+        self.look = look
+        self.color_lut = color_lut  # the setter reads .cube files
+        self.ao_radius = ao_radius
+        self.aerial_perspective = aerial_perspective
+        self.persist_environments = True  # False: a moving sun's maps stay in memory only
         self.hdr_format = hdr_format
         self.default_light = default_light
         self.light_cutoff = light_cutoff
@@ -191,6 +272,8 @@ class Renderer:
         self._gpu_scene: GpuScene | None = None
         self._views = ViewSet(self.gpu.device, self.shared.view_layout, label="camera view")
         self._previous_view: View | None = None
+        self._taa_frame = 0
+        self._reset_history = True
         self._presenter: Presenter | None = None
         self._debug_runner: DebugViewRunner | None = None
         self._frame_index = 0
@@ -222,7 +305,30 @@ class Renderer:
 
     def environment_maps(self) -> GpuEnvironment:
         """The precomputed maps of ``env`` (computed now unless cached)."""
-        return self.environments.get(self.env, self.ibl)
+        return self.environments.get(self.env, self.ibl, persist=self.persist_environments)
+
+    @property
+    def color_lut(self) -> ColorLut | None:
+        """The colour-grading 3D LUT applied after tone mapping (a ``.cube`` path or a
+        :class:`ColorLut`), or None."""
+        return self._color_lut
+
+    @color_lut.setter
+    def color_lut(self, value: ColorLut | str | Path | None) -> None:
+        self._color_lut = read_cube(value) if isinstance(value, (str, Path)) else value
+        self._lut_gpu: tuple[Any, Any] | None = None
+
+    def reset_history(self) -> None:
+        """Start temporal effects (TAA, auto-exposure's adaptation) over on the next frame: a
+        camera cut."""
+        self._reset_history = True
+
+    @property
+    def samples_per_pixel(self) -> int:
+        """``spp``, or its technique's default: PATH_SPP for the path tracer, else 1."""
+        if self.spp is not None:
+            return self.spp
+        return PATH_SPP if self.technique in RAY_TRACED_TECHNIQUES else 1
 
     def _validate(self) -> None:
         if self.technique not in TECHNIQUES:
@@ -238,16 +344,21 @@ class Renderer:
         if not math.isfinite(self.env_rotation):
             raise ValueError("env_rotation must be finite")
         lo, hi = EXPOSURE_RANGE
-        if not lo <= self.exposure <= hi:  # NaN fails too
-            raise ValueError(f"exposure must be an EV100 in {lo:g}..{hi:g}, not {self.exposure}")
+        if self.exposure != "auto" and not (
+            isinstance(self.exposure, (int, float)) and lo <= self.exposure <= hi  # NaN fails
+        ):
+            raise ValueError(
+                f"exposure must be an EV100 in {lo:g}..{hi:g} or 'auto', not {self.exposure!r}"
+            )
+        self._validate_camera()
         w, h = self.size
         limit = self.gpu.limits.get("max-texture-dimension-2d", 8192)
         if not (1 <= w <= limit and 1 <= h <= limit):
             raise ValueError(f"size {w}x{h} is outside 1..{limit}")
         self._shading()
         self.transparency_options()
-        if not (isinstance(self.spp, int) and self.spp >= 1):
-            raise ValueError(f"spp must be an integer >= 1, not {self.spp!r}")
+        if not (self.spp is None or (isinstance(self.spp, int) and self.spp >= 1)):
+            raise ValueError(f"spp must be None or an integer >= 1, not {self.spp!r}")
         if not (isinstance(self.max_bounces, int) and 1 <= self.max_bounces <= MAX_BOUNCES):
             raise ValueError(f"max_bounces must be in 1..{MAX_BOUNCES}, not {self.max_bounces!r}")
 
@@ -264,10 +375,111 @@ class Renderer:
             self.diffuse,  # type: ignore[arg-type]
             hdr_format or self.hdr_format,  # type: ignore[arg-type]
             self.shadows,  # type: ignore[arg-type]
-            self.ao,  # type: ignore[arg-type]
+            "rt" if self.ao == "rt" else "off",
             self.reflections,  # type: ignore[arg-type]
             self.gi,  # type: ignore[arg-type]
         )
+
+    def _validate_camera(self) -> None:
+        if self.aa not in AA_MODES:
+            raise ValueError(f"aa must be one of {', '.join(AA_MODES)}, not {self.aa!r}")
+        if self.msaa_samples not in (2, 4, 8):
+            raise ValueError(f"msaa samples must be 2, 4 or 8, not {self.msaa_samples}")
+        if self.aa == "msaa" and self.hdr_format != "rgba16float":
+            raise ValueError(
+                "aa msaa needs hdr_format rgba16float: float32 targets cannot be multisampled"
+            )
+        if self.aa == "msaa" and not self.shared.msaa_supported(self.msaa_samples):
+            raise ValueError(
+                f"this adapter ({self.gpu.name}) cannot multisample at {self.msaa_samples} "
+                "samples per pixel; 4 always works"
+            )
+        if not (math.isfinite(self.bloom) and 0.0 <= self.bloom <= 1.0):
+            raise ValueError(f"bloom strength must be in 0..1, not {self.bloom}")
+        lo, hi = EXPOSURE_COMPENSATION_RANGE
+        if not lo <= self.exposure_compensation <= hi:  # NaN fails too
+            raise ValueError(
+                f"exposure compensation must be in {lo:g}..{hi:g} EV, not "
+                f"{self.exposure_compensation}"
+            )
+        if self.look not in AGX_LOOKS:
+            raise ValueError(f"look must be one of {', '.join(AGX_LOOKS)}, not {self.look!r}")
+        if self.ao not in AO_MODES:
+            raise ValueError(f"ao must be one of {', '.join(AO_MODES)}, not {self.ao!r}")
+        if self.ao == "gtao" and "rt" in (self.reflections, self.gi):
+            raise ValueError(
+                "ao gtao does not combine with ray-traced reflections or gi (their indirect "
+                "light has its own occlusion); use ao rt"
+            )
+        lo, hi = AO_RADIUS_RANGE
+        if not lo <= self.ao_radius <= hi:
+            raise ValueError(
+                f"ao radius must be in {lo:g}..{hi:g} scene units, not {self.ao_radius}"
+            )
+
+    def camera_options(self) -> CameraOptions:
+        """The camera pipeline's part of the graph for the current settings."""
+        bloom = bloom_levels(self.size) if self.bloom > 0.0 else 0
+        traced = self.technique in RAY_TRACED_TECHNIQUES
+        return CameraOptions(
+            # The path tracer jitters its samples and accumulates them itself.
+            aa="none" if traced and self.aa == "taa" else self.aa,  # type: ignore[arg-type]
+            msaa_samples=self.msaa_samples,
+            accumulate=not traced and self.samples_per_pixel > 1 and self.aa != "taa",
+            bloom_levels=bloom if bloom >= 2 else 0,
+            auto_exposure=self.exposure == "auto",
+            look=self.look,  # type: ignore[arg-type]
+            grading=self._color_lut is not None,
+            ao="gtao" if self.ao == "gtao" else "off",
+            aerial_perspective=self.aerial_perspective and self.env.kind == "sky",
+            float32_filterable="float32-filterable" in self.gpu.features,
+        )
+
+    @property
+    def pre_exposure(self) -> float:
+        """What radiance targets are multiplied by: the manual exposure, or EV 0's with
+        auto-exposure (which then rescales in the tone mapper)."""
+        return exposure_scale(0.0 if self.exposure == "auto" else float(self.exposure))
+
+    def _camera_frame(self, time_s: float, sample_index: int, reset: bool) -> CameraFrame:
+        a = self.auto_exposure
+        return CameraFrame(
+            time=time_s,
+            reset_history=reset,
+            sample_index=sample_index,
+            bloom_strength=self.bloom,
+            exposure_compensation=self.exposure_compensation,
+            exposure_range=(a.min_ev100, a.max_ev100),
+            exposure_speed=(a.speed_up, a.speed_down),
+            exposure_percentiles=(a.low_percent, a.high_percent),
+            pre_exposure=self.pre_exposure,
+            gtao_radius=self.ao_radius,
+        )
+
+    def _import_lut(self, graph: RenderGraph) -> None:
+        """Upload the colour-grading LUT (once) and import it into ``graph``."""
+        lut = self._color_lut
+        assert lut is not None
+        if self._lut_gpu is None:
+            device, n = self.gpu.device, lut.size
+            usage = TextureUsage.TEXTURE_BINDING | TextureUsage.COPY_DST
+            tex = create_texture(
+                device, f"LUT {lut.name}", (n, n), LUT_FORMAT, usage, layers=n, dimension="3d"
+            )
+            rgba = np.concatenate([lut.table, np.ones((n, n, n, 1), np.float32)], axis=-1)
+            device.queue.write_texture(
+                {"texture": tex, "mip_level": 0, "origin": (0, 0, 0)},
+                np.ascontiguousarray(rgba, dtype=np.float16),
+                {"offset": 0, "bytes_per_row": n * 8, "rows_per_image": n},
+                (n, n, n),
+            )
+            params = TONEMAP.zeros()
+            params["lut_domain_min"], params["lut_domain_max"] = lut.domain_min, lut.domain_max
+            params["lut_size"] = n
+            buffer = create_buffer(device, "LUT domain", BufferUsage.STORAGE, data=params)
+            self._lut_gpu = (tex, buffer)
+        graph.import_resource(LUT_IMPORT, LUT_SLOT, self._lut_gpu[0])
+        graph.import_resource(LUT_PARAMS_IMPORT, LUT_PARAMS_SLOT, self._lut_gpu[1])
 
     # --- scene upload --------------------------------------------------------------------
     def gpu_scene(self, scene: Scene) -> GpuScene:
@@ -312,11 +524,15 @@ class Renderer:
             layered=layered,
             hdr_format=hdr_format,
         )
-        key = (self.technique, settings)
+        # A new LUT is a new graph: its import is part of the graph.
+        key = (self.technique, settings, id(self._color_lut))
         if key in self._graphs:
             self._graphs.move_to_end(key)
         else:
-            self._graphs[key] = build_graph(self.technique, settings)
+            graph = build_graph(self.technique, settings)
+            if settings.camera.grading:
+                self._import_lut(graph)
+            self._graphs[key] = graph
             while len(self._graphs) > GRAPH_CACHE:
                 _, evicted = self._graphs.popitem(last=False)
                 evicted.release()  # its textures and buffers go now, not at exit
@@ -344,6 +560,7 @@ class Renderer:
             accum_format="rgba32float" if blendable else "rgba16float",
             max_bounces=self.max_bounces,
             denoise=self.denoise,
+            camera=self.camera_options(),
             layered=layered and self.technique in DEFERRED_TECHNIQUES,
         )
 
@@ -376,6 +593,8 @@ class Renderer:
         samples: int = 1,
         restart: bool = False,
         hdr_format: str | None = None,
+        jitter: tuple[float, float] | None = None,
+        previous_camera: CameraView | None = None,
     ) -> DrawnFrame:
         """Encode and submit one frame without reading pixels back (viewers present
         ``drawn.texture("ldr")`` themselves). ``update_lights`` False keeps the lights of the
@@ -384,11 +603,16 @@ class Renderer:
         later (light lists are then not grown for that frame). The path tracer adds
         ``samples`` samples per pixel to its accumulation, which starts over on ``restart``
         or when the camera or scene changed. ``hdr_format`` overrides the renderer's radiance
-        target for this frame. GPU failures (out of memory, device lost) raise GpuError."""
+        target for this frame. ``jitter`` shifts a raster technique's projection by a
+        sub-pixel offset (pixels, x right, y down; default: none, or the TAA sequence with
+        ``aa="taa"``). Motion (TAA, the velocity AOV) is measured from the last frame drawn,
+        or, with ``previous_camera``, from that camera's view of the scene as posed now (the
+        camera's motion alone). GPU failures (out of memory, device lost)
+        raise GpuError."""
         with gpu_operation(self.gpu, f"drawing {scene.name or 'a scene'}"):
             return self._draw(
                 scene, camera, aovs, debug, time_s, update_lights, sync, samples, restart,
-                hdr_format,
+                hdr_format, jitter=jitter, previous_camera=previous_camera,
             )  # fmt: skip
 
     def _draw(
@@ -403,12 +627,25 @@ class Renderer:
         samples: int = 1,
         restart: bool = False,
         hdr_format: str | None = None,
+        *,
+        jitter: tuple[float, float] | None = None,
+        previous_camera: CameraView | None = None,
+        sample_index: int = 0,
+        advance: bool = True,
     ) -> DrawnFrame:
+        """``advance`` False (supersampling's frames but the last) keeps last frame's view and
+        transforms as the "previous" ones, so the velocity AOV reports the motion since the
+        frame before the still."""
         self._validate()
         t0 = time.perf_counter()
         cam = self.camera_for(scene, camera)
         fresh = self._gpu_scene is None or self._gpu_scene.scene is not scene
         gscene = self.gpu_scene(scene)
+        if gscene.transforms_version != scene.transforms_version:  # posed (Scene.set_time)
+            gscene.update_transforms()
+        # After a pose: transforms updated now are this frame's motion, unless the motion is
+        # the camera's alone (from previous_camera).
+        gscene.begin_frame(at_rest=previous_camera is not None)
         maps = self.environment_maps()
         gscene.set_environment(
             maps,
@@ -432,11 +669,27 @@ class Renderer:
                 )
             )
         w, h = self.size
-        exposure = exposure_scale(self.exposure)
+        exposure = self.pre_exposure
         gscene.write_frame(exposure=exposure, frame_index=self._frame_index, time=time_s)
+        traced = self.technique in RAY_TRACED_TECHNIQUES
+        if jitter is None and self.aa == "taa" and not traced:
+            jitter = taa_jitter(self._taa_frame, TAA_PERIOD)
+            self._taa_frame += 1
         view = View.from_camera(cam, (w, h))
-        self._views.write([view], [self._previous_view])
-        self._previous_view = view
+        previous = self._previous_view
+        if previous_camera is not None:
+            previous = View.from_camera(previous_camera, (w, h))
+        if jitter is not None and jitter != (0.0, 0.0) and not traced:
+            # View 1 is the same camera without the jitter: AOVs are drawn through it.
+            jittered = dataclasses.replace(view, jitter=(float(jitter[0]), float(jitter[1])))
+            self._views.write([jittered, view], [previous, previous], unjittered=1)
+            view = jittered
+        else:
+            self._views.write([view], [previous])
+        if advance:
+            self._previous_view = view
+        reset, self._reset_history = self._reset_history, False
+        camera_frame = self._camera_frame(time_s, sample_index, reset)
         graph = self.graph(
             aovs,
             debug,
@@ -454,8 +707,8 @@ class Renderer:
             )
             compiled = graph.compile(self.gpu.device, sizes, self.shared)
             ticket, cpu_ms = self._encode_and_submit(
-                gscene, graph, compiled, sizes, needs_bvh(self.technique, self.graph_settings()),
-                samples, restart,
+                gscene, graph, compiled, sizes, camera_frame,
+                needs_bvh(self.technique, self.graph_settings()), samples, restart, advance,
             )  # fmt: skip
             drawn = DrawnFrame(
                 compiled,
@@ -533,33 +786,54 @@ class Renderer:
         aovs: bool = False,
         debug: bool = False,
         time_s: float = 0.0,
+        previous_camera: CameraView | None = None,
     ) -> Frame:
         """Render one frame and read it back: the sRGB image, and on request linear HDR
         radiance (scene units, before exposure), the surface AOVs, and ``debug`` views (the
         decoded G-buffer layers and per-pixel light-list lengths, where the technique has
         them). With ``hdr`` the frame renders into an rgba32float target, so the radiance read
-        back does not clip or lose precision at any exposure."""
+        back does not clip or lose precision at any exposure.
+
+        The path tracer renders ``spp`` samples per pixel. For raster techniques, ``spp`` > 1
+        gives the mean of that many jittered frames of the static scene (the supersampled
+        image; with ``aa="taa"``, that many TAA frames); AOVs stay at pixel centres. Each call
+        starts temporal effects afresh. The velocity AOV is the motion since the frame drawn
+        before, or from ``previous_camera`` (see :meth:`draw`)."""
         fmt = self.full_range_hdr_format() if hdr else None
-        first = min(self.spp, PATH_SAMPLES_PER_FRAME)
-        drawn = self.draw(scene, camera=camera, aovs=aovs, debug=debug, time_s=time_s,
-                          samples=first, restart=True, hdr_format=fmt)  # fmt: skip
-        if self.technique == "pathtrace":
-            done = first
-            while done < self.spp:
-                n = min(self.spp - done, PATH_SAMPLES_PER_FRAME)
+        spp = self.samples_per_pixel
+        if self.technique in RAY_TRACED_TECHNIQUES:
+            done = 0
+            while done < spp:
+                n = min(spp - done, PATH_SAMPLES_PER_FRAME)
                 drawn = self.draw(
                     scene, camera=camera, aovs=aovs, debug=debug, time_s=time_s, samples=n,
-                    hdr_format=fmt,
+                    restart=done == 0, hdr_format=fmt, previous_camera=previous_camera,
                 )  # fmt: skip
                 done += n
+        else:
+            self.reset_history()
+            taa = self.aa == "taa"
+            self._taa_frame = 0
+            jitters: list[tuple[float, float] | None] = [None] * spp  # TAA jitters by itself
+            if spp > 1 and not taa:
+                jitters = [(float(x), float(y)) for x, y in supersample_offsets(spp)]
+            with gpu_operation(self.gpu, f"drawing {scene.name or 'a scene'}"):
+                for k, jitter in enumerate(jitters):
+                    # TAA's frames are frames; supersampling's are one still.
+                    last = taa or k == spp - 1
+                    drawn = self._draw(
+                        scene, camera, aovs, debug, time_s, True, True, hdr_format=fmt,
+                        jitter=jitter, previous_camera=previous_camera, sample_index=k,
+                        advance=last,
+                    )  # fmt: skip
         with gpu_operation(self.gpu, "reading the frame back"):
             return self._read_back(drawn, hdr=hdr, aovs=aovs, debug=debug)
 
     def full_range_hdr_format(self) -> str:
         """The radiance target that HDR readback uses: rgba32float, unless the adapter cannot
-        blend float32 (deferred light volumes and sorted transparency blend into it; then the
-        renderer's own)."""
-        if "float32-blendable" not in self.gpu.features:
+        blend float32 (deferred light volumes and sorted transparency blend into it) or the
+        frame is multisampled (float32 targets cannot be): then the renderer's own."""
+        if "float32-blendable" not in self.gpu.features or self.aa == "msaa":
             return self.hdr_format
         return "rgba32float"
 
@@ -592,11 +866,14 @@ class Renderer:
         graph: RenderGraph,
         compiled: CompiledGraph,
         sizes: Sizes,
+        camera: CameraFrame,
         trace_rays: bool = False,
         samples: int = 1,
         restart: bool = False,
+        advance: bool = True,
     ) -> tuple[int | None, float]:
-        """Encode the graph (after the scene's BVH, when the graph traces rays) and submit it;
+        """Encode the graph (after the deformation of skinned and morphed meshes, when the
+        pose changed, and then the scene's BVH, when the graph traces rays) and submit it;
         returns the frame's timer ticket and the CPU ms spent encoding and submitting."""
         t0 = time.perf_counter()
         device = self.gpu.device
@@ -609,16 +886,20 @@ class Renderer:
             scene=gscene,
             views=self._views,
             timer=self.timer,
+            camera=camera,
             path_samples=samples,
             restart=restart,
         )
         ticket = self.timer.begin_frame() if self.timer is not None else None
+        gscene.deform(encoder, self.timer)  # before the BVH: it refits to the new pose
         if trace_rays:
             gscene.update_bvh(encoder, self.timer)
         graph.execute(ctx, compiled)
         if self.timer is not None:
             self.timer.resolve(encoder)
         device.queue.submit([encoder.finish()])
+        if advance:
+            gscene.end_frame()
         cpu_ms = (time.perf_counter() - t0) * 1e3
         self._frame_index += 1
         return ticket, cpu_ms
@@ -676,6 +957,7 @@ AOV_SOURCES: dict[str, str] = {
     "material_id": "ids",
     "semantic_id": "ids",
     "uv": "uv",
+    "velocity": "velocity",
 }
 AOV_TEXTURES = tuple(dict.fromkeys(AOV_SOURCES.values()))
 _IDS = ("instance_id", "mesh_id", "material_id", "semantic_id")
@@ -727,4 +1009,8 @@ def decode_aovs(
         out |= {name: np.ascontiguousarray(ids[..., k]) for k, name in enumerate(_IDS)}
     if "uv" in textures:
         out["uv"] = np.ascontiguousarray(textures["uv"][..., :2])
+    if "velocity" in textures:
+        # Pixels moved since the last frame (x right, y down), 0 where nothing was drawn.
+        velocity = np.where(covered[..., None], textures["velocity"][..., :2], 0.0)
+        out["velocity"] = velocity.astype(np.float32)
     return out

@@ -144,9 +144,9 @@ def halve_to_width(pixels: np.ndarray, max_width: int | None) -> np.ndarray:
     return reduced
 
 
-def _read_env_file(path: Path) -> bytes:
-    """The bytes of a regular file of at most MAX_ENV_FILE_BYTES, opened non-blocking (a FIFO
-    named like a map must not hang)."""
+def read_asset_file(path: Path, max_bytes: int = MAX_ENV_FILE_BYTES) -> bytes:
+    """The bytes of a regular file of at most ``max_bytes``, opened non-blocking (a FIFO named
+    like a map or LUT must not hang)."""
     flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0)
     try:
         fd = os.open(path, flags)
@@ -156,10 +156,8 @@ def _read_env_file(path: Path) -> bytes:
         info = os.fstat(fd)
         if not stat.S_ISREG(info.st_mode):
             raise AssetError("not a regular file", path=path)
-        if info.st_size > MAX_ENV_FILE_BYTES:
-            raise AssetError(
-                f"file is {info.st_size} bytes; the limit is {MAX_ENV_FILE_BYTES}", path=path
-            )
+        if info.st_size > max_bytes:
+            raise AssetError(f"file is {info.st_size} bytes; the limit is {max_bytes}", path=path)
         with os.fdopen(os.dup(fd), "rb") as f:
             # One byte more than it said tells a file that grew (read(n) allocates n bytes).
             data = f.read(info.st_size + 1)
@@ -221,7 +219,7 @@ def read_rgbe(path: Path, max_width: int | None = None) -> np.ndarray:
     goes wrong (Ward, "Real Pixels", Graphics Gems II, and Radiance's color.c). Scanlines are
     decoded a few at a time straight into the float32 result (reduced to ``max_width``).
     """
-    data = _read_env_file(path)
+    data = read_asset_file(path)
     if not data.startswith(b"#?"):
         raise AssetError("not a Radiance HDR file (no '#?' signature)", path=path, offset=0)
     pos, exposure = 0, 1.0
@@ -395,9 +393,12 @@ OZONE_HALF_WIDTH_KM = 15.0
 # its angular radius.
 SOLAR_ILLUMINANCE_LUX = 128000.0
 SUN_ANGULAR_RADIUS = math.radians(0.2667)
+# Limb darkening of the sun's disk: I(mu) / I(1) = mu^alpha per channel (mu the cosine on the
+# sun's surface), the power-law fit at 680, 550 and 440 nm that Hillaire 2016, "Physically
+# Based Sky, Atmosphere and Cloud Rendering in Frostbite", sec. 5.2, uses.
+SUN_LIMB_DARKENING = (0.397, 0.503, 0.652)
 # The default sky is the physical one scaled by 2^-14, so that EV 0 shows it as a camera at
-# EV100 14 would show real daylight: one stop over the "sunny 16" exposure (EV100 15), because
-# this single-scattering sky is about half as bright as a measured clear sky (docs/ibl.md).
+# EV100 14 would show real daylight (one stop over the "sunny 16" exposure, EV100 15).
 # Sky(sun_illuminance=SOLAR_ILLUMINANCE_LUX) with --exposure 14 gives the same image in physical
 # units (lux, cd/m^2).
 DEFAULT_SKY_SCALE = 2.0**-14
@@ -413,13 +414,16 @@ SKY_RANGES: dict[str, tuple[float, float, str]] = {
     "ground_albedo": (0.0, 1.0, ""),
     "sun_illuminance": (0.0, 1.0e6, " lux"),
     "observer_altitude_km": (0.0, ATMOSPHERE_TOP_KM - EARTH_RADIUS_KM, " km"),
+    "multiple_scattering": (0.0, 1.0, ""),
 }
 
 
 @dataclass(frozen=True)
 class Sky:
-    """A clear-sky atmosphere (single Rayleigh + Mie scattering, ozone absorption) around an
-    observer near the ground, lit by the sun; the sun itself becomes a directional light.
+    """A clear-sky atmosphere (Rayleigh and Mie scattering of every order, ozone absorption;
+    Hillaire 2020) around an observer near the ground, lit by the sun; the sun itself becomes
+    a directional light. ``multiple_scattering`` scales the light scattered more than once (0
+    gives the single-scattering sky).
 
     ``turbidity`` is Linke's: (Rayleigh + aerosol) / Rayleigh vertical optical depth at 550 nm;
     1 is an aerosol-free sky, 2 a clear day, 4-6 haze.
@@ -432,6 +436,7 @@ class Sky:
     sun_illuminance: float = SOLAR_ILLUMINANCE_LUX * DEFAULT_SKY_SCALE  # lux, top of atmosphere
     observer_altitude_km: float = 0.2
     sun: bool = True  # add the sun as a directional light
+    multiple_scattering: float = 1.0
 
     def __post_init__(self) -> None:
         for name, (lo, hi, unit) in SKY_RANGES.items():
@@ -499,9 +504,11 @@ class Sky:
         return (float(t[0]), float(t[1]), float(t[2])), self.sun_illuminance
 
     def sun_disk_radiance(self) -> np.ndarray:
-        """Radiance of the sun's disk (the sun's illuminance spread over its solid angle)."""
+        """Radiance at the centre of the sun's disk: the sun's illuminance spread over its solid
+        angle with the limb darkening mu^alpha, whose mean over the disk is 2 / (alpha + 2)."""
         solid_angle = 2.0 * math.pi * (1.0 - math.cos(SUN_ANGULAR_RADIUS))
-        return self.sun_transmittance() * self.sun_illuminance / solid_angle
+        mean_darkening = 2.0 / (np.asarray(SUN_LIMB_DARKENING) + 2.0)
+        return self.sun_transmittance() * self.sun_illuminance / (solid_angle * mean_darkening)
 
 
 def solar_position(hour: float, latitude: float, day_of_year: int) -> tuple[float, float]:
@@ -541,7 +548,8 @@ class Environment:
 
     SPEC_HELP: ClassVar[str] = (
         "FILE.hdr | FILE.exr | sky[:elevation=DEG,azimuth=DEG,turbidity=T,albedo=A,"
-        "illuminance=LUX,sun=on|off] | sky:time=HOURS[,latitude=DEG,day=N] | uniform:R,G,B | none"
+        "illuminance=LUX,multiple_scattering=0..1,sun=on|off] | "
+        "sky:time=HOURS[,latitude=DEG,day=N] | uniform:R,G,B | none"
     )
 
     @classmethod
@@ -643,6 +651,7 @@ _SKY_KEYS = {
     "albedo": "ground_albedo",
     "illuminance": "sun_illuminance",
     "altitude": "observer_altitude_km",
+    "multiple_scattering": "multiple_scattering",
 }
 _TIME_KEYS = {"time", "latitude", "day"}
 _SPEC_RANGES: dict[str, tuple[float, float, str]] = {

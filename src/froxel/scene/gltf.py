@@ -36,9 +36,9 @@ import numpy as np
 
 from froxel.errors import AssetError, AssetWarning, UnsupportedError
 from froxel.scene.accessors import COMPONENT_DTYPES, dequantize
-from froxel.scene.animation import deformed_nodes
 from froxel.scene.geometry import flat_normals, split_tangents
 from froxel.scene.gltf_animation import (
+    check_deformed_copies,
     check_mesh_targets,
     check_skinned_nodes,
     read_animations,
@@ -1735,12 +1735,7 @@ def load_gltf(
         expand_instancing(node_json, scene, accessors, lim.max_nodes)
     reader.check_world_matrices(scene)
     check_skinned_nodes(node_json, scene)
+    check_deformed_copies(node_json, scene, lim)
     scene.animations = read_animations(root, accessors, node_json, scene)
-    if deformed_nodes(scene):
-        ctx.warn(
-            "skins and morph targets are not drawn yet (they need GPU skinning): such meshes "
-            "appear in their bind pose and base shape",
-            once="bind-pose",
-        )
     scene.inputs = list(ctx.files)
     return scene

@@ -1,11 +1,11 @@
 // Background (compute): pixels that no surface covers (reversed-Z depth still at its clear
 // value 0) get the environment seen along the pixel's view ray, with the sky's sun disk, or a
 // colour, or stay transparent (alpha 0). Radiance is pre-exposed like every radiance target.
+// MSAA frames composite partly covered pixels too (background_msaa.wgsl).
 // RADIANCE_MAX is the brightest pre-exposed radiance the target's format holds (set by the
 // pass from it), so a bright sun is kept at full range in rgba32float.
 
 override RADIANCE_MAX: f32 = 65504.0;
-
 
 @compute @workgroup_size(8, 8)
 fn cs_background(@builtin(global_invocation_id) id: vec3u) {

@@ -49,10 +49,14 @@ const CULL_STAT_CELLS: u32 = 3u;
 const CULL_STAT_COUNT: u32 = 4u;
 const TILE_SIZE: u32 = 16u;
 const CULL_WORKGROUP: u32 = 64u;
+const DEFORM_WORKGROUP: u32 = 64u;
+const DEFORM_NO_JOB: u32 = 4294967295u;
 const BACKGROUND_ENVIRONMENT: u32 = 0u;
 const BACKGROUND_COLOR: u32 = 1u;
 const BACKGROUND_TRANSPARENT: u32 = 2u;
 const CUBE_FACES: u32 = 6u;
+const EXPOSURE_BINS: u32 = 256u;
+const EXPOSURE_FRACTION_SCALE: u32 = 256u;
 const TRANSPARENCY_LAYERS: u32 = 16u;
 const TRANSPARENCY_STAT_FRAGMENTS: u32 = 0u;
 const TRANSPARENCY_STAT_TAIL_PIXELS: u32 = 1u;
@@ -114,6 +118,43 @@ struct VertexAttributes {
     color: array<f32, 4>,  // @44 linear RGBA (COLOR_0, else white)
 }  // 60 bytes
 
+// The rest pose of a deformed primitive's vertex, kept apart from the vertex store.
+struct RestVertex {
+    position: array<f32, 3>,  // @0 mesh space, bind pose and base shape
+    normal: array<f32, 3>,  // @12
+    tangent: array<f32, 4>,  // @24 xyz, w handedness
+}  // 40 bytes
+
+// Up to 8 joint influences of one vertex.
+struct SkinInfluences {
+    joints: vec4u,  // @0 8 joint indices, two u16 a word: JOINTS_0 then JOINTS_1
+    weights0: vec4f,  // @16 WEIGHTS_0
+    weights1: vec4f,  // @32 WEIGHTS_1 (0 with 4 influences)
+}  // 48 bytes
+
+// One morph target's displacement of one vertex (0 where the target has none).
+struct MorphDelta {
+    position: array<f32, 3>,  // @0
+    normal: array<f32, 3>,  // @12
+    tangent: array<f32, 3>,  // @24 xyz: glTF morphs no handedness
+}  // 36 bytes
+
+// One deformed primitive of one node: morph targets, then the skin (render/scene_gpu/deform.py).
+struct DeformJob {
+    first_group: u32,  // @0 its first workgroup in the deformation dispatch
+    vertex_count: u32,  // @4
+    rest_base: u32,  // @8 first RestVertex of the primitive
+    out_base: u32,  // @12 first vertex of the node's copy in the vertex store
+    influence_base: u32,  // @16 first SkinInfluences of the primitive
+    skinned: u32,  // @20 1 when the node's skin applies
+    joint_base: u32,  // @24 first skinning matrix of the node
+    target_base: u32,  // @28 first MorphDelta: target k, vertex v at + k * count + v
+    target_count: u32,  // @32
+    weight_base: u32,  // @36 first morph weight of the node
+    _pad0: u32,  // @40
+    _pad1: u32,  // @44
+}  // 48 bytes
+
 // A punctual light in KHR_lights_punctual units.
 struct Light {
     position: vec3f,  // @0 world space (point, spot)
@@ -133,7 +174,7 @@ struct Instance {
     model: mat4x4f,  // @0 object -> world
     normal_matrix: mat4x4f,  // @64 inverse transpose of model (upper 3x3 used)
     previous_model: mat4x4f,  // @128 model a frame earlier (motion vectors)
-    bounds_min: vec3f,  // @192 world-space AABB of the primitive
+    bounds_min: vec3f,  // @192 world-space AABB of the primitive (as deformed)
     material: u32,  // @204 index into the material table
     bounds_max: vec3f,  // @208
     flags: u32,  // @220 INSTANCE_* bits
@@ -241,10 +282,14 @@ struct EnvironmentUniforms {
     background_color: vec3f,  // @80 linear radiance of a colour background
     sun_cos_radius: f32,  // @92 cosine of the sun disk's angular radius; > 1: none
     sun_direction: vec3f,  // @96 world-space unit vector towards the sun
-    _pad0: f32,  // @108
-    sun_radiance: vec3f,  // @112 radiance of the sun disk drawn in the background
-    _pad1: f32,  // @124
-}  // 128 bytes
+    sun_sin_radius: f32,  // @108 sine of the sun disk's angular radius
+    sun_radiance: vec3f,  // @112 radiance at the sun disk's centre (limb darkened)
+    aerial_perspective: u32,  // @124 1: the sky's aerial perspective applies
+    km_per_unit: f32,  // @128 kilometres per scene unit (aerial perspective)
+    aerial_max_km: f32,  // @132 distance of the aerial-perspective LUT's last slice
+    _pad0: f32,  // @136
+    _pad1: f32,  // @140
+}  // 144 bytes
 
 // One mip level of the GGX-prefiltered radiance cube.
 struct PrefilterLevel {
@@ -254,7 +299,7 @@ struct PrefilterLevel {
     _pad0: f32,  // @12
 }  // 16 bytes
 
-// A single-scattering atmosphere (Bruneton 2017, Hillaire 2020 parameters).
+// The sky's atmosphere (Hillaire 2020, parameters of Bruneton 2017).
 struct AtmosphereParams {
     sun_direction: vec3f,  // @0 environment-space unit vector towards the sun
     sun_illuminance: f32,  // @12 lux at the top of the atmosphere
@@ -271,8 +316,80 @@ struct AtmosphereParams {
     ground_radius: f32,  // @96 km
     top_radius: f32,  // @100 km
     observer_altitude: f32,  // @104 km above ground
-    _pad0: f32,  // @108
-}  // 112 bytes
+    multiple_scattering: f32,  // @108 scale of the multiple-scattering term (1)
+    aerial_max_km: f32,  // @112 distance of the aerial-perspective LUT's last slice
+    _pad0: f32,  // @116
+    _pad1: f32,  // @120
+    _pad2: f32,  // @124
+}  // 128 bytes
+
+// Supersampling: the running mean of jittered frames (render/passes/accumulate.py).
+struct AccumulateParams {
+    sample_index: u32,  // @0 0 for the first sample: it replaces the mean
+    _pad0: u32,  // @4
+    _pad1: u32,  // @8
+    _pad2: u32,  // @12
+}  // 16 bytes
+
+// Temporal antialiasing (render/passes/taa.py).
+struct TaaParams {
+    history_valid: u32,  // @0 0: the history is discarded (first frame, resize)
+    max_samples: f32,  // @4 cap of the per-pixel sample count (1 / minimum blend)
+    disocclusion: f32,  // @8 relative view-depth change that drops the history
+    _pad0: f32,  // @12
+}  // 16 bytes
+
+// Energy-conserving bloom (render/passes/bloom.py).
+struct BloomParams {
+    strength: f32,  // @0 share of the image replaced by its blur
+    levels: u32,  // @4 mip levels of the chain
+    _pad0: f32,  // @8
+    _pad1: f32,  // @12
+}  // 16 bytes
+
+// Auto-exposure from a luminance histogram (render/passes/exposure.py).
+struct ExposureParams {
+    min_log2_luminance: f32,  // @0 histogram range: first bin's log2 luminance
+    log2_luminance_range: f32,  // @4 histogram range in stops
+    pre_exposure: f32,  // @8 the radiance targets' exposure (undone by the meter)
+    compensation: f32,  // @12 EV added to the metered exposure (brighter when > 0)
+    min_ev100: f32,  // @16
+    max_ev100: f32,  // @20
+    low_percent: f32,  // @24 fraction of darkest pixels the average ignores
+    high_percent: f32,  // @28 fraction of pixels below the brightest ignored ones
+    speed_up: f32,  // @32 adaptation rate (1/s) towards a brighter scene
+    speed_down: f32,  // @36 adaptation rate (1/s) towards a darker scene
+    delta_time: f32,  // @40 seconds since the last frame
+    reset: u32,  // @44 1: jump to the target (first frame, still renders)
+    pixel_count: u32,  // @48
+    _pad0: u32,  // @52
+    _pad1: u32,  // @56
+    _pad2: u32,  // @60
+}  // 64 bytes
+
+// Auto-exposure's state, kept across frames.
+struct ExposureState {
+    ev100: f32,  // @0 the adapted exposure value
+    scale: f32,  // @4 what the tone mapper multiplies pre-exposed radiance by
+    average_luminance: f32,  // @8 the metered scene luminance (cd/m^2)
+    target_ev100: f32,  // @12 the EV this frame's histogram asks for
+}  // 16 bytes
+
+// Tone mapping and colour grading (render/passes/tonemap.py).
+struct TonemapParams {
+    lut_domain_min: vec3f,  // @0 colour-grading LUT input range (.cube DOMAIN_MIN)
+    lut_size: f32,  // @12 texels along each LUT axis; 0 = no LUT
+    lut_domain_max: vec3f,  // @16
+    _pad0: f32,  // @28
+}  // 32 bytes
+
+// Ground-truth ambient occlusion (render/passes/gtao.py).
+struct GtaoParams {
+    radius: f32,  // @0 world-space radius of the horizon search
+    max_pixel_radius: f32,  // @4 cap of the projected radius in pixels
+    _pad0: f32,  // @8
+    _pad1: f32,  // @12
+}  // 16 bytes
 
 // An interior node of a binary BVH holding both children's boxes (one fetch tests both).
 struct BvhNode {
