@@ -22,7 +22,7 @@ from froxel.render.renderer import Renderer
 from froxel.render.scene_gpu.instances import world_bounds
 from froxel.scene.camera import look_at
 from froxel.scene.gltf import load_gltf
-from froxel.scene.types import Camera, CameraView, Mesh, Scene
+from froxel.scene.types import Anisotropy, Camera, CameraView, Clearcoat, Mesh, Scene, Sheen
 from tests.gltf_builder import GltfBuilder
 from tests.reference import skinning as ref
 from tests.test_techniques import psnr
@@ -354,21 +354,45 @@ def cpu_deformed(scene: Scene, rig: Rig, weights: np.ndarray) -> Scene:
     return static
 
 
+def with_layered_lobes(scene: Scene) -> None:
+    """The rig's material with a clearcoat and anisotropy (both follow the deformed tangent
+    frame) and a sheen: deferred techniques shade it in their layered forward pass."""
+    m = scene.materials[0]
+    m.clearcoat = Clearcoat(factor=0.8, roughness_factor=0.1)
+    m.anisotropy = Anisotropy(strength=0.7, rotation=0.4)
+    m.sheen = Sheen(color_factor=(0.3, 0.5, 0.9), roughness_factor=0.5)
+
+
 @pytest.mark.parametrize(
-    ("technique", "mirror", "t"),
-    [("forward", False, 1.4), ("deferred", False, 0.6), ("forward", True, 1.0)],
+    ("technique", "mirror", "t", "layered"),
+    [
+        ("forward", False, 1.4, False),
+        ("deferred", False, 0.6, False),
+        ("forward", True, 1.0, False),
+        ("deferred", False, 0.6, True),
+    ],
 )
-def test_render_equals_the_cpu_deformed_static_mesh(tmp_path, gpu, artifacts, technique, mirror, t):
-    """PSNR >= 60 dB in linear HDR against the reference's vertices drawn as a static mesh."""
+def test_render_equals_the_cpu_deformed_static_mesh(
+    tmp_path, gpu, artifacts, technique, mirror, t, layered
+):
+    """PSNR >= 60 dB in linear HDR against the reference's vertices drawn as a static mesh;
+    ``layered``: with material extensions, which must change the image."""
     rig = chain_rig(tmp_path, morph=not mirror, mirror=mirror)
     scene = load_gltf(rig.path)
     scene.set_time(t)
+    if layered:
+        base = Renderer(size=SIZE, env=None, default_light="on", technique=technique)
+        plain = base.render(scene, camera=camera(), hdr=True).hdr
+        with_layered_lobes(scene)
     r = Renderer(size=SIZE, env=None, default_light="on", technique=technique)
     skinned = r.render(scene, camera=camera(), hdr=True).hdr
     weights = np.zeros(0) if mirror else animated_weights(t)
     reference = r.render(cpu_deformed(scene, rig, weights), camera=camera(), hdr=True).hdr
     assert skinned is not None and reference is not None
     assert (reference.max(axis=-1) > 0).mean() > 0.05  # the ribbon is in view
+    if layered:
+        assert "layered" in r.graph(layered=True).passes
+        assert plain is not None and psnr(plain, reference) < 40.0
     value = psnr(skinned, reference)
     if value < 60.0:
         from froxel.io import write_png
