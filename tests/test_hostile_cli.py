@@ -68,7 +68,7 @@ ENV_SPECS = [
     "uniform:inf,1,1",
     "uniform:1e39,1,1",
     "uniform:-1,0,0",
-    "uniform:70000,0,0",
+    "uniform:1e21,0,0",
     "uniform:1,2",
     "sky:illuminance=inf",
     "sky:illuminance=nan",
@@ -199,7 +199,7 @@ def test_sky_spec_fields_accept_their_whole_ranges():
         "sky:time=24,latitude=90,day=366",
         "sky:elevation=-90,azimuth=-360,turbidity=1,albedo=0,illuminance=0,altitude=0",
         "sky:elevation=90,azimuth=360,turbidity=10,albedo=1,illuminance=1e6,altitude=99",
-        "uniform:0,65504,1",
+        "uniform:0,1e20,1",
     ):
         assert Environment.parse(spec).kind in ("sky", "uniform")
 

@@ -278,14 +278,16 @@ def test_exposure_divides_and_overbright_values_are_clipped_with_a_warning(tmp_p
         env.load_equirect(tmp_path / "b.hdr"), rgbe_decoded(img) / 4, rtol=1e-6
     )
     bright = img.copy()
-    bright[0, :3] = 1e6
+    bright[0, :3] = 1e22
+    bright[1, :3] = 1e6  # a sun: kept (the cube maps are float32 where filterable)
     write_rgbe(tmp_path / "c.hdr", bright, rle=True)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         out = env.load_equirect(tmp_path / "c.hdr")
-    assert out.max() == env.HALF_MAX
+    assert out.max() == np.float32(env.MAX_RADIANCE)
+    np.testing.assert_allclose(out[1, :3], 1e6, rtol=1e-2)  # RGBE keeps 8 mantissa bits
     assert len(caught) == 1 and issubclass(caught[0].category, AssetWarning)
-    assert "9 values brighter than 65504 were clipped" in str(caught[0].message)
+    assert "9 values brighter than 1e+20 were clipped" in str(caught[0].message)
 
 
 def test_negative_exr_values_become_zero(tmp_path):

@@ -3,7 +3,9 @@ cube mapping, box mips, irradiance, GGX prefiltering, the sky, and the caches.""
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
+import warnings
 
 import numpy as np
 import pytest
@@ -60,7 +62,8 @@ def test_equirect_to_cube_matches_reference(shared):
     rng = np.random.default_rng(7)
     img = rng.uniform(0.0, 4.0, (32, 64, 3)).astype(np.float32)
     sources, _, _ = precompute(shared, Environment.from_image(img))
-    want = ref.equirect_to_cube(img, 32)
+    # The precompute takes at least 2 x 2 taps per texel (more for maps finer than the cube).
+    want = ref.equirect_to_cube(img, 32, supersample=2)
     # f32 angles shift the taps by ~1e-4 texel: on a map of noise that moves values by <1 %.
     np.testing.assert_allclose(sources[0], want, rtol=0.01, atol=0.02)
     assert np.abs(sources[0] - want).mean() < 2e-3
@@ -193,3 +196,81 @@ def test_environment_cache_memory_and_disk(shared, tmp_path, monkeypatch):
     write_exr(path, spot_map(32) * 2)
     fresh.get(Environment.from_file(path), SMALL)
     assert fresh.builds == 2
+
+
+@pytest.mark.parametrize("cube_format", ["rgba32float", "rgba16float"])
+def test_a_sun_keeps_its_energy(shared, cube_format):
+    """A sun far brighter than float16 holds (65504; issue 13: float16 maps cut 8-16 % of a
+    sunny HDR): in float32 cubes the solid-angle mean of the source cube, of every prefiltered
+    mip and of irradiance / pi equals the equirect map's. The float16 fallback (adapters that
+    cannot filter float32) warns that it clips and loses nearly all of the sun."""
+    from froxel.render.ibl.checks import cube_mean, equirect_mean
+
+    pixels = spot_map(128, radius_deg=5.0, value=2.0e6)
+    expected = equirect_mean(pixels)
+    settings = dataclasses.replace(SMALL, cube_size=64, cube_format=cube_format)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        source, irradiance, prefiltered = precompute(
+            shared, Environment.from_image(pixels), settings
+        )
+    clip_warnings = [w for w in caught if "clipped" in str(w.message)]
+
+    def mean(cube):
+        return cube_mean(np.concatenate([cube, np.ones_like(cube[..., :1])], axis=-1))
+
+    if cube_format == "rgba16float":
+        assert len(clip_warnings) == 1
+        assert mean(source[0]).max() < 0.1 * expected.max()
+        return
+    assert not clip_warnings
+    np.testing.assert_allclose(mean(source[0]), expected, rtol=0.02)
+    for level, mip in enumerate(prefiltered):
+        np.testing.assert_allclose(mean(mip), expected, rtol=0.05, err_msg=f"mip {level}")
+    np.testing.assert_allclose(mean(irradiance) / np.pi, expected, rtol=0.05)
+
+
+def _map_energy(shared, environment, settings):
+    """The solid-angle means of (source cube, irradiance / pi) against the equirect map's."""
+    from froxel.render.ibl.checks import cube_mean, equirect_mean
+
+    source, irradiance, _ = precompute(shared, environment, settings)
+
+    def mean(cube):
+        return cube_mean(np.concatenate([cube, np.ones_like(cube[..., :1])], axis=-1))
+
+    expected = equirect_mean(environment.equirect())
+    return mean(source[0]) / expected, mean(irradiance) / np.pi / expected
+
+
+def test_a_small_sun_near_the_zenith_keeps_its_energy(shared):
+    """royal_esplanade's sun stands 83 degrees high, where a row of the map spans 1/8 of the
+    angle it spans at the equator: taps spaced for the equator lost 15 % of its energy
+    (equalize_rows fixes it). Here a 0.6-degree sun at 83.5 degrees holds most of the map's."""
+    from froxel.scene.environment import compass_direction
+
+    d = equirect_grid(512)
+    sun = d @ compass_direction(83.5, 40.0) > np.cos(np.radians(0.6))
+    pixels = np.where(sun[..., None], 4.0e4, 0.5).astype(np.float32) * np.ones(3, np.float32)
+    environment = Environment.from_image(pixels)
+    settings = dataclasses.replace(SMALL, cube_size=128)
+    radiance, irradiance = _map_energy(shared, environment, settings)
+    np.testing.assert_allclose(radiance, 1.0, atol=0.01)
+    np.testing.assert_allclose(irradiance, 1.0, atol=0.03)
+
+
+@pytest.mark.parametrize(
+    "name", ["courtyard.exr", "royal_esplanade_1k.hdr", "studio.exr", "venice_sunset_1k.hdr"]
+)
+def test_sample_environments_keep_their_energy(shared, name):
+    """The shared sample HDRs (skipped without ../shared/assets): the cube's mean radiance
+    within 1 % of the file's, the irradiance's within 3 %."""
+    from tests.conftest import ASSETS
+
+    path = ASSETS / "environments" / name
+    if not path.is_file():
+        pytest.skip(f"{path} is not here (the shared sample assets)")
+    settings = dataclasses.replace(SMALL, cube_size=128)
+    radiance, irradiance = _map_energy(shared, Environment.from_file(path), settings)
+    np.testing.assert_allclose(radiance, 1.0, atol=0.01)
+    np.testing.assert_allclose(irradiance, 1.0, atol=0.03)

@@ -94,9 +94,31 @@ def equirect_bilinear(image: np.ndarray, uv: np.ndarray) -> np.ndarray:
     return a * (1 - fy) + b * fy
 
 
-def equirect_to_cube(image: np.ndarray, size: int) -> np.ndarray:
-    """Mip 0 of the source cube (6, size, size, 3) with one tap per texel."""
-    return equirect_bilinear(image, equirect_uv(cube_directions(size)))
+def equalize_rows(image: np.ndarray) -> np.ndarray:
+    """Rows beyond 60 degrees of latitude averaged along u over 1 / cos(latitude) pixels: each
+    texel is the exact mean of the piecewise-constant row over that window (overlap weights)."""
+    h, w = image.shape[:2]
+    out = image.astype(np.float64)
+    for y in range(h):
+        cos_lat = math.cos((0.5 - (y + 0.5) / h) * PI)
+        if cos_lat >= 0.5:
+            continue
+        width = min(1.0 / max(cos_lat, 1.0 / w), float(w))
+        for x in range(w):
+            lo, hi = x + 0.5 - width / 2, x + 0.5 + width / 2
+            ks = np.arange(math.floor(lo), math.ceil(hi))
+            overlap = np.minimum(hi, ks + 1) - np.maximum(lo, ks)
+            out[y, x] = overlap @ image[y, ks % w].astype(np.float64) / width
+    return out
+
+
+def equirect_to_cube(image: np.ndarray, size: int, supersample: int = 1) -> np.ndarray:
+    """Mip 0 of the source cube (6, size, size, 3): the mean of supersample^2 evenly spaced
+    taps per texel (a cube supersample times finer, box-reduced), from the map with its polar
+    rows equalised."""
+    s = supersample
+    fine = equirect_bilinear(equalize_rows(image), equirect_uv(cube_directions(size * s)))
+    return fine.reshape(6, size, s, size, s, -1).mean(axis=(2, 4))
 
 
 # --- irradiance.wgsl / prefilter.wgsl: independent integrals over a cube ---------------------

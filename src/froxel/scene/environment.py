@@ -30,8 +30,11 @@ from froxel.errors import AssetError, AssetWarning, UnsupportedError
 EnvironmentKind = Literal["file", "image", "sky", "uniform", "none"]
 BackgroundMode = Literal["env", "color", "transparent"]
 
-# Largest finite float16: cube maps are stored as rgba16float.
+# Largest finite float16 (cube maps on adapters that cannot filter float32, LUTs).
 HALF_MAX = 65504.0
+# The brightest radiance froxel keeps: far above any physical source (the sun's disk is about
+# 2e9 cd/m^2), and low enough that float32 sums of a map's texels cannot overflow.
+MAX_RADIANCE = 1.0e20
 
 
 # --- equirectangular mapping ----------------------------------------------------------------
@@ -78,8 +81,8 @@ def load_equirect(path: str | Path, max_width: int | None = None) -> np.ndarray:
 
     Radiance ``.hdr`` (RGBE) and OpenEXR ``.exr``. With ``max_width``, a wider map is reduced
     by 2x2 box filtering (while decoding, for .hdr) until it fits. Negative values (lossy EXR
-    codecs make them) become 0 and values beyond the largest float16 are clipped to it, with
-    a warning; a broken, truncated, oversized or non-2:1 file raises :class:`AssetError`
+    codecs make them) become 0 and values beyond MAX_RADIANCE are clipped to it, with a
+    warning; a broken, truncated, oversized or non-2:1 file raises :class:`AssetError`
     naming it. Peak memory is about the result plus a few scanlines (.hdr), or the file's
     pixels as the OpenEXR library reads them (.exr).
     """
@@ -101,20 +104,17 @@ def load_equirect(path: str | Path, max_width: int | None = None) -> np.ndarray:
 
 
 def _sanitize(rgb: np.ndarray, path: Path) -> None:
-    """Refuse NaN, set negative values to 0 and clip to the largest float16, in place."""
+    """Refuse NaN, set negative values to 0 and clip to MAX_RADIANCE, in place."""
     clipped = 0
     for y in range(0, rgb.shape[0], _CHUNK_ROWS):
         rows = rgb[y : y + _CHUNK_ROWS]
         if np.isnan(rows).any():
             raise AssetError("image holds NaN values", path=path)
-        clipped += int(np.count_nonzero(rows > HALF_MAX))
-        np.clip(rows, 0.0, HALF_MAX, out=rows)
+        clipped += int(np.count_nonzero(rows > MAX_RADIANCE))
+        np.clip(rows, 0.0, MAX_RADIANCE, out=rows)
     if clipped:
         warnings.warn(
-            AssetWarning(
-                f"{path}: {clipped} values brighter than {HALF_MAX:g} were clipped "
-                "(environment maps are stored as float16)"
-            ),
+            AssetWarning(f"{path}: {clipped} values brighter than {MAX_RADIANCE:g} were clipped"),
             stacklevel=3,
         )
 
@@ -406,7 +406,7 @@ DEFAULT_SKY_SCALE = 2.0**-14
 
 # Each Sky field's accepted range (inclusive; the altitude stays below the atmosphere's top).
 # Illuminance: up to about eight times the sun's at the top of the atmosphere; the maps are
-# float16, so the sky around such a sun clips at 65504.
+# float16 sky-view LUT, so the sky around such a sun clips at 65504.
 SKY_RANGES: dict[str, tuple[float, float, str]] = {
     "sun_elevation": (-90.0, 90.0, " degrees"),
     "sun_azimuth": (-360.0, 360.0, " degrees"),
@@ -663,10 +663,10 @@ _SPEC_RANGES: dict[str, tuple[float, float, str]] = {
 
 
 def check_radiance(what: str, rgb: tuple[float, ...]) -> None:
-    """User-given radiance: finite and within 0..65504, since it is stored as float16."""
-    if not all(0.0 <= v <= HALF_MAX for v in rgb):  # NaN fails the comparison
+    """User-given radiance: finite and within 0..MAX_RADIANCE."""
+    if not all(0.0 <= v <= MAX_RADIANCE for v in rgb):  # NaN fails the comparison
         values = ",".join(f"{v:g}" for v in rgb)
-        raise ValueError(f"{what} must be in 0..{HALF_MAX:g} per channel (float16), not {values}")
+        raise ValueError(f"{what} must be in 0..{MAX_RADIANCE:g} per channel, not {values}")
 
 
 def _parse_sky(text: str) -> Sky:

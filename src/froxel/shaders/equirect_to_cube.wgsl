@@ -1,7 +1,9 @@
 // Equirectangular radiance map -> mip 0 of a cube map (compute; one invocation per texel).
 // Each cube texel averages SUPERSAMPLE^2 bilinear taps so a map much finer than the cube is
-// filtered rather than point-sampled. Values are clamped to the float16 range of the target.
+// filtered rather than point-sampled. Values are clamped to what the target format holds.
 
+// The largest radiance the cube's format holds (passes/equirect_to_cube.py CUBE_MAX).
+override CUBE_MAX: f32 = 65504.0;
 override SUPERSAMPLE: u32 = 1u;
 
 
@@ -39,5 +41,5 @@ fn cs_equirect_to_cube(@builtin(global_invocation_id) id: vec3u) {
         }
     }
     let L = sum / f32(SUPERSAMPLE * SUPERSAMPLE);
-    textureStore(cube, vec2i(id.xy), i32(id.z), vec4f(min(L, vec3f(HALF_MAX)), 1.0));
+    textureStore(cube, vec2i(id.xy), i32(id.z), vec4f(min(L, vec3f(CUBE_MAX)), 1.0));
 }

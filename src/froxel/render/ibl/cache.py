@@ -12,10 +12,9 @@ import numpy as np
 from froxel.cache import CacheKey
 from froxel.gpu.resources import TextureUsage, create_texture, read_texture
 from froxel.render.ibl import checks
-from froxel.render.ibl.maps import GpuEnvironment, write_cube
+from froxel.render.ibl.maps import GpuEnvironment, write_layers
 from froxel.render.ibl.precompute import PRECOMPUTE_SHADERS, IblPrecompute, IblSettings
 from froxel.render.passes import dfg_lut
-from froxel.render.passes.equirect_to_cube import CUBE_FORMAT
 from froxel.render.passes.sky import LUT_FORMAT
 from froxel.scene.environment import Environment
 
@@ -89,43 +88,44 @@ class EnvironmentCache:
         gpu = self.shared.gpu
         # The device's texture limit decides how far a large map is reduced: part of the key.
         limit = int(gpu.limits.get("max-texture-dimension-2d", 8192))
-        disk = checks.maps_key(gpu, key, PRECOMPUTE_SHADERS, limit)
-        arrays = checks.load_maps(disk, settings, environment) if on_disk else None
+        fmt = self.precompute.cube_format(settings)
+        disk = checks.maps_key(gpu, key, PRECOMPUTE_SHADERS, limit, fmt)
+        arrays = checks.load_maps(disk, settings, environment, fmt) if on_disk else None
         if arrays is not None:
-            gpu_env = _upload_maps(self.shared.device, arrays, key)
+            gpu_env = _upload_maps(self.shared.device, arrays, key, fmt)
         else:
             gpu_env = self.precompute.build(environment, settings, key, progress=persist)
             self.builds += 1
             if on_disk:
                 maps = gpu_env.read(self.shared.device)
-                checks.store_maps(gpu, disk, maps, settings, environment, gpu_env.source_mean)
+                checks.store_maps(gpu, disk, maps, settings, environment, gpu_env.source_mean, fmt)
         self._maps[key] = gpu_env
         while len(self._maps) > self.capacity:
             self._maps.popitem(last=False)
         return gpu_env
 
 
-def _upload_maps(device: Any, arrays: dict[str, np.ndarray], key: str) -> GpuEnvironment:
+def _upload_maps(device: Any, arrays: dict[str, np.ndarray], key: str, fmt: str) -> GpuEnvironment:
     """Cube textures of maps loaded from the cache (already checked by checks.check_maps)."""
     usage = TextureUsage.TEXTURE_BINDING | TextureUsage.COPY_DST | TextureUsage.COPY_SRC
     irr = arrays["irradiance"]
     irradiance = create_texture(
-        device, "irradiance (cached)", irr.shape[1:3][::-1], CUBE_FORMAT, usage, layers=6
+        device, "irradiance (cached)", irr.shape[1:3][::-1], fmt, usage, layers=6
     )
-    write_cube(device, irradiance, 0, irr)
+    write_layers(device, irradiance, 0, irr)
     levels = sum(k.startswith("prefiltered_") for k in arrays)
     size = arrays["prefiltered_0"].shape[1]
     prefiltered = create_texture(
         device,
         "prefiltered (cached)",
         (size, size),
-        CUBE_FORMAT,
+        fmt,
         usage,
         mip_levels=levels,
         layers=6,
     )
     for level in range(levels):
-        write_cube(device, prefiltered, level, arrays[f"prefiltered_{level}"])
+        write_layers(device, prefiltered, level, arrays[f"prefiltered_{level}"])
     aerial = None
     if "aerial" in arrays:
         lut = arrays["aerial"]
@@ -133,5 +133,5 @@ def _upload_maps(device: Any, arrays: dict[str, np.ndarray], key: str) -> GpuEnv
             device, "aerial perspective (cached)", lut.shape[1:3][::-1], LUT_FORMAT, usage,
             layers=lut.shape[0],
         )  # fmt: skip
-        write_cube(device, aerial, 0, lut)
+        write_layers(device, aerial, 0, lut)
     return GpuEnvironment(irradiance, prefiltered, key, arrays.get("source_mean"), aerial=aerial)

@@ -8,11 +8,11 @@ whatever the environment:
 
 - LUT: values in 0..1, each lobe's A + B (a directional albedo) at most 1, and near 1 for a
   smooth surface seen head-on.
-- maps: finite, in 0..65504 (float16); the mean irradiance is pi times the mean radiance
-  (for every environment: the mean over normals of the cosine-weighted integral); for a map
-  read from a file, the mean radiance matches the file's (stored with the entry); a lit sky
-  is not black; a sky has its aerial-perspective LUT (radiance in 0..65504, transmittance in
-  0..1).
+- maps: of the cube format's dtype, finite, within what that format stores; the mean
+  irradiance is pi times the mean radiance (for every environment: the mean over normals of
+  the cosine-weighted integral); for a map read from a file, the mean radiance matches the
+  file's (stored with the entry); a lit sky is not black; a sky has its aerial-perspective
+  LUT (radiance in 0..65504, transmittance in 0..1).
 """
 
 from __future__ import annotations
@@ -28,6 +28,8 @@ import numpy as np
 from froxel import cache
 from froxel.cache import CacheKey, CacheWarning
 from froxel.gpu.shaders import compose
+from froxel.render.ibl.maps import CUBE_DTYPES
+from froxel.render.passes.equirect_to_cube import CUBE_MAX
 from froxel.render.passes.sky import AERIAL_SIZE, AERIAL_SLICES
 from froxel.scene.environment import HALF_MAX, Environment
 
@@ -102,7 +104,9 @@ def store_lut(gpu: GpuContext, key: CacheKey, lut: np.ndarray) -> None:
 
 
 # --- environment maps ---------------------------------------------------------------------
-def maps_key(gpu: GpuContext, source: str, sources: tuple[str, ...], max_texture: int) -> CacheKey:
+def maps_key(
+    gpu: GpuContext, source: str, sources: tuple[str, ...], max_texture: int, cube_format: str
+) -> CacheKey:
     """``source``: the environment's content key and the settings; ``max_texture`` decides
     how far a large map is reduced before it becomes a cube."""
     return CacheKey.of(
@@ -111,6 +115,7 @@ def maps_key(gpu: GpuContext, source: str, sources: tuple[str, ...], max_texture
         shaders=shader_digest(sources),
         adapter=adapter_key(gpu),
         max_texture=max_texture,
+        format=cube_format,
     )
 
 
@@ -138,7 +143,10 @@ def _is_lit(environment: Environment) -> bool:
 
 
 def check_maps(
-    arrays: Mapping[str, np.ndarray], settings: IblSettings, environment: Environment
+    arrays: Mapping[str, np.ndarray],
+    settings: IblSettings,
+    environment: Environment,
+    cube_format: str,
 ) -> str | None:
     levels = sum(k.startswith("prefiltered_") for k in arrays)
     names = ["irradiance", *(f"prefiltered_{m}" for m in range(levels))]
@@ -151,7 +159,9 @@ def check_maps(
     )
     if not shapes_ok or levels != settings.levels(size):
         return "maps of other sizes"
-    bad = cache.finite_within({k: arrays[k] for k in names}, 0.0, HALF_MAX)
+    if any(arrays[k].dtype != CUBE_DTYPES[cube_format] for k in names):
+        return f"maps not stored as {cube_format}"
+    bad = cache.finite_within({k: arrays[k] for k in names}, 0.0, CUBE_MAX[cube_format])
     if bad:
         return bad
     radiance = cube_mean(arrays["prefiltered_0"])
@@ -183,9 +193,9 @@ def _check_aerial(arrays: Mapping[str, np.ndarray], environment: Environment) ->
 
 
 def load_maps(
-    key: CacheKey, settings: IblSettings, environment: Environment
+    key: CacheKey, settings: IblSettings, environment: Environment, cube_format: str
 ) -> dict[str, np.ndarray] | None:
-    return cache.load(key, lambda a: check_maps(a, settings, environment))
+    return cache.load(key, lambda a: check_maps(a, settings, environment, cube_format))
 
 
 def store_maps(
@@ -195,12 +205,17 @@ def store_maps(
     settings: IblSettings,
     environment: Environment,
     source_mean: np.ndarray | None,
+    cube_format: str,
 ) -> None:
-    """Store maps that pass :func:`check_maps` (with the source's mean, when known)."""
-    entry = {k: v.astype(np.float16) for k, v in arrays.items()}
+    """Store maps that pass :func:`check_maps` (with the source's mean, when known): cubes in
+    ``cube_format``'s dtype, the aerial-perspective LUT as float16 (its texture's format)."""
+    entry = {
+        k: v.astype(np.float16 if k == "aerial" else CUBE_DTYPES[cube_format])
+        for k, v in arrays.items()
+    }
     if source_mean is not None:
         entry["source_mean"] = np.asarray(source_mean, np.float32)
-    why = check_maps(entry, settings, environment)
+    why = check_maps(entry, settings, environment, cube_format)
     if why is not None:
         _not_cached(gpu, f"the maps of environment {environment.name}", why)
     else:

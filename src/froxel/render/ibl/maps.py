@@ -10,7 +10,7 @@ import numpy as np
 
 from froxel.gpu.layouts import CONSTANTS, ENVIRONMENT, write_matrix
 from froxel.gpu.resources import TextureUsage, create_texture, read_texture
-from froxel.render.passes.equirect_to_cube import CUBE_FORMAT
+from froxel.render.passes.equirect_to_cube import CUBE_FORMATS
 from froxel.render.passes.sky import AERIAL_MAX_KM, LUT_FORMAT
 from froxel.scene.environment import SUN_ANGULAR_RADIUS, Background, Environment, rotation_y
 
@@ -42,6 +42,10 @@ class GpuEnvironment:
         )
 
     @property
+    def cube_format(self) -> str:
+        return str(self.prefiltered.format)
+
+    @property
     def levels(self) -> int:
         return int(self.prefiltered.mip_level_count)
 
@@ -50,8 +54,8 @@ class GpuEnvironment:
         """No environment: 1x1 cubes of zero radiance."""
         usage = TextureUsage.TEXTURE_BINDING | TextureUsage.COPY_DST
         return cls(
-            create_texture(device, "no irradiance", (1, 1), CUBE_FORMAT, usage, layers=6),
-            create_texture(device, "no environment", (1, 1), CUBE_FORMAT, usage, layers=6),
+            create_texture(device, "no irradiance", (1, 1), CUBE_FORMATS[-1], usage, layers=6),
+            create_texture(device, "no environment", (1, 1), CUBE_FORMATS[-1], usage, layers=6),
             key="none",
             aerial=create_texture(device, "no aerial perspective", (1, 1), LUT_FORMAT, usage),
         )
@@ -73,15 +77,18 @@ def read_cube(device: Any, texture: Any, level: int = 0) -> np.ndarray:
     return np.stack(faces).astype(np.float32)
 
 
-def write_cube(device: Any, texture: Any, level: int, data: np.ndarray) -> None:
-    """Every layer of one mip from (layers, height, width, 4) float16 data (cube faces, or the
-    slices of a 2D array)."""
-    layers, height, width = data.shape[:3]
+CUBE_DTYPES = {"rgba32float": np.float32, "rgba16float": np.float16}
+
+
+def write_layers(device: Any, texture: Any, level: int, data: np.ndarray) -> None:
+    """One mip of a layered texture (cube faces, LUT slices) from (layers, h, w, 4) values."""
+    layers, h, w = data.shape[:3]
+    dtype = np.dtype(CUBE_DTYPES[str(texture.format)])
     device.queue.write_texture(
         {"texture": texture, "mip_level": level, "origin": (0, 0, 0)},
-        np.ascontiguousarray(data, dtype=np.float16),
-        {"offset": 0, "bytes_per_row": width * 8, "rows_per_image": height},
-        (width, height, layers),
+        np.ascontiguousarray(data, dtype=dtype),
+        {"offset": 0, "bytes_per_row": w * 4 * dtype.itemsize, "rows_per_image": h},
+        (w, h, layers),
     )
 
 

@@ -16,6 +16,7 @@ in-out slots: the outputs persist, nothing is transient. The same executor as a 
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -35,7 +36,12 @@ from froxel.render.graph import Pass, RenderGraph, Sizes, Slot, SlotKind
 from froxel.render.ibl.checks import equirect_mean
 from froxel.render.ibl.maps import GpuEnvironment
 from froxel.render.passes.cube_mips import CubeMipPass
-from froxel.render.passes.equirect_to_cube import CUBE_FORMAT, EquirectToCubePass
+from froxel.render.passes.equirect_to_cube import (
+    CUBE_FORMATS,
+    CUBE_MAX,
+    EquirectToCubePass,
+    cube_format,
+)
 from froxel.render.passes.irradiance import IrradiancePass, source_level
 from froxel.render.passes.prefilter import PrefilterCopyPass, PrefilterPass
 from froxel.render.passes.sky import (
@@ -88,6 +94,8 @@ class IblSettings:
 
     ``cube_size`` None picks the face size from the source: the power of two nearest a quarter
     of an equirect map's width (64..1024), ``sky_size`` for a sky, 16 for a constant.
+    ``cube_format`` None picks rgba32float where the device filters float32, else rgba16float
+    (which clips radiance above 65504).
     """
 
     cube_size: int | None = None
@@ -101,6 +109,7 @@ class IblSettings:
     sky_transmittance_steps: int = 512
     sky_multiple_scattering_steps: int = 40
     sky_aerial_substeps: int = 4  # per slice of the aerial-perspective LUT
+    cube_format: str | None = None
 
     def __post_init__(self) -> None:
         for name in ("sky_size", "irradiance_source_size", "min_face_size"):
@@ -108,6 +117,8 @@ class IblSettings:
                 raise ValueError(f"{name} must be a power of two, not {getattr(self, name)}")
         if self.cube_size is not None and not _is_power_of_two(self.cube_size):
             raise ValueError(f"cube_size must be a power of two, not {self.cube_size}")
+        if self.cube_format is not None and self.cube_format not in CUBE_FORMATS:
+            raise ValueError(f"cube_format must be one of {CUBE_FORMATS}, not {self.cube_format}")
         if self.irradiance_size < 1 or self.prefilter_samples < 1:
             raise ValueError("irradiance_size and prefilter_samples must be positive")
 
@@ -125,7 +136,8 @@ class IblSettings:
         return max(1, int(math.log2(face_size // min(self.min_face_size, face_size))) + 1)
 
 
-_CUBE = Slot("value", SlotKind.STORAGE, "an imported cube", format=CUBE_FORMAT, layers=6)
+def _cube(fmt: str) -> Slot:
+    return Slot("value", SlotKind.STORAGE, "an imported cube", format=fmt, layers=6)
 
 
 @dataclass
@@ -156,12 +168,27 @@ class IblPrecompute:
             self._passes[key] = kind(options)
         return self._passes[key]
 
+    def cube_format(self, settings: IblSettings) -> str:
+        """The settings' cube format, or the best this device filters."""
+        features = self.shared.gpu.features
+        fmt = settings.cube_format or cube_format(features)
+        if fmt == "rgba32float" and "float32-filterable" not in features:
+            raise ValueError(f"{self.shared.gpu.name} cannot filter rgba32float cube maps")
+        return fmt
+
     def job(self, environment: Environment, settings: IblSettings) -> PrecomputeJob:
         """The graph that builds ``environment``'s maps, with its cubes created and imported."""
         device = self.device
+        fmt = self.cube_format(settings)
         # A map wider than the device's textures is reduced (2x2 means) while it is read.
         limit = int(self.shared.gpu.limits.get("max-texture-dimension-2d", 8192))
         equirect = None if environment.kind == "sky" else environment.equirect(max_width=limit)
+        if equirect is not None and float(equirect.max(initial=0.0)) > CUBE_MAX[fmt]:
+            warnings.warn(
+                f"froxel: environment {environment.name}: radiance above {CUBE_MAX[fmt]:g} is "
+                f"clipped in {fmt} cube maps (the adapter cannot filter rgba32float)",
+                stacklevel=2,
+            )
         size = settings.face_size(environment, None if equirect is None else equirect.shape[1])
         storage = TextureUsage.STORAGE_BINDING | TextureUsage.TEXTURE_BINDING
         copy = TextureUsage.COPY_SRC | TextureUsage.COPY_DST
@@ -169,7 +196,7 @@ class IblPrecompute:
             device,
             f"environment source {environment.name}",
             (size, size),
-            CUBE_FORMAT,
+            fmt,
             storage | copy,
             mip_levels=int(math.log2(size)) + 1,
             layers=6,
@@ -178,7 +205,7 @@ class IblPrecompute:
             device,
             f"irradiance {environment.name}",
             (settings.irradiance_size, settings.irradiance_size),
-            CUBE_FORMAT,
+            fmt,
             storage | copy,
             layers=6,
         )
@@ -187,41 +214,46 @@ class IblPrecompute:
             device,
             f"prefiltered {environment.name}",
             (size, size),
-            CUBE_FORMAT,
+            fmt,
             storage | copy,
             mip_levels=levels,
             layers=6,
         )
         g = RenderGraph()
-        g.import_resource("source_cube", _CUBE, source)
-        g.import_resource("irradiance_cube", _CUBE, irradiance)
-        g.import_resource("prefiltered_cube", _CUBE, prefiltered)
+        g.import_resource("source_cube", _cube(fmt), source)
+        g.import_resource("irradiance_cube", _cube(fmt), irradiance)
+        g.import_resource("prefiltered_cube", _cube(fmt), prefiltered)
         luts: dict[str, Any] = {}
         if equirect is None:
             assert environment.sky_model is not None
-            luts = self._sky(g, environment, settings)
+            luts = self._sky(g, environment, settings, fmt)
             cube = "sky.cube"
         else:
             g.import_resource(
                 "equirect",
                 Slot("value", SlotKind.SAMPLED, "equirect map", format="rgba32float"),
-                upload_equirect(device, equirect, environment.name),
+                upload_equirect(device, equalize_rows(equirect), environment.name),
             )
-            supersample = max(1, min(8, math.ceil(equirect.shape[1] / (4 * size))))
-            convert = self._pass(EquirectToCubePass, supersample=supersample)
+            # Taps at half the map's pixel spacing (at the cube's finest texels): with the rows
+            # equalised this keeps a small sun's energy within about 1 %.
+            supersample = max(1, min(16, 2 * math.ceil(equirect.shape[1] / (4 * size))))
+            convert = self._pass(EquirectToCubePass, supersample=supersample, cube_format=fmt)
             g.add("equirect_to_cube", convert, equirect="equirect.value", cube="source_cube.value")
             cube = "equirect_to_cube.cube"
         for level in range(1, source.mip_level_count):
-            g.add(f"cube_mips/{level}", self._pass(CubeMipPass, level=level), cube=cube)
+            mips = self._pass(CubeMipPass, level=level, cube_format=fmt)
+            g.add(f"cube_mips/{level}", mips, cube=cube)
             cube = f"cube_mips/{level}.cube"
         irradiance_pass = self._pass(
-            IrradiancePass, source_level=source_level(size, settings.irradiance_source_size)
+            IrradiancePass,
+            source_level=source_level(size, settings.irradiance_source_size),
+            cube_format=fmt,
         )
         g.add("irradiance", irradiance_pass, source=cube, irradiance="irradiance_cube.value")
         g.output("irradiance", "irradiance.irradiance")
         g.add(
             "prefilter/0",
-            self._pass(PrefilterCopyPass),
+            self._pass(PrefilterCopyPass, cube_format=fmt),
             source=cube,
             prefiltered="prefiltered_cube.value",
         )
@@ -233,6 +265,7 @@ class IblPrecompute:
                 max_samples=settings.prefilter_max_samples,
                 level=level,
                 levels=levels,
+                cube_format=fmt,
             )
             g.add(f"prefilter/{level}", prefilter, source=cube, prefiltered=out)
             out = f"prefilter/{level}.prefiltered"
@@ -240,7 +273,9 @@ class IblPrecompute:
         source_mean = None if equirect is None else equirect_mean(equirect)
         return PrecomputeJob(g, source, irradiance, prefiltered, source_mean, luts)
 
-    def _sky(self, g: RenderGraph, environment: Environment, settings: IblSettings) -> dict:
+    def _sky(
+        self, g: RenderGraph, environment: Environment, settings: IblSettings, fmt: str
+    ) -> dict:
         """The sky's LUT passes into ``g``, ending in node "sky" (the source cube); returns the
         LUT textures (imported, so they outlive the graph)."""
         assert environment.sky_model is not None
@@ -302,7 +337,7 @@ class IblPrecompute:
         g.output("aerial", "sky_aerial.aerial")
         g.add(
             "sky",
-            self._pass(SkyPass),
+            self._pass(SkyPass, cube_format=fmt),
             atmosphere=atmosphere,
             sky_view="sky_view.sky_view",
             cube="source_cube.value",
@@ -363,6 +398,36 @@ class IblPrecompute:
         if timer is not None:
             timer.resolve(encoder)
         self.device.queue.submit([encoder.finish()])
+
+
+# Rows nearer the poles than this are box-filtered along u (equalize_rows).
+_EQUALIZE_COS = 0.5
+
+
+def equalize_rows(pixels: np.ndarray) -> np.ndarray:
+    """Box-filter each row of an equirect map along u over 1 / cos(latitude) pixels where that
+    is over two (latitudes beyond 60 degrees), so no row is finer in angle than the map's
+    pixel height. Each row keeps its mean, so the map keeps its energy; without this the cube's
+    taps, spaced for the equator, miss or double-count a small sun near a pole (15 % of
+    royal_esplanade_1k's energy). numpy prefix sums: one pass over the map's polar rows."""
+    h, w = pixels.shape[:2]
+    lat = (0.5 - (np.arange(h) + 0.5) / h) * math.pi
+    widths = 1.0 / np.maximum(np.cos(lat), 1.0 / w)
+    rows = np.flatnonzero(np.cos(lat) < _EQUALIZE_COS)
+    if rows.size == 0:
+        return pixels
+    out = pixels.copy()
+    centre = np.arange(w) + 0.5
+    knots = np.arange(3 * w + 1)
+    for y in rows:
+        width = min(float(widths[y]), float(w))
+        lo, hi = centre - width / 2 + w, centre + width / 2 + w  # in the tripled row
+        tripled = np.concatenate([pixels[y]] * 3).astype(np.float64)
+        integral = np.concatenate([np.zeros((1, 3)), np.cumsum(tripled, axis=0)])
+        for c in range(3):
+            s = np.interp(hi, knots, integral[:, c]) - np.interp(lo, knots, integral[:, c])
+            out[y, :, c] = s / width
+    return out
 
 
 def upload_equirect(device: Any, equirect: np.ndarray, name: str, rows: int = 256) -> Any:

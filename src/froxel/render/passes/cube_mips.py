@@ -9,8 +9,13 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from froxel.render.compute import ComputeKernel
-from froxel.render.graph import Pass, PassOptions, Resources, Slot, SlotKind
-from froxel.render.passes.equirect_to_cube import CUBE_FORMAT, cube_face_slots, dispatch_faces
+from froxel.render.graph import Pass, Resources
+from froxel.render.passes.equirect_to_cube import (
+    CubePassOptions,
+    cube_face_slots,
+    cube_source_slot,
+    dispatch_faces,
+)
 
 if TYPE_CHECKING:
     from froxel.render.frame import FrameContext
@@ -18,10 +23,11 @@ if TYPE_CHECKING:
 
 
 @dataclass(frozen=True)
-class CubeMipOptions(PassOptions):
+class CubeMipOptions(CubePassOptions):
     level: int = 1  # the mip written (from level - 1)
 
     def __post_init__(self) -> None:
+        super().__post_init__()
         if self.level < 1:
             raise ValueError(f"level must be >= 1, not {self.level}")
 
@@ -34,18 +40,11 @@ class CubeMipPass(Pass):
 
     def __init__(self, options: CubeMipOptions | dict | None = None) -> None:
         super().__init__(options)
-        level = self.options.level
-        _, cube_out = cube_face_slots("cube", f"the same cube, mip {level} filled", mip=level)
+        level, fmt = self.options.level, self.options.cube_format
+        _, cube_out = cube_face_slots("cube", f"the same cube, mip {level} filled", fmt, mip=level)
         self.inputs = (
-            Slot(
-                "cube",
-                SlotKind.SAMPLED,
-                f"the cube with mip {level - 1} written",
-                format=CUBE_FORMAT,
-                var="source",
-                dimension="2d-array",
-                layers=6,
-                mip=level - 1,
+            cube_source_slot(
+                "cube", f"the cube with mip {level - 1} written", fmt, var="source", mip=level - 1
             ),
         )
         self.outputs = (dataclasses.replace(cube_out, var="destination"),)

@@ -7,11 +7,12 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from froxel.render.compute import ComputeKernel
-from froxel.render.graph import Pass, PassOptions, Resources, Slot, SlotKind
+from froxel.render.graph import Pass, Resources
 from froxel.render.passes.equirect_to_cube import (
-    CUBE_FORMAT,
     CUBE_LIBRARY,
+    CubePassOptions,
     cube_face_slots,
+    cube_source_slot,
     dispatch_faces,
 )
 
@@ -29,12 +30,13 @@ def source_level(cube_size: int, source_size: int) -> int:
 
 
 @dataclass(frozen=True)
-class IrradianceOptions(PassOptions):
+class IrradianceOptions(CubePassOptions):
     # The source mip that is convolved (source_level(): irradiance is so smooth that 32^2
     # texels a face resolve it; the cost is (output texels) x (6 source_size^2)).
     source_level: int = 0
 
     def __post_init__(self) -> None:
+        super().__post_init__()
         if self.source_level < 0:
             raise ValueError(f"source_level must be >= 0, not {self.source_level}")
 
@@ -47,17 +49,15 @@ class IrradiancePass(Pass):
 
     def __init__(self, options: IrradianceOptions | dict | None = None) -> None:
         super().__init__(options)
+        fmt = self.options.cube_format
         irradiance_in, irradiance_out = cube_face_slots(
-            "irradiance", "irradiance E(n) (lux) per face texel"
+            "irradiance", "irradiance E(n) (lux) per face texel", fmt
         )
         self.inputs = (
-            Slot(
+            cube_source_slot(
                 "source",
-                SlotKind.SAMPLED,
                 "source cube with its box-filtered mip chain",
-                format=CUBE_FORMAT,
-                dimension="2d-array",
-                layers=6,
+                fmt,
                 mip=self.options.source_level,
             ),
             irradiance_in,

@@ -11,11 +11,12 @@ from typing import TYPE_CHECKING
 
 from froxel.gpu.layouts import PREFILTER_LEVEL
 from froxel.render.compute import ComputeKernel
-from froxel.render.graph import Pass, PassOptions, Resources, Slot, SlotKind
+from froxel.render.graph import Pass, Resources, Slot, SlotKind
 from froxel.render.passes.equirect_to_cube import (
-    CUBE_FORMAT,
     CUBE_LIBRARY,
+    CubePassOptions,
     cube_face_slots,
+    cube_source_slot,
     dispatch_faces,
 )
 
@@ -25,7 +26,7 @@ if TYPE_CHECKING:
 
 
 @dataclass(frozen=True)
-class PrefilterOptions(PassOptions):
+class PrefilterOptions(CubePassOptions):
     # GGX samples per texel of mip 1; each further level has a quarter of the texels and gets
     # four times the samples (its lobe is wider), up to max_samples: the cost per level stays
     # even while the roughest levels, which few samples would leave noisy, converge.
@@ -39,6 +40,7 @@ class PrefilterOptions(PassOptions):
     levels: int = 2  # mips of the prefiltered cube
 
     def __post_init__(self) -> None:
+        super().__post_init__()
         if not 1 <= self.sample_count <= self.max_samples:
             raise ValueError("sample_count must be in 1..max_samples")
         if not 1 <= self.level < self.levels:
@@ -59,20 +61,20 @@ class PrefilterCopyPass(Pass):
 
     uses_scene = False
     uses_view = False
-    inputs = (
-        Slot("source", SlotKind.COPY_SRC, "source cube", format=CUBE_FORMAT, layers=6),
-        Slot("prefiltered", SlotKind.COPY_DST, "prefiltered cube", format=CUBE_FORMAT, layers=6),
-    )
-    outputs = (
-        Slot(
-            "prefiltered",
-            SlotKind.COPY_DST,
-            "mip 0 filled",
-            format=CUBE_FORMAT,
-            layers=6,
-            inout=True,
-        ),
-    )
+    Options = CubePassOptions
+    options: CubePassOptions
+
+    def __init__(self, options: CubePassOptions | dict | None = None) -> None:
+        super().__init__(options)
+        fmt = self.options.cube_format
+        self.inputs = (
+            Slot("source", SlotKind.COPY_SRC, "source cube", format=fmt, layers=6),
+            Slot("prefiltered", SlotKind.COPY_DST, "prefiltered cube", format=fmt, layers=6),
+        )
+        self.outputs = (
+            Slot("prefiltered", SlotKind.COPY_DST, "mip 0 filled", format=fmt, layers=6,
+                 inout=True),
+        )  # fmt: skip
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:
         source, out = res.texture("source"), res.texture("prefiltered")
@@ -92,18 +94,13 @@ class PrefilterPass(Pass):
 
     def __init__(self, options: PrefilterOptions | dict | None = None) -> None:
         super().__init__(options)
-        level = self.options.level
+        level, fmt = self.options.level, self.options.cube_format
         out_in, out = cube_face_slots(
-            "prefiltered", f"prefiltered radiance, mip {level} filled", mip=level
+            "prefiltered", f"prefiltered radiance, mip {level} filled", fmt, mip=level
         )
         self.inputs = (
-            Slot(
-                "source",
-                SlotKind.SAMPLED,
-                "source cube with its box-filtered mip chain",
-                format=CUBE_FORMAT,
-                dimension="cube",
-                layers=6,
+            cube_source_slot(
+                "source", "source cube with its box-filtered mip chain", fmt, dimension="cube"
             ),
             Slot("source_sampler", SlotKind.SAMPLER, "trilinear, clamped"),
             out_in,

@@ -22,7 +22,12 @@ import numpy as np
 from froxel.gpu.layouts import ATMOSPHERE
 from froxel.render.compute import ComputeKernel
 from froxel.render.graph import Pass, PassOptions, Resources, Slot, SlotKind
-from froxel.render.passes.equirect_to_cube import CUBE_LIBRARY, cube_face_slots, dispatch_faces
+from froxel.render.passes.equirect_to_cube import (
+    CUBE_LIBRARY,
+    CubePassOptions,
+    cube_face_slots,
+    dispatch_faces,
+)
 from froxel.scene import environment as env
 
 if TYPE_CHECKING:
@@ -196,9 +201,14 @@ class SkyPass(Pass):
     uses_scene = False
     uses_view = False
 
-    def __init__(self, options: PassOptions | dict | None = None) -> None:
+    Options = CubePassOptions
+    options: CubePassOptions
+
+    def __init__(self, options: CubePassOptions | dict | None = None) -> None:
         super().__init__(options)
-        cube_in, cube_out = cube_face_slots("cube", "mip 0 of the source cube (sky radiance)")
+        cube_in, cube_out = cube_face_slots(
+            "cube", "mip 0 of the source cube (sky radiance)", self.options.cube_format
+        )
         self.inputs = (
             ATMOSPHERE_SLOT,
             lut_slot("sky_view", "the sky-view LUT"),

@@ -21,8 +21,10 @@ SCENE_TABLE: tuple[Binding, ...] = (
     Binding("dfg_lut", "texture", format="rgba16float"),
     Binding("clamp_sampler", "sampler"),
     Binding("environment", "storage", "EnvironmentUniforms"),
-    Binding("irradiance_map", "texture", format="rgba16float", dimension="cube"),
-    Binding("prefiltered_map", "texture", format="rgba16float", dimension="cube"),
+    # Environment cubes: rgba32float where the device filters it, else rgba16float
+    # (passes/equirect_to_cube.py cube_format); either binds as a filterable float texture.
+    Binding("irradiance_map", "texture", format="rgba32float", dimension="cube", filterable=True),
+    Binding("prefiltered_map", "texture", format="rgba32float", dimension="cube", filterable=True),
     # The sky's aerial perspective by direction and distance (render/passes/sky.py).
     Binding("aerial_perspective_lut", "texture", format="rgba16float", dimension="2d-array"),
     *(
