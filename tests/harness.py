@@ -29,7 +29,7 @@ from froxel.gpu.pipelines import create_bind_group_layout, create_compute_pipeli
 from froxel.gpu.resources import BufferUsage, create_buffer, read_buffer
 from froxel.gpu.shaders import Source
 from froxel.render.compute import SHADING_LIBRARY as COMPOSED_SHADING_LIBRARY
-from froxel.render.frame import FrameContext
+from froxel.render.frame import CameraFrame, FrameContext
 from froxel.render.graph import CompiledGraph, RenderGraph, Sizes
 from froxel.render.scene_gpu import GpuScene
 from froxel.render.shared import SharedResources
@@ -254,6 +254,7 @@ def run_graph(
     scene: GpuScene | None,
     camera: CameraView | None,
     size: tuple[int, int],
+    camera_frame: CameraFrame | None = None,
 ) -> CompiledGraph:
     """Compile and execute ``graph`` once for ``camera`` at ``size`` (the renderer's steps,
     without its lights and environment policy); returns the compiled graph."""
@@ -266,7 +267,10 @@ def run_graph(
         scene.write_frame(exposure=1.0)
     compiled = graph.compile(shared.device, sizes, shared)
     encoder = shared.device.create_command_encoder()
-    graph.execute(FrameContext(shared.device, encoder, shared, sizes, scene, views), compiled)
+    ctx = FrameContext(shared.device, encoder, shared, sizes, scene, views)
+    if camera_frame is not None:
+        ctx.camera = camera_frame
+    graph.execute(ctx, compiled)
     shared.device.queue.submit([encoder.finish()])
     return compiled
 

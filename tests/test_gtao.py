@@ -144,3 +144,25 @@ def test_one_ao_option_picks_screen_space_or_ray_traced():
         assert "rt_effects" in rt.passes and "gtao" not in rt.passes
     with pytest.raises(ValueError, match="does not combine"):
         Renderer(size=(8, 8), ao="gtao", gi="rt")
+
+
+def test_gtao_and_ray_traced_ao_agree() -> None:
+    """--ao gtao and --ao rt darken the floor by the same visibility: in a uniform environment
+    each renders plain radiance times its AO, so per distance band from the wall the two
+    ratios agree with each other and with the analytic value (0.05; rt AO is one ray per
+    pixel and frame, the bands average ~1,000 pixels)."""
+    scene, cam = corner(), camera()
+    ratios = {}
+    for ao in ("off", "gtao", "rt"):
+        r = Renderer(size=SIZE, env="uniform:1,1,1", default_light="off", ao=ao,
+                     ao_radius=RADIUS, hdr_format="rgba32float")  # fmt: skip
+        ratios[ao] = r.render(scene, camera=cam, hdr=True).hdr[..., 1].astype(np.float64)
+    _, floor, x = render_ao(scene)
+    for lo in np.arange(0.05, RADIUS + 0.1, 0.1):
+        band = floor & (x > lo) & (x < lo + 0.1)
+        assert band.sum() > 200, f"band {lo:.2f}"
+        gtao = (ratios["gtao"][band] / ratios["off"][band]).mean()
+        rt = (ratios["rt"][band] / ratios["off"][band]).mean()
+        want = analytic_visibility(x[band]).mean()
+        assert rt == pytest.approx(gtao, abs=0.05), f"band {lo:.2f}"
+        assert rt == pytest.approx(want, abs=0.05), f"band {lo:.2f}"

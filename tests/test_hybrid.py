@@ -11,6 +11,7 @@ import math
 import numpy as np
 import pytest
 
+from froxel.render.frame import CameraFrame
 from froxel.render.graph import RenderGraph
 from froxel.render.passes.gbuffer import GBufferPass
 from froxel.render.passes.rt_effects import RtEffectsPass
@@ -78,13 +79,13 @@ def test_rt_ao_matches_brute_force(shared) -> None:
     radius = 0.8
     g = RenderGraph()
     g.add("gbuffer", GBufferPass())
-    g.add("rt_effects", RtEffectsPass({"ao": "rt", "ao_rays": 256, "ao_radius": radius}),
+    g.add("rt_effects", RtEffectsPass({"ao": "rt", "ao_rays": 256}),
           depth="gbuffer.depth", gbuffer="gbuffer.gbuffer")  # fmt: skip
     g.output("ao", "rt_effects.ao")
     g.output("depth", "gbuffer.depth")
     from froxel.gpu.resources import read_texture
 
-    compiled = run_graph(shared, g, gscene, CAMERA, (48, 48))
+    compiled = run_graph(shared, g, gscene, CAMERA, (48, 48), CameraFrame(ao_radius=radius))
     ao = read_texture(shared.device, compiled.output("ao"))[..., 0]
     r = Renderer(size=(48, 48), env=None, gpu=shared.gpu)
     aov = r.render(scene, camera=CAMERA, aovs=True).aovs

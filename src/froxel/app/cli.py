@@ -140,7 +140,7 @@ def add_camera_options(p: argparse.ArgumentParser) -> None:
         type=validate.real(lo, hi),
         default=0.5,
         metavar="M",
-        help=f"distance within which --ao gtao counts occluders, scene units {lo:g}..{hi:g}",
+        help=f"distance within which --ao gtao and rt count occluders, scene units {lo:g}..{hi:g}",
     )
 
 

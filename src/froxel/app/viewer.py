@@ -783,7 +783,7 @@ class Overlay:
             )
             if changed:
                 v.set_setting("exposure_compensation", ev)
-        if r.ao == "gtao":
+        if r.ao != "off":
             changed, radius = imgui.slider_float("AO radius", r.ao_radius, 0.05, 5.0, "%.2f")
             if changed:
                 v.set_setting("ao_radius", radius)

@@ -31,7 +31,7 @@ class CameraFrame:
     exposure_speed: tuple[float, float] = (3.0, 1.0)  # 1/s towards brighter, darker scenes
     exposure_percentiles: tuple[float, float] = (0.5, 0.95)
     pre_exposure: float = 1.0  # the radiance targets' exposure (FrameUniforms.exposure)
-    gtao_radius: float = 0.5  # world units
+    ao_radius: float = 0.5  # world units: occluders further away do not darken (GTAO, rt AO)
 
 
 @dataclass

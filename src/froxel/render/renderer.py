@@ -452,7 +452,7 @@ class Renderer:
             exposure_speed=(a.speed_up, a.speed_down),
             exposure_percentiles=(a.low_percent, a.high_percent),
             pre_exposure=self.pre_exposure,
-            gtao_radius=self.ao_radius,
+            ao_radius=self.ao_radius,
         )
 
     def _import_lut(self, graph: RenderGraph) -> None:

@@ -60,7 +60,7 @@ class GtaoPass(Pass):
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:
         p = GTAO.zeros()
-        p["radius"] = ctx.camera.gtao_radius
+        p["radius"] = ctx.camera.ao_radius
         p["max_pixel_radius"] = self.options.max_pixel_radius
         ctx.device.queue.write_buffer(res.buffer("params"), 0, p.tobytes())
         self.kernel.run_per_pixel(ctx, res)

@@ -42,13 +42,12 @@ def effect_inputs() -> tuple[Slot, ...]:
 @dataclass(frozen=True)
 class RtEffectsOptions(ShadingOptions):
     ao_rays: int = 1  # per pixel and frame
-    ao_radius: float = 1.0  # metres: occluders further away do not darken
     reflection_roughness: float = 0.4  # perceptual roughness above which IBL takes over
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if self.ao_rays < 1 or not self.ao_radius > 0.0 or not 0 < self.reflection_roughness <= 1:
-            raise ValueError("ao_rays >= 1, ao_radius > 0 and reflection_roughness in (0, 1]")
+        if self.ao_rays < 1 or not 0 < self.reflection_roughness <= 1:
+            raise ValueError("ao_rays >= 1 and reflection_roughness in (0, 1]")
 
 
 class RtEffectsPass(Pass):
@@ -79,7 +78,7 @@ class RtEffectsPass(Pass):
         o = self.options
         p = HYBRID.zeros()
         p["ao_rays"] = o.ao_rays
-        p["ao_radius"] = o.ao_radius
+        p["ao_radius"] = ctx.camera.ao_radius  # the one radius of --ao gtao and --ao rt
         p["reflection_roughness"] = o.reflection_roughness
         ctx.device.queue.write_buffer(res.buffer("params"), 0, p.tobytes())
         self.kernel.run_per_pixel(ctx, res)
