@@ -12,8 +12,20 @@ import wgpu
 
 from froxel.errors import GpuError
 
-# Features froxel uses when the adapter has them; none is required.
-OPTIONAL_FEATURES = ("timestamp-query", "float32-filterable", "float32-blendable")
+# Features froxel uses when the adapter has them; none is required. The last five serve
+# GPU-driven drawing (docs/scale.md): indirect draws with a first instance and a GPU-written
+# count, the triangle index of visibility-buffer raster, and 64-bit atomics for the compute
+# rasteriser.
+OPTIONAL_FEATURES = (
+    "timestamp-query",
+    "float32-filterable",
+    "float32-blendable",
+    "indirect-first-instance",
+    "multi-draw-indirect-count",
+    "primitive-index",
+    "shader-int64",
+    "shader-int64-atomic-min-max",
+)
 
 # Limits raised to the adapter's maximum: many-light buffers and G-buffer passes need them.
 RAISED_LIMITS = (

@@ -160,6 +160,17 @@ CONSTANTS: dict[str, int] = {
     "CULL_STAT_OVERFLOW": 2,  # references dropped because the list was too short
     "CULL_STAT_CELLS": 3,  # cells with at least one light
     "CULL_STAT_COUNT": 4,
+    # Slots of the instance-culling statistics (array<atomic<u32>, INSTANCE_STAT_COUNT>).
+    "INSTANCE_STAT_FRUSTUM": 0,  # instances outside the view frustum
+    "INSTANCE_STAT_RETRY": 1,  # behind last frame's depth: tested again in phase 2
+    "INSTANCE_STAT_OCCLUDED": 2,  # behind this frame's phase-1 depth too: not drawn
+    "INSTANCE_STAT_FIRST": 3,  # drawn in phase 1
+    "INSTANCE_STAT_SECOND": 4,  # drawn in phase 2
+    "INSTANCE_STAT_COUNT": 5,
+    # Instance culling states between the two phases (per instance).
+    "CULL_STATE_CULLED": 0,
+    "CULL_STATE_DRAWN": 1,
+    "CULL_STATE_RETRY": 2,
     # Workgroup sizes shared by kernels and their dispatch code.
     "TILE_SIZE": 16,
     "CULL_WORKGROUP": 64,
@@ -266,10 +277,40 @@ INSTANCE = Struct(
         Field("mesh", "u32", doc="glTF mesh index"),
         Field("node", "u32", doc="glTF node index"),
         Field("primitive", "u32", doc="primitive index within the mesh"),
-        Field("_pad0", "u32"),
-        Field("_pad1", "u32"),
+        Field(
+            "first_id",
+            "u32",
+            doc="visibility-buffer id of its triangle 0: the triangles of the instances before it",
+        ),
+        Field("group", "u32", doc="its draw group (DrawGroup)"),
     ),
-    doc="One drawn primitive (node x primitive); its index is the draw's first_instance.",
+    doc="One drawn primitive (node x primitive), in Scene.walk order.",
+)
+
+DRAW_GROUP = Struct(
+    "DrawGroup",
+    (
+        Field("index_count", "u32", doc="the primitive's range in the index store"),
+        Field("first_index", "u32"),
+        Field("base_vertex", "u32"),
+        Field("first", "u32", doc="its region in the instance list, after the identity part"),
+        Field("count", "u32", doc="instances in the group"),
+        Field("bucket", "u32", doc="its pipeline state's bucket"),
+        Field("bucket_first", "u32", doc="the bucket's first group"),
+        Field("_pad0", "u32"),
+    ),
+    doc="Instances of one primitive, material and pipeline state: one instanced draw.",
+)
+
+CULL_PARAMS = Struct(
+    "CullParams",
+    (
+        Field("group_count", "u32"),
+        Field("bucket_count", "u32"),
+        Field("hiz_levels", "u32", doc="levels of the depth pyramid (0: no occlusion test)"),
+        Field("_pad0", "u32"),
+    ),
+    doc="Per-frame constants of instance culling (render/passes/instance_cull.py).",
 )
 
 TEXTURE_TRANSFORM = Struct(
@@ -406,6 +447,8 @@ STRUCTS: tuple[Struct, ...] = (
     VERTEX_ATTRIBUTES,
     LIGHT,
     INSTANCE,
+    DRAW_GROUP,
+    CULL_PARAMS,
     TEXTURE_TRANSFORM,
     MATERIAL,
     LIGHT_BOUNDS,

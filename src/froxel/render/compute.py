@@ -64,10 +64,20 @@ class ComputeKernel:
         )
 
     def dispatch(
-        self, cp: Any, ctx: FrameContext, res: Resources, x: int, y: int = 1, z: int = 1
+        self,
+        cp: Any,
+        ctx: FrameContext,
+        res: Resources,
+        x: int,
+        y: int = 1,
+        z: int = 1,
+        *,
+        view: int = 0,
     ) -> None:
+        """Dispatch x * y * z workgroups with groups 0-2 bound (``view``: index in the frame's
+        view set)."""
         cp.set_pipeline(self.pipeline)
-        self.pass_.bind(cp, ctx, res)
+        self.pass_.bind(cp, ctx, res, view)
         cp.dispatch_workgroups(max(1, x), max(1, y), max(1, z))
 
     def run(self, ctx: FrameContext, res: Resources, x: int, y: int = 1, z: int = 1) -> None:

@@ -3,7 +3,7 @@ frame's extent and views, and the timer."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 from froxel.gpu.bindings import VIEW_GROUP
@@ -11,6 +11,7 @@ from froxel.render.graph import Sizes
 
 if TYPE_CHECKING:
     from froxel.gpu.timers import GpuTimer
+    from froxel.render.draw_list import DrawList
     from froxel.render.scene_gpu import GpuScene
     from froxel.render.shared import SharedResources
     from froxel.render.view import View, ViewSet
@@ -26,6 +27,11 @@ class FrameContext:
     views: ViewSet | None = None  # view 0 is the main camera
     timer: GpuTimer | None = None
     node: str = ""  # the render-graph node being encoded, for timings
+    # Drawing (render/draw_list.py): the static lists draw from indirect records (else with
+    # direct draws), unless a culling pass set this frame's list of a view.
+    indirect: bool = False
+    draw_lists: dict[int, DrawList] = field(default_factory=dict)
+    draw_calls: int = 0  # draw commands encoded (a multi-draw counts once)
 
     @property
     def extent(self) -> Sizes:
@@ -43,25 +49,38 @@ class FrameContext:
             raise RuntimeError(f"pass {self.node!r} needs a view, but this graph has none")
         return self.views.views[0]
 
+    def draws(self, view: int = 0) -> DrawList:
+        """What raster passes draw for ``view`` this frame."""
+        if view in self.draw_lists:
+            return self.draw_lists[view]
+        static = self.require_scene().static_draws
+        return static.indirect if self.indirect else static.direct
+
     def bind_view(self, encoder_pass: Any, index: int = 0) -> None:
         if self.views is None:
             raise RuntimeError(f"pass {self.node!r} needs a view, but this graph has none")
         encoder_pass.set_bind_group(VIEW_GROUP, self.views.bind_group, [self.views.offset(index)])
 
-    def render_pass(self, **descriptor: Any) -> Any:
-        """Begin a raster pass, timed and labelled as the current node."""
+    def _timed_name(self, part: str) -> str:
+        return f"{self.node}.{part}" if part else self.node
+
+    def render_pass(self, *, part: str = "", **descriptor: Any) -> Any:
+        """Begin a raster pass, timed and labelled as the current node (or its ``part``: timed
+        as "node.part")."""
+        name = self._timed_name(part)
         if self.timer is not None:
-            writes = self.timer.writes(self.node)
+            writes = self.timer.writes(name)
             if writes is not None:
                 descriptor["timestamp_writes"] = writes
-        descriptor.setdefault("label", self.node)
+        descriptor.setdefault("label", name)
         return self.encoder.begin_render_pass(**descriptor)
 
-    def compute_pass(self) -> Any:
-        """Begin a compute pass, timed and labelled as the current node."""
-        descriptor: dict[str, Any] = {"label": self.node}
+    def compute_pass(self, part: str = "") -> Any:
+        """Begin a compute pass, timed and labelled as the current node (or its ``part``)."""
+        name = self._timed_name(part)
+        descriptor: dict[str, Any] = {"label": name}
         if self.timer is not None:
-            writes = self.timer.writes(self.node)
+            writes = self.timer.writes(name)
             if writes is not None:
                 descriptor["timestamp_writes"] = writes
         return self.encoder.begin_compute_pass(**descriptor)

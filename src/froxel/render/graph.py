@@ -87,6 +87,8 @@ class Sizes(Extent):
 
     local_lights: int = 64  # point and spot lights per-light buffers are sized for
     light_list: int = 1 << 16  # light references the per-cell light lists can hold
+    instances: int = 1  # instances per-instance buffers are sized for (culling)
+    draw_groups: int = 1  # draw groups per-group buffers are sized for
 
     @property
     def extent(self) -> Extent:
@@ -122,6 +124,9 @@ class Slot:
     # Buffers: bytes for the frame's sizes.
     buffer_size: BufferSize | None = None
     lifetime: Lifetime = Lifetime.TRANSIENT
+    # Usages beyond the kind's (e.g. INDIRECT for draw records, RENDER_ATTACHMENT for a depth
+    # texture a pass renders and then reads from compute).
+    usage: int = 0
 
     @property
     def wgsl_name(self) -> str:
@@ -344,14 +349,17 @@ class Pass:
             self._layout_device = shared.device
         return self._layout
 
-    def pipeline_layout(self, shared: SharedResources) -> Any:
+    def bind_group_layouts(self, shared: SharedResources) -> list[Any]:
         """[scene or empty, view or empty, this pass's I/O]."""
+        return [
+            shared.scene_layout if self.uses_scene else shared.empty_layout,
+            shared.view_layout if self.uses_view else shared.empty_layout,
+            self.io_layout(shared),
+        ]
+
+    def pipeline_layout(self, shared: SharedResources) -> Any:
         return shared.device.create_pipeline_layout(
-            bind_group_layouts=[
-                shared.scene_layout if self.uses_scene else shared.empty_layout,
-                shared.view_layout if self.uses_view else shared.empty_layout,
-                self.io_layout(shared),
-            ]
+            bind_group_layouts=self.bind_group_layouts(shared)
         )
 
     def io_bind_group(self, ctx: FrameContext, res: Resources) -> Any:
@@ -417,6 +425,13 @@ class CompiledGraph:
 
     def output(self, name: str) -> Any:
         return self.outputs[name].obj(self.parity)
+
+    def resource(self, key: str) -> Any:
+        """This frame's GPU object of ``"pass.slot"`` (any resource, for tests and debugging)."""
+        for r in self.resources:
+            if r.key == key:
+                return r.obj(self.parity)
+        raise KeyError(f"the compiled graph has no resource {key!r}")
 
     def release(self) -> None:
         """Destroy every resource this graph allocated (imports stay)."""
@@ -607,7 +622,7 @@ class RenderGraph:
                     continue
                 res, previous = source(node.edges[slot.name])
                 _check_format(node.name, slot, res)
-                res.usage |= _KIND_USAGE[slot.kind]
+                res.usage |= _KIND_USAGE[slot.kind] | slot.usage
                 res.first = min(res.first, index)
                 res.last = max(res.last, index) if not previous else len(order)
                 rows[node.name].append(_Row(slot, False, res, previous))
@@ -621,12 +636,14 @@ class RenderGraph:
                     writes[(node.name, slot.name)] = res
                 else:
                     res = writes[(node.name, slot.name)]
-                res.usage |= _KIND_USAGE[slot.kind]
+                res.usage |= _KIND_USAGE[slot.kind] | slot.usage
                 res.last = max(res.last, index)
                 rows[node.name].append(_Row(slot, True, res))
             for slot in node.pass_.internals:
                 key = f"{node.name}.{slot.name}"
-                res = _Resource(key, slot, usage=_KIND_USAGE[slot.kind], first=index, last=index)
+                res = _Resource(
+                    key, slot, usage=_KIND_USAGE[slot.kind] | slot.usage, first=index, last=index
+                )
                 resources[key] = res
                 rows[node.name].append(_Row(slot, True, res))
         for name, edge in self._outputs.items():
@@ -710,9 +727,9 @@ def _allocate(device: Any, sizes: Sizes, resources: list[_Resource]) -> None:
 def _create(device: Any, res: _Resource, extent: Extent, sizes: Sizes) -> Any:
     s = res.slot
     if s.kind in _BUFFERS:
-        return create_buffer(
-            device, res.key, res.usage | BufferUsage.COPY_DST, size=_buffer_bytes(s, sizes)
-        )
+        # Every buffer can be read back (CompiledGraph.resource, for tests and debugging).
+        usage = res.usage | BufferUsage.COPY_DST | BufferUsage.COPY_SRC
+        return create_buffer(device, res.key, usage, size=_buffer_bytes(s, sizes))
     return create_texture(
         device,
         res.key,

@@ -10,6 +10,7 @@ directional, then point, then spot lights.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import Literal
 
 import numpy as np
@@ -17,6 +18,7 @@ import numpy as np
 from froxel.gpu.layouts import CONSTANTS, LIGHT
 from froxel.scene.camera import directional_light_matrix
 from froxel.scene.environment import Environment, rotation_y
+from froxel.scene.flat import flatten, parent_worlds
 from froxel.scene.types import CameraView, Light, LightType, Scene
 
 DefaultLight = Literal["auto", "on", "off"]
@@ -76,11 +78,69 @@ def frame_lights(
     env_intensity: float = 1.0,
 ) -> list[LightInstance]:
     """Every light of a frame (see the module docstring)."""
-    lights = scene.light_instances()
+    lights, worlds = frame_light_arrays(
+        SceneLights().gather(scene),
+        camera,
+        environment,
+        default=default,
+        env_rotation=env_rotation,
+        env_intensity=env_intensity,
+    )
+    return list(zip(lights, worlds, strict=True))
+
+
+def frame_light_arrays(
+    scene_lights: tuple[list[Light], np.ndarray],
+    camera: CameraView,
+    environment: Environment,
+    *,
+    default: DefaultLight = "auto",
+    env_rotation: float = 0.0,
+    env_intensity: float = 1.0,
+) -> tuple[list[Light], np.ndarray]:
+    """:func:`frame_lights` from the scene's lights and world matrices (SceneLights.gather)."""
+    lights, worlds = scene_lights
+    extra: list[LightInstance] = []
     if default == "on" or (default == "auto" and not lights and not environment.lights_scene):
-        lights = [*lights, default_light(camera)]
+        extra.append(default_light(camera))
     sun = sun_light(environment, env_rotation, env_intensity)
-    return lights if sun is None else [*lights, sun]
+    if sun is not None:
+        extra.append(sun)
+    if not extra:
+        return lights, worlds
+    return [*lights, *(lt for lt, _ in extra)], np.concatenate(
+        [worlds.reshape(-1, 4, 4), np.stack([w for _, w in extra])]
+    )
+
+
+class SceneLights:
+    """A scene's light nodes, found once per change of its structure (``version``, node count)
+    or transforms (``transforms_version``); every :meth:`gather` re-reads only those nodes'
+    lights and local matrices, so moving or switching lights needs no version change, and a
+    frame costs nothing per mesh node."""
+
+    def __init__(self) -> None:
+        self._scene: Scene | None = None
+        self._key: tuple[int, int, int] = (-1, -1, -1)
+        self._nodes: list[int] = []
+        self._parents = np.zeros((0, 4, 4))
+
+    def gather(self, scene: Scene) -> tuple[list[Light], np.ndarray]:
+        """The scene's lights and their world matrices (L, 4, 4), in walk order."""
+        key = (scene.version, scene.transforms_version, len(scene.nodes))
+        if scene is not self._scene or key != self._key:
+            flat = flatten(scene)
+            self._nodes = flat.nodes[flat.lights].tolist()
+            self._parents = parent_worlds(flat, flat.lights)
+            self._scene, self._key = scene, key
+        nodes = scene.nodes
+        which = [nodes[i].light for i in self._nodes]
+        keep = [k for k, light in enumerate(which) if light is not None]
+        if not keep:
+            return [], np.zeros((0, 4, 4))
+        local = np.stack([nodes[self._nodes[k]].matrix for k in keep]).astype(np.float64)
+        lights = [scene.lights[which[k]] for k in keep]  # type: ignore[index]
+        return lights, self._parents[keep] @ local
 
 
 def light_influence_radius(light: Light, cutoff_lux: float) -> float:
@@ -97,32 +157,62 @@ def light_influence_radius(light: Light, cutoff_lux: float) -> float:
 
 
 def pack_lights(lights: list[LightInstance], cutoff_lux: float) -> np.ndarray:
-    """Lights in world space as the GPU ``Light`` array, in LIGHT_ORDER. Vectorised: tens of
-    thousands of lights are packed every frame when they move."""
-    order = {kind: i for i, kind in enumerate(LIGHT_ORDER)}
-    ordered = sorted(lights, key=lambda lw: order[lw[0].type])
-    out = LIGHT.zeros(len(ordered))
-    if not ordered:
+    """Lights in world space as the GPU ``Light`` array, in LIGHT_ORDER."""
+    worlds = np.stack([w for _, w in lights]) if lights else np.zeros((0, 4, 4))
+    return pack_light_arrays([lt for lt, _ in lights], worlds, cutoff_lux)
+
+
+def pack_light_arrays(lights: Sequence[Light], worlds: np.ndarray, cutoff_lux: float) -> np.ndarray:
+    """:func:`pack_lights` of lights and their world matrices (L, 4, 4), with one pass of
+    Python over the lights and numpy for the rest: tens of thousands are packed every frame
+    when they move."""
+    out = LIGHT.zeros(len(lights))
+    if not lights:
         return out
-    worlds = np.stack([w for _, w in ordered])
+    # kind code, range (0: none), r, g, b, intensity, inner and outer cone angles
+    rows = np.array(
+        [
+            (LIGHT_KIND[lt.type], lt.range or 0.0, *lt.color, lt.intensity,
+             lt.inner_cone_angle, lt.outer_cone_angle)
+            for lt in lights
+        ],
+        np.float64,
+    )  # fmt: skip
+    kind = rows[:, 0].astype(np.uint32)
+    order = np.argsort(kind, kind="stable")  # LIGHT_ORDER: the codes ascend in that order
+    rows, worlds = rows[order], np.asarray(worlds, np.float64)[order]
+    kind = kind[order]
     direction = -worlds[:, :3, 2]
     norm = np.linalg.norm(direction, axis=1, keepdims=True)
     direction = np.where(norm > 0, direction / np.where(norm > 0, norm, 1.0), [0.0, 0.0, -1.0])
-    cos_outer = np.cos([lt.outer_cone_angle for lt, _ in ordered])
-    cos_inner = np.cos([lt.inner_cone_angle for lt, _ in ordered])
+    cos_inner, cos_outer = np.cos(rows[:, 6]), np.cos(rows[:, 7])
     scale = 1.0 / np.maximum(cos_inner - cos_outer, 0.001)
+    light_range = np.maximum(rows[:, 1], 0.0)
     out["position"] = worlds[:, :3, 3]
-    out["range"] = [lt.range if lt.range and lt.range > 0 else 0.0 for lt, _ in ordered]
+    out["range"] = light_range
     out["direction"] = direction
-    out["kind"] = [LIGHT_KIND[lt.type] for lt, _ in ordered]
-    out["color"] = [lt.color for lt, _ in ordered]
-    out["intensity"] = [lt.intensity for lt, _ in ordered]
+    out["kind"] = kind
+    out["color"] = rows[:, 2:5]
+    out["intensity"] = rows[:, 5]
     out["spot_scale"] = scale
     out["spot_offset"] = -cos_outer * scale
     out["influence_radius"] = np.minimum(
-        [light_influence_radius(lt, cutoff_lux) for lt, _ in ordered], 3.0e38
+        influence_radii(kind, light_range, rows[:, 2:5].max(axis=1) * rows[:, 5], cutoff_lux),
+        3.0e38,
     )
     return out
+
+
+def influence_radii(
+    kind: np.ndarray, light_range: np.ndarray, peak: np.ndarray, cutoff_lux: float
+) -> np.ndarray:
+    """:func:`light_influence_radius` of many lights: kind codes, ranges (0: none) and peak
+    intensities (brightest channel times intensity)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        falloff = np.sqrt(peak / cutoff_lux) if cutoff_lux > 0 else np.full(peak.shape, np.inf)
+    falloff = np.where(peak > 0, falloff, 0.0)
+    radius = np.where(light_range > 0, light_range, falloff)
+    return np.where(kind == LIGHT_KIND[LightType.DIRECTIONAL], np.inf, radius)
 
 
 def kind_counts(packed: np.ndarray) -> tuple[int, int, int]:

@@ -1,15 +1,19 @@
 """What every raster pass that draws the scene's meshes shares: pipeline variants per material
-state (layout [scene, view, pass I/O]) and the draw loop over the instance table."""
+state (layout [scene, view, pass I/O, draw list]) and the draws of the frame's draw list for a
+view (render/draw_list.py): one multi-draw per pipeline state from indirect records, or
+instanced direct draws group by group."""
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
+from froxel.gpu.draws import INDEXED_INDIRECT_BYTES, multi_draw_indexed, multi_draw_indexed_count
 from froxel.gpu.layouts import vertex_buffer_layouts
 from froxel.gpu.pipelines import create_render_pipeline
 from froxel.gpu.shaders import Source
 from froxel.render.compute import SURFACE_LIBRARY
+from froxel.render.draw_list import DRAW_BINDINGS_SOURCE, DRAW_GROUP, DrawList
 from froxel.render.scene_gpu import MaterialState
 
 if TYPE_CHECKING:
@@ -19,7 +23,7 @@ if TYPE_CHECKING:
     from froxel.render.shared import SharedResources
 
 # Library files of every mesh-drawing shader, before the pass's own files.
-MESH_LIBRARY: tuple[Source, ...] = (*SURFACE_LIBRARY, "mesh.wgsl")
+MESH_LIBRARY: tuple[Source, ...] = (*SURFACE_LIBRARY, DRAW_BINDINGS_SOURCE, "mesh.wgsl")
 
 REVERSED_Z_DEPTH = {
     "format": "depth32float",
@@ -43,7 +47,7 @@ def depth_attachment(view: Any, *, clear: bool = True) -> dict[str, Any]:
 class MeshPipelines:
     """Render pipelines of one pass's fragment entry point, one per MaterialState, made on
     first use. ``vertex_entry`` is the vertex stage (``vs_mesh``: instances through the bound
-    view)."""
+    view). ``preamble`` comes before the library (WGSL ``enable`` directives)."""
 
     def __init__(
         self,
@@ -58,17 +62,22 @@ class MeshPipelines:
         *,
         vertex_entry: str = "vs_mesh",
         fragment_only_when_masked: bool = False,
+        preamble: Sequence[Source] = (),
     ) -> None:
         self.shared = shared
         self.label = label
-        self.module = shared.shaders.module([*MESH_LIBRARY, *sources, pass_.io_source()], label)
+        self.module = shared.shaders.module(
+            [*preamble, *MESH_LIBRARY, *sources, pass_.io_source()], label
+        )
         self.vertex_entry = vertex_entry
         self.fragment_entry = fragment_entry
         self.targets = targets
         self.depth_stencil = depth_stencil
         self.constants = constants
         self.fragment_only_when_masked = fragment_only_when_masked
-        self.layout = pass_.pipeline_layout(shared)
+        self.layout = shared.device.create_pipeline_layout(
+            bind_group_layouts=[*pass_.bind_group_layouts(shared), shared.draw_layout]
+        )
         self._pipelines: dict[MaterialState, Any] = {}
 
     def built(self) -> list[Any]:
@@ -117,18 +126,63 @@ def draw_meshes(
     view: int = 0,
     include: Callable[[DrawItem], bool] | None = None,
 ) -> None:
-    """Draw the scene's items (sorted by state) with the given pipelines, as seen from view
-    ``view`` of the frame's view set."""
-    scene = ctx.require_scene()
+    """Draw the frame's draw list for view ``view`` of the frame's view set (sorted by state)
+    with the given pipelines. ``include`` filters draw groups: it sees each group's first item,
+    so it may test anything of an item but its ``instance``."""
     pass_.bind(rp, ctx, res, view)
+    draw_list(rp, ctx, ctx.draws(view), pipelines, include)
+
+
+def draw_list(
+    rp: Any,
+    ctx: FrameContext,
+    draws: DrawList,
+    pipelines: MeshPipelines,
+    include: Callable[[DrawItem], bool] | None = None,
+) -> None:
+    """Encode ``draws`` on a render pass whose groups 0-2 are bound: one multi-draw per
+    pipeline state when the list is indirect and nothing is filtered, else one draw per group
+    (instanced)."""
+    scene = ctx.require_scene()
     for slot, buffer in enumerate(scene.geometry.vertex_buffers):
         rp.set_vertex_buffer(slot, buffer)
     rp.set_index_buffer(scene.geometry.index_buffer, "uint32")
+    rp.set_bind_group(DRAW_GROUP, draws.bind_group)
+    groups = draws.groups
+    if include is None and draws.indirect:
+        for b, bucket in enumerate(groups.buckets):
+            rp.set_pipeline(pipelines.get(bucket.state))
+            if draws.counts is not None:
+                multi_draw_indexed_count(
+                    rp,
+                    draws.args,
+                    draws.first_packed + bucket.first_group,
+                    bucket.group_count,
+                    draws.counts,
+                    draws.first_count + b,
+                )
+            else:
+                multi_draw_indexed(
+                    rp, draws.args, draws.first_record + bucket.first_group, bucket.group_count
+                )
+        ctx.draw_calls += len(groups.buckets)
+        return
     state: MaterialState | None = None
-    for item in scene.draws:
+    first, count = groups.first.tolist(), groups.count.tolist()
+    for g, item in enumerate(groups.items):
         if include is not None and not include(item):
             continue
         if item.state != state:
             state = item.state
             rp.set_pipeline(pipelines.get(state))
-        rp.draw_indexed(item.index_count, 1, item.first_index, item.base_vertex, item.instance)
+        if draws.indirect:
+            rp.draw_indexed_indirect(draws.args, (draws.first_record + g) * INDEXED_INDIRECT_BYTES)
+        else:
+            rp.draw_indexed(
+                item.index_count,
+                count[g],
+                item.first_index,
+                item.base_vertex,
+                draws.instance_count + first[g],
+            )
+        ctx.draw_calls += 1

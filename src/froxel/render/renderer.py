@@ -11,26 +11,41 @@ from typing import Any
 import numpy as np
 
 from froxel.gpu.context import GpuContext, get_context, gpu_operation
+from froxel.gpu.draws import FIRST_INSTANCE_FEATURE
 from froxel.gpu.layouts import CONSTANTS
 from froxel.gpu.resources import read_buffer, read_texture
 from froxel.gpu.timers import GpuTimer
 from froxel.render.frame import FrameContext
 from froxel.render.graph import CompiledGraph, RenderGraph, Sizes
 from froxel.render.ibl import EnvironmentCache, GpuEnvironment, IblSettings, environment_uniforms
-from froxel.render.lighting import DefaultLight, frame_lights
+from froxel.render.lighting import (
+    DefaultLight,
+    SceneLights,
+    frame_light_arrays,
+    pack_light_arrays,
+)
 from froxel.render.passes.cluster_bounds import ClusterOptions
+from froxel.render.passes.instance_cull import decode_instance_stats
 from froxel.render.passes.options import ShadingOptions
 from froxel.render.passes.tonemap import TONEMAPPERS
 from froxel.render.present import DEBUG_VIEWS, DebugViewRunner, Presenter
 from froxel.render.scene_gpu import GpuScene
 from froxel.render.shared import SharedResources, shared_resources
-from froxel.render.techniques import TECHNIQUES, GraphSettings, build_graph
+from froxel.render.techniques import CULLING as CULLING_MODES
+from froxel.render.techniques import (
+    TECHNIQUES,
+    VISIBILITY_TECHNIQUES,
+    GraphSettings,
+    build_graph,
+)
 from froxel.render.view import View, ViewSet
 from froxel.scene.camera import frame_scene
 from froxel.scene.environment import Background, Environment
 from froxel.scene.types import CameraView, Scene
 
 CULL_STATS = CONSTANTS["CULL_STAT_COUNT"]
+DRAWING = ("auto", "direct", "indirect")
+CULLING = ("auto", *CULLING_MODES)
 GRAPH_CACHE = 4  # compiled graphs kept per renderer (each holds its transient textures)
 
 
@@ -53,6 +68,10 @@ class DrawnFrame:
     cull_stats: dict[str, int]  # light-list totals of culled techniques (else empty)
     cpu_time_ms: float  # the whole draw() call (waiting for the GPU included when sync)
     timer_ticket: int | None = None
+    draw_calls: int = 0  # draw commands encoded (a multi-draw counts once)
+    # Instance culling (culling on): instances, frustum_culled, occlusion_culled, culled,
+    # drawn_first, drawn_second, drawn; filled in by collect().
+    instance_stats: dict[str, int] = field(default_factory=dict)
 
     def texture(self, name: str) -> Any:
         return self.compiled.output(name)
@@ -70,6 +89,7 @@ class Frame:
     cpu_time_ms: float = 0.0
     cull_stats: dict[str, int] = field(default_factory=dict)
     debug: dict[str, np.ndarray] = field(default_factory=dict)
+    instance_stats: dict[str, int] = field(default_factory=dict)
 
     def __array__(self, dtype: Any = None, copy: bool | None = None) -> np.ndarray:
         return self.image if dtype is None else self.image.astype(dtype)
@@ -82,6 +102,11 @@ class Renderer:
     ``"studio.exr"``, ``"uniform:1,1,1"``, or ``None``/``"none"``) lights the scene and, with
     ``background="env"``, is drawn behind it; ``env_intensity`` scales its radiance and
     ``env_rotation`` turns it about +Y (degrees). Its maps are precomputed once and cached.
+
+    ``drawing`` is ``"indirect"`` (one multi-draw per pipeline state from indirect records),
+    ``"direct"`` (a draw per draw group from the CPU), or ``"auto"`` (indirect where the adapter
+    has ``indirect-first-instance``); instances of one primitive and material are drawn
+    instanced either way (docs/scale.md).
 
     >>> r = Renderer(size=(256, 256), brdf="gltf-ms", env="sky")
     >>> frame = r.render(load_builtin("spheres"), hdr=True)
@@ -106,6 +131,8 @@ class Renderer:
         env_rotation: float = 0.0,
         background: Background | str = "env",
         ibl: IblSettings | None = None,
+        drawing: str = "auto",
+        culling: str = "auto",
         gpu: GpuContext | None = None,
     ) -> None:
         self.gpu = gpu or get_context()
@@ -124,12 +151,20 @@ class Renderer:
         self.env_rotation = env_rotation
         self.background = background
         self.ibl = ibl or IblSettings()
+        self.drawing = drawing
+        self.culling = culling
         self.environments = EnvironmentCache(self.shared)
         self.timer = GpuTimer(self.gpu.device) if self.gpu.has_timestamps else None
         self._graphs: OrderedDict[tuple[Any, ...], RenderGraph] = OrderedDict()
         self._gpu_scene: GpuScene | None = None
         self._views = ViewSet(self.gpu.device, self.shared.view_layout, label="camera view")
         self._previous_view: View | None = None
+        # The camera of a scene without an explicit one, and its lights: found again only when
+        # the scene changes (resolving walks every node).
+        self._camera_key: tuple[Any, ...] | None = None
+        self._camera: CameraView | None = None
+        self._camera_scene: Scene | None = None
+        self._scene_lights = SceneLights()
         self._presenter: Presenter | None = None
         self._debug_runner: DebugViewRunner | None = None
         self._frame_index = 0
@@ -167,6 +202,24 @@ class Renderer:
             )
         if self.tonemap not in TONEMAPPERS:
             raise ValueError(f"tonemap must be one of {', '.join(TONEMAPPERS)}")
+        if self.drawing not in DRAWING:
+            raise ValueError(f"drawing must be one of {', '.join(DRAWING)}, not {self.drawing!r}")
+        if self.drawing == "indirect" and not self.can_draw_indirect:
+            raise ValueError(
+                f"drawing='indirect' needs the adapter feature {FIRST_INSTANCE_FEATURE}, which "
+                f"{self.gpu.name} lacks (froxel info lists the features)"
+            )
+        if self.culling not in CULLING:
+            raise ValueError(f"culling must be one of {', '.join(CULLING)}, not {self.culling!r}")
+        if self.culling not in ("auto", "off") and not self.indirect:
+            raise ValueError(
+                f"culling={self.culling!r} needs indirect drawing (drawing='indirect')"
+            )
+        if self.technique in VISIBILITY_TECHNIQUES and not self.indirect:
+            raise ValueError(
+                f"technique {self.technique!r} draws GPU-driven: it needs indirect drawing and "
+                f"the adapter feature {FIRST_INSTANCE_FEATURE}"
+            )
         if self.default_light not in ("auto", "on", "off"):
             raise ValueError("default_light must be auto, on or off")
         if not (math.isfinite(self.env_intensity) and self.env_intensity >= 0.0):
@@ -178,6 +231,25 @@ class Renderer:
         if not (1 <= w <= limit and 1 <= h <= limit):
             raise ValueError(f"size {w}x{h} is outside 1..{limit}")
         ShadingOptions(self.brdf, self.diffuse, self.hdr_format)  # type: ignore[arg-type]
+
+    @property
+    def can_draw_indirect(self) -> bool:
+        return FIRST_INSTANCE_FEATURE in self.gpu.features
+
+    @property
+    def indirect(self) -> bool:
+        """Whether frames draw from indirect records (``drawing``, resolved)."""
+        return self.drawing == "indirect" or (self.drawing == "auto" and self.can_draw_indirect)
+
+    @property
+    def culling_mode(self) -> str:
+        """``culling``, resolved: off, frustum or occlusion."""
+        if self.culling == "auto":
+            if not self.indirect:
+                return "off"
+            # The visibility raster is culling's own: its two phases cost no extra pass.
+            return "occlusion" if self.technique in VISIBILITY_TECHNIQUES else "frustum"
+        return self.culling
 
     # --- scene upload --------------------------------------------------------------------
     def gpu_scene(self, scene: Scene) -> GpuScene:
@@ -191,6 +263,8 @@ class Renderer:
         ):
             cached = GpuScene(self.shared, scene, light_cutoff=self.light_cutoff)
             self._gpu_scene = cached
+        elif cached.transforms_version != scene.transforms_version:
+            cached.update_transforms()
         return cached
 
     def graph(self, aovs: bool = False, debug: bool = False) -> RenderGraph:
@@ -200,6 +274,7 @@ class Renderer:
             with_aovs=aovs,
             with_debug=debug,
             clusters=self.clusters,
+            culling=self.culling_mode,
         )
         key = (self.technique, settings)
         if key in self._graphs:
@@ -216,8 +291,27 @@ class Renderer:
         return len(self._graphs)
 
     def camera_for(self, scene: Scene, camera: int | CameraView | None) -> CameraView:
+        """``camera`` itself, the scene's glTF camera of that index, or (None) its first camera
+        else an automatic framing; resolved again only when the scene, its versions or the
+        image size change."""
         if isinstance(camera, CameraView):
             return camera
+        # The scene object by identity (Scene's dataclass equality compares its arrays).
+        key = (
+            id(scene),
+            scene.version,
+            scene.transforms_version,
+            len(scene.nodes),
+            camera,
+            self.size,
+        )
+        if self._camera is None or self._camera_scene is not scene or self._camera_key != key:
+            self._camera_scene = scene
+            self._camera = self._resolve_camera(scene, camera)
+            self._camera_key = key
+        return self._camera
+
+    def _resolve_camera(self, scene: Scene, camera: int | None) -> CameraView:
         views = scene.camera_views()
         if camera is not None:
             if not 0 <= camera < len(views):
@@ -274,16 +368,15 @@ class Renderer:
             ),
         )
         if update_lights or fresh:
-            gscene.set_lights(
-                frame_lights(
-                    scene,
-                    cam,
-                    self.env,
-                    default=self.default_light,
-                    env_rotation=self.env_rotation,
-                    env_intensity=self.env_intensity,
-                )
+            lights, worlds = frame_light_arrays(
+                self._scene_lights.gather(scene),
+                cam,
+                self.env,
+                default=self.default_light,
+                env_rotation=self.env_rotation,
+                env_intensity=self.env_intensity,
             )
+            gscene.set_packed_lights(pack_light_arrays(lights, worlds, self.light_cutoff))
         w, h = self.size
         exposure = exposure_scale(self.exposure)
         gscene.write_frame(exposure=exposure, frame_index=self._frame_index, time=time_s)
@@ -297,9 +390,11 @@ class Renderer:
                 h,
                 local_lights=_pow2(max(gscene.local_light_count, 64)),
                 light_list=self.light_list_capacity,
+                instances=_pow2(len(gscene.instances)),
+                draw_groups=_pow2(len(gscene.groups)),
             )
             compiled = graph.compile(self.gpu.device, sizes, self.shared)
-            ticket, cpu_ms = self._encode_and_submit(gscene, graph, compiled, sizes)
+            ticket, cpu_ms, draw_calls = self._encode_and_submit(gscene, graph, compiled, sizes)
             drawn = DrawnFrame(
                 compiled,
                 cam,
@@ -310,6 +405,7 @@ class Renderer:
                 {},
                 (time.perf_counter() - t0) * 1e3,
                 ticket,
+                draw_calls,
             )
             if not sync:
                 return drawn
@@ -360,6 +456,9 @@ class Renderer:
         if self.timer is not None and drawn.timer_ticket is not None:
             drawn.gpu_times_ms = self.timer.read(drawn.timer_ticket)
         drawn.cull_stats = _read_cull_stats(self.gpu.device, drawn.compiled)
+        if "instance_stats" in drawn.compiled.outputs and self._gpu_scene is not None:
+            raw = read_buffer(self.gpu.device, drawn.compiled.output("instance_stats"), np.uint32)
+            drawn.instance_stats = decode_instance_stats(raw, len(self._gpu_scene.instances))
         return drawn
 
     def render(
@@ -388,6 +487,7 @@ class Renderer:
             gpu_times_ms=drawn.gpu_times_ms,
             cpu_time_ms=drawn.cpu_time_ms,
             cull_stats=drawn.cull_stats,
+            instance_stats=drawn.instance_stats,
         )
         if hdr:
             radiance = read_texture(device, drawn.texture("radiance")).astype(np.float32)
@@ -404,14 +504,21 @@ class Renderer:
 
     def _encode_and_submit(
         self, gscene: GpuScene, graph: RenderGraph, compiled: CompiledGraph, sizes: Sizes
-    ) -> tuple[int | None, float]:
-        """Encode the graph and submit it; returns the frame's timer ticket and the CPU ms spent
-        encoding and submitting."""
+    ) -> tuple[int | None, float, int]:
+        """Encode the graph and submit it; returns the frame's timer ticket, the CPU ms spent
+        encoding and submitting, and the draw commands encoded."""
         t0 = time.perf_counter()
         device = self.gpu.device
         encoder = device.create_command_encoder(label=f"frame {self._frame_index}")
         ctx = FrameContext(
-            device, encoder, self.shared, sizes, scene=gscene, views=self._views, timer=self.timer
+            device,
+            encoder,
+            self.shared,
+            sizes,
+            scene=gscene,
+            views=self._views,
+            timer=self.timer,
+            indirect=self.indirect,
         )
         ticket = self.timer.begin_frame() if self.timer is not None else None
         graph.execute(ctx, compiled)
@@ -420,7 +527,7 @@ class Renderer:
         device.queue.submit([encoder.finish()])
         cpu_ms = (time.perf_counter() - t0) * 1e3
         self._frame_index += 1
-        return ticket, cpu_ms
+        return ticket, cpu_ms, ctx.draw_calls
 
 
 def _pow2(n: int) -> int:

@@ -14,6 +14,7 @@ from froxel.gpu.context import GpuContext
 from froxel.gpu.pipelines import create_bind_group_layout
 from froxel.gpu.resources import MipGenerator, TextureUsage, create_texture
 from froxel.gpu.shaders import ShaderCache
+from froxel.render.draw_list import draw_layout
 from froxel.render.ibl.cache import load_or_compute_dfg_lut
 from froxel.render.ibl.maps import GpuEnvironment
 from froxel.render.scene_gpu.bindings import SCENE_TABLE
@@ -33,6 +34,7 @@ class SharedResources:
         self.mips = MipGenerator(self.device, self.shaders)
         self.scene_layout = create_layout(self.device, "scene (group 0)", SCENE_TABLE)
         self.view_layout = view_layout(self.device)
+        self.draw_layout = draw_layout(self.device)
         self.empty_layout = create_bind_group_layout(self.device, "empty", [])
         self.empty_bind_group = self.device.create_bind_group(layout=self.empty_layout, entries=[])
         self._samplers: dict[tuple[Any, ...], Any] = {}

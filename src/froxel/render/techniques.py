@@ -3,7 +3,9 @@
 Every graph produces the outputs ``radiance`` (pre-exposed HDR, with the background where no
 surface is) and ``ldr`` (tonemapped sRGB); culled techniques add ``cull_stats`` and their
 light lists; ``with_aovs`` adds the full-precision surface outputs, ``with_debug`` the decoded
-G-buffer and light-count heat map.
+G-buffer and light-count heat map. With ``culling`` the graph starts with instance culling
+(render/passes/instance_cull.py), whose draw list every raster pass of the frame then draws,
+and adds ``instance_stats``.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from froxel.render.passes.depth_prepass import DepthPrepass
 from froxel.render.passes.forward import ForwardPass
 from froxel.render.passes.gbuffer import GBufferPass
 from froxel.render.passes.gbuffer_debug import GBUFFER_LAYERS, GBufferDebugPass, LightCountPass
+from froxel.render.passes.instance_cull import InstanceCullPass
 from froxel.render.passes.light_cull import LightCullPass
 from froxel.render.passes.light_setup import LightSetupPass
 from froxel.render.passes.light_volumes import LightVolumesPass
@@ -26,8 +29,10 @@ from froxel.render.passes.options import ShadingOptions
 from froxel.render.passes.surface_aov import SurfaceAovPass
 from froxel.render.passes.tile_bounds import TileBoundsPass
 from froxel.render.passes.tonemap import TonemapPass
+from froxel.render.passes.visibility_resolve import VisibilityResolvePass
 
 AOV_OUTPUTS = ("position_depth", "normal", "base_color", "material")
+CULLING = ("off", "frustum", "occlusion")
 
 
 @dataclass(frozen=True)
@@ -38,6 +43,25 @@ class GraphSettings:
     # G-buffer layers decoded to float, and the light-count heat map of culled techniques.
     with_debug: bool = False
     clusters: ClusterOptions = field(default_factory=ClusterOptions)
+    # Instance culling on the GPU: off (every instance drawn), frustum, or frustum and
+    # two-phase occlusion against depth pyramids.
+    culling: str = "off"
+
+
+def _graph(s: GraphSettings, *, ids: bool = False) -> RenderGraph:
+    """An empty graph, or one that starts with the camera view's instance culling (which with
+    ``ids`` rasterises the visibility buffer, culling or not): added first and needing nothing
+    of this frame, it runs before every pass that draws."""
+    g = RenderGraph()
+    if s.culling != "off" or ids:
+        options = {
+            "frustum": s.culling != "off",
+            "occlusion": s.culling == "occlusion",
+            "ids": ids,
+        }
+        g.add("instance_cull", InstanceCullPass(options), hiz_prev="instance_cull.hiz@prev")
+        g.output("instance_stats", "instance_cull.instance_stats")
+    return g
 
 
 def _shading(s: GraphSettings) -> dict[str, str]:
@@ -83,13 +107,13 @@ def _clusters(g: RenderGraph, s: GraphSettings) -> None:
 
 
 def forward(s: GraphSettings) -> RenderGraph:
-    g = RenderGraph()
+    g = _graph(s)
     g.add("forward", ForwardPass(_shading(s)))
     return _finish(g, s, "forward.radiance", "forward.depth")
 
 
 def forward_plus(s: GraphSettings) -> RenderGraph:
-    g = RenderGraph()
+    g = _graph(s)
     g.add("depth_prepass", DepthPrepass())
     _tiles(g, "depth_prepass.depth")
     g.add(
@@ -102,7 +126,7 @@ def forward_plus(s: GraphSettings) -> RenderGraph:
 
 
 def clustered_forward(s: GraphSettings) -> RenderGraph:
-    g = RenderGraph()
+    g = _graph(s)
     _clusters(g, s)
     g.add(
         "forward",
@@ -118,14 +142,14 @@ def _gbuffer(g: RenderGraph) -> dict[str, str]:
 
 
 def deferred(s: GraphSettings) -> RenderGraph:
-    g = RenderGraph()
+    g = _graph(s)
     surface = _gbuffer(g)
     g.add("deferred_lighting", DeferredLightingPass({**_shading(s), "lights": "all"}), **surface)
     return _finish(g, s, "deferred_lighting.radiance", "gbuffer.depth", gbuffer=surface)
 
 
 def deferred_volumes(s: GraphSettings) -> RenderGraph:
-    g = RenderGraph()
+    g = _graph(s)
     surface = _gbuffer(g)
     g.add(
         "directional_lighting",
@@ -143,7 +167,7 @@ def deferred_volumes(s: GraphSettings) -> RenderGraph:
 
 
 def tiled(s: GraphSettings) -> RenderGraph:
-    g = RenderGraph()
+    g = _graph(s)
     surface = _gbuffer(g)
     _tiles(g, "gbuffer.depth")
     g.add(
@@ -158,7 +182,7 @@ def tiled(s: GraphSettings) -> RenderGraph:
 
 
 def clustered(s: GraphSettings) -> RenderGraph:
-    g = RenderGraph()
+    g = _graph(s)
     surface = _gbuffer(g)
     _clusters(g, s)
     g.add(
@@ -173,6 +197,31 @@ def clustered(s: GraphSettings) -> RenderGraph:
         "deferred_lighting.radiance",
         "gbuffer.depth",
         gbuffer=surface,
+        lists="cluster_bounds",
+    )
+
+
+def _visibility(g: RenderGraph) -> dict[str, str]:
+    return {"depth": "instance_cull.depth", "visibility": "instance_cull.visibility"}
+
+
+def visibility(s: GraphSettings) -> RenderGraph:
+    g = _graph(s, ids=True)
+    resolve = VisibilityResolvePass({**_shading(s), "lights": "all"})
+    g.add("visibility_resolve", resolve, **_visibility(g))
+    return _finish(g, s, "visibility_resolve.radiance", "instance_cull.depth")
+
+
+def visibility_clustered(s: GraphSettings) -> RenderGraph:
+    g = _graph(s, ids=True)
+    _clusters(g, s)
+    resolve = VisibilityResolvePass({**_shading(s), "lights": "culled"})
+    g.add("visibility_resolve", resolve, **_visibility(g), **_lists("cluster_bounds"))
+    return _finish(
+        g,
+        s,
+        "visibility_resolve.radiance",
+        "instance_cull.depth",
         lists="cluster_bounds",
     )
 
@@ -221,7 +270,11 @@ TECHNIQUES: dict[str, Callable[[GraphSettings], RenderGraph]] = {
     "clustered": clustered,
     "forward-plus": forward_plus,
     "clustered-forward": clustered_forward,
+    "visibility": visibility,
+    "visibility-clustered": visibility_clustered,
 }
+# Techniques that draw a visibility buffer (their raster is instance culling's: GPU-driven).
+VISIBILITY_TECHNIQUES = ("visibility", "visibility-clustered")
 
 
 def build_graph(technique: str, settings: GraphSettings) -> RenderGraph:

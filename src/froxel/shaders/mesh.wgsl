@@ -1,5 +1,5 @@
-// The mesh vertex stage (instances from the scene's instance table, transformed by the bound
-// view) and the fragment-side entry to surface_at (surface.wgsl): attributes are the
+// The mesh vertex stage (instances from the scene's instance table through the draw list's
+// instance list, render/draw_list.py, transformed by the bound view) and the fragment-side entry to surface_at (surface.wgsl): attributes are the
 // varyings, UV gradients their screen-space derivatives. ALPHA_TEST pipelines (alpha mode
 // MASK) discard fragments below the material's alpha cutoff.
 
@@ -19,7 +19,8 @@ struct MeshVaryings {
 
 @vertex
 fn vs_mesh(v: VertexIn) -> MeshVaryings {
-    let inst = instances[v.instance];
+    let instance = draw_instances[v.instance];
+    let inst = instances[instance];
     var out: MeshVaryings;
     let world = inst.model * vec4f(v.position, 1.0);
     out.clip = view.view_proj * world;
@@ -33,7 +34,7 @@ fn vs_mesh(v: VertexIn) -> MeshVaryings {
     out.uv1 = v.uv1;
     out.color = v.color;
     out.material = inst.material;
-    out.instance = v.instance;
+    out.instance = instance;
     return out;
 }
 

@@ -12,6 +12,7 @@ SCENE_TABLE: tuple[Binding, ...] = (
     Binding("frame", "uniform", "FrameUniforms"),
     Binding("lights", "storage", "array<Light>"),
     Binding("instances", "storage", "array<Instance>"),
+    Binding("draw_groups", "storage", "array<DrawGroup>"),
     Binding("materials", "storage", "array<MaterialParams>"),
     Binding("vertex_positions", "storage", "array<VertexPosition>"),
     Binding("vertex_attributes", "storage", "array<VertexAttributes>"),

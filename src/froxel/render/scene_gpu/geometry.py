@@ -43,28 +43,33 @@ def pack_vertices(prim: Primitive) -> tuple[np.ndarray, np.ndarray]:
 
 
 class GeometryStore:
-    """Vertex streams and indices of every mesh; ``ranges[mesh][primitive]``."""
+    """Vertex streams and indices of every mesh; ``ranges[mesh][primitive]``. Primitives that
+    share their arrays (the same numpy objects: one Primitive placed by many meshes) share one
+    range, so their instances can be drawn instanced."""
 
     def __init__(self, device: Any, scene: Scene) -> None:
         positions, attributes, indices = [], [], []
         self.ranges: list[list[PrimitiveRange]] = []
+        placed: dict[tuple[int, ...], tuple[int, int, np.ndarray, np.ndarray]] = {}
         vertex_base = index_base = 0
+        self.triangle_count = 0  # of the unique primitives stored
         for mesh in scene.meshes:
             ranges = []
             for prim in mesh.primitives:
-                p, a = pack_vertices(prim)
-                positions.append(p)
-                attributes.append(a)
-                indices.append(prim.indices.astype(np.uint32))
-                lo = prim.positions.min(axis=0) if prim.vertex_count else np.zeros(3)
-                hi = prim.positions.max(axis=0) if prim.vertex_count else np.zeros(3)
-                ranges.append(
-                    PrimitiveRange(
-                        index_base, prim.indices.size, vertex_base, prim.material, lo, hi
-                    )
-                )
-                vertex_base += prim.vertex_count
-                index_base += prim.indices.size
+                key = _array_identity(prim)
+                if key not in placed:
+                    p, a = pack_vertices(prim)
+                    positions.append(p)
+                    attributes.append(a)
+                    indices.append(prim.indices.astype(np.uint32))
+                    lo = prim.positions.min(axis=0) if prim.vertex_count else np.zeros(3)
+                    hi = prim.positions.max(axis=0) if prim.vertex_count else np.zeros(3)
+                    placed[key] = (index_base, vertex_base, lo, hi)
+                    vertex_base += prim.vertex_count
+                    index_base += prim.indices.size
+                    self.triangle_count += prim.triangle_count
+                first, base, lo, hi = placed[key]
+                ranges.append(PrimitiveRange(first, prim.indices.size, base, prim.material, lo, hi))
             self.ranges.append(ranges)
         self.vertex_count, self.index_count = vertex_base, index_base
         vertex = BufferUsage.VERTEX | BufferUsage.STORAGE
@@ -88,6 +93,13 @@ class GeometryStore:
     def vertex_buffers(self) -> tuple[Any, Any]:
         """In vertex-buffer slot order (gpu/layouts.py VERTEX_STREAMS)."""
         return self.position_buffer, self.attribute_buffer
+
+
+def _array_identity(prim: Primitive) -> tuple[int, ...]:
+    """What makes two primitives' stored vertices and indices the same: the very same arrays
+    (their material is per instance, not stored)."""
+    arrays = (prim.positions, prim.indices, prim.normals, prim.tangents, prim.colors)
+    return (*(id(a) for a in arrays), *(id(t) for t in prim.texcoords[:2]))
 
 
 def _concat(parts: list[np.ndarray], dtype: np.dtype) -> np.ndarray:

@@ -1,16 +1,18 @@
-"""The instance table: one record per drawn primitive (node x primitive) with its transforms,
-the previous frame's transform, world bounds, material and place in the geometry stores; and
-the draw list raster passes walk."""
+"""The instance table: one record per drawn primitive (node x primitive, in :meth:`Scene.walk`
+order) with its transforms, the previous frame's transform, world bounds, material, flags,
+place in the geometry stores and first visibility-buffer id; and the draw groups raster passes
+draw: the instances of one primitive with one material and pipeline state, drawn by one
+instanced draw. Built with numpy over all instances at once (no Python per instance)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from froxel.gpu.layouts import CONSTANTS, INSTANCE, write_matrix
+from froxel.gpu.layouts import CONSTANTS, DRAW_GROUP, INSTANCE
 from froxel.render.scene_gpu.geometry import GeometryStore
-from froxel.scene.transforms import normal_matrix
+from froxel.scene.flat import FlatScene
 from froxel.scene.types import AlphaMode, Material, Scene
 
 MIRRORED = CONSTANTS["INSTANCE_MIRRORED"]
@@ -49,65 +51,218 @@ class DrawItem:
     blend: bool  # alpha mode BLEND (drawn as opaque until transparency lands)
 
 
+# The per-instance columns a DrawItem is made of; every one but ``instance`` is part of the
+# draw-group key, so a filter over items gives the same answer for all members of a group.
+ITEM_COLUMNS = ("first_index", "index_count", "base_vertex", "material", "double_sided",
+                "mirrored", "masked", "blend")  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Bucket:
+    """Consecutive draw groups of one pipeline state."""
+
+    state: MaterialState
+    first_group: int
+    group_count: int
+
+
+@dataclass
+class DrawGroups:
+    """Instances sorted into draw groups (same primitive range, material and pipeline state);
+    groups are sorted by state, then material, then range, so each state is one bucket.
+
+    ``order`` lists instance indices group after group: an instanced draw of group g draws
+    ``order[first[g] : first[g] + count[g]]``.
+    """
+
+    order: np.ndarray  # (N,) uint32
+    first: np.ndarray  # (G,) uint32 start of each group in order
+    count: np.ndarray  # (G,) uint32
+    first_index: np.ndarray  # (G,) uint32
+    index_count: np.ndarray  # (G,) uint32
+    base_vertex: np.ndarray  # (G,) uint32
+    items: list[DrawItem]  # one per group: its first member (instance = order[first[g]])
+    buckets: list[Bucket] = field(default_factory=list)
+    group_of: np.ndarray = field(default_factory=lambda: np.zeros(0, np.uint32))  # (N,)
+
+    def __len__(self) -> int:
+        return len(self.items)
+
+    def records(self) -> np.ndarray:
+        """The groups as DrawGroup records (at least one, for a non-empty buffer)."""
+        out = DRAW_GROUP.zeros(max(1, len(self)))
+        if len(self):
+            bucket = np.repeat(np.arange(len(self.buckets)), [b.group_count for b in self.buckets])
+            starts = np.array([b.first_group for b in self.buckets])
+            out["index_count"] = self.index_count
+            out["first_index"] = self.first_index
+            out["base_vertex"] = self.base_vertex
+            out["first"] = self.first
+            out["count"] = self.count
+            out["bucket"] = bucket
+            out["bucket_first"] = starts[bucket]
+        return out
+
+
+@dataclass
+class InstanceTable:
+    """The instance records and the per-instance columns draw items are made of."""
+
+    records: np.ndarray  # INSTANCE records
+    columns: dict[str, np.ndarray]  # ITEM_COLUMNS, each (N,)
+    groups: DrawGroups
+
+    def __len__(self) -> int:
+        return len(self.records)
+
+    def items(self) -> list[DrawItem]:
+        """One DrawItem per instance, in the group order (sorted by state, then material)."""
+        return [_item(self.columns, int(i)) for i in self.groups.order]
+
+
+def _item(c: dict[str, np.ndarray], i: int) -> DrawItem:
+    state = MaterialState(bool(c["double_sided"][i]), bool(c["mirrored"][i]), bool(c["masked"][i]))
+    return DrawItem(
+        int(c["first_index"][i]),
+        int(c["index_count"][i]),
+        int(c["base_vertex"][i]),
+        i,
+        int(c["material"][i]),
+        state,
+        bool(c["blend"][i]),
+    )
+
+
 def world_bounds(world: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, ...]:
-    """The world AABB of an object-space box (Arvo 1990, "Transforming axis-aligned bounding
-    boxes")."""
+    """World AABBs of object-space boxes (Arvo 1990, "Transforming axis-aligned bounding
+    boxes"); ``world`` (..., 4, 4), ``lo`` and ``hi`` (..., 3)."""
     center = (lo + hi) / 2.0
     half = (hi - lo) / 2.0
-    c = world[:3, :3] @ center + world[:3, 3]
-    e = np.abs(world[:3, :3]) @ half
+    c = np.einsum("...ij,...j->...i", world[..., :3, :3], center) + world[..., :3, 3]
+    e = np.einsum("...ij,...j->...i", np.abs(world[..., :3, :3]), half)
     return c - e, c + e
 
 
+def normal_matrices(world: np.ndarray) -> np.ndarray:
+    """Inverse transposes of the upper 3x3 blocks as 4x4 matrices; singular ones give zeros
+    (such an object has no area to shade)."""
+    upper = world[:, :3, :3]
+    out = np.zeros((len(world), 4, 4))
+    det = np.linalg.det(upper) if len(world) else np.zeros(0)
+    ok = np.abs(det) > 1e-30
+    if ok.any():
+        out[ok, :3, :3] = np.linalg.inv(upper[ok]).transpose(0, 2, 1)
+    out[:, 3, 3] = 1.0
+    return out
+
+
 def build_instances(
-    scene: Scene, geometry: GeometryStore, materials: list[Material], default_material: int
-) -> tuple[np.ndarray, list[DrawItem]]:
-    """The instance records and draw items of the scene's current transforms; draws are sorted
-    by pipeline state, then material."""
-    records = []
-    draws: list[DrawItem] = []
-    for inst in scene.mesh_instances():
-        mesh_index = scene.nodes[inst.node].mesh
-        assert mesh_index is not None
-        mirrored = bool(np.linalg.det(inst.world[:3, :3]) < 0)
-        model = write_matrix(inst.world)
-        normals = write_matrix(normal_matrix(inst.world))
-        for p, r in enumerate(geometry.ranges[mesh_index]):
-            material = default_material if r.material is None else r.material
-            m = materials[material]
-            flags = CASTS_SHADOWS | RECEIVES_SHADOWS
-            flags |= MIRRORED if mirrored else 0
-            flags |= DOUBLE_SIDED if m.double_sided else 0
-            flags |= MASKED if m.alpha_mode == AlphaMode.MASK else 0
-            flags |= BLEND if m.alpha_mode == AlphaMode.BLEND else 0
-            rec = INSTANCE.zeros()
-            rec["model"] = model
-            rec["normal_matrix"] = normals
-            rec["previous_model"] = model
-            rec["bounds_min"], rec["bounds_max"] = world_bounds(
-                inst.world, r.bounds_min, r.bounds_max
-            )
-            rec["material"] = material
-            rec["flags"] = flags
-            rec["first_index"] = r.first_index
-            rec["index_count"] = r.index_count
-            rec["base_vertex"] = r.base_vertex
-            rec["mesh"] = mesh_index
-            rec["node"] = inst.node
-            rec["primitive"] = p
-            records.append(rec)
-            state = MaterialState(m.double_sided, mirrored, m.alpha_mode == AlphaMode.MASK)
-            draws.append(
-                DrawItem(
-                    r.first_index,
-                    r.index_count,
-                    r.base_vertex,
-                    len(records) - 1,
-                    material,
-                    state,
-                    m.alpha_mode == AlphaMode.BLEND,
-                )
-            )
-    data = np.stack(records) if records else INSTANCE.zeros(0)
-    draws.sort(key=lambda d: (d.state.double_sided, d.state.mirrored, d.state.masked, d.material))
-    return data, draws
+    scene: Scene,
+    flat: FlatScene,
+    geometry: GeometryStore,
+    materials: list[Material],
+    default_material: int,
+) -> InstanceTable:
+    """The instance records and draw groups of the scene's current transforms."""
+    # Every (mesh, primitive) as rows of flat arrays.
+    prim_ranges = [r for ranges in geometry.ranges for r in ranges]
+    per_mesh = np.array([len(r) for r in geometry.ranges], np.int64)
+    mesh_start = np.concatenate([[0], np.cumsum(per_mesh)]).astype(np.int64)
+    p_first = np.array([r.first_index for r in prim_ranges], np.int64)
+    p_count = np.array([r.index_count for r in prim_ranges], np.int64)
+    p_base = np.array([r.base_vertex for r in prim_ranges], np.int64)
+    p_material = np.array(
+        [default_material if r.material is None else r.material for r in prim_ranges], np.int64
+    )
+    p_lo = np.array([r.bounds_min for r in prim_ranges], np.float64).reshape(-1, 3)
+    p_hi = np.array([r.bounds_max for r in prim_ranges], np.float64).reshape(-1, 3)
+    m_double = np.array([m.double_sided for m in materials], bool)
+    m_masked = np.array([m.alpha_mode == AlphaMode.MASK for m in materials], bool)
+    m_blend = np.array([m.alpha_mode == AlphaMode.BLEND for m in materials], bool)
+
+    # Instances: each mesh node expanded to its primitives, in walk order.
+    positions = flat.meshes
+    node_mesh = np.array([scene.nodes[int(flat.nodes[k])].mesh for k in positions], np.int64)
+    prims = per_mesh[node_mesh] if len(node_mesh) else np.zeros(0, np.int64)
+    owner = np.repeat(np.arange(len(positions)), prims)  # instance -> mesh-node row
+    within = np.arange(len(owner)) - np.repeat(np.cumsum(prims) - prims, prims)
+    prim = mesh_start[node_mesh[owner]] + within if len(owner) else np.zeros(0, np.int64)
+    world = flat.worlds[positions[owner]] if len(owner) else np.zeros((0, 4, 4))
+    n = len(owner)
+
+    material = p_material[prim]
+    mirrored = np.linalg.det(world[:, :3, :3]) < 0 if n else np.zeros(0, bool)
+    double, masked, blend = m_double[material], m_masked[material], m_blend[material]
+    flags = np.full(n, CASTS_SHADOWS | RECEIVES_SHADOWS, np.uint32)
+    flags |= np.where(mirrored, MIRRORED, 0).astype(np.uint32)
+    flags |= np.where(double, DOUBLE_SIDED, 0).astype(np.uint32)
+    flags |= np.where(masked, MASKED, 0).astype(np.uint32)
+    flags |= np.where(blend, BLEND, 0).astype(np.uint32)
+
+    records = INSTANCE.zeros(n)
+    model = world.transpose(0, 2, 1).astype(np.float32)  # column-major (write_matrix)
+    records["model"] = model
+    records["normal_matrix"] = normal_matrices(world).transpose(0, 2, 1)
+    records["previous_model"] = model
+    records["bounds_min"], records["bounds_max"] = world_bounds(world, p_lo[prim], p_hi[prim])
+    records["material"] = material
+    records["flags"] = flags
+    records["first_index"] = p_first[prim]
+    records["index_count"] = p_count[prim]
+    records["base_vertex"] = p_base[prim]
+    records["mesh"] = node_mesh[owner] if n else 0
+    records["node"] = flat.nodes[positions[owner]] if n else 0
+    records["primitive"] = within
+    triangles = p_count[prim] // 3
+    records["first_id"] = np.cumsum(triangles) - triangles
+
+    columns = {
+        "first_index": p_first[prim],
+        "index_count": p_count[prim],
+        "base_vertex": p_base[prim],
+        "material": material,
+        "double_sided": double,
+        "mirrored": mirrored,
+        "masked": masked,
+        "blend": blend,
+    }
+    groups = draw_groups(columns)
+    records["group"] = groups.group_of
+    return InstanceTable(records, columns, groups)
+
+
+def draw_groups(columns: dict[str, np.ndarray]) -> DrawGroups:
+    """Instances with equal ITEM_COLUMNS, as groups sorted by state, material and range."""
+    n = len(columns["material"])
+    keys = [columns[k].astype(np.int64) for k in ITEM_COLUMNS]
+    # Most significant first: the state (as the CPU draw list always sorted), the material,
+    # then the rest; np.lexsort takes its primary key last.
+    priority = ("double_sided", "mirrored", "masked", "material", "blend", "first_index",
+                "index_count", "base_vertex")  # fmt: skip
+    order = np.lexsort([columns[k] for k in reversed(priority)]) if n else np.zeros(0, np.int64)
+    stacked = np.stack(keys, axis=1)[order] if n else np.zeros((0, len(keys)), np.int64)
+    new = np.ones(n, bool)
+    new[1:] = np.any(stacked[1:] != stacked[:-1], axis=1)
+    first = np.flatnonzero(new)
+    count = np.diff(np.append(first, n))
+    group_of = np.zeros(n, np.uint32)
+    group_of[order] = np.cumsum(new) - 1
+    items = [_item(columns, int(order[f])) for f in first]
+    buckets: list[Bucket] = []
+    for g, item in enumerate(items):
+        if buckets and buckets[-1].state == item.state:
+            last = buckets[-1]
+            buckets[-1] = Bucket(last.state, last.first_group, last.group_count + 1)
+        else:
+            buckets.append(Bucket(item.state, g, 1))
+    return DrawGroups(
+        order=order.astype(np.uint32),
+        first=first.astype(np.uint32),
+        count=count.astype(np.uint32),
+        first_index=columns["first_index"][order[first]].astype(np.uint32),
+        index_count=columns["index_count"][order[first]].astype(np.uint32),
+        base_vertex=columns["base_vertex"][order[first]].astype(np.uint32),
+        items=items,
+        buckets=buckets,
+        group_of=group_of,
+    )

@@ -13,17 +13,19 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from froxel.gpu.bindings import bind_group
-from froxel.gpu.layouts import ENVIRONMENT, FRAME, INSTANCE, LIGHT
+from froxel.gpu.layouts import DRAW_GROUP, ENVIRONMENT, FRAME, INSTANCE, LIGHT
 from froxel.gpu.resources import BufferUsage, GrowableBuffer, create_buffer
+from froxel.render.draw_list import StaticDraws
 from froxel.render.lighting import LightInstance, kind_counts, pack_lights
 from froxel.render.scene_gpu.geometry import GeometryStore
-from froxel.render.scene_gpu.instances import DrawItem, build_instances
+from froxel.render.scene_gpu.instances import DrawGroups, DrawItem, InstanceTable, build_instances
 from froxel.render.scene_gpu.materials import (
     SRGB_TEXTURES,
     pack_material,
     used_textures,
 )
 from froxel.render.scene_gpu.textures import MaterialTextures, TextureRequest
+from froxel.scene.flat import FlatScene, flatten
 from froxel.scene.types import DEFAULT_MATERIAL, Scene, TextureRef
 
 if TYPE_CHECKING:
@@ -56,14 +58,16 @@ class GpuScene:
         storage = BufferUsage.STORAGE | BufferUsage.COPY_DST
         self.light_buffer = GrowableBuffer(device, "lights", storage, LIGHT.size * 16)
         self.instance_buffer = GrowableBuffer(device, "instances", storage, INSTANCE.size * 16)
+        self.group_buffer = GrowableBuffer(device, "draw groups", storage, DRAW_GROUP.size * 16)
         self.geometry = GeometryStore(device, scene)
         self._upload_materials()
         self.light_count = self.directional_count = self.point_count = self.spot_count = 0
         self.lights_array = LIGHT.zeros(0)
         self.update_lights()
         self._previous_models: np.ndarray | None = None
+        self._static_draws: StaticDraws | None = None
         self.update_transforms()
-        self._bind_generation: tuple[int, int, int] = (-1, -1, -1)
+        self._bind_generation: tuple[int, ...] = ()
         self.bind_group: Any = None
         self._rebind()
 
@@ -110,7 +114,10 @@ class GpuScene:
         self.set_lights(self.scene.light_instances())
 
     def set_lights(self, lights: list[LightInstance]) -> None:
-        packed = pack_lights(lights, self.light_cutoff)
+        self.set_packed_lights(pack_lights(lights, self.light_cutoff))
+
+    def set_packed_lights(self, packed: np.ndarray) -> None:
+        """Upload a packed ``Light`` array (render/lighting.py pack_light_arrays)."""
         self.light_buffer.write(packed)
         self.light_count = len(packed)
         self.directional_count, self.point_count, self.spot_count = kind_counts(packed)
@@ -121,18 +128,48 @@ class GpuScene:
         return self.light_count - self.directional_count
 
     def update_transforms(self) -> None:
-        """Re-read node transforms into the instance table and rebuild the draw list; the
+        """Re-read node transforms into the instance table and rebuild the draw groups; the
         previous transforms become each instance's ``previous_model``."""
-        records, draws = build_instances(
-            self.scene, self.geometry, self.materials, self.default_material
+        self.flat: FlatScene = flatten(self.scene)
+        self.transforms_version = self.scene.transforms_version
+        table = build_instances(
+            self.scene, self.flat, self.geometry, self.materials, self.default_material
         )
+        records = table.records
         if self._previous_models is not None and len(self._previous_models) == len(records):
             records["previous_model"] = self._previous_models
         self._previous_models = records["model"].copy()
+        self.table: InstanceTable = table
         self.instances = records
         self.instance_buffer.write(records if len(records) else INSTANCE.zeros(1))
-        self.bounds = self.scene.bounds()
-        self.draws: list[DrawItem] = draws
+        self.group_buffer.write(table.groups.records())
+        self.bounds = _union(records, self.table.columns["index_count"] > 0)
+        self._items: list[DrawItem] | None = None
+        if self._static_draws is not None:
+            self._static_draws.release()
+        self._static_draws = StaticDraws(self.shared.device, self.shared.draw_layout, table.groups)
+
+    @property
+    def groups(self) -> DrawGroups:
+        """The draw groups: instances of one primitive, material and pipeline state."""
+        return self.table.groups
+
+    @property
+    def draws(self) -> list[DrawItem]:
+        """One item per instance, sorted by pipeline state, then material."""
+        if self._items is None:
+            self._items = self.table.items()
+        return self._items
+
+    @property
+    def static_draws(self) -> StaticDraws:
+        assert self._static_draws is not None
+        return self._static_draws
+
+    @property
+    def triangle_count(self) -> int:
+        """Triangles drawn (every instance's)."""
+        return int(self.table.columns["index_count"].sum()) // 3
 
     def set_environment(self, environment: GpuEnvironment, uniforms: np.ndarray) -> None:
         """Light the scene with precomputed environment maps (render/environment_maps.py);
@@ -146,6 +183,7 @@ class GpuScene:
         generation = (
             self.light_buffer.generation,
             self.instance_buffer.generation,
+            self.group_buffer.generation,
             self._environment_generation,
         )
         if generation == self._bind_generation:
@@ -156,6 +194,7 @@ class GpuScene:
             self.frame_buffer,
             self.light_buffer.buffer,
             self.instance_buffer.buffer,
+            self.group_buffer.buffer,
             self.material_buffer,
             g.position_buffer,
             g.attribute_buffer,
@@ -189,3 +228,12 @@ class GpuScene:
         u["instance_count"] = len(self.instances)
         self.shared.device.queue.write_buffer(self.frame_buffer, 0, u.tobytes())
         return u
+
+
+def _union(records: np.ndarray, drawn: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """World AABB of the drawn instances' boxes (None when nothing is drawn)."""
+    if not drawn.any():
+        return None
+    lo = records["bounds_min"][drawn].min(axis=0).astype(np.float64)
+    hi = records["bounds_max"][drawn].max(axis=0).astype(np.float64)
+    return lo, hi

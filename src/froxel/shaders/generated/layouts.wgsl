@@ -25,6 +25,15 @@ const CULL_STAT_MAX: u32 = 1u;
 const CULL_STAT_OVERFLOW: u32 = 2u;
 const CULL_STAT_CELLS: u32 = 3u;
 const CULL_STAT_COUNT: u32 = 4u;
+const INSTANCE_STAT_FRUSTUM: u32 = 0u;
+const INSTANCE_STAT_RETRY: u32 = 1u;
+const INSTANCE_STAT_OCCLUDED: u32 = 2u;
+const INSTANCE_STAT_FIRST: u32 = 3u;
+const INSTANCE_STAT_SECOND: u32 = 4u;
+const INSTANCE_STAT_COUNT: u32 = 5u;
+const CULL_STATE_CULLED: u32 = 0u;
+const CULL_STATE_DRAWN: u32 = 1u;
+const CULL_STATE_RETRY: u32 = 2u;
 const TILE_SIZE: u32 = 16u;
 const CULL_WORKGROUP: u32 = 64u;
 const BACKGROUND_ENVIRONMENT: u32 = 0u;
@@ -93,7 +102,7 @@ struct Light {
     _pad0: f32,  // @60
 }  // 64 bytes
 
-// One drawn primitive (node x primitive); its index is the draw's first_instance.
+// One drawn primitive (node x primitive), in Scene.walk order.
 struct Instance {
     model: mat4x4f,  // @0 object -> world
     normal_matrix: mat4x4f,  // @64 inverse transpose of model (upper 3x3 used)
@@ -108,9 +117,29 @@ struct Instance {
     mesh: u32,  // @236 glTF mesh index
     node: u32,  // @240 glTF node index
     primitive: u32,  // @244 primitive index within the mesh
-    _pad0: u32,  // @248
-    _pad1: u32,  // @252
+    first_id: u32,  // @248 visibility-buffer id of its triangle 0: the triangles of the instances before it
+    group: u32,  // @252 its draw group (DrawGroup)
 }  // 256 bytes
+
+// Instances of one primitive, material and pipeline state: one instanced draw.
+struct DrawGroup {
+    index_count: u32,  // @0 the primitive's range in the index store
+    first_index: u32,  // @4
+    base_vertex: u32,  // @8
+    first: u32,  // @12 its region in the instance list, after the identity part
+    count: u32,  // @16 instances in the group
+    bucket: u32,  // @20 its pipeline state's bucket
+    bucket_first: u32,  // @24 the bucket's first group
+    _pad0: u32,  // @28
+}  // 32 bytes
+
+// Per-frame constants of instance culling (render/passes/instance_cull.py).
+struct CullParams {
+    group_count: u32,  // @0
+    bucket_count: u32,  // @4
+    hiz_levels: u32,  // @8 levels of the depth pyramid (0: no occlusion test)
+    _pad0: u32,  // @12
+}  // 16 bytes
 
 struct TextureTransform {
     row0: vec3f,  // @0 KHR_texture_transform matrix, first row
