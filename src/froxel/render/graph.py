@@ -89,6 +89,8 @@ class Sizes(Extent):
     light_list: int = 1 << 16  # light references the per-cell light lists can hold
     instances: int = 1  # instances per-instance buffers are sized for (culling)
     draw_groups: int = 1  # draw groups per-group buffers are sized for
+    triangles: int = 1  # drawn triangles (visibility ids) of the compute rasteriser's list
+    raster_chunks: int = 1  # its workgroups: 64-triangle chunks of the instances
 
     @property
     def extent(self) -> Extent:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import Any
@@ -25,7 +26,7 @@ from froxel.render.lighting import (
     pack_light_arrays,
 )
 from froxel.render.passes.cluster_bounds import ClusterOptions
-from froxel.render.passes.instance_cull import decode_instance_stats
+from froxel.render.passes.instance_cull import COMPUTE_RASTER_FEATURES, decode_instance_stats
 from froxel.render.passes.options import ShadingOptions
 from froxel.render.passes.tonemap import TONEMAPPERS
 from froxel.render.present import DEBUG_VIEWS, DebugViewRunner, Presenter
@@ -45,6 +46,7 @@ from froxel.scene.types import CameraView, Scene
 
 CULL_STATS = CONSTANTS["CULL_STAT_COUNT"]
 DRAWING = ("auto", "direct", "indirect")
+RASTERS = ("hardware", "compute")
 CULLING = ("auto", *CULLING_MODES)
 GRAPH_CACHE = 4  # compiled graphs kept per renderer (each holds its transient textures)
 
@@ -133,6 +135,7 @@ class Renderer:
         ibl: IblSettings | None = None,
         drawing: str = "auto",
         culling: str = "auto",
+        raster: str = "hardware",
         gpu: GpuContext | None = None,
     ) -> None:
         self.gpu = gpu or get_context()
@@ -153,6 +156,8 @@ class Renderer:
         self.ibl = ibl or IblSettings()
         self.drawing = drawing
         self.culling = culling
+        self.raster = raster
+        self._raster_warned = False
         self.environments = EnvironmentCache(self.shared)
         self.timer = GpuTimer(self.gpu.device) if self.gpu.has_timestamps else None
         self._graphs: OrderedDict[tuple[Any, ...], RenderGraph] = OrderedDict()
@@ -220,6 +225,8 @@ class Renderer:
                 f"technique {self.technique!r} draws GPU-driven: it needs indirect drawing and "
                 f"the adapter feature {FIRST_INSTANCE_FEATURE}"
             )
+        if self.raster not in RASTERS:
+            raise ValueError(f"raster must be one of {', '.join(RASTERS)}, not {self.raster!r}")
         if self.default_light not in ("auto", "on", "off"):
             raise ValueError("default_light must be auto, on or off")
         if not (math.isfinite(self.env_intensity) and self.env_intensity >= 0.0):
@@ -251,6 +258,23 @@ class Renderer:
             return "occlusion" if self.technique in VISIBILITY_TECHNIQUES else "frustum"
         return self.culling
 
+    @property
+    def raster_mode(self) -> str:
+        """``raster``, resolved: compute only where the adapter has 64-bit atomics."""
+        if self.raster != "compute":
+            return "hardware"
+        missing = [f for f in COMPUTE_RASTER_FEATURES if f not in self.gpu.features]
+        if not missing:
+            return "compute"
+        if not self._raster_warned:
+            self._raster_warned = True
+            warnings.warn(
+                f"froxel: {self.gpu.name} lacks {', '.join(missing)}: rasterising with "
+                "hardware instead of the compute rasteriser",
+                stacklevel=3,
+            )
+        return "hardware"
+
     # --- scene upload --------------------------------------------------------------------
     def gpu_scene(self, scene: Scene) -> GpuScene:
         """The uploaded copy of ``scene``, reused while the scene object and version match."""
@@ -275,6 +299,7 @@ class Renderer:
             with_debug=debug,
             clusters=self.clusters,
             culling=self.culling_mode,
+            raster=self.raster_mode,
         )
         key = (self.technique, settings)
         if key in self._graphs:
@@ -392,6 +417,8 @@ class Renderer:
                 light_list=self.light_list_capacity,
                 instances=_pow2(len(gscene.instances)),
                 draw_groups=_pow2(len(gscene.groups)),
+                triangles=_pow2(gscene.triangle_count),
+                raster_chunks=_pow2(gscene.raster_chunks),
             )
             compiled = graph.compile(self.gpu.device, sizes, self.shared)
             ticket, cpu_ms, draw_calls = self._encode_and_submit(gscene, graph, compiled, sizes)

@@ -46,6 +46,8 @@ class GraphSettings:
     # Instance culling on the GPU: off (every instance drawn), frustum, or frustum and
     # two-phase occlusion against depth pyramids.
     culling: str = "off"
+    # How the visibility techniques rasterise: hardware, or the compute rasteriser.
+    raster: str = "hardware"
 
 
 def _graph(s: GraphSettings, *, ids: bool = False) -> RenderGraph:
@@ -58,6 +60,7 @@ def _graph(s: GraphSettings, *, ids: bool = False) -> RenderGraph:
             "frustum": s.culling != "off",
             "occlusion": s.culling == "occlusion",
             "ids": ids,
+            "raster": s.raster,
         }
         g.add("instance_cull", InstanceCullPass(options), hiz_prev="instance_cull.hiz@prev")
         g.output("instance_stats", "instance_cull.instance_stats")
@@ -201,28 +204,41 @@ def clustered(s: GraphSettings) -> RenderGraph:
     )
 
 
-def _visibility(g: RenderGraph) -> dict[str, str]:
-    return {"depth": "instance_cull.depth", "visibility": "instance_cull.visibility"}
+def _visibility(g: RenderGraph, s: GraphSettings, lights: str) -> None:
+    """The resolve pass of the visibility buffer (instance culling drew it); the ids are graph
+    outputs too (``visibility``: an r32uint texture, or ``vis64``: the compute rasteriser's
+    buffer)."""
+    resolve = VisibilityResolvePass({**_shading(s), "lights": lights, "raster": s.raster})
+    if s.raster == "compute":
+        edges = {"vis64": "instance_cull.vis64"}
+    else:
+        edges = {"depth": "instance_cull.depth", "visibility": "instance_cull.visibility"}
+    for slot, edge in edges.items():
+        g.output(slot if slot != "depth" else "visibility_depth", edge)
+    if lights == "culled":
+        edges |= _lists("cluster_bounds")
+    g.add("visibility_resolve", resolve, **edges)
 
 
 def visibility(s: GraphSettings) -> RenderGraph:
     g = _graph(s, ids=True)
-    resolve = VisibilityResolvePass({**_shading(s), "lights": "all"})
-    g.add("visibility_resolve", resolve, **_visibility(g))
-    return _finish(g, s, "visibility_resolve.radiance", "instance_cull.depth")
+    _visibility(g, s, "all")
+    return _finish(
+        g, s, "visibility_resolve.radiance", "visibility_resolve.depth", depth_format="r32float"
+    )
 
 
 def visibility_clustered(s: GraphSettings) -> RenderGraph:
     g = _graph(s, ids=True)
     _clusters(g, s)
-    resolve = VisibilityResolvePass({**_shading(s), "lights": "culled"})
-    g.add("visibility_resolve", resolve, **_visibility(g), **_lists("cluster_bounds"))
+    _visibility(g, s, "culled")
     return _finish(
         g,
         s,
         "visibility_resolve.radiance",
-        "instance_cull.depth",
+        "visibility_resolve.depth",
         lists="cluster_bounds",
+        depth_format="r32float",
     )
 
 
@@ -233,10 +249,12 @@ def _finish(
     depth: str,
     gbuffer: dict[str, str] | None = None,
     lists: str | None = None,
+    depth_format: str = "depth32float",
 ) -> RenderGraph:
     """Background, tonemapping and the optional outputs, after the lit ``radiance``; ``depth``
-    tells where no surface was drawn."""
-    g.add("background", BackgroundPass(s.shading), radiance=radiance, depth=depth)
+    (a ``depth_format`` texture) tells where no surface was drawn."""
+    background = BackgroundPass({**s.shading.to_dict(), "depth_format": depth_format})
+    g.add("background", background, radiance=radiance, depth=depth)
     radiance = "background.radiance"
     g.add("tonemap", TonemapPass({"tonemap": s.tonemap}), hdr=radiance)
     g.output("radiance", radiance)
@@ -253,7 +271,7 @@ def _finish(
         if lists is not None:
             g.add(
                 "light_count",
-                LightCountPass(),
+                LightCountPass({"depth_format": depth_format}),
                 depth=depth,
                 grid=f"{lists}.grid",
                 cell_ranges="light_cull.cell_ranges",

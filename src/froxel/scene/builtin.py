@@ -10,6 +10,7 @@ import numpy as np
 
 from froxel.errors import AssetError
 from froxel.scene.camera import directional_light_matrix, look_at
+from froxel.scene.city import city
 from froxel.scene.geometry import box, cylinder, plane, uv_sphere
 from froxel.scene.transforms import translation, trs
 from froxel.scene.types import Camera, Light, LightType, Material, Mesh, Node, Primitive, Scene
@@ -307,17 +308,26 @@ BUILTIN_SCENES: dict[str, Callable[[], Scene]] = {
     "spheres": spheres,
     "cornell": cornell,
     "lights": lights,
+    "city": city,
 }
 
 
-def load_builtin(name: str, *, lights: int | None = None, seed: int = 7) -> Scene:
-    """A built-in scene; ``lights`` sets the light count of builtin:lights, or scatters that
-    many extra lights over any other scene."""
+def load_builtin(
+    name: str, *, lights: int | None = None, seed: int = 7, objects: int | None = None
+) -> Scene:
+    """A built-in scene; ``lights`` sets the light count of builtin:lights and builtin:city,
+    or scatters that many extra lights over any other scene; ``objects`` sets builtin:city's
+    mesh instances (scene/city.py)."""
     if name not in BUILTIN_SCENES:
         known = ", ".join(sorted(BUILTIN_SCENES))
         raise AssetError(f"no built-in scene {name!r} (have: {known})", path=f"builtin:{name}")
+    if objects is not None and name != "city":
+        raise ValueError(f"objects sets builtin:city's size, not builtin:{name}'s")
     if name == "lights":
         return globals()["lights"](256 if lights is None else lights, seed)
+    if name == "city":
+        return city(10_000 if objects is None else objects, 1024 if lights is None else lights,
+                    seed)  # fmt: skip
     scene = BUILTIN_SCENES[name]()
     if lights:
         animate_lights(scene, scatter_lights(scene, lights, seed=seed), seed)

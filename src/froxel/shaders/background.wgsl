@@ -24,7 +24,7 @@ fn background_radiance(d: vec3f) -> vec3f {
 @compute @workgroup_size(8, 8)
 fn cs_background(@builtin(global_invocation_id) id: vec3u) {
     let size = textureDimensions(radiance);
-    if (id.x >= size.x || id.y >= size.y || textureLoad(depth, vec2i(id.xy), 0) != 0.0) {
+    if (id.x >= size.x || id.y >= size.y || load_scene_depth(vec2i(id.xy)) != 0.0) {
         return;
     }
     if (environment.background == BACKGROUND_TRANSPARENT) {

@@ -3,7 +3,8 @@
 // memory, so a 1080p pyramid takes two dispatches (a single-pass downsampler after AMD's
 // FidelityFX SPD, without its atomics).
 
-// The level read: 0 reads the depth texture (and writes level 0 as a copy of it).
+// The level read: 0 reads the view's depth (load_scene_depth: a depth texture or the compute
+// rasteriser's buffer) and writes level 0 as a copy of it.
 override HIZ_BASE: u32 = 0u;
 
 var<workgroup> reduced: array<f32, 256>;
@@ -14,7 +15,7 @@ fn hiz_source(xy: vec2u, size: vec2u) -> f32 {
         return HIZ_NONE;
     }
     if (HIZ_BASE == 0u) {
-        return textureLoad(depth_texture, vec2i(xy), 0);
+        return load_scene_depth(vec2i(xy));
     }
     return hiz[hiz_level_offset(size, HIZ_BASE) + xy.y * s.x + xy.x];
 }

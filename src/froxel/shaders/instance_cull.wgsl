@@ -13,6 +13,9 @@ override FRUSTUM: bool = true;  // false: every instance survives (drawing witho
 override OCCLUSION: bool = false;
 // Records cs_draw_args writes: 0 phase 1 (and the frame's, without occlusion), 1 phase 2.
 override ARGS: u32 = 0u;
+// The compute rasteriser's work (raster.wgsl): a chunk of 64 triangles per surviving instance.
+override RASTER_CHUNKS: bool = false;
+const CHUNK_TRIANGLES: u32 = 64u;
 
 const RECORD_WORDS: u32 = 5u;
 
@@ -109,6 +112,15 @@ fn cs_cull(@builtin(global_invocation_id) id: vec3u) {
     let g = inst.group;
     let slot = atomicAdd(&group_counts[g], 1u);
     draw_instances[frame.instance_count + draw_groups[g].first + slot] = i;
+    if (RASTER_CHUNKS) {
+        let chunks = (inst.index_count / 3u + CHUNK_TRIANGLES - 1u) / CHUNK_TRIANGLES;
+        // Phase 2's chunks follow all of phase 1's.
+        let base = select(0u, atomicLoad(&raster_chunk_counts[0]), PHASE == 1u);
+        let at = base + atomicAdd(&raster_chunk_counts[PHASE], chunks);
+        for (var c = 0u; c < chunks; c++) {
+            raster_chunks[at + c] = vec2u(i, c * CHUNK_TRIANGLES);
+        }
+    }
 }
 
 fn write_record(at: u32, g: DrawGroup, instance_count: u32, first_instance: u32) {

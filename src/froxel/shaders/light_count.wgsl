@@ -6,7 +6,7 @@ fn cs_light_count(@builtin(global_invocation_id) id: vec3u) {
     if (any(id.xy >= vec2u(view.viewport.xy))) {
         return;
     }
-    let depth = textureLoad(depth_texture, vec2i(id.xy), 0);
+    let depth = load_scene_depth(vec2i(id.xy));
     var count = 0.0;
     if (depth > 0.0) {
         let pixel = vec2f(id.xy) + 0.5;

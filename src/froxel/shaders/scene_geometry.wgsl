@@ -107,22 +107,34 @@ fn uv_step(t: WorldTriangle, db: vec3f) -> UvGradients {
                        interpolate2(a0.uv1, a1.uv1, a2.uv1, db), vec2f(0.0));
 }
 
-// Barycentrics where the ray of another pixel meets triangle t's plane.
-fn plane_barycentrics(t: WorldTriangle, pixel: vec2f) -> vec3f {
-    return barycentrics(t, ray_plane_point(pixel_ray(pixel), t));
+// Barycentric coordinates of the point of triangle t that the bound view shows at a pixel
+// position (pixels, y down), perspective-correct, from the vertices' clip coordinates as the
+// rasteriser sees them: the weights are proportional to the 2D homogeneous determinants of
+// the other two vertices and the pixel (Olano & Greer 1997, "Triangle scan conversion using
+// 2D homogeneous coordinates"). No world-space ray is formed, so the result keeps float
+// precision far from the origin (a ray from near-plane points loses it with distance).
+fn pixel_barycentrics(t: WorldTriangle, pixel: vec2f) -> vec3f {
+    let h0 = (view.view_proj * vec4f(t.p0, 1.0)).xyw;
+    let h1 = (view.view_proj * vec4f(t.p1, 1.0)).xyw;
+    let h2 = (view.view_proj * vec4f(t.p2, 1.0)).xyw;
+    let uv = pixel * view.viewport.zw;
+    let q = vec3f(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, 1.0);
+    let b = vec3f(dot(q, cross(h1, h2)), dot(q, cross(h2, h0)), dot(q, cross(h0, h1)));
+    return b / (b.x + b.y + b.z);
 }
 
 // UV gradients per pixel step at a pixel of triangle t: Igehy 1999, "Tracing Ray
-// Differentials": the rays of neighbouring pixels meet the triangle's plane, and barycentric
-// differences map to texture coordinates. The neighbours are those of the pixel's 2x2 quad, as
+// Differentials": the rays of neighbouring pixels meet the triangle's plane (at the
+// barycentrics pixel_barycentrics gives), and barycentric differences map to texture
+// coordinates. The neighbours are those of the pixel's 2x2 quad, as
 // a fragment shader's fine derivatives take them (helper invocations extend the triangle's
 // plane the same way), so compute and raster passes filter textures alike.
 fn pixel_uv_gradients(t: WorldTriangle, pixel: vec2f) -> UvGradients {
     let q = vec2u(pixel) & vec2u(1u);  // position in the quad
     let left = pixel - vec2f(f32(q.x), 0.0);
     let top = pixel - vec2f(0.0, f32(q.y));
-    let bx = plane_barycentrics(t, left + vec2f(1.0, 0.0)) - plane_barycentrics(t, left);
-    let by = plane_barycentrics(t, top + vec2f(0.0, 1.0)) - plane_barycentrics(t, top);
+    let bx = pixel_barycentrics(t, left + vec2f(1.0, 0.0)) - pixel_barycentrics(t, left);
+    let by = pixel_barycentrics(t, top + vec2f(0.0, 1.0)) - pixel_barycentrics(t, top);
     let gx = uv_step(t, bx);
     let gy = uv_step(t, by);
     return UvGradients(gx.uv0_dx, gy.uv0_dx, gx.uv1_dx, gy.uv1_dx);

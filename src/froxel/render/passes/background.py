@@ -3,7 +3,8 @@ see shaders/background.wgsl."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Literal
 
 from froxel.render.compute import SHADING_LIBRARY, ComputeKernel
 from froxel.render.graph import Pass, Resources, Slot, SlotKind
@@ -14,11 +15,22 @@ if TYPE_CHECKING:
     from froxel.render.shared import SharedResources
 
 
+@dataclass(frozen=True)
+class BackgroundOptions(ShadingOptions):
+    # The depth input: a depth texture, or an r32float one (written by a compute pass).
+    depth_format: Literal["depth32float", "r32float"] = "depth32float"
+
+
+DEPTH_LOADS = {"depth32float": "scene_depth_texture.wgsl", "r32float": "scene_depth_float.wgsl"}
+
+
 class BackgroundPass(Pass):
-    Options = ShadingOptions
-    options: ShadingOptions
+    Options = BackgroundOptions
+    options: BackgroundOptions
 
     def __init__(self, options: ShadingOptions | dict | None = None) -> None:
+        if isinstance(options, ShadingOptions) and not isinstance(options, BackgroundOptions):
+            options = options.to_dict()
         super().__init__(options)
         fmt = self.options.hdr_format
         self.inputs = (
@@ -26,7 +38,8 @@ class BackgroundPass(Pass):
                 "depth",
                 SlotKind.SAMPLED,
                 "reversed-Z depth (0 = nothing drawn)",
-                format="depth32float",
+                format=self.options.depth_format,
+                var="depth_texture",
             ),
             # Bound through the in-out output row.
             Slot("radiance", SlotKind.STORAGE, "pre-exposed radiance of the surfaces", format=fmt),
@@ -46,7 +59,12 @@ class BackgroundPass(Pass):
             shared,
             self,
             f"background {self.options.hdr_format}",
-            [*SHADING_LIBRARY, "cubemap.wgsl", "background.wgsl"],
+            [
+                *SHADING_LIBRARY,
+                "cubemap.wgsl",
+                DEPTH_LOADS[self.options.depth_format],
+                "background.wgsl",
+            ],
             "cs_background",
         )
 

@@ -3,10 +3,13 @@ the number of lights each pixel's tile or cluster lists (shaders/light_count.wgs
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+import dataclasses
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Literal
 
 from froxel.render.compute import SCENE_LIBRARY, SHADING_LIBRARY, ComputeKernel
-from froxel.render.graph import Pass, Resources, Slot, SlotKind
+from froxel.render.graph import Pass, PassOptions, Resources, Slot, SlotKind
+from froxel.render.passes.background import DEPTH_LOADS
 from froxel.render.passes.gbuffer import GBUFFER_FORMAT
 from froxel.render.passes.light_lists import list_inputs
 
@@ -67,8 +70,14 @@ class GBufferDebugPass(Pass):
         self.kernel.run_per_pixel(ctx, res)
 
 
+@dataclass(frozen=True)
+class LightCountOptions(PassOptions):
+    depth_format: Literal["depth32float", "r32float"] = "depth32float"
+
+
 class LightCountPass(Pass):
-    inputs = (_DEPTH, *(s for s in list_inputs() if s.name != "cell_lights"))
+    Options = LightCountOptions
+    options: LightCountOptions
     outputs = (
         Slot(
             "light_count",
@@ -78,12 +87,22 @@ class LightCountPass(Pass):
         ),
     )
 
+    def __init__(self, options: LightCountOptions | dict | None = None) -> None:
+        super().__init__(options)
+        depth = dataclasses.replace(_DEPTH, format=self.options.depth_format)
+        self.inputs = (depth, *(s for s in list_inputs() if s.name != "cell_lights"))
+
     def setup(self, shared: SharedResources) -> None:
         self.kernel = ComputeKernel(
             shared,
             self,
             "light count",
-            [*SCENE_LIBRARY, "light_grid.wgsl", "light_count.wgsl"],
+            [
+                *SCENE_LIBRARY,
+                "light_grid.wgsl",
+                DEPTH_LOADS[self.options.depth_format],
+                "light_count.wgsl",
+            ],
             "cs_light_count",
         )
 

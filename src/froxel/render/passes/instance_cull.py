@@ -9,10 +9,17 @@ AOV passes get GPU-driven drawing without changing. With occlusion culling it ra
 view's depth itself (phase 1, pyramid, phase 2, final pyramid: kept as history for the next
 frame); with ``ids`` it also writes the visibility buffer, the 32-bit (instance, triangle) id
 of every pixel (``Instance.first_id`` + triangle), for the visibility techniques.
+
+``raster="compute"`` rasterises with a compute rasteriser instead (shaders/raster.wgsl, after
+Nanite's software raster): a 64-bit atomic maximum of depth | id per pixel into a storage
+buffer, small triangles in compute, the rest (large, clipped, alpha-tested) by hardware raster
+into the same buffer. It needs the adapter features ``shader-int64`` and
+``shader-int64-atomic-min-max``; any view can use it (a shadow map reads the depth bits).
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -21,8 +28,9 @@ import numpy as np
 from froxel.gpu.bindings import bind_group
 from froxel.gpu.draws import COUNT_FEATURE, INDEXED_INDIRECT_BYTES
 from froxel.gpu.layouts import CONSTANTS, CULL_PARAMS
+from froxel.gpu.pipelines import create_render_pipeline
 from froxel.gpu.resources import BufferUsage, TextureUsage
-from froxel.render.compute import SCENE_LIBRARY, ComputeKernel
+from froxel.render.compute import GEOMETRY_LIBRARY, SCENE_LIBRARY, ComputeKernel
 from froxel.render.draw_list import DrawList
 from froxel.render.graph import Lifetime, Pass, PassOptions, Resources, Sizes, Slot, SlotKind
 from froxel.render.mesh_draw import (
@@ -38,6 +46,8 @@ if TYPE_CHECKING:
     from froxel.render.shared import SharedResources
 
 STAT_COUNT = CONSTANTS["INSTANCE_STAT_COUNT"]
+COMPUTE_RASTER_FEATURES = ("shader-int64", "shader-int64-atomic-min-max")
+CHUNK_TRIANGLES = 64  # triangles per workgroup of the compute rasteriser (raster.wgsl)
 STAT_NAMES = ("frustum", "retry", "occluded", "first", "second")
 VISIBILITY_FORMAT = "r32uint"
 RECORD_SETS = 3  # phase 1, phase 2, the frame's
@@ -63,15 +73,28 @@ class InstanceCullOptions(PassOptions):
     frustum: bool = True  # False: no test (every instance drawn, e.g. ids without culling)
     occlusion: bool = False  # two-phase depth-pyramid culling (rasterises the view's depth)
     ids: bool = False  # write the visibility buffer (implies rasterising depth)
+    raster: str = "hardware"  # or "compute" (COMPUTE_RASTER_FEATURES)
 
     def __post_init__(self) -> None:
         if self.occlusion and not self.frustum:
             raise ValueError("occlusion culling comes with frustum culling")
+        if self.raster not in ("hardware", "compute"):
+            raise ValueError(f"raster must be hardware or compute, not {self.raster!r}")
+
+    @property
+    def rasterises(self) -> bool:
+        return self.occlusion or self.ids
 
 
-class _Raster(Pass):
-    """The pipeline layout of the pass's raster phases: scene and view only (the pass's own
-    buffers are indirect records there, never bound)."""
+class _Rows(Pass):
+    """Some rows of the pass, declared as a kernel or pipeline that binds only them sees them
+    (possibly with other WGSL types); bound from the pass's resources by name."""
+
+    uses_scene = True
+
+    def __init__(self, rows: tuple[Slot, ...] = ()) -> None:
+        super().__init__()
+        self.outputs = rows
 
 
 def _instance_bytes(s: Sizes) -> int:
@@ -116,18 +139,20 @@ class InstanceCullPass(Pass):
                 buffer_size=lambda s: 4 * STAT_COUNT,
             ),
         ]
-        if raster:
-            outputs.append(
-                Slot(
-                    "depth",
-                    SlotKind.SAMPLED,
-                    "reversed-Z depth of the view",
-                    format="depth32float",
-                    var="depth_texture",
-                    usage=TextureUsage.RENDER_ATTACHMENT,
-                )
-            )
-        if o.ids:
+        compute = o.raster == "compute"
+        depth = Slot(
+            "depth",
+            SlotKind.SAMPLED,
+            "reversed-Z depth of the view (compute raster: only a render target)",
+            format="depth32float",
+            var="depth_texture",
+            usage=TextureUsage.RENDER_ATTACHMENT,
+        )
+        if raster and not compute:
+            outputs.append(depth)
+        if raster and compute:
+            outputs.append(VIS64)
+        if o.ids and not compute:
             outputs.append(
                 Slot(
                     "visibility",
@@ -154,13 +179,34 @@ class InstanceCullPass(Pass):
                  wgsl_type="array<u32>", buffer_size=lambda s: 2 * _instance_bytes(s)),
             Slot("cull_state", SlotKind.BUFFER, "CULL_STATE_* per instance",
                  wgsl_type="array<u32>", buffer_size=_instance_bytes),
+            # The compute rasteriser's work (raster.wgsl); a few bytes when it is not used.
+            Slot("raster_chunks", SlotKind.BUFFER, "(instance, first triangle) per workgroup",
+                 wgsl_type="array<vec2u>",
+                 buffer_size=lambda s: 8 * s.raster_chunks if compute else 16),
+            Slot("raster_chunk_counts", SlotKind.BUFFER, "chunks of phase 1 and 2",
+                 wgsl_type="array<atomic<u32>>", buffer_size=lambda s: 16),
+            Slot("raster_dispatch", SlotKind.BUFFER, "indirect dispatches of phase 1 and 2",
+                 wgsl_type="array<u32>", usage=BufferUsage.INDIRECT, buffer_size=lambda s: 32),
+            Slot("raster_list_args", SlotKind.BUFFER, "draw records of the hardware list",
+                 wgsl_type="array<atomic<u32>>", usage=BufferUsage.INDIRECT,
+                 buffer_size=lambda s: 32),
+            RASTER_LIST if compute else dataclasses.replace(RASTER_LIST, buffer_size=lambda s: 16),
+            *((dataclasses.replace(depth, description="render target of the hardware list"),)
+              if raster and compute else ()),
         )  # fmt: skip
         self._list_group: tuple[Any, Any] | None = None  # (instance list, its group 3)
 
     def setup(self, shared: SharedResources) -> None:
         o = self.options
+        compute = o.raster == "compute" and o.rasterises
+        if compute:
+            missing = [f for f in COMPUTE_RASTER_FEATURES if f not in shared.gpu.features]
+            if missing:
+                raise ValueError(
+                    f"the compute rasteriser needs the adapter feature(s) {', '.join(missing)}"
+                )
         library = [*SCENE_LIBRARY, "hiz.wgsl", "instance_cull.wgsl"]
-        consts = {"FRUSTUM": o.frustum, "OCCLUSION": o.occlusion}
+        consts = {"FRUSTUM": o.frustum, "OCCLUSION": o.occlusion, "RASTER_CHUNKS": compute}
         self.cull = [
             ComputeKernel(shared, self, f"cull phase {p + 1}", library, "cs_cull",
                           {**consts, "PHASE": p})
@@ -173,15 +219,47 @@ class InstanceCullPass(Pass):
         ]  # fmt: skip
         self.hiz: list[ComputeKernel] = []
         if o.occlusion:
-            build = [*SCENE_LIBRARY, "hiz.wgsl", "hiz_build.wgsl"]
+            # The pyramid reads the depth texture, or the compute raster's buffer as words.
+            depth_source = "visibility_compute.wgsl" if compute else "scene_depth_texture.wgsl"
+            build = [*SCENE_LIBRARY, "hiz.wgsl", depth_source, "hiz_build.wgsl"]
+            reader = _Rows(self._rows("cull", "hiz", read_vis64=True)) if compute else self
             self.hiz = [
-                ComputeKernel(shared, self, f"hiz from level {b}", build, "cs_hiz_build",
+                ComputeKernel(shared, reader, f"hiz from level {b}", build, "cs_hiz_build",
                               {"HIZ_BASE": b})
                 for b in range(0, 15, HIZ_BLOCK_LEVELS)
             ]  # fmt: skip
-        self.raster = _Raster()
+        self.raster = _Rows()  # the mesh raster phases bind scene and view only
         self.pipelines: MeshPipelines | None = None
-        if o.ids:
+        self.compute_raster: list[ComputeKernel] = []
+        self.list_pipeline: Any = None
+        if compute:
+            sources = [*GEOMETRY_LIBRARY, "visibility_ids.wgsl", "raster.wgsl"]
+            phases = range(2 if o.occlusion else 1)
+            # The raster dispatch reads its arguments indirectly: they are not bound there.
+            workers = _Rows(
+                self._rows(
+                    "raster_chunks",
+                    "raster_chunk_counts",
+                    "raster_list_args",
+                    "raster_list",
+                    "vis64",
+                )
+            )
+            self.compute_raster = [
+                ComputeKernel(shared, workers, f"compute raster {p + 1}", sources, "cs_raster",
+                              {"RASTER_PHASE": p})
+                for p in phases
+            ]  # fmt: skip
+            self.raster_args = [
+                ComputeKernel(shared, self, f"raster arguments {p + 1}",
+                              [*SCENE_LIBRARY, "raster_args.wgsl"], "cs_raster_args",
+                              {"RASTER_PHASE": p})
+                for p in phases
+            ]  # fmt: skip
+            # The vertex stage reads the list: read-only there.
+            self.list_rows = _Rows((VIS64, dataclasses.replace(RASTER_LIST, access="read")))
+            self.list_pipeline = _list_pipeline(shared, self.list_rows)
+        elif o.ids:
             self.pipelines = MeshPipelines(
                 shared,
                 self.raster,
@@ -206,6 +284,15 @@ class InstanceCullPass(Pass):
                 fragment_only_when_masked=True,
             )
         self.packed = COUNT_FEATURE in shared.gpu.features
+
+    def _rows(self, *names: str, read_vis64: bool = False) -> tuple[Slot, ...]:
+        """The pass's rows of ``names`` as read-only views for a kernel of its own (``vis64``
+        as words: 64-bit atomics allow no plain loads)."""
+        every = {s.name: s for s in (*self.outputs, *self.internals)}
+        rows = [every[n] for n in names]
+        if read_vis64:
+            rows.append(dataclasses.replace(VIS64, wgsl_type="array<vec2u>", access="read"))
+        return tuple(rows)
 
     def _draw_list(self, ctx: FrameContext, res: Resources, scene: GpuScene, set_: int) -> DrawList:
         """The draw list of record set ``set_`` (0 phase 1, 1 phase 2, 2 the frame's)."""
@@ -241,17 +328,29 @@ class InstanceCullPass(Pass):
         params["bucket_count"] = max(1, len(scene.groups.buckets))
         params["hiz_levels"] = pyramid_levels(w, h) if o.occlusion else 0
         ctx.device.queue.write_buffer(res.buffer("cull"), 0, params.tobytes())
+        compute = bool(self.compute_raster)
+        if compute:
+            chunks = scene.raster_chunks
+            triangles = scene.triangle_count
+            if chunks > ctx.sizes.raster_chunks or triangles > ctx.sizes.triangles:
+                raise RuntimeError(
+                    f"the compute rasteriser is sized for {ctx.sizes.triangles} triangles and "
+                    f"{ctx.sizes.raster_chunks} chunks, the scene has {triangles} and {chunks}"
+                )
         # Counters are reset from the host before the dispatches, never inside a kernel.
-        for name in ("group_counts", "bucket_counts", "instance_stats"):
+        counters = ["group_counts", "bucket_counts", "instance_stats"]
+        if compute:
+            counters += ["raster_chunk_counts", "raster_list_args", "vis64"]
+        for name in counters:
             ctx.encoder.clear_buffer(res.buffer(name))
         final = 0 if not o.occlusion else 2
         self._cull(ctx, res, 0, n, g)
-        if o.occlusion or o.ids:
-            self._rasterise(ctx, res, self._draw_list(ctx, res, scene, 0), clear=True)
+        if o.rasterises:
+            self._rasterise(ctx, res, self._draw_list(ctx, res, scene, 0), 0)
         if o.occlusion:
             self._pyramid(ctx, res, w, h)
             self._cull(ctx, res, 1, n, g)
-            self._rasterise(ctx, res, self._draw_list(ctx, res, scene, 1), clear=False)
+            self._rasterise(ctx, res, self._draw_list(ctx, res, scene, 1), 1)
             self._pyramid(ctx, res, w, h)
         ctx.draw_lists[o.view] = self._draw_list(ctx, res, scene, final)
 
@@ -263,10 +362,16 @@ class InstanceCullPass(Pass):
             self.cull[phase].dispatch(cp, ctx, res, groups_x, groups_y, view=view)
         groups_x, groups_y = _grid((g + 63) // 64)
         self.args[phase].dispatch(cp, ctx, res, groups_x, groups_y, view=view)
+        if self.compute_raster:
+            self.raster_args[phase].dispatch(cp, ctx, res, 1, view=view)
         cp.end()
 
-    def _rasterise(self, ctx: FrameContext, res: Resources, draws: DrawList, clear: bool) -> None:
+    def _rasterise(self, ctx: FrameContext, res: Resources, draws: DrawList, phase: int) -> None:
+        if self.compute_raster:
+            self._compute_raster(ctx, res, phase)
+            return
         assert self.pipelines is not None
+        clear = phase == 0
         colors = []
         if self.options.ids:
             colors.append(
@@ -286,6 +391,24 @@ class InstanceCullPass(Pass):
         draw_list(rp, ctx, draws, self.pipelines)
         rp.end()
 
+    def _compute_raster(self, ctx: FrameContext, res: Resources, phase: int) -> None:
+        view = self.options.view
+        kernel = self.compute_raster[phase]
+        cp = ctx.compute_pass(part="raster")
+        cp.set_pipeline(kernel.pipeline)
+        kernel.pass_.bind(cp, ctx, res, view)
+        cp.dispatch_workgroups_indirect(res.buffer("raster_dispatch"), 12 * phase)
+        cp.end()
+        rp = ctx.render_pass(
+            part="raster",
+            color_attachments=[],
+            depth_stencil_attachment=depth_attachment(res.view("depth")),
+        )
+        rp.set_pipeline(self.list_pipeline)
+        self.list_rows.bind(rp, ctx, res, view)
+        rp.draw_indirect(res.buffer("raster_list_args"), 16 * phase)
+        rp.end()
+
     def _pyramid(self, ctx: FrameContext, res: Resources, w: int, h: int) -> None:
         cp = ctx.compute_pass(part="hiz")
         levels = pyramid_levels(w, h)
@@ -296,6 +419,43 @@ class InstanceCullPass(Pass):
             bw, bh = -(-w >> base), -(-h >> base)
             kernel.dispatch(cp, ctx, res, -(-bw // 64), -(-bh // 64), view=self.options.view)
         cp.end()
+
+
+# The compute rasteriser's visibility buffer: depth bits << 32 | id per pixel.
+VIS64 = Slot(
+    "vis64",
+    SlotKind.BUFFER,
+    "64-bit visibility buffer of the compute rasteriser: depth bits << 32 | id",
+    wgsl_type="array<atomic<u64>>",
+    buffer_size=lambda s: 8 * s.width * s.height,
+)
+RASTER_LIST = Slot(
+    "raster_list",
+    SlotKind.BUFFER,
+    "ids of the triangles the compute rasteriser leaves to hardware",
+    wgsl_type="array<u32>",
+    buffer_size=lambda s: 4 * s.triangles,
+)
+
+
+def _list_pipeline(shared: SharedResources, rows: Pass) -> Any:
+    """Hardware raster of the compute rasteriser's list (shaders/raster_list.wgsl): no vertex
+    buffers, no culling (done in compute), a depth target only because a pass needs one."""
+    sources = [*GEOMETRY_LIBRARY, "visibility_ids.wgsl", "raster_list.wgsl", rows.io_source()]
+    module = shared.shaders.module(sources, "raster list")
+    return create_render_pipeline(
+        shared.device,
+        "raster list",
+        layout=rows.pipeline_layout(shared),
+        vertex={"module": module, "entry_point": "vs_raster_list", "buffers": []},
+        fragment={"module": module, "entry_point": "fs_raster_list", "targets": []},
+        primitive={"topology": "triangle-list", "cull_mode": "none"},
+        depth_stencil={
+            "format": "depth32float",
+            "depth_write_enabled": False,
+            "depth_compare": "always",
+        },
+    )
 
 
 def _grid(groups: int) -> tuple[int, int]:

@@ -1,7 +1,9 @@
 """Visibility-buffer resolve (compute): every pixel's triangle from its id, attributes rebuilt
 from the GPU scene, the material through surface_at() and the lights of every light or of the
 pixel's cluster list (shaders/visibility_resolve.wgsl); the ids come from instance culling's
-raster (render/passes/instance_cull.py)."""
+raster (render/passes/instance_cull.py): a depth texture and an id target (hardware raster)
+or the compute rasteriser's 64-bit buffer. It also writes the depth as an r32float texture,
+for the passes after it (background, debug views), whichever raster made it."""
 
 from __future__ import annotations
 
@@ -23,6 +25,7 @@ if TYPE_CHECKING:
 @dataclass(frozen=True)
 class VisibilityResolveOptions(ShadingOptions):
     lights: Literal["all", "culled"] = "all"
+    raster: Literal["hardware", "compute"] = "hardware"
 
 
 class VisibilityResolvePass(Pass):
@@ -34,13 +37,19 @@ class VisibilityResolvePass(Pass):
         o = self.options
         if o.lights not in ("all", "culled"):
             raise ValueError("lights must be all or culled")
-        self.inputs = (
-            Slot("depth", SlotKind.SAMPLED, "reversed-Z depth", format="depth32float",
-                 var="depth_texture"),
-            Slot("visibility", SlotKind.SAMPLED, "visible triangle ids",
-                 format=VISIBILITY_FORMAT),
-            *(list_inputs() if o.lights == "culled" else ()),
-        )  # fmt: skip
+        if o.raster == "compute":
+            buffers: tuple[Slot, ...] = (
+                Slot("vis64", SlotKind.BUFFER, "depth bits, id per pixel (as two words)",
+                     wgsl_type="array<vec2u>"),
+            )  # fmt: skip
+        else:
+            buffers = (
+                Slot("depth", SlotKind.SAMPLED, "reversed-Z depth", format="depth32float",
+                     var="depth_texture"),
+                Slot("visibility", SlotKind.SAMPLED, "visible triangle ids",
+                     format=VISIBILITY_FORMAT),
+            )  # fmt: skip
+        self.inputs = (*buffers, *(list_inputs() if o.lights == "culled" else ()))
         self.outputs = (
             Slot(
                 "radiance",
@@ -49,20 +58,27 @@ class VisibilityResolvePass(Pass):
                 format=o.hdr_format,
                 var="radiance_out",
             ),
-        )
+            Slot("depth", SlotKind.STORAGE, "reversed-Z depth", format="r32float",
+                 var="depth_out"),
+        )  # fmt: skip
 
     def setup(self, shared: SharedResources) -> None:
         o = self.options
         sources = [
             *GEOMETRY_LIBRARY,
             *LIGHT_LOOPS[o.lights],
-            "visibility_hardware.wgsl",
+            "visibility_ids.wgsl",
+            *(
+                ("visibility_compute.wgsl",)
+                if o.raster == "compute"
+                else ("scene_depth_texture.wgsl", "visibility_hardware.wgsl")
+            ),
             "visibility_resolve.wgsl",
         ]
         self.kernel = ComputeKernel(
             shared,
             self,
-            f"visibility resolve ({o.lights})",
+            f"visibility resolve ({o.lights}, {o.raster} raster)",
             sources,
             "cs_visibility_resolve",
             o.constants,

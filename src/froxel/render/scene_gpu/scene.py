@@ -168,8 +168,13 @@ class GpuScene:
 
     @property
     def triangle_count(self) -> int:
-        """Triangles drawn (every instance's)."""
-        return int(self.table.columns["index_count"].sum()) // 3
+        """Triangles drawn (every instance's): the visibility ids."""
+        return int((self.table.columns["index_count"] // 3).sum())
+
+    @property
+    def raster_chunks(self) -> int:
+        """The compute rasteriser's workgroups when every instance is drawn (64 triangles)."""
+        return int((-(-(self.table.columns["index_count"] // 3) // 64)).sum())
 
     def set_environment(self, environment: GpuEnvironment, uniforms: np.ndarray) -> None:
         """Light the scene with precomputed environment maps (render/environment_maps.py);
