@@ -26,6 +26,7 @@ from froxel.scene.geometry import box, plane, uv_sphere
 from froxel.scene.transforms import translation, trs
 from froxel.scene.types import Camera, CameraView, Light, LightType, Material, Mesh, Node, Scene
 from tests.harness import add_light, default_views, light_matrix
+from tests.test_techniques import psnr
 
 pytestmark = pytest.mark.image
 
@@ -255,3 +256,27 @@ def test_culling_needs_indirect_drawing(gpu) -> None:
         Renderer(size=SIZE, drawing="direct", culling="frustum")
     with pytest.raises(ValueError, match="culling must be"):
         Renderer(size=SIZE, culling="sometimes")
+
+
+def test_city_culling_keeps_the_image(gpu) -> None:
+    """builtin:city along its avenue: occlusion culling hides most of the city (the blocks
+    behind the first buildings) and the image stays the same, with the compute rasteriser
+    too; repeated buildings, trees and lamps are instanced."""
+    scene = load_builtin("city", objects=150, lights=16)
+    r = Renderer(size=SIZE, env=None, culling="off")
+    gscene = r.gpu_scene(scene)
+    assert len(gscene.instances) >= 150
+    # Buildings of 4 meshes, trees, lamps and tiles: a few groups; one per unique sculpture.
+    sculptures = sum(1 for n in scene.nodes if n.name.startswith("sculpture"))
+    assert len(gscene.groups) <= 12 + sculptures
+    reference = r.render(scene, hdr=True).hdr
+    for technique, raster in (("clustered", "hardware"), ("visibility-clustered", "compute")):
+        culled = Renderer(size=SIZE, env=None, technique=technique, culling="occlusion",
+                          raster=raster, hdr_format="rgba16float")  # fmt: skip
+        for _ in range(2):
+            frame = culled.render(scene, hdr=True)
+        stats = frame.instance_stats
+        assert stats["culled"] > 0.6 * stats["instances"], stats
+        assert stats["occlusion_culled"] > 0.3 * stats["instances"], stats
+        assert frame.hdr is not None and reference is not None
+        assert psnr(frame.hdr, reference) >= 60.0

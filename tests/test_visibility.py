@@ -2,7 +2,8 @@
 32-bit (instance, triangle) id, a compute pass rebuilds the attributes, evaluates the material
 through surface_at() and shades; the image equals ``forward``'s within PSNR >= 60 dB in linear
 HDR on textured models (all five textures, texture transforms, two UV sets, vertex colours,
-mirrored and double-sided instances), alpha MASK cut-outs, and the many-light hall."""
+mirrored and double-sided instances), alpha MASK cut-outs, and the many-light hall, whether
+the ids come from hardware raster or the compute rasteriser."""
 
 from __future__ import annotations
 
@@ -84,10 +85,16 @@ def render(scene: Scene, technique: str, camera: CameraView | None, **options) -
 
 
 def assert_matches_forward(scene: Scene, camera: CameraView | None, **options) -> None:
+    """Both techniques, with hardware raster and (where the adapter has 64-bit atomics) the
+    compute rasteriser."""
     reference = render(scene, "forward", camera, **options)
+    rasters = ["hardware"]
+    if Renderer(size=SIZE, raster="compute").raster_mode == "compute":
+        rasters.append("compute")
     for technique in ("visibility", "visibility-clustered"):
-        image = render(scene, technique, camera, **options)
-        assert psnr(image, reference) >= MIN_PSNR_DB, technique
+        for raster in rasters:
+            image = render(scene, technique, camera, raster=raster, **options)
+            assert psnr(image, reference) >= MIN_PSNR_DB, (technique, raster)
 
 
 def test_textured_model(gpu, tmp_path) -> None:
