@@ -2,7 +2,11 @@
 
 GPU times come from timestamp queries around each render-graph pass (median and p95 over the
 measured frames, after a warm-up); where the adapter has no timestamps, whole frames are timed
-on the CPU instead and the report says so. CPU time is the encoding and submission of a frame.
+on the CPU instead and the report says so. CPU time is the draw() call that prepares, encodes
+and submits a frame: wall clock ("CPU ms", which includes waits when the driver throttles the
+queue) and the calling thread's own CPU time ("thread"). A row also reports the draw commands
+the CPU encoded, the instances GPU culling culled, and the frame split into raster, resolve,
+lighting and culling (G-buffer against visibility paths, docs/scale.md).
 """
 
 from __future__ import annotations
@@ -25,11 +29,35 @@ from froxel.scene.types import CameraView, LightType, Material, Scene
 
 # Passes that build surfaces rather than light them; everything else but post-processing
 # counts as lighting + culling. In forward techniques the forward pass does both (raster and
-# lighting) and is counted as lighting.
-GEOMETRY_PASSES = frozenset({"gbuffer", "depth_prepass"})
+# lighting) and is counted as lighting. Instance culling's raster phases (visibility buffer,
+# occlusion depth) are geometry too.
+GEOMETRY_PASSES = frozenset({"gbuffer", "depth_prepass", "instance_cull.raster"})
 POST_PASSES = frozenset({"tonemap", "surface_aov", "background"})
 GBUFFER_PASSES = frozenset({"gbuffer"})
 BATCH = 8  # frames in flight between waits (the timer's ring must hold them)
+
+# The frame split of G-buffer against visibility paths (docs/scale.md): raster (the G-buffer
+# or visibility raster, and forward's raster-and-shade), resolve (material evaluation from the
+# visibility buffer, with its lighting), lighting (deferred lighting, light lists), culling
+# (instance culling and depth pyramids); the rest is post-processing.
+SPLIT = {
+    "raster": GEOMETRY_PASSES | {"forward"},
+    "resolve": frozenset({"visibility_resolve"}),
+    "culling": frozenset({"instance_cull", "instance_cull.cull1", "instance_cull.cull2",
+                          "instance_cull.hiz"}),
+}  # fmt: skip
+
+
+def split_times(times: dict[str, float]) -> dict[str, float]:
+    """GPU ms of a frame per part of SPLIT, ``lighting`` for the other non-post passes."""
+    out = dict.fromkeys((*SPLIT, "lighting"), 0.0)
+    for name, ms in times.items():
+        part = next((k for k, names in SPLIT.items() if name in names), None)
+        if part is not None:
+            out[part] += ms
+        elif name not in POST_PASSES:
+            out["lighting"] += ms
+    return out
 
 
 @dataclass
@@ -51,19 +79,24 @@ class BenchResult:
     frames: int
     gpu_total_ms: Stat
     lighting_culling_ms: Stat
-    cpu_encode_ms: Stat
+    cpu_encode_ms: Stat  # the draw() call, wall clock
+    cpu_thread_ms: Stat  # the draw() call's own CPU time (DrawnFrame.cpu_thread_ms)
     passes_ms: dict[str, Stat]
     gbuffer_bytes: int
     transient_bytes: int
     cull_stats: dict[str, int] = field(default_factory=dict)
+    split_ms: dict[str, Stat] = field(default_factory=dict)  # split_times, median and p95
+    draw_calls: int = 0  # draw commands the CPU encoded per frame
+    instance_stats: dict[str, int] = field(default_factory=dict)  # of the last frame
 
 
 def _lighting_culling(times: dict[str, float]) -> float:
     return sum(v for k, v in times.items() if k not in GEOMETRY_PASSES | POST_PASSES)
 
 
-def bench_scene(scene_spec: str, lights: int) -> Scene:
-    """The scene of one benchmark row: builtin:NAME with ``lights`` lights."""
+def bench_scene(scene_spec: str, lights: int, objects: int | None = None) -> Scene:
+    """The scene of one benchmark row: builtin:NAME with ``lights`` lights (and builtin:city
+    with ``objects`` mesh instances)."""
     if not scene_spec.startswith("builtin:"):
         from froxel.scene.builtin import animate_lights, scatter_lights
         from froxel.scene.gltf import load_gltf
@@ -71,7 +104,7 @@ def bench_scene(scene_spec: str, lights: int) -> Scene:
         scene = load_gltf(scene_spec)
         animate_lights(scene, scatter_lights(scene, lights))
         return scene
-    return load_builtin(scene_spec.split(":", 1)[1], lights=lights)
+    return load_builtin(scene_spec.split(":", 1)[1], lights=lights, objects=objects)
 
 
 def run_bench(
@@ -84,13 +117,26 @@ def run_bench(
     animate: bool = False,
     progress: bool = True,
     max_seconds: float = 30.0,
+    objects: int | None = None,
+    drawing: str = "auto",
+    culling: str = "auto",
+    raster: str = "hardware",
+    memory_budget: str | None = None,
 ) -> tuple[list[BenchResult], dict[str, Any]]:
     """``max_seconds`` bounds each combination's measured frames (at least 3 are kept), so a
-    brute-force technique at 65,536 lights does not take the whole run."""
+    brute-force technique at 65,536 lights does not take the whole run. ``objects`` sizes
+    builtin:city; ``drawing``, ``culling`` and ``raster`` are the Renderer's settings."""
     unknown = [t for t in techniques if t not in TECHNIQUES]
     if unknown:
         raise ValueError(f"unknown technique(s) {', '.join(unknown)}; have {', '.join(TECHNIQUES)}")
-    renderer = Renderer(size=size, tonemap="aces")
+    renderer = Renderer(
+        size=size,
+        tonemap="aces",
+        drawing=drawing,
+        culling=culling,
+        raster=raster,
+        memory_budget=memory_budget,
+    )
     has_timestamps = renderer.timer is not None
     results: list[BenchResult] = []
     bar = tqdm(
@@ -100,7 +146,7 @@ def run_bench(
         desc="bench",
     )
     for n in light_counts:
-        scene = bench_scene(scene_spec, n)
+        scene = bench_scene(scene_spec, n, objects)
         # Resolved once: finding the camera walks every node (tens of thousands of light nodes
         # here), CPU work that would otherwise starve the GPU between frames.
         camera = renderer.camera_for(scene, None)
@@ -109,7 +155,9 @@ def run_bench(
             gpu_totals: list[float] = []
             lc: list[float] = []
             cpu: list[float] = []
+            cpu_thread: list[float] = []
             per_pass: dict[str, list[float]] = {}
+            split: dict[str, list[float]] = {}
             started = time.perf_counter()
             done = 0
             # Warm-up frames wait for the GPU one by one (they also grow the light lists).
@@ -145,8 +193,11 @@ def run_bench(
                     gpu_totals.append(sum(times.values()))
                     lc.append(_lighting_culling(times))
                     cpu.append(drawn.cpu_time_ms)
+                    cpu_thread.append(drawn.cpu_thread_ms)
                     for k, v in times.items():
                         per_pass.setdefault(k, []).append(v)
+                    for k, v in split_times(times).items():
+                        split.setdefault(k, []).append(v)
                 done += len(batch)
                 bar.update(len(batch))
             bar.update(warmup + frames - done)
@@ -160,10 +211,14 @@ def run_bench(
                     gpu_total_ms=Stat.of(gpu_totals),
                     lighting_culling_ms=Stat.of(lc),
                     cpu_encode_ms=Stat.of(cpu),
+                    cpu_thread_ms=Stat.of(cpu_thread),
                     passes_ms={k: Stat.of(v) for k, v in per_pass.items()},
                     gbuffer_bytes=gbuffer,
                     transient_bytes=drawn.compiled.allocated_bytes,
                     cull_stats=drawn.cull_stats,
+                    split_ms={k: Stat.of(v) for k, v in split.items()},
+                    draw_calls=drawn.draw_calls,
+                    instance_stats=drawn.instance_stats,
                 )
             )
     bar.close()
@@ -175,6 +230,10 @@ def run_bench(
         "warmup": warmup,
         "max_seconds": max_seconds,
         "scene": scene_spec,
+        "objects": objects,
+        "drawing": "indirect" if renderer.indirect else "direct",
+        "culling": culling,
+        "raster": renderer.raster_mode,
         "animate": animate,
         "timing": "gpu timestamps"
         if has_timestamps
@@ -198,32 +257,69 @@ def ratios(results: list[BenchResult], baseline: str = "deferred") -> dict[str, 
     return out
 
 
+def frame_ratios(results: list[BenchResult], baseline: str = "clustered") -> dict[str, dict]:
+    """Whole-frame GPU speed-up of each technique over ``baseline`` (the G-buffer path), per
+    light count: the visibility paths' target is >= 3x."""
+    out: dict[str, dict[str, float]] = {}
+    for n in sorted({r.lights for r in results}):
+        base = next((r for r in results if r.lights == n and r.technique == baseline), None)
+        if base is None:
+            continue
+        out[str(n)] = {
+            r.technique: base.gpu_total_ms.median / r.gpu_total_ms.median
+            for r in results
+            if r.lights == n and r.technique != baseline and r.gpu_total_ms.median > 0
+        }
+    return out
+
+
 def format_table(results: list[BenchResult], meta: dict[str, Any]) -> str:
     w, h = meta["size"]
+    objects = f" ({meta['objects']} objects)" if meta.get("objects") else ""
     lines = [
-        f"froxel bench: {meta['scene']} at {w}x{h} on {meta['adapter']} ({meta['backend']}), "
-        f"up to {meta['frames']} frames after {meta['warmup']} warm-up; {meta['timing']}",
-        f"{'technique':<18}{'lights':>7}{'frames':>7}{'GPU ms':>10}{'p95':>10}{'light+cull':>11}"
-        f"{'CPU ms':>8}{'G-buf MB':>9}  per pass (median ms)",
+        f"froxel bench: {meta['scene']}{objects} at {w}x{h} on {meta['adapter']} "
+        f"({meta['backend']}), up to {meta['frames']} frames after {meta['warmup']} warm-up; "
+        f"{meta['timing']}; drawing {meta.get('drawing')}, culling {meta.get('culling')}, "
+        f"raster {meta.get('raster')}",
+        f"{'technique':<21}{'lights':>7}{'frames':>7}{'GPU ms':>10}{'p95':>10}{'light+cull':>11}"
+        f"{'CPU ms':>8}{'thread':>8}{'draws':>6}{'culled':>15}{'G-buf MB':>9}"
+        f"  raster / resolve / lighting / culling ms; per pass (median ms)",
     ]
     for r in results:
         passes = ", ".join(f"{k} {v.median:.3f}" for k, v in r.passes_ms.items())
+        parts = " / ".join(
+            f"{r.split_ms[k].median:.3f}" if k in r.split_ms else "-"
+            for k in ("raster", "resolve", "lighting", "culling")
+        )
+        stats = r.instance_stats
+        culled = f"{stats['culled']}/{stats['instances']}" if stats else "-"
         lines.append(
-            f"{r.technique:<18}{r.lights:>7}{r.frames:>7}{r.gpu_total_ms.median:>10.3f}"
+            f"{r.technique:<21}{r.lights:>7}{r.frames:>7}{r.gpu_total_ms.median:>10.3f}"
             f"{r.gpu_total_ms.p95:>10.3f}"
             f"{r.lighting_culling_ms.median:>11.3f}{r.cpu_encode_ms.median:>8.2f}"
-            f"{r.gbuffer_bytes / 1e6:>9.1f}  {passes}"
+            f"{r.cpu_thread_ms.median:>8.2f}{r.draw_calls:>6}{culled:>15}"
+            f"{r.gbuffer_bytes / 1e6:>9.1f}  {parts}; {passes}"
         )
     rat = ratios(results)
     if rat:
         lines.append("lighting+culling speed-up over deferred:")
         for n, row in rat.items():
             lines.append(f"  {n:>6} lights: " + ", ".join(f"{k} {v:.1f}x" for k, v in row.items()))
+    frames = frame_ratios(results)
+    if any(frames.values()):
+        lines.append("whole-frame GPU speed-up over clustered (the G-buffer path):")
+        for n, row in frames.items():
+            lines.append(f"  {n:>6} lights: " + ", ".join(f"{k} {v:.2f}x" for k, v in row.items()))
     return "\n".join(lines)
 
 
 def to_json(results: list[BenchResult], meta: dict[str, Any]) -> dict[str, Any]:
-    return {"meta": meta, "results": [asdict(r) for r in results], "ratios": ratios(results)}
+    return {
+        "meta": meta,
+        "results": [asdict(r) for r in results],
+        "ratios": ratios(results),
+        "frame_ratios": frame_ratios(results),
+    }
 
 
 # --- froxel bench --batch ---------------------------------------------------------------------

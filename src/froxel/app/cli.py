@@ -99,6 +99,13 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
         help="builtin:lights with N lights, or N coloured lights scattered over any other scene",
     )
     p.add_argument(
+        "--objects",
+        type=int,
+        default=None,
+        metavar="N",
+        help="builtin:city with about N mesh instances (default 10,000)",
+    )
+    p.add_argument(
         "--allow-path",
         action="append",
         default=[],
@@ -133,7 +140,39 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
         metavar="NAME",
         help="the KHR_materials_variants material variant to draw",
     )
+    add_scale_options(p)
     p.add_argument("--debug", action="store_true", help="show Python tracebacks")
+
+
+def add_scale_options(p: argparse.ArgumentParser) -> None:
+    """How frames are drawn (docs/scale.md); shared by render, view and bench."""
+    p.add_argument(
+        "--drawing",
+        choices=["auto", "direct", "indirect"],
+        default="auto",
+        help="indirect: one multi-draw per pipeline state; direct: a draw per draw group "
+        "(auto: indirect where the adapter has indirect-first-instance)",
+    )
+    p.add_argument(
+        "--culling",
+        choices=["auto", "off", "frustum", "occlusion"],
+        default="auto",
+        help="GPU instance culling every frame: frustum, or frustum and two-phase depth-pyramid "
+        "occlusion (auto: frustum, occlusion for the visibility techniques)",
+    )
+    p.add_argument(
+        "--raster",
+        choices=["hardware", "compute"],
+        default="hardware",
+        help="how the visibility techniques rasterise: hardware, or the compute rasteriser "
+        "(64-bit atomics; hardware where the adapter lacks them)",
+    )
+    p.add_argument(
+        "--memory-budget",
+        default=None,
+        metavar="SIZE",
+        help="GPU memory a scene's upload may take, e.g. 4GiB (default: the adapter's limits)",
+    )
 
 
 def _renderer(args: argparse.Namespace) -> object:
@@ -152,6 +191,10 @@ def _renderer(args: argparse.Namespace) -> object:
         env_rotation=args.env_rotation,
         background=args.background,
         clusters=ClusterOptions(tile_size=args.clusters[0], slices=args.clusters[1]),
+        drawing=args.drawing,
+        culling=args.culling,
+        raster=args.raster,
+        memory_budget=args.memory_budget,
     )
 
 
@@ -159,7 +202,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     from froxel.io import write_hdr, write_png
     from froxel.render import Renderer
 
-    scene = load_scene(args.scene, args.lights, args.allow_path)
+    scene = load_scene(args.scene, args.lights, args.allow_path, args.objects)
     pose_scene(scene, args.time, args.animation, args.variant)
     renderer = _renderer(args)
     assert isinstance(renderer, Renderer)
@@ -225,6 +268,7 @@ def cmd_view(args: argparse.Namespace) -> int:
         options,
         vsync=not args.no_vsync,
         lights=args.lights,
+        objects=args.objects,
         allow_paths=args.allow_path,
     )
 
@@ -232,6 +276,8 @@ def cmd_view(args: argparse.Namespace) -> int:
 def cmd_info(args: argparse.Namespace) -> int:
     from froxel.gpu.context import get_context
 
+    if args.scene is not None:
+        return _scene_info(args)
     info = get_context().describe()
     if args.json:
         print(json.dumps(info, indent=2))
@@ -242,6 +288,50 @@ def cmd_info(args: argparse.Namespace) -> int:
     print(f"{'limits':>13}:")
     for key, value in info["limits"].items():
         print(f"{'':>15}{key} = {value}")
+    return 0
+
+
+def _scene_info(args: argparse.Namespace) -> int:
+    """``froxel info SCENE``: the scene's size on the GPU, and how long loading it took."""
+    import time
+
+    from froxel.render import Renderer
+
+    t0 = time.perf_counter()
+    scene = load_scene(args.scene, args.lights, args.allow_path, args.objects)
+    load_s = time.perf_counter() - t0
+    renderer = Renderer(size=(64, 64), memory_budget=args.memory_budget)
+    info = renderer.scene_info(scene) | {"scene": args.scene, "load_s": load_s}
+    info["adapter"] = renderer.gpu.name
+    if args.json:
+        print(json.dumps(info, indent=2))
+        return 0
+    memory = info["gpu_bytes"]
+    rows = [
+        ("scene", f"{args.scene} ({info['name'] or 'unnamed'}) on {info['adapter']}"),
+        ("loaded in", f"{load_s:.2f} s"),
+        ("uploaded in", f"{info['upload_s']:.2f} s"),
+        ("nodes", f"{info['nodes']:,}"),
+        ("instances", f"{info['instances']:,} (mesh nodes x primitives)"),
+        ("triangles", f"{info['triangles']:,} drawn, {info['stored_triangles']:,} stored"),
+        ("vertices", f"{info['vertices']:,} stored"),
+        (
+            "draws",
+            f"{info['draw_groups']:,} draw groups ({info['instanced_groups']:,} instanced), "
+            f"{info['pipeline_states']} pipeline state(s): {info['draw_calls']:,} draw "
+            "call(s) per raster pass",
+        ),
+        ("materials", f"{info['materials']:,}"),
+        ("textures", f"{info['textures']:,} in {info['texture_arrays']} texture array(s)"),
+        ("lights", f"{info['lights']:,}"),
+        (
+            "GPU memory",
+            ", ".join(f"{k} {v / 1e6:.1f} MB" for k, v in memory.items())
+            + f"; total {sum(memory.values()) / 1e6:.1f} MB",
+        ),
+    ]
+    for key, value in rows:
+        print(f"{key:>13}: {value}")
     return 0
 
 
@@ -291,6 +381,11 @@ def cmd_bench(args: argparse.Namespace) -> int:
         warmup=args.warmup,
         animate=args.animate,
         max_seconds=args.max_seconds,
+        objects=args.objects,
+        drawing=args.drawing,
+        culling=args.culling,
+        raster=args.raster,
+        memory_budget=args.memory_budget,
     )
     if args.json:
         write_json(args.json, to_json(results, meta))
@@ -365,6 +460,10 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--warmup", type=int, default=10)
     bench.add_argument("--animate", action="store_true", help="move the lights every frame")
     bench.add_argument(
+        "--objects", type=int, default=None, metavar="N", help="builtin:city's mesh instances"
+    )
+    add_scale_options(bench)
+    bench.add_argument(
         "--max-seconds",
         type=float,
         default=30.0,
@@ -422,7 +521,16 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_batch_parser(sub)
 
-    info = sub.add_parser("info", help="show the GPU adapter, features and limits")
+    info = sub.add_parser(
+        "info",
+        help="show the GPU adapter, features and limits; or, given a scene, its triangles, "
+        "draws, materials, textures, GPU memory and load time",
+    )
+    info.add_argument("scene", nargs="?", default=None, help="a .gltf/.glb file or builtin:NAME")
+    info.add_argument("--lights", type=int, default=None, metavar="N", help="as for render")
+    info.add_argument("--objects", type=int, default=None, metavar="N", help="as for render")
+    info.add_argument("--allow-path", action="append", default=[], metavar="DIR")
+    info.add_argument("--memory-budget", default=None, metavar="SIZE", help="as for render")
     info.add_argument("--json", action="store_true")
     info.add_argument("--debug", action="store_true")
     return parser

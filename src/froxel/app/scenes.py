@@ -10,11 +10,19 @@ from froxel.scene.gltf import load_gltf
 from froxel.scene.types import Scene
 
 
-def load_scene(spec: str, lights: int | None = None, allow_paths: Sequence[str] = ()) -> Scene:
-    """``builtin:NAME`` (``lights``: its light count, for builtin:lights) or a .gltf/.glb file
-    (``lights``: that many moving lights scattered over it)."""
+def load_scene(
+    spec: str,
+    lights: int | None = None,
+    allow_paths: Sequence[str] = (),
+    objects: int | None = None,
+) -> Scene:
+    """``builtin:NAME`` (``lights``: its light count, for builtin:lights and builtin:city;
+    ``objects``: builtin:city's size) or a .gltf/.glb file (``lights``: that many moving lights
+    scattered over it)."""
     if spec.startswith("builtin:"):
-        return load_builtin(spec.split(":", 1)[1], lights=lights)
+        return load_builtin(spec.split(":", 1)[1], lights=lights, objects=objects)
+    if objects is not None:
+        raise ValueError("--objects sets the size of builtin:city, not of a glTF file")
     scene = load_gltf(spec, allow_paths=allow_paths)
     if lights:
         animate_lights(scene, scatter_lights(scene, lights))

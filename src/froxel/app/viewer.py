@@ -731,11 +731,14 @@ def view(
     return Viewer(canvas, loaded, renderer, options, loader=_loader())
 
 
-def _loader(lights: int | None = None, allow_paths: Sequence[str] = ()) -> SceneLoader:
+def _loader(
+    lights: int | None = None, allow_paths: Sequence[str] = (), objects: int | None = None
+) -> SceneLoader:
     from froxel.app.scenes import load_scene
 
     def load(spec: str) -> Scene:
-        scene = load_scene(spec, lights, allow_paths)
+        # --objects sizes builtin:city only; other scenes opened in the window ignore it.
+        scene = load_scene(spec, lights, allow_paths, objects if spec == "builtin:city" else None)
         assert isinstance(scene, Scene)
         return scene
 
@@ -750,14 +753,15 @@ def run_window(
     vsync: bool = True,
     lights: int | None = None,
     allow_paths: Sequence[str] = (),
+    objects: int | None = None,
 ) -> int:
     """``froxel view``: a glfw window until Esc, the window's close button or ``frames``.
     ``lights`` is the --lights option (builtin:lights count, or lights scattered over any
-    scene)."""
+    scene), ``objects`` --objects (builtin:city's size)."""
     _require_display()
     from rendercanvas.glfw import RenderCanvas, loop
 
-    loader = _loader(lights, allow_paths)
+    loader = _loader(lights, allow_paths, objects)
     error = None
     try:
         scene = loader(spec)

@@ -32,6 +32,9 @@ class FrameContext:
     indirect: bool = False
     draw_lists: dict[int, DrawList] = field(default_factory=dict)
     draw_calls: int = 0  # draw commands encoded (a multi-draw counts once)
+    # The bind groups set on the current GPU pass (set_bind_group skips repeats).
+    _bound_pass: Any = None
+    _bound: dict[int, tuple[Any, tuple[int, ...]]] = field(default_factory=dict)
 
     @property
     def extent(self) -> Sizes:
@@ -56,10 +59,25 @@ class FrameContext:
         static = self.require_scene().static_draws
         return static.indirect if self.indirect else static.direct
 
+    def set_bind_group(
+        self, encoder_pass: Any, group: int, bind_group: Any, offsets: tuple[int, ...] = ()
+    ) -> None:
+        """Set a bind group on a compute or render pass unless that pass has it already (a
+        frame of many dispatches would otherwise set the scene and view again for each)."""
+        if encoder_pass is not self._bound_pass:
+            self._bound_pass, self._bound = encoder_pass, {}
+        # The objects themselves are kept (and compared): an id could be reused.
+        bound = self._bound.get(group)
+        if bound is None or bound[0] is not bind_group or bound[1] != offsets:
+            encoder_pass.set_bind_group(group, bind_group, list(offsets))
+            self._bound[group] = (bind_group, offsets)
+
     def bind_view(self, encoder_pass: Any, index: int = 0) -> None:
         if self.views is None:
             raise RuntimeError(f"pass {self.node!r} needs a view, but this graph has none")
-        encoder_pass.set_bind_group(VIEW_GROUP, self.views.bind_group, [self.views.offset(index)])
+        self.set_bind_group(
+            encoder_pass, VIEW_GROUP, self.views.bind_group, (self.views.offset(index),)
+        )
 
     def _timed_name(self, part: str) -> str:
         return f"{self.node}.{part}" if part else self.node

@@ -385,14 +385,14 @@ class Pass:
         view set)."""
         shared = ctx.shared
         if self.uses_scene:
-            encoder_pass.set_bind_group(SCENE_GROUP, ctx.require_scene().bind_group)
+            ctx.set_bind_group(encoder_pass, SCENE_GROUP, ctx.require_scene().bind_group)
         else:
-            encoder_pass.set_bind_group(SCENE_GROUP, shared.empty_bind_group)
+            ctx.set_bind_group(encoder_pass, SCENE_GROUP, shared.empty_bind_group)
         if self.uses_view:
             ctx.bind_view(encoder_pass, view)
         else:
-            encoder_pass.set_bind_group(VIEW_GROUP, shared.empty_bind_group)
-        encoder_pass.set_bind_group(IO_GROUP, self.io_bind_group(ctx, res))
+            ctx.set_bind_group(encoder_pass, VIEW_GROUP, shared.empty_bind_group)
+        ctx.set_bind_group(encoder_pass, IO_GROUP, self.io_bind_group(ctx, res))
 
 
 @dataclass

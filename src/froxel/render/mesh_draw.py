@@ -147,7 +147,7 @@ def draw_list(
     for slot, buffer in enumerate(scene.geometry.vertex_buffers):
         rp.set_vertex_buffer(slot, buffer)
     rp.set_index_buffer(scene.geometry.index_buffer, "uint32")
-    rp.set_bind_group(DRAW_GROUP, draws.bind_group)
+    ctx.set_bind_group(rp, DRAW_GROUP, draws.bind_group)
     groups = draws.groups
     if include is None and draws.indirect:
         for b, bucket in enumerate(groups.buckets):

@@ -31,6 +31,7 @@ from froxel.render.passes.options import ShadingOptions
 from froxel.render.passes.tonemap import TONEMAPPERS
 from froxel.render.present import DEBUG_VIEWS, DebugViewRunner, Presenter
 from froxel.render.scene_gpu import GpuScene
+from froxel.render.scene_gpu.budget import parse_bytes
 from froxel.render.shared import SharedResources, shared_resources
 from froxel.render.techniques import CULLING as CULLING_MODES
 from froxel.render.techniques import (
@@ -71,6 +72,9 @@ class DrawnFrame:
     cpu_time_ms: float  # the whole draw() call (waiting for the GPU included when sync)
     timer_ticket: int | None = None
     draw_calls: int = 0  # draw commands encoded (a multi-draw counts once)
+    # CPU time of the calling thread in draw(): the frame's cost on the CPU, without the time
+    # it slept waiting for the GPU (or, on a software adapter, for the adapter's threads).
+    cpu_thread_ms: float = 0.0
     # Instance culling (culling on): instances, frustum_culled, occlusion_culled, culled,
     # drawn_first, drawn_second, drawn; filled in by collect().
     instance_stats: dict[str, int] = field(default_factory=dict)
@@ -136,6 +140,7 @@ class Renderer:
         drawing: str = "auto",
         culling: str = "auto",
         raster: str = "hardware",
+        memory_budget: int | str | None = None,
         gpu: GpuContext | None = None,
     ) -> None:
         self.gpu = gpu or get_context()
@@ -158,6 +163,10 @@ class Renderer:
         self.culling = culling
         self.raster = raster
         self._raster_warned = False
+        # Bytes a scene's upload may take (None: only the adapter's limits); "4GiB" is fine.
+        self.memory_budget = (
+            parse_bytes(memory_budget) if isinstance(memory_budget, str) else memory_budget
+        )
         self.environments = EnvironmentCache(self.shared)
         self.timer = GpuTimer(self.gpu.device) if self.gpu.has_timestamps else None
         self._graphs: OrderedDict[tuple[Any, ...], RenderGraph] = OrderedDict()
@@ -285,11 +294,54 @@ class Renderer:
             or cached.version != scene.version
             or cached.light_cutoff != self.light_cutoff
         ):
-            cached = GpuScene(self.shared, scene, light_cutoff=self.light_cutoff)
+            if cached is not None:
+                cached.release()  # the old upload goes before the new one is made
+                self._gpu_scene = None
+            cached = GpuScene(
+                self.shared,
+                scene,
+                light_cutoff=self.light_cutoff,
+                memory_budget=self.memory_budget,
+            )
             self._gpu_scene = cached
         elif cached.transforms_version != scene.transforms_version:
             cached.update_transforms()
         return cached
+
+    def scene_info(self, scene: Scene) -> dict[str, Any]:
+        """What the scene is on the GPU (uploading it if needed): objects, triangles, draws,
+        materials, textures, lights, and GPU memory in bytes (``froxel info SCENE``)."""
+        t0 = time.perf_counter()
+        fresh = self._gpu_scene is None or self._gpu_scene.scene is not scene
+        gscene = self.gpu_scene(scene)
+        upload_s = time.perf_counter() - t0 if fresh else None
+        groups = gscene.groups
+        return {
+            "name": scene.name,
+            "nodes": len(scene.nodes),
+            "instances": len(gscene.instances),
+            "triangles": gscene.triangle_count,
+            "stored_triangles": gscene.geometry.triangle_count,
+            "vertices": gscene.vertex_count,
+            "draw_groups": len(groups),
+            "instanced_groups": int((groups.count > 1).sum()),
+            "pipeline_states": len(groups.buckets),
+            # Draw commands a raster pass encodes: one multi-draw per state, or one per group.
+            "draw_calls": len(groups.buckets) if self.indirect else len(groups),
+            "materials": len(scene.materials),
+            "textures": len(gscene.textures.location),
+            "texture_arrays": len(gscene.textures.arrays),
+            "lights": len(scene.lights),
+            "gpu_bytes": {
+                "geometry": gscene.geometry.bytes,
+                "textures": gscene.textures_bytes,
+                "instances": int(
+                    gscene.instance_buffer.buffer.size + gscene.group_buffer.buffer.size
+                ),
+                "lights": int(gscene.light_buffer.buffer.size),
+            },
+            "upload_s": upload_s,
+        }
 
     def graph(self, aovs: bool = False, debug: bool = False) -> RenderGraph:
         settings = GraphSettings(
@@ -377,7 +429,7 @@ class Renderer:
         sync: bool,
     ) -> DrawnFrame:
         self._validate()
-        t0 = time.perf_counter()
+        t0, thread0 = time.perf_counter(), time.thread_time()
         cam = self.camera_for(scene, camera)
         fresh = self._gpu_scene is None or self._gpu_scene.scene is not scene
         gscene = self.gpu_scene(scene)
@@ -433,6 +485,7 @@ class Renderer:
                 (time.perf_counter() - t0) * 1e3,
                 ticket,
                 draw_calls,
+                (time.thread_time() - thread0) * 1e3,
             )
             if not sync:
                 return drawn
@@ -442,6 +495,7 @@ class Renderer:
                 self.light_list_capacity = _pow2(drawn.cull_stats["total"])
                 continue
             drawn.cpu_time_ms = (time.perf_counter() - t0) * 1e3
+            drawn.cpu_thread_ms = (time.thread_time() - thread0) * 1e3
             return drawn
 
     def present(

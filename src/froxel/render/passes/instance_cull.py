@@ -407,6 +407,7 @@ class InstanceCullPass(Pass):
         rp.set_pipeline(self.list_pipeline)
         self.list_rows.bind(rp, ctx, res, view)
         rp.draw_indirect(res.buffer("raster_list_args"), 16 * phase)
+        ctx.draw_calls += 1
         rp.end()
 
     def _pyramid(self, ctx: FrameContext, res: Resources, w: int, h: int) -> None:

@@ -56,7 +56,7 @@ class GeometryStore:
         for mesh in scene.meshes:
             ranges = []
             for prim in mesh.primitives:
-                key = _array_identity(prim)
+                key = array_identity(prim)
                 if key not in placed:
                     p, a = pack_vertices(prim)
                     positions.append(p)
@@ -95,7 +95,7 @@ class GeometryStore:
         return self.position_buffer, self.attribute_buffer
 
 
-def _array_identity(prim: Primitive) -> tuple[int, ...]:
+def array_identity(prim: Primitive) -> tuple[int, ...]:
     """What makes two primitives' stored vertices and indices the same: the very same arrays
     (their material is per instance, not stored)."""
     arrays = (prim.positions, prim.indices, prim.normals, prim.tangents, prim.colors)

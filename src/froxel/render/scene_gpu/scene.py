@@ -17,6 +17,7 @@ from froxel.gpu.layouts import DRAW_GROUP, ENVIRONMENT, FRAME, INSTANCE, LIGHT
 from froxel.gpu.resources import BufferUsage, GrowableBuffer, create_buffer
 from froxel.render.draw_list import StaticDraws
 from froxel.render.lighting import LightInstance, kind_counts, pack_lights
+from froxel.render.scene_gpu.budget import check_fits
 from froxel.render.scene_gpu.geometry import GeometryStore
 from froxel.render.scene_gpu.instances import DrawGroups, DrawItem, InstanceTable, build_instances
 from froxel.render.scene_gpu.materials import (
@@ -37,8 +38,15 @@ class GpuScene:
     """The GPU copy of a Scene. Build with ``GpuScene(shared, scene)``."""
 
     def __init__(
-        self, shared: SharedResources, scene: Scene, *, light_cutoff: float = 1e-4
+        self,
+        shared: SharedResources,
+        scene: Scene,
+        *,
+        light_cutoff: float = 1e-4,
+        memory_budget: int | None = None,
     ) -> None:
+        # Checked before anything is allocated: a scene too large fails whole (budget.py).
+        self.needed = check_fits(scene, shared.gpu.limits, memory_budget)
         self.shared = shared
         self.scene = scene
         self.version = scene.version
@@ -145,6 +153,11 @@ class GpuScene:
         self.group_buffer.write(table.groups.records())
         self.bounds = _union(records, self.table.columns["index_count"] > 0)
         self._items: list[DrawItem] | None = None
+        triangles = table.columns["index_count"] // 3
+        # Triangles drawn (every instance's): the visibility ids; and the compute rasteriser's
+        # workgroups (64 triangles each) when every instance is drawn.
+        self.triangle_count = int(triangles.sum())
+        self.raster_chunks = int((-(-triangles // 64)).sum())
         if self._static_draws is not None:
             self._static_draws.release()
         self._static_draws = StaticDraws(self.shared.device, self.shared.draw_layout, table.groups)
@@ -166,15 +179,25 @@ class GpuScene:
         assert self._static_draws is not None
         return self._static_draws
 
-    @property
-    def triangle_count(self) -> int:
-        """Triangles drawn (every instance's): the visibility ids."""
-        return int((self.table.columns["index_count"] // 3).sum())
-
-    @property
-    def raster_chunks(self) -> int:
-        """The compute rasteriser's workgroups when every instance is drawn (64 triangles)."""
-        return int((-(-(self.table.columns["index_count"] // 3) // 64)).sum())
+    def release(self) -> None:
+        """Free this upload's buffers and textures now, not when it is collected (a renderer
+        does before uploading another scene, so two large scenes never coexist)."""
+        g = self.geometry
+        owned = [
+            self.frame_buffer,
+            self.environment_buffer,
+            self.light_buffer.buffer,
+            self.instance_buffer.buffer,
+            self.group_buffer.buffer,
+            self.material_buffer,
+            g.position_buffer,
+            g.attribute_buffer,
+            g.index_buffer,
+            *self.textures.arrays,
+        ]
+        for obj in owned:
+            obj.destroy()
+        self.static_draws.release()
 
     def set_environment(self, environment: GpuEnvironment, uniforms: np.ndarray) -> None:
         """Light the scene with precomputed environment maps (render/environment_maps.py);
