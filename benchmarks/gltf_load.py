@@ -49,8 +49,7 @@ def main() -> int:
     t0 = time.perf_counter()
     path = write_sheet(args.out, args.triangles)
     print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB) in {time.perf_counter() - t0:.1f} s")
-    froxel = Path(sys.executable).parent / "froxel"
-    return subprocess.call([str(froxel), "info", str(path)])
+    return subprocess.call([sys.executable, "-m", "froxel", "info", str(path)])
 
 
 if __name__ == "__main__":

@@ -117,8 +117,8 @@ def test_triangles_take_their_path(gpu) -> None:
 
 
 def test_compute_raster_serves_any_view(shared) -> None:
-    """An orthographic light's view at index 1 of a view set (as a shadow map is drawn): the
-    compute rasteriser's depths equal hardware raster's for that view."""
+    """An orthographic light's view at index 1 of a view set, with its own size (as a shadow
+    map is drawn): the compute rasteriser's depths equal hardware raster's for that view."""
     scene = GpuScene(shared, load_builtin("spheres"))
     w, h = 80, 80
     light = CameraView(
@@ -127,14 +127,15 @@ def test_compute_raster_serves_any_view(shared) -> None:
     )
     main = CameraView(Camera(yfov=1.0, znear=0.1), look_at([0, 3, 11], [0, 3, 0]))
     views = ViewSet(shared.device, shared.view_layout, capacity=2)
-    views.write([View.from_camera(main, (w, h)), View.from_camera(light, (w, h))])
+    views.write([View.from_camera(main, (96, 64)), View.from_camera(light, (w, h))])
     depths = {}
     for raster in ("hardware", "compute"):
         g = RenderGraph()
-        cull = InstanceCullPass({"view": 1, "ids": True, "raster": raster})
+        cull = InstanceCullPass({"view": 1, "ids": True, "raster": raster, "size": (w, h)})
         g.add("shadow", cull, hiz_prev="shadow.hiz@prev")
         g.output("out", "shadow.vis64" if raster == "compute" else "shadow.depth")
-        sizes = Sizes(w, h, instances=64, draw_groups=64, triangles=1 << 17, raster_chunks=4096)
+        # The frame (the main view) is another size than the light's view.
+        sizes = Sizes(96, 64, instances=64, draw_groups=64, triangles=1 << 17, raster_chunks=4096)
         scene.write_frame(exposure=1.0)
         compiled = g.compile(shared.device, sizes, shared)
         encoder = shared.device.create_command_encoder()

@@ -16,10 +16,14 @@ from froxel.gpu.layouts import CONSTANTS
 from froxel.gpu.resources import read_buffer, read_texture
 from froxel.render.frame import FrameContext
 from froxel.render.graph import RenderGraph, Sizes
-from froxel.render.passes.instance_cull import InstanceCullPass, pyramid_levels
+from froxel.render.passes.instance_cull import (
+    InstanceCullPass,
+    decode_instance_stats,
+    pyramid_levels,
+)
 from froxel.render.renderer import Renderer
 from froxel.render.scene_gpu import GpuScene
-from froxel.render.view import View
+from froxel.render.view import View, ViewSet
 from froxel.scene.builtin import load_builtin
 from froxel.scene.camera import look_at
 from froxel.scene.geometry import box, plane, uv_sphere
@@ -280,3 +284,31 @@ def test_city_culling_keeps_the_image(gpu) -> None:
         assert stats["occlusion_culled"] > 0.3 * stats["instances"], stats
         assert frame.hdr is not None and reference is not None
         assert psnr(frame.hdr, reference) >= 60.0
+
+
+def test_each_view_culls_for_itself(shared) -> None:
+    """One culling pass per view of a view set (the camera, and a view looking away from the
+    spheres, as a shadow cascade or cube face would): each culls against its own frustum and
+    hands its own draw list to the passes that draw that view."""
+    scene = GpuScene(shared, occluder_scene())
+    w, h = SIZE
+    away = CameraView(Camera(yfov=0.5, znear=0.1), look_at([0, 1.6, 7.0], [0, 1.6, 20.0]))
+    views = ViewSet(shared.device, shared.view_layout, capacity=2)
+    views.write([View.from_camera(camera_path()[0], SIZE), View.from_camera(away, SIZE)])
+    g = RenderGraph()
+    for k in (0, 1):
+        g.add(f"cull{k}", InstanceCullPass({"view": k}), hiz_prev=f"cull{k}.hiz@prev")
+        g.output(f"stats{k}", f"cull{k}.instance_stats")
+    sizes = Sizes(w, h, instances=len(scene.instances), draw_groups=len(scene.groups))
+    scene.write_frame(exposure=1.0)
+    compiled = g.compile(shared.device, sizes, shared)
+    encoder = shared.device.create_command_encoder()
+    ctx = FrameContext(shared.device, encoder, shared, sizes, scene, views)
+    g.execute(ctx, compiled)
+    shared.device.queue.submit([encoder.finish()])
+    assert set(ctx.draw_lists) == {0, 1} and ctx.draw_lists[0] is not ctx.draw_lists[1]
+    n = len(scene.instances)
+    stats = [decode_instance_stats(read_buffer(shared.device, compiled.output(f"stats{k}"),
+                                               np.uint32), n) for k in (0, 1)]  # fmt: skip
+    assert stats[1]["drawn"] == 1  # looking away: only the floor is in view
+    assert stats[0]["drawn"] > 10

@@ -146,23 +146,25 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
 
 def add_scale_options(p: argparse.ArgumentParser) -> None:
     """How frames are drawn (docs/scale.md); shared by render, view and bench."""
+    from froxel.render import CULLING, DRAWING, RASTERS
+
     p.add_argument(
         "--drawing",
-        choices=["auto", "direct", "indirect"],
+        choices=list(DRAWING),
         default="auto",
         help="indirect: one multi-draw per pipeline state; direct: a draw per draw group "
         "(auto: indirect where the adapter has indirect-first-instance)",
     )
     p.add_argument(
         "--culling",
-        choices=["auto", "off", "frustum", "occlusion"],
+        choices=list(CULLING),
         default="auto",
         help="GPU instance culling every frame: frustum, or frustum and two-phase depth-pyramid "
         "occlusion (auto: frustum, occlusion for the visibility techniques)",
     )
     p.add_argument(
         "--raster",
-        choices=["hardware", "compute"],
+        choices=list(RASTERS),
         default="hardware",
         help="how the visibility techniques rasterise: hardware, or the compute rasteriser "
         "(64-bit atomics; hardware where the adapter lacks them)",

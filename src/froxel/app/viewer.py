@@ -26,8 +26,10 @@ from froxel.io import write_npy, write_png
 from froxel.render import (
     AOV_OUTPUTS,
     BRDF_MODELS,
+    CULLING,
     DEBUG_VIEWS,
     DIFFUSE_MODELS,
+    RASTERS,
     TECHNIQUES,
     TONEMAPPERS,
     DrawnFrame,
@@ -297,6 +299,8 @@ SETTING_CHOICES: dict[str, Callable[[], list[str]]] = {
     "brdf": lambda: list(BRDF_MODELS),
     "diffuse": lambda: list(DIFFUSE_MODELS),
     "tonemap": lambda: list(TONEMAPPERS),
+    "culling": lambda: list(CULLING),
+    "raster": lambda: list(RASTERS),
 }
 
 

@@ -10,14 +10,25 @@ from froxel.render.passes.cluster_bounds import ClusterOptions
 from froxel.render.passes.options import BRDF_MODELS, DIFFUSE_MODELS
 from froxel.render.passes.tonemap import TONEMAPPERS
 from froxel.render.present import DEBUG_VIEWS
-from froxel.render.renderer import DrawnFrame, Frame, Renderer, exposure_scale
+from froxel.render.renderer import (
+    CULLING,
+    DRAWING,
+    RASTERS,
+    DrawnFrame,
+    Frame,
+    Renderer,
+    exposure_scale,
+)
 from froxel.render.techniques import AOV_OUTPUTS, TECHNIQUES
 
 __all__ = [
     "AOV_OUTPUTS",
     "BRDF_MODELS",
+    "CULLING",
     "DEBUG_VIEWS",
     "DIFFUSE_MODELS",
+    "DRAWING",
+    "RASTERS",
     "TECHNIQUES",
     "TONEMAPPERS",
     "ClusterOptions",

@@ -20,6 +20,7 @@ into the same buffer. It needs the adapter features ``shader-int64`` and
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -32,7 +33,16 @@ from froxel.gpu.pipelines import create_render_pipeline
 from froxel.gpu.resources import BufferUsage, TextureUsage
 from froxel.render.compute import GEOMETRY_LIBRARY, SCENE_LIBRARY, ComputeKernel
 from froxel.render.draw_list import DrawList
-from froxel.render.graph import Lifetime, Pass, PassOptions, Resources, Sizes, Slot, SlotKind
+from froxel.render.graph import (
+    Extent,
+    Lifetime,
+    Pass,
+    PassOptions,
+    Resources,
+    Sizes,
+    Slot,
+    SlotKind,
+)
 from froxel.render.mesh_draw import (
     REVERSED_Z_DEPTH,
     MeshPipelines,
@@ -74,6 +84,9 @@ class InstanceCullOptions(PassOptions):
     occlusion: bool = False  # two-phase depth-pyramid culling (rasterises the view's depth)
     ids: bool = False  # write the visibility buffer (implies rasterising depth)
     raster: str = "hardware"  # or "compute" (COMPUTE_RASTER_FEATURES)
+    # The view's viewport when it is not the frame's (a shadow map's), for its depth, pyramid
+    # and visibility buffer.
+    size: tuple[int, int] | None = None
 
     def __post_init__(self) -> None:
         if self.occlusion and not self.frustum:
@@ -84,6 +97,9 @@ class InstanceCullOptions(PassOptions):
     @property
     def rasterises(self) -> bool:
         return self.occlusion or self.ids
+
+    def extent(self, sizes: Extent) -> tuple[int, int]:
+        return self.size if self.size is not None else (sizes.width, sizes.height)
 
 
 class _Rows(Pass):
@@ -112,7 +128,7 @@ class InstanceCullPass(Pass):
         raster = o.occlusion or o.ids
 
         def hiz_bytes(s: Sizes) -> int:
-            return 4 * pyramid_texels(s.width, s.height) if o.occlusion else 16
+            return 4 * pyramid_texels(*o.extent(s)) if o.occlusion else 16
 
         self.inputs = (
             Slot(
@@ -147,11 +163,13 @@ class InstanceCullPass(Pass):
             format="depth32float",
             var="depth_texture",
             usage=TextureUsage.RENDER_ATTACHMENT,
+            size=o.size,
         )
+        vis64 = dataclasses.replace(VIS64, buffer_size=lambda s: 8 * math.prod(o.extent(s)))
         if raster and not compute:
             outputs.append(depth)
         if raster and compute:
-            outputs.append(VIS64)
+            outputs.append(vis64)
         if o.ids and not compute:
             outputs.append(
                 Slot(
@@ -159,6 +177,7 @@ class InstanceCullPass(Pass):
                     SlotKind.COLOR,
                     "Instance.first_id + triangle of the visible surface",
                     format=VISIBILITY_FORMAT,
+                    size=o.size,
                 )
             )
         self.outputs = tuple(outputs)
@@ -322,12 +341,17 @@ class InstanceCullPass(Pass):
                 f"instance culling sized for {ctx.sizes.instances} instances and "
                 f"{ctx.sizes.draw_groups} draw groups, the scene has {n} and {g}"
             )
-        w, h = ctx.extent.width, ctx.extent.height
+        w, h = o.extent(ctx.extent)
         params = CULL_PARAMS.zeros()
         params["group_count"] = g
         params["bucket_count"] = max(1, len(scene.groups.buckets))
         params["hiz_levels"] = pyramid_levels(w, h) if o.occlusion else 0
         ctx.device.queue.write_buffer(res.buffer("cull"), 0, params.tobytes())
+        if o.ids and scene.triangle_count >= 1 << 32:
+            raise ValueError(
+                f"the visibility buffer's 32-bit ids name at most 2^32 triangles; the scene "
+                f"draws {scene.triangle_count}"
+            )
         compute = bool(self.compute_raster)
         if compute:
             chunks = scene.raster_chunks
