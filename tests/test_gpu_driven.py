@@ -97,8 +97,10 @@ def camera_path(frames: int = 10) -> list[CameraView]:
     return out
 
 
-def render_path(scene: Scene, cameras: list[CameraView], **options) -> tuple[list, list]:
-    r = Renderer(size=SIZE, env=None, hdr_format="rgba32float", technique="clustered", **options)
+def render_path(
+    scene: Scene, cameras: list[CameraView], technique: str = "clustered", **options
+) -> tuple[list, list]:
+    r = Renderer(size=SIZE, env=None, hdr_format="rgba32float", technique=technique, **options)
     images, stats = [], []
     for cam in cameras:
         frame = r.render(scene, camera=cam, hdr=True)
@@ -118,6 +120,22 @@ def path_images(gpu) -> dict[str, tuple[list, list]]:
 def test_culling_never_drops_a_visible_instance(path_images, culling) -> None:
     reference, _ = path_images["off"]
     images, _ = path_images[culling]
+    assert_same_path(images, reference)
+
+
+@pytest.mark.parametrize("raster", ["hardware", "compute"])
+def test_visibility_culling_never_drops_a_visible_instance(gpu, raster) -> None:
+    """The visibility technique's raster is the culling pass's own: two-phase occlusion
+    culling there, with hardware raster or the compute rasteriser, against no culling."""
+    scene, cameras = occluder_scene(), camera_path(6)
+    kind = "visibility-clustered"
+    reference, _ = render_path(scene, cameras, kind, culling="off", raster=raster)
+    images, stats = render_path(scene, cameras, kind, culling="occlusion", raster=raster)
+    assert_same_path(images, reference)
+    assert sum(s["occlusion_culled"] for s in stats) > 0
+
+
+def assert_same_path(images: list, reference: list) -> None:
     for k, (got, want) in enumerate(zip(images, reference, strict=True)):
         assert want.max() > 0
         # Bit-exact: the same triangles are drawn (only their order may differ, which changes

@@ -103,10 +103,8 @@ class InstanceCullOptions(PassOptions):
 
 
 class _Rows(Pass):
-    """Some rows of the pass, declared as a kernel or pipeline that binds only them sees them
-    (possibly with other WGSL types); bound from the pass's resources by name."""
-
-    uses_scene = True
+    """Some of the pass's rows, for a kernel or pipeline that binds only those (possibly
+    declared with other WGSL types); they are bound from the pass's resources by name."""
 
     def __init__(self, rows: tuple[Slot, ...] = ()) -> None:
         super().__init__()
@@ -155,7 +153,7 @@ class InstanceCullPass(Pass):
                 buffer_size=lambda s: 4 * STAT_COUNT,
             ),
         ]
-        compute = o.raster == "compute"
+        compute = o.raster == "compute" and raster
         depth = Slot(
             "depth",
             SlotKind.SAMPLED,
@@ -305,8 +303,9 @@ class InstanceCullPass(Pass):
         self.packed = COUNT_FEATURE in shared.gpu.features
 
     def _rows(self, *names: str, read_vis64: bool = False) -> tuple[Slot, ...]:
-        """The pass's rows of ``names`` as read-only views for a kernel of its own (``vis64``
-        as words: 64-bit atomics allow no plain loads)."""
+        """The pass's rows of ``names``, as declared, for a kernel of its own; ``read_vis64``
+        adds the 64-bit visibility buffer as read-only words (a 64-bit atomic allows no plain
+        load)."""
         every = {s.name: s for s in (*self.outputs, *self.internals)}
         rows = [every[n] for n in names]
         if read_vis64:
