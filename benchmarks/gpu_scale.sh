@@ -9,11 +9,13 @@ python3 -m froxel info --json > "$OUT/info.json"   # lists shader-int64-atomic-m
 # builtin:lights, full frame: <= 0.6 ms at 1,024 lights, <= 1.5 ms at 65,536.
 $B --lights 1024,65536 --techniques tiled,clustered,visibility,visibility-clustered \
     --json "$OUT/scale-lights-hw.json" 2>>"$OUT/scale.log" | tee "$OUT/scale-lights-hw.txt"
-$B --lights 1024,65536 --techniques clustered,visibility,visibility-clustered --raster compute \
-    --json "$OUT/scale-lights-sw.json" 2>>"$OUT/scale.log" | tee "$OUT/scale-lights-sw.txt"
+for raster in compute hybrid; do
+    $B --lights 1024,65536 --techniques clustered,visibility,visibility-clustered --raster $raster \
+        --json "$OUT/scale-lights-$raster.json" 2>>"$OUT/scale.log" | tee "$OUT/scale-lights-$raster.txt"
+done
 # 10,000 objects, 5.8M triangles, 1,024 lights: <= 3 ms; the visibility/compute-raster path
 # >= 3x the G-buffer path; CPU <= 1 ms per frame ("thread" column).
-for run in "frustum hardware" "occlusion hardware" "occlusion compute"; do
+for run in "frustum hardware" "occlusion hardware" "occlusion compute" "occlusion hybrid"; do
     set -- $run
     $B --scene builtin:city --objects 10000 --lights 1024 --techniques clustered,visibility-clustered \
         --culling "$1" --raster "$2" --json "$OUT/scale-city-$1-$2.json" 2>>"$OUT/scale.log" \

@@ -1,9 +1,9 @@
-"""The compute rasteriser (raster="compute", shaders/raster.wgsl): its 64-bit visibility buffer
-holds the hardware rasteriser's ids and depths (same coverage rules: snapped vertices, exact
-edge functions, top-left rule), triangles take the path they should (small ones in compute,
-large, near-clipped and alpha-tested ones through hardware into the same buffer), any view of a
-view set can use it (a shadow map's), and adapters without 64-bit atomics fall back to
-hardware raster."""
+"""The compute rasteriser (raster="compute" or "hybrid", shaders/raster.wgsl): its 64-bit
+visibility buffer holds the hardware rasteriser's ids and depths (same coverage rules: snapped
+vertices, exact edge functions, top-left rule), triangles take the path they should (small ones
+a thread each, large ones binned into tiles, near-clipped and alpha-tested ones through hardware
+into the same buffer), any view of a view set can use it (a shadow map's), and adapters without
+64-bit atomics fall back to hardware raster."""
 
 from __future__ import annotations
 
@@ -47,7 +47,7 @@ def visibility_buffers(
     r = Renderer(size=SIZE, technique="visibility", raster=raster, culling="off", env=None)
     drawn = r.draw(scene, camera=camera)
     device = r.gpu.device
-    if raster == "compute":
+    if raster != "hardware":
         words = read_buffer(device, drawn.texture("vis64"), np.uint32).reshape(-1, 2)
         words = words[: SIZE[0] * SIZE[1]].reshape(SIZE[1], SIZE[0], 2)
         ids, depth = words[..., 0].astype(np.int64), words[..., 1].view(np.float32)
@@ -74,11 +74,13 @@ def scenes(tmp_path) -> dict[str, tuple[Scene, CameraView | None]]:
     }
 
 
+@pytest.mark.parametrize("raster", ["compute", "hybrid"])
 @pytest.mark.parametrize("name", ["cornell", "spheres", "textured", "masked", "city"])
-def test_compute_raster_matches_hardware_raster(tmp_path, name) -> None:
+def test_compute_raster_matches_hardware_raster(tmp_path, name, raster) -> None:
+    """Large triangles binned into tiles (compute) or drawn by hardware (hybrid)."""
     scene, camera = scenes(tmp_path)[name]
     hw_ids, hw_depth = visibility_buffers(scene, camera, "hardware")
-    ids, depth = visibility_buffers(scene, camera, "compute")
+    ids, depth = visibility_buffers(scene, camera, raster)
     assert (hw_ids >= 0).mean() > 0.2
     # The same pixels are covered, by the same triangles (a pixel on an edge shared by two
     # triangles may rarely go either way where rounding differs), at the same depth up to
@@ -91,14 +93,16 @@ def test_compute_raster_matches_hardware_raster(tmp_path, name) -> None:
     np.testing.assert_allclose(depth[same], hw_depth[same], rtol=5e-4)
 
 
-def test_triangles_take_their_path(gpu) -> None:
-    """A floor filling the view (two large triangles) goes to hardware, small spheres are
-    rasterised in compute: the hardware list holds exactly the floor's two triangles."""
+def test_triangles_take_their_path(gpu, tmp_path) -> None:
+    """Small spheres are rasterised a thread per triangle; a floor across the view (two large
+    triangles, all in front of the camera) is binned into 16x16 tiles; an alpha-masked cut-out
+    and a floor reaching behind the camera (crossing the near plane) go to the hardware
+    list."""
     scene = Scene(name="paths")
     grey = Material(base_color_factor=(0.5, 0.5, 0.5, 1.0))
     scene.materials = [grey]
     scene.meshes = [
-        Mesh([dataclasses.replace(plane(60.0, 60.0), material=0)]),
+        Mesh([dataclasses.replace(plane(8.0, 8.0), material=0)]),
         Mesh([dataclasses.replace(uv_sphere(0.2, 12, 6), material=0)]),
     ]
     scene.add_node(Node(mesh=0))
@@ -107,13 +111,29 @@ def test_triangles_take_their_path(gpu) -> None:
     camera = CameraView(Camera(yfov=math.radians(50), znear=0.1), look_at([0, 3, 6], [0, 0, 0]))
     r = Renderer(size=SIZE, technique="visibility", raster="compute", culling="frustum")
     drawn = r.draw(scene, camera=camera)
-    args = read_buffer(gpu.device, drawn.compiled.resource("instance_cull.raster_list_args"),
-                       np.uint32)  # fmt: skip
-    assert args[0] == 3 * 2 and args[1] == 1  # vertex count, instance count of phase 1
-    listed = read_buffer(gpu.device, drawn.compiled.resource("instance_cull.raster_list"),
-                         np.uint32)[:2]  # fmt: skip
+
+    def words(name: str) -> np.ndarray:
+        buffer = drawn.compiled.resource(f"instance_cull.{name}")
+        return read_buffer(gpu.device, buffer, np.uint32)
+
+    assert words("raster_list_args")[:2].tolist() == [0, 1]  # no triangle for hardware
+    count = int(words("raster_tile_counts")[0])
+    tiles = words("raster_tiles")[: 2 * count].reshape(-1, 2)
     floor_ids = r.gpu_scene(scene).instances["first_id"][0] + np.arange(2)
-    assert sorted(listed.tolist()) == floor_ids.tolist()
+    assert set(tiles[:, 0].tolist()) == set(floor_ids.tolist())
+    # Each triangle's bounds in whole tiles of the 96x72 image (6 x 5 tiles).
+    assert 2 * 6 <= count <= 2 * 6 * 5
+    # A floor that reaches behind the camera: hardware clips it.
+    scene.meshes[0] = Mesh([dataclasses.replace(plane(60.0, 60.0), material=0)])
+    scene.version += 1
+    drawn = r.draw(scene, camera=camera)
+    assert words("raster_list_args")[0] == 3 * 2
+    # An alpha-masked sheet: every triangle it shows goes to hardware raster.
+    masked = masked_scene(tmp_path)
+    r = Renderer(size=SIZE, technique="visibility", raster="compute", culling="off")
+    view = CameraView(Camera(yfov=0.9, znear=0.1), look_at([0.8, 0.3, 2.6], [0, 0, -0.5]))
+    drawn = r.draw(masked, camera=view)
+    assert words("raster_list_args")[0] > 0
 
 
 def test_compute_raster_serves_any_view(shared) -> None:

@@ -166,8 +166,10 @@ def add_scale_options(p: argparse.ArgumentParser) -> None:
         "--raster",
         choices=list(RASTERS),
         default="hardware",
-        help="how the visibility techniques rasterise: hardware, or the compute rasteriser "
-        "(64-bit atomics; hardware where the adapter lacks them)",
+        help="how the visibility techniques (and occlusion culling's depth) rasterise: "
+        "hardware; compute (the compute rasteriser, 64-bit atomics, large triangles binned into "
+        "tiles); hybrid (compute, large triangles by hardware); hardware where the adapter lacks "
+        "the atomics",
     )
     p.add_argument(
         "--memory-budget",

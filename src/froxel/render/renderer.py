@@ -26,7 +26,11 @@ from froxel.render.lighting import (
     pack_light_arrays,
 )
 from froxel.render.passes.cluster_bounds import ClusterOptions
-from froxel.render.passes.instance_cull import COMPUTE_RASTER_FEATURES, decode_instance_stats
+from froxel.render.passes.instance_cull import (
+    COMPUTE_RASTER_FEATURES,
+    RASTER_MODES,
+    decode_instance_stats,
+)
 from froxel.render.passes.options import ShadingOptions
 from froxel.render.passes.tonemap import TONEMAPPERS
 from froxel.render.present import DEBUG_VIEWS, DebugViewRunner, Presenter
@@ -47,7 +51,7 @@ from froxel.scene.types import CameraView, Scene
 
 CULL_STATS = CONSTANTS["CULL_STAT_COUNT"]
 DRAWING = ("auto", "direct", "indirect")
-RASTERS = ("hardware", "compute")
+RASTERS = RASTER_MODES
 CULLING = ("auto", *CULLING_MODES)
 GRAPH_CACHE = 4  # compiled graphs kept per renderer (each holds its transient textures)
 
@@ -269,12 +273,12 @@ class Renderer:
 
     @property
     def raster_mode(self) -> str:
-        """``raster``, resolved: compute only where the adapter has 64-bit atomics."""
-        if self.raster != "compute":
+        """``raster``, resolved: compute or hybrid only where the adapter has 64-bit atomics."""
+        if self.raster == "hardware":
             return "hardware"
         missing = [f for f in COMPUTE_RASTER_FEATURES if f not in self.gpu.features]
         if not missing:
-            return "compute"
+            return self.raster
         if not self._raster_warned:
             self._raster_warned = True
             warnings.warn(

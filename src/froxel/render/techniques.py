@@ -46,7 +46,8 @@ class GraphSettings:
     # Instance culling on the GPU: off (every instance drawn), frustum, or frustum and
     # two-phase occlusion against depth pyramids.
     culling: str = "off"
-    # How the visibility techniques rasterise: hardware, or the compute rasteriser.
+    # How the visibility techniques rasterise: hardware, or the compute rasteriser (hybrid:
+    # with large triangles by hardware).
     raster: str = "hardware"
 
 
@@ -209,7 +210,7 @@ def _visibility(g: RenderGraph, s: GraphSettings, lights: str) -> None:
     outputs too (``visibility``: an r32uint texture, or ``vis64``: the compute rasteriser's
     buffer)."""
     resolve = VisibilityResolvePass({**_shading(s), "lights": lights, "raster": s.raster})
-    if s.raster == "compute":
+    if s.raster != "hardware":
         edges = {"vis64": "instance_cull.vis64"}
     else:
         edges = {"depth": "instance_cull.depth", "visibility": "instance_cull.visibility"}

@@ -19,3 +19,16 @@ fn cs_raster_args() {
         atomicStore(&raster_list_args[record + 2u], atomicLoad(&raster_list_args[0]));
     }
 }
+
+// The tile dispatch of this phase: one workgroup per entry of its part of the tile list
+// (raster.wgsl cs_raster_tiles), after cs_raster filled it.
+@compute @workgroup_size(1)
+fn cs_tile_args() {
+    let capacity = arrayLength(&raster_tiles);
+    let base = select(0u, min(atomicLoad(&raster_tile_counts[0]), capacity), RASTER_PHASE == 1u);
+    let tiles = min(atomicLoad(&raster_tile_counts[RASTER_PHASE]), capacity - base);
+    let d = RASTER_PHASE * 3u;
+    raster_tile_dispatch[d] = min(tiles, 65535u);
+    raster_tile_dispatch[d + 1u] = max(1u, (tiles + 65534u) / 65535u);
+    raster_tile_dispatch[d + 2u] = 1u;
+}

@@ -12,9 +12,11 @@ of every pixel (``Instance.first_id`` + triangle), for the visibility techniques
 
 ``raster="compute"`` rasterises with a compute rasteriser instead (shaders/raster.wgsl, after
 Nanite's software raster): a 64-bit atomic maximum of depth | id per pixel into a storage
-buffer, small triangles in compute, the rest (large, clipped, alpha-tested) by hardware raster
-into the same buffer. It needs the adapter features ``shader-int64`` and
-``shader-int64-atomic-min-max``; any view can use it (a shadow map reads the depth bits).
+buffer; small triangles a thread each, large ones binned into 16x16 tiles a workgroup each,
+and what compute cannot take (triangles crossing the near or far plane, alpha-tested ones) by
+hardware raster into the same buffer. ``raster="hybrid"`` sends large triangles to hardware
+raster too (Nanite's split). Both need the adapter features ``shader-int64`` and
+``shader-int64-atomic-min-max``; any view can use them (a shadow map reads the depth bits).
 """
 
 from __future__ import annotations
@@ -57,6 +59,9 @@ if TYPE_CHECKING:
 
 STAT_COUNT = CONSTANTS["INSTANCE_STAT_COUNT"]
 COMPUTE_RASTER_FEATURES = ("shader-int64", "shader-int64-atomic-min-max")
+# Hardware raster; the compute rasteriser; the compute rasteriser with large triangles drawn by
+# hardware raster (see the module docstring).
+RASTER_MODES = ("hardware", "compute", "hybrid")
 CHUNK_TRIANGLES = 64  # triangles per workgroup of the compute rasteriser (raster.wgsl)
 STAT_NAMES = ("frustum", "retry", "occluded", "first", "second")
 VISIBILITY_FORMAT = "r32uint"
@@ -68,6 +73,12 @@ MAX_GROUPS = 65535
 def pyramid_levels(width: int, height: int) -> int:
     """Levels of a depth pyramid down to 1x1 (each level ceil-halves the previous)."""
     return (max(width, height) - 1).bit_length() + 1
+
+
+def tile_capacity(width: int, height: int) -> int:
+    """Entries of the compute rasteriser's tile list: large triangles covering every 16x16
+    tile of the view 16 times over fit; beyond, hardware raster draws them."""
+    return 16 * -(-width // 16) * -(-height // 16)
 
 
 def pyramid_texels(width: int, height: int) -> int:
@@ -83,7 +94,7 @@ class InstanceCullOptions(PassOptions):
     frustum: bool = True  # False: no test (every instance drawn, e.g. ids without culling)
     occlusion: bool = False  # two-phase depth-pyramid culling (rasterises the view's depth)
     ids: bool = False  # write the visibility buffer (implies rasterising depth)
-    raster: str = "hardware"  # or "compute" (COMPUTE_RASTER_FEATURES)
+    raster: str = "hardware"  # "compute" or "hybrid" (COMPUTE_RASTER_FEATURES)
     # The view's viewport when it is not the frame's (a shadow map's), for its depth, pyramid
     # and visibility buffer.
     size: tuple[int, int] | None = None
@@ -91,8 +102,10 @@ class InstanceCullOptions(PassOptions):
     def __post_init__(self) -> None:
         if self.occlusion and not self.frustum:
             raise ValueError("occlusion culling comes with frustum culling")
-        if self.raster not in ("hardware", "compute"):
-            raise ValueError(f"raster must be hardware or compute, not {self.raster!r}")
+        if self.raster not in RASTER_MODES:
+            raise ValueError(
+                f"raster must be one of {', '.join(RASTER_MODES)}, not {self.raster!r}"
+            )
 
     @property
     def rasterises(self) -> bool:
@@ -153,7 +166,7 @@ class InstanceCullPass(Pass):
                 buffer_size=lambda s: 4 * STAT_COUNT,
             ),
         ]
-        compute = o.raster == "compute" and raster
+        compute = o.raster != "hardware" and raster
         depth = Slot(
             "depth",
             SlotKind.SAMPLED,
@@ -208,6 +221,13 @@ class InstanceCullPass(Pass):
                  wgsl_type="array<atomic<u32>>", usage=BufferUsage.INDIRECT,
                  buffer_size=lambda s: 32),
             RASTER_LIST if compute else dataclasses.replace(RASTER_LIST, buffer_size=lambda s: 16),
+            Slot("raster_tiles", SlotKind.BUFFER, "(large triangle id, tile) entries",
+                 wgsl_type="array<vec2u>",
+                 buffer_size=lambda s: 8 * tile_capacity(*o.extent(s)) if compute else 16),
+            Slot("raster_tile_counts", SlotKind.BUFFER, "tile entries of phase 1 and 2",
+                 wgsl_type="array<atomic<u32>>", buffer_size=lambda s: 16),
+            Slot("raster_tile_dispatch", SlotKind.BUFFER, "tile dispatches of phase 1 and 2",
+                 wgsl_type="array<u32>", usage=BufferUsage.INDIRECT, buffer_size=lambda s: 32),
             *((dataclasses.replace(depth, description="render target of the hardware list"),)
               if raster and compute else ()),
         )  # fmt: skip
@@ -215,7 +235,7 @@ class InstanceCullPass(Pass):
 
     def setup(self, shared: SharedResources) -> None:
         o = self.options
-        compute = o.raster == "compute" and o.rasterises
+        compute = o.raster != "hardware" and o.rasterises
         if compute:
             missing = [f for f in COMPUTE_RASTER_FEATURES if f not in shared.gpu.features]
             if missing:
@@ -252,24 +272,37 @@ class InstanceCullPass(Pass):
         if compute:
             sources = [*GEOMETRY_LIBRARY, "visibility_ids.wgsl", "raster.wgsl"]
             phases = range(2 if o.occlusion else 1)
-            # The raster dispatch reads its arguments indirectly: they are not bound there.
+            # The raster dispatches read their arguments indirectly: those are not bound there.
             workers = _Rows(
                 self._rows(
                     "raster_chunks",
                     "raster_chunk_counts",
                     "raster_list_args",
                     "raster_list",
+                    "raster_tiles",
+                    "raster_tile_counts",
                     "vis64",
                 )
             )
+            large = {"LARGE_TO_HARDWARE": o.raster == "hybrid"}
             self.compute_raster = [
                 ComputeKernel(shared, workers, f"compute raster {p + 1}", sources, "cs_raster",
+                              {"RASTER_PHASE": p, **large})
+                for p in phases
+            ]  # fmt: skip
+            self.tile_raster = [
+                ComputeKernel(shared, workers, f"tile raster {p + 1}", sources,
+                              "cs_raster_tiles", {"RASTER_PHASE": p})
+                for p in phases
+            ]  # fmt: skip
+            args = [*SCENE_LIBRARY, "raster_args.wgsl"]
+            self.raster_args = [
+                ComputeKernel(shared, self, f"raster arguments {p + 1}", args, "cs_raster_args",
                               {"RASTER_PHASE": p})
                 for p in phases
             ]  # fmt: skip
-            self.raster_args = [
-                ComputeKernel(shared, self, f"raster arguments {p + 1}",
-                              [*SCENE_LIBRARY, "raster_args.wgsl"], "cs_raster_args",
+            self.tile_args = [
+                ComputeKernel(shared, self, f"tile arguments {p + 1}", args, "cs_tile_args",
                               {"RASTER_PHASE": p})
                 for p in phases
             ]  # fmt: skip
@@ -363,7 +396,7 @@ class InstanceCullPass(Pass):
         # Counters are reset from the host before the dispatches, never inside a kernel.
         counters = ["group_counts", "bucket_counts", "instance_stats"]
         if compute:
-            counters += ["raster_chunk_counts", "raster_list_args", "vis64"]
+            counters += ["raster_chunk_counts", "raster_list_args", "raster_tile_counts", "vis64"]
         for name in counters:
             ctx.encoder.clear_buffer(res.buffer(name))
         final = 0 if not o.occlusion else 2
@@ -416,11 +449,16 @@ class InstanceCullPass(Pass):
 
     def _compute_raster(self, ctx: FrameContext, res: Resources, phase: int) -> None:
         view = self.options.view
-        kernel = self.compute_raster[phase]
         cp = ctx.compute_pass(part="raster")
-        cp.set_pipeline(kernel.pipeline)
-        kernel.pass_.bind(cp, ctx, res, view)
-        cp.dispatch_workgroups_indirect(res.buffer("raster_dispatch"), 12 * phase)
+        for kernel, args in (
+            (self.compute_raster[phase], "raster_dispatch"),
+            (self.tile_raster[phase], "raster_tile_dispatch"),
+        ):
+            if kernel is self.tile_raster[phase]:
+                self.tile_args[phase].dispatch(cp, ctx, res, 1, view=view)
+            cp.set_pipeline(kernel.pipeline)
+            kernel.pass_.bind(cp, ctx, res, view)
+            cp.dispatch_workgroups_indirect(res.buffer(args), 12 * phase)
         cp.end()
         rp = ctx.render_pass(
             part="raster",

@@ -25,7 +25,9 @@ if TYPE_CHECKING:
 @dataclass(frozen=True)
 class VisibilityResolveOptions(ShadingOptions):
     lights: Literal["all", "culled"] = "all"
-    raster: Literal["hardware", "compute"] = "hardware"
+    # Which visibility buffer: hardware raster's textures, or the compute rasteriser's buffer
+    # ("compute" and "hybrid" both write it).
+    raster: Literal["hardware", "compute", "hybrid"] = "hardware"
 
 
 class VisibilityResolvePass(Pass):
@@ -37,7 +39,7 @@ class VisibilityResolvePass(Pass):
         o = self.options
         if o.lights not in ("all", "culled"):
             raise ValueError("lights must be all or culled")
-        if o.raster == "compute":
+        if o.raster != "hardware":
             buffers: tuple[Slot, ...] = (
                 Slot("vis64", SlotKind.BUFFER, "depth bits, id per pixel (as two words)",
                      wgsl_type="array<vec2u>"),
@@ -70,7 +72,7 @@ class VisibilityResolvePass(Pass):
             "visibility_ids.wgsl",
             *(
                 ("visibility_compute.wgsl",)
-                if o.raster == "compute"
+                if o.raster != "hardware"
                 else ("scene_depth_texture.wgsl", "visibility_hardware.wgsl")
             ),
             "visibility_resolve.wgsl",
