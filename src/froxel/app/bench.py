@@ -27,9 +27,10 @@ from froxel.scene.builtin import load_builtin
 from froxel.scene.camera import orthonormalize
 from froxel.scene.types import CameraView, LightType, Material, Scene
 
-# Passes that build surfaces rather than light them; everything else but post-processing
-# counts as lighting + culling. In forward techniques the forward pass does both (raster and
-# lighting) and is counted as lighting. Instance culling's raster phases (visibility buffer,
+# Passes that build surfaces rather than light them; everything else but post-processing and
+# instance culling (SPLIT) counts as lighting + (light) culling. In forward techniques the
+# forward pass does both (raster and lighting) and is counted as lighting, as is the visibility
+# resolve (material and lighting). Instance culling's raster phases (visibility buffer,
 # occlusion depth) are geometry too.
 GEOMETRY_PASSES = frozenset({"gbuffer", "depth_prepass", "instance_cull.raster"})
 POST_PASSES = frozenset({"tonemap", "surface_aov", "background"})
@@ -91,7 +92,9 @@ class BenchResult:
 
 
 def _lighting_culling(times: dict[str, float]) -> float:
-    return sum(v for k, v in times.items() if k not in GEOMETRY_PASSES | POST_PASSES)
+    """Light culling and lighting (instance culling is reported apart: SPLIT)."""
+    other = GEOMETRY_PASSES | POST_PASSES | SPLIT["culling"]
+    return sum(v for k, v in times.items() if k not in other)
 
 
 def bench_scene(scene_spec: str, lights: int, objects: int | None = None) -> Scene:
