@@ -261,6 +261,7 @@ def test_transforms_are_reread_when_they_change(gpu) -> None:
     cam = camera_path()[0]
     r.render(scene, camera=cam)
     before = r.render(scene, camera=cam)
+    static = r.gpu_scene(scene).static_draws
     hidden = [i for i, n in enumerate(scene.nodes) if n.name.startswith("hidden")]
     for i in hidden:  # lift the boxes above the wall
         scene.nodes[i].matrix = trs(t=(scene.nodes[i].matrix[0, 3], 3.6, 0.5))
@@ -268,6 +269,7 @@ def test_transforms_are_reread_when_they_change(gpu) -> None:
     gscene = r.gpu_scene(scene)
     after = r.render(scene, camera=cam)
     assert r.gpu_scene(scene) is gscene
+    assert gscene.static_draws is static  # the same groups: the static lists are kept
     assert before.instance_stats["occlusion_culled"] >= 5
     assert after.instance_stats["occlusion_culled"] == 0
     assert not np.array_equal(before.image, after.image)

@@ -88,6 +88,13 @@ class DrawGroups:
     def __len__(self) -> int:
         return len(self.items)
 
+    def same_as(self, other: DrawGroups) -> bool:
+        """The same groups of the same instances in the same order."""
+        arrays = ("order", "first", "count", "first_index", "index_count", "base_vertex")
+        return self.items == other.items and all(
+            np.array_equal(getattr(self, a), getattr(other, a)) for a in arrays
+        )
+
     def records(self) -> np.ndarray:
         """The groups as DrawGroup records (at least one, for a non-empty buffer)."""
         out = DRAW_GROUP.zeros(max(1, len(self)))

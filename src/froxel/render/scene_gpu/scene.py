@@ -158,9 +158,17 @@ class GpuScene:
         # workgroups (64 triangles each) when every instance is drawn.
         self.triangle_count = int(triangles.sum())
         self.raster_chunks = int((-(-triangles // 64)).sum())
-        if self._static_draws is not None:
-            self._static_draws.release()
-        self._static_draws = StaticDraws(self.shared.device, self.shared.draw_layout, table.groups)
+        # A pose change rarely changes the groups (only a transform that starts or stops
+        # mirroring does): keep the static draw lists then, instead of new buffers per frame.
+        old = self._static_draws
+        if old is not None and old.direct.groups.same_as(table.groups):
+            table.groups = old.direct.groups
+        else:
+            if old is not None:
+                old.release()
+            self._static_draws = StaticDraws(
+                self.shared.device, self.shared.draw_layout, table.groups
+            )
 
     @property
     def groups(self) -> DrawGroups:
