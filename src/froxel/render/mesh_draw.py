@@ -133,6 +133,17 @@ def draw_meshes(
     draw_list(rp, ctx, ctx.draws(view), pipelines, include)
 
 
+def prepare_draws(rp: Any, ctx: FrameContext, draws: DrawList) -> None:
+    """Bind the scene's vertex and index stores and ``draws``' instance list (group 3). A pass
+    that then draws single items itself passes ``first_instance = item.instance``: the list
+    starts with the identity."""
+    scene = ctx.require_scene()
+    for slot, buffer in enumerate(scene.geometry.vertex_buffers):
+        rp.set_vertex_buffer(slot, buffer)
+    rp.set_index_buffer(scene.geometry.index_buffer, "uint32")
+    ctx.set_bind_group(rp, DRAW_GROUP, draws.bind_group)
+
+
 def draw_list(
     rp: Any,
     ctx: FrameContext,
@@ -143,11 +154,7 @@ def draw_list(
     """Encode ``draws`` on a render pass whose groups 0-2 are bound: one multi-draw per
     pipeline state when the list is indirect and nothing is filtered, else one draw per group
     (instanced)."""
-    scene = ctx.require_scene()
-    for slot, buffer in enumerate(scene.geometry.vertex_buffers):
-        rp.set_vertex_buffer(slot, buffer)
-    rp.set_index_buffer(scene.geometry.index_buffer, "uint32")
-    ctx.set_bind_group(rp, DRAW_GROUP, draws.bind_group)
+    prepare_draws(rp, ctx, draws)
     groups = draws.groups
     if include is None and draws.indirect:
         for b, bucket in enumerate(groups.buckets):
