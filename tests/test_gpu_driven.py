@@ -16,6 +16,8 @@ from froxel.gpu.layouts import CONSTANTS
 from froxel.gpu.resources import read_buffer, read_texture
 from froxel.render.frame import FrameContext
 from froxel.render.graph import RenderGraph, Sizes
+from froxel.render.mesh_draw import depth_attachment, prepare_draws
+from froxel.render.passes.forward import ForwardPass
 from froxel.render.passes.instance_cull import (
     InstanceCullPass,
     decode_instance_stats,
@@ -332,3 +334,36 @@ def test_each_view_culls_for_itself(shared) -> None:
                                                np.uint32), n) for k in (0, 1)]  # fmt: skip
     assert stats[1]["drawn"] == 1  # looking away: only the floor is in view
     assert stats[0]["drawn"] > 10
+
+
+class ItemByItemForward(ForwardPass):
+    """Forward shading that draws the scene's items one by one, as code before draw lists did
+    (and as passes drawing single items still may): first_instance = item.instance."""
+
+    def execute(self, ctx: FrameContext, res) -> None:
+        rp = ctx.render_pass(
+            color_attachments=[
+                {"view": res.view("radiance"), "load_op": "clear", "store_op": "store",
+                 "clear_value": (0, 0, 0, 0)}
+            ],
+            depth_stencil_attachment=depth_attachment(res.view("depth")),
+        )  # fmt: skip
+        self.bind(rp, ctx, res)
+        prepare_draws(rp, ctx, ctx.draws(0))
+        for item in ctx.require_scene().draws:
+            rp.set_pipeline(self.pipelines.get(item.state))
+            rp.draw_indexed(item.index_count, 1, item.first_index, item.base_vertex, item.instance)
+        rp.end()
+
+
+@pytest.mark.parametrize("culling", ["off", "frustum"])
+def test_single_item_draws_see_the_identity_instance_list(gpu, culling) -> None:
+    scene, cam = occluder_scene(), camera_path()[2]
+    images = []
+    for replace in (False, True):
+        r = Renderer(size=SIZE, env=None, hdr_format="rgba32float", culling=culling)
+        if replace:
+            graph = r.graph()
+            graph.replace("forward", ItemByItemForward(graph.passes["forward"].options))
+        images.append(r.render(scene, camera=cam, hdr=True).hdr)
+    np.testing.assert_array_equal(images[0], images[1])
