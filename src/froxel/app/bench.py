@@ -11,8 +11,10 @@ lighting and culling (G-buffer against visibility paths, docs/scale.md).
 
 from __future__ import annotations
 
+import itertools
 import math
 import statistics
+import sys
 import time
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
@@ -22,7 +24,7 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from froxel.render import TECHNIQUES, DrawnFrame, Renderer
+from froxel.render import TECHNIQUES, TRANSPARENCY_MODES, DrawnFrame, Renderer
 from froxel.scene.builtin import load_builtin
 from froxel.scene.camera import orthonormalize
 from froxel.scene.types import CameraView, LightType, Material, Scene
@@ -34,6 +36,18 @@ from froxel.scene.types import CameraView, LightType, Material, Scene
 # occlusion depth) are geometry too.
 GEOMETRY_PASSES = frozenset({"gbuffer", "depth_prepass", "instance_cull.raster"})
 POST_PASSES = frozenset({"tonemap", "surface_aov", "background"})
+# What transparent surfaces add to the opaque frame (render/techniques.py _transparent).
+TRANSPARENCY_PASSES = frozenset(
+    {
+        "transparent_clusters",
+        "transparent_light_cull",
+        "transmission_copy",
+        "transmission_mips",
+        "transparent",
+        "transparent_composite",
+        "depth_copy",
+    }
+)
 GBUFFER_PASSES = frozenset({"gbuffer"})
 BATCH = 8  # frames in flight between waits (the timer's ring must hold them)
 
@@ -50,13 +64,14 @@ SPLIT = {
 
 
 def split_times(times: dict[str, float]) -> dict[str, float]:
-    """GPU ms of a frame per part of SPLIT, ``lighting`` for the other non-post passes."""
+    """GPU ms of a frame per part of SPLIT, ``lighting`` for the other passes but
+    post-processing and transparency (reported apart)."""
     out = dict.fromkeys((*SPLIT, "lighting"), 0.0)
     for name, ms in times.items():
         part = next((k for k, names in SPLIT.items() if name in names), None)
         if part is not None:
             out[part] += ms
-        elif name not in POST_PASSES:
+        elif name not in POST_PASSES | TRANSPARENCY_PASSES:
             out["lighting"] += ms
     return out
 
@@ -89,12 +104,19 @@ class BenchResult:
     split_ms: dict[str, Stat] = field(default_factory=dict)  # split_times, median and p95
     draw_calls: int = 0  # draw commands the CPU encoded per frame
     instance_stats: dict[str, int] = field(default_factory=dict)  # of the last frame
+    transparency: str = "sorted"
+    transparency_ms: Stat = field(default_factory=lambda: Stat(0.0, 0.0))
+    transparency_stats: dict[str, int] = field(default_factory=dict)
 
 
 def _lighting_culling(times: dict[str, float]) -> float:
-    """Light culling and lighting (instance culling is reported apart: SPLIT)."""
-    other = GEOMETRY_PASSES | POST_PASSES | SPLIT["culling"]
-    return sum(v for k, v in times.items() if k not in other)
+    """Light culling and lighting (instance culling and transparency are reported apart)."""
+    skip = GEOMETRY_PASSES | POST_PASSES | TRANSPARENCY_PASSES | SPLIT["culling"]
+    return sum(v for k, v in times.items() if k not in skip)
+
+
+def _transparency(times: dict[str, float]) -> float:
+    return sum(v for k, v in times.items() if k in TRANSPARENCY_PASSES)
 
 
 def bench_scene(scene_spec: str, lights: int, objects: int | None = None) -> Scene:
@@ -124,14 +146,24 @@ def run_bench(
     drawing: str = "auto",
     culling: str = "auto",
     raster: str = "hardware",
-    memory_budget: str | None = None,
+    memory_budget: int | str | None = None,
+    transparency: Sequence[str] = ("sorted",),
 ) -> tuple[list[BenchResult], dict[str, Any]]:
     """``max_seconds`` bounds each combination's measured frames (at least 3 are kept), so a
     brute-force technique at 65,536 lights does not take the whole run. ``objects`` sizes
-    builtin:city; ``drawing``, ``culling`` and ``raster`` are the Renderer's settings."""
+    builtin:city; ``drawing``, ``culling`` and ``raster`` are the Renderer's settings.
+    ``transparency``: the modes to time each technique with (scenes with transparent
+    surfaces). With ``progress`` a terminal gets a progress bar; a log (stderr not a terminal)
+    gets one line per combination instead of a bar's carriage returns."""
     unknown = [t for t in techniques if t not in TECHNIQUES]
     if unknown:
         raise ValueError(f"unknown technique(s) {', '.join(unknown)}; have {', '.join(TECHNIQUES)}")
+    modes = [m for m in transparency if m not in TRANSPARENCY_MODES]
+    if modes or not transparency:
+        raise ValueError(
+            f"transparency modes must be some of {', '.join(TRANSPARENCY_MODES)}, not "
+            f"{', '.join(modes) or 'none'}"
+        )
     renderer = Renderer(
         size=size,
         tonemap="aces",
@@ -143,20 +175,23 @@ def run_bench(
     has_timestamps = renderer.timer is not None
     results: list[BenchResult] = []
     bar = tqdm(
-        total=len(light_counts) * len(techniques) * (frames + warmup),
+        total=len(light_counts) * len(techniques) * len(transparency) * (frames + warmup),
         unit="frame",
-        disable=not progress,
+        disable=None if progress else True,  # None: only on a terminal
         desc="bench",
     )
+    log_lines = progress and bar.disable
     for n in light_counts:
         scene = bench_scene(scene_spec, n, objects)
         # Resolved once: finding the camera walks every node (tens of thousands of light nodes
         # here), CPU work that would otherwise starve the GPU between frames.
         camera = renderer.camera_for(scene, None)
-        for technique in techniques:
+        for technique, mode in itertools.product(techniques, transparency):
             renderer.technique = technique
+            renderer.transparency = mode
             gpu_totals: list[float] = []
             lc: list[float] = []
+            tr: list[float] = []
             cpu: list[float] = []
             cpu_thread: list[float] = []
             per_pass: dict[str, list[float]] = {}
@@ -190,11 +225,13 @@ def run_bench(
                     )
                 for drawn in batch:
                     renderer.collect(drawn)
-                    if drawn.cull_stats.get("overflow"):  # moving lights outgrew the lists
-                        renderer.light_list_capacity = 1 << drawn.cull_stats["total"].bit_length()
+                    needed = drawn.list_overflow
+                    if needed is not None:  # moving lights outgrew the lists
+                        renderer.light_list_capacity = 1 << needed.bit_length()
                     times = drawn.gpu_times_ms if has_timestamps else {"frame": drawn.cpu_time_ms}
                     gpu_totals.append(sum(times.values()))
                     lc.append(_lighting_culling(times))
+                    tr.append(_transparency(times))
                     cpu.append(drawn.cpu_time_ms)
                     cpu_thread.append(drawn.cpu_thread_ms)
                     for k, v in times.items():
@@ -204,6 +241,13 @@ def run_bench(
                 done += len(batch)
                 bar.update(len(batch))
             bar.update(warmup + frames - done)
+            if log_lines:
+                print(
+                    f"bench: {technique}, {n} lights: {len(gpu_totals)} frames, "
+                    f"{statistics.median(gpu_totals):.3f} ms",
+                    file=sys.stderr,
+                    flush=True,
+                )
             assert drawn is not None
             gbuffer = sum(drawn.compiled.bytes_written_by(p) for p in GBUFFER_PASSES)
             results.append(
@@ -222,6 +266,9 @@ def run_bench(
                     split_ms={k: Stat.of(v) for k, v in split.items()},
                     draw_calls=drawn.draw_calls,
                     instance_stats=drawn.instance_stats,
+                    transparency=mode,
+                    transparency_ms=Stat.of(tr),
+                    transparency_stats=drawn.transparency_stats,
                 )
             )
     bar.close()
@@ -238,6 +285,7 @@ def run_bench(
         "culling": culling,
         "raster": renderer.raster_mode,
         "animate": animate,
+        "transparency": list(transparency),
         "timing": "gpu timestamps"
         if has_timestamps
         else "CPU wall clock per frame (adapter has no timestamp queries)",
@@ -246,8 +294,11 @@ def run_bench(
 
 
 def ratios(results: list[BenchResult], baseline: str = "deferred") -> dict[str, dict[str, float]]:
-    """Lighting+culling speed-up of each technique over ``baseline``, per light count."""
+    """Lighting+culling speed-up of each technique over ``baseline``, per light count (with the
+    first transparency mode timed)."""
     out: dict[str, dict[str, float]] = {}
+    first = results[0].transparency if results else "sorted"
+    results = [r for r in results if r.transparency == first]
     for n in sorted({r.lights for r in results}):
         base = next((r for r in results if r.lights == n and r.technique == baseline), None)
         if base is None:
@@ -262,8 +313,11 @@ def ratios(results: list[BenchResult], baseline: str = "deferred") -> dict[str, 
 
 def frame_ratios(results: list[BenchResult], baseline: str = "clustered") -> dict[str, dict]:
     """Whole-frame GPU speed-up of each technique over ``baseline`` (the G-buffer path), per
-    light count: the visibility paths' target is >= 3x."""
+    light count (with the first transparency mode timed): the visibility paths' target is >=
+    3x."""
     out: dict[str, dict[str, float]] = {}
+    first = results[0].transparency if results else "sorted"
+    results = [r for r in results if r.transparency == first]
     for n in sorted({r.lights for r in results}):
         base = next((r for r in results if r.lights == n and r.technique == baseline), None)
         if base is None:
@@ -276,6 +330,21 @@ def frame_ratios(results: list[BenchResult], baseline: str = "clustered") -> dic
     return out
 
 
+def transparency_costs(results: list[BenchResult]) -> list[str]:
+    """Per technique and light count, each transparency mode's GPU ms against the rest of the
+    frame (the opaque frame and post-processing)."""
+    lines = []
+    for r in results:
+        t = r.transparency_ms.median
+        if t > 0:
+            opaque = r.gpu_total_ms.median - t
+            lines.append(
+                f"  {r.technique:<21}{r.lights:>7} lights  {r.transparency:<7}{t:9.3f} ms "
+                f"= {t / opaque:6.2f} x the opaque frame ({opaque:.3f} ms)"
+            )
+    return lines
+
+
 def format_table(results: list[BenchResult], meta: dict[str, Any]) -> str:
     w, h = meta["size"]
     objects = f" ({meta['objects']} objects)" if meta.get("objects") else ""
@@ -284,8 +353,8 @@ def format_table(results: list[BenchResult], meta: dict[str, Any]) -> str:
         f"({meta['backend']}), up to {meta['frames']} frames after {meta['warmup']} warm-up; "
         f"{meta['timing']}; drawing {meta.get('drawing')}, culling {meta.get('culling')}, "
         f"raster {meta.get('raster')}",
-        f"{'technique':<21}{'lights':>7}{'frames':>7}{'GPU ms':>10}{'p95':>10}{'light+cull':>11}"
-        f"{'CPU ms':>8}{'thread':>8}{'draws':>6}{'culled':>15}{'G-buf MB':>9}"
+        f"{'technique':<21}{'transp.':<8}{'lights':>7}{'frames':>7}{'GPU ms':>10}{'p95':>10}"
+        f"{'light+cull':>11}{'CPU ms':>8}{'thread':>8}{'draws':>6}{'culled':>15}{'G-buf MB':>9}"
         f"  raster / resolve / lighting / culling ms; per pass (median ms)",
     ]
     for r in results:
@@ -297,12 +366,17 @@ def format_table(results: list[BenchResult], meta: dict[str, Any]) -> str:
         stats = r.instance_stats
         culled = f"{stats['culled']}/{stats['instances']}" if stats else "-"
         lines.append(
-            f"{r.technique:<21}{r.lights:>7}{r.frames:>7}{r.gpu_total_ms.median:>10.3f}"
+            f"{r.technique:<21}{r.transparency:<8}{r.lights:>7}{r.frames:>7}"
+            f"{r.gpu_total_ms.median:>10.3f}"
             f"{r.gpu_total_ms.p95:>10.3f}"
             f"{r.lighting_culling_ms.median:>11.3f}{r.cpu_encode_ms.median:>8.2f}"
             f"{r.cpu_thread_ms.median:>8.2f}{r.draw_calls:>6}{culled:>15}"
             f"{r.gbuffer_bytes / 1e6:>9.1f}  {parts}; {passes}"
         )
+    costs = transparency_costs(results)
+    if costs:
+        lines.append("transparent surfaces (all transparency passes) against the opaque frame:")
+        lines += costs
     rat = ratios(results)
     if rat:
         lines.append("lighting+culling speed-up over deferred:")

@@ -35,6 +35,10 @@ class FrameContext:
     # The bind groups set on the current GPU pass (set_bind_group skips repeats).
     _bound_pass: Any = None
     _bound: dict[int, tuple[Any, tuple[int, ...]]] = field(default_factory=dict)
+    # Progressive passes (the path tracer): samples per pixel to add this frame, and whether
+    # to drop what was accumulated.
+    path_samples: int = 1
+    restart: bool = False
 
     @property
     def extent(self) -> Sizes:

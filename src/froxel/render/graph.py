@@ -55,7 +55,10 @@ class SlotKind(Enum):
     COLOR = "color"  # colour attachment of a raster pass
     DEPTH = "depth"  # depth attachment
     BUFFER = "buffer"  # storage buffer (read-only when an input, read-write when an output)
-    UNIFORM = "uniform"  # uniform buffer
+    # A small block of constants, bound as a read-only storage buffer, never a uniform one:
+    # Mesa 22.3's lavapipe recompiles every shader that branches on uniform-buffer values at
+    # each dispatch and never frees the copies (about 0.16 MB a dispatch; tests/test_leak.py).
+    UNIFORM = "uniform"
     SAMPLER = "sampler"  # one of the shared samplers (``Slot.sampler``)
     COPY_SRC = "copy_src"  # read by a copy command (not bound)
     COPY_DST = "copy_dst"  # written by a copy command (not bound)
@@ -148,8 +151,8 @@ class Slot:
     def binding(self, output: bool) -> Binding:
         """This row as a bind-group entry (gpu/bindings.py)."""
         var = self.wgsl_name
-        if self.kind == SlotKind.UNIFORM:
-            return Binding(var, "uniform", self.wgsl_type)
+        if self.kind == SlotKind.UNIFORM:  # read-only storage (see SlotKind.UNIFORM)
+            return Binding(var, "storage", self.wgsl_type)
         if self.kind == SlotKind.BUFFER:
             access = self.access or ("read_write" if output else "read")
             return Binding(var, "storage", self.wgsl_type, access=access)
@@ -174,7 +177,7 @@ _KIND_USAGE = {
     SlotKind.COLOR: TextureUsage.RENDER_ATTACHMENT,
     SlotKind.DEPTH: TextureUsage.RENDER_ATTACHMENT,
     SlotKind.BUFFER: BufferUsage.STORAGE,
-    SlotKind.UNIFORM: BufferUsage.UNIFORM,
+    SlotKind.UNIFORM: BufferUsage.STORAGE,
     SlotKind.SAMPLER: 0,
     SlotKind.COPY_SRC: TextureUsage.COPY_SRC,
     SlotKind.COPY_DST: TextureUsage.COPY_DST,
@@ -268,6 +271,18 @@ class Resources:
     def view(self, name: str) -> Any:
         row = self._by_name[name]
         return row.resource.view(self._compiled.parity, row.previous, row.slot)
+
+    def at_mips(self, mips: Mapping[str, int]) -> Resources:
+        """These bindings with the rows of the WGSL variables ``mips`` names bound at the given
+        mip level: a pass filling a mip chain whose length follows the extent (one dispatch
+        per level) rebinds its source and destination rows level by level."""
+        rows = [
+            dataclasses.replace(r, slot=dataclasses.replace(r.slot, mip=mips[r.slot.wgsl_name]))
+            if r.slot.wgsl_name in mips
+            else r
+            for r in self._rows
+        ]
+        return Resources(self._compiled, rows)
 
     def row(self, slot: Slot, output: bool) -> _Row | None:
         return next(
@@ -370,7 +385,8 @@ class Pass:
         key = tuple(id(r["buffer"]) if isinstance(r, dict) else id(r) for r in resources)
         group = self._bind_cache.get(key)
         if group is None:
-            if len(self._bind_cache) > 8:  # history slots alternate: keep a few
+            # History slots alternate, mip chains bind level by level: keep a few dozen.
+            if len(self._bind_cache) > 32:
                 self._bind_cache.clear()
             layout = self.io_layout(ctx.shared)
             entries = [{"binding": i, "resource": r} for i, r in enumerate(resources)]

@@ -17,7 +17,7 @@ import numpy as np
 
 from froxel.gpu.layouts import CONSTANTS, LIGHT
 from froxel.scene.camera import directional_light_matrix
-from froxel.scene.environment import Environment, rotation_y
+from froxel.scene.environment import SUN_ANGULAR_RADIUS, Environment, rotation_y
 from froxel.scene.flat import flatten, parent_worlds
 from froxel.scene.types import CameraView, Light, LightType, Scene
 
@@ -64,7 +64,13 @@ def sun_light(environment: Environment, rotation: float, intensity: float) -> Li
     color, lux = sky.sun_light()
     if max(color) <= 0.0 or lux <= 0.0:
         return None
-    light = Light(LightType.DIRECTIONAL, color, lux * intensity, name="sky sun")
+    light = Light(
+        LightType.DIRECTIONAL,
+        color,
+        lux * intensity,
+        name="sky sun",
+        source_radius=SUN_ANGULAR_RADIUS,
+    )
     return light, directional_light_matrix(towards)
 
 
@@ -169,11 +175,11 @@ def pack_light_arrays(lights: Sequence[Light], worlds: np.ndarray, cutoff_lux: f
     out = LIGHT.zeros(len(lights))
     if not lights:
         return out
-    # kind code, range (0: none), r, g, b, intensity, inner and outer cone angles
+    # kind code, range (0: none), r, g, b, intensity, inner and outer cone angles, source radius
     rows = np.array(
         [
             (LIGHT_KIND[lt.type], lt.range or 0.0, *lt.color, lt.intensity,
-             lt.inner_cone_angle, lt.outer_cone_angle)
+             lt.inner_cone_angle, lt.outer_cone_angle, lt.source_radius)
             for lt in lights
         ],
         np.float64,
@@ -196,6 +202,7 @@ def pack_light_arrays(lights: Sequence[Light], worlds: np.ndarray, cutoff_lux: f
     out["intensity"] = rows[:, 5]
     out["spot_scale"] = scale
     out["spot_offset"] = -cos_outer * scale
+    out["source_radius"] = np.maximum(rows[:, 8], 0.0)
     out["influence_radius"] = np.minimum(
         influence_radii(kind, light_range, rows[:, 2:5].max(axis=1) * rows[:, 5], cutoff_lux),
         3.0e38,

@@ -6,6 +6,7 @@ import math
 import time
 import warnings
 from collections import OrderedDict
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -13,7 +14,7 @@ import numpy as np
 
 from froxel.gpu.context import GpuContext, get_context, gpu_operation
 from froxel.gpu.draws import FIRST_INSTANCE_FEATURE
-from froxel.gpu.layouts import CONSTANTS
+from froxel.gpu.layouts import CONSTANTS, FRAGMENT_NODE
 from froxel.gpu.resources import read_buffer, read_texture
 from froxel.gpu.timers import GpuTimer
 from froxel.render.frame import FrameContext
@@ -32,17 +33,21 @@ from froxel.render.passes.instance_cull import (
     decode_instance_stats,
 )
 from froxel.render.passes.options import ShadingOptions
+from froxel.render.passes.path_trace import MAX_BOUNCES
 from froxel.render.passes.tonemap import TONEMAPPERS
+from froxel.render.passes.transparent import TransparencyOptions
 from froxel.render.present import DEBUG_VIEWS, DebugViewRunner, Presenter
 from froxel.render.scene_gpu import GpuScene
 from froxel.render.scene_gpu.budget import parse_bytes
 from froxel.render.shared import SharedResources, shared_resources
 from froxel.render.techniques import CULLING as CULLING_MODES
 from froxel.render.techniques import (
+    RAY_TRACED_TECHNIQUES,
     TECHNIQUES,
     VISIBILITY_TECHNIQUES,
     GraphSettings,
     build_graph,
+    needs_bvh,
 )
 from froxel.render.view import View, ViewSet
 from froxel.scene.camera import frame_scene
@@ -54,6 +59,14 @@ DRAWING = ("auto", "direct", "indirect")
 RASTERS = RASTER_MODES
 CULLING = ("auto", *CULLING_MODES)
 GRAPH_CACHE = 4  # compiled graphs kept per renderer (each holds its transient textures)
+# The path tracer adds at most this many samples per pixel in one frame (one submission), so
+# that no single dispatch runs long enough for a driver to call the GPU hung.
+PATH_SAMPLES_PER_FRAME = 16
+
+
+# EV100 from a moonless night to a sun-lit disk; beyond it, pre-exposed radiance loses precision
+# in float16 (the default target) and reaches the limits of float32.
+EXPOSURE_RANGE = (-32.0, 32.0)
 
 
 def exposure_scale(ev100: float) -> float:
@@ -82,6 +95,17 @@ class DrawnFrame:
     # Instance culling (culling on): instances, frustum_culled, occlusion_culled, culled,
     # drawn_first, drawn_second, drawn; filled in by collect().
     instance_stats: dict[str, int] = field(default_factory=dict)
+    # The light lists of transparent surfaces, where the technique has no clusters of its own.
+    transparent_cull_stats: dict[str, int] = field(default_factory=dict)
+    transparency_stats: dict[str, int] = field(default_factory=dict)  # exact mode's node pool
+
+    @property
+    def list_overflow(self) -> int | None:
+        """When some light list was too short: the entries the longest one needed."""
+        stats = [s for s in (self.cull_stats, self.transparent_cull_stats) if s]
+        if not any(s["overflow"] > 0 for s in stats):
+            return None
+        return max(s["total"] for s in stats)
 
     def texture(self, name: str) -> Any:
         return self.compiled.output(name)
@@ -100,6 +124,9 @@ class Frame:
     cull_stats: dict[str, int] = field(default_factory=dict)
     debug: dict[str, np.ndarray] = field(default_factory=dict)
     instance_stats: dict[str, int] = field(default_factory=dict)
+    # Exact transparency: fragments, node capacity, fragments the pool could not hold, pixels
+    # and fragments past TRANSPARENCY_LAYERS (both composited by the fallback).
+    transparency_stats: dict[str, int] = field(default_factory=dict)
 
     def __array__(self, dtype: Any = None, copy: bool | None = None) -> np.ndarray:
         return self.image if dtype is None else self.image.astype(dtype)
@@ -118,6 +145,16 @@ class Renderer:
     has ``indirect-first-instance``); instances of one primitive and material are drawn
     instanced either way (docs/scale.md).
 
+    Transparent surfaces (alpha BLEND, KHR_materials_transmission) are composited by
+    ``transparency``: ``"sorted"`` (back to front per object; ``sort_triangles`` also per
+    triangle), ``"oit"`` (weighted blended) or ``"exact"`` (per-pixel linked lists of at most
+    ``transparency_nodes`` nodes a pixel on average); docs/transparency.md.
+
+    Ray tracing: ``technique="pathtrace"`` renders ``spp`` samples per pixel of paths of up to
+    ``max_bounces`` scatterings; ``shadows="rt"`` traces shadow rays in every technique, and
+    ``ao``, ``reflections``, ``gi`` = ``"rt"`` add ray-traced effects to the indirect light of
+    the raster techniques (``denoise`` filters them over space and time).
+
     >>> r = Renderer(size=(256, 256), brdf="gltf-ms", env="sky")
     >>> frame = r.render(load_builtin("spheres"), hdr=True)
     """
@@ -134,6 +171,7 @@ class Renderer:
         hdr_format: str = "rgba16float",
         default_light: DefaultLight = "auto",
         light_cutoff: float = 1e-4,
+        semantic_classes: Mapping[str, int] | None = None,
         light_list_capacity: int = 1 << 16,
         clusters: ClusterOptions | None = None,
         env: Environment | str | None = "sky",
@@ -145,6 +183,16 @@ class Renderer:
         culling: str = "auto",
         raster: str = "hardware",
         memory_budget: int | str | None = None,
+        transparency: str = "sorted",
+        sort_triangles: bool = False,
+        transparency_nodes: int = 4,
+        spp: int = 64,
+        max_bounces: int = 8,
+        shadows: str = "off",
+        ao: str = "off",
+        reflections: str = "off",
+        gi: str = "off",
+        denoise: bool = True,
         gpu: GpuContext | None = None,
     ) -> None:
         self.gpu = gpu or get_context()
@@ -158,6 +206,8 @@ class Renderer:
         self.hdr_format = hdr_format
         self.default_light = default_light
         self.light_cutoff = light_cutoff
+        # Semantic id of each class name (scene/semantics.py class_table); others follow it.
+        self.semantic_classes: Mapping[str, int] = dict(semantic_classes or {})
         self.env = env  # the setter parses specs
         self.env_intensity = env_intensity
         self.env_rotation = env_rotation
@@ -171,6 +221,13 @@ class Renderer:
         self.memory_budget = (
             parse_bytes(memory_budget) if isinstance(memory_budget, str) else memory_budget
         )
+        self.spp = spp
+        self.max_bounces = max_bounces
+        self.shadows = shadows
+        self.ao = ao
+        self.reflections = reflections
+        self.gi = gi
+        self.denoise = denoise
         self.environments = EnvironmentCache(self.shared)
         self.timer = GpuTimer(self.gpu.device) if self.gpu.has_timestamps else None
         self._graphs: OrderedDict[tuple[Any, ...], RenderGraph] = OrderedDict()
@@ -191,6 +248,9 @@ class Renderer:
         self.light_list_capacity = light_list_capacity
         # The froxel grid of clustered techniques: square screen tiles x depth slices.
         self.clusters = clusters or ClusterOptions()
+        self.transparency = transparency
+        self.sort_triangles = sort_triangles
+        self.transparency_nodes = transparency_nodes
         self._validate()
 
     @property
@@ -246,11 +306,37 @@ class Renderer:
             raise ValueError(f"env_intensity must be finite and >= 0, not {self.env_intensity}")
         if not math.isfinite(self.env_rotation):
             raise ValueError("env_rotation must be finite")
+        lo, hi = EXPOSURE_RANGE
+        if not lo <= self.exposure <= hi:  # NaN fails too
+            raise ValueError(f"exposure must be an EV100 in {lo:g}..{hi:g}, not {self.exposure}")
         w, h = self.size
         limit = self.gpu.limits.get("max-texture-dimension-2d", 8192)
         if not (1 <= w <= limit and 1 <= h <= limit):
             raise ValueError(f"size {w}x{h} is outside 1..{limit}")
-        ShadingOptions(self.brdf, self.diffuse, self.hdr_format)  # type: ignore[arg-type]
+        self._shading()
+        self.transparency_options()
+        if not (isinstance(self.spp, int) and self.spp >= 1):
+            raise ValueError(f"spp must be an integer >= 1, not {self.spp!r}")
+        if not (isinstance(self.max_bounces, int) and 1 <= self.max_bounces <= MAX_BOUNCES):
+            raise ValueError(f"max_bounces must be in 1..{MAX_BOUNCES}, not {self.max_bounces!r}")
+
+    def transparency_options(self) -> TransparencyOptions:
+        return TransparencyOptions(
+            self.transparency,  # type: ignore[arg-type]
+            sort_triangles=self.sort_triangles,
+            nodes_per_pixel=self.transparency_nodes,
+        )
+
+    def _shading(self, hdr_format: str | None = None) -> ShadingOptions:
+        return ShadingOptions(
+            self.brdf,  # type: ignore[arg-type]
+            self.diffuse,  # type: ignore[arg-type]
+            hdr_format or self.hdr_format,  # type: ignore[arg-type]
+            self.shadows,  # type: ignore[arg-type]
+            self.ao,  # type: ignore[arg-type]
+            self.reflections,  # type: ignore[arg-type]
+            self.gi,  # type: ignore[arg-type]
+        )
 
     @property
     def can_draw_indirect(self) -> bool:
@@ -264,6 +350,8 @@ class Renderer:
     @property
     def culling_mode(self) -> str:
         """``culling``, resolved: off, frustum or occlusion."""
+        if self.technique in RAY_TRACED_TECHNIQUES:
+            return "off"  # rays see every instance: nothing is culled
         if self.culling == "auto":
             if not self.indirect:
                 return "off"
@@ -297,6 +385,7 @@ class Renderer:
             or cached.scene is not scene
             or cached.version != scene.version
             or cached.light_cutoff != self.light_cutoff
+            or cached.semantic_classes != dict(self.semantic_classes)
         ):
             if cached is not None:
                 cached.release()  # the old upload goes before the new one is made
@@ -306,6 +395,7 @@ class Renderer:
                 scene,
                 light_cutoff=self.light_cutoff,
                 memory_budget=self.memory_budget,
+                semantic_classes=self.semantic_classes,
             )
             self._gpu_scene = cached
         elif cached.transforms_version != scene.transforms_version:
@@ -330,8 +420,11 @@ class Renderer:
             "draw_groups": len(groups),
             "instanced_groups": int((groups.count > 1).sum()),
             "pipeline_states": len(groups.buckets),
-            # Draw commands a raster pass encodes: one multi-draw per state, or one per group.
-            "draw_calls": len(groups.buckets) if self.indirect else len(groups),
+            # Draw commands an opaque raster pass encodes: one multi-draw per state, or one per
+            # group (the transparent pass draws its items one by one).
+            "draw_calls": len(groups.opaque_buckets)
+            if self.indirect
+            else sum(not item.transparent for item in groups.items),
             "materials": len(scene.materials),
             "textures": len(gscene.textures.location),
             "texture_arrays": len(gscene.textures.arrays),
@@ -347,15 +440,20 @@ class Renderer:
             "upload_s": upload_s,
         }
 
-    def graph(self, aovs: bool = False, debug: bool = False) -> RenderGraph:
-        settings = GraphSettings(
-            ShadingOptions(self.brdf, self.diffuse, self.hdr_format),  # type: ignore[arg-type]
-            tonemap=self.tonemap,
-            with_aovs=aovs,
-            with_debug=debug,
-            clusters=self.clusters,
-            culling=self.culling_mode,
-            raster=self.raster_mode,
+    def graph(
+        self,
+        aovs: bool = False,
+        debug: bool = False,
+        *,
+        transparent: bool = False,
+        transmission: bool = False,
+        hdr_format: str | None = None,
+    ) -> RenderGraph:
+        """The render graph of the current settings; ``transparent`` adds the transparent
+        passes (the scene has alpha-blended or transmissive surfaces), ``transmission`` the
+        opaque frame's mip chain they refract; ``hdr_format`` overrides the radiance target's."""
+        settings = self.graph_settings(
+            aovs, debug, transparent=transparent, transmission=transmission, hdr_format=hdr_format
         )
         key = (self.technique, settings)
         if key in self._graphs:
@@ -366,6 +464,31 @@ class Renderer:
                 _, evicted = self._graphs.popitem(last=False)
                 evicted.release()  # its textures and buffers go now, not at exit
         return self._graphs[key]
+
+    def graph_settings(
+        self,
+        aovs: bool = False,
+        debug: bool = False,
+        *,
+        transparent: bool = False,
+        transmission: bool = False,
+        hdr_format: str | None = None,
+    ) -> GraphSettings:
+        blendable = "float32-blendable" in self.gpu.features
+        return GraphSettings(
+            self._shading(hdr_format),
+            tonemap=self.tonemap,
+            with_aovs=aovs,
+            with_debug=debug,
+            clusters=self.clusters,
+            transparency=self.transparency_options() if transparent else None,
+            transmission=transparent and transmission,
+            accum_format="rgba32float" if blendable else "rgba16float",
+            max_bounces=self.max_bounces,
+            denoise=self.denoise,
+            culling=self.culling_mode,
+            raster=self.raster_mode,
+        )
 
     @property
     def cached_graphs(self) -> int:
@@ -412,15 +535,23 @@ class Renderer:
         time_s: float = 0.0,
         update_lights: bool = True,
         sync: bool = True,
+        samples: int = 1,
+        restart: bool = False,
+        hdr_format: str | None = None,
     ) -> DrawnFrame:
         """Encode and submit one frame without reading pixels back (viewers present
         ``drawn.texture("ldr")`` themselves). ``update_lights`` False keeps the lights of the
         previous frame of this scene (benchmarks of static lights). With ``sync`` False the
         call returns without waiting for the GPU; :meth:`collect` reads the frame's timings
-        later (light lists are then not grown for that frame). GPU failures (out of memory,
-        device lost) raise GpuError."""
+        later (light lists are then not grown for that frame). The path tracer adds
+        ``samples`` samples per pixel to its accumulation, which starts over on ``restart``
+        or when the camera or scene changed. ``hdr_format`` overrides the renderer's radiance
+        target for this frame. GPU failures (out of memory, device lost) raise GpuError."""
         with gpu_operation(self.gpu, f"drawing {scene.name or 'a scene'}"):
-            return self._draw(scene, camera, aovs, debug, time_s, update_lights, sync)
+            return self._draw(
+                scene, camera, aovs, debug, time_s, update_lights, sync, samples, restart,
+                hdr_format,
+            )  # fmt: skip
 
     def _draw(
         self,
@@ -431,6 +562,9 @@ class Renderer:
         time_s: float,
         update_lights: bool,
         sync: bool,
+        samples: int = 1,
+        restart: bool = False,
+        hdr_format: str | None = None,
     ) -> DrawnFrame:
         self._validate()
         t0, thread0 = time.perf_counter(), time.thread_time()
@@ -464,7 +598,13 @@ class Renderer:
         view = View.from_camera(cam, (w, h))
         self._views.write([view], [self._previous_view])
         self._previous_view = view
-        graph = self.graph(aovs, debug)
+        graph = self.graph(
+            aovs,
+            debug,
+            transparent=gscene.has_transparency,
+            transmission=gscene.has_transmission,
+            hdr_format=hdr_format,
+        )
         while True:
             sizes = Sizes(
                 w,
@@ -477,7 +617,10 @@ class Renderer:
                 raster_chunks=_pow2(gscene.raster_chunks),
             )
             compiled = graph.compile(self.gpu.device, sizes, self.shared)
-            ticket, cpu_ms, draw_calls = self._encode_and_submit(gscene, graph, compiled, sizes)
+            ticket, cpu_ms, draw_calls = self._encode_and_submit(
+                gscene, graph, compiled, sizes, needs_bvh(self.technique, self.graph_settings()),
+                samples, restart,
+            )  # fmt: skip
             drawn = DrawnFrame(
                 compiled,
                 cam,
@@ -495,8 +638,9 @@ class Renderer:
                 return drawn
             self.collect(drawn)
             # Light lists too short for this frame: grow them and draw it again.
-            if drawn.cull_stats and drawn.cull_stats["overflow"] > 0:
-                self.light_list_capacity = _pow2(drawn.cull_stats["total"])
+            needed = drawn.list_overflow
+            if needed is not None:
+                self.light_list_capacity = _pow2(needed)
                 continue
             drawn.cpu_time_ms = (time.perf_counter() - t0) * 1e3
             drawn.cpu_thread_ms = (time.thread_time() - thread0) * 1e3
@@ -540,7 +684,11 @@ class Renderer:
         statistics. Frames must be collected before ``timer.ring`` newer ones are drawn."""
         if self.timer is not None and drawn.timer_ticket is not None:
             drawn.gpu_times_ms = self.timer.read(drawn.timer_ticket)
-        drawn.cull_stats = _read_cull_stats(self.gpu.device, drawn.compiled)
+        drawn.cull_stats = _read_cull_stats(self.gpu.device, drawn.compiled, "cull_stats")
+        drawn.transparent_cull_stats = _read_cull_stats(
+            self.gpu.device, drawn.compiled, "transparent_cull_stats"
+        )
+        drawn.transparency_stats = _read_transparency_stats(self.gpu.device, drawn.compiled)
         if "instance_stats" in drawn.compiled.outputs and self._gpu_scene is not None:
             raw = read_buffer(self.gpu.device, drawn.compiled.output("instance_stats"), np.uint32)
             drawn.instance_stats = decode_instance_stats(raw, len(self._gpu_scene.instances))
@@ -559,10 +707,31 @@ class Renderer:
         """Render one frame and read it back: the sRGB image, and on request linear HDR
         radiance (scene units, before exposure), the surface AOVs, and ``debug`` views (the
         decoded G-buffer layers and per-pixel light-list lengths, where the technique has
-        them)."""
-        drawn = self.draw(scene, camera=camera, aovs=aovs, debug=debug, time_s=time_s)
+        them). With ``hdr`` the frame renders into an rgba32float target, so the radiance read
+        back does not clip or lose precision at any exposure."""
+        fmt = self.full_range_hdr_format() if hdr else None
+        first = min(self.spp, PATH_SAMPLES_PER_FRAME)
+        drawn = self.draw(scene, camera=camera, aovs=aovs, debug=debug, time_s=time_s,
+                          samples=first, restart=True, hdr_format=fmt)  # fmt: skip
+        if self.technique == "pathtrace":
+            done = first
+            while done < self.spp:
+                n = min(self.spp - done, PATH_SAMPLES_PER_FRAME)
+                drawn = self.draw(
+                    scene, camera=camera, aovs=aovs, debug=debug, time_s=time_s, samples=n,
+                    hdr_format=fmt,
+                )  # fmt: skip
+                done += n
         with gpu_operation(self.gpu, "reading the frame back"):
             return self._read_back(drawn, hdr=hdr, aovs=aovs, debug=debug)
+
+    def full_range_hdr_format(self) -> str:
+        """The radiance target that HDR readback uses: rgba32float, unless the adapter cannot
+        blend float32 (deferred light volumes and sorted transparency blend into it; then the
+        renderer's own)."""
+        if "float32-blendable" not in self.gpu.features:
+            return self.hdr_format
+        return "rgba32float"
 
     def _read_back(self, drawn: DrawnFrame, *, hdr: bool, aovs: bool, debug: bool) -> Frame:
         device = self.gpu.device
@@ -573,12 +742,13 @@ class Renderer:
             cpu_time_ms=drawn.cpu_time_ms,
             cull_stats=drawn.cull_stats,
             instance_stats=drawn.instance_stats,
+            transparency_stats=drawn.transparency_stats,
         )
         if hdr:
             radiance = read_texture(device, drawn.texture("radiance")).astype(np.float32)
             frame.hdr = radiance[..., :3] / drawn.exposure
         if aovs:
-            frame.aovs = read_aovs(device, drawn.compiled)
+            frame.aovs = read_aovs(device, drawn.compiled, drawn.camera)
         if debug:
             frame.debug = {
                 name: read_texture(device, drawn.texture(name))
@@ -588,10 +758,18 @@ class Renderer:
         return frame
 
     def _encode_and_submit(
-        self, gscene: GpuScene, graph: RenderGraph, compiled: CompiledGraph, sizes: Sizes
+        self,
+        gscene: GpuScene,
+        graph: RenderGraph,
+        compiled: CompiledGraph,
+        sizes: Sizes,
+        trace_rays: bool = False,
+        samples: int = 1,
+        restart: bool = False,
     ) -> tuple[int | None, float, int]:
-        """Encode the graph and submit it; returns the frame's timer ticket, the CPU ms spent
-        encoding and submitting, and the draw commands encoded."""
+        """Encode the graph (after the scene's BVH, when the graph traces rays) and submit it;
+        returns the frame's timer ticket, the CPU ms spent encoding and submitting, and the
+        draw commands encoded."""
         t0 = time.perf_counter()
         device = self.gpu.device
         encoder = device.create_command_encoder(label=f"frame {self._frame_index}")
@@ -604,8 +782,12 @@ class Renderer:
             views=self._views,
             timer=self.timer,
             indirect=self.indirect,
+            path_samples=samples,
+            restart=restart,
         )
         ticket = self.timer.begin_frame() if self.timer is not None else None
+        if trace_rays:
+            gscene.update_bvh(encoder, self.timer)
         graph.execute(ctx, compiled)
         if self.timer is not None:
             self.timer.resolve(encoder)
@@ -619,10 +801,10 @@ def _pow2(n: int) -> int:
     return 1 << max(0, math.ceil(math.log2(max(n, 1))))
 
 
-def _read_cull_stats(device: Any, compiled: CompiledGraph) -> dict[str, int]:
-    if "cull_stats" not in compiled.outputs:
+def _read_cull_stats(device: Any, compiled: CompiledGraph, output: str) -> dict[str, int]:
+    if output not in compiled.outputs:
         return {}
-    raw = read_buffer(device, compiled.output("cull_stats"), np.uint32, CULL_STATS)
+    raw = read_buffer(device, compiled.output(output), np.uint32, CULL_STATS)
     return decode_cull_stats(raw)
 
 
@@ -634,17 +816,58 @@ def decode_cull_stats(raw: np.ndarray) -> dict[str, int]:
     }
 
 
-# Graph outputs that hold the surface AOVs (see decode_aovs).
-AOV_TEXTURES = ("position_depth", "normal", "base_color", "material")
+def _read_transparency_stats(device: Any, compiled: CompiledGraph) -> dict[str, int]:
+    if "transparency_stats" not in compiled.outputs:
+        return {}
+    raw = read_buffer(device, compiled.output("transparency_stats"), np.uint32)
+    capacity = int(compiled.output("transparency_nodes").size) // FRAGMENT_NODE.size
+    fragments = int(raw[CONSTANTS["TRANSPARENCY_STAT_FRAGMENTS"]])
+    return {
+        "fragments": fragments,
+        "capacity": capacity,
+        "overflow": max(0, fragments - capacity),
+        "tail_pixels": int(raw[CONSTANTS["TRANSPARENCY_STAT_TAIL_PIXELS"]]),
+        "tail_fragments": int(raw[CONSTANTS["TRANSPARENCY_STAT_TAIL_FRAGMENTS"]]),
+    }
 
 
-def read_aovs(device: Any, compiled: CompiledGraph) -> dict[str, np.ndarray]:
-    return decode_aovs({name: read_texture(device, compiled.output(name)) for name in AOV_TEXTURES})
+# Which graph output (texture) each surface AOV is decoded from; "normal" also holds coverage.
+AOV_SOURCES: dict[str, str] = {
+    "depth": "position_depth",
+    "distance": "position_depth",
+    "position": "position_depth",
+    "normal": "normal",
+    "normal_camera": "normal",
+    "coverage": "normal",
+    "base_color": "base_color",
+    "metallic": "material",
+    "roughness": "material",
+    "occlusion": "material",
+    "alpha": "material",
+    "instance_id": "ids",
+    "mesh_id": "ids",
+    "material_id": "ids",
+    "semantic_id": "ids",
+    "uv": "uv",
+}
+AOV_TEXTURES = tuple(dict.fromkeys(AOV_SOURCES.values()))
+_IDS = ("instance_id", "mesh_id", "material_id", "semantic_id")
 
 
-def decode_aovs(textures: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """The named AOVs from read-back AOV_TEXTURES; "normal" (which holds the coverage) is
-    needed, the others are optional (pipelined readback fetches only what it needs)."""
+def read_aovs(
+    device: Any, compiled: CompiledGraph, camera: CameraView | None = None
+) -> dict[str, np.ndarray]:
+    textures = {name: read_texture(device, compiled.output(name)) for name in AOV_TEXTURES}
+    return decode_aovs(textures, camera)
+
+
+def decode_aovs(
+    textures: dict[str, np.ndarray], camera: CameraView | None = None
+) -> dict[str, np.ndarray]:
+    """The named AOVs (AOV_SOURCES) from read-back AOV textures; "normal" (which holds the
+    coverage) is needed, the others are optional (pipelined readback fetches only what it
+    needs). ``camera`` adds the camera-relative ones: ``distance`` (along the pixel's ray) and
+    ``normal_camera`` (camera axes: x right, y up, z towards the viewer)."""
     normal = textures["normal"]
     covered = normal[..., 3] > 0.5
     out = {"normal": normal[..., :3], "coverage": covered}
@@ -652,9 +875,29 @@ def decode_aovs(textures: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         pd = textures["position_depth"]
         out["depth"] = np.where(covered, pd[..., 3], np.inf).astype(np.float32)
         out["position"] = pd[..., :3]
+        if camera is not None:
+            if camera.camera.type == "orthographic":
+                distance = pd[..., 3]  # parallel rays start on the camera's plane
+            else:
+                distance = np.linalg.norm(pd[..., :3] - camera.position.astype(np.float32), axis=-1)
+            out["distance"] = np.where(covered, distance, np.inf).astype(np.float32)
+    if camera is not None:
+        rotation = camera.world[:3, :3].astype(np.float32)
+        unit = rotation / np.linalg.norm(rotation, axis=0, keepdims=True)
+        out["normal_camera"] = (normal[..., :3] @ unit).astype(np.float32)
     if "base_color" in textures:
         out["base_color"] = textures["base_color"][..., :3]
     if "material" in textures:
         mat = textures["material"]
-        out |= {"metallic": mat[..., 0], "roughness": mat[..., 1], "occlusion": mat[..., 2]}
+        out |= {
+            "metallic": mat[..., 0],
+            "roughness": mat[..., 1],
+            "occlusion": mat[..., 2],
+            "alpha": np.where(covered, mat[..., 3], 0.0).astype(np.float32),
+        }
+    if "ids" in textures:
+        ids = textures["ids"]
+        out |= {name: np.ascontiguousarray(ids[..., k]) for k, name in enumerate(_IDS)}
+    if "uv" in textures:
+        out["uv"] = np.ascontiguousarray(textures["uv"][..., :2])
     return out

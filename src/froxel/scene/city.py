@@ -24,6 +24,9 @@ STREET = 8.0
 # Per block: buildings, trees, lamps, one sculpture and the pavement tile.
 PER_BLOCK = {"buildings": 4, "trees": 4, "lamps": 2}
 OBJECTS_PER_BLOCK = sum(PER_BLOCK.values()) + 2
+# builtin:city's size: at least one block; 2^20 objects take about 1 GB of scene nodes.
+MIN_OBJECTS = OBJECTS_PER_BLOCK
+MAX_OBJECTS = 1 << 20
 BUILDING_DIVISIONS = 10  # quads per building face edge: 1,200 triangles a building
 
 
@@ -106,8 +109,8 @@ def _sculpture(base: Primitive, rng: np.random.Generator) -> Primitive:
 def city(objects: int = 10_000, lights: int = 1024, seed: int = 7) -> Scene:
     """About ``objects`` mesh instances on a square grid of blocks, ``lights`` point lights
     above the street lamps (reused round-robin when there are more lights than lamps)."""
-    if objects < OBJECTS_PER_BLOCK:
-        raise ValueError(f"builtin:city needs at least {OBJECTS_PER_BLOCK} objects")
+    if not MIN_OBJECTS <= objects <= MAX_OBJECTS:
+        raise ValueError(f"builtin:city takes {MIN_OBJECTS}..{MAX_OBJECTS} objects, not {objects}")
     rng = np.random.default_rng(seed)
     scene = Scene(name="city")
     side = max(1, round(math.sqrt(objects / OBJECTS_PER_BLOCK)))

@@ -126,7 +126,8 @@ class Anisotropy:
 
 @dataclass
 class Transmission:
-    """KHR_materials_transmission (data only until froxel has transparency)."""
+    """KHR_materials_transmission: the fraction of light the dielectric base lets through
+    (refracting the opaque frame behind it: docs/transparency.md)."""
 
     factor: float = 0.0
     texture: TextureRef | None = None  # R
@@ -134,7 +135,8 @@ class Transmission:
 
 @dataclass
 class Volume:
-    """KHR_materials_volume (data only until froxel has transparency)."""
+    """KHR_materials_volume: the thickness (object-space units; 0 = thin-walled) light travels
+    through a transmissive material, and its Beer-Lambert attenuation."""
 
     thickness_factor: float = 0.0
     thickness_texture: TextureRef | None = None  # G
@@ -234,6 +236,9 @@ class Light:
     inner_cone_angle: float = 0.0
     outer_cone_angle: float = np.pi / 4
     name: str = ""
+    # Not glTF: the size of the emitter for ray-traced soft shadows (--shadows rt): a sphere's
+    # radius in metres (point, spot), or an angular radius in radians (directional); 0 = a point.
+    source_radius: float = 0.0
 
 
 @dataclass
@@ -309,6 +314,7 @@ class Scene:
     lights: list[Light] = field(default_factory=list)
     name: str = ""
     source: Path | None = None
+    inputs: list[Path] = field(default_factory=list)  # the files it was read from
     # Changes whenever geometry or materials change, so a GPU upload knows to redo itself.
     version: int = 0
     # Optional procedural animation: sets node transforms for a time in seconds.

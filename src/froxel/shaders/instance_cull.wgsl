@@ -112,7 +112,8 @@ fn cs_cull(@builtin(global_invocation_id) id: vec3u) {
     let g = inst.group;
     let slot = atomicAdd(&group_counts[g], 1u);
     draw_instances[frame.instance_count + draw_groups[g].first + slot] = i;
-    if (RASTER_CHUNKS) {
+    // Transparent groups are drawn by the transparent pass, never into depth or ids.
+    if (RASTER_CHUNKS && draw_groups[g].transparent == 0u) {
         let chunks = (inst.index_count / 3u + CHUNK_TRIANGLES - 1u) / CHUNK_TRIANGLES;
         // Phase 2's chunks follow all of phase 1's.
         let base = select(0u, atomicLoad(&raster_chunk_counts[0]), PHASE == 1u);

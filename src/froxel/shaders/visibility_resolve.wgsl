@@ -3,8 +3,9 @@
 // the triangle (scene_geometry.wgsl: perspective-correct barycentrics from clip coordinates,
 // and ray-differential UV gradients over the pixel's 2x2 quad, as a fragment shader's
 // derivatives), the material through
-// surface_at() and the lights direct_radiance() provides (lights_*.wgsl picks which): the
-// forward pass's shading, from compute. The depth is copied to an r32float texture for the
+// surface_at(), the lights direct_radiance() provides (lights_*.wgsl picks which) and the
+// indirect light (indirect_ibl.wgsl or indirect_rt.wgsl): the forward pass's shading, from
+// compute. The depth is copied to an r32float texture for the
 // passes after (load_scene_depth: visibility_hardware.wgsl or visibility_compute.wgsl).
 
 @compute @workgroup_size(8, 8)
@@ -29,6 +30,7 @@ fn cs_visibility_resolve(@builtin(global_invocation_id) id: vec3u) {
     let s = surface_at(instances[instance].material, a, pixel_uv_gradients(t, pixel));
     let c = shading_context(s);
     let view_depth = -(view.view * vec4f(s.P, 1.0)).z;
-    let radiance = unlit_radiance(s, c) + direct_radiance(s, c, pixel, view_depth);
+    let radiance = s.emissive + indirect_light(s, c, pixel)
+        + direct_radiance(s, c, pixel, view_depth);
     textureStore(radiance_out, p, vec4f(radiance * frame.exposure, 1.0));
 }

@@ -22,6 +22,8 @@ class BackgroundOptions(ShadingOptions):
 
 
 DEPTH_LOADS = {"depth32float": "scene_depth_texture.wgsl", "r32float": "scene_depth_float.wgsl"}
+# The brightest value each radiance format holds (float16's largest; float32's, about).
+RADIANCE_MAX = {"rgba16float": 65504.0, "rgba32float": 3.0e38}
 
 
 class BackgroundPass(Pass):
@@ -63,9 +65,11 @@ class BackgroundPass(Pass):
                 *SHADING_LIBRARY,
                 "cubemap.wgsl",
                 DEPTH_LOADS[self.options.depth_format],
+                "background_radiance.wgsl",
                 "background.wgsl",
             ],
             "cs_background",
+            {"RADIANCE_MAX": RADIANCE_MAX[self.options.hdr_format]},
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:

@@ -117,10 +117,13 @@ class InstanceCullOptions(PassOptions):
 
 class _Rows(Pass):
     """Some of the pass's rows, for a kernel or pipeline that binds only those (possibly
-    declared with other WGSL types); they are bound from the pass's resources by name."""
+    declared with other WGSL types); they are bound from the pass's resources by name. Each
+    kernel binds what it uses: all rows with the scene's would pass the 32 storage buffers a
+    shader stage may have on some adapters (lavapipe)."""
 
-    def __init__(self, rows: tuple[Slot, ...] = ()) -> None:
+    def __init__(self, rows: tuple[Slot, ...] = (), inputs: tuple[Slot, ...] = ()) -> None:
         super().__init__()
+        self.inputs = inputs
         self.outputs = rows
 
 
@@ -244,13 +247,19 @@ class InstanceCullPass(Pass):
                 )
         library = [*SCENE_LIBRARY, "hiz.wgsl", "instance_cull.wgsl"]
         consts = {"FRUSTUM": o.frustum, "OCCLUSION": o.occlusion, "RASTER_CHUNKS": compute}
+        culler = _Rows(
+            self._rows("hiz", "instance_stats", "cull", "draw_args", "bucket_counts",
+                       "group_counts", "draw_instances", "cull_state", "raster_chunks",
+                       "raster_chunk_counts"),
+            inputs=self.inputs,
+        )  # fmt: skip
         self.cull = [
-            ComputeKernel(shared, self, f"cull phase {p + 1}", library, "cs_cull",
+            ComputeKernel(shared, culler, f"cull phase {p + 1}", library, "cs_cull",
                           {**consts, "PHASE": p})
             for p in range(2 if o.occlusion else 1)
         ]  # fmt: skip
         self.args = [
-            ComputeKernel(shared, self, f"draw records {a + 1}", library, "cs_draw_args",
+            ComputeKernel(shared, culler, f"draw records {a + 1}", library, "cs_draw_args",
                           {**consts, "ARGS": a})
             for a in range(2 if o.occlusion else 1)
         ]  # fmt: skip
@@ -259,7 +268,11 @@ class InstanceCullPass(Pass):
             # The pyramid reads the depth texture, or the compute raster's buffer as words.
             depth_source = "visibility_compute.wgsl" if compute else "scene_depth_texture.wgsl"
             build = [*SCENE_LIBRARY, "hiz.wgsl", depth_source, "hiz_build.wgsl"]
-            reader = _Rows(self._rows("cull", "hiz", read_vis64=True)) if compute else self
+            reader = _Rows(
+                self._rows("cull", "hiz", read_vis64=True)
+                if compute
+                else self._rows("cull", "hiz", "depth")
+            )
             self.hiz = [
                 ComputeKernel(shared, reader, f"hiz from level {b}", build, "cs_hiz_build",
                               {"HIZ_BASE": b})
@@ -296,13 +309,17 @@ class InstanceCullPass(Pass):
                 for p in phases
             ]  # fmt: skip
             args = [*SCENE_LIBRARY, "raster_args.wgsl"]
+            counters = _Rows(
+                self._rows("raster_chunk_counts", "raster_dispatch", "raster_list_args",
+                           "raster_tiles", "raster_tile_counts", "raster_tile_dispatch")
+            )  # fmt: skip
             self.raster_args = [
-                ComputeKernel(shared, self, f"raster arguments {p + 1}", args, "cs_raster_args",
-                              {"RASTER_PHASE": p})
+                ComputeKernel(shared, counters, f"raster arguments {p + 1}", args,
+                              "cs_raster_args", {"RASTER_PHASE": p})
                 for p in phases
             ]  # fmt: skip
             self.tile_args = [
-                ComputeKernel(shared, self, f"tile arguments {p + 1}", args, "cs_tile_args",
+                ComputeKernel(shared, counters, f"tile arguments {p + 1}", args, "cs_tile_args",
                               {"RASTER_PHASE": p})
                 for p in phases
             ]  # fmt: skip

@@ -1,9 +1,10 @@
 """Visibility-buffer resolve (compute): every pixel's triangle from its id, attributes rebuilt
-from the GPU scene, the material through surface_at() and the lights of every light or of the
-pixel's cluster list (shaders/visibility_resolve.wgsl); the ids come from instance culling's
-raster (render/passes/instance_cull.py): a depth texture and an id target (hardware raster)
-or the compute rasteriser's 64-bit buffer. It also writes the depth as an r32float texture,
-for the passes after it (background, debug views), whichever raster made it."""
+from the GPU scene, the material through surface_at(), the lights of every light or of the
+pixel's cluster list, and the indirect light (image-based, or the ray-traced effects)
+(shaders/visibility_resolve.wgsl); the ids come from instance culling's raster
+(render/passes/instance_cull.py): a depth texture and an id target (hardware raster) or the
+compute rasteriser's 64-bit buffer. It also writes the depth as an r32float texture, for the
+passes after it (background, transparency, debug views), whichever raster made it."""
 
 from __future__ import annotations
 
@@ -16,6 +17,7 @@ from froxel.render.passes.deferred_lighting import LIGHT_LOOPS
 from froxel.render.passes.instance_cull import VISIBILITY_FORMAT
 from froxel.render.passes.light_lists import list_inputs
 from froxel.render.passes.options import ShadingOptions
+from froxel.render.passes.rt_effects import effect_inputs
 
 if TYPE_CHECKING:
     from froxel.render.frame import FrameContext
@@ -51,7 +53,11 @@ class VisibilityResolvePass(Pass):
                 Slot("visibility", SlotKind.SAMPLED, "visible triangle ids",
                      format=VISIBILITY_FORMAT),
             )  # fmt: skip
-        self.inputs = (*buffers, *(list_inputs() if o.lights == "culled" else ()))
+        self.inputs = (
+            *buffers,
+            *(list_inputs() if o.lights == "culled" else ()),
+            *(effect_inputs() if o.has_effects else ()),
+        )
         self.outputs = (
             Slot(
                 "radiance",
@@ -75,6 +81,7 @@ class VisibilityResolvePass(Pass):
                 if o.raster != "hardware"
                 else ("scene_depth_texture.wgsl", "visibility_hardware.wgsl")
             ),
+            "indirect_rt.wgsl" if o.has_effects else "indirect_ibl.wgsl",
             "visibility_resolve.wgsl",
         ]
         self.kernel = ComputeKernel(
@@ -83,7 +90,7 @@ class VisibilityResolvePass(Pass):
             f"visibility resolve ({o.lights}, {o.raster} raster)",
             sources,
             "cs_visibility_resolve",
-            o.constants,
+            {**o.constants, **(o.effect_constants if o.has_effects else {})},
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:

@@ -12,6 +12,7 @@ import numpy as np
 
 from froxel.gpu.layouts import CONSTANTS, DRAW_GROUP, INSTANCE
 from froxel.render.scene_gpu.geometry import GeometryStore
+from froxel.render.scene_gpu.materials import is_transmissive
 from froxel.scene.flat import FlatScene
 from froxel.scene.types import AlphaMode, Material, Scene
 
@@ -48,28 +49,38 @@ class DrawItem:
     instance: int  # index in the instance table (the draw's first_instance)
     material: int
     state: MaterialState
-    blend: bool  # alpha mode BLEND (drawn as opaque until transparency lands)
+    blend: bool  # alpha mode BLEND
+    transmissive: bool  # KHR_materials_transmission: refracts the opaque frame behind it
+
+    @property
+    def transparent(self) -> bool:
+        """Drawn by the transparent pass, after every opaque surface (docs/transparency.md)."""
+        return self.blend or self.transmissive
 
 
 # The per-instance columns a DrawItem is made of; every one but ``instance`` is part of the
 # draw-group key, so a filter over items gives the same answer for all members of a group.
 ITEM_COLUMNS = ("first_index", "index_count", "base_vertex", "material", "double_sided",
-                "mirrored", "masked", "blend")  # fmt: skip
+                "mirrored", "masked", "blend", "transmissive")  # fmt: skip
 
 
 @dataclass(frozen=True)
 class Bucket:
-    """Consecutive draw groups of one pipeline state."""
+    """Consecutive draw groups of one pipeline state, all opaque or all transparent: the
+    opaque raster (draw_meshes, culling's depth and visibility raster) draws only opaque
+    buckets, so glass never hides what is behind it."""
 
     state: MaterialState
     first_group: int
     group_count: int
+    transparent: bool = False
 
 
 @dataclass
 class DrawGroups:
     """Instances sorted into draw groups (same primitive range, material and pipeline state);
-    groups are sorted by state, then material, then range, so each state is one bucket.
+    groups are sorted opaque before transparent, then by state, material and range, so each
+    (transparency, state) is one bucket.
 
     ``order`` lists instance indices group after group: an instanced draw of group g draws
     ``order[first[g] : first[g] + count[g]]``.
@@ -108,7 +119,13 @@ class DrawGroups:
             out["count"] = self.count
             out["bucket"] = bucket
             out["bucket_first"] = starts[bucket]
+            out["transparent"] = [item.transparent for item in self.items]
         return out
+
+    @property
+    def opaque_buckets(self) -> list[Bucket]:
+        """The buckets the opaque raster draws (they come before the transparent ones)."""
+        return [b for b in self.buckets if not b.transparent]
 
 
 @dataclass
@@ -126,6 +143,13 @@ class InstanceTable:
         """One DrawItem per instance, in the group order (sorted by state, then material)."""
         return [_item(self.columns, int(i)) for i in self.groups.order]
 
+    def transparent_items(self) -> list[DrawItem]:
+        """The items of the transparent pass (alpha BLEND or transmission), in group order."""
+        c = self.columns
+        order = self.groups.order
+        chosen = order[(c["blend"] | c["transmissive"])[order]] if len(order) else order
+        return [_item(c, int(i)) for i in chosen]
+
 
 def _item(c: dict[str, np.ndarray], i: int) -> DrawItem:
     state = MaterialState(bool(c["double_sided"][i]), bool(c["mirrored"][i]), bool(c["masked"][i]))
@@ -137,6 +161,7 @@ def _item(c: dict[str, np.ndarray], i: int) -> DrawItem:
         int(c["material"][i]),
         state,
         bool(c["blend"][i]),
+        bool(c["transmissive"][i]),
     )
 
 
@@ -169,8 +194,10 @@ def build_instances(
     geometry: GeometryStore,
     materials: list[Material],
     default_material: int,
+    node_semantic: np.ndarray,
 ) -> InstanceTable:
-    """The instance records and draw groups of the scene's current transforms."""
+    """The instance records and draw groups of the scene's current transforms
+    (``node_semantic``: the semantic id of every node, scene/semantics.py)."""
     # Every (mesh, primitive) as rows of flat arrays.
     prim_ranges = [r for ranges in geometry.ranges for r in ranges]
     per_mesh = np.array([len(r) for r in geometry.ranges], np.int64)
@@ -186,6 +213,7 @@ def build_instances(
     m_double = np.array([m.double_sided for m in materials], bool)
     m_masked = np.array([m.alpha_mode == AlphaMode.MASK for m in materials], bool)
     m_blend = np.array([m.alpha_mode == AlphaMode.BLEND for m in materials], bool)
+    m_transmissive = np.array([is_transmissive(m) for m in materials], bool)
 
     # Instances: each mesh node expanded to its primitives, in walk order.
     positions = flat.meshes
@@ -218,8 +246,10 @@ def build_instances(
     records["index_count"] = p_count[prim]
     records["base_vertex"] = p_base[prim]
     records["mesh"] = node_mesh[owner] if n else 0
-    records["node"] = flat.nodes[positions[owner]] if n else 0
+    nodes = flat.nodes[positions[owner]] if n else np.zeros(0, np.int64)
+    records["node"] = nodes
     records["primitive"] = within
+    records["semantic"] = node_semantic[nodes]
     triangles = p_count[prim] // 3
     records["first_id"] = np.cumsum(triangles) - triangles
 
@@ -232,6 +262,7 @@ def build_instances(
         "mirrored": mirrored,
         "masked": masked,
         "blend": blend,
+        "transmissive": m_transmissive[material],
     }
     groups = draw_groups(columns)
     records["group"] = groups.group_of
@@ -242,11 +273,13 @@ def draw_groups(columns: dict[str, np.ndarray]) -> DrawGroups:
     """Instances with equal ITEM_COLUMNS, as groups sorted by state, material and range."""
     n = len(columns["material"])
     keys = [columns[k].astype(np.int64) for k in ITEM_COLUMNS]
-    # Most significant first: the state (as the CPU draw list always sorted), the material,
-    # then the rest; np.lexsort takes its primary key last.
-    priority = ("double_sided", "mirrored", "masked", "material", "blend", "first_index",
-                "index_count", "base_vertex")  # fmt: skip
-    order = np.lexsort([columns[k] for k in reversed(priority)]) if n else np.zeros(0, np.int64)
+    # Most significant first: opaque before transparent, the state (as the CPU draw list always
+    # sorted), the material, then the rest; np.lexsort takes its primary key last.
+    priority = ("double_sided", "mirrored", "masked", "material", "blend", "transmissive",
+                "first_index", "index_count", "base_vertex")  # fmt: skip
+    transparent = columns["blend"] | columns["transmissive"]
+    keys_last_first = [columns[k] for k in reversed(priority)]
+    order = np.lexsort([*keys_last_first, transparent]) if n else np.zeros(0, np.int64)
     stacked = np.stack(keys, axis=1)[order] if n else np.zeros((0, len(keys)), np.int64)
     new = np.ones(n, bool)
     new[1:] = np.any(stacked[1:] != stacked[:-1], axis=1)
@@ -257,11 +290,13 @@ def draw_groups(columns: dict[str, np.ndarray]) -> DrawGroups:
     items = [_item(columns, int(order[f])) for f in first]
     buckets: list[Bucket] = []
     for g, item in enumerate(items):
-        if buckets and buckets[-1].state == item.state:
-            last = buckets[-1]
-            buckets[-1] = Bucket(last.state, last.first_group, last.group_count + 1)
+        last = buckets[-1] if buckets else None
+        if last is not None and (last.state, last.transparent) == (item.state, item.transparent):
+            buckets[-1] = Bucket(
+                last.state, last.first_group, last.group_count + 1, last.transparent
+            )
         else:
-            buckets.append(Bucket(item.state, g, 1))
+            buckets.append(Bucket(item.state, g, 1, item.transparent))
     return DrawGroups(
         order=order.astype(np.uint32),
         first=first.astype(np.uint32),

@@ -8,16 +8,18 @@ lights or transforms when asked (they never rebuild pipelines).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from froxel.gpu.bindings import bind_group
-from froxel.gpu.layouts import DRAW_GROUP, ENVIRONMENT, FRAME, INSTANCE, LIGHT
+from froxel.gpu.layouts import DRAW_GROUP, EMISSIVE_TRIANGLE, ENVIRONMENT, FRAME, INSTANCE, LIGHT
 from froxel.gpu.resources import BufferUsage, GrowableBuffer, create_buffer
 from froxel.render.draw_list import StaticDraws
 from froxel.render.lighting import LightInstance, kind_counts, pack_lights
 from froxel.render.scene_gpu.budget import check_fits
+from froxel.render.scene_gpu.bvh import SceneBvh
 from froxel.render.scene_gpu.geometry import GeometryStore
 from froxel.render.scene_gpu.instances import DrawGroups, DrawItem, InstanceTable, build_instances
 from froxel.render.scene_gpu.materials import (
@@ -27,6 +29,7 @@ from froxel.render.scene_gpu.materials import (
 )
 from froxel.render.scene_gpu.textures import MaterialTextures, TextureRequest
 from froxel.scene.flat import FlatScene, flatten
+from froxel.scene.semantics import class_table, node_semantic_ids
 from froxel.scene.types import DEFAULT_MATERIAL, Scene, TextureRef
 
 if TYPE_CHECKING:
@@ -44,6 +47,7 @@ class GpuScene:
         *,
         light_cutoff: float = 1e-4,
         memory_budget: int | None = None,
+        semantic_classes: Mapping[str, int] | None = None,
     ) -> None:
         # Checked before anything is allocated: a scene too large fails whole (budget.py).
         self.needed = check_fits(scene, shared.gpu.limits, memory_budget)
@@ -51,14 +55,16 @@ class GpuScene:
         self.scene = scene
         self.version = scene.version
         self.light_cutoff = light_cutoff
+        # Class name -> semantic id; names it does not cover are numbered after it.
+        self.semantic_classes = dict(semantic_classes or {})
         device = shared.device
         self.frame_buffer = create_buffer(
-            device, "frame uniforms", BufferUsage.UNIFORM | BufferUsage.COPY_DST, size=FRAME.size
+            device, "frame uniforms", BufferUsage.STORAGE | BufferUsage.COPY_DST, size=FRAME.size
         )
         self.environment_buffer = create_buffer(
             device,
             "environment uniforms",
-            BufferUsage.UNIFORM | BufferUsage.COPY_DST,
+            BufferUsage.STORAGE | BufferUsage.COPY_DST,
             data=ENVIRONMENT.zeros(),
         )
         self.environment: GpuEnvironment = shared.black_environment
@@ -74,6 +80,13 @@ class GpuScene:
         self.update_lights()
         self._previous_models: np.ndarray | None = None
         self._static_draws: StaticDraws | None = None
+        self.emissive_buffer = GrowableBuffer(
+            device, "emissive triangles", storage, EMISSIVE_TRIANGLE.size * 16
+        )
+        self.emissive_count = 0
+        self.environment_uniforms = ENVIRONMENT.zeros()
+        self._bvh: SceneBvh | None = None
+        self.bvh_placeholder = create_buffer(device, "no bvh", storage, size=256)
         self.update_transforms()
         self._bind_generation: tuple[int, ...] = ()
         self.bind_group: Any = None
@@ -141,7 +154,14 @@ class GpuScene:
         self.flat: FlatScene = flatten(self.scene)
         self.transforms_version = self.scene.transforms_version
         table = build_instances(
-            self.scene, self.flat, self.geometry, self.materials, self.default_material
+            self.scene,
+            self.flat,
+            self.geometry,
+            self.materials,
+            self.default_material,
+            node_semantic_ids(
+                self.scene, class_table(self.scene, self.semantic_classes), self.flat
+            ),
         )
         records = table.records
         if self._previous_models is not None and len(self._previous_models) == len(records):
@@ -169,6 +189,8 @@ class GpuScene:
             self._static_draws = StaticDraws(
                 self.shared.device, self.shared.draw_layout, table.groups
             )
+        self.transparent_draws: list[DrawItem] = table.transparent_items()
+        self._update_emissive()
 
     @property
     def groups(self) -> DrawGroups:
@@ -187,6 +209,93 @@ class GpuScene:
         assert self._static_draws is not None
         return self._static_draws
 
+    @property
+    def has_transparency(self) -> bool:
+        """Whether any draw needs the transparent pass (alpha BLEND or transmission)."""
+        return bool(self.transparent_draws)
+
+    @property
+    def has_transmission(self) -> bool:
+        return any(d.transmissive for d in self.transparent_draws)
+
+    def _update_emissive(self) -> None:
+        """The emissive-triangle table for light sampling: every triangle of an instance with
+        an emissive material, chosen in proportion to its world area times the luminance of
+        the material's emissive factor (textures are not weighed in)."""
+        entries, weights = [], []
+        glow = np.array(
+            [
+                float(np.asarray(m.emissive_factor, float) @ (0.2126, 0.7152, 0.0722))
+                * m.emissive_strength
+                for m in self.materials
+            ]
+        )
+        records = self.instances
+        emissive = (
+            np.nonzero((glow[records["material"]] > 0.0) & (records["index_count"] >= 3))[0]
+            if len(records)
+            else np.zeros(0, np.int64)
+        )
+        for index in emissive:
+            rec = records[index]
+            luminance = glow[int(rec["material"])]
+            prim = self.scene.meshes[int(rec["mesh"])].primitives[int(rec["primitive"])]
+            world = rec["model"].astype(np.float64).T  # stored column-major
+            p = prim.positions.astype(np.float64) @ world[:3, :3].T + world[:3, 3]
+            tri = prim.indices.reshape(-1, 3)
+            area = 0.5 * np.linalg.norm(
+                np.cross(p[tri[:, 1]] - p[tri[:, 0]], p[tri[:, 2]] - p[tri[:, 0]]), axis=1
+            )
+            entries.append(np.stack([np.full(len(tri), index), np.arange(len(tri))], 1))
+            weights.append(area * luminance)
+        table = EMISSIVE_TRIANGLE.zeros(0)
+        if entries:
+            w = np.concatenate(weights)
+            ids = np.concatenate(entries)
+            keep = w > 0.0
+            w, ids = w[keep], ids[keep]
+            if len(w):
+                table = EMISSIVE_TRIANGLE.zeros(len(w))
+                table["instance"] = ids[:, 0]
+                table["triangle"] = ids[:, 1]
+                table["pdf"] = w / w.sum()
+                cdf = np.cumsum(w) / w.sum()
+                cdf[-1] = 1.0
+                table["cdf"] = cdf
+        self.emissive_count = len(table)
+        # Light sampling picks a triangle with probability area * luminance / emissive_total.
+        self.emissive_total = float(np.sum(np.concatenate(weights))) if entries else 0.0
+        self.emissive_table = table
+        self.emissive_buffer.write(table if len(table) else EMISSIVE_TRIANGLE.zeros(1))
+
+    # --- ray tracing ------------------------------------------------------------------------
+    @property
+    def bvh(self) -> SceneBvh:
+        """The scene's BVH (made on first use; built on the GPU by :meth:`update_bvh`)."""
+        if self._bvh is None:
+            self._bvh = SceneBvh(self)
+        return self._bvh
+
+    def update_bvh(self, encoder: Any, timer: Any = None) -> None:
+        """Encode the BVH work of a frame that traces rays (bottom levels once, refit after
+        moved vertices, the top level every frame) and bind the result in group 0."""
+        self.bvh.update(encoder, timer)
+        self._rebind()
+
+    def update_positions(self, mesh: int, primitive: int, positions: np.ndarray) -> None:
+        """Move the vertices of one primitive in place (same count, same triangles): the
+        vertex store is rewritten and the BVH refits on its next update."""
+        r = self.geometry.ranges[mesh][primitive]
+        prim = self.scene.meshes[mesh].primitives[primitive]
+        positions = np.asarray(positions, np.float32)
+        if positions.shape != (prim.vertex_count, 3):
+            raise ValueError(f"positions must be ({prim.vertex_count}, 3), not {positions.shape}")
+        self.shared.device.queue.write_buffer(
+            self.geometry.position_buffer, r.base_vertex * 12, positions.tobytes()
+        )
+        if self._bvh is not None:
+            self._bvh.mark_moved_vertices()
+
     def release(self) -> None:
         """Free this upload's buffers and textures now, not when it is collected (a renderer
         does before uploading another scene, so two large scenes never coexist)."""
@@ -202,7 +311,11 @@ class GpuScene:
             g.attribute_buffer,
             g.index_buffer,
             *self.textures.arrays,
+            self.emissive_buffer.buffer,
+            self.bvh_placeholder,
         ]
+        if self._bvh is not None:
+            self._bvh.release()
         for obj in owned:
             obj.destroy()
         self.static_draws.release()
@@ -213,14 +326,18 @@ class GpuScene:
         if environment is not self.environment:
             self.environment = environment
             self._environment_generation += 1
+        self.environment_uniforms = uniforms.copy()
         self.shared.device.queue.write_buffer(self.environment_buffer, 0, uniforms.tobytes())
 
     def _rebind(self) -> None:
+        bvh = self._bvh
         generation = (
             self.light_buffer.generation,
             self.instance_buffer.generation,
             self.group_buffer.generation,
             self._environment_generation,
+            self.emissive_buffer.generation,
+            -1 if bvh is None else bvh.generation,
         )
         if generation == self._bind_generation:
             return
@@ -242,10 +359,18 @@ class GpuScene:
             self.environment.prefiltered_view,
             *self.textures.views,
             *self.textures.samplers,
+            *self.bvh_bindings(),
+            self.emissive_buffer.buffer,
         ]
         self.bind_group = bind_group(
             shared.device, shared.scene_layout, "scene (group 0)", resources
         )
+
+    def bvh_bindings(self) -> list[Any]:
+        bvh = self._bvh
+        if bvh is None:
+            return [self.bvh_placeholder] * 4
+        return [bvh.blas_nodes, bvh.triangles, bvh.instance_blas, bvh.tlas_nodes]
 
     def write_frame(
         self, *, exposure: float, frame_index: int = 0, time: float = 0.0

@@ -1,0 +1,7 @@
+// An r32float depth written as the fragment depth of a full-screen triangle
+// (render/passes/depth_copy.py): the same reversed-Z values in a depth texture.
+
+@fragment
+fn fs_depth_copy(in: FullscreenVaryings) -> @builtin(frag_depth) f32 {
+    return textureLoad(source, vec2i(in.clip.xy), 0).x;
+}
