@@ -15,7 +15,8 @@ python3 -m froxel bench --size 1920x1080 --lights ${LIGHTS:-1,64,1024,16384,6553
     --json "$OUT/bench.json" 2>"$OUT/bench.log" | tee "$OUT/bench.txt"
 python3 -m froxel bench --ibl --json "$OUT/ibl.json" 2>>"$OUT/bench.log" | tee "$OUT/ibl.txt"
 python3 -m froxel bench --scene builtin:glass --size 1920x1080 --lights 48 \
-    --techniques forward,deferred,tiled,clustered,clustered-forward --transparency sorted,oit,exact \
+    --techniques forward,deferred,tiled,clustered,clustered-forward,visibility-clustered \
+    --transparency sorted,oit,exact \
     --frames ${FRAMES:-60} --warmup 10 --max-seconds ${MAX_SECONDS:-12} \
     --json "$OUT/glass.json" 2>>"$OUT/bench.log" | tee "$OUT/glass.txt"
 nvidia-smi --query-gpu=clocks.sm,power.draw,temperature.gpu --format=csv | tee -a "$OUT/nvidia-smi.txt"

@@ -41,15 +41,15 @@ def _needs_atomics(gpu) -> None:
 
 
 def visibility_buffers(
-    scene: Scene, camera: CameraView | None, raster: str
+    scene: Scene, camera: CameraView | None, raster: str, size: tuple[int, int] = SIZE
 ) -> tuple[np.ndarray, np.ndarray]:
     """(ids, depth) of a visibility frame; ids are -1 where nothing was drawn."""
-    r = Renderer(size=SIZE, technique="visibility", raster=raster, culling="off", env=None)
+    r = Renderer(size=size, technique="visibility", raster=raster, culling="off", env=None)
     drawn = r.draw(scene, camera=camera)
     device = r.gpu.device
     if raster != "hardware":
         words = read_buffer(device, drawn.texture("vis64"), np.uint32).reshape(-1, 2)
-        words = words[: SIZE[0] * SIZE[1]].reshape(SIZE[1], SIZE[0], 2)
+        words = words[: size[0] * size[1]].reshape(size[1], size[0], 2)
         ids, depth = words[..., 0].astype(np.int64), words[..., 1].view(np.float32)
     else:
         ids = read_texture(device, drawn.texture("visibility"))[..., 0].astype(np.int64)

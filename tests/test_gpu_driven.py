@@ -30,7 +30,17 @@ from froxel.scene.builtin import load_builtin
 from froxel.scene.camera import look_at
 from froxel.scene.geometry import box, plane, uv_sphere
 from froxel.scene.transforms import translation, trs
-from froxel.scene.types import Camera, CameraView, Light, LightType, Material, Mesh, Node, Scene
+from froxel.scene.types import (
+    AlphaMode,
+    Camera,
+    CameraView,
+    Light,
+    LightType,
+    Material,
+    Mesh,
+    Node,
+    Scene,
+)
 from tests.harness import add_light, default_views, light_matrix
 from tests.test_techniques import psnr
 
@@ -367,3 +377,83 @@ def test_single_item_draws_see_the_identity_instance_list(gpu, culling) -> None:
             graph.replace("forward", ItemByItemForward(graph.passes["forward"].options))
         images.append(r.render(scene, camera=cam, hdr=True).hdr)
     np.testing.assert_array_equal(images[0], images[1])
+
+
+def glass_wall_scene() -> Scene:
+    """occluder_scene with its wall of alpha-blended glass: the boxes behind it show through."""
+    scene = occluder_scene()
+    glass = Material(base_color_factor=(0.6, 0.8, 1.0, 0.35), metallic_factor=0.0,
+                     alpha_mode=AlphaMode.BLEND)  # fmt: skip
+    scene.materials.append(glass)
+    wall = scene.meshes[1].primitives[0]
+    scene.meshes[1] = Mesh([dataclasses.replace(wall, material=len(scene.materials) - 1)])
+    return scene
+
+
+@pytest.mark.parametrize(
+    ("technique", "raster"),
+    [("clustered", "hardware"), ("visibility-clustered", "hardware"),
+     ("visibility-clustered", "compute")],
+)  # fmt: skip
+def test_glass_hides_nothing_from_occlusion_culling(gpu, technique, raster) -> None:
+    """Transparent buckets stay out of culling's depth and visibility raster (the transparent
+    pass draws them after the opaque frame): straight in front of a glass wall, frame after
+    frame, the boxes behind it are never occlusion-culled and every frame equals an unculled
+    one; the wall is a bucket of its own, after the opaque ones."""
+    scene, cameras = glass_wall_scene(), [camera_path()[0]] * 3
+    reference, _ = render_path(scene, cameras, technique, culling="off", raster=raster)
+    images, stats = render_path(scene, cameras, technique, culling="occlusion", raster=raster)
+    assert_same_path(images, reference)
+    assert all(s["occlusion_culled"] == 0 for s in stats), stats
+    groups = Renderer(size=SIZE).gpu_scene(scene).groups
+    assert [b.transparent for b in groups.buckets] == [False, True]
+    assert groups.opaque_buckets == groups.buckets[:1]
+    # Without glass the same view culls the boxes (test_an_occluded_instance_is_culled).
+    _, opaque = render_path(occluder_scene(), cameras, technique, culling="occlusion",
+                            raster=raster)  # fmt: skip
+    assert opaque[-1]["occlusion_culled"] >= 5
+
+
+def test_instances_of_one_primitive_share_one_bottom_level_bvh(gpu) -> None:
+    """The BVH follows the shared arrays: instances of one primitive have one bottom level
+    (one segment per stored primitive), and ray-traced shadows of the instanced scene equal
+    those of unique copies, bit for bit."""
+    images, segments = [], []
+    for copies in (False, True):
+        scene = occluder_scene(copies)
+        r = Renderer(size=SIZE, env=None, hdr_format="rgba32float", shadows="rt")
+        frame = r.render(scene, camera=camera_path()[3], hdr=True)
+        images.append(frame.hdr)
+        bvh = r.gpu_scene(scene).bvh
+        segments.append(len(bvh.read_level()["segments"]))
+        roots = bvh.instance_roots[: len(r.gpu_scene(scene).instances)]
+        assert len(np.unique(roots)) == segments[-1]
+    assert segments == [4, 2 + 10 + 12]  # floor, wall, box, ball; or a copy per instance
+    np.testing.assert_array_equal(images[0], images[1])
+
+
+@pytest.mark.parametrize("culling", ["frustum", "occlusion"])
+def test_rays_see_the_instances_culling_removed(gpu, culling) -> None:
+    """Culling shapes only what rasterises: a ball above the view frustum, culled there, still
+    casts its ray-traced shadow into view (the top level holds every instance)."""
+    scene = Scene(name="shadow from outside")
+    scene.materials = [Material(base_color_factor=(0.6, 0.6, 0.6, 1.0), metallic_factor=0.0)]
+    scene.meshes = [Mesh([dataclasses.replace(plane(20.0, 20.0), material=0)]),
+                    Mesh([dataclasses.replace(uv_sphere(1.0, 24, 12), material=0)])]  # fmt: skip
+    scene.add_node(Node(name="floor", mesh=0))
+    scene.add_node(Node(name="ball", mesh=1, matrix=translation((0.0, 6.0, 0.0))))
+    add_light(
+        scene,
+        Light(LightType.DIRECTIONAL, intensity=3.0),
+        light_matrix((0, 0, 0), (0.05, -1, 0.05)),
+    )
+    camera = CameraView(Camera(yfov=math.radians(40), znear=0.1), look_at([0, 3, 4], [0, 0, 0]))
+    frames = {}
+    for c in ("off", culling):
+        images, stats = render_path(scene, [camera] * 2, "forward", culling=c, shadows="rt")
+        frames[c] = (images[-1], stats[-1])
+    (culled, stats), (reference, _) = frames[culling], frames["off"]
+    assert stats["frustum_culled"] == 1  # the ball
+    np.testing.assert_array_equal(culled, reference)
+    h, w = culled.shape[:2]
+    assert culled[h // 2, w // 2, 0] < 0.05 * culled[h // 2, 2, 0]  # the shadow is there

@@ -35,6 +35,8 @@ def _numbers(lo: float, hi: float, *, whole: bool = False) -> list[str]:
 RENDER = ["render", "builtin:spheres", "-o", "{out}"]
 BENCH = ["bench"]
 VIEW = ["view", "builtin:spheres"]
+INFO = ["info", "builtin:city"]
+BAD_BYTES = ["nan", "inf", "-1", "0", "x", "", "2PiB", "1e400", "4GiBs", "1,2"]
 OPTIONS: list[tuple[list[str], str, list[str]]] = [
     (RENDER, "--exposure", _numbers(*EXPOSURE_RANGE)),
     (RENDER, "--env-intensity", _numbers(0.0, 1e6)),
@@ -54,6 +56,18 @@ OPTIONS: list[tuple[list[str], str, list[str]]] = [
     (BENCH, "--size", ["0x0", "1e3x5", "100000x1"]),
     (BENCH, "--techniques", ["forward,warp", ",", "Forward"]),
     (VIEW, "--frames", ["0", "-3", "nan", "1.5"]),
+    # GPU-driven scale (docs/scale.md)
+    (RENDER, "--objects", [*_numbers(12, 1 << 20, whole=True), "0", "11"]),
+    (RENDER, "--memory-budget", BAD_BYTES),
+    (RENDER, "--drawing", ["sometimes", ""]),
+    (RENDER, "--culling", ["always", ""]),
+    (RENDER, "--raster", ["software", ""]),
+    (BENCH, "--objects", ["0", "nan", "1.5", "2000000"]),
+    (BENCH, "--memory-budget", ["0", "x"]),
+    (VIEW, "--culling", ["sometimes"]),
+    (INFO, "--objects", ["0", "x"]),
+    (INFO, "--lights", ["-1", "nan", "1000000"]),
+    (INFO, "--memory-budget", ["0", "nan", "x"]),
 ]
 # Spec fields: refused after parsing, still before any work, naming --env.
 ENV_SPECS = [
@@ -139,6 +153,11 @@ def test_values_at_the_ends_of_the_ranges_are_accepted():
     assert parser.parse_args(["render", "x", "-o", "o.png", f"--exposure={hi}"]).exposure == hi
     b = parser.parse_args(["bench", "--frames=1", "--warmup=0", "--max-seconds=0.001"])
     assert (b.frames, b.warmup, b.max_seconds) == (1, 0, 0.001)
+    scale = ["--objects=12", "--memory-budget=1PiB"]
+    c = parser.parse_args(["render", "builtin:city", "-o", "o.png", *scale])
+    assert (c.objects, c.memory_budget) == (12, 1 << 50)
+    c = parser.parse_args(["info", "builtin:city", "--objects=1048576", "--memory-budget=1"])
+    assert (c.objects, c.memory_budget) == (1 << 20, 1)
 
 
 def test_sky_spec_fields_accept_their_whole_ranges():

@@ -104,7 +104,9 @@ def scene_and_reference():
     return scene, ray_cast_ids(world, CAMERA)
 
 
-@pytest.mark.parametrize("technique", ["forward", "deferred", "clustered"])
+# The visibility technique draws its AOVs from culled, instanced draw lists (the sphere mesh
+# placed twice is one instanced draw).
+@pytest.mark.parametrize("technique", ["forward", "deferred", "clustered", "visibility"])
 def test_instance_ids_match_an_independent_ray_cast(gpu, scene_and_reference, technique) -> None:
     scene, reference = scene_and_reference
     frame = Renderer(size=(W, H), technique=technique, env=None, gpu=gpu).render(
@@ -123,6 +125,24 @@ def test_instance_ids_match_an_independent_ray_cast(gpu, scene_and_reference, te
         np.testing.assert_array_equal(frame.aovs[name], lookup[ids])
     assert set(np.unique(frame.aovs["semantic_id"])) == {0, 1, 2}  # ball, crate, none
     assert np.all(frame.aovs["material_id"][ids == 5] == len(scene.materials) + 1)  # default
+
+
+@pytest.mark.parametrize("raster", ["hardware", "compute"])
+def test_visibility_buffer_names_the_ray_cast_instances(gpu, scene_and_reference, raster) -> None:
+    """The visibility technique's own ids (Instance.first_id + triangle, from instanced
+    draws or the compute rasteriser) name the instance the independent ray cast hits."""
+    from froxel.render.passes.instance_cull import COMPUTE_RASTER_FEATURES
+    from tests.test_compute_raster import visibility_buffers
+
+    if raster == "compute" and not set(COMPUTE_RASTER_FEATURES) <= set(gpu.features):
+        pytest.skip("the adapter has no 64-bit atomics (hardware raster only)")
+    scene, reference = scene_and_reference
+    vid, _ = visibility_buffers(scene, CAMERA, raster, (W, H))
+    first_id = Renderer(size=(W, H), env=None, gpu=gpu).gpu_scene(scene).instances["first_id"]
+    ids = np.where(vid >= 0, np.searchsorted(first_id, vid, side="right"), 0)
+    away = ~silhouette(reference)
+    np.testing.assert_array_equal(ids[away], reference[away])
+    assert np.mean(ids != reference) < 0.02
 
 
 def test_camera_relative_aovs(gpu, scene_and_reference) -> None:

@@ -423,14 +423,23 @@ def corner_reference(gpu) -> dict[str, np.ndarray]:
     return out
 
 
-@pytest.mark.parametrize("technique", [t for t in RASTER_TECHNIQUES if t != "forward"])
-def test_every_technique_gives_the_same_transparent_result(corner_reference, technique) -> None:
+# Every raster technique, and the visibility technique with the compute rasteriser (whose
+# depth the transparent pass tests against through a copy: render/passes/depth_copy.py).
+TECHNIQUE_RASTERS = [(t, "hardware") for t in RASTER_TECHNIQUES if t != "forward"] + [
+    ("visibility", "compute")
+]
+
+
+@pytest.mark.parametrize(("technique", "raster"), TECHNIQUE_RASTERS)
+def test_every_technique_gives_the_same_transparent_result(
+    corner_reference, technique, raster
+) -> None:
     """The same transparent surfaces over the same opaque frame: every technique matches
     forward within test_techniques' equivalence bounds (G-buffer quantisation of the opaque
     surfaces behind the glass is what separates them)."""
     for mode, reference in corner_reference.items():
         hdr = (
-            renderer(mode, env="sky", technique=technique)
+            renderer(mode, env="sky", technique=technique, raster=raster)
             .render(glass_corner(), camera=perspective_view(), hdr=True)
             .hdr
         )

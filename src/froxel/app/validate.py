@@ -17,8 +17,9 @@ MAX_LIGHTS = 1 << 16
 # --size: each side, and the pixel count (8192 x 8192: targets of a few GB at 1080p x 32).
 MAX_SIDE = 16384
 MAX_PIXELS = 1 << 26
-# --memory-budget, bytes: below 1 MiB no scene fits; 1 PiB is beyond any adapter.
-MEMORY_BUDGET = (1 << 20, 1 << 50)
+# --memory-budget, bytes: any positive size (a scene that does not fit is a GPU error, exit
+# 4); 1 PiB is beyond any adapter.
+MEMORY_BUDGET = (1, 1 << 50)
 
 
 def _fail(message: str) -> argparse.ArgumentTypeError:

@@ -24,7 +24,8 @@ from froxel.scene.types import DEFAULT_MATERIAL, Scene
 
 BUCKETS = CONSTANTS["TEXTURE_BUCKETS"]
 _UNITS = {"": 1, "b": 1, "k": 1e3, "kb": 1e3, "kib": 2**10, "m": 1e6, "mb": 1e6, "mib": 2**20,
-          "g": 1e9, "gb": 1e9, "gib": 2**30, "t": 1e12, "tb": 1e12, "tib": 2**40}  # fmt: skip
+          "g": 1e9, "gb": 1e9, "gib": 2**30, "t": 1e12, "tb": 1e12, "tib": 2**40,
+          "p": 1e15, "pb": 1e15, "pib": 2**50}  # fmt: skip
 
 
 def parse_bytes(text: str) -> int:
