@@ -61,12 +61,14 @@ def test_rt_shadows_of_a_point_light_are_hard_and_where_rays_say(gpu) -> None:
     agree = (ratio > 0.5) == expected
     # Disagreement only where a pixel straddles the shadow's edge.
     assert agree.mean() > 0.99, (~agree).sum()
-    # Forward shading traces the same rays from its fragment shader.
-    kw["technique"] = "forward"
-    forward = Renderer(shadows="rt", **kw).render(scene, camera=CAMERA, hdr=True).hdr
-    assert forward is not None
+    # Forward shading traces the same rays from its fragment shader, the visibility resolve
+    # from compute.
     inner = eroded(floor, 1)
-    np.testing.assert_allclose(forward[inner], shadowed.hdr[inner], rtol=2e-3, atol=1e-5)
+    for technique in ("forward", "visibility"):
+        kw["technique"] = technique
+        other = Renderer(shadows="rt", **kw).render(scene, camera=CAMERA, hdr=True).hdr
+        assert other is not None
+        np.testing.assert_allclose(other[inner], shadowed.hdr[inner], rtol=2e-3, atol=1e-5)
 
 
 def test_rt_ao_matches_brute_force(shared) -> None:

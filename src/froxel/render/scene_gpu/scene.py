@@ -284,7 +284,8 @@ class GpuScene:
 
     def update_positions(self, mesh: int, primitive: int, positions: np.ndarray) -> None:
         """Move the vertices of one primitive in place (same count, same triangles): the
-        vertex store is rewritten and the BVH refits on its next update."""
+        vertex store is rewritten and the BVH refits on its next update. Primitives stored
+        once for sharing its arrays (geometry.py array_identity) move with it."""
         r = self.geometry.ranges[mesh][primitive]
         prim = self.scene.meshes[mesh].primitives[primitive]
         positions = np.asarray(positions, np.float32)
