@@ -76,6 +76,7 @@ class MeshPipelines:
         vertex_entry: str = "vs_mesh",
         fragment_only_when_masked: bool = False,
         preamble: Sequence[Source] = (),
+        samples: int = 1,
     ) -> None:
         self.shared = shared
         self.label = label
@@ -88,6 +89,7 @@ class MeshPipelines:
         self.depth_stencil = depth_stencil
         self.constants = constants
         self.fragment_only_when_masked = fragment_only_when_masked
+        self.samples = samples  # MSAA sample count of the pass's targets
         self.layout = shared.device.create_pipeline_layout(
             bind_group_layouts=[*pass_.bind_group_layouts(shared), shared.draw_layout]
         )
@@ -128,6 +130,7 @@ class MeshPipelines:
                     "front_face": state.front_face,
                 },
                 depth_stencil=self.depth_stencil,
+                multisample={"count": self.samples},
             )
         return self._pipelines[key]
 

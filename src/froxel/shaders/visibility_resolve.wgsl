@@ -2,11 +2,11 @@
 // (instance_cull.wgsl / visibility.wgsl), its attributes rebuilt where the pixel's ray meets
 // the triangle (scene_geometry.wgsl: perspective-correct barycentrics from clip coordinates,
 // and ray-differential UV gradients over the pixel's 2x2 quad, as a fragment shader's
-// derivatives), the material through
-// surface_at(), the lights direct_radiance() provides (lights_*.wgsl picks which) and the
-// indirect light (indirect_ibl.wgsl or indirect_rt.wgsl): the forward pass's shading, from
-// compute. The depth is copied to an r32float texture for the
-// passes after (load_scene_depth: visibility_hardware.wgsl or visibility_compute.wgsl).
+// derivatives), the material through surface_at(), the lights direct_radiance() provides
+// (lights_*.wgsl picks which) and the indirect light (indirect_ibl.wgsl, indirect_gtao.wgsl
+// or indirect_rt.wgsl): the forward pass's shading, from compute. The depth is copied to an
+// r32float texture for the passes after (load_scene_depth: visibility_hardware.wgsl or
+// visibility_compute.wgsl).
 
 @compute @workgroup_size(8, 8)
 fn cs_visibility_resolve(@builtin(global_invocation_id) id: vec3u) {

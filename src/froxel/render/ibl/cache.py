@@ -16,6 +16,7 @@ from froxel.render.ibl.maps import GpuEnvironment, write_cube
 from froxel.render.ibl.precompute import PRECOMPUTE_SHADERS, IblPrecompute, IblSettings
 from froxel.render.passes import dfg_lut
 from froxel.render.passes.equirect_to_cube import CUBE_FORMAT
+from froxel.render.passes.sky import LUT_FORMAT
 from froxel.scene.environment import Environment
 
 if TYPE_CHECKING:
@@ -73,14 +74,18 @@ class EnvironmentCache:
             self._source_keys[environment] = cached
         return cached[1]
 
-    def get(self, environment: Environment, settings: IblSettings) -> GpuEnvironment:
+    def get(
+        self, environment: Environment, settings: IblSettings, *, persist: bool = True
+    ) -> GpuEnvironment:
+        """The maps of ``environment``; ``persist`` False (a sky whose sun a slider moves)
+        builds them in one submission and keeps them in memory only."""
         if environment.kind == "none":
             return self.shared.black_environment
         key = f"{self.source_key(environment)}|{settings!r}"
         if key in self._maps:
             self._maps.move_to_end(key)
             return self._maps[key]
-        on_disk = environment.kind in ("file", "sky")
+        on_disk = persist and environment.kind in ("file", "sky")
         gpu = self.shared.gpu
         # The device's texture limit decides how far a large map is reduced: part of the key.
         limit = int(gpu.limits.get("max-texture-dimension-2d", 8192))
@@ -89,7 +94,7 @@ class EnvironmentCache:
         if arrays is not None:
             gpu_env = _upload_maps(self.shared.device, arrays, key)
         else:
-            gpu_env = self.precompute.build(environment, settings, key)
+            gpu_env = self.precompute.build(environment, settings, key, progress=persist)
             self.builds += 1
             if on_disk:
                 maps = gpu_env.read(self.shared.device)
@@ -121,4 +126,12 @@ def _upload_maps(device: Any, arrays: dict[str, np.ndarray], key: str) -> GpuEnv
     )
     for level in range(levels):
         write_cube(device, prefiltered, level, arrays[f"prefiltered_{level}"])
-    return GpuEnvironment(irradiance, prefiltered, key, arrays.get("source_mean"))
+    aerial = None
+    if "aerial" in arrays:
+        lut = arrays["aerial"]
+        aerial = create_texture(
+            device, "aerial perspective (cached)", lut.shape[1:3][::-1], LUT_FORMAT, usage,
+            layers=lut.shape[0],
+        )  # fmt: skip
+        write_cube(device, aerial, 0, lut)
+    return GpuEnvironment(irradiance, prefiltered, key, arrays.get("source_mean"), aerial=aerial)

@@ -11,7 +11,8 @@ whatever the environment:
 - maps: finite, in 0..65504 (float16); the mean irradiance is pi times the mean radiance
   (for every environment: the mean over normals of the cosine-weighted integral); for a map
   read from a file, the mean radiance matches the file's (stored with the entry); a lit sky
-  is not black.
+  is not black; a sky has its aerial-perspective LUT (radiance in 0..65504, transmittance in
+  0..1).
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ import numpy as np
 from froxel import cache
 from froxel.cache import CacheKey, CacheWarning
 from froxel.gpu.shaders import compose
+from froxel.render.passes.sky import AERIAL_SIZE, AERIAL_SLICES
 from froxel.scene.environment import HALF_MAX, Environment
 
 if TYPE_CHECKING:
@@ -164,7 +166,20 @@ def check_maps(
             return "radiance does not match the source map"
     if _is_lit(environment) and scale <= 1e-30:
         return "the sky is lit but the maps are black"
-    return None
+    return _check_aerial(arrays, environment)
+
+
+def _check_aerial(arrays: Mapping[str, np.ndarray], environment: Environment) -> str | None:
+    """A sky's aerial-perspective LUT (rgb: in-scattered radiance, a: transmittance)."""
+    lut = arrays.get("aerial")
+    if lut is None:
+        return "the sky's aerial-perspective LUT is missing" if environment.kind == "sky" else None
+    if lut.shape != (AERIAL_SLICES, AERIAL_SIZE[1], AERIAL_SIZE[0], 4):
+        return "an aerial-perspective LUT of another size"
+    # float16 rounds a transmittance of 1 up to 1.001.
+    return cache.finite_within({"aerial radiance": lut[..., :3]}, 0.0, HALF_MAX) or (
+        cache.finite_within({"aerial transmittance": lut[..., 3]}, 0.0, 1.01)
+    )
 
 
 def load_maps(

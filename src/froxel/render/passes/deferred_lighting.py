@@ -9,8 +9,9 @@ from typing import TYPE_CHECKING, Literal
 from froxel.render.compute import SHADING_LIBRARY, ComputeKernel
 from froxel.render.graph import Pass, Resources, Slot, SlotKind
 from froxel.render.passes.gbuffer import GBUFFER_FORMAT
+from froxel.render.passes.gtao import AO_FORMAT
 from froxel.render.passes.light_lists import list_inputs
-from froxel.render.passes.options import ShadingOptions
+from froxel.render.passes.options import ShadingOptions, indirect_source
 from froxel.render.passes.rt_effects import effect_inputs
 
 if TYPE_CHECKING:
@@ -27,6 +28,8 @@ LIGHT_LOOPS = {
 @dataclass(frozen=True)
 class DeferredLightingOptions(ShadingOptions):
     lights: Literal["all", "directional", "culled"] = "all"
+    # Screen-space AO (input ``ao``) scales the indirect light (shaders/indirect_gtao.wgsl).
+    ambient_occlusion: bool = False
 
 
 class DeferredLightingPass(Pass):
@@ -48,6 +51,11 @@ class DeferredLightingPass(Pass):
             ),
             Slot("gbuffer", SlotKind.SAMPLED, "packed surface", format=GBUFFER_FORMAT),
             *(list_inputs() if o.lights == "culled" else ()),
+            *(
+                (Slot("ao", SlotKind.SAMPLED, "visibility and bent normals", format=AO_FORMAT),)
+                if o.ambient_occlusion
+                else ()
+            ),
             *(effect_inputs() if o.has_effects else ()),
         )
         self.outputs = (
@@ -67,7 +75,7 @@ class DeferredLightingPass(Pass):
             "packing.wgsl",
             "gbuffer_codec.wgsl",
             *LIGHT_LOOPS[o.lights],
-            "indirect_rt.wgsl" if o.has_effects else "indirect_ibl.wgsl",
+            indirect_source(o, o.ambient_occlusion),
             "deferred_lighting.wgsl",
         ]
         self.kernel = ComputeKernel(

@@ -1,7 +1,7 @@
-"""A depth texture from an r32float depth (shaders/depth_copy.wgsl): a full-screen triangle
-writes each pixel's value as its fragment depth. The visibility techniques resolve depth in
-compute; passes that depth-test against it in hardware (the transparent pass) take this copy
-when no raster pass wrote a depth texture (the compute rasteriser)."""
+"""A depth texture of the compute rasteriser's visibility buffer (shaders/depth_copy.wgsl): a
+full-screen triangle writes each pixel's depth bits as its fragment depth. Passes that read a
+depth texture after the visibility raster (transparency's depth test, GTAO, aerial
+perspective, TAA's velocity) take this copy when no raster pass wrote one."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING
 from froxel.gpu.pipelines import create_render_pipeline
 from froxel.render.graph import Pass, Resources, Slot, SlotKind
 from froxel.render.mesh_draw import depth_attachment
+from froxel.render.view import view_bindings_source
 
 if TYPE_CHECKING:
     from froxel.render.frame import FrameContext
@@ -18,13 +19,23 @@ if TYPE_CHECKING:
 
 class DepthCopyPass(Pass):
     uses_scene = False
-    uses_view = False
-    inputs = (Slot("source", SlotKind.SAMPLED, "reversed-Z depth", format="r32float"),)
+    inputs = (
+        Slot("vis64", SlotKind.BUFFER, "depth bits, id per pixel (as two words)",
+             wgsl_type="array<vec2u>"),
+    )  # fmt: skip
     outputs = (Slot("depth", SlotKind.DEPTH, "the same depth", format="depth32float"),)
 
     def setup(self, shared: SharedResources) -> None:
         module = shared.shaders.module(
-            ["fullscreen.wgsl", "depth_copy.wgsl", self.io_source()], "depth copy"
+            [
+                "generated/layouts.wgsl",
+                view_bindings_source(),
+                "fullscreen.wgsl",
+                "visibility_compute.wgsl",
+                "depth_copy.wgsl",
+                self.io_source(),
+            ],
+            "depth copy",
         )
         self.pipeline = create_render_pipeline(
             shared.device,

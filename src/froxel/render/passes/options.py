@@ -61,3 +61,13 @@ class ShadingOptions(PassOptions):
             "DIFFUSE_MODEL": DIFFUSE_MODELS[self.diffuse],
             "SHADOW_MODE": SHADOW_MODES[self.shadows],
         }
+
+
+def indirect_source(o: ShadingOptions, screen_space_ao: bool) -> str:
+    """The shader file that supplies a shading pass's ``indirect_light()``: the environment
+    with ray-traced effects, with GTAO (``screen_space_ao``), or alone."""
+    if o.has_effects:
+        if screen_space_ao:
+            raise ValueError("GTAO does not combine with ray-traced AO, reflections or GI")
+        return "indirect_rt.wgsl"
+    return "indirect_gtao.wgsl" if screen_space_ao else "indirect_ibl.wgsl"

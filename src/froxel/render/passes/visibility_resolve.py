@@ -1,10 +1,10 @@
 """Visibility-buffer resolve (compute): every pixel's triangle from its id, attributes rebuilt
 from the GPU scene, the material through surface_at(), the lights of every light or of the
-pixel's cluster list, and the indirect light (image-based, or the ray-traced effects)
-(shaders/visibility_resolve.wgsl); the ids come from instance culling's raster
+pixel's cluster list, and the indirect light (image-based, with GTAO, or the ray-traced
+effects) (shaders/visibility_resolve.wgsl); the ids come from instance culling's raster
 (render/passes/instance_cull.py): a depth texture and an id target (hardware raster) or the
 compute rasteriser's 64-bit buffer. It also writes the depth as an r32float texture, for the
-passes after it (background, transparency, debug views), whichever raster made it."""
+passes after it (background, debug views), whichever raster made it."""
 
 from __future__ import annotations
 
@@ -14,9 +14,10 @@ from typing import TYPE_CHECKING, Literal
 from froxel.render.compute import GEOMETRY_LIBRARY, ComputeKernel
 from froxel.render.graph import Pass, Resources, Slot, SlotKind
 from froxel.render.passes.deferred_lighting import LIGHT_LOOPS
+from froxel.render.passes.gtao import AO_FORMAT
 from froxel.render.passes.instance_cull import VISIBILITY_FORMAT
 from froxel.render.passes.light_lists import list_inputs
-from froxel.render.passes.options import ShadingOptions
+from froxel.render.passes.options import ShadingOptions, indirect_source
 from froxel.render.passes.rt_effects import effect_inputs
 
 if TYPE_CHECKING:
@@ -30,6 +31,8 @@ class VisibilityResolveOptions(ShadingOptions):
     # Which visibility buffer: hardware raster's textures, or the compute rasteriser's buffer
     # ("compute" and "hybrid" both write it).
     raster: Literal["hardware", "compute", "hybrid"] = "hardware"
+    # Screen-space AO (input ``ao``) scales the indirect light (shaders/indirect_gtao.wgsl).
+    ambient_occlusion: bool = False
 
 
 class VisibilityResolvePass(Pass):
@@ -56,6 +59,11 @@ class VisibilityResolvePass(Pass):
         self.inputs = (
             *buffers,
             *(list_inputs() if o.lights == "culled" else ()),
+            *(
+                (Slot("ao", SlotKind.SAMPLED, "visibility and bent normals", format=AO_FORMAT),)
+                if o.ambient_occlusion
+                else ()
+            ),
             *(effect_inputs() if o.has_effects else ()),
         )
         self.outputs = (
@@ -81,7 +89,7 @@ class VisibilityResolvePass(Pass):
                 if o.raster != "hardware"
                 else ("scene_depth_texture.wgsl", "visibility_hardware.wgsl")
             ),
-            "indirect_rt.wgsl" if o.has_effects else "indirect_ibl.wgsl",
+            indirect_source(o, o.ambient_occlusion),
             "visibility_resolve.wgsl",
         ]
         self.kernel = ComputeKernel(

@@ -17,8 +17,9 @@ from froxel.gpu.layouts import (
     VERTEX_ATTRIBUTES,
     VERTEX_POSITION,
 )
-from froxel.render.scene_gpu.geometry import array_identity
+from froxel.render.scene_gpu.geometry import array_identity, deformed_plan
 from froxel.render.scene_gpu.materials import SRGB_TEXTURES, used_textures
+from froxel.scene.animation import deformed_nodes
 from froxel.scene.flat import flatten
 from froxel.scene.types import DEFAULT_MATERIAL, Scene
 
@@ -79,18 +80,26 @@ class SceneBytes:
 
 def scene_bytes(scene: Scene) -> SceneBytes:
     """The upload's size, counted the way GpuScene allocates (primitives that share arrays
-    stored once; every texture with its mip chain)."""
+    stored once, a copy of the vertices per deformed node; every texture with its mip
+    chain)."""
     vertices = indices = 0
+    deformed = deformed_nodes(scene)
+    drawn, only_deformed = deformed_plan(scene, deformed)
     seen: set[tuple[int, ...]] = set()
+    stored: set[tuple[int, ...]] = set()
     instances = 0
     per_mesh = [len(m.primitives) for m in scene.meshes]
-    for mesh in scene.meshes:
+    for m, mesh in enumerate(scene.meshes):
         for prim in mesh.primitives:
             key = array_identity(prim)
             if key not in seen:
                 seen.add(key)
-                vertices += prim.vertex_count
                 indices += prim.indices.size
+            if m not in only_deformed and key not in stored:
+                stored.add(key)
+                vertices += prim.vertex_count
+    # Each deformed node draws its own copy of its mesh's vertices (geometry.py).
+    vertices += sum(p.vertex_count for n in deformed for p in scene.meshes[drawn[n]].primitives)
     flat = flatten(scene)
     for k in flat.meshes:
         instances += per_mesh[scene.nodes[int(flat.nodes[k])].mesh]  # type: ignore[index]

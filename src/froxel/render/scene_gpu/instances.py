@@ -6,11 +6,13 @@ instanced draw. Built with numpy over all instances at once (no Python per insta
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from froxel.gpu.layouts import CONSTANTS, DRAW_GROUP, INSTANCE
+from froxel.render.scene_gpu.deform import PrimitivePose
 from froxel.render.scene_gpu.geometry import GeometryStore
 from froxel.render.scene_gpu.materials import is_transmissive
 from froxel.scene.flat import FlatScene
@@ -195,9 +197,11 @@ def build_instances(
     materials: list[Material],
     default_material: int,
     node_semantic: np.ndarray,
+    poses: Mapping[int, Sequence[PrimitivePose]] | None = None,
 ) -> InstanceTable:
     """The instance records and draw groups of the scene's current transforms
-    (``node_semantic``: the semantic id of every node, scene/semantics.py)."""
+    (``node_semantic``: the semantic id of every node, scene/semantics.py; ``poses``: the
+    deformed nodes' primitives, whose bounds and handedness replace the rest pose's)."""
     # Every (mesh, primitive) as rows of flat arrays.
     prim_ranges = [r for ranges in geometry.ranges for r in ranges]
     per_mesh = np.array([len(r) for r in geometry.ranges], np.int64)
@@ -226,7 +230,25 @@ def build_instances(
     n = len(owner)
 
     material = p_material[prim]
+    first, base, lo, hi = p_first[prim], p_base[prim], p_lo[prim], p_hi[prim]
     mirrored = np.linalg.det(world[:, :3, :3]) < 0 if n else np.zeros(0, bool)
+    nodes = flat.nodes[positions[owner]] if n else np.zeros(0, np.int64)
+    # A deformed node draws its own copy of its mesh's vertices (geometry.py), so it is a
+    # draw group of its own, bounded and mirrored as its current pose is.
+    if geometry.deformed and n:
+        rows_start = np.cumsum(prims) - prims
+        mesh_nodes = flat.nodes[positions]
+        for k in np.flatnonzero(np.isin(mesh_nodes, list(geometry.deformed))):
+            node = int(mesh_nodes[k])
+            copies = geometry.deformed[node]
+            rows = slice(int(rows_start[k]), int(rows_start[k]) + len(copies))
+            first[rows] = [r.first_index for r in copies]
+            base[rows] = [r.base_vertex for r in copies]
+            pose = (poses or {}).get(node)
+            if pose is not None:
+                lo[rows] = [q.bounds_min for q in pose]
+                hi[rows] = [q.bounds_max for q in pose]
+                mirrored[rows] ^= np.array([q.mirrors for q in pose], bool)
     double, masked, blend = m_double[material], m_masked[material], m_blend[material]
     flags = np.full(n, CASTS_SHADOWS | RECEIVES_SHADOWS, np.uint32)
     flags |= np.where(mirrored, MIRRORED, 0).astype(np.uint32)
@@ -239,14 +261,13 @@ def build_instances(
     records["model"] = model
     records["normal_matrix"] = normal_matrices(world).transpose(0, 2, 1)
     records["previous_model"] = model
-    records["bounds_min"], records["bounds_max"] = world_bounds(world, p_lo[prim], p_hi[prim])
+    records["bounds_min"], records["bounds_max"] = world_bounds(world, lo, hi)
     records["material"] = material
     records["flags"] = flags
-    records["first_index"] = p_first[prim]
+    records["first_index"] = first
     records["index_count"] = p_count[prim]
-    records["base_vertex"] = p_base[prim]
+    records["base_vertex"] = base
     records["mesh"] = node_mesh[owner] if n else 0
-    nodes = flat.nodes[positions[owner]] if n else np.zeros(0, np.int64)
     records["node"] = nodes
     records["primitive"] = within
     records["semantic"] = node_semantic[nodes]
@@ -254,9 +275,9 @@ def build_instances(
     records["first_id"] = np.cumsum(triangles) - triangles
 
     columns = {
-        "first_index": p_first[prim],
+        "first_index": first,
         "index_count": p_count[prim],
-        "base_vertex": p_base[prim],
+        "base_vertex": base,
         "material": material,
         "double_sided": double,
         "mirrored": mirrored,

@@ -3,7 +3,9 @@ frame constants, lights, the instance table, the material table and texture arra
 and index stores, and the environment's maps.
 
 Uploading happens once per scene version; per frame only the frame constants change, and
-lights or transforms when asked (they never rebuild pipelines).
+lights or transforms when asked (they never rebuild pipelines). Skinned and morphed meshes are
+deformed on the GPU (deform.py) into the vertex store when the pose changed: ``deform`` encodes
+it, and the renderer calls it before every frame's graph.
 """
 
 from __future__ import annotations
@@ -14,12 +16,21 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from froxel.gpu.bindings import bind_group
-from froxel.gpu.layouts import DRAW_GROUP, EMISSIVE_TRIANGLE, ENVIRONMENT, FRAME, INSTANCE, LIGHT
+from froxel.gpu.layouts import (
+    DRAW_GROUP,
+    EMISSIVE_TRIANGLE,
+    ENVIRONMENT,
+    FRAME,
+    INSTANCE,
+    LIGHT,
+    VERTEX_POSITION,
+)
 from froxel.gpu.resources import BufferUsage, GrowableBuffer, create_buffer
 from froxel.render.draw_list import StaticDraws
 from froxel.render.lighting import LightInstance, kind_counts, pack_lights
 from froxel.render.scene_gpu.budget import check_fits
 from froxel.render.scene_gpu.bvh import SceneBvh
+from froxel.render.scene_gpu.deform import Deformer, PrimitivePose
 from froxel.render.scene_gpu.geometry import GeometryStore
 from froxel.render.scene_gpu.instances import DrawGroups, DrawItem, InstanceTable, build_instances
 from froxel.render.scene_gpu.materials import (
@@ -28,11 +39,13 @@ from froxel.render.scene_gpu.materials import (
     used_textures,
 )
 from froxel.render.scene_gpu.textures import MaterialTextures, TextureRequest
+from froxel.scene.animation import deformed_nodes
 from froxel.scene.flat import FlatScene, flatten
 from froxel.scene.semantics import class_table, node_semantic_ids
 from froxel.scene.types import DEFAULT_MATERIAL, Scene, TextureRef
 
 if TYPE_CHECKING:
+    from froxel.gpu.timers import GpuTimer
     from froxel.render.ibl.maps import GpuEnvironment
     from froxel.render.shared import SharedResources
 
@@ -73,13 +86,18 @@ class GpuScene:
         self.light_buffer = GrowableBuffer(device, "lights", storage, LIGHT.size * 16)
         self.instance_buffer = GrowableBuffer(device, "instances", storage, INSTANCE.size * 16)
         self.group_buffer = GrowableBuffer(device, "draw groups", storage, DRAW_GROUP.size * 16)
-        self.geometry = GeometryStore(device, scene)
+        self.geometry = GeometryStore(device, scene, deformed_nodes(scene))
+        self.deformer = Deformer(shared, scene, self.geometry) if self.geometry.deformed else None
         self._upload_materials()
         self.light_count = self.directional_count = self.point_count = self.spot_count = 0
         self.lights_array = LIGHT.zeros(0)
         self.update_lights()
         self._previous_models: np.ndarray | None = None
         self._static_draws: StaticDraws | None = None
+        # The deformed nodes' primitive poses (bounds, handedness), counted up at each upload.
+        self.poses: dict[int, list[PrimitivePose]] = {}
+        self.pose_generation = 0
+        self._posed: dict[tuple[int, int], np.ndarray] = {}  # read back for this pose
         self.emissive_buffer = GrowableBuffer(
             device, "emissive triangles", storage, EMISSIVE_TRIANGLE.size * 16
         )
@@ -150,9 +168,14 @@ class GpuScene:
 
     def update_transforms(self) -> None:
         """Re-read node transforms into the instance table and rebuild the draw groups; the
-        previous transforms become each instance's ``previous_model``."""
+        previous transforms become each instance's ``previous_model``. A new pose of skins and
+        morph targets is uploaded too, and applied by the next :meth:`deform`."""
         self.flat: FlatScene = flatten(self.scene)
         self.transforms_version = self.scene.transforms_version
+        if self.deformer is not None:
+            self.poses = self.deformer.pose()
+            self.pose_generation += 1
+            self._posed = {}
         table = build_instances(
             self.scene,
             self.flat,
@@ -162,6 +185,7 @@ class GpuScene:
             node_semantic_ids(
                 self.scene, class_table(self.scene, self.semantic_classes), self.flat
             ),
+            self.poses,
         )
         records = table.records
         if self._previous_models is not None and len(self._previous_models) == len(records):
@@ -170,6 +194,9 @@ class GpuScene:
         self.table: InstanceTable = table
         self.instances = records
         self.instance_buffer.write(records if len(records) else INSTANCE.zeros(1))
+        # Instances whose transform changed: the velocity pass draws only their groups.
+        self.moving = np.any(records["model"] != records["previous_model"], axis=(1, 2))
+        self._transforms_updated = True
         self.group_buffer.write(table.groups.records())
         self.bounds = _union(records, self.table.columns["index_count"] > 0)
         self._items: list[DrawItem] | None = None
@@ -191,6 +218,47 @@ class GpuScene:
             )
         self.transparent_draws: list[DrawItem] = table.transparent_items()
         self._update_emissive()
+
+    def deform(self, encoder: Any, timer: GpuTimer | None = None, again: bool = False) -> bool:
+        """Encode the deformation of skinned and morphed meshes into the vertex store when the
+        pose changed since the last one, or ``again`` (timed as node ``deform``); returns
+        whether it did. The BVH then refits to the new pose on its next update."""
+        deformed = self.deformer is not None and self.deformer.encode(encoder, timer, again)
+        if deformed and self._bvh is not None:
+            self._bvh.mark_moved_vertices()
+        return deformed
+
+    def vertex_positions(self, node: int, mesh: int, primitive: int) -> np.ndarray:
+        """Object-space positions of the vertices ``node`` draws for a primitive of ``mesh``:
+        the mesh's own, or a deformed node's current pose, read back from the vertex store
+        once per pose. For CPU work on the posed surface: the emissive-triangle table and the
+        per-triangle sort of transparency."""
+        if node not in self.geometry.deformed:
+            return self.scene.meshes[mesh].primitives[primitive].positions
+        if (node, primitive) not in self._posed:
+            device = self.shared.device
+            if not self._posed:
+                # The first read of this pose: deform now, as a frame being encoded holds its
+                # deformation until it is submitted (it then writes the same vertices again).
+                encoder = device.create_command_encoder(label="deform for read-back")
+                self.deform(encoder, again=True)
+                device.queue.submit([encoder.finish()])
+            r = self.geometry.deformed[node][primitive]
+            raw = device.queue.read_buffer(
+                self.geometry.position_buffer,
+                r.base_vertex * VERTEX_POSITION.size,
+                max(r.vertex_count, 1) * VERTEX_POSITION.size,
+            )
+            positions = np.frombuffer(raw, VERTEX_POSITION.dtype)[: r.vertex_count]["position"]
+            self._posed[node, primitive] = positions.copy()
+        return self._posed[node, primitive]
+
+    @property
+    def moving_groups(self) -> np.ndarray:
+        """(G,) bool: the draw groups with an instance whose transform changed."""
+        out = np.zeros(len(self.groups), bool)
+        out[self.groups.group_of[self.moving]] = True
+        return out
 
     @property
     def groups(self) -> DrawGroups:
@@ -220,8 +288,9 @@ class GpuScene:
 
     def _update_emissive(self) -> None:
         """The emissive-triangle table for light sampling: every triangle of an instance with
-        an emissive material, chosen in proportion to its world area times the luminance of
-        the material's emissive factor (textures are not weighed in)."""
+        an emissive material, chosen in proportion to its world area (a skinned or morphed
+        instance's in its current pose) times the luminance of the material's emissive factor
+        (textures are not weighed in)."""
         entries, weights = [], []
         glow = np.array(
             [
@@ -239,9 +308,11 @@ class GpuScene:
         for index in emissive:
             rec = records[index]
             luminance = glow[int(rec["material"])]
-            prim = self.scene.meshes[int(rec["mesh"])].primitives[int(rec["primitive"])]
+            mesh, primitive = int(rec["mesh"]), int(rec["primitive"])
+            prim = self.scene.meshes[mesh].primitives[primitive]
             world = rec["model"].astype(np.float64).T  # stored column-major
-            p = prim.positions.astype(np.float64) @ world[:3, :3].T + world[:3, 3]
+            local = self.vertex_positions(int(rec["node"]), mesh, primitive)
+            p = local.astype(np.float64) @ world[:3, :3].T + world[:3, 3]
             tri = prim.indices.reshape(-1, 3)
             area = 0.5 * np.linalg.norm(
                 np.cross(p[tri[:, 1]] - p[tri[:, 0]], p[tri[:, 2]] - p[tri[:, 0]]), axis=1
@@ -286,6 +357,12 @@ class GpuScene:
         """Move the vertices of one primitive in place (same count, same triangles): the
         vertex store is rewritten and the BVH refits on its next update. Primitives stored
         once for sharing its arrays (geometry.py array_identity) move with it."""
+        drawn_by = [n for n in self.geometry.deformed if self.scene.nodes[n].mesh == mesh]
+        if drawn_by:
+            raise ValueError(
+                f"mesh {mesh} is skinned or morphed (node {drawn_by[0]}): its vertices follow "
+                "the pose"
+            )
         r = self.geometry.ranges[mesh][primitive]
         prim = self.scene.meshes[mesh].primitives[primitive]
         positions = np.asarray(positions, np.float32)
@@ -317,9 +394,24 @@ class GpuScene:
         ]
         if self._bvh is not None:
             self._bvh.release()
+        if self.deformer is not None:
+            self.deformer.release()
         for obj in owned:
             obj.destroy()
         self.static_draws.release()
+
+    def begin_frame(self, *, at_rest: bool = False) -> None:
+        """Before drawing a frame: transforms not updated since the last frame (every one, with
+        ``at_rest``) are at rest, so their previous_model becomes their model (a motion is
+        reported for one frame)."""
+        if (at_rest or not self._transforms_updated) and self.moving.any():
+            self.instances["previous_model"] = self.instances["model"]
+            self.instance_buffer.write(self.instances)
+            self.moving = np.zeros(len(self.instances), bool)
+
+    def end_frame(self) -> None:
+        """A frame was drawn with the transforms as they are."""
+        self._transforms_updated = False
 
     def set_environment(self, environment: GpuEnvironment, uniforms: np.ndarray) -> None:
         """Light the scene with precomputed environment maps (render/environment_maps.py);
@@ -358,6 +450,7 @@ class GpuScene:
             self.environment_buffer,
             self.environment.irradiance_view,
             self.environment.prefiltered_view,
+            self.environment.aerial_view or shared.black_environment.aerial_view,
             *self.textures.views,
             *self.textures.samplers,
             *self.bvh_bindings(),
