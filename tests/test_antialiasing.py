@@ -69,6 +69,23 @@ def renderer(size: tuple[int, int], **kwargs: object) -> Renderer:
     )
 
 
+# The raster techniques TAA, supersampling and the velocity buffer are tested with: forward,
+# and the visibility technique with hardware ids and with the compute rasteriser.
+RASTERS = pytest.mark.parametrize(
+    "raster",
+    [{}, {"technique": "visibility"}, {"technique": "visibility", "raster": "compute"}],
+    ids=["forward", "visibility", "visibility-compute"],
+)
+
+
+def raster_renderer(size: tuple[int, int], raster: dict[str, str], **kwargs: object) -> Renderer:
+    """``renderer`` with a RASTERS case (skipped where the adapter lacks 64-bit atomics)."""
+    r = renderer(size, **raster, **kwargs)
+    if r.raster_mode != raster.get("raster", "hardware"):
+        pytest.skip(f"this adapter ({r.gpu.name}) has no 64-bit atomics")
+    return r
+
+
 def edge_on_scene() -> Scene:
     """The slanted quads and a plane seen almost edge-on (tilted 87 degrees from facing the
     camera): a sliver a few pixels thick, lit and textured nowhere, all edge."""
@@ -81,15 +98,17 @@ def edge_on_scene() -> Scene:
     return scene
 
 
-def test_supersampling_equals_a_box_downsampled_render_at_4x():
+@RASTERS
+def test_supersampling_equals_a_box_downsampled_render_at_4x(raster: dict[str, str]):
     """--spp 16 (a 4x4 grid of jittered frames) is the mean of the 16 pixels of a render at
     4x the resolution: the same sample positions, on slanted edges and a plane seen edge-on.
-    Pixels differ only where a sample lies on an edge to float precision (1/16 each)."""
+    Pixels differ only where a sample lies on an edge to float precision (1/16 each). The
+    jitter reaches the visibility raster and the compute rasteriser too."""
     scene = edge_on_scene()
-    fine = renderer((192, 192)).render(scene, camera=CAMERA, hdr=True).hdr
+    fine = raster_renderer((192, 192), raster).render(scene, camera=CAMERA, hdr=True).hdr
     assert fine is not None
     box = fine.reshape(48, 4, 48, 4, 3).mean(axis=(1, 3))
-    ssaa = renderer((48, 48), spp=16).render(scene, camera=CAMERA, hdr=True).hdr
+    ssaa = raster_renderer((48, 48), raster, spp=16).render(scene, camera=CAMERA, hdr=True).hdr
     assert ssaa is not None
     diff = np.abs(ssaa - box)
     assert diff.max() <= 1.0 / 16 + 1e-5
@@ -199,10 +218,12 @@ def test_velocity_aov_follows_a_gltf_pose():
     np.testing.assert_allclose(at_rest.aovs["velocity"], 0.0, atol=1e-4)
 
 
-def test_velocity_buffer_of_a_moving_camera_removes_the_jitter():
+@RASTERS
+def test_velocity_buffer_of_a_moving_camera_removes_the_jitter(raster: dict[str, str]):
     """A perspective camera that moves: every pixel's velocity is where its surface point
     projected last frame, computed in numpy from the position AOV and both cameras; TAA's
-    velocity buffer (jittered frames) holds the same motion, the jitter removed."""
+    velocity buffer (jittered frames) holds the same motion, the jitter removed, from the
+    depth of whichever raster drew the frame."""
     scene = edges_scene()
     add_mesh(scene, quad_xy(8.0, 8.0), emissive(0.2), translation((0, 0, -1.0)))
     size = (48, 40)
@@ -210,7 +231,7 @@ def test_velocity_buffer_of_a_moving_camera_removes_the_jitter():
         Camera(yfov=math.radians(50.0), znear=0.1), look_at((0.3, 0.2, 5.0), (0, 0, 0))
     )
     cam1 = CameraView(cam0.camera, look_at((0.1, 0.35, 4.8), (0.05, 0, 0)))
-    r = renderer(size, aa="taa")
+    r = raster_renderer(size, raster, aa="taa")
     r.draw(scene, camera=cam0)
     drawn = r.draw(scene, camera=cam1, aovs=True)
     from froxel.render.renderer import read_aovs
@@ -286,9 +307,9 @@ def test_post_filters_and_msaa_reduce_the_edge_error(reference, aa: str, factor:
 
 @pytest.mark.parametrize(("samples", "factor"), [(2, 1.5), (4, 2.5), (8, 4.0)])
 def test_msaa_sample_counts(reference, samples: int, factor: float):
-    """More samples, less error (every forward technique alike); deferred techniques refuse
-    MSAA, and so does an adapter for a count it cannot multisample at (WebGPU guarantees 4;
-    lavapipe has only 4)."""
+    """More samples, less error (every forward technique alike); deferred and visibility
+    techniques refuse MSAA, and so does an adapter for a count it cannot multisample at
+    (WebGPU guarantees 4; lavapipe has only 4)."""
     scene = thin_scene()
     e0 = edge_error(renderer(SIZE).render(scene, camera=CAMERA).image, reference)
     r = renderer(SIZE, hdr_format="rgba16float")
@@ -303,9 +324,10 @@ def test_msaa_sample_counts(reference, samples: int, factor: float):
         r.technique = technique
         image = r.render(scene, camera=CAMERA).image
         assert edge_error(image, reference) == pytest.approx(e, rel=0.05)
-    r.technique = "deferred"
-    with pytest.raises(ValueError, match="forward technique"):
-        r.render(scene, camera=CAMERA)
+    for technique in ("deferred", "visibility", "visibility-clustered"):
+        r.technique = technique
+        with pytest.raises(ValueError, match="forward technique"):
+            r.render(scene, camera=CAMERA)
 
 
 def test_msaa_composites_the_background_by_coverage():
@@ -350,7 +372,8 @@ def test_cli_spp_defaults_and_conflicts():
     assert Renderer(size=(8, 8)).samples_per_pixel == 1
 
 
-def test_taa_reprojects_a_moving_object_without_ghosts():
+@RASTERS
+def test_taa_reprojects_a_moving_object_without_ghosts(raster: dict[str, str]):
     """A bright square moving 6 pixels a frame over a wall: TAA reprojects its history along
     the velocity buffer (the square stays solid) and drops it where the wall reappears
     (disocclusion, neighbourhood clipping): no trail behind the square."""
@@ -360,7 +383,7 @@ def test_taa_reprojects_a_moving_object_without_ghosts():
     size = (64, 64)
     px_per_unit = size[1] / (2 * HALF)
     step = 6.0 / px_per_unit
-    r = renderer(size, aa="taa")
+    r = raster_renderer(size, raster, aa="taa")
     plain = renderer(size)
     for k in range(8):
         scene.nodes[square].matrix = translation((-1.5 + step * k, 0.0, 0.0))

@@ -144,3 +144,28 @@ def test_one_ao_option_picks_screen_space_or_ray_traced():
         assert "rt_effects" in rt.passes and "gtao" not in rt.passes
     with pytest.raises(ValueError, match="does not combine"):
         Renderer(size=(8, 8), ao="gtao", gi="rt")
+
+
+@pytest.mark.parametrize("raster", ["hardware", "compute"])
+def test_visibility_techniques_apply_gtao(raster: str):
+    """The visibility technique (ids from hardware raster or the compute rasteriser, whose
+    depth is copied into a depth texture for GTAO) scales its indirect light by the GTAO of
+    the same depth as forward's, before the resolve shades."""
+    scene, cam = corner(), camera()
+    r = Renderer(
+        size=SIZE,
+        env="uniform:1,1,1",
+        default_light="off",
+        hdr_format="rgba32float",
+        technique="visibility",
+        raster=raster,
+    )
+    if r.raster_mode != raster:
+        pytest.skip(f"this adapter ({r.gpu.name}) has no 64-bit atomics")
+    plain = r.render(scene, camera=cam, hdr=True).hdr
+    r.ao = "gtao"
+    assert "gtao" in r.graph().passes
+    occluded = r.render(scene, camera=cam, hdr=True).hdr
+    ao, floor, _ = render_ao(scene)
+    assert ao[..., 3][floor].min() < 0.7  # the corner's occlusion is in the test
+    np.testing.assert_allclose(occluded[floor], plain[floor] * ao[..., 3][floor, None], rtol=5e-3)

@@ -379,6 +379,37 @@ def test_render_equals_the_cpu_deformed_static_mesh(tmp_path, gpu, artifacts, te
     assert value >= 60.0
 
 
+@pytest.mark.parametrize("raster", ["hardware", "compute"])
+def test_visibility_draws_each_deformed_copy_in_its_pose(tmp_path, gpu, raster):
+    """Two skins posed differently on one mesh, and a node drawing that mesh unskinned: each
+    skinned node is a draw group of its own (never one instanced draw of the shared mesh), so
+    the visibility technique, its ids from hardware raster or the compute rasteriser behind
+    occlusion culling of the posed bounds, equals the reference's vertices drawn as static
+    meshes (PSNR >= 60 dB in linear HDR)."""
+    rig = chain_rig(tmp_path, skins=2, unskinned_copy=True)
+    scene = load_gltf(rig.path)
+    scene.set_time(1.2)
+    r = Renderer(
+        size=SIZE,
+        env=None,
+        default_light="on",
+        technique="visibility",
+        raster=raster,
+        culling="occlusion",
+    )
+    if r.raster_mode != raster:
+        pytest.skip(f"this adapter ({r.gpu.name}) has no 64-bit atomics")
+    skinned = r.render(scene, camera=camera(), hdr=True).hdr
+    g = r.gpu_scene(scene)
+    nodes = list(g.instances["node"])
+    groups = {int(g.groups.group_of[nodes.index(n)]) for n in rig.nodes}
+    assert len(groups) == len(rig.nodes)
+    reference = r.render(cpu_deformed(scene, rig, np.zeros(0)), camera=camera(), hdr=True).hdr
+    assert skinned is not None and reference is not None
+    assert (reference.max(axis=-1) > 0).mean() > 0.05
+    assert psnr(skinned, reference) >= 60.0
+
+
 # --- bounds and sharing --------------------------------------------------------------------------
 def test_instance_bounds_contain_the_deformed_vertices(tmp_path, gpu):
     """At several times: the posed vertices in world space lie inside the instance's bounds

@@ -116,6 +116,14 @@ def test_many_lights(gpu) -> None:
     assert_matches_forward(load_builtin("lights", lights=48), None, env=None)
 
 
+def test_builtin_skinned_posed(gpu) -> None:
+    """builtin:skinned posed at 1.3 s (64 tentacles, one mesh, each node its own skinned copy):
+    the visibility raster and the compute rasteriser draw the posed meshes forward draws."""
+    scene = load_builtin("skinned")
+    scene.set_time(1.3)
+    assert_matches_forward(scene, None)
+
+
 @pytest.mark.skipif(not (ASSETS / "DamagedHelmet").is_dir(), reason="../shared/assets absent")
 def test_damaged_helmet(gpu) -> None:
     scene = load_gltf(ASSETS / "DamagedHelmet" / "glTF-Binary" / "DamagedHelmet.glb")

@@ -99,6 +99,10 @@ class ObjectVelocityPass(Pass):
                 "format": "depth32float",
                 "depth_write_enabled": False,
                 "depth_compare": "greater-equal",
+                # The compute rasteriser's depth (copied by depth_copy.py) can be a few ulps
+                # farther than this raster's: a small bias keeps those pixels' motion.
+                "depth_bias": 4,
+                "depth_bias_slope_scale": 1.0,
             },
             constants={},
             vertex_entry="vs_object_velocity",
