@@ -166,3 +166,28 @@ def test_gtao_and_ray_traced_ao_agree() -> None:
         want = analytic_visibility(x[band]).mean()
         assert rt == pytest.approx(gtao, abs=0.05), f"band {lo:.2f}"
         assert rt == pytest.approx(want, abs=0.05), f"band {lo:.2f}"
+
+
+@pytest.mark.parametrize("raster", ["hardware", "compute"])
+def test_visibility_techniques_apply_gtao(raster: str):
+    """The visibility technique (ids from hardware raster or the compute rasteriser, whose
+    depth is copied into a depth texture for GTAO) scales its indirect light by the GTAO of
+    the same depth as forward's, before the resolve shades."""
+    scene, cam = corner(), camera()
+    r = Renderer(
+        size=SIZE,
+        env="uniform:1,1,1",
+        default_light="off",
+        hdr_format="rgba32float",
+        technique="visibility",
+        raster=raster,
+    )
+    if r.raster_mode != raster:
+        pytest.skip(f"this adapter ({r.gpu.name}) has no 64-bit atomics")
+    plain = r.render(scene, camera=cam, hdr=True).hdr
+    r.ao = "gtao"
+    assert "gtao" in r.graph().passes
+    occluded = r.render(scene, camera=cam, hdr=True).hdr
+    ao, floor, _ = render_ao(scene)
+    assert ao[..., 3][floor].min() < 0.7  # the corner's occlusion is in the test
+    np.testing.assert_allclose(occluded[floor], plain[floor] * ao[..., 3][floor, None], rtol=5e-3)

@@ -14,13 +14,17 @@ from froxel.render.passes.transparent import TRANSPARENCY_MODES
 from froxel.render.present import DEBUG_VIEWS
 from froxel.render.renderer import (
     AO_MODES,
+    CULLING,
+    DRAWING,
     EXPOSURE_RANGE,
+    RASTERS,
     AutoExposure,
     DrawnFrame,
     Frame,
     Renderer,
     exposure_scale,
 )
+from froxel.render.scene_gpu.budget import parse_bytes
 from froxel.render.techniques import AA_MODES, AOV_OUTPUTS, RASTER_TECHNIQUES, TECHNIQUES
 
 __all__ = [
@@ -29,10 +33,13 @@ __all__ = [
     "AOV_OUTPUTS",
     "AO_MODES",
     "BRDF_MODELS",
+    "CULLING",
     "DEBUG_VIEWS",
     "DIFFUSE_MODELS",
+    "DRAWING",
     "EFFECT_MODES",
     "EXPOSURE_RANGE",
+    "RASTERS",
     "RASTER_TECHNIQUES",
     "SHADOW_MODES",
     "TECHNIQUES",
@@ -47,5 +54,6 @@ __all__ = [
     "benchmark_precompute",
     "benchmark_sky",
     "exposure_scale",
+    "parse_bytes",
     "read_path_stats",
 ]

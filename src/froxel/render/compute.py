@@ -83,6 +83,8 @@ class ComputeKernel:
         *,
         view: int = 0,
     ) -> None:
+        """Dispatch x * y * z workgroups with groups 0-2 bound (``view``: index in the frame's
+        view set)."""
         cp.set_pipeline(self.pipeline)
         self.pass_.bind(cp, ctx, res, view)
         cp.dispatch_workgroups(max(1, x), max(1, y), max(1, z))

@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from froxel.scene.flat import FlatScene, flatten
 from froxel.scene.types import Scene
 
 SEMANTIC_KEY = "class"  # the glTF node extras member
@@ -90,17 +91,22 @@ def class_table(scene: Scene, class_ids: Mapping[str, int] | None = None) -> dic
     return table
 
 
-def node_semantic_ids(scene: Scene, table: Mapping[str, int]) -> np.ndarray:
-    """The semantic id of every node (inherited where the node has no class of its own)."""
-    ids = np.zeros(len(scene.nodes), np.uint32)
-    parent = {c: p for p, n in enumerate(scene.nodes) for c in n.children}
-    for inst in scene.walk():  # parents come before their children
-        label = scene.nodes[inst.node].semantic_class
+def node_semantic_ids(
+    scene: Scene, table: Mapping[str, int], flat: FlatScene | None = None
+) -> np.ndarray:
+    """The semantic id of every node (inherited where the node has no class of its own);
+    ``flat`` is the scene's walk when the caller has it (scene/flat.py: no matrix products
+    per node, for scenes of many objects)."""
+    flat = flatten(scene) if flat is None else flat
+    ids = [0] * len(scene.nodes)
+    walk = flat.nodes.tolist()
+    for index, up in zip(walk, flat.parents.tolist(), strict=True):  # parents come first
+        label = scene.nodes[index].semantic_class
         if label is None:
-            ids[inst.node] = ids[parent[inst.node]] if inst.node in parent else 0
+            ids[index] = ids[walk[up]] if up >= 0 else 0
         else:
-            ids[inst.node] = table[label] if isinstance(label, str) else label
-    return ids
+            ids[index] = table[label] if isinstance(label, str) else label
+    return np.array(ids, np.uint32)
 
 
 def instance_table(scene: Scene, class_ids: Mapping[str, int] | None = None) -> np.ndarray:

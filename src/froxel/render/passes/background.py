@@ -5,7 +5,7 @@ uncovered part of edge pixels (shaders/background_msaa.wgsl)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal
 
 from froxel.render.compute import SHADING_LIBRARY, ComputeKernel
 from froxel.render.graph import Pass, Resources, Slot, SlotKind
@@ -16,12 +16,15 @@ if TYPE_CHECKING:
     from froxel.render.shared import SharedResources
 
 
+DEPTH_LOADS = {"depth32float": "scene_depth_texture.wgsl", "r32float": "scene_depth_float.wgsl"}
 # The brightest value each radiance format holds (float16's largest; float32's, about).
 RADIANCE_MAX = {"rgba16float": 65504.0, "rgba32float": 3.0e38}
 
 
 @dataclass(frozen=True)
 class BackgroundOptions(ShadingOptions):
+    # The depth input: a depth texture, or an r32float one (written by a compute pass).
+    depth_format: Literal["depth32float", "r32float"] = "depth32float"
     # The radiance's alpha is the pixel's coverage (an MSAA resolve): composite by it. The
     # radiance is then read and written anew, instead of written in place where depth is 0.
     coverage: bool = False
@@ -40,7 +43,8 @@ class BackgroundPass(Pass):
             "depth",
             SlotKind.SAMPLED,
             "reversed-Z depth (0 = nothing drawn)",
-            format="depth32float",
+            format=self.options.depth_format,
+            var="depth_texture",
         )
         if self.options.coverage:
             self.inputs = (
@@ -77,6 +81,7 @@ class BackgroundPass(Pass):
             [
                 *SHADING_LIBRARY,
                 "cubemap.wgsl",
+                DEPTH_LOADS[self.options.depth_format],
                 "background_radiance.wgsl",
                 "background.wgsl",
                 *(["background_msaa.wgsl"] if coverage else []),

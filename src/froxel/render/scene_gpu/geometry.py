@@ -51,53 +51,62 @@ def pack_vertices(prim: Primitive) -> tuple[np.ndarray, np.ndarray]:
 class GeometryStore:
     """Vertex streams and indices of every mesh: ``ranges[mesh][primitive]`` where undeformed
     nodes draw it, ``deformed[node][primitive]`` the copy a deformed node draws. A mesh that
-    only deformed nodes draw has no shared copy: its ``ranges`` are its first node's copy."""
+    only deformed nodes draw has no shared copy: its ``ranges`` are its first node's copy.
+    Primitives that share their arrays (the same numpy objects: one Primitive placed by many
+    meshes) share one range, so their undeformed instances can be drawn instanced; a deformed
+    node's copy is its own range (its own vertices, the shared indices)."""
 
     def __init__(self, device: Any, scene: Scene, deformed: Sequence[int] = ()) -> None:
-        drawn: dict[int, int] = {
-            i.node: scene.nodes[i.node].mesh  # type: ignore[misc]
-            for i in scene.mesh_instances()
-        }
-        own_copy = set(deformed)
-        shared = {m for n, m in drawn.items() if n not in own_copy}
-        only_deformed = {drawn[n] for n in deformed} - shared
+        drawn, only_deformed = deformed_plan(scene, deformed)
         positions: list[np.ndarray] = []
         attributes: list[np.ndarray] = []
-        vertex_base = 0
+        indices: list[np.ndarray] = []
+        first_of: dict[tuple[int, ...], int] = {}  # array identity -> its first index
+        vertices_of: dict[tuple[int, ...], int] = {}  # array identity -> its shared vertices
+        vertex_base = index_base = 0
+        self.triangle_count = 0  # of the unique primitives stored
+        for mesh_data in scene.meshes:
+            for prim in mesh_data.primitives:
+                key = array_identity(prim)
+                if key not in first_of:
+                    indices.append(prim.indices.astype(np.uint32))
+                    first_of[key] = index_base
+                    index_base += prim.indices.size
+                    self.triangle_count += prim.triangle_count
 
-        def copy(mesh: int, first_indices: list[int]) -> list[PrimitiveRange]:
+        def place(prim: Primitive) -> int:
             nonlocal vertex_base
-            ranges = []
-            for prim, first in zip(scene.meshes[mesh].primitives, first_indices, strict=True):
-                p, a = pack_vertices(prim)
-                positions.append(p)
-                attributes.append(a)
+            p, a = pack_vertices(prim)
+            positions.append(p)
+            attributes.append(a)
+            vertex_base += prim.vertex_count
+            return vertex_base - prim.vertex_count
+
+        def ranges(mesh: int, own: bool) -> list[PrimitiveRange]:
+            out = []
+            for prim in scene.meshes[mesh].primitives:
+                key = array_identity(prim)
+                if own:
+                    base = place(prim)
+                elif key not in vertices_of:
+                    base = vertices_of[key] = place(prim)
+                else:
+                    base = vertices_of[key]
                 n = prim.vertex_count
                 lo = prim.positions.min(axis=0) if n else np.zeros(3)
                 hi = prim.positions.max(axis=0) if n else np.zeros(3)
-                ranges.append(
-                    PrimitiveRange(first, prim.indices.size, vertex_base, prim.material, lo, hi, n)
+                out.append(
+                    PrimitiveRange(first_of[key], prim.indices.size, base, prim.material, lo, hi, n)
                 )
-                vertex_base += n
-            return ranges
+            return out
 
-        indices, first_indices = [], []
-        index_base = 0
-        for mesh_data in scene.meshes:
-            firsts = []
-            for prim in mesh_data.primitives:
-                indices.append(prim.indices.astype(np.uint32))
-                firsts.append(index_base)
-                index_base += prim.indices.size
-            first_indices.append(firsts)
         self.ranges: list[list[PrimitiveRange]] = [
-            [] if m in only_deformed else copy(m, first_indices[m])
-            for m in range(len(scene.meshes))
+            [] if m in only_deformed else ranges(m, own=False) for m in range(len(scene.meshes))
         ]
         self.deformed: dict[int, list[PrimitiveRange]] = {}
         for node in deformed:
             mesh = drawn[node]
-            self.deformed[node] = copy(mesh, first_indices[mesh])
+            self.deformed[node] = ranges(mesh, own=True)
             if not self.ranges[mesh] and len(scene.meshes[mesh].primitives):
                 self.ranges[mesh] = self.deformed[node]
         self.vertex_count, self.index_count = vertex_base, index_base
@@ -127,6 +136,25 @@ class GeometryStore:
     def vertex_buffers(self) -> tuple[Any, Any]:
         """In vertex-buffer slot order (gpu/layouts.py VERTEX_STREAMS)."""
         return self.position_buffer, self.attribute_buffer
+
+
+def deformed_plan(scene: Scene, deformed: Sequence[int]) -> tuple[dict[int, int], set[int]]:
+    """The mesh of every drawn node, and the meshes only deformed nodes draw (they get no
+    shared copy of their vertices)."""
+    drawn: dict[int, int] = {
+        i.node: scene.nodes[i.node].mesh  # type: ignore[misc]
+        for i in scene.mesh_instances()
+    }
+    own_copy = set(deformed)
+    shared = {m for n, m in drawn.items() if n not in own_copy}
+    return drawn, {drawn[n] for n in deformed} - shared
+
+
+def array_identity(prim: Primitive) -> tuple[int, ...]:
+    """What makes two primitives' stored vertices and indices the same: the very same arrays
+    (their material is per instance, not stored)."""
+    arrays = (prim.positions, prim.indices, prim.normals, prim.tangents, prim.colors)
+    return (*(id(a) for a in arrays), *(id(t) for t in prim.texcoords[:2]))
 
 
 def _concat(parts: list[np.ndarray], dtype: np.dtype) -> np.ndarray:
