@@ -127,6 +127,22 @@ def test_instance_ids_match_an_independent_ray_cast(gpu, scene_and_reference, te
     assert np.all(frame.aovs["material_id"][ids == 5] == len(scene.materials) + 1)  # default
 
 
+AA_MODES = [("none", 4), ("taa", 1), ("msaa", 1), ("fxaa", 1), ("smaa", 1)]
+
+
+@pytest.mark.parametrize(("aa", "spp"), AA_MODES)
+def test_ids_do_not_depend_on_antialiasing(gpu, scene_and_reference, aa, spp) -> None:
+    """AOVs are drawn through the unjittered view at pixel centres: supersampling, TAA, MSAA
+    and the post-process filters leave the id outputs equal to the single-sample ones."""
+    scene, reference = scene_and_reference
+    kw = {"size": (W, H), "env": None, "gpu": gpu}
+    plain = Renderer(aa="none", spp=1, **kw).render(scene, camera=CAMERA, aovs=True).aovs
+    frame = Renderer(aa=aa, spp=spp, **kw).render(scene, camera=CAMERA, aovs=True).aovs
+    assert np.mean(plain["instance_id"] != reference) < 0.02
+    for name in ("instance_id", "mesh_id", "material_id", "semantic_id"):
+        np.testing.assert_array_equal(frame[name], plain[name], err_msg=f"{aa}: {name}")
+
+
 @pytest.mark.parametrize("raster", ["hardware", "compute"])
 def test_visibility_buffer_names_the_ray_cast_instances(gpu, scene_and_reference, raster) -> None:
     """The visibility technique's own ids (Instance.first_id + triangle, from instanced
