@@ -251,6 +251,7 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
         help="builtin:lights with N lights, or N coloured lights scattered over any other "
         f"scene (0..{validate.MAX_LIGHTS})",
     )
+    add_objects_option(p)
     p.add_argument(
         "--allow-path",
         action="append",
@@ -353,9 +354,77 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
         default="on",
         help="temporal + a-trous filtering of the ray-traced effects",
     )
+    add_scale_options(p)
     add_camera_options(p)
     add_gpu_options(p)
     p.add_argument("--debug", action="store_true", help="show Python tracebacks")
+
+
+def add_scale_options(p: argparse.ArgumentParser) -> None:
+    """How frames are drawn (docs/scale.md); shared by render, view and bench."""
+    from froxel.render import CULLING, DRAWING, RASTERS
+
+    p.add_argument(
+        "--drawing",
+        choices=list(DRAWING),
+        default="auto",
+        help="indirect: one multi-draw per pipeline state; direct: a draw per draw group "
+        "(auto: indirect where the adapter has indirect-first-instance)",
+    )
+    p.add_argument(
+        "--culling",
+        choices=list(CULLING),
+        default="auto",
+        help="GPU instance culling every frame: frustum, or frustum and two-phase depth-pyramid "
+        "occlusion (auto: frustum, occlusion for the visibility techniques)",
+    )
+    p.add_argument(
+        "--raster",
+        choices=list(RASTERS),
+        default="hardware",
+        help="how the visibility techniques (and occlusion culling's depth) rasterise: "
+        "hardware; compute (the compute rasteriser, 64-bit atomics, large triangles binned into "
+        "tiles); hybrid (compute, large triangles by hardware); hardware where the adapter lacks "
+        "the atomics",
+    )
+    add_memory_budget(p)
+
+
+def add_objects_option(p: argparse.ArgumentParser) -> None:
+    from froxel.scene.city import MAX_OBJECTS, MIN_OBJECTS
+
+    p.add_argument(
+        "--objects",
+        type=validate.integer(MIN_OBJECTS, MAX_OBJECTS),
+        default=None,
+        metavar="N",
+        help=f"builtin:city with about N mesh instances, {MIN_OBJECTS}..{MAX_OBJECTS:,} "
+        "(default 10,000)",
+    )
+
+
+def add_memory_budget(p: argparse.ArgumentParser) -> None:
+    lo, hi = validate.MEMORY_BUDGET
+    p.add_argument(
+        "--memory-budget",
+        type=validate.byte_size(lo, hi),
+        default=None,
+        metavar="SIZE",
+        help=f"GPU memory a scene's upload may take, e.g. 4GiB, {validate.byte_span(lo, hi)} "
+        "(default: the adapter's limits)",
+    )
+
+
+def add_scene_size_options(p: argparse.ArgumentParser) -> None:
+    """--lights and --objects of commands that load a scene without rendering it."""
+    p.add_argument(
+        "--lights",
+        type=validate.integer(0, validate.MAX_LIGHTS),
+        default=None,
+        metavar="N",
+        help=f"as for render: builtin:lights with N lights, 0..{validate.MAX_LIGHTS}",
+    )
+    add_objects_option(p)
 
 
 def environment(args: argparse.Namespace) -> object:
@@ -422,6 +491,10 @@ def _renderer(
         reflections=args.reflections,
         gi=args.gi,
         denoise=args.denoise == "on",
+        drawing=args.drawing,
+        culling=args.culling,
+        raster=args.raster,
+        memory_budget=args.memory_budget,
     )
 
 
@@ -463,7 +536,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     spp = samples_per_pixel(args)
     env = environment(args)
     lut = read_lut(args)
-    scene = load_scene(args.scene, args.lights, args.allow_path)
+    scene = load_scene(args.scene, args.lights, args.allow_path, args.objects)
     plan.protect(scene.inputs, "scene's file")
     pose_scene(scene, args.time, args.animation, args.variant)
     renderer = _renderer(args, env, lut, aa=args.aa or "none", spp=spp)
@@ -541,6 +614,7 @@ def cmd_view(args: argparse.Namespace) -> int:
         options,
         vsync=not args.no_vsync,
         lights=args.lights,
+        objects=args.objects,
         allow_paths=args.allow_path,
     )
 
@@ -549,6 +623,8 @@ def cmd_info(args: argparse.Namespace) -> int:
     from froxel.cache import cache_dir
     from froxel.gpu.context import describe_adapters, get_context
 
+    if args.scene is not None:
+        return _scene_info(args)
     adapters = describe_adapters()
     try:
         chosen: dict[str, Any] | None = get_context().describe()
@@ -589,6 +665,50 @@ def cmd_info(args: argparse.Namespace) -> int:
         print(f"{'cache':>13}: {cache_dir()}")
     if error is not None:
         raise error
+    return 0
+
+
+def _scene_info(args: argparse.Namespace) -> int:
+    """``froxel info SCENE``: the scene's size on the GPU, and how long loading it took."""
+    import time
+
+    from froxel.render import Renderer
+
+    t0 = time.perf_counter()
+    scene = load_scene(args.scene, args.lights, args.allow_path, args.objects)
+    load_s = time.perf_counter() - t0
+    renderer = Renderer(size=(64, 64), memory_budget=args.memory_budget)
+    info = renderer.scene_info(scene) | {"scene": args.scene, "load_s": load_s}
+    info["adapter"] = renderer.gpu.name
+    if args.json:
+        print(json.dumps(info, indent=2))
+        return 0
+    memory = info["gpu_bytes"]
+    rows = [
+        ("scene", f"{args.scene} ({info['name'] or 'unnamed'}) on {info['adapter']}"),
+        ("loaded in", f"{load_s:.2f} s"),
+        ("uploaded in", f"{info['upload_s']:.2f} s"),
+        ("nodes", f"{info['nodes']:,}"),
+        ("instances", f"{info['instances']:,} (mesh nodes x primitives)"),
+        ("triangles", f"{info['triangles']:,} drawn, {info['stored_triangles']:,} stored"),
+        ("vertices", f"{info['vertices']:,} stored"),
+        (
+            "draws",
+            f"{info['draw_groups']:,} draw groups ({info['instanced_groups']:,} instanced), "
+            f"{info['pipeline_states']} pipeline state(s): {info['draw_calls']:,} draw "
+            "call(s) per raster pass",
+        ),
+        ("materials", f"{info['materials']:,}"),
+        ("textures", f"{info['textures']:,} in {info['texture_arrays']} texture array(s)"),
+        ("lights", f"{info['lights']:,}"),
+        (
+            "GPU memory",
+            ", ".join(f"{k} {v / 1e6:.1f} MB" for k, v in memory.items())
+            + f"; total {sum(memory.values()) / 1e6:.1f} MB",
+        ),
+    ]
+    for key, value in rows:
+        print(f"{key:>13}: {value}")
     return 0
 
 
@@ -666,6 +786,11 @@ def cmd_bench(args: argparse.Namespace) -> int:
         warmup=args.warmup,
         animate=args.animate,
         max_seconds=args.max_seconds,
+        objects=args.objects,
+        drawing=args.drawing,
+        culling=args.culling,
+        raster=args.raster,
+        memory_budget=args.memory_budget,
         transparency=args.transparency,
     )
     if args.json:
@@ -782,6 +907,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="move the lights and play the scene's glTF animation every frame (builtin:skinned: "
         "skins and morph targets)",
     )
+    add_objects_option(bench)
+    add_scale_options(bench)
     bench.add_argument(
         "--max-seconds",
         type=validate.real(0.001, 86_400.0),
@@ -870,7 +997,23 @@ def build_parser() -> argparse.ArgumentParser:
         help="save linear radiance (float32 .npy, same name) with every screenshot",
     )
 
-    info = sub.add_parser("info", help="list the GPU adapters; show the chosen one's features")
+    info = sub.add_parser(
+        "info",
+        help="list the GPU adapters and show the chosen one's features; or, given a scene, its "
+        "triangles, draws, materials, textures, GPU memory and load time",
+    )
+    info.add_argument(
+        "scene", nargs="?", default=None, help="a .gltf/.glb file or builtin:NAME (optional)"
+    )
+    add_scene_size_options(info)
+    info.add_argument(
+        "--allow-path",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="as for render: let the glTF file's URIs read files inside DIR too",
+    )
+    add_memory_budget(info)
     info.add_argument("--json", action="store_true", help="print JSON")
     add_gpu_options(info)
     info.add_argument("--debug", action="store_true", help="show Python tracebacks")

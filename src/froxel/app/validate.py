@@ -17,6 +17,9 @@ MAX_LIGHTS = 1 << 16
 # --size: each side, and the pixel count (8192 x 8192: targets of a few GB at 1080p x 32).
 MAX_SIDE = 16384
 MAX_PIXELS = 1 << 26
+# --memory-budget, bytes: any positive size (a scene that does not fit is a GPU error, exit
+# 4); 1 PiB is beyond any adapter.
+MEMORY_BUDGET = (1, 1 << 50)
 
 
 def _fail(message: str) -> argparse.ArgumentTypeError:
@@ -134,3 +137,33 @@ def names(choices: list[str], what: str) -> Callable[[str], list[str]]:
 
     convert.__name__ = "list"
     return convert
+
+
+def byte_size(lo: int, hi: int) -> Callable[[str], int]:
+    """A memory size like ``512MiB`` or ``4GB`` (the Renderer's memory_budget), in lo..hi
+    bytes."""
+    from froxel.render import parse_bytes
+
+    def convert(text: str) -> int:
+        try:
+            value = parse_bytes(text)
+        except ValueError as exc:
+            raise _fail(str(exc)) from None
+        if not lo <= value <= hi:
+            raise _fail(f"must be {byte_span(lo, hi)}, not {text}")
+        return value
+
+    convert.__name__ = "size"
+    return convert
+
+
+def byte_span(lo: int, hi: int) -> str:
+    """``1MiB..1PiB``: each end in the largest binary unit that divides it."""
+
+    def one(n: int) -> str:
+        for unit, scale in (("PiB", 2**50), ("TiB", 2**40), ("GiB", 2**30), ("MiB", 2**20)):
+            if n % scale == 0:
+                return f"{n // scale}{unit}"
+        return f"{n}B"
+
+    return f"{one(lo)}..{one(hi)}"

@@ -1,5 +1,7 @@
 """What every raster pass that draws the scene's meshes shares: pipeline variants per material
-state (layout [scene, view, pass I/O]) and the draw loop over the instance table."""
+state (layout [scene, view, pass I/O, draw list]) and the draws of the frame's draw list for a
+view (render/draw_list.py): one multi-draw per pipeline state from indirect records, or
+instanced direct draws group by group."""
 
 from __future__ import annotations
 
@@ -7,10 +9,12 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+from froxel.gpu.draws import INDEXED_INDIRECT_BYTES, multi_draw_indexed, multi_draw_indexed_count
 from froxel.gpu.layouts import vertex_buffer_layouts
 from froxel.gpu.pipelines import create_render_pipeline
 from froxel.gpu.shaders import Source
 from froxel.render.compute import SURFACE_LIBRARY
+from froxel.render.draw_list import DRAW_BINDINGS_SOURCE, DRAW_GROUP, DrawList
 from froxel.render.scene_gpu import MaterialState
 
 if TYPE_CHECKING:
@@ -20,7 +24,7 @@ if TYPE_CHECKING:
     from froxel.render.shared import SharedResources
 
 # Library files of every mesh-drawing shader, before the pass's own files.
-MESH_LIBRARY: tuple[Source, ...] = (*SURFACE_LIBRARY, "mesh.wgsl")
+MESH_LIBRARY: tuple[Source, ...] = (*SURFACE_LIBRARY, DRAW_BINDINGS_SOURCE, "mesh.wgsl")
 
 REVERSED_Z_DEPTH = {
     "format": "depth32float",
@@ -56,7 +60,7 @@ class DrawCall:
 class MeshPipelines:
     """Render pipelines of one pass's fragment entry point, one per MaterialState, made on
     first use. ``vertex_entry`` is the vertex stage (``vs_mesh``: instances through the bound
-    view)."""
+    view). ``preamble`` comes before the library (WGSL ``enable`` directives)."""
 
     def __init__(
         self,
@@ -71,11 +75,14 @@ class MeshPipelines:
         *,
         vertex_entry: str = "vs_mesh",
         fragment_only_when_masked: bool = False,
+        preamble: Sequence[Source] = (),
         samples: int = 1,
     ) -> None:
         self.shared = shared
         self.label = label
-        self.module = shared.shaders.module([*MESH_LIBRARY, *sources, pass_.io_source()], label)
+        self.module = shared.shaders.module(
+            [*preamble, *MESH_LIBRARY, *sources, pass_.io_source()], label
+        )
         self.vertex_entry = vertex_entry
         self.fragment_entry = fragment_entry
         self.targets = targets
@@ -83,7 +90,9 @@ class MeshPipelines:
         self.constants = constants
         self.fragment_only_when_masked = fragment_only_when_masked
         self.samples = samples  # MSAA sample count of the pass's targets
-        self.layout = pass_.pipeline_layout(shared)
+        self.layout = shared.device.create_pipeline_layout(
+            bind_group_layouts=[*pass_.bind_group_layouts(shared), shared.draw_layout]
+        )
         self._pipelines: dict[tuple[MaterialState, str | None], Any] = {}
 
     def built(self) -> list[Any]:
@@ -137,20 +146,100 @@ def draw_meshes(
     include: Callable[[DrawItem], bool] | None = None,
     items: Sequence[DrawItem | DrawCall] | None = None,
 ) -> None:
-    """Draw ``items`` in order (default: the scene's opaque items, sorted by state) with the
-    given pipelines, as seen from view ``view`` of the frame's view set."""
-    scene = ctx.require_scene()
+    """Draw the frame's draw list for view ``view`` of the frame's view set (its opaque
+    buckets, sorted by state) with the given pipelines. ``include`` filters draw groups: it
+    sees each group's first item, so it may test anything of an item but its ``instance``.
+    ``items`` draws those items (or calls, filtered by ``include`` too) instead, one draw each
+    in the order given (the transparent pass's), through the identity part of the view's
+    instance list."""
     pass_.bind(rp, ctx, res, view)
+    if items is not None:
+        if include is not None:
+            items = [e for e in items if include(e.item if isinstance(e, DrawCall) else e)]
+        draw_items(rp, ctx, ctx.draws(view), pipelines, items)
+        return
+    draw_list(rp, ctx, ctx.draws(view), pipelines, include)
+
+
+def prepare_draws(rp: Any, ctx: FrameContext, draws: DrawList) -> None:
+    """Bind the scene's vertex and index stores and ``draws``' instance list (group 3). A pass
+    that then draws single items itself passes ``first_instance = item.instance``: the list
+    starts with the identity."""
+    scene = ctx.require_scene()
     for slot, buffer in enumerate(scene.geometry.vertex_buffers):
         rp.set_vertex_buffer(slot, buffer)
+    rp.set_index_buffer(scene.geometry.index_buffer, "uint32")
+    ctx.set_bind_group(rp, DRAW_GROUP, draws.bind_group)
+
+
+def draw_list(
+    rp: Any,
+    ctx: FrameContext,
+    draws: DrawList,
+    pipelines: MeshPipelines,
+    include: Callable[[DrawItem], bool] | None = None,
+) -> None:
+    """Encode the opaque buckets of ``draws`` on a render pass whose groups 0-2 are bound: one
+    multi-draw per pipeline state when the list is indirect and nothing is filtered, else one
+    draw per group (instanced)."""
+    prepare_draws(rp, ctx, draws)
+    groups = draws.groups
+    if include is None and draws.indirect:
+        opaque = groups.opaque_buckets
+        for b, bucket in enumerate(opaque):
+            rp.set_pipeline(pipelines.get(bucket.state))
+            if draws.counts is not None:
+                multi_draw_indexed_count(
+                    rp,
+                    draws.args,
+                    draws.first_packed + bucket.first_group,
+                    bucket.group_count,
+                    draws.counts,
+                    draws.first_count + b,
+                )
+            else:
+                multi_draw_indexed(
+                    rp, draws.args, draws.first_record + bucket.first_group, bucket.group_count
+                )
+        ctx.draw_calls += len(opaque)
+        return
+    state: MaterialState | None = None
+    first, count = groups.first.tolist(), groups.count.tolist()
+    for g, item in enumerate(groups.items):
+        if item.transparent or (include is not None and not include(item)):
+            continue
+        if item.state != state:
+            state = item.state
+            rp.set_pipeline(pipelines.get(state))
+        if draws.indirect:
+            rp.draw_indexed_indirect(draws.args, (draws.first_record + g) * INDEXED_INDIRECT_BYTES)
+        else:
+            rp.draw_indexed(
+                item.index_count,
+                count[g],
+                item.first_index,
+                item.base_vertex,
+                draws.instance_count + first[g],
+            )
+        ctx.draw_calls += 1
+
+
+def draw_items(
+    rp: Any,
+    ctx: FrameContext,
+    draws: DrawList,
+    pipelines: MeshPipelines,
+    items: Sequence[DrawItem | DrawCall],
+) -> None:
+    """One draw per item or call, in order, on a render pass whose groups 0-2 are bound
+    (``first_instance = item.instance``: the identity part of ``draws``' instance list)."""
+    prepare_draws(rp, ctx, draws)
+    scene = ctx.require_scene()
     indices = scene.geometry.index_buffer
-    rp.set_index_buffer(indices, "uint32")
     pipeline: tuple[MaterialState, str | None] | None = None
-    for entry in scene.opaque_draws if items is None else items:
+    for entry in items:
         call = entry if isinstance(entry, DrawCall) else DrawCall(entry)
         item = call.item
-        if include is not None and not include(item):
-            continue
         if (item.state, call.cull) != pipeline:
             pipeline = (item.state, call.cull)
             rp.set_pipeline(pipelines.get(*pipeline))
@@ -160,3 +249,4 @@ def draw_meshes(
             rp.set_index_buffer(indices, "uint32")
         first = item.first_index if call.first_index is None else call.first_index
         rp.draw_indexed(item.index_count, 1, first, item.base_vertex, item.instance)
+        ctx.draw_calls += 1

@@ -6,7 +6,9 @@ light lists; ``with_aovs`` adds the full-precision surface outputs, ``with_debug
 G-buffer and light-count heat map. Scenes with transparent surfaces get the same transparent
 passes after the opaque frame in every technique (``_transparent``); in deferred techniques,
 surfaces whose material extensions the G-buffer cannot hold are shaded again forward
-(``_layered``). The camera pipeline
+(``_layered``). With ``culling`` a raster graph starts with instance culling
+(render/passes/instance_cull.py), whose draw list every raster pass of the frame then draws,
+and adds ``instance_stats``. The camera pipeline
 (``CameraOptions``, docs/camera.md) adds ambient occlusion before lighting, aerial
 perspective, temporal antialiasing or supersampling, bloom, auto-exposure and post-filter
 antialiasing around the tone mapper.
@@ -26,6 +28,7 @@ from froxel.render.passes.bloom import BloomCompositePass, BloomDownPass, BloomU
 from froxel.render.passes.cluster_bounds import ClusterBoundsPass, ClusterOptions
 from froxel.render.passes.deferred_lighting import DeferredLightingPass
 from froxel.render.passes.denoise import DenoisePass
+from froxel.render.passes.depth_copy import DepthCopyPass
 from froxel.render.passes.depth_prepass import DepthPrepass
 from froxel.render.passes.depth_resolve import DepthResolvePass
 from froxel.render.passes.exposure import ExposurePass, HistogramPass
@@ -34,6 +37,7 @@ from froxel.render.passes.fxaa import FxaaPass
 from froxel.render.passes.gbuffer import GBufferPass
 from froxel.render.passes.gbuffer_debug import GBUFFER_LAYERS, GBufferDebugPass, LightCountPass
 from froxel.render.passes.gtao import GtaoDenoisePass, GtaoPass
+from froxel.render.passes.instance_cull import InstanceCullPass
 from froxel.render.passes.light_cull import LightCullPass
 from froxel.render.passes.light_setup import LightSetupPass
 from froxel.render.passes.light_volumes import LightVolumesPass
@@ -49,9 +53,11 @@ from froxel.render.passes.transmission_source import TransmissionCopyPass, Trans
 from froxel.render.passes.transparent import TransparencyOptions, TransparentPass
 from froxel.render.passes.transparent_composite import TransparentCompositePass
 from froxel.render.passes.velocity import CameraVelocityPass, ObjectVelocityPass
+from froxel.render.passes.visibility_resolve import VisibilityResolvePass
 
 # The surface AOV pass's outputs, then the velocity passes' (drawn through the unjittered view).
 AOV_OUTPUTS = ("position_depth", "normal", "base_color", "material", "ids", "uv", "velocity")
+CULLING = ("off", "frustum", "occlusion")
 AA_MODES = ("none", "fxaa", "smaa", "taa", "msaa")
 SCREEN_AO_MODES = ("off", "gtao")
 # Techniques whose surfaces are shaded in a raster pass: MSAA needs one.
@@ -104,6 +110,13 @@ class GraphSettings:
     # G-buffer layers decoded to float, and the light-count heat map of culled techniques.
     with_debug: bool = False
     clusters: ClusterOptions = field(default_factory=ClusterOptions)
+    # Instance culling on the GPU: off (every instance drawn), frustum, or frustum and
+    # two-phase occlusion against depth pyramids.
+    culling: str = "off"
+    # How the visibility techniques rasterise: hardware, or the compute rasteriser (hybrid:
+    # with large triangles by hardware).
+    raster: str = "hardware"
+
     # Transparent surfaces: None when the scene has none (the graph then has no such pass);
     # ``transmission`` when some refract the opaque frame.
     transparency: TransparencyOptions | None = None
@@ -115,6 +128,23 @@ class GraphSettings:
     # Opaque surfaces with lobes the G-buffer does not hold (GpuScene.has_layered): deferred
     # techniques shade them again in a forward pass (``_layered``).
     layered: bool = False
+
+
+def _graph(s: GraphSettings, *, ids: bool = False) -> RenderGraph:
+    """An empty graph, or one that starts with the camera view's instance culling (which with
+    ``ids`` rasterises the visibility buffer, culling or not): added first and needing nothing
+    of this frame, it runs before every pass that draws."""
+    g = RenderGraph()
+    if s.culling != "off" or ids:
+        options = {
+            "frustum": s.culling != "off",
+            "occlusion": s.culling == "occlusion",
+            "ids": ids,
+            "raster": s.raster,
+        }
+        g.add("instance_cull", InstanceCullPass(options), hiz_prev="instance_cull.hiz@prev")
+        g.output("instance_stats", "instance_cull.instance_stats")
+    return g
 
 
 def _shading(s: GraphSettings) -> dict[str, str]:
@@ -134,7 +164,8 @@ ATROUS_STEPS = (1, 2)
 
 def _effects(g: RenderGraph, s: GraphSettings) -> dict[str, str]:
     """The ray-traced effects of a raster technique, denoised, as input edges of its shading
-    pass (none without effects). Forward techniques get the G-buffer they need for them."""
+    pass (none without effects). Forward and visibility techniques get the G-buffer they need
+    for them."""
     if not s.shading.has_effects:
         return {}
     if "gbuffer" not in g.passes:
@@ -223,7 +254,7 @@ def _forward_options(s: GraphSettings, lights: str, prepass: bool) -> dict[str, 
 
 
 def forward(s: GraphSettings) -> RenderGraph:
-    g = RenderGraph()
+    g = _graph(s)
     prepass = s.camera.ao != "off"
     edges, _ = _forward_prepass(g, s) if prepass else ({}, "")
     g.add("forward", ForwardPass(_forward_options(s, "all", prepass)), **edges, **_effects(g, s))
@@ -231,7 +262,7 @@ def forward(s: GraphSettings) -> RenderGraph:
 
 
 def forward_plus(s: GraphSettings) -> RenderGraph:
-    g = RenderGraph()
+    g = _graph(s)
     edges, depth = _forward_prepass(g, s)
     _tiles(g, depth)
     g.add(
@@ -247,7 +278,7 @@ def forward_plus(s: GraphSettings) -> RenderGraph:
 
 
 def clustered_forward(s: GraphSettings) -> RenderGraph:
-    g = RenderGraph()
+    g = _graph(s)
     _clusters(g, s)
     prepass = s.camera.ao != "off"
     edges, _ = _forward_prepass(g, s) if prepass else ({}, "")
@@ -313,7 +344,7 @@ def _layered(
 
 
 def deferred(s: GraphSettings) -> RenderGraph:
-    g = RenderGraph()
+    g = _graph(s)
     surface = _gbuffer(g)
     lighting, effects = _lighting_inputs(g, s, surface), _effects(g, s)
     g.add(
@@ -327,7 +358,7 @@ def deferred(s: GraphSettings) -> RenderGraph:
 
 
 def deferred_volumes(s: GraphSettings) -> RenderGraph:
-    g = RenderGraph()
+    g = _graph(s)
     surface = _gbuffer(g)
     lighting, effects = _lighting_inputs(g, s, surface), _effects(g, s)
     g.add(
@@ -348,7 +379,7 @@ def deferred_volumes(s: GraphSettings) -> RenderGraph:
 
 
 def tiled(s: GraphSettings) -> RenderGraph:
-    g = RenderGraph()
+    g = _graph(s)
     surface = _gbuffer(g)
     _tiles(g, "gbuffer.depth")
     lighting, effects = _lighting_inputs(g, s, surface), _effects(g, s)
@@ -364,7 +395,7 @@ def tiled(s: GraphSettings) -> RenderGraph:
 
 
 def clustered(s: GraphSettings) -> RenderGraph:
-    g = RenderGraph()
+    g = _graph(s)
     surface = _gbuffer(g)
     _clusters(g, s)
     lighting, effects = _lighting_inputs(g, s, surface), _effects(g, s)
@@ -377,6 +408,60 @@ def clustered(s: GraphSettings) -> RenderGraph:
     )
     radiance = _layered(g, s, "deferred_lighting.radiance", lighting, effects, "cluster_bounds")
     return _finish(g, s, radiance, "gbuffer.depth", gbuffer=surface, lists="cluster_bounds")
+
+
+def _needs_depth_texture(s: GraphSettings) -> bool:
+    """Whether passes after the opaque frame read a depth32float depth: transparency
+    depth-tests against it; GTAO, aerial perspective and TAA's velocity read it."""
+    c = s.camera
+    return s.transparency is not None or c.ao != "off" or c.aerial_perspective or c.velocity
+
+
+def _visibility(g: RenderGraph, s: GraphSettings, lights: str) -> RenderGraph:
+    """The resolve pass of the visibility buffer (instance culling drew it), then _finish; the
+    ids are graph outputs too (``visibility``: an r32uint texture, or ``vis64``: the compute
+    rasteriser's buffer). The passes that read a depth texture (transparency, GTAO before the
+    resolve, aerial perspective, TAA) read the raster's, or a copy of the compute
+    rasteriser's depth."""
+    ao = s.camera.ao != "off"
+    resolve = VisibilityResolvePass(
+        {**_shading(s), "lights": lights, "raster": s.raster, "ambient_occlusion": ao}
+    )
+    if s.raster != "hardware":
+        edges = {"vis64": "instance_cull.vis64"}
+    else:
+        edges = {"depth": "instance_cull.depth", "visibility": "instance_cull.visibility"}
+    for slot, edge in edges.items():
+        g.output(slot if slot != "depth" else "visibility_depth", edge)
+    depth_texture = edges.get("depth")
+    if depth_texture is None and _needs_depth_texture(s):
+        g.add("depth_copy", DepthCopyPass(), vis64="instance_cull.vis64")
+        depth_texture = "depth_copy.depth"
+    if ao:
+        assert depth_texture is not None
+        edges["ao"] = _ambient_occlusion(g, s, depth_texture)
+    if lights == "culled":
+        edges |= _lists("cluster_bounds")
+    g.add("visibility_resolve", resolve, **edges, **_effects(g, s))
+    return _finish(
+        g,
+        s,
+        "visibility_resolve.radiance",
+        "visibility_resolve.depth",
+        lists="cluster_bounds" if lights == "culled" else None,
+        depth_format="r32float",
+        depth_texture=depth_texture,
+    )
+
+
+def visibility(s: GraphSettings) -> RenderGraph:
+    return _visibility(_graph(s, ids=True), s, "all")
+
+
+def visibility_clustered(s: GraphSettings) -> RenderGraph:
+    g = _graph(s, ids=True)
+    _clusters(g, s)
+    return _visibility(g, s, "culled")
 
 
 def pathtrace(s: GraphSettings) -> RenderGraph:
@@ -398,17 +483,26 @@ def _finish(
     depth: str | None,
     gbuffer: dict[str, str] | None = None,
     lists: str | None = None,
+    depth_format: str = "depth32float",
+    depth_texture: str | None = None,
 ) -> RenderGraph:
     """Background, tonemapping and the optional outputs, after the lit ``radiance``; ``depth``
-    tells where no surface was drawn (None: ``radiance`` has its background already)."""
+    (a ``depth_format`` texture) tells where no surface was drawn (None: ``radiance`` has its
+    background already); transparency, aerial perspective and TAA read ``depth_texture`` (a
+    depth32float texture of the same depth; default ``depth``)."""
     if depth is not None:
-        radiance = _aerial_perspective(g, s, radiance, depth)
-        background = {**s.shading.to_dict(), "coverage": s.camera.samples > 1}
+        texture = depth if depth_texture is None else depth_texture
+        radiance = _aerial_perspective(g, s, radiance, texture)
+        background = {
+            **s.shading.to_dict(),
+            "coverage": s.camera.samples > 1,
+            "depth_format": depth_format,
+        }
         g.add("background", BackgroundPass(background), radiance=radiance, depth=depth)
         radiance = "background.radiance"
         if s.transparency is not None:
-            radiance = _transparent(g, s, s.transparency, radiance, depth, lists)
-        radiance = _temporal(g, s, radiance, depth)
+            radiance = _transparent(g, s, s.transparency, radiance, texture, lists)
+        radiance = _temporal(g, s, radiance, texture)
     g.output("radiance", radiance)
     g.output("ldr", _post_aa(g, s, _tonemap(g, s, _lens(g, s, radiance))))
     if s.with_aovs:
@@ -432,7 +526,7 @@ def _finish(
         if lists is not None and depth is not None:
             g.add(
                 "light_count",
-                LightCountPass(),
+                LightCountPass({"depth_format": depth_format}),
                 depth=depth,
                 grid=f"{lists}.grid",
                 cell_ranges="light_cull.cell_ranges",
@@ -635,8 +729,12 @@ TECHNIQUES: dict[str, Callable[[GraphSettings], RenderGraph]] = {
     "clustered": clustered,
     "forward-plus": forward_plus,
     "clustered-forward": clustered_forward,
+    "visibility": visibility,
+    "visibility-clustered": visibility_clustered,
     "pathtrace": pathtrace,
 }
+# Techniques that draw a visibility buffer (their raster is instance culling's: GPU-driven).
+VISIBILITY_TECHNIQUES = ("visibility", "visibility-clustered")
 
 # Techniques that trace rays whatever their settings; the others rasterise the first surface
 # and must all give the same image (tests/test_techniques.py).
@@ -659,6 +757,6 @@ def build_graph(technique: str, settings: GraphSettings) -> RenderGraph:
     if settings.camera.aa == "msaa" and technique not in FORWARD_TECHNIQUES:
         raise ValueError(
             f"--aa msaa needs a forward technique ({', '.join(FORWARD_TECHNIQUES)}), not "
-            f"{technique}: deferred techniques shade one G-buffer sample per pixel"
+            f"{technique}: deferred and visibility techniques shade one sample per pixel"
         )
     return TECHNIQUES[technique](settings)

@@ -9,7 +9,7 @@ struct VelocityVaryings {
 
 @vertex
 fn vs_object_velocity(v: VertexIn) -> VelocityVaryings {
-    let inst = instances[v.instance];
+    let inst = instances[draw_instances[v.instance]];
     let p = vec4f(v.position, 1.0);
     var out: VelocityVaryings;
     out.clip = view.view_proj * (inst.model * p);

@@ -23,6 +23,7 @@ from froxel.render.passes.rt_effects import effect_inputs
 
 if TYPE_CHECKING:
     from froxel.render.frame import FrameContext
+    from froxel.render.scene_gpu import DrawItem
     from froxel.render.shared import SharedResources
 
 DEPTH = "depth32float"
@@ -130,6 +131,11 @@ class ForwardPass(Pass):
                 "store_op": "discard",
             }
         rp = ctx.render_pass(color_attachments=[color], depth_stencil_attachment=depth)
-        items = ctx.require_scene().layered_draws if o.layered else None
-        draw_meshes(rp, ctx, self, res, self.pipelines, items=items)
+        # The layered pass draws the layered groups of the frame's draw list (culled or not).
+        include = _is_layered if o.layered else None
+        draw_meshes(rp, ctx, self, res, self.pipelines, include=include)
         rp.end()
+
+
+def _is_layered(item: DrawItem) -> bool:
+    return item.layered

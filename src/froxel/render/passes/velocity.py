@@ -3,8 +3,8 @@ without the projection's jitter (see shaders/velocity.wgsl, docs/camera.md).
 
 ``CameraVelocityPass`` (compute) reprojects every pixel's depth with last frame's
 view-projection: the camera's motion, exact for static surfaces. ``ObjectVelocityPass``
-(raster) then draws only the instances whose transform changed (``Instance.previous_model``),
-depth-tested against the frame's depth, over it.
+(raster) then draws the draw groups with an instance whose transform changed
+(``Instance.previous_model``), depth-tested against the frame's depth, over it.
 """
 
 from __future__ import annotations
@@ -99,13 +99,18 @@ class ObjectVelocityPass(Pass):
                 "format": "depth32float",
                 "depth_write_enabled": False,
                 "depth_compare": "greater-equal",
+                # The compute rasteriser's depth (copied by depth_copy.py) can be a few ulps
+                # farther than this raster's: a small bias keeps those pixels' motion.
+                "depth_bias": 4,
+                "depth_bias_slope_scale": 1.0,
             },
             constants={},
             vertex_entry="vs_object_velocity",
         )
 
     def execute(self, ctx: FrameContext, res: Resources) -> None:
-        moving = ctx.require_scene().moving
+        scene = ctx.require_scene()
+        moving = scene.moving_groups
         if not moving.any():
             return  # nothing moved: the camera's velocity is the whole answer
         rp = ctx.render_pass(
@@ -122,6 +127,8 @@ class ObjectVelocityPass(Pass):
             res,
             self.pipelines,
             view=view,
-            include=lambda d: bool(moving[d.instance]),
+            # A draw group's first item names its group: groups with a moving member are
+            # drawn whole (a member at rest draws the camera's motion it already has).
+            include=lambda d: bool(moving[scene.groups.group_of[d.instance]]),
         )
         rp.end()

@@ -17,6 +17,7 @@ import numpy as np
 
 from froxel.gpu.bindings import bind_group
 from froxel.gpu.layouts import (
+    DRAW_GROUP,
     EMISSIVE_TRIANGLE,
     ENVIRONMENT,
     FRAME,
@@ -25,11 +26,13 @@ from froxel.gpu.layouts import (
     VERTEX_POSITION,
 )
 from froxel.gpu.resources import BufferUsage, GrowableBuffer, create_buffer
+from froxel.render.draw_list import StaticDraws
 from froxel.render.lighting import LightInstance, kind_counts, pack_lights
+from froxel.render.scene_gpu.budget import check_fits
 from froxel.render.scene_gpu.bvh import SceneBvh
 from froxel.render.scene_gpu.deform import Deformer, PrimitivePose
 from froxel.render.scene_gpu.geometry import GeometryStore
-from froxel.render.scene_gpu.instances import DrawItem, build_instances
+from froxel.render.scene_gpu.instances import DrawGroups, DrawItem, InstanceTable, build_instances
 from froxel.render.scene_gpu.materials import (
     SRGB_TEXTURES,
     pack_material,
@@ -37,7 +40,8 @@ from froxel.render.scene_gpu.materials import (
 )
 from froxel.render.scene_gpu.textures import MaterialTextures, TextureRequest
 from froxel.scene.animation import deformed_nodes
-from froxel.scene.semantics import instance_table
+from froxel.scene.flat import FlatScene, flatten
+from froxel.scene.semantics import class_table, node_semantic_ids
 from froxel.scene.types import DEFAULT_MATERIAL, Scene, TextureRef
 
 if TYPE_CHECKING:
@@ -55,8 +59,11 @@ class GpuScene:
         scene: Scene,
         *,
         light_cutoff: float = 1e-4,
+        memory_budget: int | None = None,
         semantic_classes: Mapping[str, int] | None = None,
     ) -> None:
+        # Checked before anything is allocated: a scene too large fails whole (budget.py).
+        self.needed = check_fits(scene, shared.gpu.limits, memory_budget)
         self.shared = shared
         self.scene = scene
         self.version = scene.version
@@ -78,6 +85,7 @@ class GpuScene:
         storage = BufferUsage.STORAGE | BufferUsage.COPY_DST
         self.light_buffer = GrowableBuffer(device, "lights", storage, LIGHT.size * 16)
         self.instance_buffer = GrowableBuffer(device, "instances", storage, INSTANCE.size * 16)
+        self.group_buffer = GrowableBuffer(device, "draw groups", storage, DRAW_GROUP.size * 16)
         self.geometry = GeometryStore(device, scene, deformed_nodes(scene))
         self.deformer = Deformer(shared, scene, self.geometry) if self.geometry.deformed else None
         self._upload_materials()
@@ -85,6 +93,7 @@ class GpuScene:
         self.lights_array = LIGHT.zeros(0)
         self.update_lights()
         self._previous_models: np.ndarray | None = None
+        self._static_draws: StaticDraws | None = None
         # The deformed nodes' primitive poses (bounds, handedness), counted up at each upload.
         self.poses: dict[int, list[PrimitivePose]] = {}
         self.pose_generation = 0
@@ -144,7 +153,10 @@ class GpuScene:
         self.set_lights(self.scene.light_instances())
 
     def set_lights(self, lights: list[LightInstance]) -> None:
-        packed = pack_lights(lights, self.light_cutoff)
+        self.set_packed_lights(pack_lights(lights, self.light_cutoff))
+
+    def set_packed_lights(self, packed: np.ndarray) -> None:
+        """Upload a packed ``Light`` array (render/lighting.py pack_light_arrays)."""
         self.light_buffer.write(packed)
         self.light_count = len(packed)
         self.directional_count, self.point_count, self.spot_count = kind_counts(packed)
@@ -155,36 +167,56 @@ class GpuScene:
         return self.light_count - self.directional_count
 
     def update_transforms(self) -> None:
-        """Re-read node transforms into the instance table and rebuild the draw list; the
+        """Re-read node transforms into the instance table and rebuild the draw groups; the
         previous transforms become each instance's ``previous_model``. A new pose of skins and
         morph targets is uploaded too, and applied by the next :meth:`deform`."""
-        semantic = instance_table(self.scene, self.semantic_classes)["semantic_id"]
+        self.flat: FlatScene = flatten(self.scene)
+        self.transforms_version = self.scene.transforms_version
         if self.deformer is not None:
             self.poses = self.deformer.pose()
             self.pose_generation += 1
             self._posed = {}
-        records, draws = build_instances(
-            self.scene, self.geometry, self.materials, self.default_material, semantic, self.poses
+        table = build_instances(
+            self.scene,
+            self.flat,
+            self.geometry,
+            self.materials,
+            self.default_material,
+            node_semantic_ids(
+                self.scene, class_table(self.scene, self.semantic_classes), self.flat
+            ),
+            self.poses,
         )
+        records = table.records
         if self._previous_models is not None and len(self._previous_models) == len(records):
             records["previous_model"] = self._previous_models
         self._previous_models = records["model"].copy()
+        self.table: InstanceTable = table
         self.instances = records
         self.instance_buffer.write(records if len(records) else INSTANCE.zeros(1))
-        # Instances whose transform changed: the velocity pass draws only these.
+        # Instances whose transform changed: the velocity pass draws only their groups.
         self.moving = np.any(records["model"] != records["previous_model"], axis=(1, 2))
         self._transforms_updated = True
-        drawn = records[records["index_count"] > 0] if len(records) else records
-        self.bounds = (
-            (drawn["bounds_min"].min(axis=0), drawn["bounds_max"].max(axis=0))
-            if len(drawn)
-            else None
-        )
-        self.draws: list[DrawItem] = draws
-        self.opaque_draws = [d for d in draws if not d.transparent]
-        self.transparent_draws = [d for d in draws if d.transparent]
-        self.layered_draws = [d for d in self.opaque_draws if d.layered]
-        self.transforms_version = self.scene.transforms_version
+        self.group_buffer.write(table.groups.records())
+        self.bounds = _union(records, self.table.columns["index_count"] > 0)
+        self._items: list[DrawItem] | None = None
+        triangles = table.columns["index_count"] // 3
+        # Triangles drawn (every instance's): the visibility ids; and the compute rasteriser's
+        # workgroups (64 triangles each) when every instance is drawn.
+        self.triangle_count = int(triangles.sum())
+        self.raster_chunks = int((-(-triangles // 64)).sum())
+        # A pose change rarely changes the groups (only a transform that starts or stops
+        # mirroring does): keep the static draw lists then, instead of new buffers per frame.
+        old = self._static_draws
+        if old is not None and old.direct.groups.same_as(table.groups):
+            table.groups = old.direct.groups
+        else:
+            if old is not None:
+                old.release()
+            self._static_draws = StaticDraws(
+                self.shared.device, self.shared.draw_layout, table.groups
+            )
+        self.transparent_draws: list[DrawItem] = table.transparent_items()
         self._update_emissive()
 
     def deform(self, encoder: Any, timer: GpuTimer | None = None, again: bool = False) -> bool:
@@ -222,6 +254,30 @@ class GpuScene:
         return self._posed[node, primitive]
 
     @property
+    def moving_groups(self) -> np.ndarray:
+        """(G,) bool: the draw groups with an instance whose transform changed."""
+        out = np.zeros(len(self.groups), bool)
+        out[self.groups.group_of[self.moving]] = True
+        return out
+
+    @property
+    def groups(self) -> DrawGroups:
+        """The draw groups: instances of one primitive, material and pipeline state."""
+        return self.table.groups
+
+    @property
+    def draws(self) -> list[DrawItem]:
+        """One item per instance, sorted by pipeline state, then material."""
+        if self._items is None:
+            self._items = self.table.items()
+        return self._items
+
+    @property
+    def static_draws(self) -> StaticDraws:
+        assert self._static_draws is not None
+        return self._static_draws
+
+    @property
     def has_transparency(self) -> bool:
         """Whether any draw needs the transparent pass (alpha BLEND or transmission)."""
         return bool(self.transparent_draws)
@@ -232,9 +288,9 @@ class GpuScene:
 
     @property
     def has_layered(self) -> bool:
-        """Whether an opaque draw has lobes the G-buffer does not hold (deferred techniques
-        then shade those again in a forward pass)."""
-        return bool(self.layered_draws)
+        """Whether an opaque draw group has lobes the G-buffer does not hold (deferred
+        techniques then shade those again in a forward pass)."""
+        return any(d.layered and not d.transparent for d in self.groups.items)
 
     def _update_emissive(self) -> None:
         """The emissive-triangle table for light sampling: every triangle of an instance with
@@ -305,7 +361,8 @@ class GpuScene:
 
     def update_positions(self, mesh: int, primitive: int, positions: np.ndarray) -> None:
         """Move the vertices of one primitive in place (same count, same triangles): the
-        vertex store is rewritten and the BVH refits on its next update."""
+        vertex store is rewritten and the BVH refits on its next update. Primitives stored
+        once for sharing its arrays (geometry.py array_identity) move with it."""
         drawn_by = [n for n in self.geometry.deformed if self.scene.nodes[n].mesh == mesh]
         if drawn_by:
             raise ValueError(
@@ -322,6 +379,32 @@ class GpuScene:
         )
         if self._bvh is not None:
             self._bvh.mark_moved_vertices()
+
+    def release(self) -> None:
+        """Free this upload's buffers and textures now, not when it is collected (a renderer
+        does before uploading another scene, so two large scenes never coexist)."""
+        g = self.geometry
+        owned = [
+            self.frame_buffer,
+            self.environment_buffer,
+            self.light_buffer.buffer,
+            self.instance_buffer.buffer,
+            self.group_buffer.buffer,
+            self.material_buffer,
+            g.position_buffer,
+            g.attribute_buffer,
+            g.index_buffer,
+            *self.textures.arrays,
+            self.emissive_buffer.buffer,
+            self.bvh_placeholder,
+        ]
+        if self._bvh is not None:
+            self._bvh.release()
+        if self.deformer is not None:
+            self.deformer.release()
+        for obj in owned:
+            obj.destroy()
+        self.static_draws.release()
 
     def begin_frame(self, *, at_rest: bool = False) -> None:
         """Before drawing a frame: transforms not updated since the last frame (every one, with
@@ -350,6 +433,7 @@ class GpuScene:
         generation = (
             self.light_buffer.generation,
             self.instance_buffer.generation,
+            self.group_buffer.generation,
             self._environment_generation,
             self.emissive_buffer.generation,
             -1 if bvh is None else bvh.generation,
@@ -362,6 +446,7 @@ class GpuScene:
             self.frame_buffer,
             self.light_buffer.buffer,
             self.instance_buffer.buffer,
+            self.group_buffer.buffer,
             self.material_buffer,
             g.position_buffer,
             g.attribute_buffer,
@@ -405,3 +490,12 @@ class GpuScene:
         u["instance_count"] = len(self.instances)
         self.shared.device.queue.write_buffer(self.frame_buffer, 0, u.tobytes())
         return u
+
+
+def _union(records: np.ndarray, drawn: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """World AABB of the drawn instances' boxes (None when nothing is drawn)."""
+    if not drawn.any():
+        return None
+    lo = records["bounds_min"][drawn].min(axis=0).astype(np.float64)
+    hi = records["bounds_max"][drawn].max(axis=0).astype(np.float64)
+    return lo, hi
