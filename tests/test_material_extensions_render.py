@@ -408,6 +408,21 @@ def test_every_technique_matches_forward(gpu, materials_scene, forward_reference
         assert "layered" in r.graph(layered=True).passes
 
 
+@pytest.mark.parametrize(("drawing", "culling"), [("direct", "off"), ("indirect", "occlusion")])
+def test_layered_pass_draws_the_frames_draw_list(
+    gpu, materials_scene, forward_reference, drawing, culling
+):
+    """The layered pass draws the layered groups of the frame's draw list: direct instanced
+    draws, or the indirect records occlusion culling wrote (the default above is frustum
+    culling's), and deferred still equals forward."""
+    r = renderer(
+        gpu, size=(96, 64), env="sky", technique="deferred", drawing=drawing, culling=culling
+    )
+    hdr = r.render(materials_scene, hdr=True).hdr
+    assert r.culling_mode == culling
+    assert psnr(hdr, forward_reference) >= 60.0
+
+
 @pytest.mark.parametrize("ao", ["rt", "gtao"])
 def test_layered_pass_keeps_the_techniques_ambient_occlusion(gpu, materials_scene, ao) -> None:
     """Deferred with ray-traced AO (undenoised, the same rays in both) or GTAO equals forward
