@@ -20,7 +20,7 @@ python3 -m froxel bench --scene builtin:glass --size 1920x1080 --lights 48 \
     --frames ${FRAMES:-60} --warmup 10 --max-seconds ${MAX_SECONDS:-12} \
     --json "$OUT/glass.json" 2>>"$OUT/bench.log" | tee "$OUT/glass.txt"
 python3 -m froxel bench --scene builtin:materials --size 1920x1080 --lights 64,1024 \
-    --techniques forward,deferred,tiled,clustered,clustered-forward \
+    --techniques forward,deferred,tiled,clustered,clustered-forward,visibility-clustered \
     --frames ${FRAMES:-60} --warmup 10 --max-seconds ${MAX_SECONDS:-12} \
     --json "$OUT/materials.json" 2>>"$OUT/bench.log" | tee "$OUT/materials.txt"
 python3 -m froxel bench --scene builtin:skinned --animate --size 1920x1080 --lights 1,1024 \
