@@ -58,6 +58,9 @@ def renderer(gpu) -> Renderer:
         hdr_format="rgba32float",
         tonemap="none",
         default_light="off",
+        # The twin sums unoccluded light: the spheres' shadows on each other are
+        # tests/test_shadows.py's.
+        shadows="off",
         gpu=gpu,
     )
 

@@ -167,6 +167,25 @@ CONSTANTS: dict[str, int] = {
     "BACKGROUND_COLOR": 1,
     "BACKGROUND_TRANSPARENT": 2,
     "CUBE_FACES": 6,
+    # Shadows (docs/shadows.md). SHADOW_MODE overrides: the shading library's hook
+    # shadow_visibility() returns 1 when off, and reads the light's maps otherwise.
+    "SHADOW_MODE_OFF": 0,
+    "SHADOW_MODE_MAPS": 1,
+    # Light.shadow of a light without maps.
+    "SHADOW_NONE": 0xFFFFFFFF,
+    # ShadowParams.kind: how a light's views cover it.
+    "SHADOW_CASCADES": 0,  # directional: up to SHADOW_MAX_CASCADES orthographic views
+    "SHADOW_SPOT": 1,  # one perspective view down the spot's axis
+    "SHADOW_CUBE": 2,  # six perspective views, in CUBE_FACE order (+X, -X, +Y, -Y, +Z, -Z)
+    "SHADOW_MAX_CASCADES": 4,
+    # Which texture a ShadowView's layer is in.
+    "SHADOW_IN_CASCADES": 0,
+    "SHADOW_IN_ATLAS": 1,
+    # Taps of the PCSS blocker search (a square grid) and of its filter (a Vogel disk); the
+    # widest kernel, in texels, either may reach (maps leave that margin around each view).
+    "SHADOW_BLOCKER_GRID": 4,
+    "SHADOW_PCSS_TAPS": 24,
+    "SHADOW_MAX_FILTER_TEXELS": 12,
 }
 
 # --- Schemas --------------------------------------------------------------------------------
@@ -245,9 +264,66 @@ LIGHT = Struct(
         Field("spot_scale", "f32", doc="1 / max(cos(inner) - cos(outer), 0.001)"),
         Field("spot_offset", "f32", doc="-cos(outer) * spot_scale"),
         Field("influence_radius", "f32", doc="distance beyond which the light adds nothing"),
-        Field("_pad0", "f32"),
+        Field("shadow", "u32", doc="index into the ShadowParams array, or SHADOW_NONE"),
     ),
     doc="A punctual light in KHR_lights_punctual units.",
+)
+
+SHADOW = Struct(
+    "ShadowParams",
+    (
+        Field("kind", "u32", doc="SHADOW_CASCADES, SHADOW_SPOT or SHADOW_CUBE"),
+        Field("first_view", "u32", doc="its first record in the ShadowView array"),
+        Field("view_count", "u32", doc="cascades, 1 (spot) or 6 (cube faces)"),
+        Field("kernel", "u32", doc="PCF grid width in taps (odd)"),
+        Field("splits", "vec4f", doc="cascades: camera view depth where cascade i ends"),
+        Field("normal_bias", "f32", doc="receiver offset along its normal, in texels"),
+        Field("depth_bias", "f32", doc="receiver offset towards the light, in texels"),
+        Field(
+            "source_radius",
+            "f32",
+            doc="PCSS: metres (point, spot) or tan(angular radius) (directional); 0 = hard",
+        ),
+        Field("blend", "f32", doc="cascades: fraction of each cascade blended into the next"),
+    ),
+    doc="How one light's shadow maps are read (docs/shadows.md); indexed by Light.shadow.",
+)
+
+SHADOW_VIEW = Struct(
+    "ShadowView",
+    (
+        Field("view_proj", "mat4x4f", doc="world -> the light view's reversed-Z clip space"),
+        Field("inv_view_proj", "mat4x4f", doc="its inverse (maps world planes to clip planes)"),
+        Field("rect", "vec4f", doc="texture uv of the view's tile: offset xy, scale zw"),
+        Field("layer", "u32", doc="array layer of the tile"),
+        Field("texture", "u32", doc="SHADOW_IN_CASCADES or SHADOW_IN_ATLAS"),
+        Field("resolution", "f32", doc="texels across the tile"),
+        Field(
+            "texel",
+            "f32",
+            doc="world size of a texel: orthographic absolute, perspective at distance 1",
+        ),
+        Field("near", "f32", doc="distance of the near plane from the light"),
+        Field("far", "f32", doc="orthographic: distance of the far plane (perspective: inf)"),
+        Field("orthographic", "u32"),
+        Field("_pad0", "u32"),
+    ),
+    doc="One rendered shadow view (a cascade, a spot map or a cube face) as shading reads it.",
+)
+
+SHADOW_AOV = Struct(
+    "ShadowAovParams",
+    (
+        Field(
+            "light",
+            "u32",
+            doc="the light whose visibility the AOV shows; SHADOW_NONE: "
+            "at each pixel, the light that adds the most illuminance there",
+        ),
+        Field("_pad0", "u32"),
+        Field("_pad1", "u32"),
+        Field("_pad2", "u32"),
+    ),
 )
 
 INSTANCE = Struct(
@@ -405,6 +481,9 @@ STRUCTS: tuple[Struct, ...] = (
     VERTEX_POSITION,
     VERTEX_ATTRIBUTES,
     LIGHT,
+    SHADOW,
+    SHADOW_VIEW,
+    SHADOW_AOV,
     INSTANCE,
     TEXTURE_TRANSFORM,
     MATERIAL,

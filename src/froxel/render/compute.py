@@ -31,6 +31,7 @@ SHADING_LIBRARY: tuple[Source, ...] = (
     *SCENE_LIBRARY,
     "brdf.wgsl",
     "lights.wgsl",
+    "shadows.wgsl",
     "shading.wgsl",
     "ibl.wgsl",
 )

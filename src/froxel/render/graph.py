@@ -370,12 +370,17 @@ class Pass:
             self._bind_cache[key] = group
         return group
 
+    def scene_bind_group(self, ctx: FrameContext) -> Any:
+        """Group 0 as this pass binds it (a pass that draws the shadow maps binds the scene
+        without them: a texture may not be sampled where it is rendered)."""
+        return ctx.require_scene().bind_group
+
     def bind(self, encoder_pass: Any, ctx: FrameContext, res: Resources, view: int = 0) -> None:
         """Set groups 0-2 on a compute or render pass encoder (``view``: index in the frame's
         view set)."""
         shared = ctx.shared
         if self.uses_scene:
-            encoder_pass.set_bind_group(SCENE_GROUP, ctx.require_scene().bind_group)
+            encoder_pass.set_bind_group(SCENE_GROUP, self.scene_bind_group(ctx))
         else:
             encoder_pass.set_bind_group(SCENE_GROUP, shared.empty_bind_group)
         if self.uses_view:

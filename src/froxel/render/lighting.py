@@ -16,7 +16,7 @@ import numpy as np
 
 from froxel.gpu.layouts import CONSTANTS, LIGHT
 from froxel.scene.camera import directional_light_matrix
-from froxel.scene.environment import Environment, rotation_y
+from froxel.scene.environment import SUN_ANGULAR_RADIUS, Environment, rotation_y
 from froxel.scene.types import CameraView, Light, LightType, Scene
 
 DefaultLight = Literal["auto", "on", "off"]
@@ -54,7 +54,8 @@ def sun_light_direction(environment: Environment, rotation: float) -> np.ndarray
 
 
 def sun_light(environment: Environment, rotation: float, intensity: float) -> LightInstance | None:
-    """The sky's sun as a directional light, or None (no sky, no sun, below the horizon)."""
+    """The sky's sun as a directional light, or None (no sky, no sun, below the horizon); its
+    shadows are as soft as the real sun's disk (angular radius 0.27 degrees)."""
     towards = sun_light_direction(environment, rotation)
     sky = environment.sky_model
     if towards is None or sky is None:
@@ -62,7 +63,13 @@ def sun_light(environment: Environment, rotation: float, intensity: float) -> Li
     color, lux = sky.sun_light()
     if max(color) <= 0.0 or lux <= 0.0:
         return None
-    light = Light(LightType.DIRECTIONAL, color, lux * intensity, name="sky sun")
+    light = Light(
+        LightType.DIRECTIONAL,
+        color,
+        lux * intensity,
+        name="sky sun",
+        source_radius=SUN_ANGULAR_RADIUS,
+    )
     return light, directional_light_matrix(towards)
 
 
@@ -99,8 +106,7 @@ def light_influence_radius(light: Light, cutoff_lux: float) -> float:
 def pack_lights(lights: list[LightInstance], cutoff_lux: float) -> np.ndarray:
     """Lights in world space as the GPU ``Light`` array, in LIGHT_ORDER. Vectorised: tens of
     thousands of lights are packed every frame when they move."""
-    order = {kind: i for i, kind in enumerate(LIGHT_ORDER)}
-    ordered = sorted(lights, key=lambda lw: order[lw[0].type])
+    ordered = [lights[i] for i in packed_order(lights)]
     out = LIGHT.zeros(len(ordered))
     if not ordered:
         return out
@@ -122,7 +128,14 @@ def pack_lights(lights: list[LightInstance], cutoff_lux: float) -> np.ndarray:
     out["influence_radius"] = np.minimum(
         [light_influence_radius(lt, cutoff_lux) for lt, _ in ordered], 3.0e38
     )
+    out["shadow"] = CONSTANTS["SHADOW_NONE"]  # render/shadows.py gives maps to some
     return out
+
+
+def packed_order(lights: list[LightInstance]) -> list[int]:
+    """The index in ``lights`` of each packed light (pack_lights sorts stably by kind)."""
+    order = {kind: i for i, kind in enumerate(LIGHT_ORDER)}
+    return sorted(range(len(lights)), key=lambda i: order[lights[i][0].type])
 
 
 def kind_counts(packed: np.ndarray) -> tuple[int, int, int]:

@@ -116,16 +116,17 @@ def draw_meshes(
     *,
     view: int = 0,
     include: Callable[[DrawItem], bool] | None = None,
+    items: Sequence[DrawItem] | None = None,
 ) -> None:
-    """Draw the scene's items (sorted by state) with the given pipelines, as seen from view
-    ``view`` of the frame's view set."""
+    """Draw the scene's items (sorted by state), or ``items`` (a subset in the same order),
+    with the given pipelines, as seen from view ``view`` of the frame's view set."""
     scene = ctx.require_scene()
     pass_.bind(rp, ctx, res, view)
     for slot, buffer in enumerate(scene.geometry.vertex_buffers):
         rp.set_vertex_buffer(slot, buffer)
     rp.set_index_buffer(scene.geometry.index_buffer, "uint32")
     state: MaterialState | None = None
-    for item in scene.draws:
+    for item in scene.draws if items is None else items:
         if include is not None and not include(item):
             continue
         if item.state != state:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import Any
@@ -23,6 +24,8 @@ from froxel.render.passes.options import ShadingOptions
 from froxel.render.passes.tonemap import TONEMAPPERS
 from froxel.render.present import DEBUG_VIEWS, DebugViewRunner, Presenter
 from froxel.render.scene_gpu import GpuScene
+from froxel.render.scene_gpu.shadow_maps import ShadowMaps
+from froxel.render.shadows import ShadowPlan, ShadowSettings, layers_to_draw, plan_shadows
 from froxel.render.shared import SharedResources, shared_resources
 from froxel.render.techniques import TECHNIQUES, GraphSettings, build_graph
 from froxel.render.view import View, ViewSet
@@ -83,6 +86,12 @@ class Renderer:
     ``background="env"``, is drawn behind it; ``env_intensity`` scales its radiance and
     ``env_rotation`` turns it about +Y (degrees). Its maps are precomputed once and cached.
 
+    ``shadows`` is ``"maps"`` (default: shadow maps, docs/shadows.md), ``"off"``, or ``"rt"``
+    (ray-traced, refused until the ray-tracing feature lands); ``shadow_settings`` holds the
+    budget, cascades, filtering and biases; ``shadow_aov_light`` picks the light whose
+    visibility the ``shadow`` AOV shows (an index into the frame's lights: the scene's, then
+    the default light, then the sky's sun; None: the strongest light at each pixel).
+
     >>> r = Renderer(size=(256, 256), brdf="gltf-ms", env="sky")
     >>> frame = r.render(load_builtin("spheres"), hdr=True)
     """
@@ -106,6 +115,9 @@ class Renderer:
         env_rotation: float = 0.0,
         background: Background | str = "env",
         ibl: IblSettings | None = None,
+        shadows: str = "maps",
+        shadow_settings: ShadowSettings | None = None,
+        shadow_aov_light: int | None = None,
         gpu: GpuContext | None = None,
     ) -> None:
         self.gpu = gpu or get_context()
@@ -124,6 +136,12 @@ class Renderer:
         self.env_rotation = env_rotation
         self.background = background
         self.ibl = ibl or IblSettings()
+        self.shadows = shadows
+        self.shadow_settings = shadow_settings or ShadowSettings()
+        self.shadow_aov_light = shadow_aov_light
+        # Shared by every graph of this renderer, so cached maps survive technique switches.
+        self._shadow_maps: ShadowMaps | None = None
+        self._budget_warned: set[int] = set()  # scenes already told of lights over budget
         self.environments = EnvironmentCache(self.shared)
         self.timer = GpuTimer(self.gpu.device) if self.gpu.has_timestamps else None
         self._graphs: OrderedDict[tuple[Any, ...], RenderGraph] = OrderedDict()
@@ -177,7 +195,17 @@ class Renderer:
         limit = self.gpu.limits.get("max-texture-dimension-2d", 8192)
         if not (1 <= w <= limit and 1 <= h <= limit):
             raise ValueError(f"size {w}x{h} is outside 1..{limit}")
-        ShadingOptions(self.brdf, self.diffuse, self.hdr_format)  # type: ignore[arg-type]
+        self._shading_options()
+        if not isinstance(self.shadow_settings, ShadowSettings):
+            raise ValueError("shadow_settings must be a froxel.render.ShadowSettings")
+
+    def _shading_options(self) -> ShadingOptions:
+        return ShadingOptions(
+            self.brdf,  # type: ignore[arg-type]
+            self.diffuse,  # type: ignore[arg-type]
+            self.hdr_format,  # type: ignore[arg-type]
+            self.shadows,  # type: ignore[arg-type]
+        )
 
     # --- scene upload --------------------------------------------------------------------
     def gpu_scene(self, scene: Scene) -> GpuScene:
@@ -191,11 +219,13 @@ class Renderer:
         ):
             cached = GpuScene(self.shared, scene, light_cutoff=self.light_cutoff)
             self._gpu_scene = cached
+            if self._shadow_maps is not None:
+                self._shadow_maps.signatures.clear()  # its tiles show the old upload
         return cached
 
     def graph(self, aovs: bool = False, debug: bool = False) -> RenderGraph:
         settings = GraphSettings(
-            ShadingOptions(self.brdf, self.diffuse, self.hdr_format),  # type: ignore[arg-type]
+            self._shading_options(),
             tonemap=self.tonemap,
             with_aovs=aovs,
             with_debug=debug,
@@ -288,7 +318,8 @@ class Renderer:
         exposure = exposure_scale(self.exposure)
         gscene.write_frame(exposure=exposure, frame_index=self._frame_index, time=time_s)
         view = View.from_camera(cam, (w, h))
-        self._views.write([view], [self._previous_view])
+        plan = self._shadows(scene, gscene, view)
+        self._views.write([view, *plan.views], [self._previous_view])
         self._previous_view = view
         graph = self.graph(aovs, debug)
         while True:
@@ -320,6 +351,72 @@ class Renderer:
                 continue
             drawn.cpu_time_ms = (time.perf_counter() - t0) * 1e3
             return drawn
+
+    def _shadows(self, scene: Scene, gscene: GpuScene, view: View) -> ShadowPlan:
+        """Plan the frame's shadow maps and hand them to the GPU scene (render/shadows.py)."""
+        if self.shadows == "off":
+            plan = ShadowPlan.empty(gscene.light_count)
+            maps = self.shared.no_shadow_maps
+        else:
+            plan = plan_shadows(
+                self.shadow_settings,
+                view,
+                gscene.packed_lights,
+                gscene.lights_array,
+                gscene.instances,
+                gscene.draws,
+                gscene.bounds,
+            )
+            maps = self._maps_for(plan)
+            if plan.dropped and id(scene) not in self._budget_warned:
+                self._budget_warned.add(id(scene))
+                warnings.warn(
+                    f"froxel: {plan.dropped} shadow-casting light(s) of {scene.name or 'the scene'}"
+                    f" are beyond the shadow budget ({self.shadow_settings.budget} point/spot, "
+                    "4 directional) and stay unshadowed: the least important by screen "
+                    "contribution (docs/shadows.md)",
+                    stacklevel=4,
+                )
+        aov_light = CONSTANTS["SHADOW_NONE"]
+        if self.shadow_aov_light is not None:
+            if not 0 <= self.shadow_aov_light < gscene.light_count:
+                raise ValueError(
+                    f"shadow_aov_light {self.shadow_aov_light}: the frame has "
+                    f"{gscene.light_count} light(s)"
+                )
+            aov_light = gscene.light_order.index(self.shadow_aov_light)
+        gscene.set_shadows(
+            maps,
+            plan.light_shadow,
+            plan.params,
+            plan.records,
+            layers_to_draw(plan, maps, self.shadow_settings.cache),
+            aov_light,
+        )
+        return plan
+
+    def _maps_for(self, plan: ShadowPlan) -> ShadowMaps:
+        """The renderer's shadow textures, grown (never shrunk) to hold ``plan``."""
+        old = self._shadow_maps
+        c_size, c_layers = plan.cascade_size, plan.cascade_layers
+        p_size, pages = plan.page_size, plan.pages
+        if old is not None:
+            if not plan.cascade_layers or c_size == old.cascade_size:
+                c_size, c_layers = old.cascade_size, max(c_layers, old.cascade_layers)
+            if not plan.pages or p_size == old.page_size:
+                p_size, pages = old.page_size, max(pages, old.pages)
+            if old.fits(c_size, c_layers, p_size, pages):
+                return old
+            old.destroy()
+        self._shadow_maps = ShadowMaps(
+            self.gpu.device, max(1, c_size), max(1, c_layers), max(1, p_size), _pow2(pages)
+        )
+        return self._shadow_maps
+
+    @property
+    def shadow_maps(self) -> ShadowMaps | None:
+        """The shadow textures of the last frame (None before one was drawn with shadows)."""
+        return self._shadow_maps
 
     def present(
         self,
@@ -398,7 +495,7 @@ class Renderer:
             frame.debug = {
                 name: read_texture(device, drawn.texture(name))
                 for name in drawn.compiled.outputs
-                if name.startswith("gbuffer.") or name == "light_count"
+                if name.startswith("gbuffer.") or name in ("light_count", "shadow_cascades")
             }
         return frame
 
@@ -444,7 +541,7 @@ def read_aovs(device: Any, compiled: CompiledGraph) -> dict[str, np.ndarray]:
     mat = read_texture(device, compiled.output("material"))
     covered = normal[..., 3] > 0.5
     depth = np.where(covered, pd[..., 3], np.inf).astype(np.float32)
-    return {
+    out = {
         "depth": depth,
         "position": pd[..., :3],
         "normal": normal[..., :3],
@@ -454,3 +551,6 @@ def read_aovs(device: Any, compiled: CompiledGraph) -> dict[str, np.ndarray]:
         "occlusion": mat[..., 2],
         "coverage": covered,
     }
+    if "shadow" in compiled.outputs:
+        out["shadow"] = read_texture(device, compiled.output("shadow"))[..., 0]
+    return out

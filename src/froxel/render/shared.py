@@ -17,6 +17,7 @@ from froxel.gpu.shaders import ShaderCache
 from froxel.render.ibl.cache import load_or_compute_dfg_lut
 from froxel.render.ibl.maps import GpuEnvironment
 from froxel.render.scene_gpu.bindings import SCENE_TABLE
+from froxel.render.scene_gpu.shadow_maps import ShadowMaps
 from froxel.render.view import view_layout
 from froxel.scene.types import Sampler
 
@@ -49,6 +50,17 @@ class SharedResources:
         self.white_texture_array = self._white_array()
         self.dfg_lut = load_or_compute_dfg_lut(self, DFG_LUT_SIZE)
         self.black_environment = GpuEnvironment.black(self.device)
+        # Bound where a scene has no shadow maps, and while its maps are being drawn.
+        self.no_shadow_maps = ShadowMaps.empty(self.device)
+        # Hardware 2x2 PCF: bilinear weights of four reversed-Z depth comparisons.
+        self.shadow_sampler = self.device.create_sampler(
+            label="shadow comparison",
+            min_filter="linear",
+            mag_filter="linear",
+            compare="greater-equal",
+            address_mode_u="clamp-to-edge",
+            address_mode_v="clamp-to-edge",
+        )
 
     def named_sampler(self, name: str) -> Any:
         """Samplers passes bind by name in their I/O tables (graph.SlotKind.SAMPLER)."""

@@ -1,9 +1,10 @@
 """Techniques: each is a short graph wired from the same passes.
 
-Every graph produces the outputs ``radiance`` (pre-exposed HDR, with the background where no
-surface is) and ``ldr`` (tonemapped sRGB); culled techniques add ``cull_stats`` and their
-light lists; ``with_aovs`` adds the full-precision surface outputs, ``with_debug`` the decoded
-G-buffer and light-count heat map.
+Every graph starts with the shadow maps and produces the outputs ``radiance`` (pre-exposed
+HDR, with the background where no surface is) and ``ldr`` (tonemapped sRGB); culled
+techniques add ``cull_stats`` and their light lists; ``with_aovs`` adds the full-precision
+surface outputs and the ``shadow`` visibility, ``with_debug`` the decoded G-buffer, the
+light-count heat map and the shadow cascades in colour.
 """
 
 from __future__ import annotations
@@ -23,6 +24,8 @@ from froxel.render.passes.light_cull import LightCullPass
 from froxel.render.passes.light_setup import LightSetupPass
 from froxel.render.passes.light_volumes import LightVolumesPass
 from froxel.render.passes.options import ShadingOptions
+from froxel.render.passes.shadow_aov import ShadowAovPass
+from froxel.render.passes.shadow_maps import ShadowMapPass
 from froxel.render.passes.surface_aov import SurfaceAovPass
 from froxel.render.passes.tile_bounds import TileBoundsPass
 from froxel.render.passes.tonemap import TonemapPass
@@ -45,7 +48,16 @@ def _shading(s: GraphSettings) -> dict[str, str]:
         "brdf": s.shading.brdf,
         "diffuse": s.shading.diffuse,
         "hdr_format": s.shading.hdr_format,
+        "shadows": s.shading.shadows,
     }
+
+
+def _graph() -> RenderGraph:
+    """A technique's graph, starting with the frame's shadow maps: every shading pass after it
+    reads them through bind group 0 (render/passes/shadow_maps.py), so it comes first."""
+    g = RenderGraph()
+    g.add("shadow_maps", ShadowMapPass())
+    return g
 
 
 def _lists(bounds: str) -> dict[str, str]:
@@ -83,13 +95,13 @@ def _clusters(g: RenderGraph, s: GraphSettings) -> None:
 
 
 def forward(s: GraphSettings) -> RenderGraph:
-    g = RenderGraph()
+    g = _graph()
     g.add("forward", ForwardPass(_shading(s)))
     return _finish(g, s, "forward.radiance", "forward.depth")
 
 
 def forward_plus(s: GraphSettings) -> RenderGraph:
-    g = RenderGraph()
+    g = _graph()
     g.add("depth_prepass", DepthPrepass())
     _tiles(g, "depth_prepass.depth")
     g.add(
@@ -102,7 +114,7 @@ def forward_plus(s: GraphSettings) -> RenderGraph:
 
 
 def clustered_forward(s: GraphSettings) -> RenderGraph:
-    g = RenderGraph()
+    g = _graph()
     _clusters(g, s)
     g.add(
         "forward",
@@ -118,14 +130,14 @@ def _gbuffer(g: RenderGraph) -> dict[str, str]:
 
 
 def deferred(s: GraphSettings) -> RenderGraph:
-    g = RenderGraph()
+    g = _graph()
     surface = _gbuffer(g)
     g.add("deferred_lighting", DeferredLightingPass({**_shading(s), "lights": "all"}), **surface)
     return _finish(g, s, "deferred_lighting.radiance", "gbuffer.depth", gbuffer=surface)
 
 
 def deferred_volumes(s: GraphSettings) -> RenderGraph:
-    g = RenderGraph()
+    g = _graph()
     surface = _gbuffer(g)
     g.add(
         "directional_lighting",
@@ -143,7 +155,7 @@ def deferred_volumes(s: GraphSettings) -> RenderGraph:
 
 
 def tiled(s: GraphSettings) -> RenderGraph:
-    g = RenderGraph()
+    g = _graph()
     surface = _gbuffer(g)
     _tiles(g, "gbuffer.depth")
     g.add(
@@ -158,7 +170,7 @@ def tiled(s: GraphSettings) -> RenderGraph:
 
 
 def clustered(s: GraphSettings) -> RenderGraph:
-    g = RenderGraph()
+    g = _graph()
     surface = _gbuffer(g)
     _clusters(g, s)
     g.add(
@@ -192,11 +204,21 @@ def _finish(
     g.add("tonemap", TonemapPass({"tonemap": s.tonemap}), hdr=radiance)
     g.output("radiance", radiance)
     g.output("ldr", "tonemap.ldr")
-    if s.with_aovs:
+    if s.with_aovs or s.with_debug:
         g.add("surface_aov", SurfaceAovPass())
+        g.add(
+            "shadow_aov",
+            ShadowAovPass(_shading(s)),
+            position_depth="surface_aov.position_depth",
+            normal="surface_aov.normal",
+            material="surface_aov.material",
+        )
+    if s.with_aovs:
         for name in AOV_OUTPUTS:
             g.output(name, f"surface_aov.{name}")
+        g.output("shadow", "shadow_aov.shadow")
     if s.with_debug:
+        g.output("shadow_cascades", "shadow_aov.cascades")
         if gbuffer is not None:
             g.add("gbuffer_debug", GBufferDebugPass(), **gbuffer)
             for layer in GBUFFER_LAYERS:

@@ -225,6 +225,10 @@ class Light:
     """KHR_lights_punctual: intensity in candela (point, spot) or lux (directional).
 
     The light shines down its node's -Z axis; ``range`` None means no range was given.
+    ``casts_shadows`` and ``source_radius`` are froxel's (glTF says nothing of shadows: every
+    light casts, within the renderer's shadow budget). ``source_radius`` sizes the emitter for
+    contact-hardening soft shadows (PCSS): metres for point and spot lights, the angular radius
+    in radians for directional ones; 0 keeps the punctual light's hard shadows.
     """
 
     type: LightType
@@ -234,6 +238,8 @@ class Light:
     inner_cone_angle: float = 0.0
     outer_cone_angle: float = np.pi / 4
     name: str = ""
+    casts_shadows: bool = True
+    source_radius: float = 0.0
 
 
 @dataclass
@@ -263,6 +269,10 @@ class Node:
     trs: TRS | None = None
     skin: int | None = None
     weights: np.ndarray | None = None  # morph weights of this node's mesh (None: the mesh's)
+    # Shadows of the mesh this node places (froxel's, not glTF's): whether it occludes lights,
+    # and whether shadows fall on it.
+    casts_shadows: bool = True
+    receives_shadows: bool = True
 
 
 @dataclass

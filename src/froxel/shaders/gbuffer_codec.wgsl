@@ -1,7 +1,7 @@
 // The G-buffer: one rgba32uint texel (16 bytes) per pixel, next to reversed-Z depth32float.
 //   x: base colour, sRGB-encoded 8:8:8, then metallic 8   (pack4x8unorm)
 //   y: octahedral normal 16:16                              (pack2x16unorm)
-//   z: perceptual roughness 16, occlusion 8, reserved 8
+//   z: perceptual roughness 16, occlusion 8, receives shadows 1, reserved 7
 //   w: emitted radiance, shared-exponent RGB9E5
 // World position is reconstructed from depth. docs/deferred.md compares the layout's bytes with
 // the seed's.
@@ -31,7 +31,8 @@ fn gbuffer_encode(s: Surface) -> vec4u {
         pack4x8unorm(vec4f(linear_to_srgb(saturate3(s.base_color)), s.metallic)),
         pack2x16unorm(oct_encode(s.N)),
         (pack2x16unorm(vec2f(s.perceptual_roughness, 0.0)) & 0xffffu)
-            | (u32(round(saturate(s.occlusion) * 255.0)) << 16u),
+            | (u32(round(saturate(s.occlusion) * 255.0)) << 16u)
+            | (u32(s.receives_shadows) << 24u),
         pack_rgb9e5(s.emissive),
     );
 }
@@ -45,6 +46,7 @@ fn gbuffer_decode(g: vec4u, P: vec3f) -> Surface {
     s.N = oct_decode(unpack2x16unorm(g.y));
     s.perceptual_roughness = max(unpack2x16unorm(g.z & 0xffffu).x, MIN_PERCEPTUAL_ROUGHNESS);
     s.occlusion = f32((g.z >> 16u) & 255u) / 255.0;
+    s.receives_shadows = ((g.z >> 24u) & 1u) != 0u;
     s.emissive = unpack_rgb9e5(g.w);
     s.alpha = 1.0;
     s.P = P;

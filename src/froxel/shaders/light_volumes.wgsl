@@ -49,5 +49,5 @@ fn fs_light_volume(in: VolumeVaryings) -> @location(0) vec4f {
     }
     let s = gbuffer_decode(textureLoad(gbuffer, texel, 0), P);
     let c = shading_context(s);
-    return vec4f(shade_light(s, c, light) * frame.exposure, 0.0);
+    return vec4f(shade_light(s, c, in.light) * frame.exposure, 0.0);
 }

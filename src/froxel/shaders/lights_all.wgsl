@@ -3,7 +3,7 @@
 fn direct_radiance(s: Surface, c: ShadingContext, pixel: vec2f, view_depth: f32) -> vec3f {
     var radiance = vec3f(0.0);
     for (var i = 0u; i < frame.light_count; i++) {
-        radiance += shade_light(s, c, lights[i]);
+        radiance += shade_light(s, c, i);
     }
     return radiance;
 }

@@ -5,12 +5,12 @@
 fn direct_radiance(s: Surface, c: ShadingContext, pixel: vec2f, view_depth: f32) -> vec3f {
     var radiance = vec3f(0.0);
     for (var i = 0u; i < frame.directional_count; i++) {
-        radiance += shade_light(s, c, lights[i]);
+        radiance += shade_light(s, c, i);
     }
     let range = cell_ranges[light_cell(pixel, view_depth)];
     let end = min(range.x + range.y, grid.capacity);
     for (var j = range.x; j < end; j++) {
-        radiance += shade_light(s, c, lights[cell_lights[j]]);
+        radiance += shade_light(s, c, cell_lights[j]);
     }
     return radiance;
 }

@@ -49,10 +49,11 @@ fn mesh_gradients(in: MeshVaryings) -> UvGradients {
 
 // The material at a fragment; alpha-tested pipelines discard below the cutoff.
 fn surface_from_mesh(in: MeshVaryings, front_facing: bool) -> Surface {
-    let s = surface_at(in.material, mesh_attributes(in, front_facing), mesh_gradients(in));
+    var s = surface_at(in.material, mesh_attributes(in, front_facing), mesh_gradients(in));
     if (ALPHA_TEST && s.alpha < materials[in.material].alpha_cutoff) {
         discard;
     }
+    s.receives_shadows = (instances[in.instance].flags & INSTANCE_RECEIVES_SHADOWS) != 0u;
     return s;
 }
 

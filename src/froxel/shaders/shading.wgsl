@@ -10,6 +10,7 @@ struct Surface {
     perceptual_roughness: f32, // clamped to MIN_PERCEPTUAL_ROUGHNESS
     occlusion: f32,
     emissive: vec3f,           // emitted radiance
+    receives_shadows: bool,    // INSTANCE_RECEIVES_SHADOWS of the surface's instance
 }
 
 // Per-pixel terms that do not depend on the light.
@@ -32,19 +33,27 @@ fn shading_context(s: Surface) -> ShadingContext {
     return c;
 }
 
-// Exitant radiance from one light: f(V, L) E cos(theta_L) (rendering equation for a delta light).
-fn shade_light(s: Surface, c: ShadingContext, light: Light) -> vec3f {
-    let ls = sample_light(light, s.P);
+// Exitant radiance from light `light_index`: f(V, L) E cos(theta_L) times the light's
+// visibility (rendering equation for a delta light; shadows.wgsl).
+fn shade_light(s: Surface, c: ShadingContext, light_index: u32) -> vec3f {
+    let ls = sample_light(lights[light_index], s.P);
     let NoL = dot(s.N, ls.L);
     if (NoL <= 0.0 || max3(ls.illuminance) <= 0.0) {
         return vec3f(0.0);
+    }
+    var visibility = 1.0;
+    if (s.receives_shadows) {
+        visibility = shadow_visibility(light_index, s.P, s.N);
+        if (visibility <= 0.0) {
+            return vec3f(0.0);
+        }
     }
     let H = normalize(s.V + ls.L);
     let NoH = saturate(dot(s.N, H));
     let VoH = saturate(dot(s.V, H));
     let f = brdf(s.base_color, s.metallic, s.perceptual_roughness, c.NoV, NoL, NoH, VoH, VoH,
                  c.E_ss);
-    return f * ls.illuminance * NoL;
+    return f * ls.illuminance * (NoL * visibility);
 }
 
 // Radiance that does not come from punctual lights: emission and image-based lighting

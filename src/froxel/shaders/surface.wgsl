@@ -102,6 +102,7 @@ fn surface_at(material: u32, a: SurfaceAttributes, g: UvGradients) -> Surface {
     s.emissive = m.emissive * em.rgb;
     s.P = a.P;
     s.V = view_vector(s.P);
+    s.receives_shadows = true;  // mesh passes apply the instance's flag (mesh.wgsl)
 
     let face = select(-1.0, 1.0, a.front_facing);
     let Ng = normalize(a.normal);

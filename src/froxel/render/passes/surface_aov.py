@@ -25,7 +25,12 @@ class SurfaceAovPass(Pass):
         Slot("position_depth", SlotKind.COLOR, "world xyz, view depth", format=_F32),
         Slot("normal", SlotKind.COLOR, "world shading normal, w = coverage", format=_F32),
         Slot("base_color", SlotKind.COLOR, "linear base colour, alpha", format=_F32),
-        Slot("material", SlotKind.COLOR, "metallic, roughness, occlusion", format=_F32),
+        Slot(
+            "material",
+            SlotKind.COLOR,
+            "metallic, roughness, occlusion, receives shadows",
+            format=_F32,
+        ),
         Slot("depth", SlotKind.DEPTH, "reversed-Z depth", format="depth32float"),
     )
 

@@ -26,6 +26,14 @@ SCENE_TABLE: tuple[Binding, ...] = (
         for b in range(BUCKETS)
     ),
     *(Binding(f"material_samplers_{b}", "sampler") for b in range(BUCKETS)),
+    # Shadows (render/shadows.py, shaders/shadows.wgsl): per-light records, their views, the
+    # directional cascades and the local lights' atlas (depth texture arrays), and a
+    # comparison sampler (greater-equal: reversed Z, lit where the receiver is nearer).
+    Binding("shadows", "storage", "array<ShadowParams>"),
+    Binding("shadow_views", "storage", "array<ShadowView>"),
+    Binding("shadow_cascades", "texture", format="depth32float", dimension="2d-array"),
+    Binding("shadow_atlas", "texture", format="depth32float", dimension="2d-array"),
+    Binding("shadow_sampler", "sampler", sampler="comparison"),
 )
 
 SCENE_BINDINGS_SOURCE = ("<scene bindings>", wgsl_declarations(0, SCENE_TABLE, "the GPU scene"))

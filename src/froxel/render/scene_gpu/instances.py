@@ -47,6 +47,7 @@ class DrawItem:
     material: int
     state: MaterialState
     blend: bool  # alpha mode BLEND (drawn as opaque until transparency lands)
+    casts_shadows: bool = True  # drawn into shadow maps (Node.casts_shadows)
 
 
 def world_bounds(world: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -67,15 +68,19 @@ def build_instances(
     records = []
     draws: list[DrawItem] = []
     for inst in scene.mesh_instances():
-        mesh_index = scene.nodes[inst.node].mesh
+        node = scene.nodes[inst.node]
+        mesh_index = node.mesh
         assert mesh_index is not None
+        shadow_flags = (CASTS_SHADOWS if node.casts_shadows else 0) | (
+            RECEIVES_SHADOWS if node.receives_shadows else 0
+        )
         mirrored = bool(np.linalg.det(inst.world[:3, :3]) < 0)
         model = write_matrix(inst.world)
         normals = write_matrix(normal_matrix(inst.world))
         for p, r in enumerate(geometry.ranges[mesh_index]):
             material = default_material if r.material is None else r.material
             m = materials[material]
-            flags = CASTS_SHADOWS | RECEIVES_SHADOWS
+            flags = shadow_flags
             flags |= MIRRORED if mirrored else 0
             flags |= DOUBLE_SIDED if m.double_sided else 0
             flags |= MASKED if m.alpha_mode == AlphaMode.MASK else 0
@@ -106,6 +111,7 @@ def build_instances(
                     material,
                     state,
                     m.alpha_mode == AlphaMode.BLEND,
+                    node.casts_shadows,
                 )
             )
     data = np.stack(records) if records else INSTANCE.zeros(0)

@@ -1,6 +1,6 @@
 """A Scene uploaded to the GPU, in a form raster and compute passes both read (bind group 0):
 frame constants, lights, the instance table, the material table and texture arrays, the vertex
-and index stores, and the environment's maps.
+and index stores, the environment's maps, and the shadow records and maps.
 
 Uploading happens once per scene version; per frame only the frame constants change, and
 lights or transforms when asked (they never rebuild pipelines).
@@ -13,9 +13,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from froxel.gpu.bindings import bind_group
-from froxel.gpu.layouts import ENVIRONMENT, FRAME, INSTANCE, LIGHT
+from froxel.gpu.layouts import CONSTANTS, ENVIRONMENT, FRAME, INSTANCE, LIGHT, SHADOW, SHADOW_VIEW
 from froxel.gpu.resources import BufferUsage, GrowableBuffer, create_buffer
-from froxel.render.lighting import LightInstance, kind_counts, pack_lights
+from froxel.render.lighting import LightInstance, kind_counts, pack_lights, packed_order
 from froxel.render.scene_gpu.geometry import GeometryStore
 from froxel.render.scene_gpu.instances import DrawItem, build_instances
 from froxel.render.scene_gpu.materials import (
@@ -26,8 +26,12 @@ from froxel.render.scene_gpu.materials import (
 from froxel.render.scene_gpu.textures import MaterialTextures, TextureRequest
 from froxel.scene.types import DEFAULT_MATERIAL, Scene, TextureRef
 
+SHADOW_NONE = CONSTANTS["SHADOW_NONE"]
+
 if TYPE_CHECKING:
     from froxel.render.ibl.maps import GpuEnvironment
+    from froxel.render.scene_gpu.shadow_maps import ShadowMaps
+    from froxel.render.shadows import ShadowLayer
     from froxel.render.shared import SharedResources
 
 
@@ -56,15 +60,25 @@ class GpuScene:
         storage = BufferUsage.STORAGE | BufferUsage.COPY_DST
         self.light_buffer = GrowableBuffer(device, "lights", storage, LIGHT.size * 16)
         self.instance_buffer = GrowableBuffer(device, "instances", storage, INSTANCE.size * 16)
+        self.shadow_buffer = GrowableBuffer(device, "shadows", storage, SHADOW.size * 4)
+        self.shadow_view_buffer = GrowableBuffer(
+            device, "shadow views", storage, SHADOW_VIEW.size * 8
+        )
+        self.shadow_maps: ShadowMaps = shared.no_shadow_maps
+        # The tiles the shadow-map pass draws this frame (render/shadows.py).
+        self.shadow_layers: list[ShadowLayer] = []
+        self.shadow_aov_light = SHADOW_NONE  # whose visibility the shadow AOV shows
         self.geometry = GeometryStore(device, scene)
         self._upload_materials()
         self.light_count = self.directional_count = self.point_count = self.spot_count = 0
         self.lights_array = LIGHT.zeros(0)
+        self.packed_lights: list[LightInstance] = []  # the lights in GPU order
         self.update_lights()
         self._previous_models: np.ndarray | None = None
         self.update_transforms()
-        self._bind_generation: tuple[int, int, int] = (-1, -1, -1)
+        self._bind_generation: tuple[int, ...] = ()
         self.bind_group: Any = None
+        self.caster_bind_group: Any = None  # the same, with empty shadow maps
         self._rebind()
 
     # --- upload ------------------------------------------------------------------------------
@@ -115,6 +129,30 @@ class GpuScene:
         self.light_count = len(packed)
         self.directional_count, self.point_count, self.spot_count = kind_counts(packed)
         self.lights_array = packed
+        self.light_order = packed_order(lights)  # packed index -> index in ``lights``
+        self.packed_lights = [lights[i] for i in self.light_order]
+
+    def set_shadows(
+        self,
+        maps: ShadowMaps,
+        light_shadow: np.ndarray,
+        params: np.ndarray,
+        views: np.ndarray,
+        layers: list[ShadowLayer],
+        aov_light: int = SHADOW_NONE,
+    ) -> None:
+        """The frame's shadows (render/shadows.py): which record each light reads
+        (``Light.shadow``), the records and views, the maps, the tiles to draw, and the
+        packed light the shadow AOV shows (SHADOW_NONE: the strongest at each pixel)."""
+        if not np.array_equal(self.lights_array["shadow"], light_shadow):
+            self.lights_array["shadow"] = light_shadow
+            self.light_buffer.write(self.lights_array)
+        self.shadow_buffer.write(params if len(params) else SHADOW.zeros(1))
+        self.shadow_view_buffer.write(views if len(views) else SHADOW_VIEW.zeros(1))
+        self.shadow_maps = maps
+        self.shadow_layers = layers
+        self.shadow_aov_light = aov_light
+        self._rebind()
 
     @property
     def local_light_count(self) -> int:
@@ -147,10 +185,17 @@ class GpuScene:
             self.light_buffer.generation,
             self.instance_buffer.generation,
             self._environment_generation,
+            self.shadow_buffer.generation,
+            self.shadow_view_buffer.generation,
+            id(self.shadow_maps),
         )
         if generation == self._bind_generation:
             return
         self._bind_generation = generation
+        self.bind_group = self._bind(self.shadow_maps)
+        self.caster_bind_group = self._bind(self.shared.no_shadow_maps)
+
+    def _bind(self, maps: ShadowMaps) -> Any:
         shared, g = self.shared, self.geometry
         resources = [
             self.frame_buffer,
@@ -167,10 +212,13 @@ class GpuScene:
             self.environment.prefiltered_view,
             *self.textures.views,
             *self.textures.samplers,
+            self.shadow_buffer.buffer,
+            self.shadow_view_buffer.buffer,
+            maps.views["cascades"],
+            maps.views["atlas"],
+            shared.shadow_sampler,
         ]
-        self.bind_group = bind_group(
-            shared.device, shared.scene_layout, "scene (group 0)", resources
-        )
+        return bind_group(shared.device, shared.scene_layout, "scene (group 0)", resources)
 
     def write_frame(
         self, *, exposure: float, frame_index: int = 0, time: float = 0.0

@@ -31,6 +31,18 @@ const BACKGROUND_ENVIRONMENT: u32 = 0u;
 const BACKGROUND_COLOR: u32 = 1u;
 const BACKGROUND_TRANSPARENT: u32 = 2u;
 const CUBE_FACES: u32 = 6u;
+const SHADOW_MODE_OFF: u32 = 0u;
+const SHADOW_MODE_MAPS: u32 = 1u;
+const SHADOW_NONE: u32 = 4294967295u;
+const SHADOW_CASCADES: u32 = 0u;
+const SHADOW_SPOT: u32 = 1u;
+const SHADOW_CUBE: u32 = 2u;
+const SHADOW_MAX_CASCADES: u32 = 4u;
+const SHADOW_IN_CASCADES: u32 = 0u;
+const SHADOW_IN_ATLAS: u32 = 1u;
+const SHADOW_BLOCKER_GRID: u32 = 4u;
+const SHADOW_PCSS_TAPS: u32 = 24u;
+const SHADOW_MAX_FILTER_TEXELS: u32 = 12u;
 
 // One view (a camera and its viewport): bound at group 1 with a dynamic offset.
 struct ViewUniforms {
@@ -90,8 +102,43 @@ struct Light {
     spot_scale: f32,  // @48 1 / max(cos(inner) - cos(outer), 0.001)
     spot_offset: f32,  // @52 -cos(outer) * spot_scale
     influence_radius: f32,  // @56 distance beyond which the light adds nothing
-    _pad0: f32,  // @60
+    shadow: u32,  // @60 index into the ShadowParams array, or SHADOW_NONE
 }  // 64 bytes
+
+// How one light's shadow maps are read (docs/shadows.md); indexed by Light.shadow.
+struct ShadowParams {
+    kind: u32,  // @0 SHADOW_CASCADES, SHADOW_SPOT or SHADOW_CUBE
+    first_view: u32,  // @4 its first record in the ShadowView array
+    view_count: u32,  // @8 cascades, 1 (spot) or 6 (cube faces)
+    kernel: u32,  // @12 PCF grid width in taps (odd)
+    splits: vec4f,  // @16 cascades: camera view depth where cascade i ends
+    normal_bias: f32,  // @32 receiver offset along its normal, in texels
+    depth_bias: f32,  // @36 receiver offset towards the light, in texels
+    source_radius: f32,  // @40 PCSS: metres (point, spot) or tan(angular radius) (directional); 0 = hard
+    blend: f32,  // @44 cascades: fraction of each cascade blended into the next
+}  // 48 bytes
+
+// One rendered shadow view (a cascade, a spot map or a cube face) as shading reads it.
+struct ShadowView {
+    view_proj: mat4x4f,  // @0 world -> the light view's reversed-Z clip space
+    inv_view_proj: mat4x4f,  // @64 its inverse (maps world planes to clip planes)
+    rect: vec4f,  // @128 texture uv of the view's tile: offset xy, scale zw
+    layer: u32,  // @144 array layer of the tile
+    texture: u32,  // @148 SHADOW_IN_CASCADES or SHADOW_IN_ATLAS
+    resolution: f32,  // @152 texels across the tile
+    texel: f32,  // @156 world size of a texel: orthographic absolute, perspective at distance 1
+    near: f32,  // @160 distance of the near plane from the light
+    far: f32,  // @164 orthographic: distance of the far plane (perspective: inf)
+    orthographic: u32,  // @168
+    _pad0: u32,  // @172
+}  // 176 bytes
+
+struct ShadowAovParams {
+    light: u32,  // @0 the light whose visibility the AOV shows; SHADOW_NONE: at each pixel, the light that adds the most illuminance there
+    _pad0: u32,  // @4
+    _pad1: u32,  // @8
+    _pad2: u32,  // @12
+}  // 16 bytes
 
 // One drawn primitive (node x primitive); its index is the draw's first_instance.
 struct Instance {

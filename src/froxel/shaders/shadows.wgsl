@@ -1,0 +1,240 @@
+// Shadows of punctual lights: the shading library's one hook, shadow_visibility(), which
+// shade_light() (shading.wgsl) multiplies into each light's contribution. SHADOW_MODE picks
+// the method (render/passes/options.py): off, or maps, the light's views that the shadow-map
+// pass rendered (render/shadows.py plans them; docs/shadows.md has the methods and biases).
+// Every technique calls it with the same arguments, so they give the same image.
+
+override SHADOW_MODE: u32 = SHADOW_MODE_MAPS;
+
+const GOLDEN_ANGLE: f32 = 2.39996323;
+// Receiver-plane slopes are clamped at this many texels of depth bias per texel: tan(theta)
+// of the light on the receiver, reached at NoL = 1/64; beyond, the light adds almost nothing.
+const SHADOW_MAX_SLOPE: f32 = 64.0;
+
+// Where one shadow view sees a receiver, biased, and the receiver plane's depth slope.
+struct ShadowLookup {
+    uv: vec2f,        // texture uv of the receiver in the view's tile
+    depth: f32,       // its reversed-Z depth, biased towards the light
+    slope: vec2f,     // depth change per texel step of the receiver plane (x right, y down)
+    texel: f32,       // one texel in uv
+    lo: vec2f,        // uv range of the tile's texel centres
+    hi: vec2f,
+    distance: f32,    // receiver's distance from the light's near plane (or eye), world units
+    texel_world: f32, // world size of a texel at the receiver
+}
+
+fn view_depth_of(v: ShadowView, P: vec3f) -> f32 {
+    let clip = v.view_proj * vec4f(P, 1.0);
+    return clip.z / clip.w;
+}
+
+// World distance from the light's eye (perspective) or near plane (orthographic) of a
+// reversed-Z depth: perspective views have an infinite far plane, depth = near / distance.
+fn shadow_distance(v: ShadowView, depth: f32) -> f32 {
+    if (v.orthographic != 0u) {
+        return (1.0 - depth) * v.far;
+    }
+    return v.near / max(depth, 1e-20);
+}
+
+// The receiver P (shading normal N, unit vector L towards the light) in view v. Biases are in
+// texels at the receiver: P moves normal_bias texels along N and depth_bias texels towards
+// the light; the receiver plane through that point gives each filter tap its own reference
+// depth (Isidoro 2006, "Shadow Mapping: GPU-based Tips and Techniques": receiver plane depth
+// bias), from the plane's image in clip space (a projective map keeps planes planar).
+fn shadow_lookup(sp: ShadowParams, v: ShadowView, P: vec3f, N: vec3f, L: vec3f) -> ShadowLookup {
+    var out: ShadowLookup;
+    let clip0 = v.view_proj * vec4f(P, 1.0);
+    let w0 = select(clip0.w, 1.0, v.orthographic != 0u);
+    out.texel_world = v.texel * w0;
+    let Pb = P + (N * sp.normal_bias + L * sp.depth_bias) * out.texel_world;
+    let clip = v.view_proj * vec4f(Pb, 1.0);
+    let ndc = clip.xyz / clip.w;
+    out.uv = v.rect.xy + (ndc.xy * vec2f(0.5, -0.5) + 0.5) * v.rect.zw;
+    out.depth = ndc.z;
+    out.texel = v.rect.z / v.resolution;
+    out.lo = v.rect.xy + 0.5 * out.texel;
+    out.hi = v.rect.xy + v.rect.zw - 0.5 * out.texel;
+    out.distance = shadow_distance(v, ndc.z);
+    // The plane (N, -N.Pb) in clip space is plane * inverse(view_proj); there
+    // z_ndc = -(a x_ndc + b y_ndc + d) / c. One texel is 2 / resolution in NDC, and +y in
+    // the texture is -y in NDC.
+    let plane = vec4f(N, -dot(N, Pb)) * v.inv_view_proj;
+    let step = 2.0 / v.resolution;
+    var slope = vec2f(-plane.x, plane.y) / select(plane.z, 1e-20, abs(plane.z) < 1e-20) * step;
+    // A texel of depth bias, in depth units, bounds the slope: at grazing light the plane
+    // runs along the view rays, and the light's cosine hides what the clamp costs.
+    let unit = abs(view_depth_of(v, Pb + L * out.texel_world) - ndc.z);
+    slope = clamp(slope, vec2f(-SHADOW_MAX_SLOPE * unit), vec2f(SHADOW_MAX_SLOPE * unit));
+    out.slope = slope;
+    // The bilinear comparison reads texel centres up to a texel away in x and y.
+    out.depth += abs(slope.x) + abs(slope.y);
+    return out;
+}
+
+fn shadow_compare(v: ShadowView, uv: vec2f, depth: f32) -> f32 {
+    if (v.texture == SHADOW_IN_CASCADES) {
+        return textureSampleCompareLevel(shadow_cascades, shadow_sampler, uv, i32(v.layer), depth);
+    }
+    return textureSampleCompareLevel(shadow_atlas, shadow_sampler, uv, i32(v.layer), depth);
+}
+
+fn shadow_load(v: ShadowView, uv: vec2f) -> f32 {
+    if (v.texture == SHADOW_IN_CASCADES) {
+        let size = vec2f(textureDimensions(shadow_cascades));
+        return textureLoad(shadow_cascades, vec2i(uv * size), i32(v.layer), 0);
+    }
+    let size = vec2f(textureDimensions(shadow_atlas));
+    return textureLoad(shadow_atlas, vec2i(uv * size), i32(v.layer), 0);
+}
+
+// One bilinear comparison `offset` texels from the receiver, against the receiver plane there.
+fn shadow_tap(v: ShadowView, s: ShadowLookup, offset: vec2f) -> f32 {
+    let uv = clamp(s.uv + offset * s.texel, s.lo, s.hi);
+    return shadow_compare(v, uv, s.depth + dot(s.slope, offset));
+}
+
+// Percentage-closer filtering (Reeves et al. 1987) over a kernel x kernel grid of bilinear
+// comparisons one texel apart.
+fn shadow_pcf(v: ShadowView, s: ShadowLookup, kernel: u32) -> f32 {
+    let h = i32(kernel / 2u);
+    var sum = 0.0;
+    for (var y = -h; y <= h; y++) {
+        for (var x = -h; x <= h; x++) {
+            sum += shadow_tap(v, s, vec2f(f32(x), f32(y)));
+        }
+    }
+    return sum / f32(kernel * kernel);
+}
+
+// Percentage-closer soft shadows (Fernando 2005, "Percentage-Closer Soft Shadows"): the mean
+// depth of the blockers between the receiver and the light's disk sizes the penumbra,
+// w = radius (d_receiver - d_blocker) / d_blocker for a local light of that radius, and
+// w = tan(angular radius) (d_receiver - d_blocker) for a directional one; a Vogel disk of
+// PCF taps filters it. Kernels are at most SHADOW_MAX_FILTER_TEXELS wide, the margin each
+// shadow view keeps around its useful area.
+fn shadow_pcss(sp: ShadowParams, v: ShadowView, s: ShadowLookup) -> f32 {
+    let max_texels = f32(SHADOW_MAX_FILTER_TEXELS);
+    var reach: f32;  // the light's disk seen from the receiver, at the light's near plane
+    if (v.orthographic != 0u) {
+        reach = sp.source_radius * s.distance;
+    } else {
+        reach = sp.source_radius * (s.distance - v.near) / max(s.distance, 1e-20)
+            * s.distance / v.near;
+    }
+    let search = clamp(reach / s.texel_world, 1.0, max_texels);
+    let grid = SHADOW_BLOCKER_GRID;
+    var blockers = 0.0;
+    var blocker_depth = 0.0;
+    for (var j = 0u; j < grid; j++) {
+        for (var i = 0u; i < grid; i++) {
+            let offset = ((vec2f(f32(i), f32(j)) + 0.5) / f32(grid) * 2.0 - 1.0) * search;
+            let d = shadow_load(v, clamp(s.uv + offset * s.texel, s.lo, s.hi));
+            if (d > s.depth + dot(s.slope, offset)) {  // reversed Z: nearer the light
+                blockers += 1.0;
+                blocker_depth += d;
+            }
+        }
+    }
+    if (blockers == 0.0) {
+        return 1.0;
+    }
+    let d_blocker = shadow_distance(v, blocker_depth / blockers);
+    var penumbra: f32;
+    if (v.orthographic != 0u) {
+        penumbra = sp.source_radius * max(s.distance - d_blocker, 0.0);
+    } else {
+        penumbra = sp.source_radius * max(s.distance - d_blocker, 0.0) / max(d_blocker, 1e-20);
+    }
+    let radius = clamp(penumbra / s.texel_world, f32(sp.kernel / 2u), max_texels);
+    var sum = 0.0;
+    let taps = SHADOW_PCSS_TAPS;
+    for (var i = 0u; i < taps; i++) {
+        let r = radius * sqrt((f32(i) + 0.5) / f32(taps));
+        let a = f32(i) * GOLDEN_ANGLE;
+        sum += shadow_tap(v, s, r * vec2f(cos(a), sin(a)));
+    }
+    return sum / f32(taps);
+}
+
+fn shadow_view_visibility(sp: ShadowParams, v: ShadowView, P: vec3f, N: vec3f, L: vec3f) -> f32 {
+    let s = shadow_lookup(sp, v, P, N, L);
+    if (sp.source_radius > 0.0) {
+        return shadow_pcss(sp, v, s);
+    }
+    return shadow_pcf(v, s, sp.kernel);
+}
+
+// Cascades: the first whose split lies beyond the camera's view depth of P; in the last
+// `blend` part of a cascade's range the next one fades in (after the last: no shadow).
+fn shadow_cascades_visibility(sp: ShadowParams, P: vec3f, N: vec3f, L: vec3f) -> f32 {
+    let depth = -(view.view * vec4f(P, 1.0)).z;
+    var begin = 0.0;
+    for (var i = 0u; i < sp.view_count; i++) {
+        let end = sp.splits[i];
+        if (depth < end) {
+            let visibility = shadow_view_visibility(sp, shadow_views[sp.first_view + i], P, N, L);
+            let t = (end - depth) / max((end - begin) * sp.blend, 1e-6);
+            if (t >= 1.0) {
+                return visibility;
+            }
+            var next = 1.0;
+            if (i + 1u < sp.view_count) {
+                next = shadow_view_visibility(sp, shadow_views[sp.first_view + i + 1u], P, N, L);
+            }
+            return mix(next, visibility, t);
+        }
+        begin = end;
+    }
+    return 1.0;
+}
+
+// Which cube face (+X, -X, +Y, -Y, +Z, -Z) looks along direction d: its major axis.
+fn cube_face(d: vec3f) -> u32 {
+    let a = abs(d);
+    if (a.x >= a.y && a.x >= a.z) {
+        return select(1u, 0u, d.x > 0.0);
+    }
+    if (a.y >= a.z) {
+        return select(3u, 2u, d.y > 0.0);
+    }
+    return select(5u, 4u, d.z > 0.0);
+}
+
+// The cascade index shading uses at P (and the blend weight of the next), for debug views:
+// x = cascade (-1 beyond the last), y = weight of cascade x + 1.
+fn shadow_cascade_at(sp: ShadowParams, P: vec3f) -> vec2f {
+    let depth = -(view.view * vec4f(P, 1.0)).z;
+    var begin = 0.0;
+    for (var i = 0u; i < sp.view_count; i++) {
+        let end = sp.splits[i];
+        if (depth < end) {
+            let t = (end - depth) / max((end - begin) * sp.blend, 1e-6);
+            return vec2f(f32(i), 1.0 - saturate(t));
+        }
+        begin = end;
+    }
+    return vec2f(-1.0, 0.0);
+}
+
+// The hook: the fraction of light `light_index` that reaches world point P, whose shading
+// normal is N (the normal every technique has; the G-buffer keeps no other). 1 = unoccluded.
+fn shadow_visibility(light_index: u32, P: vec3f, N: vec3f) -> f32 {
+    if (SHADOW_MODE == SHADOW_MODE_OFF) {
+        return 1.0;
+    }
+    let light = lights[light_index];
+    if (light.shadow == SHADOW_NONE) {
+        return 1.0;
+    }
+    let sp = shadows[light.shadow];
+    if (sp.kind == SHADOW_CASCADES) {
+        return shadow_cascades_visibility(sp, P, N, -light.direction);
+    }
+    let to_light = light.position - P;
+    var v = sp.first_view;
+    if (sp.kind == SHADOW_CUBE) {
+        v += cube_face(-to_light);
+    }
+    return shadow_view_visibility(sp, shadow_views[v], P, N, normalize(to_light));
+}
