@@ -9,16 +9,28 @@ double-sided one always, and nodes with ``casts_shadows`` False never.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from froxel.scene.types import LightType, Scene
 from tests.reference.lights import PunctualLight
 
 
-def scene_triangles(scene: Scene) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(T, 3, 3) world-space triangles of every casting node, the (T, 3) outward normals of
-    their front faces (unnormalised) and (T,) double-sided flags."""
-    tris, fronts, double = [], [], []
+@dataclass(frozen=True)
+class Caster:
+    """The world-space triangles of one casting primitive, with their bounds."""
+
+    triangles: np.ndarray  # (T, 3, 3)
+    fronts: np.ndarray  # (T, 3) outward normals of the front faces (unnormalised)
+    double_sided: bool
+    lo: np.ndarray
+    hi: np.ndarray
+
+
+def scene_casters(scene: Scene) -> list[Caster]:
+    """Every primitive of every node that casts shadows, in world space."""
+    casters = []
     for inst in scene.mesh_instances():
         node = scene.nodes[inst.node]
         if not node.casts_shadows:
@@ -30,46 +42,53 @@ def scene_triangles(scene: Scene) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
             t = p[prim.indices.reshape(-1, 3)]
             n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
             material = scene.materials[prim.material] if prim.material is not None else None
-            tris.append(t)
-            fronts.append(-n if mirrored else n)
-            double.append(np.full(len(t), bool(material and material.double_sided)))
-    if not tris:
-        return np.zeros((0, 3, 3)), np.zeros((0, 3)), np.zeros(0, bool)
-    return np.concatenate(tris), np.concatenate(fronts), np.concatenate(double)
+            double = bool(material and material.double_sided)
+            casters.append(Caster(t, -n if mirrored else n, double, p.min(axis=0), p.max(axis=0)))
+    return casters
+
+
+def _ray_box(o: np.ndarray, d: np.ndarray, length: np.ndarray, c: Caster) -> np.ndarray:
+    """Slab test: which rays meet the caster's bounds within their length."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = 1.0 / d
+        t0, t1 = (c.lo - o) * inv, (c.hi - o) * inv
+    near = np.nanmax(np.minimum(t0, t1), axis=1)
+    far = np.nanmin(np.maximum(t0, t1), axis=1)
+    return (near <= far) & (far > 0) & (near < length)
 
 
 def segments_blocked(
     origins: np.ndarray,
     directions: np.ndarray,
     lengths: np.ndarray,
-    triangles: tuple[np.ndarray, np.ndarray, np.ndarray],
-    chunk: int = 4096,
+    casters: list[Caster],
+    chunk: int = 2048,
 ) -> np.ndarray:
     """Whether each ray origin + t direction, 0 < t < length, meets a triangle that blocks it
     (Moller and Trumbore 1997, "Fast, Minimum Storage Ray/Triangle Intersection")."""
-    tri, front, double = triangles
     out = np.zeros(len(origins), bool)
-    if not len(tri):
-        return out
-    v0, e1, e2 = tri[:, 0], tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
-    for start in range(0, len(origins), chunk):
-        o = origins[start : start + chunk, None, :]
-        d = directions[start : start + chunk, None, :]
-        pvec = np.cross(d, e2)
-        det = np.sum(e1 * pvec, axis=-1)
-        ok = np.abs(det) > 1e-14
-        inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
-        tvec = o - v0
-        u = np.sum(tvec * pvec, axis=-1) * inv
-        qvec = np.cross(tvec, e1)
-        v = np.sum(d * qvec, axis=-1) * inv
-        t = np.sum(e2 * qvec, axis=-1) * inv
-        hit = ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
-        hit &= t < lengths[start : start + chunk, None]
-        # The light (along d) must see the triangle's front, unless it is double-sided.
-        faces_light = np.sum(front * d, axis=-1) > 0
-        hit &= faces_light | double
-        out[start : start + chunk] = hit.any(axis=1)
+    for c in casters:
+        rays = np.flatnonzero(~out & _ray_box(origins, directions, lengths, c))
+        v0 = c.triangles[:, 0]
+        e1 = c.triangles[:, 1] - v0
+        e2 = c.triangles[:, 2] - v0
+        for start in range(0, len(rays), chunk):
+            r = rays[start : start + chunk]
+            o, d = origins[r, None, :], directions[r, None, :]
+            pvec = np.cross(d, e2)
+            det = np.sum(e1 * pvec, axis=-1)
+            ok = np.abs(det) > 1e-14
+            inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+            tvec = o - v0
+            u = np.sum(tvec * pvec, axis=-1) * inv
+            qvec = np.cross(tvec, e1)
+            v = np.sum(d * qvec, axis=-1) * inv
+            t = np.sum(e2 * qvec, axis=-1) * inv
+            hit = ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0) & (t < lengths[r, None])
+            if not c.double_sided:
+                # The light (along d) must see the triangle's front.
+                hit &= np.sum(c.fronts * d, axis=-1) > 0
+            out[r] |= hit.any(axis=1)
     return out
 
 
@@ -77,7 +96,7 @@ def shadowed(
     P: np.ndarray,
     N: np.ndarray,
     light: PunctualLight,
-    triangles: tuple[np.ndarray, np.ndarray, np.ndarray],
+    casters: list[Caster],
     offset: float = 1e-4,
 ) -> np.ndarray:
     """Whether the light is blocked between surface points P (..., 3) and the light, starting
@@ -92,5 +111,5 @@ def shadowed(
     else:
         to_light = light.position - origins
         lengths = np.linalg.norm(to_light, axis=1)
-        directions = to_light / lengths[:, None]
-    return segments_blocked(origins, directions, lengths, triangles).reshape(shape)
+        directions = to_light / np.maximum(lengths, 1e-30)[:, None]
+    return segments_blocked(origins, directions, lengths, casters).reshape(shape)

@@ -276,7 +276,12 @@ SHADOW = Struct(
         Field("first_view", "u32", doc="its first record in the ShadowView array"),
         Field("view_count", "u32", doc="cascades, 1 (spot) or 6 (cube faces)"),
         Field("kernel", "u32", doc="PCF grid width in taps (odd)"),
-        Field("splits", "vec4f", doc="cascades: camera view depth where cascade i ends"),
+        Field(
+            "splits",
+            "vec4f",
+            doc="cascades: camera view depth where cascade i ends (the last: 3e38 unless "
+            "max_distance ends shadows before the scene, where they fade out)",
+        ),
         Field("normal_bias", "f32", doc="receiver offset along its normal, in texels"),
         Field("depth_bias", "f32", doc="receiver offset towards the light, in texels"),
         Field(

@@ -141,6 +141,7 @@ class Renderer:
         self.shadow_aov_light = shadow_aov_light
         # Shared by every graph of this renderer, so cached maps survive technique switches.
         self._shadow_maps: ShadowMaps | None = None
+        self.shadow_plan: ShadowPlan | None = None  # the last frame's (render/shadows.py)
         self._budget_warned: set[int] = set()  # scenes already told of lights over budget
         self.environments = EnvironmentCache(self.shared)
         self.timer = GpuTimer(self.gpu.device) if self.gpu.has_timestamps else None
@@ -393,6 +394,7 @@ class Renderer:
             layers_to_draw(plan, maps, self.shadow_settings.cache),
             aov_light,
         )
+        self.shadow_plan = plan
         return plan
 
     def _maps_for(self, plan: ShadowPlan) -> ShadowMaps:

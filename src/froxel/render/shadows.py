@@ -69,9 +69,12 @@ class ShadowSettings:
     # Texels across a cascade; None: twice the frame's larger side as a power of two, at most
     # 2048 (2048 from 1024 pixels up).
     cascade_resolution: int | None = None
-    # Texels across the largest atlas tile (a spot map or a cube face); None: half the cascade
-    # resolution. Lights small on screen get tiles down to an eighth of it.
+    # Texels across the largest atlas tile (a spot map or a cube face); None: the cascade
+    # resolution, at most 1024. Lights small on screen get tiles down to a sixteenth of it.
     local_resolution: int | None = None
+    # The atlas holds at most this many MiB (depth32float); when the budget's lights want more,
+    # every tile is halved until they fit.
+    atlas_memory: int = 128
     max_distance: float | None = None  # where cascades end; None: the farthest scene point
     blend: float = 0.1  # fraction of each cascade's depth range blended into the next
     pcf: int = 3  # PCF grid width in taps (odd; 1 = one bilinear comparison)
@@ -93,6 +96,8 @@ class ShadowSettings:
         ):
             if value is not None and not (32 <= value <= top and value & (value - 1) == 0):
                 raise ValueError(f"{name} must be a power of two in 32..{top}, not {value}")
+        if not 1 <= self.atlas_memory <= 16384:
+            raise ValueError(f"atlas memory must be 1..16384 MiB, not {self.atlas_memory}")
         if self.max_distance is not None and not (
             math.isfinite(self.max_distance) and self.max_distance > 0
         ):
@@ -114,7 +119,11 @@ class ShadowSettings:
         """The largest atlas tile."""
         if self.local_resolution is not None:
             return self.local_resolution
-        return max(64, self.cascade_size(frame) // 2)
+        return min(1024, self.cascade_size(frame))
+
+    @property
+    def atlas_texels(self) -> int:
+        return self.atlas_memory * (1 << 20) // 4
 
 
 @dataclass
@@ -251,22 +260,23 @@ def local_importance(
     camera: View, packed: np.ndarray, lights: Sequence[LightInstance]
 ) -> tuple[np.ndarray, np.ndarray]:
     """Estimated screen contribution of each local light (0 when its influence sphere misses
-    the view) and its sphere's radius on screen in pixels: about the light's illuminance at
-    half its radius times the screen area it covers."""
+    the view) and its sphere's radius on screen in pixels (the frame's larger side when the
+    camera is inside it): about the light's illuminance at half its radius times the screen
+    area it covers."""
     pos = packed["position"].astype(np.float64)
     radius = packed["influence_radius"].astype(np.float64)
     planes = frustum_planes(camera.proj @ camera.view_matrix)
     inside = np.all(pos @ planes[:, :3].T + planes[:, 3] >= -radius[:, None], axis=1)
-    half = 0.5 * max(camera.width, camera.height)
+    full = float(max(camera.width, camera.height))
     if camera.orthographic:
         px = radius * camera.proj[1, 1] * camera.height / 2.0
     else:
         d2 = np.sum((pos - camera.world[:3, 3]) ** 2, axis=1)
         behind = np.maximum(d2 - radius**2, 1e-12)
         px = np.where(
-            d2 <= radius**2, half, radius / np.sqrt(behind) * camera.proj[1, 1] * camera.height / 2
+            d2 <= radius**2, full, radius / np.sqrt(behind) * camera.proj[1, 1] * camera.height / 2
         )
-    px = np.minimum(px, half)
+    px = np.minimum(px, full)
     peak = packed["intensity"] * packed["color"].max(axis=1)
     cone = np.array(
         [
@@ -349,30 +359,33 @@ class _Planner:
         return index
 
     # --- directional ---------------------------------------------------------------------
-    def cascade_range(self) -> tuple[float, float] | None:
+    def cascade_range(self) -> tuple[float, float, bool] | None:
+        """(near, far, cut) of the cascades: the camera's near plane to its farthest visible
+        scene point; ``cut`` when max_distance ends them before the scene does."""
         cam = self.camera
         corners = _corners(self.scene_lo, self.scene_hi)
         depth = -(np.c_[corners, np.ones(8)] @ cam.view_matrix.T)[:, 2]
         near = max(cam.near, 1e-4)
         far = float(depth.max())
-        if self.s.max_distance is not None:
-            far = min(far, self.s.max_distance)
         if cam.far is not None:
             far = min(far, cam.far)
+        cut = self.s.max_distance is not None and self.s.max_distance < far
+        if self.s.max_distance is not None:
+            far = min(far, self.s.max_distance)
         if far <= near * 1.001:
             return None
         # Quantised up (8 steps an octave): a moving camera keeps the same splits, and so the
         # same cascade sizes, until the scene's depth range changes by a step.
         far = 2.0 ** (math.ceil(8.0 * math.log2(far)) / 8.0)
-        return near, far
+        return near, far, cut
 
     def directional(
         self, direction: np.ndarray, soft: bool, first_layer: int, size: int
-    ) -> tuple[int, np.ndarray] | None:
+    ) -> tuple[int, np.ndarray, bool] | None:
         span = self.cascade_range()
         if span is None:
             return None
-        near, far = span
+        near, far, cut = span
         splits = practical_splits(near, far, self.s.cascades, self.s.split_lambda)
         rot = _basis(direction)
         cam = self.camera
@@ -410,7 +423,7 @@ class _Planner:
             )
             self.add_view(view, ("cascades", first_layer + i, 0, 0, size), size, mask, texel)
             z1 = float(z2)
-        return first, splits
+        return first, splits, cut
 
     # --- local -----------------------------------------------------------------------------
     def local(
@@ -435,6 +448,21 @@ class _Planner:
             )
             self.add_view(view, ("atlas", layer, x, y, size), page, mask, 2.0 * tan_half / size)
         return first
+
+
+def atlas_tile_sizes(
+    texels: Sequence[float], views: Sequence[int], smallest: int, largest: int, capacity: int
+) -> list[int]:
+    """Tile sizes of local lights: the texels across a view that give its receivers about one
+    texel per pixel (``texels``: the light's diameter on screen times the tangent of the view's
+    half angle), as powers of two between ``smallest`` and ``largest``; halved all together
+    while the tiles (``views`` per light) need more than ``capacity`` texels."""
+    sizes = [int(np.clip(_pow2_ceil(t), smallest, largest)) for t in texels]
+    while sum(s * s * n for s, n in zip(sizes, views, strict=True)) > capacity and any(
+        s > smallest for s in sizes
+    ):
+        sizes = [max(smallest, s // 2) for s in sizes]
+    return sizes
 
 
 def _morton_decode(code: int) -> tuple[int, int]:
@@ -498,23 +526,16 @@ def plan_shadows(
     plan.dropped = len(casting) - len(chosen) + max(0, len(directional) - MAX_DIRECTIONAL)
     directional = directional[:MAX_DIRECTIONAL]
 
-    # Atlas tiles: each chosen light's diameter on screen, as a power of two between an eighth
-    # of the largest tile (at least 32 texels) and the largest; a cube face spans 90 degrees,
-    # about half of what the light lights, and gets half of that.
     largest = settings.tile_size(frame)
-    smallest = min(largest, max(32, largest // 8))
+    smallest = min(largest, max(32, largest // 16))
     page = 4 * largest
     spots, faces = [], []
     for k in chosen:
-        i = local[k]
-        light = lights[i][0]
-        want = int(np.clip(_pow2_ceil(2.0 * px[k]), smallest, largest))
-        if light.type == LightType.SPOT and light.outer_cone_angle <= WIDE_SPOT:
-            spots.append(want)
-            faces.append(1)
-        else:
-            spots.append(max(smallest, want // 2))
-            faces.append(6)
+        light = lights[local[k]][0]
+        spot = light.type == LightType.SPOT and light.outer_cone_angle <= WIDE_SPOT
+        spots.append(2.0 * px[k] * (math.tan(light.outer_cone_angle) if spot else 1.0))
+        faces.append(1 if spot else 6)
+    spots = atlas_tile_sizes(spots, faces, smallest, largest, settings.atlas_texels)
     sizes = [s for s, n in zip(spots, faces, strict=True) for _ in range(n)]
     placed = pack_tiles(sizes, page, smallest)
 
@@ -546,9 +567,12 @@ def plan_shadows(
         )
         if made is None:
             continue
-        first, splits = made
+        first, splits, cut = made
         record("SHADOW_CASCADES", first, settings.cascades, int(i))
         params[-1]["splits"][: len(splits)] = splits
+        if not cut:
+            # Every visible point is inside the last cascade: it does not fade out.
+            params[-1]["splits"][len(splits) - 1] = 3.0e38
         layers += settings.cascades
     at = 0
     for k, size, n in zip(chosen, spots, faces, strict=True):

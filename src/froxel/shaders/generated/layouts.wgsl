@@ -111,7 +111,7 @@ struct ShadowParams {
     first_view: u32,  // @4 its first record in the ShadowView array
     view_count: u32,  // @8 cascades, 1 (spot) or 6 (cube faces)
     kernel: u32,  // @12 PCF grid width in taps (odd)
-    splits: vec4f,  // @16 cascades: camera view depth where cascade i ends
+    splits: vec4f,  // @16 cascades: camera view depth where cascade i ends (the last: 3e38 unless max_distance ends shadows before the scene, where they fade out)
     normal_bias: f32,  // @32 receiver offset along its normal, in texels
     depth_bias: f32,  // @36 receiver offset towards the light, in texels
     source_radius: f32,  // @40 PCSS: metres (point, spot) or tan(angular radius) (directional); 0 = hard

@@ -1,0 +1,695 @@
+"""Shadows (docs/shadows.md): shadow maps against an independent ray cast of the same triangles
+for every light type, cascades across their boundaries and under sub-texel camera moves, the six
+cube faces, the budget, alpha cut-outs, double-sided and per-node casters, soft shadows, caching,
+and the same shadowed image from every technique."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+from froxel.gpu.layouts import CONSTANTS
+from froxel.gpu.resources import read_texture
+from froxel.render.renderer import Renderer
+from froxel.render.shadows import ShadowSettings
+from froxel.render.techniques import TECHNIQUES
+from froxel.scene.camera import look_at
+from froxel.scene.geometry import box, plane, uv_sphere
+from froxel.scene.transforms import translation, trs
+from froxel.scene.types import Camera, CameraView, Light, LightType, Material, Scene
+from tests.harness import add_light, add_mesh, eroded, light_matrix, orthographic_view
+from tests.reference import lights as ref
+from tests.reference import raycast
+from tests.test_forward_render import twin_radiance
+from tests.test_techniques import psnr
+
+pytestmark = pytest.mark.image
+
+SIZE = (128, 96)
+NONE = CONSTANTS["SHADOW_NONE"]
+GREY = Material(base_color_factor=(0.7, 0.7, 0.7, 1.0), metallic_factor=0.0, roughness_factor=0.7)
+GROUND = Material(base_color_factor=(0.8, 0.8, 0.8, 1.0), metallic_factor=0.0, roughness_factor=0.9)
+CAMERA = CameraView(
+    Camera(yfov=math.radians(50.0), znear=0.1),
+    look_at(np.array([0.4, 2.4, 3.3]), np.array([0.0, 0.2, -0.2])),
+)
+LIGHTS: dict[str, tuple[Light, np.ndarray]] = {
+    "directional": (
+        Light(LightType.DIRECTIONAL, intensity=3.0),
+        light_matrix((0, 0, 0), (0.45, -1.0, 0.6)),
+    ),
+    "point": (Light(LightType.POINT, intensity=9.0, range=14.0), translation((-0.5, 2.3, -1.9))),
+    "spot": (
+        Light(
+            LightType.SPOT, intensity=30.0, range=14.0, inner_cone_angle=0.5, outer_cone_angle=0.8
+        ),
+        light_matrix((1.5, 2.8, -1.8), (-0.45, -1.0, 0.55)),
+    ),
+}
+# Pixels within this many pixels of a change of the ray-cast classification (or of a
+# silhouette) are the penumbra band: filtering and biases move the edge by about two shadow
+# texels, under two pixels at these sizes.
+BAND = 3
+
+
+def occluders(scene: Scene) -> None:
+    """A ground, a box standing on it, a floating sphere and a thin wall: contact shadows,
+    detached ones and a thin caster."""
+    add_mesh(scene, plane(8.0, 8.0), GROUND, np.eye(4))
+    add_mesh(scene, box((0.8, 0.8, 0.8)), GREY, trs(t=(-0.9, 0.4, 0.0), r=(0, 0.199, 0, 0.980)))
+    add_mesh(scene, uv_sphere(0.45, 32, 16), GREY, translation((0.9, 0.95, 0.3)))
+    add_mesh(scene, box((0.08, 1.2, 1.0)), GREY, translation((0.15, 0.6, -1.3)))
+
+
+def lit_scene(*lights: tuple[Light, np.ndarray]) -> Scene:
+    scene = Scene(name="shadow test")
+    occluders(scene)
+    for light in lights:
+        add_light(scene, *light)
+    return scene
+
+
+def make_renderer(**kwargs) -> Renderer:
+    settings = {
+        "env": None,
+        "size": SIZE,
+        "hdr_format": "rgba32float",
+        "tonemap": "none",
+        "default_light": "off",
+        "brdf": "gltf",
+    }
+    return Renderer(**{**settings, **kwargs})
+
+
+@pytest.fixture(scope="module")
+def lut(shared) -> np.ndarray:
+    return read_texture(shared.device, shared.dfg_lut).astype(np.float64)
+
+
+def band(classes: np.ndarray, covered: np.ndarray, pixels: int = BAND) -> np.ndarray:
+    """Pixels within ``pixels`` of a pixel of the other class or of an uncovered pixel."""
+    return ~(eroded(classes & covered, pixels) | eroded(~classes & covered, pixels))
+
+
+def check_against_ray_cast(
+    renderer: Renderer,
+    scene: Scene,
+    camera: CameraView,
+    lut: np.ndarray,
+    *,
+    min_blocked: int = 100,
+) -> dict[str, float]:
+    """Render ``scene`` (one light) and compare every pixel outside the penumbra band with the
+    ray cast: blocked pixels are dark (<= 2 % of the unshadowed twin), unblocked ones match the
+    twin within 1 %; each holds for >= 99 % of its class. Returns the two fractions."""
+    frame = renderer.render(scene, camera=camera, hdr=True, aovs=True)
+    assert frame.hdr is not None
+    aov = frame.aovs
+    covered = aov["coverage"]
+    twin = twin_radiance(scene, aov, camera, renderer, lut)
+    (light,) = [ref.PunctualLight.from_scene(lt, w) for lt, w in scene.light_instances()]
+    L, E = ref.sample_light(light, aov["position"])
+    NoL = np.sum(L * aov["normal"], axis=-1)
+    blocked = raycast.shadowed(aov["position"], aov["normal"], light, raycast.scene_casters(scene))
+    # Lit by the light at all (in the cone, in range, not grazing: below NoL 0.1 the smooth
+    # normals of the sphere disagree with its facets about which side faces the light).
+    lit = covered & (NoL > 0.1) & (E.max(axis=-1) > 1e-3 * E.max())
+    judged = lit & ~band(blocked, covered)
+    dark = np.all(frame.hdr <= 0.02 * twin + 1e-7, axis=-1)
+    close = np.all(np.abs(frame.hdr - twin) <= 0.01 * twin + 1e-7, axis=-1)
+    in_shadow, in_light = judged & blocked, judged & ~blocked
+    assert in_shadow.sum() >= min_blocked and in_light.sum() >= 500
+    fractions = {
+        "dark": float(dark[in_shadow].mean()),
+        "lit": float(close[in_light].mean()),
+    }
+    assert fractions["dark"] >= 0.99, fractions
+    assert fractions["lit"] >= 0.99, fractions
+    return fractions
+
+
+@pytest.mark.parametrize("kind", list(LIGHTS))
+def test_shadows_match_an_independent_ray_cast(kind, lut) -> None:
+    check_against_ray_cast(make_renderer(), lit_scene(LIGHTS[kind]), CAMERA, lut)
+
+
+def shadow_classes(
+    renderer: Renderer, scene: Scene, camera: CameraView, where: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+    """(ray-cast blocked, judged pixels, AOVs) of a one-light scene: judged pixels are lit by
+    the light (NoL > 0.1), outside the penumbra band, and in ``where`` if given."""
+    frame = renderer.render(scene, camera=camera, aovs=True)
+    aov = frame.aovs
+    covered = aov["coverage"]
+    (light,) = [ref.PunctualLight.from_scene(lt, w) for lt, w in scene.light_instances()]
+    L, E = ref.sample_light(light, aov["position"])
+    NoL = np.sum(L * aov["normal"], axis=-1)
+    blocked = raycast.shadowed(aov["position"], aov["normal"], light, raycast.scene_casters(scene))
+    judged = covered & (NoL > 0.1) & (E.max(axis=-1) > 0) & ~band(blocked, covered)
+    if where is not None:
+        judged &= where
+    return blocked, judged, aov
+
+
+def agreement(blocked: np.ndarray, judged: np.ndarray, shadow: np.ndarray) -> float:
+    """Fraction of judged pixels whose shadow AOV (< 0.5: in shadow) agrees with the ray cast."""
+    return float(((shadow < 0.5) == blocked)[judged].mean())
+
+
+# --- cube faces ---------------------------------------------------------------------------------
+
+AXES = [np.eye(3)[i] * s for i in range(3) for s in (1.0, -1.0)]
+
+
+def cube_room() -> Scene:
+    """A point light in the middle of a closed 6 m room (double-sided walls), with a small box
+    1.2 m from it along each of the six axes: each casts its shadow onto one wall, through one
+    cube face."""
+    scene = Scene(name="cube room")
+    room = Material(
+        base_color_factor=(0.8, 0.8, 0.8, 1.0),
+        metallic_factor=0.0,
+        roughness_factor=0.9,
+        double_sided=True,
+    )
+    add_mesh(scene, box((6.0, 6.0, 6.0)), room, np.eye(4))
+    for axis in AXES:
+        add_mesh(scene, box((0.4, 0.4, 0.4)), GREY, translation(1.2 * axis))
+    add_light(scene, Light(LightType.POINT, intensity=20.0, range=30.0), np.eye(4))
+    return scene
+
+
+@pytest.mark.parametrize("face", range(6), ids=["+x", "-x", "+y", "-y", "+z", "-z"])
+def test_point_light_shadows_in_all_six_cube_directions(face) -> None:
+    axis = AXES[face]
+    side = AXES[(face + 2) % 6]
+    eye = -1.0 * axis + 1.6 * side + 0.4 * np.cross(axis, side)
+    up = AXES[(face + 4) % 6]
+    camera = CameraView(Camera(yfov=math.radians(70.0), znear=0.05), look_at(eye, 3.0 * axis, up))
+    on_wall = None
+    renderer = make_renderer(size=(96, 96))
+    blocked, judged, aov = shadow_classes(renderer, cube_room(), camera)
+    # The wall this face looks at: its shadow, and the lit wall around it.
+    on_wall = np.abs(aov["position"] @ axis - 3.0) < 1e-3
+    judged &= on_wall
+    assert (blocked & judged).sum() >= 50 and (~blocked & judged).sum() >= 500
+    assert agreement(blocked, judged, aov["shadow"]) >= 0.99
+    plan = renderer.shadow_plan
+    assert plan is not None and plan.params["kind"][0] == CONSTANTS["SHADOW_CUBE"]
+
+
+# --- cascades -----------------------------------------------------------------------------------
+
+
+def cascade_scene() -> Scene:
+    """A 200 m ground with one 4 m block, under a sun: the block's shadow is seen from near
+    and far."""
+    scene = Scene(name="cascades")
+    add_mesh(scene, plane(200.0, 200.0), GROUND, np.eye(4))
+    add_mesh(scene, box((2.0, 4.0, 2.0)), GREY, translation((0.0, 2.0, 0.0)))
+    add_light(
+        scene,
+        Light(LightType.DIRECTIONAL, intensity=3.0),
+        light_matrix((0, 0, 0), (-0.6, -1.0, 0.2)),
+    )
+    return scene
+
+
+def test_cascades_shadow_a_point_consistently_at_every_distance() -> None:
+    """A ground point in the block's shadow, and a lit one next to it, seen by a camera backing
+    away from 2 m to 90 m: their view depth crosses every cascade boundary (and its blend
+    band), and the one stays in shadow and the other lit."""
+    scene = cascade_scene()
+    shadowed_point = np.array([-2.4, 0.0, 0.8])
+    lit_point = np.array([-2.4, 0.0, 3.4])
+    renderer = make_renderer(size=(64, 64), shadow_settings=ShadowSettings(cascade_resolution=1024))
+    seen: set[int] = set()
+    blended = 0
+    for distance in np.geomspace(2.0, 90.0, 24):
+        direction = np.array([0.3, 0.5, 1.0]) / np.linalg.norm([0.3, 0.5, 1.0])
+        target = (shadowed_point + lit_point) / 2.0
+        camera = CameraView(
+            Camera(yfov=2.0 * math.atan(2.2 / distance), znear=0.1),
+            look_at(target + direction * distance, target),
+        )
+        renderer.shadow_aov_light = 0
+        frame = renderer.render(scene, camera=camera, aovs=True)
+        view = np.linalg.inv(camera.world)
+        plan = renderer.shadow_plan
+        assert plan is not None
+        splits = plan.params["splits"][0]
+        for point, expect_shadow in ((shadowed_point, True), (lit_point, False)):
+            clip = np.c_[point[None], 1.0] @ (renderer._views.views[0].view_proj).T
+            ndc = clip[0, :2] / clip[0, 3]
+            x = int((ndc[0] * 0.5 + 0.5) * 64)
+            y = int((0.5 - ndc[1] * 0.5) * 64)
+            # The pixel sees the point, or a ground point as far inside its region (1 m).
+            assert np.linalg.norm(frame.aovs["position"][y, x] - point) < 0.5
+            visibility = frame.aovs["shadow"][y, x]
+            assert (visibility < 0.05) if expect_shadow else (visibility > 0.95), (
+                distance,
+                visibility,
+            )
+            depth = -(view @ np.r_[point, 1.0])[2]
+            cascade = int(np.searchsorted(splits, depth))
+            seen.add(cascade)
+            begin = 0.0 if cascade == 0 else splits[cascade - 1]
+            if cascade < 3 and (splits[cascade] - depth) < 0.1 * (splits[cascade] - begin):
+                blended += 1
+    assert seen == {0, 1, 2, 3}
+    assert blended >= 1
+
+
+def test_sub_texel_camera_moves_do_not_shimmer() -> None:
+    """An orthographic camera moved sideways by one pixel, a third of a cascade texel: the
+    same world point keeps its visibility (cascades are snapped to whole texels and keep their
+    size). Without the snapping the same move changes visibility along every shadow edge."""
+    scene = lit_scene(LIGHTS["directional"])
+    differences = {}
+    for stabilize in (True, False):
+        settings = ShadowSettings(cascade_resolution=64, cascades=2, stabilize=stabilize)
+        renderer = make_renderer(size=(96, 96), shadow_settings=settings)
+        half = 2.5
+        step = 2.0 * half / 96  # one pixel in world units
+        shadows = []
+        for shift in (0.0, step):
+            camera = orthographic_view((shift, 5.0, 0.0), (shift, 0.0, 0.0), half, up=(0, 0, -1))
+            frame = renderer.render(scene, camera=camera, aovs=True)
+            shadows.append(frame.aovs["shadow"])
+            texel = float(renderer.shadow_plan.records["texel"][0])  # type: ignore[union-attr]
+            assert step < 0.5 * texel
+        # Pixel x + 1 before the move sees what pixel x sees after it.
+        differences[stabilize] = np.abs(shadows[1][:, :-1] - shadows[0][:, 1:])
+    assert differences[True].max() < 1e-3
+    assert differences[False].max() > 0.1
+
+
+# --- budget, flags, materials -------------------------------------------------------------------
+
+
+def three_lamps(budget: int) -> tuple[Renderer, Scene]:
+    """Three point lights over three posts, equally far from the camera and of different
+    intensity: importance follows intensity."""
+    scene = Scene(name="lamps")
+    add_mesh(scene, plane(12.0, 6.0), GROUND, np.eye(4))
+    for i, intensity in enumerate((4.0, 1.0, 2.0)):
+        x = -3.5 + 3.5 * i
+        add_mesh(scene, box((0.3, 1.0, 0.3)), GREY, translation((x, 0.5, 0.0)))
+        add_light(
+            scene,
+            Light(LightType.POINT, intensity=intensity, range=2.5, name=f"lamp {i}"),
+            translation((x, 1.6, 0.6)),
+        )
+    renderer = make_renderer(shadow_settings=ShadowSettings(budget=budget))
+    return renderer, scene
+
+
+LAMPS_CAMERA = CameraView(
+    Camera(yfov=math.radians(60.0), znear=0.1), look_at(np.array([0.0, 4.0, 6.0]), np.zeros(3))
+)
+
+
+def test_budget_leaves_the_least_important_light_unshadowed_with_one_warning() -> None:
+    renderer, scene = three_lamps(budget=2)
+    with pytest.warns(UserWarning, match="1 shadow-casting light.*beyond the shadow budget"):
+        renderer.render(scene, camera=LAMPS_CAMERA)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        renderer.render(scene, camera=LAMPS_CAMERA)  # told once
+    gscene = renderer.gpu_scene(scene)
+    names = [lt.name for lt, _ in gscene.packed_lights]
+    shadow = dict(zip(names, gscene.lights_array["shadow"], strict=True))
+    assert shadow["lamp 1"] == NONE and shadow["lamp 0"] != NONE and shadow["lamp 2"] != NONE
+    # The shadow AOV of each lamp: posts shadow the floor only under the shadowed lamps.
+    for index, name in enumerate(lt.name for lt in scene.lights):
+        renderer.shadow_aov_light = index
+        seen = renderer.render(scene, camera=LAMPS_CAMERA, aovs=True).aovs["shadow"]
+        assert (seen.min() < 0.05) == (name != "lamp 1")
+    everything, _ = three_lamps(budget=3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        everything.render(scene, camera=LAMPS_CAMERA)
+    assert np.all(everything.gpu_scene(scene).lights_array["shadow"] != NONE)
+
+
+def test_node_and_light_flags(lut) -> None:
+    """A node that casts no shadow is absent from the ray cast and from the maps; a ground that
+    receives none is lit everywhere (forward and through the G-buffer); a light that casts none
+    gets no maps."""
+    scene = lit_scene(LIGHTS["point"])
+    sphere = next(i for i, n in enumerate(scene.nodes) if n.mesh == 2)
+    scene.nodes[sphere].casts_shadows = False
+    check_against_ray_cast(make_renderer(), scene, CAMERA, lut)
+
+    scene = lit_scene(LIGHTS["point"])
+    scene.nodes[0].receives_shadows = False
+    for technique in ("forward", "deferred"):
+        frame = make_renderer(technique=technique).render(scene, camera=CAMERA, hdr=True, aovs=True)
+        twin = twin_radiance(scene, frame.aovs, CAMERA, make_renderer(), lut)
+        ground = frame.aovs["coverage"] & (np.abs(frame.aovs["position"][..., 1]) < 1e-4)
+        assert ground.sum() > 3000
+        np.testing.assert_allclose(frame.hdr[ground], twin[ground], rtol=0.01, atol=1e-6)
+
+    light, world = LIGHTS["point"]
+    scene = lit_scene((Light(light.type, intensity=9.0, range=14.0, casts_shadows=False), world))
+    renderer = make_renderer()
+    frame = renderer.render(scene, camera=CAMERA, aovs=True)
+    assert renderer.shadow_plan is not None and not renderer.shadow_plan.shadowed
+    assert np.all(frame.aovs["shadow"] == 1.0)
+
+
+# From the side and above, so that it sees the ground under a card.
+SIDE_CAMERA = CameraView(
+    Camera(yfov=math.radians(45.0), znear=0.1),
+    look_at(np.array([0.0, 1.2, 3.4]), np.array([0.0, 0.0, 0.0])),
+)
+
+
+def test_double_sided_casters_cast_from_both_sides() -> None:
+    """A quad over the ground facing away from the light casts nothing when single-sided (the
+    light sees its back, as the camera would) and a shadow when double-sided, as the ray
+    cast's rules say."""
+    for double_sided in (False, True):
+        scene = Scene()
+        add_mesh(scene, plane(6.0, 6.0), GROUND, np.eye(4))
+        card = Material(
+            base_color_factor=(0.5, 0.5, 0.5, 1.0),
+            metallic_factor=0.0,
+            roughness_factor=0.8,
+            double_sided=double_sided,
+        )
+        add_mesh(scene, plane(1.2, 1.2), card, trs(t=(0.0, 0.8, 0.0), r=(1.0, 0.0, 0.0, 0.0)))
+        add_light(
+            scene,
+            Light(LightType.DIRECTIONAL, intensity=3.0),
+            light_matrix((0, 0, 0), (0.3, -1.0, 0.2)),
+        )
+        blocked, judged, aov = shadow_classes(make_renderer(size=(128, 96)), scene, SIDE_CAMERA)
+        assert (blocked & judged).sum() > (200 if double_sided else -1)
+        assert (blocked & judged).any() == double_sided
+        assert agreement(blocked, judged, aov["shadow"]) >= 0.99
+
+
+def test_alpha_mask_cuts_shadows_at_the_cutoff() -> None:
+    """A MASK card with a 4x4 checker of alpha 0.2 and 0.8 (cutoff 0.5) over the ground, under
+    a light from straight above: the ground is dark under the opaque cells and lit under the
+    cut-out ones."""
+    from froxel.scene.types import AlphaMode, Image, Sampler, Texture, TextureRef
+
+    cells = (np.indices((4, 4)).sum(axis=0) % 2).astype(bool)
+    pixels = np.full((64, 64, 4), 255, np.uint8)
+    pixels[..., 3] = np.where(np.kron(cells, np.ones((16, 16), bool)), 204, 51)
+    scene = Scene()
+    scene.images.append(Image(pixels))
+    nearest = Sampler("nearest", "nearest", "nearest", False, "clamp-to-edge", "clamp-to-edge")
+    scene.textures.append(Texture(0, nearest))
+    card = Material(
+        base_color_texture=TextureRef(0),
+        metallic_factor=0.0,
+        alpha_mode=AlphaMode.MASK,
+        alpha_cutoff=0.5,
+        double_sided=True,
+    )
+    add_mesh(scene, plane(6.0, 6.0), GROUND, np.eye(4))
+    add_mesh(scene, plane(2.0, 2.0), card, translation((0.0, 0.5, 0.0)))
+    add_light(
+        scene, Light(LightType.DIRECTIONAL, intensity=3.0), light_matrix((0, 0, 0), (0, -1, 0))
+    )
+    frame = make_renderer(size=(128, 96)).render(scene, camera=SIDE_CAMERA, aovs=True)
+    P = frame.aovs["position"]
+    ground = frame.aovs["coverage"] & (np.abs(P[..., 1]) < 1e-4)
+    # The card's texel over each ground point (u along +x, v along +z from the -x, -z corner).
+    u, v = (P[..., 0] + 1.0) / 2.0, (P[..., 2] + 1.0) / 2.0
+    inside = (u > 0) & (u < 1) & (v > 0) & (v < 1)
+    cu, cv = np.clip((u * 4).astype(int), 0, 3), np.clip((v * 4).astype(int), 0, 3)
+    opaque = inside & cells[cv, cu]
+    # Away from cell edges (a sixth of a cell) and from the card's outline.
+    fu, fv = (u * 4) % 1.0, (v * 4) % 1.0
+    interior = (np.minimum(fu, 1 - fu) > 0.17) & (np.minimum(fv, 1 - fv) > 0.17)
+    shadow = frame.aovs["shadow"]
+    under_opaque, under_cut = ground & interior & opaque, ground & interior & inside & ~opaque
+    assert under_opaque.sum() > 100 and under_cut.sum() > 100
+    assert np.all(shadow[under_opaque] < 0.05)
+    assert np.all(shadow[under_cut] > 0.95)
+
+
+# --- soft shadows ---------------------------------------------------------------------------
+
+
+def penumbra_width(profile: np.ndarray, step: float) -> float:
+    """World width over which a visibility profile rises from 0.1 to 0.9 (linear between
+    samples)."""
+    xs = np.arange(len(profile)) * step
+
+    def crossing(level: float) -> float:
+        i = int(np.argmax(profile >= level))
+        t = (level - profile[i - 1]) / max(profile[i] - profile[i - 1], 1e-9)
+        return float(xs[i - 1] + t * step)
+
+    assert profile[0] < 0.1 and profile[-1] > 0.9
+    return crossing(0.9) - crossing(0.1)
+
+
+def test_pcss_penumbra_grows_with_the_light_size_and_the_occluder_distance() -> None:
+    """Two boards' straight edges, 0.25 m and 1 m over the ground, under a directional light at
+    45 degrees of angular radius alpha: the penumbra of a disk light on the ground is
+    h (tan(45 + alpha) - tan(45 - alpha)) wide (umbra to full light), so the higher board's is
+    four times the lower one's. PCSS estimates it from the mean blocker depth: the measured
+    10-90 % widths are within a factor of two of 0.8 times that, in about the same ratio; a
+    point light (radius 0) gives both the same narrow PCF edge. (Filter kernels stop at
+    SHADOW_MAX_FILTER_TEXELS: the cascade here is coarse enough for the higher board's.)"""
+    alpha = math.radians(5.0)
+    boards = ((-1.0, 0.25), (0.5, 1.0))  # (x of the edge, height)
+    width_px, half_x = 320, 2.5
+    step = 2 * half_x / width_px
+    widths = {}
+    for radius in (0.0, alpha):
+        scene = Scene()
+        add_mesh(scene, plane(8.0, 8.0), GROUND, np.eye(4))
+        for x, height in boards:
+            add_mesh(scene, box((1.0, 0.02, 3.0)), GREY, translation((x - 0.5, height, 0.0)))
+        add_light(
+            scene,
+            Light(LightType.DIRECTIONAL, intensity=3.0, source_radius=radius),
+            light_matrix((0, 0, 0), (1.0, -1.0, 0.0)),
+        )
+        renderer = make_renderer(
+            size=(width_px, 64), shadow_settings=ShadowSettings(cascade_resolution=512, cascades=1)
+        )
+        camera = orthographic_view((0.0, 5.0, 0.0), (0.0, 0.0, 0.0), 0.5, up=(0, 0, -1))
+        camera.camera.xmag = half_x
+        row = renderer.render(scene, camera=camera, aovs=True).aovs["shadow"][32]
+        measured = []
+        for x, height in boards:
+            # From the umbra (past the board, and past the penumbra of its far edge, which
+            # ends h / 4 from it) across the shadow's edge at x + h.
+            lo = int((x + 0.05 + height / 4 + half_x) / step)
+            hi = int((x + height + 0.45 + half_x) / step)
+            measured.append(penumbra_width(row[lo:hi], step))
+        widths[radius] = measured
+    hard, soft = widths[0.0], widths[alpha]
+    assert abs(hard[0] - hard[1]) < 0.3 * max(hard)
+    for w, (_, h) in zip(soft, boards, strict=True):
+        expected = 0.8 * h * (math.tan(math.pi / 4 + alpha) - math.tan(math.pi / 4 - alpha))
+        assert expected / 2 < w < expected * 2, (w, expected)
+    assert 2.5 < soft[1] / soft[0] < 6.0
+    assert soft[0] >= hard[0] and soft[1] > 3.0 * hard[1]
+
+
+def test_the_sky_sun_has_the_suns_angular_size() -> None:
+    from froxel.render.lighting import sun_light
+    from froxel.scene.environment import SUN_ANGULAR_RADIUS, Environment
+
+    sun = sun_light(Environment.coerce("sky"), 0.0, 1.0)
+    assert sun is not None and sun[0].source_radius == SUN_ANGULAR_RADIUS
+    renderer = make_renderer(env="sky")
+    renderer.render(lit_scene(), camera=CAMERA)
+    plan = renderer.shadow_plan
+    assert plan is not None and len(plan.params) == 1
+    assert plan.params["source_radius"][0] == pytest.approx(math.tan(SUN_ANGULAR_RADIUS))
+
+
+# --- caching --------------------------------------------------------------------------------
+
+
+def two_lamp_scene() -> Scene:
+    scene = Scene(name="two lamps")
+    add_mesh(scene, plane(10.0, 5.0), GROUND, np.eye(4))
+    for x in (-2.5, 2.5):
+        add_mesh(scene, box((0.4, 0.8, 0.4)), GREY, translation((x, 0.4, 0.0)))
+        add_light(
+            scene, Light(LightType.POINT, intensity=4.0, range=2.4), translation((x, 1.8, 0.7))
+        )
+    return scene
+
+
+def drawn_views(renderer: Renderer) -> list[int]:
+    gscene = renderer._gpu_scene
+    assert gscene is not None
+    return sorted(t.view for layer in gscene.shadow_layers for t in layer.tiles)
+
+
+def test_maps_are_cached_until_their_casters_move() -> None:
+    scene = two_lamp_scene()
+    renderer = make_renderer()
+    first = renderer.render(scene, camera=LAMPS_CAMERA, hdr=True).hdr
+    plan = renderer.shadow_plan
+    assert plan is not None and drawn_views(renderer) == list(range(12))  # two cubes
+    again = renderer.render(scene, camera=LAMPS_CAMERA, hdr=True).hdr
+    assert drawn_views(renderer) == []
+    np.testing.assert_array_equal(again, first)
+    # Move the left post (under its lamp): only that lamp's downward face (-Y) is drawn again.
+    scene.nodes[1].matrix = translation((-2.2, 0.4, 0.0))
+    renderer.gpu_scene(scene).update_transforms()
+    moved = renderer.render(scene, camera=LAMPS_CAMERA, hdr=True).hdr
+    left = int(np.argmin(renderer.gpu_scene(scene).lights_array["position"][:, 0]))
+    first_view = int(renderer.shadow_plan.params["first_view"][left])  # type: ignore[union-attr]
+    assert drawn_views(renderer) == [first_view + 3]
+    fresh = make_renderer(shadow_settings=ShadowSettings(cache=False))
+    for _ in range(2):
+        reference = fresh.render(scene, camera=LAMPS_CAMERA, hdr=True).hdr
+        assert drawn_views(fresh) == list(range(12))
+    np.testing.assert_array_equal(moved, reference)
+    assert not np.array_equal(moved, first)
+
+
+# --- techniques -----------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def all_lights_scene() -> Scene:
+    point, world = LIGHTS["point"]
+    soft = (Light(point.type, intensity=9.0, range=14.0, source_radius=0.08), world)
+    return lit_scene(LIGHTS["directional"], soft, LIGHTS["spot"])
+
+
+@pytest.fixture(scope="module")
+def forward_shadowed(all_lights_scene) -> np.ndarray:
+    hdr = make_renderer().render(all_lights_scene, camera=CAMERA, hdr=True).hdr
+    assert hdr is not None
+    return hdr
+
+
+@pytest.mark.parametrize("technique", [t for t in TECHNIQUES if t != "forward"])
+def test_every_technique_gives_the_same_shadowed_image(
+    technique, all_lights_scene, forward_shadowed
+) -> None:
+    renderer = make_renderer(technique=technique)
+    hdr = renderer.render(all_lights_scene, camera=CAMERA, hdr=True).hdr
+    assert hdr is not None
+    assert psnr(hdr, forward_shadowed) >= 60.0
+    # And the shadows are there: without them the image differs.
+    unshadowed = make_renderer(technique=technique, shadows="off")
+    plain = unshadowed.render(all_lights_scene, camera=CAMERA, hdr=True).hdr
+    assert psnr(plain, forward_shadowed) < 40.0
+
+
+def test_ray_traced_shadows_are_a_clear_error_until_they_land() -> None:
+    with pytest.raises(ValueError, match="ray-tracing feature"):
+        make_renderer(shadows="rt")
+    with pytest.raises(ValueError, match="shadows must be one of"):
+        make_renderer(shadows="soft")
+
+
+# --- the planner and the reference, without the GPU ---------------------------------------
+
+
+def test_ray_cast_reference_on_an_analytic_case() -> None:
+    """A 1 m square 1 m over the ground blocks a light straight above exactly over its
+    footprint; single-sided it blocks only when its front faces the light."""
+    directional, point = LightType.DIRECTIONAL, LightType.POINT
+    for facing_up, double_sided, blocks in (
+        (True, False, True),
+        (False, False, False),
+        (False, True, True),
+    ):
+        scene = Scene()
+        card = Material(double_sided=double_sided)
+        rotation = (0.0, 0.0, 0.0, 1.0) if facing_up else (1.0, 0.0, 0.0, 0.0)
+        add_mesh(scene, plane(1.0, 1.0), card, trs(t=(0.0, 1.0, 0.0), r=rotation))
+        P = np.array([[0.0, 0.0, 0.0], [0.45, 0.0, -0.45], [0.55, 0.0, 0.0], [0.0, 0.0, 0.8]])
+        N = np.tile([0.0, 1.0, 0.0], (4, 1))
+        for light in (
+            ref.PunctualLight(
+                directional,
+                np.zeros(3),
+                np.array([0.0, -1.0, 0.0]),
+                np.ones(3),
+                1.0,
+                None,
+                0.0,
+                0.0,
+                0.0,
+            ),
+            ref.PunctualLight(
+                point,
+                np.array([0.0, 3.0, 0.0]),
+                np.array([0.0, -1.0, 0.0]),
+                np.ones(3),
+                1.0,
+                None,
+                0.0,
+                0.0,
+                0.0,
+            ),
+        ):
+            got = raycast.shadowed(P, N, light, raycast.scene_casters(scene))
+            inside = np.array([True, True, False, False])
+            if light.kind == point:  # rays converge on the light: 0.55 * 2/3 < 0.5 < 0.8 * 2/3
+                inside = np.array([True, True, True, False])
+            np.testing.assert_array_equal(got, inside & blocks)
+
+
+def test_practical_splits_and_slice_spheres() -> None:
+    from froxel.render.shadows import practical_splits, slice_sphere
+    from froxel.render.view import View
+
+    np.testing.assert_allclose(practical_splits(1.0, 16.0, 4, 0.0), [4.75, 8.5, 12.25, 16.0])
+    np.testing.assert_allclose(practical_splits(1.0, 16.0, 4, 1.0), [2.0, 4.0, 8.0, 16.0])
+    for cam in (
+        Camera(yfov=math.radians(60.0), znear=0.1),
+        Camera(type="orthographic", xmag=2.0, ymag=1.0, znear=0.1, zfar=50.0),
+    ):
+        view = View.from_camera(CameraView(cam, np.eye(4)), (160, 90))
+        inv = np.linalg.inv(view.proj)
+        for z1, z2 in ((0.1, 1.0), (1.0, 3.0), (3.0, 40.0)):
+            c, r = slice_sphere(view, z1, z2)
+            corners = []
+            for z in (z1, z2):
+                # The frustum's corners at view depth z (reversed-Z NDC of that depth).
+                clip = view.proj @ np.array([0.0, 0.0, -z, 1.0])
+                for x in (-1.0, 1.0):
+                    for y in (-1.0, 1.0):
+                        p = inv @ np.array([x, y, clip[2] / clip[3], 1.0])
+                        corners.append(p[:3] / p[3])
+            distances = np.linalg.norm(np.array(corners) - [0.0, 0.0, -c], axis=1)
+            assert distances.max() <= r * (1 + 1e-9)
+            # The smallest such sphere centred on the axis: no larger than the one around the
+            # slice's middle, and touching a corner.
+            middle = np.linalg.norm(np.array(corners) - [0.0, 0.0, -(z1 + z2) / 2], axis=1)
+            assert r <= middle.max() * (1 + 1e-9)
+            assert distances.max() == pytest.approx(r)
+
+
+def test_atlas_tiles_never_overlap_and_fit_the_memory_budget() -> None:
+    from froxel.render.shadows import atlas_tile_sizes, pack_tiles
+
+    rng = np.random.default_rng(4)
+    wants = list(rng.uniform(10, 3000, 70))
+    views = [6 if i % 3 else 1 for i in range(70)]
+    capacity = 8 << 20
+    sizes = atlas_tile_sizes(wants, views, 32, 512, capacity)
+    assert all(s in (32, 64, 128, 256, 512) for s in sizes)
+    assert sum(s * s * n for s, n in zip(sizes, views, strict=True)) <= capacity
+    assert sizes == atlas_tile_sizes(wants, views, 32, 512, capacity)
+    tiles = [s for s, n in zip(sizes, views, strict=True) for _ in range(n)]
+    placed = pack_tiles(tiles, 2048, 32)
+    covered: dict[int, np.ndarray] = {}
+    for (layer, x, y), s in zip(placed, tiles, strict=True):
+        assert x % s == 0 and y % s == 0 and x + s <= 2048 and y + s <= 2048
+        grid = covered.setdefault(layer, np.zeros((64, 64), int))
+        grid[y // 32 : (y + s) // 32, x // 32 : (x + s) // 32] += 1
+    assert all(g.max() == 1 for g in covered.values())
