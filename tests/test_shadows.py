@@ -693,3 +693,61 @@ def test_atlas_tiles_never_overlap_and_fit_the_memory_budget() -> None:
         grid = covered.setdefault(layer, np.zeros((64, 64), int))
         grid[y // 32 : (y + s) // 32, x // 32 : (x + s) // 32] += 1
     assert all(g.max() == 1 for g in covered.values())
+
+
+# --- graph, command line, benchmark ---------------------------------------------------------
+
+
+def test_every_technique_draws_the_shadow_maps_first() -> None:
+    from froxel.render.passes.options import ShadingOptions
+    from froxel.render.passes.shadow_maps import ShadowMapPass
+    from froxel.render.techniques import GraphSettings, build_graph
+
+    for technique in TECHNIQUES:
+        graph = build_graph(technique, GraphSettings(ShadingOptions()))
+        first, *rest = graph.passes.values()
+        assert isinstance(first, ShadowMapPass) and first.side_effect
+        assert not any(isinstance(p, ShadowMapPass) for p in rest)
+
+
+def test_command_line_shadow_options(tmp_path, capsys) -> None:
+    from PIL import Image
+
+    from froxel.app.cli import main
+
+    out = tmp_path / "cornell.png"
+    args = ["render", "builtin:cornell", "-o", str(out), "--size", "48x32", "--env", "none"]
+    aovs, debug = tmp_path / "aovs", tmp_path / "debug"
+    extra = ["--aov-dir", str(aovs), "--debug-views", str(debug), "--shadow-pcf", "5"]
+    assert main([*args, *extra, "--light-radius", "0.05", "--shadow-budget", "2"]) == 0
+    shadow = np.load(aovs / "shadow.npy")
+    assert shadow.shape == (32, 48) and shadow.min() < 0.05 and shadow.max() == 1.0
+    assert Image.open(debug / "shadow_cascades.png").size == (48, 32)
+    assert main([*args, "--shadows", "rt"]) == 2
+    assert "ray-tracing feature" in capsys.readouterr().err
+    for bad in (["--shadow-pcf", "4"], ["--shadow-resolution", "100"], ["--light-radius", "-1"]):
+        assert main([*args, *bad]) == 2
+        assert "froxel: error:" in capsys.readouterr().err
+    shadowed = np.asarray(Image.open(out), np.float64)
+    assert main([*args, "--shadows", "off"]) == 0
+    assert np.asarray(Image.open(out), np.float64).mean() > shadowed.mean()
+
+
+def test_shadow_bench_draws_every_map_without_the_cache_and_none_with_it() -> None:
+    from froxel.app.bench import ShadowCase, _hall, format_shadow_table, run_shadow_bench
+
+    cases = [
+        ShadowCase(
+            f"8 points, cache {cache}",
+            lambda: _hall(8, 0.0, False),
+            8,
+            settings=ShadowSettings(budget=8, cache=cache),
+        )
+        for cache in (False, True)
+    ]
+    results, meta = run_shadow_bench((64, 36), frames=2, warmup=1, progress=False, cases=cases)
+    off, on = results
+    assert off.shadowed_lights == on.shadowed_lights == 8
+    assert off.tiles_drawn == 48 and on.tiles_drawn == 0
+    assert "shadow_maps" in off.result.passes_ms or meta["timing"].startswith("CPU")
+    assert "8 points, cache True" in format_shadow_table(results, meta)

@@ -336,6 +336,27 @@ def test_debug_views_show_aovs(make_viewer):
     assert "debug_view" in v.stats.gpu_ms or not v.gpu.has_timestamps
 
 
+def test_shadow_views_and_controls(make_viewer):
+    v = make_viewer()
+    bitmap(v.canvas)
+    assert {"shadow (strongest light)", "shadow cascades"} <= set(v.debug_views())
+    v.debug_view = "shadow cascades"
+    shown = bitmap(v.canvas).astype(np.float64) / 255
+    drawn = v.renderer.draw(v.scene, camera=v.last.camera, aovs=True)
+    cascades = read_texture(v.gpu.device, drawn.texture("shadow_cascades")).astype(np.float64)
+    np.testing.assert_allclose(shown, debug_color(cascades, "color", 0, 1.0), atol=1.0 / 255 + 1e-3)
+    v.debug_view = None
+    shadowed = bitmap(v.canvas).astype(np.float64)
+    v.set_shadow_option("budget", 3)
+    v.set_shadow_option("pcf", 5)
+    bitmap(v.canvas)
+    assert (v.renderer.shadow_settings.budget, v.renderer.shadow_settings.pcf) == (3, 5)
+    v.set_setting("shadows", "off")
+    assert bitmap(v.canvas).astype(np.float64).mean() > shadowed.mean()
+    with pytest.raises(ValueError, match="shadows must be one of"):
+        v.set_setting("shadows", "rt")
+
+
 def test_technique_switch_reuses_the_scene_upload(make_viewer, monkeypatch):
     built = []
 

@@ -8,7 +8,16 @@ import numpy as np
 
 from froxel.io import write_npy, write_png
 
-AOV_FILES = ("depth", "position", "normal", "base_color", "metallic", "roughness", "occlusion")
+AOV_FILES = (
+    "depth",
+    "position",
+    "normal",
+    "base_color",
+    "metallic",
+    "roughness",
+    "occlusion",
+    "shadow",
+)
 
 
 def _to_u8(values: np.ndarray) -> np.ndarray:
@@ -64,8 +73,9 @@ def heat_map(counts: np.ndarray, peak: float) -> np.ndarray:
 
 
 def write_debug_views(directory: Path, debug: dict[str, np.ndarray]) -> list[Path]:
-    """PNG views of the G-buffer layers (albedo, normal, metallic/roughness, depth, emissive)
-    and the light-count heat map, plus gbuffer.png with the layers side by side."""
+    """PNG views of the G-buffer layers (albedo, normal, metallic/roughness, depth, emissive),
+    the light-count heat map and the shadow cascades (one colour per cascade, darker in the
+    light's shadow), plus gbuffer.png with the layers side by side."""
     written: list[Path] = []
     views: list[np.ndarray] = []
     if "gbuffer.albedo_metallic" in debug:
@@ -101,4 +111,8 @@ def write_debug_views(directory: Path, debug: dict[str, np.ndarray]) -> list[Pat
         views.append(image)
     if views:
         written.append(write_png(directory / "gbuffer.png", np.concatenate(views, axis=1)))
+    if "shadow_cascades" in debug:
+        colors = debug["shadow_cascades"][..., :3].astype(np.float32)
+        image = preview("base_color", colors, np.ones(colors.shape[:2], bool))
+        written.append(write_png(directory / "shadow_cascades.png", image))
     return written

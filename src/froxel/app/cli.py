@@ -7,9 +7,13 @@ import json
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from froxel.app.scenes import load_scene, pose_scene
+from froxel.app.scenes import load_scene, pose_scene, size_lights
 from froxel.errors import FroxelError
+
+if TYPE_CHECKING:
+    from froxel.render import ShadowSettings
 
 EXIT_USAGE = 2
 
@@ -133,7 +137,88 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
         metavar="NAME",
         help="the KHR_materials_variants material variant to draw",
     )
+    add_shadow_options(p)
     p.add_argument("--debug", action="store_true", help="show Python tracebacks")
+
+
+def add_shadow_options(p: argparse.ArgumentParser, default: str = "maps") -> None:
+    """Shadow options of ``render``, ``view`` and ``bench`` (docs/shadows.md)."""
+    from froxel.render import SHADOW_CHOICES
+
+    p.add_argument(
+        "--shadows",
+        choices=list(SHADOW_CHOICES),
+        default=default,
+        help=f"shadows of lights: maps (shadow maps), off, or rt (ray-traced; needs the "
+        f"ray-tracing feature) (default {default})",
+    )
+    p.add_argument(
+        "--shadow-budget",
+        type=int,
+        default=64,
+        metavar="N",
+        help="point and spot lights with shadow maps, the most important on screen; the "
+        "others stay unshadowed (default 64)",
+    )
+    p.add_argument(
+        "--shadow-pcf",
+        type=int,
+        default=3,
+        metavar="K",
+        help="PCF filter width in taps, odd, 1..9 (default 3)",
+    )
+    p.add_argument(
+        "--shadow-resolution",
+        type=int,
+        default=None,
+        metavar="N",
+        help="texels across a cascade and the largest atlas tile, a power of two (default: "
+        "twice the image's larger side, cascades at most 2048, tiles at most 1024)",
+    )
+    p.add_argument(
+        "--shadow-cascades",
+        type=int,
+        default=4,
+        metavar="N",
+        help="cascades per directional light, 1..4 (default 4)",
+    )
+    p.add_argument(
+        "--shadow-lambda",
+        type=float,
+        default=0.75,
+        metavar="X",
+        help="cascade splits: 0 uniform .. 1 logarithmic (default 0.75)",
+    )
+    p.add_argument(
+        "--light-radius",
+        type=float,
+        default=None,
+        metavar="M",
+        help="source radius of the scene's point and spot lights in metres: soft shadows "
+        "(PCSS) that harden at contact (default: 0, hard)",
+    )
+    p.add_argument(
+        "--light-angle",
+        type=float,
+        default=None,
+        metavar="DEG",
+        help="angular radius of the scene's directional lights in degrees, for soft shadows "
+        "(default 0; the sky's sun always has its real 0.27)",
+    )
+
+
+def shadow_settings(args: argparse.Namespace) -> ShadowSettings:
+    from froxel.render import ShadowSettings
+
+    resolution = args.shadow_resolution
+    return ShadowSettings(
+        budget=args.shadow_budget,
+        pcf=args.shadow_pcf,
+        cascade_resolution=resolution,
+        local_resolution=None if resolution is None else min(resolution, 1024),
+        cascades=args.shadow_cascades,
+        split_lambda=args.shadow_lambda,
+    )
 
 
 def _renderer(args: argparse.Namespace) -> object:
@@ -152,6 +237,8 @@ def _renderer(args: argparse.Namespace) -> object:
         env_rotation=args.env_rotation,
         background=args.background,
         clusters=ClusterOptions(tile_size=args.clusters[0], slices=args.clusters[1]),
+        shadows=args.shadows,
+        shadow_settings=shadow_settings(args),
     )
 
 
@@ -159,9 +246,10 @@ def cmd_render(args: argparse.Namespace) -> int:
     from froxel.io import write_hdr, write_png
     from froxel.render import Renderer
 
+    renderer = _renderer(args)
     scene = load_scene(args.scene, args.lights, args.allow_path)
     pose_scene(scene, args.time, args.animation, args.variant)
-    renderer = _renderer(args)
+    size_lights(scene, args.light_radius, args.light_angle)
     assert isinstance(renderer, Renderer)
     want_aovs = args.aov_dir is not None
     frame = renderer.render(
@@ -187,8 +275,6 @@ def cmd_render(args: argparse.Namespace) -> int:
         from froxel.app.aov import write_debug_views
 
         written = write_debug_views(Path(args.debug_views), frame.debug)
-        if not written:
-            print(f"{args.technique} has no G-buffer or light lists to show")
         for path in written:
             print(f"wrote {path}")
         if "light_count" in frame.debug:
@@ -221,6 +307,7 @@ def cmd_view(args: argparse.Namespace) -> int:
         vsync=not args.no_vsync,
         lights=args.lights,
         allow_paths=args.allow_path,
+        light_sizes=(args.light_radius, args.light_angle),
     )
 
 
@@ -264,6 +351,20 @@ def cmd_bench(args: argparse.Namespace) -> int:
         for stage, value in ms.items():
             print(f"  {stage:<18}{value:9.3f}")
         return 0
+    if args.shadow_cases:
+        from dataclasses import asdict
+
+        from froxel.app.bench import format_shadow_table, run_shadow_bench
+
+        shadow_results, meta = run_shadow_bench(
+            args.size, frames=args.frames, warmup=args.warmup, max_seconds=args.max_seconds
+        )
+        if args.json:
+            write_json(
+                args.json, {"meta": meta, "shadow_cases": [asdict(r) for r in shadow_results]}
+            )
+        print(format_shadow_table(shadow_results, meta))
+        return 0
     techniques = [t.strip() for t in args.techniques.split(",") if t.strip()]
     results, meta = run_bench(
         args.scene,
@@ -274,6 +375,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         warmup=args.warmup,
         animate=args.animate,
         max_seconds=args.max_seconds,
+        shadows=args.shadows,
     )
     if args.json:
         write_json(args.json, to_json(results, meta))
@@ -309,14 +411,14 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="DIR",
         default=None,
         help="also write depth, position, normal, base_color, metallic, "
-        "roughness, occlusion as .npy plus PNG previews",
+        "roughness, occlusion, shadow as .npy plus PNG previews",
     )
     render.add_argument(
         "--debug-views",
         metavar="DIR",
         default=None,
-        help="also write the technique's G-buffer layers (deferred techniques) and "
-        "light-count heat map (tiled/clustered) as PNGs",
+        help="also write the technique's G-buffer layers (deferred techniques), "
+        "light-count heat map (tiled/clustered) and the shadow cascades as PNGs",
     )
 
     from froxel.render import TECHNIQUES
@@ -338,6 +440,19 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--json", metavar="FILE", default=None)
     bench.add_argument(
         "--ibl", action="store_true", help="time the image-based-lighting precomputation instead"
+    )
+    bench.add_argument(
+        "--shadows",
+        choices=["off", "maps"],
+        default="off",
+        help="shadow maps in the technique x lights runs (default off, comparable with "
+        "earlier results)",
+    )
+    bench.add_argument(
+        "--shadow-cases",
+        action="store_true",
+        help="time the shadow cases instead: the sun's 4 cascades of 2048^2 and 64 shadowed "
+        "point lights (caching off and on), builtin:lights at 1024 lights with shadows",
     )
     bench.add_argument(
         "--ibl-map",

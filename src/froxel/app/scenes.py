@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 from froxel.scene import load_builtin
 from froxel.scene.builtin import animate_lights, scatter_lights
 from froxel.scene.gltf import load_gltf
-from froxel.scene.types import Scene
+from froxel.scene.types import LightType, Scene
 
 
 def load_scene(spec: str, lights: int | None = None, allow_paths: Sequence[str] = ()) -> Scene:
@@ -31,3 +32,18 @@ def pose_scene(
         if not scene.animations:
             raise ValueError(f"{scene.name or 'the scene'} has no animations (--time, --animation)")
         scene.set_time(time or 0.0, animation or 0)
+
+
+def size_lights(scene: Scene, radius: float | None, angle: float | None) -> None:
+    """--light-radius (metres, point and spot lights) and --light-angle (degrees, directional
+    lights' angular radius): the source sizes of soft shadows (ValueError: exit 2)."""
+    if radius is not None and not (math.isfinite(radius) and radius >= 0.0):
+        raise ValueError(f"--light-radius must be a distance >= 0, not {radius}")
+    if angle is not None and not (math.isfinite(angle) and 0.0 <= angle <= 20.0):
+        raise ValueError(f"--light-angle must be in 0..20 degrees, not {angle}")
+    for light in scene.lights:
+        if light.type == LightType.DIRECTIONAL:
+            if angle is not None:
+                light.source_radius = math.radians(angle)
+        elif radius is not None:
+            light.source_radius = radius

@@ -8,6 +8,7 @@ the Jupyter canvas in a notebook. See docs/viewer.md for controls.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 import time
@@ -33,6 +34,7 @@ from froxel.render import (
     DrawnFrame,
     Renderer,
 )
+from froxel.render.passes.options import SHADOW_MODES
 from froxel.scene.orbit import FlyController, OrbitController
 from froxel.scene.types import CameraView, Scene
 
@@ -289,7 +291,6 @@ class ViewerOptions:
 OPTIONAL_SETTINGS: dict[str, tuple[str, tuple[float, float] | None]] = {
     "environment": ("environment", None),
     "environment_intensity": ("env. intensity", (0.0, 4.0)),
-    "shadows": ("shadows", None),
     "transparency": ("transparency", None),
 }
 SETTING_CHOICES: dict[str, Callable[[], list[str]]] = {
@@ -297,7 +298,9 @@ SETTING_CHOICES: dict[str, Callable[[], list[str]]] = {
     "brdf": lambda: list(BRDF_MODELS),
     "diffuse": lambda: list(DIFFUSE_MODELS),
     "tonemap": lambda: list(TONEMAPPERS),
+    "shadows": lambda: list(SHADOW_MODES),
 }
+PCF_KERNELS = [1, 3, 5, 7, 9]
 
 
 class Viewer:
@@ -426,12 +429,18 @@ class Viewer:
         If the next frame fails with it, the old value comes back and the error is shown."""
         if name in SETTING_CHOICES and value not in SETTING_CHOICES[name]():
             raise ValueError(f"{name} must be one of {', '.join(SETTING_CHOICES[name]())}")
-        if name not in SETTING_CHOICES and name != "exposure" and name not in OPTIONAL_SETTINGS:
+        known = ("exposure", "shadow_settings")
+        if name not in SETTING_CHOICES and name not in known and name not in OPTIONAL_SETTINGS:
             raise ValueError(f"the viewer has no setting {name!r}")
         if not hasattr(self.renderer, name):
             raise ValueError(f"this renderer has no setting {name!r}")
         self._revert = (name, getattr(self.renderer, name))
         setattr(self.renderer, name, value)
+
+    def set_shadow_option(self, name: str, value: Any) -> None:
+        """One field of the renderer's ShadowSettings (budget, pcf, ...), as a setting."""
+        settings = dataclasses.replace(self.renderer.shadow_settings, **{name: value})
+        self.set_setting("shadow_settings", settings)
 
     def debug_views(self) -> list[str]:
         """The debug views the current technique's graph can show."""
@@ -583,6 +592,8 @@ class Overlay:
                 self._scene()
             if imgui.collapsing_header("Shading", imgui.TreeNodeFlags_.default_open):
                 self._shading()
+            if imgui.collapsing_header("Shadows"):
+                self._shadows()
             if imgui.collapsing_header("Debug view"):
                 self._debug_view()
             imgui.text_disabled(
@@ -679,6 +690,29 @@ class Overlay:
             if hasattr(v.renderer, name):
                 self._optional(name, label, span)
 
+    def _shadows(self) -> None:
+        imgui, v = self.imgui, self.viewer
+        settings = v.renderer.shadow_settings
+        changed, on = imgui.checkbox("shadows on", v.renderer.shadows != "off")
+        if changed:
+            v.set_setting("shadows", "maps" if on else "off")
+        changed, budget = imgui.slider_int("budget (point/spot)", settings.budget, 0, 256)
+        if changed:
+            v.set_shadow_option("budget", budget)
+        labels = [f"{k}x{k}" for k in PCF_KERNELS]
+        changed, index = imgui.combo("PCF", PCF_KERNELS.index(settings.pcf), labels)
+        if changed:
+            v.set_shadow_option("pcf", PCF_KERNELS[index])
+        changed, cascades = imgui.slider_int("cascades", settings.cascades, 1, 4)
+        if changed:
+            v.set_shadow_option("cascades", cascades)
+        changed, cache = imgui.checkbox("cache static maps", settings.cache)
+        if changed:
+            v.set_shadow_option("cache", cache)
+        plan = v.renderer.shadow_plan
+        if plan is not None:
+            imgui.text(f"{len(plan.shadowed)} lights shadowed, {plan.dropped} over budget")
+
     def _optional(self, name: str, label: str, span: tuple[float, float] | None) -> None:
         imgui, v = self.imgui, self.viewer
         value = getattr(v.renderer, name)
@@ -724,12 +758,17 @@ def view(
     return Viewer(canvas, loaded, renderer, options, loader=_loader())
 
 
-def _loader(lights: int | None = None, allow_paths: Sequence[str] = ()) -> SceneLoader:
-    from froxel.app.scenes import load_scene
+def _loader(
+    lights: int | None = None,
+    allow_paths: Sequence[str] = (),
+    light_sizes: tuple[float | None, float | None] = (None, None),
+) -> SceneLoader:
+    from froxel.app.scenes import load_scene, size_lights
 
     def load(spec: str) -> Scene:
         scene = load_scene(spec, lights, allow_paths)
         assert isinstance(scene, Scene)
+        size_lights(scene, *light_sizes)
         return scene
 
     return load
@@ -743,14 +782,15 @@ def run_window(
     vsync: bool = True,
     lights: int | None = None,
     allow_paths: Sequence[str] = (),
+    light_sizes: tuple[float | None, float | None] = (None, None),
 ) -> int:
     """``froxel view``: a glfw window until Esc, the window's close button or ``frames``.
     ``lights`` is the --lights option (builtin:lights count, or lights scattered over any
-    scene)."""
+    scene), ``light_sizes`` --light-radius and --light-angle."""
     _require_display()
     from rendercanvas.glfw import RenderCanvas, loop
 
-    loader = _loader(lights, allow_paths)
+    loader = _loader(lights, allow_paths, light_sizes)
     error = None
     try:
         scene = loader(spec)

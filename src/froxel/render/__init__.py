@@ -7,10 +7,11 @@ them are the architecture of docs/architecture.md.
 from froxel.render.ibl import IblSettings
 from froxel.render.ibl.benchmark import benchmark_precompute
 from froxel.render.passes.cluster_bounds import ClusterOptions
-from froxel.render.passes.options import BRDF_MODELS, DIFFUSE_MODELS
+from froxel.render.passes.options import BRDF_MODELS, DIFFUSE_MODELS, SHADOW_CHOICES
 from froxel.render.passes.tonemap import TONEMAPPERS
 from froxel.render.present import DEBUG_VIEWS
 from froxel.render.renderer import DrawnFrame, Frame, Renderer, exposure_scale
+from froxel.render.shadows import ShadowSettings
 from froxel.render.techniques import AOV_OUTPUTS, TECHNIQUES
 
 __all__ = [
@@ -18,6 +19,7 @@ __all__ = [
     "BRDF_MODELS",
     "DEBUG_VIEWS",
     "DIFFUSE_MODELS",
+    "SHADOW_CHOICES",
     "TECHNIQUES",
     "TONEMAPPERS",
     "ClusterOptions",
@@ -25,6 +27,7 @@ __all__ = [
     "Frame",
     "IblSettings",
     "Renderer",
+    "ShadowSettings",
     "benchmark_precompute",
     "exposure_scale",
 ]

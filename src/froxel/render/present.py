@@ -56,6 +56,8 @@ DEBUG_VIEWS: dict[str, DebugView] = {
     "metallic": DebugView("material", "scalar", channel=0),
     "roughness": DebugView("material", "scalar", channel=1),
     "occlusion": DebugView("material", "scalar", channel=2),
+    "shadow (strongest light)": DebugView("shadow", "scalar"),
+    "shadow cascades": DebugView("shadow_cascades", "color"),
 }
 
 

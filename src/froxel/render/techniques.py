@@ -3,8 +3,8 @@
 Every graph starts with the shadow maps and produces the outputs ``radiance`` (pre-exposed
 HDR, with the background where no surface is) and ``ldr`` (tonemapped sRGB); culled
 techniques add ``cull_stats`` and their light lists; ``with_aovs`` adds the full-precision
-surface outputs and the ``shadow`` visibility, ``with_debug`` the decoded G-buffer, the
-light-count heat map and the shadow cascades in colour.
+surface outputs and the ``shadow`` visibility, ``with_debug`` the decoded G-buffer and the
+light-count heat map; both add the shadow cascades in colour.
 """
 
 from __future__ import annotations
@@ -30,7 +30,10 @@ from froxel.render.passes.surface_aov import SurfaceAovPass
 from froxel.render.passes.tile_bounds import TileBoundsPass
 from froxel.render.passes.tonemap import TonemapPass
 
-AOV_OUTPUTS = ("position_depth", "normal", "base_color", "material")
+SURFACE_AOVS = ("position_depth", "normal", "base_color", "material")
+# What ``with_aovs`` adds: the surface outputs, the visibility of the strongest light and the
+# shadow cascades in colour (render/passes/shadow_aov.py).
+AOV_OUTPUTS = (*SURFACE_AOVS, "shadow", "shadow_cascades")
 
 
 @dataclass(frozen=True)
@@ -213,12 +216,11 @@ def _finish(
             normal="surface_aov.normal",
             material="surface_aov.material",
         )
+        g.output("shadow_cascades", "shadow_aov.cascades")
     if s.with_aovs:
-        for name in AOV_OUTPUTS:
+        for name in SURFACE_AOVS:
             g.output(name, f"surface_aov.{name}")
         g.output("shadow", "shadow_aov.shadow")
-    if s.with_debug:
-        g.output("shadow_cascades", "shadow_aov.cascades")
         if gbuffer is not None:
             g.add("gbuffer_debug", GBufferDebugPass(), **gbuffer)
             for layer in GBUFFER_LAYERS:

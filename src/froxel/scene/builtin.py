@@ -218,7 +218,7 @@ def animate_lights(scene: Scene, nodes: list[int], seed: int = 7) -> None:
     scene.animate = animate
 
 
-def lights(n: int = 256, seed: int = 7) -> Scene:
+def lights(n: int = 256, seed: int = 7, spot_fraction: float = 0.25) -> Scene:
     """A hall for many-light techniques: a 40 m floor, a grid of columns, spheres of varied
     materials, an emissive strip and a dim directional moonlight, with ``n`` animated coloured
     point and spot lights (see scatter_lights)."""
@@ -280,7 +280,11 @@ def lights(n: int = 256, seed: int = 7) -> Scene:
         directional_light_matrix(np.array([0.3, 1.0, 0.2])),
     )
     nodes = scatter_lights(
-        scene, n, seed=seed, region=(np.array([-19.0, 0.3, -19.0]), np.array([19.0, 3.8, 19.0]))
+        scene,
+        n,
+        seed=seed,
+        region=(np.array([-19.0, 0.3, -19.0]), np.array([19.0, 3.8, 19.0])),
+        spot_fraction=spot_fraction,
     )
     animate_lights(scene, nodes, seed)
     _add_camera(

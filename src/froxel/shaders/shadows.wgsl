@@ -94,115 +94,75 @@ fn shadow_tap(v: ShadowView, s: ShadowLookup, offset: vec2f) -> f32 {
     return shadow_compare(v, uv, s.depth + dot(s.slope, offset));
 }
 
-// Percentage-closer filtering (Reeves et al. 1987) over a kernel x kernel grid of bilinear
-// comparisons one texel apart.
-fn shadow_pcf(v: ShadowView, s: ShadowLookup, kernel: u32) -> f32 {
-    let h = i32(kernel / 2u);
-    var sum = 0.0;
-    for (var y = -h; y <= h; y++) {
-        for (var x = -h; x <= h; x++) {
-            sum += shadow_tap(v, s, vec2f(f32(x), f32(y)));
-        }
-    }
-    return sum / f32(kernel * kernel);
-}
-
 // Percentage-closer soft shadows (Fernando 2005, "Percentage-Closer Soft Shadows"): the mean
-// depth of the blockers between the receiver and the light's disk sizes the penumbra,
-// w = radius (d_receiver - d_blocker) / d_blocker for a local light of that radius, and
-// w = tan(angular radius) (d_receiver - d_blocker) for a directional one; a Vogel disk of
-// PCF taps filters it. Kernels are at most SHADOW_MAX_FILTER_TEXELS wide, the margin each
-// shadow view keeps around its useful area.
-fn shadow_pcss(sp: ShadowParams, v: ShadowView, s: ShadowLookup) -> f32 {
+// depth of the blockers between the receiver and the light's disk sizes the penumbra, of
+// radius r = radius (d_receiver - d_blocker) / d_blocker for a local light of that radius,
+// and r = tan(angular radius) (d_receiver - d_blocker) for a directional one. Returns r in
+// texels (at least the PCF kernel's, at most SHADOW_MAX_FILTER_TEXELS: the margin each shadow
+// view keeps around its useful area), or -1 when no texel blocks: fully lit.
+fn shadow_penumbra(sp: ShadowParams, v: ShadowView, s: ShadowLookup) -> f32 {
     let max_texels = f32(SHADOW_MAX_FILTER_TEXELS);
     var reach: f32;  // the light's disk seen from the receiver, at the light's near plane
     if (v.orthographic != 0u) {
         reach = sp.source_radius * s.distance;
     } else {
-        reach = sp.source_radius * (s.distance - v.near) / max(s.distance, 1e-20)
-            * s.distance / v.near;
+        reach = sp.source_radius * (s.distance - v.near) / v.near;
     }
     let search = clamp(reach / s.texel_world, 1.0, max_texels);
     let grid = SHADOW_BLOCKER_GRID;
     var blockers = 0.0;
     var blocker_depth = 0.0;
-    for (var j = 0u; j < grid; j++) {
-        for (var i = 0u; i < grid; i++) {
-            let offset = ((vec2f(f32(i), f32(j)) + 0.5) / f32(grid) * 2.0 - 1.0) * search;
-            let d = shadow_load(v, clamp(s.uv + offset * s.texel, s.lo, s.hi));
-            if (d > s.depth + dot(s.slope, offset)) {  // reversed Z: nearer the light
-                blockers += 1.0;
-                blocker_depth += d;
-            }
+    for (var i = 0u; i < grid * grid; i++) {
+        let cell = vec2f(f32(i % grid), f32(i / grid));
+        let offset = ((cell + 0.5) / f32(grid) * 2.0 - 1.0) * search;
+        let d = shadow_load(v, clamp(s.uv + offset * s.texel, s.lo, s.hi));
+        if (d > s.depth + dot(s.slope, offset)) {  // reversed Z: nearer the light
+            blockers += 1.0;
+            blocker_depth += d;
         }
     }
     if (blockers == 0.0) {
-        return 1.0;
+        return -1.0;
     }
     let d_blocker = shadow_distance(v, blocker_depth / blockers);
-    var penumbra: f32;
-    if (v.orthographic != 0u) {
-        penumbra = sp.source_radius * max(s.distance - d_blocker, 0.0);
-    } else {
-        penumbra = sp.source_radius * max(s.distance - d_blocker, 0.0) / max(d_blocker, 1e-20);
+    var penumbra = sp.source_radius * max(s.distance - d_blocker, 0.0);
+    if (v.orthographic == 0u) {
+        penumbra /= max(d_blocker, 1e-20);
     }
-    let radius = clamp(penumbra / s.texel_world, f32(sp.kernel / 2u), max_texels);
+    return clamp(penumbra / s.texel_world, f32(sp.kernel / 2u), max_texels);
+}
+
+// The filtered visibility in one view: percentage-closer filtering (Reeves et al. 1987) over
+// a kernel x kernel grid of bilinear comparisons one texel apart, or, for a light with a
+// source radius, over a Vogel disk of SHADOW_PCSS_TAPS taps as wide as its penumbra. One loop
+// for both keeps a single copy of the taps in the shader.
+fn shadow_view_visibility(sp: ShadowParams, v: ShadowView, P: vec3f, N: vec3f, L: vec3f) -> f32 {
+    let s = shadow_lookup(sp, v, P, N, L);
+    var taps = sp.kernel * sp.kernel;
+    var radius = 0.0;
+    if (sp.source_radius > 0.0) {
+        radius = shadow_penumbra(sp, v, s);
+        if (radius < 0.0) {
+            return 1.0;
+        }
+        taps = SHADOW_PCSS_TAPS;
+    }
+    let h = f32(sp.kernel / 2u);
     var sum = 0.0;
-    let taps = SHADOW_PCSS_TAPS;
     for (var i = 0u; i < taps; i++) {
-        let r = radius * sqrt((f32(i) + 0.5) / f32(taps));
-        let a = f32(i) * GOLDEN_ANGLE;
-        sum += shadow_tap(v, s, r * vec2f(cos(a), sin(a)));
+        var offset = vec2f(f32(i % sp.kernel), f32(i / sp.kernel)) - h;
+        if (radius > 0.0) {
+            let a = f32(i) * GOLDEN_ANGLE;
+            offset = radius * sqrt((f32(i) + 0.5) / f32(taps)) * vec2f(cos(a), sin(a));
+        }
+        sum += shadow_tap(v, s, offset);
     }
     return sum / f32(taps);
 }
 
-fn shadow_view_visibility(sp: ShadowParams, v: ShadowView, P: vec3f, N: vec3f, L: vec3f) -> f32 {
-    let s = shadow_lookup(sp, v, P, N, L);
-    if (sp.source_radius > 0.0) {
-        return shadow_pcss(sp, v, s);
-    }
-    return shadow_pcf(v, s, sp.kernel);
-}
-
 // Cascades: the first whose split lies beyond the camera's view depth of P; in the last
 // `blend` part of a cascade's range the next one fades in (after the last: no shadow).
-fn shadow_cascades_visibility(sp: ShadowParams, P: vec3f, N: vec3f, L: vec3f) -> f32 {
-    let depth = -(view.view * vec4f(P, 1.0)).z;
-    var begin = 0.0;
-    for (var i = 0u; i < sp.view_count; i++) {
-        let end = sp.splits[i];
-        if (depth < end) {
-            let visibility = shadow_view_visibility(sp, shadow_views[sp.first_view + i], P, N, L);
-            let t = (end - depth) / max((end - begin) * sp.blend, 1e-6);
-            if (t >= 1.0) {
-                return visibility;
-            }
-            var next = 1.0;
-            if (i + 1u < sp.view_count) {
-                next = shadow_view_visibility(sp, shadow_views[sp.first_view + i + 1u], P, N, L);
-            }
-            return mix(next, visibility, t);
-        }
-        begin = end;
-    }
-    return 1.0;
-}
-
-// Which cube face (+X, -X, +Y, -Y, +Z, -Z) looks along direction d: its major axis.
-fn cube_face(d: vec3f) -> u32 {
-    let a = abs(d);
-    if (a.x >= a.y && a.x >= a.z) {
-        return select(1u, 0u, d.x > 0.0);
-    }
-    if (a.y >= a.z) {
-        return select(3u, 2u, d.y > 0.0);
-    }
-    return select(5u, 4u, d.z > 0.0);
-}
-
-// The cascade index shading uses at P (and the blend weight of the next), for debug views:
-// x = cascade (-1 beyond the last), y = weight of cascade x + 1.
+// Returns the cascade and the weight of the next one (x = -1 beyond the last).
 fn shadow_cascade_at(sp: ShadowParams, P: vec3f) -> vec2f {
     let depth = -(view.view * vec4f(P, 1.0)).z;
     var begin = 0.0;
@@ -217,8 +177,21 @@ fn shadow_cascade_at(sp: ShadowParams, P: vec3f) -> vec2f {
     return vec2f(-1.0, 0.0);
 }
 
+// Which cube face (+X, -X, +Y, -Y, +Z, -Z) looks along direction d: its major axis.
+fn cube_face(d: vec3f) -> u32 {
+    let a = abs(d);
+    if (a.x >= a.y && a.x >= a.z) {
+        return select(1u, 0u, d.x > 0.0);
+    }
+    if (a.y >= a.z) {
+        return select(3u, 2u, d.y > 0.0);
+    }
+    return select(5u, 4u, d.z > 0.0);
+}
+
 // The hook: the fraction of light `light_index` that reaches world point P, whose shading
 // normal is N (the normal every technique has; the G-buffer keeps no other). 1 = unoccluded.
+// At most two views are read (a cascade and the next, where they blend), through one call.
 fn shadow_visibility(light_index: u32, P: vec3f, N: vec3f) -> f32 {
     if (SHADOW_MODE == SHADOW_MODE_OFF) {
         return 1.0;
@@ -228,13 +201,32 @@ fn shadow_visibility(light_index: u32, P: vec3f, N: vec3f) -> f32 {
         return 1.0;
     }
     let sp = shadows[light.shadow];
+    var first = sp.first_view;
+    var weights = vec2f(1.0, 0.0);  // of view `first` and the one after it
+    var L: vec3f;
     if (sp.kind == SHADOW_CASCADES) {
-        return shadow_cascades_visibility(sp, P, N, -light.direction);
+        L = -light.direction;
+        let at = shadow_cascade_at(sp, P);
+        if (at.x < 0.0) {
+            return 1.0;
+        }
+        first += u32(at.x);
+        weights = vec2f(1.0 - at.y, at.y);
+        if (u32(at.x) + 1u >= sp.view_count) {
+            weights.y = 0.0;  // the last cascade fades to no shadow
+        }
+    } else {
+        let to_light = light.position - P;
+        L = normalize(to_light);
+        if (sp.kind == SHADOW_CUBE) {
+            first += cube_face(-to_light);
+        }
     }
-    let to_light = light.position - P;
-    var v = sp.first_view;
-    if (sp.kind == SHADOW_CUBE) {
-        v += cube_face(-to_light);
+    var visibility = 1.0 - weights.x - weights.y;
+    for (var k = 0u; k < 2u; k++) {
+        if (weights[k] > 0.0) {
+            visibility += weights[k] * shadow_view_visibility(sp, shadow_views[first + k], P, N, L);
+        }
     }
-    return shadow_view_visibility(sp, shadow_views[v], P, N, normalize(to_light));
+    return visibility;
 }
