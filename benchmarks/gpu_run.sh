@@ -14,4 +14,9 @@ python3 -m froxel bench --size 1920x1080 --lights ${LIGHTS:-1,64,1024,16384,6553
     --frames ${FRAMES:-60} --warmup 10 --max-seconds ${MAX_SECONDS:-12} \
     --json "$OUT/bench.json" 2>"$OUT/bench.log" | tee "$OUT/bench.txt"
 python3 -m froxel bench --ibl --json "$OUT/ibl.json" 2>>"$OUT/bench.log" | tee "$OUT/ibl.txt"
+python3 -m froxel bench --shadow-cases --size 1920x1080 --frames ${FRAMES:-60} --warmup 10 \
+    --max-seconds ${MAX_SECONDS:-12} --json "$OUT/shadows.json" 2>>"$OUT/bench.log" | tee "$OUT/shadows.txt"
+python3 -m froxel bench --shadows maps --size 1920x1080 --lights 1024 --frames ${FRAMES:-60} \
+    --warmup 10 --max-seconds ${MAX_SECONDS:-12} --json "$OUT/bench-shadows.json" \
+    2>>"$OUT/bench.log" | tee "$OUT/bench-shadows.txt"
 nvidia-smi --query-gpu=clocks.sm,power.draw,temperature.gpu --format=csv | tee -a "$OUT/nvidia-smi.txt"

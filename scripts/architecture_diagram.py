@@ -19,7 +19,7 @@ FLOW = """
     node [shape=box style="rounded,filled" fillcolor="#eef3fb" fontname=Helvetica fontsize=10];
     n_file [label="glTF file / builtin:NAME"];
     n_scene [label="Scene\\nscene/ (numpy, no GPU)"];
-    n_gpuscene [label="GpuScene  (bind group 0)\\nrender/scene_gpu/\\nvertex + index stores,\\ninstance table, material table,\\ntexture arrays, lights, environment"];
+    n_gpuscene [label="GpuScene  (bind group 0)\\nrender/scene_gpu/\\nvertex + index stores,\\ninstance table, material table,\\ntexture arrays, lights, environment,\\nshadow records and maps"];
     n_views [label="ViewSet  (bind group 1)\\nrender/view.py\\ncamera, cascades, cube faces"];
     n_graph [label="RenderGraph\\nrender/graph.py\\nordered, pruned, aliased, timed"];
     n_passes [label="passes  (bind group 2 from each I/O table)\\nrender/passes/"];

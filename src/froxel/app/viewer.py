@@ -29,12 +29,12 @@ from froxel.render import (
     BRDF_MODELS,
     DEBUG_VIEWS,
     DIFFUSE_MODELS,
+    SHADOW_MODES,
     TECHNIQUES,
     TONEMAPPERS,
     DrawnFrame,
     Renderer,
 )
-from froxel.render.passes.options import SHADOW_MODES
 from froxel.scene.orbit import FlyController, OrbitController
 from froxel.scene.types import CameraView, Scene
 

@@ -7,7 +7,7 @@ them are the architecture of docs/architecture.md.
 from froxel.render.ibl import IblSettings
 from froxel.render.ibl.benchmark import benchmark_precompute
 from froxel.render.passes.cluster_bounds import ClusterOptions
-from froxel.render.passes.options import BRDF_MODELS, DIFFUSE_MODELS, SHADOW_CHOICES
+from froxel.render.passes.options import BRDF_MODELS, DIFFUSE_MODELS, SHADOW_CHOICES, SHADOW_MODES
 from froxel.render.passes.tonemap import TONEMAPPERS
 from froxel.render.present import DEBUG_VIEWS
 from froxel.render.renderer import DrawnFrame, Frame, Renderer, exposure_scale
@@ -20,6 +20,7 @@ __all__ = [
     "DEBUG_VIEWS",
     "DIFFUSE_MODELS",
     "SHADOW_CHOICES",
+    "SHADOW_MODES",
     "TECHNIQUES",
     "TONEMAPPERS",
     "ClusterOptions",

@@ -398,10 +398,16 @@ class Renderer:
         return plan
 
     def _maps_for(self, plan: ShadowPlan) -> ShadowMaps:
-        """The renderer's shadow textures, grown (never shrunk) to hold ``plan``."""
+        """The renderer's shadow textures, grown (never shrunk) to hold ``plan``: atlas pages
+        in powers of two, within the atlas memory bound."""
         old = self._shadow_maps
-        c_size, c_layers = plan.cascade_size, plan.cascade_layers
-        p_size, pages = plan.page_size, plan.pages
+        c_size, c_layers = (
+            (plan.cascade_size, plan.cascade_layers) if plan.cascade_layers else (1, 1)
+        )
+        p_size, pages = (plan.page_size, plan.pages) if plan.pages else (1, 1)
+        if plan.pages:
+            bound = -(-self.shadow_settings.atlas_texels // (p_size * p_size))
+            pages = min(_pow2(pages), max(pages, bound))
         if old is not None:
             if not plan.cascade_layers or c_size == old.cascade_size:
                 c_size, c_layers = old.cascade_size, max(c_layers, old.cascade_layers)
@@ -410,9 +416,7 @@ class Renderer:
             if old.fits(c_size, c_layers, p_size, pages):
                 return old
             old.destroy()
-        self._shadow_maps = ShadowMaps(
-            self.gpu.device, max(1, c_size), max(1, c_layers), max(1, p_size), _pow2(pages)
-        )
+        self._shadow_maps = ShadowMaps(self.gpu.device, c_size, c_layers, p_size, pages)
         return self._shadow_maps
 
     @property
