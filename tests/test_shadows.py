@@ -751,3 +751,30 @@ def test_shadow_bench_draws_every_map_without_the_cache_and_none_with_it() -> No
     assert off.tiles_drawn == 48 and on.tiles_drawn == 0
     assert "shadow_maps" in off.result.passes_ms or meta["timing"].startswith("CPU")
     assert "8 points, cache True" in format_shadow_table(results, meta)
+
+
+def test_a_drawn_tile_invalidates_the_cached_tiles_it_overwrites() -> None:
+    """Light A's 64-texel tile, then light B's 128-texel tile over the same corner, then A
+    back in its old place: A's tile must be drawn again, though its signature is unchanged."""
+    from types import SimpleNamespace
+
+    from froxel.render.shadows import ShadowPlan, ShadowTile, layers_to_draw
+
+    def plan(*tiles: ShadowTile) -> ShadowPlan:
+        p = ShadowPlan.empty(0)
+        p.tiles = list(tiles)
+        return p
+
+    maps = SimpleNamespace(signatures={}, cascade_size=1, page_size=512)
+    a = ShadowTile("atlas", 0, 64, 0, 64, 0, [], b"light A")
+    b = ShadowTile("atlas", 0, 0, 0, 128, 0, [], b"light B")
+    elsewhere = ShadowTile("atlas", 1, 64, 0, 64, 1, [], b"light C")
+
+    def drawn(p: ShadowPlan) -> list[bytes]:
+        return [t.signature for layer in layers_to_draw(p, maps, True) for t in layer.tiles]
+
+    assert drawn(plan(a, elsewhere)) == [b"light A", b"light C"]
+    assert drawn(plan(a, elsewhere)) == []
+    assert drawn(plan(b, elsewhere)) == [b"light B"]
+    assert drawn(plan(a, elsewhere)) == [b"light A"]
+    assert drawn(plan(a, elsewhere)) == []

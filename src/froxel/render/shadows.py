@@ -28,7 +28,7 @@ import numpy as np
 from froxel.gpu.layouts import CONSTANTS, SHADOW, SHADOW_VIEW, write_matrix
 from froxel.render.lighting import LightInstance
 from froxel.render.scene_gpu.instances import DrawItem
-from froxel.render.scene_gpu.shadow_maps import ShadowMaps
+from froxel.render.scene_gpu.shadow_maps import ShadowMaps, TileKey
 from froxel.render.view import View
 from froxel.scene.camera import orthographic, perspective
 from froxel.scene.types import LightType
@@ -140,7 +140,7 @@ class ShadowTile:
     signature: bytes
 
     @property
-    def key(self) -> tuple[str, int, int, int, int]:
+    def key(self) -> TileKey:
         return (self.texture, self.layer, self.x, self.y, self.size)
 
 
@@ -256,9 +256,7 @@ def _filter_margin(settings: ShadowSettings, soft: bool, size: int) -> int:
 # --- the plan --------------------------------------------------------------------------------
 
 
-def local_importance(
-    camera: View, packed: np.ndarray, lights: Sequence[LightInstance]
-) -> tuple[np.ndarray, np.ndarray]:
+def local_importance(camera: View, packed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Estimated screen contribution of each local light (0 when its influence sphere misses
     the view) and its sphere's radius on screen in pixels (the frame's larger side when the
     camera is inside it): about the light's illuminance at half its radius times the screen
@@ -278,13 +276,11 @@ def local_importance(
         )
     px = np.minimum(px, full)
     peak = packed["intensity"] * packed["color"].max(axis=1)
-    cone = np.array(
-        [
-            (1.0 - math.cos(lt.outer_cone_angle)) if lt.type == LightType.SPOT else 2.0
-            for lt, _ in lights
-        ]
-    )
-    importance = peak / np.maximum(radius, 1e-6) ** 2 * px**2 * cone / 2.0
+    # The cone's solid angle over the sphere's, 2 pi (1 - cos(outer)) / 4 pi; spot_offset is
+    # -cos(outer) spot_scale (KHR_lights_punctual).
+    cos_outer = -packed["spot_offset"] / packed["spot_scale"]
+    cone = np.where(packed["kind"] == CONSTANTS["LIGHT_SPOT"], (1.0 - cos_outer) / 2.0, 1.0)
+    importance = peak / np.maximum(radius, 1e-6) ** 2 * px**2 * cone
     return np.where(inside & (radius > 0), importance, 0.0), px
 
 
@@ -296,9 +292,8 @@ class _Planner:
         instances: np.ndarray,
         draws: list[DrawItem],
         bounds: tuple[np.ndarray, np.ndarray],
-        token: bytes,
     ) -> None:
-        self.s, self.camera, self.instances, self.token = settings, camera, instances, token
+        self.s, self.camera, self.instances = settings, camera, instances
         self.draws = [d for d in draws if d.casts_shadows]
         self.lo = instances["bounds_min"].astype(np.float64)
         self.hi = instances["bounds_max"].astype(np.float64)
@@ -317,7 +312,7 @@ class _Planner:
     def _signature(
         self, view: View, tile: tuple[str, int, int, int, int], idx: np.ndarray
     ) -> bytes:
-        h = hashlib.blake2b(self.token, digest_size=16)
+        h = hashlib.blake2b(digest_size=16)
         h.update(repr(tile).encode())
         h.update(np.asarray(view.proj @ view.view_matrix, np.float32).tobytes())
         h.update(idx.astype(np.uint32).tobytes())
@@ -499,14 +494,13 @@ def plan_shadows(
     instances: np.ndarray,
     draws: list[DrawItem],
     bounds: tuple[np.ndarray, np.ndarray] | None,
-    token: bytes = b"",
 ) -> ShadowPlan:
     """Every shadow view of a frame (see the module docstring). ``lights`` and ``packed`` are
-    in GPU order (render/lighting.py); ``token`` names the scene upload in tile signatures."""
+    in GPU order (render/lighting.py)."""
     plan = ShadowPlan.empty(len(packed))
     if bounds is None or not len(packed):
         return plan
-    planner = _Planner(settings, camera, instances, draws, bounds, token)
+    planner = _Planner(settings, camera, instances, draws, bounds)
     frame = (camera.width, camera.height)
     cascade_size = settings.cascade_size(frame)
     kinds = packed["kind"]
@@ -515,14 +509,12 @@ def plan_shadows(
         for i in np.flatnonzero(kinds == CONSTANTS["LIGHT_DIRECTIONAL"])
         if lights[int(i)][0].casts_shadows and packed["intensity"][i] > 0
     ]
-    local = [int(i) for i in np.flatnonzero(kinds != CONSTANTS["LIGHT_DIRECTIONAL"])]
-    importance, px = local_importance(camera, packed[local], [lights[i] for i in local])
-    casting = [
-        int(k)
-        for k in np.argsort(-importance, kind="stable")
-        if importance[k] > 0 and lights[local[int(k)]][0].casts_shadows
-    ]
-    chosen = casting[: settings.budget]
+    local = np.flatnonzero(kinds != CONSTANTS["LIGHT_DIRECTIONAL"])
+    importance, px = local_importance(camera, packed[local])
+    casts = np.array([lights[int(i)][0].casts_shadows for i in local], dtype=np.bool_)
+    order = np.argsort(-importance, kind="stable")
+    casting = order[(importance[order] > 0) & casts[order]]
+    chosen = [int(k) for k in casting[: settings.budget]]
     plan.dropped = len(casting) - len(chosen) + max(0, len(directional) - MAX_DIRECTIONAL)
     directional = directional[:MAX_DIRECTIONAL]
 
@@ -531,7 +523,7 @@ def plan_shadows(
     page = 4 * largest
     spots, faces = [], []
     for k in chosen:
-        light = lights[local[k]][0]
+        light = lights[int(local[k])][0]
         spot = light.type == LightType.SPOT and light.outer_cone_angle <= WIDE_SPOT
         spots.append(2.0 * px[k] * (math.tan(light.outer_cone_angle) if spot else 1.0))
         faces.append(1 if spot else 6)
@@ -576,7 +568,7 @@ def plan_shadows(
         layers += settings.cascades
     at = 0
     for k, size, n in zip(chosen, spots, faces, strict=True):
-        i = local[k]
+        i = int(local[k])
         light, _ = lights[i]
         soft = light.source_radius > 0
         spot = n == 1
@@ -605,13 +597,21 @@ def plan_shadows(
     return plan
 
 
+def _overlap(a: TileKey, b: TileKey) -> bool:
+    (ta, la, xa, ya, sa), (tb, lb, xb, yb, sb) = a, b
+    return ta == tb and la == lb and xa < xb + sb and xb < xa + sa and ya < yb + sb and yb < ya + sa
+
+
 def layers_to_draw(plan: ShadowPlan, maps: ShadowMaps, cache: bool) -> list[ShadowLayer]:
     """The plan's tiles grouped by texture layer, without those whose signature matches what
-    the tile already holds (with ``cache``); records the new signatures in ``maps``."""
+    the tile already holds (with ``cache``); records the new signatures in ``maps``, and
+    forgets those of the tiles a drawn one overwrites."""
     layers: dict[tuple[str, int], ShadowLayer] = {}
     for tile in plan.tiles:
         if cache and maps.signatures.get(tile.key) == tile.signature:
             continue
+        for key in [k for k in maps.signatures if k != tile.key and _overlap(k, tile.key)]:
+            del maps.signatures[key]
         maps.signatures[tile.key] = tile.signature
         size = maps.cascade_size if tile.texture == "cascades" else maps.page_size
         layer = layers.setdefault(
