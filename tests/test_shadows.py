@@ -540,7 +540,14 @@ def test_maps_are_cached_until_their_casters_move() -> None:
     assert plan is not None and drawn_views(renderer) == list(range(12))  # two cubes
     again = renderer.render(scene, camera=LAMPS_CAMERA, hdr=True).hdr
     assert drawn_views(renderer) == []
+    assert renderer.shadow_plan is plan  # nothing changed: not even planned again
     np.testing.assert_array_equal(again, first)
+    scene.lights[1].casts_shadows = False
+    renderer.render(scene, camera=LAMPS_CAMERA)
+    assert renderer.shadow_plan is not plan and len(renderer.shadow_plan.shadowed) == 1  # type: ignore[union-attr]
+    scene.lights[1].casts_shadows = True
+    renderer.render(scene, camera=LAMPS_CAMERA)  # its faces were kept: nothing to draw
+    assert drawn_views(renderer) == []
     # Move the left post (under its lamp): only that lamp's downward face (-Y) is drawn again.
     scene.nodes[1].matrix = translation((-2.2, 0.4, 0.0))
     renderer.gpu_scene(scene).update_transforms()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import math
 import time
 import warnings
@@ -142,6 +143,7 @@ class Renderer:
         # Shared by every graph of this renderer, so cached maps survive technique switches.
         self._shadow_maps: ShadowMaps | None = None
         self.shadow_plan: ShadowPlan | None = None  # the last frame's (render/shadows.py)
+        self._plan_key = b""  # what the last plan was made from
         self._budget_warned: set[int] = set()  # scenes already told of lights over budget
         self.environments = EnvironmentCache(self.shared)
         self.timer = GpuTimer(self.gpu.device) if self.gpu.has_timestamps else None
@@ -359,15 +361,20 @@ class Renderer:
             plan = ShadowPlan.empty(gscene.light_count)
             maps = self.shared.no_shadow_maps
         else:
-            plan = plan_shadows(
-                self.shadow_settings,
-                view,
-                gscene.packed_lights,
-                gscene.lights_array,
-                gscene.instances,
-                gscene.draws,
-                gscene.bounds,
-            )
+            key = self._shadow_inputs(gscene, view)
+            if key == self._plan_key and self.shadow_plan is not None:
+                plan = self.shadow_plan  # nothing it depends on changed
+            else:
+                plan = plan_shadows(
+                    self.shadow_settings,
+                    view,
+                    gscene.packed_lights,
+                    gscene.lights_array,
+                    gscene.instances,
+                    gscene.draws,
+                    gscene.bounds,
+                )
+                self._plan_key = key
             maps = self._maps_for(plan)
             if plan.dropped and id(scene) not in self._budget_warned:
                 self._budget_warned.add(id(scene))
@@ -396,6 +403,23 @@ class Renderer:
         )
         self.shadow_plan = plan
         return plan
+
+    def _shadow_inputs(self, gscene: GpuScene, view: View) -> bytes:
+        """A digest of everything a shadow plan depends on: settings, camera, lights and their
+        shadow flags, instance transforms and flags, and the scene upload."""
+        h = hashlib.blake2b(repr(self.shadow_settings).encode(), digest_size=16)
+        h.update(repr((id(gscene), view.width, view.height, view.near, view.far)).encode())
+        h.update(view.world.tobytes())
+        h.update(view.jittered_proj.tobytes())
+        lights = gscene.lights_array.copy()
+        lights["shadow"] = 0  # what the plan writes
+        h.update(lights.tobytes())
+        h.update(
+            repr([(lt.casts_shadows, lt.source_radius) for lt, _ in gscene.packed_lights]).encode()
+        )
+        h.update(gscene.instances["model"].tobytes())
+        h.update(gscene.instances["flags"].tobytes())
+        return h.digest()
 
     def _maps_for(self, plan: ShadowPlan) -> ShadowMaps:
         """The renderer's shadow textures, grown (never shrunk) to hold ``plan``: atlas pages

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from froxel.gpu.layouts import CONSTANTS, SHADOW, SHADOW_VIEW, write_matrix
+from froxel.gpu.layouts import CONSTANTS, SHADOW, SHADOW_VIEW
 from froxel.render.lighting import LightInstance
 from froxel.render.scene_gpu.instances import DrawItem
 from froxel.render.scene_gpu.shadow_maps import ShadowMaps, TileKey
@@ -181,19 +181,14 @@ class ShadowPlan:
 
 
 def frustum_planes(view_proj: np.ndarray) -> np.ndarray:
-    """(6, 4) planes a with a . (x, 1) >= 0 inside, from a reversed-Z clip transform (Gribb and
-    Hartmann 2001, "Fast Extraction of Viewing Frustum Planes"); normalised."""
+    """(..., 6, 4) planes a with a . (x, 1) >= 0 inside, from (..., 4, 4) reversed-Z clip
+    transforms (Gribb and Hartmann 2001, "Fast Extraction of Viewing Frustum Planes");
+    normalised."""
     m = np.asarray(view_proj, np.float64)
-    planes = np.stack([m[3] + m[0], m[3] - m[0], m[3] + m[1], m[3] - m[1], m[2], m[3] - m[2]])
-    norms = np.linalg.norm(planes[:, :3], axis=1, keepdims=True)
+    r = [m[..., i, :] for i in range(4)]
+    planes = np.stack([r[3] + r[0], r[3] - r[0], r[3] + r[1], r[3] - r[1], r[2], r[3] - r[2]], -2)
+    norms = np.linalg.norm(planes[..., :3], axis=-1, keepdims=True)
     return planes / np.where(norms > 0, norms, 1.0)
-
-
-def boxes_in_planes(lo: np.ndarray, hi: np.ndarray, planes: np.ndarray) -> np.ndarray:
-    """Which boxes (N, 3) are not wholly outside any plane (the box's most inside corner)."""
-    n = planes[:, :3]
-    corner = np.where(n[None] > 0, hi[:, None], lo[:, None])  # (N, P, 3)
-    return np.all(np.einsum("npk,pk->np", corner, n) + planes[:, 3] >= 0.0, axis=1)
 
 
 def boxes_near_sphere(lo: np.ndarray, hi: np.ndarray, center: np.ndarray, r: float) -> np.ndarray:
@@ -210,6 +205,10 @@ def _basis(forward: np.ndarray, up_hint: np.ndarray | None = None) -> np.ndarray
     x = np.cross(up, z)
     x /= np.linalg.norm(x)
     return np.stack([x, np.cross(z, x), z], axis=1)
+
+
+# The cube faces' rotations, made once.
+CUBE_BASES = tuple(_basis(np.array(f, float), np.array(u, float)) for f, u in CUBE_FACES)
 
 
 def _pose(rotation: np.ndarray, position: np.ndarray) -> np.ndarray:
@@ -300,58 +299,73 @@ class _Planner:
         self.casts = (instances["flags"] & CASTS) != 0
         self.scene_lo, self.scene_hi = (np.asarray(b, np.float64) for b in bounds)
         self.scene_size = float(np.linalg.norm(self.scene_hi - self.scene_lo))
+        # The draw items' instances, to pick each view's casters.
+        self.draw_instances = np.array([d.instance for d in self.draws], np.int64)
         self.views: list[View] = []
-        self.records: list[np.ndarray] = []
+        self.rows: list[tuple[object, ...]] = []  # per view: the ShadowView fields but matrices
         self.tiles: list[ShadowTile] = []
 
-    def _items(self, mask: np.ndarray) -> tuple[list[DrawItem], np.ndarray]:
-        chosen = np.flatnonzero(mask & self.casts)
-        picked = set(chosen.tolist())
-        return [d for d in self.draws if d.instance in picked], chosen
-
-    def _signature(
-        self, view: View, tile: tuple[str, int, int, int, int], idx: np.ndarray
-    ) -> bytes:
-        h = hashlib.blake2b(digest_size=16)
-        h.update(repr(tile).encode())
-        h.update(np.asarray(view.proj @ view.view_matrix, np.float32).tobytes())
-        h.update(idx.astype(np.uint32).tobytes())
-        h.update(self.instances["model"][idx].tobytes())
-        h.update(self.instances["flags"][idx].tobytes())
-        return h.digest()
-
-    def add_view(
+    def add_views(
         self,
-        view: View,
-        tile: tuple[str, int, int, int, int],
+        views: Sequence[View],
+        tiles: Sequence[TileKey],
         page: int,
         mask: np.ndarray,
-        texel: float,
+        texel: Sequence[float],
     ) -> int:
-        texture, layer, x, y, size = tile
-        items, idx = self._items(
-            mask & boxes_in_planes(self.lo, self.hi, frustum_planes(view.view_proj))
-        )
-        rec = SHADOW_VIEW.zeros()
-        rec["view_proj"] = write_matrix(view.view_proj)
-        rec["inv_view_proj"] = write_matrix(np.linalg.inv(view.view_proj))
-        rec["rect"] = (x / page, y / page, size / page, size / page)
-        rec["layer"] = layer
-        rec["texture"] = CONSTANTS[
-            "SHADOW_IN_CASCADES" if texture == "cascades" else "SHADOW_IN_ATLAS"
-        ]
-        rec["resolution"] = size
-        rec["texel"] = texel
-        rec["near"] = view.near
-        rec["far"] = 0.0 if view.far is None else view.far
-        rec["orthographic"] = int(view.orthographic)
-        index = len(self.views)
-        self.views.append(view)
-        self.records.append(rec)
-        self.tiles.append(
-            ShadowTile(texture, layer, x, y, size, index, items, self._signature(view, tile, idx))
-        )
-        return index
+        """Views drawn into ``tiles`` (of textures ``page`` texels wide) with the casters of
+        ``mask`` that meet each view's frustum; returns the first one's index."""
+        view_proj = np.stack([v.view_proj for v in views])
+        planes = frustum_planes(view_proj)  # (V, 6, 4)
+        n = planes[..., :3]
+        # Each box's corner furthest inside each plane (Greene 1994): a box is culled when
+        # that corner is outside some plane.
+        corner = np.where(n[:, None] > 0, self.hi[None, :, None], self.lo[None, :, None])
+        inside = np.all(np.einsum("vnpk,vpk->vnp", corner, n) + planes[:, None, :, 3] >= 0, axis=2)
+        first = len(self.views)
+        for view, tile, meets, size_texel in zip(views, tiles, inside, texel, strict=True):
+            casters = mask & meets & self.casts
+            idx = np.flatnonzero(casters)
+            items = [self.draws[j] for j in np.flatnonzero(casters[self.draw_instances])]
+            h = hashlib.blake2b(repr(tile).encode(), digest_size=16)
+            h.update(np.asarray(view.view_proj, np.float32).tobytes())
+            h.update(idx.astype(np.uint32).tobytes())
+            h.update(self.instances["model"][idx].tobytes())
+            h.update(self.instances["flags"][idx].tobytes())
+            texture, layer, x, y, size = tile
+            self.tiles.append(
+                ShadowTile(texture, layer, x, y, size, len(self.views), items, h.digest())
+            )
+            self.views.append(view)
+            self.rows.append(
+                (
+                    (x / page, y / page, size / page, size / page),
+                    layer,
+                    CONSTANTS["SHADOW_IN_CASCADES" if texture == "cascades" else "SHADOW_IN_ATLAS"],
+                    size,
+                    size_texel,
+                    view.near,
+                    0.0 if view.far is None else view.far,
+                    int(view.orthographic),
+                )
+            )
+        return first
+
+    def records(self) -> np.ndarray:
+        """The ShadowView records of every view added."""
+        out = SHADOW_VIEW.zeros(len(self.views))
+        if not self.views:
+            return out
+        view_proj = np.stack([v.view_proj for v in self.views])
+        out["view_proj"] = np.swapaxes(view_proj, 1, 2).astype(np.float32)
+        out["inv_view_proj"] = np.swapaxes(np.linalg.inv(view_proj), 1, 2).astype(np.float32)
+        for name, column in zip(
+            ("rect", "layer", "texture", "resolution", "texel", "near", "far", "orthographic"),
+            zip(*self.rows, strict=True),
+            strict=True,
+        ):
+            out[name] = column
+        return out
 
     # --- directional ---------------------------------------------------------------------
     def cascade_range(self) -> tuple[float, float, bool] | None:
@@ -416,7 +430,7 @@ class _Planner:
                 & np.all(inst[:, :, :2].min(axis=1) <= center[:2] + r, axis=1)
                 & (inst[:, :, 2].max(axis=1) >= center[2] - r)
             )
-            self.add_view(view, ("cascades", first_layer + i, 0, 0, size), size, mask, texel)
+            self.add_views([view], [("cascades", first_layer + i, 0, 0, size)], size, mask, [texel])
             z1 = float(z2)
         return first, splits, cut
 
@@ -424,7 +438,7 @@ class _Planner:
     def local(
         self,
         position: np.ndarray,
-        axes: Sequence[tuple[np.ndarray, np.ndarray]],
+        bases: Sequence[np.ndarray],
         tan_half: float,
         radius: float,
         tiles: Sequence[tuple[int, int, int, int]],
@@ -432,17 +446,13 @@ class _Planner:
     ) -> int:
         near = max(1e-4, 0.005 * min(radius, self.scene_size))
         mask = boxes_near_sphere(self.lo, self.hi, position, radius)
-        first = len(self.views)
-        for (forward, up), (layer, x, y, size) in zip(axes, tiles, strict=True):
-            view = View(
-                world=_pose(_basis(forward, up), position),
-                proj=perspective(2.0 * math.atan(tan_half), 1.0, near, None),
-                width=size,
-                height=size,
-                near=near,
-            )
-            self.add_view(view, ("atlas", layer, x, y, size), page, mask, 2.0 * tan_half / size)
-        return first
+        proj = perspective(2.0 * math.atan(tan_half), 1.0, near, None)
+        views = [
+            View(world=_pose(b, position), proj=proj, width=t[3], height=t[3], near=near)
+            for b, t in zip(bases, tiles, strict=True)
+        ]
+        keys = [("atlas", *t) for t in tiles]
+        return self.add_views(views, keys, page, mask, [2.0 * tan_half / t[3] for t in tiles])
 
 
 def atlas_tile_sizes(
@@ -576,18 +586,15 @@ def plan_shadows(
         shrink = 1.0 - 2.0 * margin / size
         tan_half = (math.tan(light.outer_cone_angle) if spot else 1.0) / shrink
         position = packed["position"][i].astype(np.float64)
-        if spot:
-            axes = [(packed["direction"][i].astype(np.float64), np.array([0.0, 1.0, 0.0]))]
-        else:
-            axes = [(np.array(f, float), np.array(u, float)) for f, u in CUBE_FACES]
+        bases = [_basis(packed["direction"][i].astype(np.float64))] if spot else CUBE_BASES
         tiles = [(*placed[at + f], size) for f in range(n)]
         first = planner.local(
-            position, axes, tan_half, float(packed["influence_radius"][i]), tiles, page
+            position, bases, tan_half, float(packed["influence_radius"][i]), tiles, page
         )
         record("SHADOW_SPOT" if spot else "SHADOW_CUBE", first, n, int(i))
         at += n
     plan.params = np.stack(params) if params else SHADOW.zeros(0)
-    plan.records = np.stack(planner.records) if planner.records else SHADOW_VIEW.zeros(0)
+    plan.records = planner.records()
     plan.views = planner.views
     plan.tiles = planner.tiles
     plan.cascade_size = cascade_size

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -60,11 +61,12 @@ class View:
             camera=camera,
         )
 
-    @property
+    # Cached: a frame plans hundreds of shadow views and reads each of these several times.
+    @cached_property
     def view_matrix(self) -> np.ndarray:
         return np.linalg.inv(self.world)
 
-    @property
+    @cached_property
     def view_proj(self) -> np.ndarray:
         return self.jittered_proj @ self.view_matrix
 
@@ -81,6 +83,17 @@ class View:
 
     def uniforms(self, previous: View | None = None) -> np.ndarray:
         """The ``ViewUniforms`` record; ``previous`` is this view a frame earlier."""
+        if previous is None:
+            return self._still_uniforms
+        return self._uniforms(previous)
+
+    @cached_property
+    def _still_uniforms(self) -> np.ndarray:
+        # A view without a previous one always has the same record (shadow views reused by
+        # an unchanged frame are not recomputed).
+        return self._uniforms(None)
+
+    def _uniforms(self, previous: View | None) -> np.ndarray:
         view = self.view_matrix
         proj = self.jittered_proj
         view_proj = proj @ view
