@@ -26,7 +26,13 @@ from froxel.render.passes.tonemap import TONEMAPPERS
 from froxel.render.present import DEBUG_VIEWS, DebugViewRunner, Presenter
 from froxel.render.scene_gpu import GpuScene
 from froxel.render.scene_gpu.shadow_maps import ShadowMaps
-from froxel.render.shadows import ShadowPlan, ShadowSettings, layers_to_draw, plan_shadows
+from froxel.render.shadows import (
+    MAX_DIRECTIONAL,
+    ShadowPlan,
+    ShadowSettings,
+    layers_to_draw,
+    plan_shadows,
+)
 from froxel.render.shared import SharedResources, shared_resources
 from froxel.render.techniques import TECHNIQUES, GraphSettings, build_graph
 from froxel.render.view import View, ViewSet
@@ -319,9 +325,10 @@ class Renderer:
             )
         w, h = self.size
         exposure = exposure_scale(self.exposure)
-        gscene.write_frame(exposure=exposure, frame_index=self._frame_index, time=time_s)
         view = View.from_camera(cam, (w, h))
+        # Shadows first: they set each light's shadow record before the lights are uploaded.
         plan = self._shadows(scene, gscene, view)
+        gscene.write_frame(exposure=exposure, frame_index=self._frame_index, time=time_s)
         self._views.write([view, *plan.views], [self._previous_view])
         self._previous_view = view
         graph = self.graph(aovs, debug)
@@ -381,8 +388,8 @@ class Renderer:
                 warnings.warn(
                     f"froxel: {plan.dropped} shadow-casting light(s) of {scene.name or 'the scene'}"
                     f" are beyond the shadow budget ({self.shadow_settings.budget} point/spot, "
-                    "4 directional) and stay unshadowed: the least important by screen "
-                    "contribution (docs/shadows.md)",
+                    f"{MAX_DIRECTIONAL} directional) and stay unshadowed: the least important "
+                    "by screen contribution (docs/shadows.md)",
                     stacklevel=4,
                 )
         aov_light = CONSTANTS["SHADOW_NONE"]

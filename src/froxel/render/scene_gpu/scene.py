@@ -72,6 +72,7 @@ class GpuScene:
         self._upload_materials()
         self.light_count = self.directional_count = self.point_count = self.spot_count = 0
         self.lights_array = LIGHT.zeros(0)
+        self._lights_dirty = False
         self.packed_lights: list[LightInstance] = []  # the lights in GPU order
         self.update_lights()
         self._previous_models: np.ndarray | None = None
@@ -125,7 +126,7 @@ class GpuScene:
 
     def set_lights(self, lights: list[LightInstance]) -> None:
         packed = pack_lights(lights, self.light_cutoff)
-        self.light_buffer.write(packed)
+        self._lights_dirty = True  # uploaded with the frame (or the shadows)
         self.light_count = len(packed)
         self.directional_count, self.point_count, self.spot_count = kind_counts(packed)
         self.lights_array = packed
@@ -146,13 +147,12 @@ class GpuScene:
         packed light the shadow AOV shows (SHADOW_NONE: the strongest at each pixel)."""
         if not np.array_equal(self.lights_array["shadow"], light_shadow):
             self.lights_array["shadow"] = light_shadow
-            self.light_buffer.write(self.lights_array)
+            self._lights_dirty = True
         self.shadow_buffer.write(params if len(params) else SHADOW.zeros(1))
         self.shadow_view_buffer.write(views if len(views) else SHADOW_VIEW.zeros(1))
         self.shadow_maps = maps
         self.shadow_layers = layers
         self.shadow_aov_light = aov_light
-        self._rebind()
 
     @property
     def local_light_count(self) -> int:
@@ -181,13 +181,16 @@ class GpuScene:
         self.shared.device.queue.write_buffer(self.environment_buffer, 0, uniforms.tobytes())
 
     def _rebind(self) -> None:
+        if self._lights_dirty:
+            self.light_buffer.write(self.lights_array)
+            self._lights_dirty = False
         generation = (
             self.light_buffer.generation,
             self.instance_buffer.generation,
             self._environment_generation,
             self.shadow_buffer.generation,
             self.shadow_view_buffer.generation,
-            id(self.shadow_maps),
+            self.shadow_maps.generation,
         )
         if generation == self._bind_generation:
             return

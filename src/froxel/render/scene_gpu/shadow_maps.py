@@ -13,12 +13,14 @@ light, view and casters are unchanged is not drawn again.
 
 from __future__ import annotations
 
+import itertools
 from typing import Any
 
 from froxel.gpu.resources import TextureUsage, create_texture
 
 DEPTH_FORMAT = "depth32float"
 TileKey = tuple[str, int, int, int, int]  # texture, layer, x, y, size
+_GENERATIONS = itertools.count()
 
 
 class ShadowMaps:
@@ -26,6 +28,7 @@ class ShadowMaps:
         self, device: Any, cascade_size: int, cascade_layers: int, page_size: int, pages: int
     ) -> None:
         self.device = device
+        self.generation = next(_GENERATIONS)  # tells bind groups which maps they hold
         self.cascade_size, self.cascade_layers = cascade_size, cascade_layers
         self.page_size, self.pages = page_size, pages
         usage = (
