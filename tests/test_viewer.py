@@ -357,6 +357,22 @@ def test_shadow_views_and_controls(make_viewer):
         v.set_setting("shadows", "rt")
 
 
+def test_overlay_shadow_panel_draws(make_viewer):
+    """The Shadows panel's widgets run (the panel is collapsed by default)."""
+    v = make_viewer(overlay=True, size=(200, 160))
+    imgui = v.overlay.imgui
+
+    def panel():
+        imgui.begin("shadows")
+        v.overlay._shadows()
+        imgui.end()
+
+    v.overlay.renderer.set_gui(panel)
+    bitmap(v.canvas)
+    bitmap(v.canvas)
+    assert v.renderer.shadow_plan is not None
+
+
 def test_technique_switch_reuses_the_scene_upload(make_viewer, monkeypatch):
     built = []
 
