@@ -136,6 +136,15 @@ def test_shadows_match_an_independent_ray_cast(kind, lut) -> None:
     check_against_ray_cast(make_renderer(), lit_scene(LIGHTS[kind]), CAMERA, lut)
 
 
+def test_soft_shadows_keep_umbra_and_light_outside_the_penumbra(lut) -> None:
+    """A point light of 4 cm radius (PCSS; penumbrae here up to about 4 cm wide, a pixel):
+    outside the same penumbra band the ray cast's classes still hold, the thin wall's shadow
+    included (the blocker search finds it)."""
+    light, world = LIGHTS["point"]
+    soft = Light(light.type, intensity=light.intensity, range=light.range, source_radius=0.04)
+    check_against_ray_cast(make_renderer(), lit_scene((soft, world)), CAMERA, lut)
+
+
 def shadow_classes(
     renderer: Renderer, scene: Scene, camera: CameraView, where: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:

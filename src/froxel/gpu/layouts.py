@@ -181,9 +181,10 @@ CONSTANTS: dict[str, int] = {
     # Which texture a ShadowView's layer is in.
     "SHADOW_IN_CASCADES": 0,
     "SHADOW_IN_ATLAS": 1,
-    # Taps of the PCSS blocker search (a square grid) and of its filter (a Vogel disk); the
-    # widest kernel, in texels, either may reach (maps leave that margin around each view).
-    "SHADOW_BLOCKER_GRID": 4,
+    # Taps of the PCSS blocker search (an odd square grid, so that it holds the receiver's own
+    # texel) and of its filter (a Vogel disk); the widest kernel, in texels, either may reach
+    # (maps leave that margin around each view).
+    "SHADOW_BLOCKER_GRID": 5,
     "SHADOW_PCSS_TAPS": 24,
     "SHADOW_MAX_FILTER_TEXELS": 12,
 }

@@ -114,7 +114,7 @@ fn shadow_penumbra(sp: ShadowParams, v: ShadowView, s: ShadowLookup) -> f32 {
     var blocker_depth = 0.0;
     for (var i = 0u; i < grid * grid; i++) {
         let cell = vec2f(f32(i % grid), f32(i / grid));
-        let offset = ((cell + 0.5) / f32(grid) * 2.0 - 1.0) * search;
+        let offset = (cell / f32(grid - 1u) * 2.0 - 1.0) * search;
         let d = shadow_load(v, clamp(s.uv + offset * s.texel, s.lo, s.hi));
         if (d > s.depth + dot(s.slope, offset)) {  // reversed Z: nearer the light
             blockers += 1.0;

@@ -40,7 +40,7 @@ const SHADOW_CUBE: u32 = 2u;
 const SHADOW_MAX_CASCADES: u32 = 4u;
 const SHADOW_IN_CASCADES: u32 = 0u;
 const SHADOW_IN_ATLAS: u32 = 1u;
-const SHADOW_BLOCKER_GRID: u32 = 4u;
+const SHADOW_BLOCKER_GRID: u32 = 5u;
 const SHADOW_PCSS_TAPS: u32 = 24u;
 const SHADOW_MAX_FILTER_TEXELS: u32 = 12u;
 
