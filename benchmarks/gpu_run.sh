@@ -19,4 +19,8 @@ python3 -m froxel bench --shadow-cases --size 1920x1080 --frames ${FRAMES:-60} -
 python3 -m froxel bench --shadows maps --size 1920x1080 --lights 1024 --frames ${FRAMES:-60} \
     --warmup 10 --max-seconds ${MAX_SECONDS:-12} --json "$OUT/bench-shadows.json" \
     2>>"$OUT/bench.log" | tee "$OUT/bench-shadows.txt"
+python3 -m froxel bench --scene builtin:glass --size 1920x1080 --lights 48 \
+    --techniques forward,deferred,tiled,clustered,clustered-forward --transparency sorted,oit,exact \
+    --frames ${FRAMES:-60} --warmup 10 --max-seconds ${MAX_SECONDS:-12} \
+    --json "$OUT/glass.json" 2>>"$OUT/bench.log" | tee "$OUT/glass.txt"
 nvidia-smi --query-gpu=clocks.sm,power.draw,temperature.gpu --format=csv | tee -a "$OUT/nvidia-smi.txt"

@@ -411,11 +411,11 @@ def test_layered_white_furnace_does_not_exceed_one(material):
     T = np.array([1.0, 0.0, 0.0])
     for NoV in (0.05, 0.3, 0.7, 1.0):
         V = np.array([math.sqrt(1 - NoV**2), 0.0, NoV])
-        E_sheen = (0.0, 0.0)
+        E_V = 0.0
         if material.sheen_color is not None:
             E_V = ref.sheen_directional_albedo(NoV, material.sheen_roughness, 128)
-            E_sheen = (E_V, E_V)  # the scaling takes the min, so this bounds it from above
-        radiance = ref.shade_layered(material, N, V, L, T=T, E_sheen=E_sheen)
+        # E_sheen_L = E_V: the scaling takes the min, so this bounds the reflection from above.
+        radiance = ref.shade_layered(material, N, V, L, T, None, 1.0, E_V, E_V)
         albedo = np.sum(radiance * w[:, None], axis=0)
         assert np.all(albedo <= 1.0 + 2e-3), (NoV, albedo)
         assert np.all(albedo > 0.0)
@@ -433,3 +433,198 @@ def test_gltf_dielectric_exceeds_one_at_grazing_views_recorded():
         V = np.array([math.sqrt(1 - NoV**2), 0.0, NoV])
         albedo = np.sum(ref.shade_layered(m, np.array([0, 0, 1.0]), V, L) * w[:, None], axis=0)
         assert float(albedo.max()) == pytest.approx(expected, abs=0.01), NoV
+
+
+def test_sheen_lut_texels_hold_the_albedo(shared):
+    """render/passes/sheen_lut.py: texel (i, j) holds E at NoV = (i + 0.5) / 16 and sheen
+    roughness (j + 0.5) / 16 (float16 storage: rtol 2e-3)."""
+    from froxel.gpu.resources import read_texture
+    from froxel.render.passes.sheen_lut import compute_sheen_lut
+
+    lut = read_texture(shared.device, compute_sheen_lut(shared, 16, sample_grid=32))
+    lut = np.asarray(lut, np.float64)
+    assert lut.shape == (16, 16, 4)
+    for j in range(0, 16, 3):
+        for i in range(0, 16, 3):
+            NoV, r = f32((i + 0.5) / 16), f32((j + 0.5) / 16)
+            expected = ref.sheen_directional_albedo(NoV, r, 32)
+            assert lut[j, i, 0] == pytest.approx(expected, rel=2e-3, abs=1e-4), (i, j)
+    np.testing.assert_array_equal(lut[..., 1:], 0.0)
+
+
+LAYERED = (
+    "test_layered.wgsl",
+    """\
+// a.x: material index (bits); b: V.xyz; c: L.xyz, c.w: E_ss; d: Nc.xyz, d.w: E_sheen at NoV
+// Materials: 6 vec4f each, base_color metallic | roughness ior specular - |
+// specular_color - | sheen_color sheen_roughness | clearcoat clearcoat_roughness anisotropy
+// iridescence | iridescence_ior iridescence_thickness - -
+@group(2) @binding(2) var<storage, read> materials: array<vec4f>;
+
+fn under_test(x: HarnessArgs) -> HarnessResult {
+    let k = bitcast<u32>(x.a.x) * 6u;
+    var m: LayeredMaterial;
+    m.base_color = materials[k].xyz;
+    m.metallic = materials[k].w;
+    m.roughness = materials[k + 1u].x;
+    m.ior = materials[k + 1u].y;
+    m.specular = materials[k + 1u].z;
+    m.specular_color = materials[k + 2u].xyz;
+    m.sheen_color = materials[k + 3u].xyz;
+    m.sheen_roughness = materials[k + 3u].w;
+    m.clearcoat = materials[k + 4u].x;
+    m.clearcoat_roughness = materials[k + 4u].y;
+    m.anisotropy = materials[k + 4u].z;
+    m.iridescence = materials[k + 4u].w;
+    m.iridescence_ior = materials[k + 5u].x;
+    m.iridescence_thickness = materials[k + 5u].y;
+    let N = vec3f(0.0, 0.0, 1.0);
+    let T = vec3f(1.0, 0.0, 0.0);
+    var r: HarnessResult;
+    r.a = vec4f(shade_layered(m, N, x.b.xyz, x.c.xyz, T, x.d.xyz, x.c.w, x.d.w, 0.5), 0.0);
+    return r;
+}
+""",
+)
+
+
+def _pack(m: ref.LayeredMaterial) -> np.ndarray:
+    sheen = (0.0, 0.0, 0.0) if m.sheen_color is None else m.sheen_color
+    return np.array(
+        [
+            [*m.base_color, m.metallic],
+            [m.roughness, m.ior, m.specular, 0.0],
+            [*m.specular_color, 0.0],
+            [*sheen, m.sheen_roughness],
+            [m.clearcoat, m.clearcoat_roughness, m.anisotropy, m.iridescence],
+            [m.iridescence_ior, m.iridescence_thickness, 0.0, 0.0],
+        ],
+        np.float32,
+    )
+
+
+LAYERED_MATERIALS = [
+    ref.LayeredMaterial(np.array([0.8, 0.3, 0.1]), 0.0, 0.5),
+    ref.LayeredMaterial(np.array([0.9, 0.9, 0.9]), 1.0, 0.045),
+    ref.LayeredMaterial(
+        np.array([0.2, 0.5, 0.8]), 0.3, 0.7, ior=2.0, specular=0.6, specular_color=(2.0, 0.5, 1.0)
+    ),
+    ref.LayeredMaterial(
+        np.array([0.1, 0.1, 0.6]), 0.0, 0.6, sheen_color=(0.9, 0.4, 0.7), sheen_roughness=0.4
+    ),
+    ref.LayeredMaterial(
+        np.array([0.7, 0.1, 0.1]), 0.5, 0.4, clearcoat=0.8, clearcoat_roughness=0.1
+    ),
+    ref.LayeredMaterial(np.array([0.9, 0.7, 0.4]), 1.0, 0.3, anisotropy=0.8),
+    ref.LayeredMaterial(
+        np.array([0.5, 0.5, 0.5]),
+        0.2,
+        0.3,
+        iridescence=0.9,
+        iridescence_ior=1.6,
+        iridescence_thickness=450,
+    ),
+]
+
+
+def test_shade_layered_matches_twin(shared):
+    """The WGSL composition against reference.brdf_ext.shade_layered: every lobe alone over
+    random V, L (grazing ones included) and a tilted clearcoat normal."""
+    from tests.harness import as_f32_bits
+
+    g = _frames(120, seed=11)
+    Nc = _unit(np.array([0.2, -0.1, 1.0]))
+    rows, expected = [], []
+    for k, m in enumerate(LAYERED_MATERIALS):
+        for V, L in zip(f32(g["V"]), f32(g["L"]), strict=True):
+            E_ss, E_V = 0.8, 0.3
+            rows.append([as_f32_bits(np.array([k]))[0], 0, 0, 0, *V, 0, *L, E_ss, *f32(Nc), E_V])
+            twin = ref.shade_layered(
+                m, np.array([0, 0, 1.0]), V, L, np.array([1.0, 0, 0]), f32(Nc), E_ss, E_V, 0.5
+            )
+            expected.append(twin)
+    materials = np.concatenate([_pack(m) for m in LAYERED_MATERIALS])
+    args = np.array(rows, np.float32)
+    args[:, 0] = as_f32_bits(np.repeat(np.arange(len(LAYERED_MATERIALS)), 120))
+    out = map_rows(shared, LIBRARY, LAYERED, args, inputs={2: materials}).astype(np.float64)
+    # Sharp lobes (roughness 0.045) reach 1e3: relative 2e-4 there, absolute 2e-4 elsewhere.
+    np.testing.assert_allclose(out[:, 0:3], np.array(expected), rtol=2e-4, atol=2e-4)
+
+
+# --- transmission and volume ----------------------------------------------------------------------
+TRANSMISSION = (
+    "test_transmission.wgsl",
+    """\
+// a.xyz: N, a.w: perceptual roughness; b.xyz: V, b.w: ior; c.xyz: L, c.w: distance;
+// d.xyz: thickness per axis (and attenuation colour), d.w: attenuation distance
+fn under_test(x: HarnessArgs) -> HarnessResult {
+    var r: HarnessResult;
+    r.a = vec4f(volume_transmission_ray(x.a.xyz, x.b.xyz, x.d.xyz, x.b.w),
+                transmission_lod(x.a.w, x.b.w, 1920.0));
+    r.b = vec4f(btdf_transmission(x.a.xyz, x.b.xyz, x.c.xyz, x.a.w, x.b.w, vec3f(0.9, 0.5, 0.2)),
+                transmission_roughness(x.a.w, x.b.w));
+    r.c = vec4f(volume_transmittance(x.c.w, x.d.xyz, x.d.w), 0.0);
+    return r;
+}
+""",
+)
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def test_transmission_lobes_match_twins(shared):
+    """The KHR_materials_transmission / _volume lobes (Khronos Sample Renderer) against twins in
+    other forms: Heckbert's refraction, Beer-Lambert by extinction coefficient, the BTDF from
+    the reference GGX terms; on random geometry, grazing views and IORs 0 (straight), 1, 1.5."""
+    rng = np.random.default_rng(11)
+    n = 512
+    N = _unit(rng.normal(size=(n, 3)))
+    V = _unit(rng.normal(size=(n, 3)))
+    V = np.where(np.sum(N * V, -1, keepdims=True) < 0.0, -V, V)  # the viewer's side
+    V[:32] = _unit(V[:32] - 0.999 * np.sum(N[:32] * V[:32], -1, keepdims=True) * N[:32])
+    L = _unit(rng.normal(size=(n, 3)))
+    pr = rng.choice([0.0, ref_brdf.MIN_PERCEPTUAL_ROUGHNESS, 0.1, 0.5, 1.0], n)
+    ior = rng.choice([0.0, 1.0, 1.2, 1.5, 2.4], n)
+    thickness = rng.uniform(0.01, 3.0, (n, 3))
+    distance = rng.uniform(0.0, 4.0, n)
+    d_att = rng.choice([0.0, 0.3, 1.0, 10.0], n)
+    N, V, L, pr, ior, thickness, distance, d_att = map(
+        f32, (N, V, L, pr, ior, thickness, distance, d_att)
+    )
+    args = np.column_stack([N, pr, V, ior, L, distance, thickness, d_att])
+    out = map_rows(shared, LIBRARY, TRANSMISSION, args).astype(np.float64)
+    ray = ref.volume_transmission_ray(N, V, thickness, ior)
+    np.testing.assert_allclose(out[:, 0:3], ray, rtol=1e-4, atol=2e-5 * np.abs(ray).max())
+    lod = ref.transmission_lod(pr, ior, 1920.0)
+    np.testing.assert_allclose(out[:, 3], lod, rtol=RTOL, atol=1e-6)
+    btdf = ref.btdf_transmission(N, V, L, pr, ior, np.array([0.9, 0.5, 0.2]))
+    np.testing.assert_allclose(out[:, 4:7], btdf, rtol=1e-4, atol=1e-6 * btdf.max())
+    np.testing.assert_allclose(out[:, 7], ref.transmission_roughness(pr, ior), rtol=RTOL)
+    T = ref.volume_transmittance(distance, thickness, d_att)  # thickness doubles as a colour
+    np.testing.assert_allclose(out[:, 8:11], T, rtol=1e-4, atol=1e-30)
+    # IOR 1 and IOR below 1 pass straight along the view ray; smooth or IOR-1 glass samples
+    # mip 0 (no blur); IOR 1.5 rough glass the chain's top at roughness 1.
+    straight = ior <= 1.0
+    np.testing.assert_allclose(_unit(ray[straight] / thickness[straight]), -V[straight], atol=1e-12)
+    assert ref.transmission_lod(0.0, 1.5, 1920.0) == 0.0
+    assert ref.transmission_lod(1.0, 1.0, 1920.0) == 0.0
+    assert ref.transmission_lod(1.0, 1.5, 1024.0) == pytest.approx(10.0)
+    # At the Sample Renderer's width the LOD is its own, 10 r_t; elsewhere nearly the same
+    # fraction of the frame: four times the width, two levels more (less the one-texel floor).
+    r = 0.5
+    assert ref.transmission_lod(r, 1.5, 1024.0) == pytest.approx(5.0)
+    assert ref.transmission_lod(r, 1.5, 4096.0) == pytest.approx(7.0, abs=0.05)
+
+
+def test_volume_transmittance_is_beer_lambert():
+    """KHR_materials_volume: after exactly the attenuation distance the transmittance is the
+    attenuation colour, after twice it the square, and it multiplies over consecutive spans."""
+    c = np.array([0.8, 0.4, 0.1])
+    for d_att in (0.5, 2.0):
+        np.testing.assert_allclose(ref.volume_transmittance(d_att, c, d_att), c, rtol=1e-12)
+        np.testing.assert_allclose(ref.volume_transmittance(2 * d_att, c, d_att), c**2, rtol=1e-12)
+        a, b = ref.volume_transmittance(0.3, c, d_att), ref.volume_transmittance(0.9, c, d_att)
+        np.testing.assert_allclose(a * b, ref.volume_transmittance(1.2, c, d_att), rtol=1e-12)
+    np.testing.assert_array_equal(ref.volume_transmittance(5.0, c, 0.0), 1.0)  # infinite

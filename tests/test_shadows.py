@@ -1,10 +1,12 @@
 """Shadows (docs/shadows.md): shadow maps against an independent ray cast of the same triangles
 for every light type, cascades across their boundaries and under sub-texel camera moves, the six
 cube faces, the budget, alpha cut-outs, double-sided and per-node casters, soft shadows, caching,
-and the same shadowed image from every technique."""
+the same shadowed image from every raster technique, and ray-traced shadows (--shadows rt)
+agreeing with the maps and the ray cast on hard shadows."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import warnings
 
@@ -15,11 +17,11 @@ from froxel.gpu.layouts import CONSTANTS
 from froxel.gpu.resources import read_texture
 from froxel.render.renderer import Renderer
 from froxel.render.shadows import ShadowSettings
-from froxel.render.techniques import TECHNIQUES
+from froxel.render.techniques import RASTER_TECHNIQUES, RAY_TRACED_TECHNIQUES
 from froxel.scene.camera import look_at
 from froxel.scene.geometry import box, plane, uv_sphere
 from froxel.scene.transforms import translation, trs
-from froxel.scene.types import Camera, CameraView, Light, LightType, Material, Scene
+from froxel.scene.types import AlphaMode, Camera, CameraView, Light, LightType, Material, Scene
 from tests.harness import add_light, add_mesh, eroded, light_matrix, orthographic_view
 from tests.reference import lights as ref
 from tests.reference import raycast
@@ -101,10 +103,11 @@ def check_against_ray_cast(
     lut: np.ndarray,
     *,
     min_blocked: int = 100,
-) -> dict[str, float]:
+) -> tuple[np.ndarray, np.ndarray]:
     """Render ``scene`` (one light) and compare every pixel outside the penumbra band with the
     ray cast: blocked pixels are dark (<= 2 % of the unshadowed twin), unblocked ones match the
-    twin within 1 %; each holds for >= 99 % of its class. Returns the two fractions."""
+    twin within 1 %; each holds for >= 99 % of its class. Returns the radiance and the judged
+    pixels."""
     frame = renderer.render(scene, camera=camera, hdr=True, aovs=True)
     assert frame.hdr is not None
     aov = frame.aovs
@@ -128,7 +131,7 @@ def check_against_ray_cast(
     }
     assert fractions["dark"] >= 0.99, fractions
     assert fractions["lit"] >= 0.99, fractions
-    return fractions
+    return frame.hdr, judged
 
 
 @pytest.mark.parametrize("kind", list(LIGHTS))
@@ -402,6 +405,57 @@ def test_double_sided_casters_cast_from_both_sides() -> None:
         assert agreement(blocked, judged, aov["shadow"]) >= 0.99
 
 
+PANE = Material(
+    base_color_factor=(0.3, 0.5, 0.9, 0.5),
+    metallic_factor=0.0,
+    roughness_factor=0.5,
+    alpha_mode=AlphaMode.BLEND,
+    double_sided=True,
+)
+SUN_DOWN = (Light(LightType.DIRECTIONAL, intensity=3.0), light_matrix((0, 0, 0), (0.1, -1, 0.05)))
+
+
+def test_transparent_surfaces_cast_no_shadow_maps() -> None:
+    """An alpha-blended pane over the ground leaves the ground lit (shadow AOV 1 on every
+    ground pixel), where the same pane made opaque shadows it (docs/transparency.md)."""
+    shadowed = {}
+    for mode in (AlphaMode.BLEND, AlphaMode.OPAQUE):
+        scene = Scene(name="pane")
+        add_mesh(scene, plane(6.0, 6.0), GROUND, np.eye(4))
+        pane = dataclasses.replace(PANE, alpha_mode=mode)
+        add_mesh(scene, plane(1.2, 1.2), pane, translation((0.0, 0.8, 0.0)))
+        add_light(scene, *SUN_DOWN)
+        aov = make_renderer().render(scene, camera=CAMERA, aovs=True).aovs
+        ground = aov["coverage"] & (aov["position"][..., 1] < 1e-3)
+        shadowed[mode] = int((aov["shadow"][ground] < 0.5).sum())
+    assert shadowed[AlphaMode.OPAQUE] > 200
+    assert shadowed[AlphaMode.BLEND] == 0
+
+
+@pytest.mark.parametrize("shadows", ["maps", "rt"])
+def test_transparent_surfaces_receive_shadows(shadows) -> None:
+    """An alpha-blended pane under an opaque box receives its shadow, through the same hook as
+    opaque surfaces: with only the pane receiving, shadows darken a patch of the image, and
+    with the pane's flag off too, nothing changes."""
+
+    def render(pane_receives: bool, mode: str) -> np.ndarray:
+        scene = Scene(name="shadow on a pane")
+        ground = add_mesh(scene, plane(6.0, 6.0), GROUND, np.eye(4))
+        pane = add_mesh(scene, plane(2.0, 2.0), PANE, translation((0.0, 0.5, 0.0)))
+        block = add_mesh(scene, box((0.6, 0.2, 0.6)), GREY, translation((0.0, 1.4, 0.0)))
+        add_light(scene, *SUN_DOWN)
+        scene.nodes[ground].receives_shadows = scene.nodes[block].receives_shadows = False
+        scene.nodes[pane].receives_shadows = pane_receives
+        hdr = make_renderer(shadows=mode).render(scene, camera=CAMERA, hdr=True).hdr
+        assert hdr is not None
+        return hdr
+
+    plain = render(True, "off")
+    darker = np.all(render(True, shadows) < 0.8 * plain, axis=-1)
+    assert darker.sum() > 100
+    np.testing.assert_allclose(render(False, shadows), plain, rtol=1e-4, atol=1e-6)
+
+
 def test_alpha_mask_cuts_shadows_at_the_cutoff() -> None:
     """A MASK card with a 4x4 checker of alpha 0.2 and 0.8 (cutoff 0.5) over the ground, under
     a light from straight above: the ground is dark under the opaque cells and lit under the
@@ -589,7 +643,7 @@ def forward_shadowed(all_lights_scene) -> np.ndarray:
     return hdr
 
 
-@pytest.mark.parametrize("technique", [t for t in TECHNIQUES if t != "forward"])
+@pytest.mark.parametrize("technique", [t for t in RASTER_TECHNIQUES if t != "forward"])
 def test_every_technique_gives_the_same_shadowed_image(
     technique, all_lights_scene, forward_shadowed
 ) -> None:
@@ -603,9 +657,53 @@ def test_every_technique_gives_the_same_shadowed_image(
     assert psnr(plain, forward_shadowed) < 40.0
 
 
-def test_ray_traced_shadows_are_a_clear_error_until_they_land() -> None:
-    with pytest.raises(ValueError, match="ray-tracing feature"):
-        make_renderer(shadows="rt")
+@pytest.mark.parametrize("kind", list(LIGHTS))
+def test_ray_traced_and_mapped_hard_shadows_agree(kind, lut) -> None:
+    """--shadows rt (a shadow ray per pixel against the GPU BVH) and --shadows maps on the same
+    hard-shadow scene: each matches the independent ray cast outside the penumbra band, and
+    there the two images agree pixel by pixel within 1 %."""
+    scene = lit_scene(LIGHTS[kind])
+    traced, judged = check_against_ray_cast(make_renderer(shadows="rt"), scene, CAMERA, lut)
+    mapped, judged_maps = check_against_ray_cast(make_renderer(), scene, CAMERA, lut)
+    judged &= judged_maps
+    scale = np.maximum(traced, mapped)
+    close = np.all(np.abs(traced - mapped) <= 0.01 * scale + 1e-7, axis=-1)
+    assert close[judged].mean() >= 0.99
+
+
+@pytest.fixture(scope="module")
+def hard_lights_scene() -> Scene:
+    return lit_scene(*LIGHTS.values())
+
+
+@pytest.fixture(scope="module")
+def forward_traced(hard_lights_scene) -> np.ndarray:
+    hdr = make_renderer(shadows="rt").render(hard_lights_scene, camera=CAMERA, hdr=True).hdr
+    plain = make_renderer(shadows="off").render(hard_lights_scene, camera=CAMERA, hdr=True).hdr
+    assert hdr is not None and plain is not None
+    # The rays shadow: a good part of the frame is darker than without shadows.
+    assert np.mean(np.all(hdr < 0.9 * plain, axis=-1)) > 0.1
+    return hdr
+
+
+@pytest.mark.parametrize("technique", [t for t in RASTER_TECHNIQUES if t != "forward"])
+def test_ray_traced_shadows_in_every_raster_technique(
+    technique, hard_lights_scene, forward_traced
+) -> None:
+    """--shadows rt through every technique's light loop: forward's image, pixel by pixel
+    within 1 % (a ray that grazes an edge may go the other way from a G-buffer position)."""
+    hdr = (
+        make_renderer(technique=technique, shadows="rt")
+        .render(hard_lights_scene, camera=CAMERA, hdr=True)
+        .hdr
+    )
+    assert hdr is not None
+    scale = np.maximum(hdr, forward_traced)
+    close = np.all(np.abs(hdr - forward_traced) <= 0.01 * scale + 1e-6, axis=-1)
+    assert close.mean() >= 0.995, (~close).sum()
+
+
+def test_unknown_shadow_methods_are_refused() -> None:
     with pytest.raises(ValueError, match="shadows must be one of"):
         make_renderer(shadows="soft")
 
@@ -719,11 +817,15 @@ def test_every_technique_draws_the_shadow_maps_first() -> None:
     from froxel.render.passes.shadow_maps import ShadowMapPass
     from froxel.render.techniques import GraphSettings, build_graph
 
-    for technique in TECHNIQUES:
+    for technique in RASTER_TECHNIQUES:
         graph = build_graph(technique, GraphSettings(ShadingOptions()))
         first, *rest = graph.passes.values()
         assert isinstance(first, ShadowMapPass) and first.side_effect
         assert not any(isinstance(p, ShadowMapPass) for p in rest)
+    # The path tracer traces its own shadow rays.
+    for technique in RAY_TRACED_TECHNIQUES:
+        graph = build_graph(technique, GraphSettings(ShadingOptions()))
+        assert not any(isinstance(p, ShadowMapPass) for p in graph.passes.values())
 
 
 def test_command_line_shadow_options(tmp_path, capsys) -> None:
@@ -739,11 +841,13 @@ def test_command_line_shadow_options(tmp_path, capsys) -> None:
     shadow = np.load(aovs / "shadow.npy")
     assert shadow.shape == (32, 48) and shadow.min() < 0.05 and shadow.max() == 1.0
     assert Image.open(debug / "shadow_cascades.png").size == (48, 32)
-    assert main([*args, "--shadows", "rt"]) == 2
-    assert "ray-tracing feature" in capsys.readouterr().err
+    assert main([*args, "--shadows", "rt"]) == 0
+    capsys.readouterr()
     for bad in (["--shadow-pcf", "4"], ["--shadow-resolution", "100"], ["--light-radius", "-1"]):
-        assert main([*args, *bad]) == 2
-        assert "froxel: error:" in capsys.readouterr().err
+        with pytest.raises(SystemExit) as exit_info:
+            main([*args, *bad])
+        assert exit_info.value.code == 2
+        assert f"argument {bad[0]}:" in capsys.readouterr().err
     shadowed = np.asarray(Image.open(out), np.float64)
     assert main([*args, "--shadows", "off"]) == 0
     assert np.asarray(Image.open(out), np.float64).mean() > shadowed.mean()

@@ -16,7 +16,7 @@ from froxel.render.mesh_draw import MeshPipelines
 from froxel.render.passes.cluster_bounds import ClusterOptions
 from froxel.render.passes.light_cull import LightCullPass
 from froxel.render.renderer import Renderer, read_aovs
-from froxel.render.techniques import TECHNIQUES
+from froxel.render.techniques import RASTER_TECHNIQUES
 from froxel.scene.builtin import load_builtin
 from froxel.scene.camera import look_at, projection
 from froxel.scene.geometry import box, plane, quad_xy, uv_sphere
@@ -80,7 +80,7 @@ def references(gpu, lights_scene) -> dict[str, np.ndarray]:
     return out
 
 
-@pytest.mark.parametrize("technique", [t for t in TECHNIQUES if t != "forward"])
+@pytest.mark.parametrize("technique", [t for t in RASTER_TECHNIQUES if t != "forward"])
 @pytest.mark.parametrize("scene_name", ["lights", "cornell"])
 def test_technique_matches_forward(
     technique, scene_name, lights_scene, references, artifacts
@@ -294,7 +294,8 @@ def test_gbuffer_round_trip(gpu, lights_scene) -> None:
     # 16-bit octahedral cells are about 3e-5 rad across; allow a little float32 noise on top.
     assert np.degrees(np.arcsin(np.clip(sin[covered], 0, 1))).max() < 0.01
     rough = frame.debug["gbuffer.normal_roughness"][..., 3]
-    assert np.abs(rough - frame.aovs["roughness"])[covered].max() <= 1.0 / 65535 + 1e-6
+    # 15 bits (the sixteenth is the receives-shadows flag): half a step of 1 / 32767.
+    assert np.abs(rough - frame.aovs["roughness"])[covered].max() <= 0.5 / 32767 + 1e-6
 
     def srgb(c: np.ndarray) -> np.ndarray:
         return np.where(c <= 0.0031308, c * 12.92, 1.055 * np.power(c, 1 / 2.4) - 0.055)
@@ -423,7 +424,7 @@ def textured_room() -> Scene:
     return scene
 
 
-@pytest.mark.parametrize("technique", [t for t in TECHNIQUES if t != "forward"])
+@pytest.mark.parametrize("technique", [t for t in RASTER_TECHNIQUES if t != "forward"])
 def test_textured_occlusion_and_emission_match_forward(gpu, technique) -> None:
     scene = textured_room()
     images = {}

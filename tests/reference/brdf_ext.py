@@ -16,7 +16,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tests.reference.brdf import D_GGX, V_SmithGGXCorrelated, energy_compensation
+from tests.reference.brdf import (
+    D_GGX,
+    MIN_PERCEPTUAL_ROUGHNESS,
+    V_SmithGGXCorrelated,
+    energy_compensation,
+)
 
 
 def _f(x: np.ndarray | float) -> np.ndarray:
@@ -296,17 +301,18 @@ def shade_layered(
     N: np.ndarray,
     V: np.ndarray,
     L: np.ndarray,
-    *,
     T: np.ndarray | None = None,
     Nc: np.ndarray | None = None,
     E_ss: float = 1.0,
-    E_sheen: tuple[float, float] = (0.0, 0.0),
+    E_sheen_V: float = 0.0,
+    E_sheen_L: float = 0.0,
 ) -> np.ndarray:
     """Outgoing radiance per unit illuminance, f(V, L) NoL, for L (..., 3) and unit vectors N,
     V (the base's normal), T (the anisotropy direction, perpendicular to N) and Nc (the
     clearcoat normal, default N). ``E_ss`` is the base lobe's directional albedo at NoV (for
-    gltf-ms energy compensation; 1 gives single scattering) and ``E_sheen`` the sheen albedo at
-    NoV and NoL (a sheen LUT's values).
+    gltf-ms energy compensation; 1 gives single scattering) and ``E_sheen_V``, ``E_sheen_L`` the
+    sheen albedo at NoV and NoL (a sheen LUT's values). The arguments are the WGSL's, with None
+    for an absent T (no anisotropy) or Nc (the base normal).
 
     The composition, as the extensions specify (each in the order they layer):
       specular lobe      GGX, anisotropic with alpha_t, alpha_b along T and cross(N, T)
@@ -363,9 +369,8 @@ def shade_layered(
     if m.sheen_color is not None:
         sheen_color = np.asarray(m.sheen_color, np.float64)
         sheen = brdf_sheen(sheen_color, np.array(m.sheen_roughness), NoV, safe_NoL, NoH)
-        f = sheen + f * sheen_albedo_scaling(
-            sheen_color, np.array(E_sheen[0]), np.array(E_sheen[1])
-        )
+        scale = sheen_albedo_scaling(sheen_color, np.array(E_sheen_V), np.array(E_sheen_L))
+        f = sheen + f * scale
     radiance = f * NoL[..., None]
     if m.clearcoat > 0.0:
         NcoV = np.clip(_dot(Nc, V), 1e-4, 1.0)
@@ -374,3 +379,65 @@ def shade_layered(
         coat = brdf_clearcoat(NcoV, np.maximum(NcoL, 1e-6), NcoH, m.clearcoat_roughness) * NcoL
         radiance = fresnel_coat(NcoV, np.array(m.clearcoat), radiance, coat)
     return np.where((NoL > 0.0)[..., None] | (m.clearcoat > 0.0), radiance, 0.0)
+
+
+# --- KHR_materials_transmission, KHR_materials_volume --------------------------------------------
+# The Khronos Sample Renderer's lobes; refraction by Snell's law in Heckbert's vector form and
+# attenuation as an extinction coefficient, rather than the shader's refract() and pow().
+def transmission_roughness(roughness: np.ndarray, ior: np.ndarray) -> np.ndarray:
+    return _f(roughness) * np.clip(2.0 * _f(ior) - 2.0, 0.0, 1.0)
+
+
+def transmission_lod(
+    perceptual_roughness: np.ndarray, ior: np.ndarray, width: np.ndarray | float
+) -> np.ndarray:
+    """The mip whose texels, ``width`` across the frame, are the fraction of it that the
+    Sample Renderer's 1024-texel buffer blurs at LOD 10 r_t, less one texel at r_t = 0."""
+    r_t = transmission_roughness(_f(perceptual_roughness), ior)
+    blur = 1024.0**r_t  # texels of the renderer's buffer
+    return np.log2(1.0 + (_f(width) - 1.0) * (blur - 1.0) / (1024.0 - 1.0))
+
+
+def volume_transmission_ray(
+    N: np.ndarray, V: np.ndarray, thickness: np.ndarray, ior: np.ndarray
+) -> np.ndarray:
+    """Heckbert 1989: T = eta I + (eta c - sqrt(1 - eta^2 (1 - c^2))) N, I = -V, c = N.V,
+    eta = 1 / ior (an IOR below 1 passes straight), scaled by the thickness per axis."""
+    N, V, ior = _f(N), _f(V), _f(ior)
+    straight = ior < 1.0
+    eta = np.where(straight, 1.0, 1.0 / np.where(straight, 1.0, ior))[..., None]
+    c = np.sum(N * V, axis=-1)[..., None]
+    T = -eta * V + (eta * c - np.sqrt(1.0 - eta**2 * (1.0 - c**2))) * N
+    T = np.where(straight[..., None], -V, T)
+    return T / np.linalg.norm(T, axis=-1, keepdims=True) * _f(thickness)
+
+
+def volume_transmittance(
+    distance: np.ndarray, attenuation_color: np.ndarray, attenuation_distance: np.ndarray
+) -> np.ndarray:
+    """Beer-Lambert with the extinction coefficient sigma = -ln(c) / d_att: exp(-sigma d)."""
+    d_att = _f(attenuation_distance)[..., None]
+    infinite = d_att <= 0.0
+    sigma = -np.log(_f(attenuation_color)) / np.where(infinite, 1.0, d_att)
+    return np.where(infinite, 1.0, np.exp(-sigma * _f(distance)[..., None]))
+
+
+def btdf_transmission(
+    N: np.ndarray,
+    V: np.ndarray,
+    L: np.ndarray,
+    perceptual_roughness: np.ndarray,
+    ior: np.ndarray,
+    base_color: np.ndarray,
+) -> np.ndarray:
+    N, V, L = _f(N), _f(V), _f(L)
+    a = np.maximum(
+        transmission_roughness(_f(perceptual_roughness) ** 2, ior), MIN_PERCEPTUAL_ROUGHNESS**2
+    )
+    Lm = L - 2.0 * np.sum(N * L, axis=-1, keepdims=True) * N
+    H = Lm + V
+    H /= np.linalg.norm(H, axis=-1, keepdims=True)
+    NoH = np.clip(np.sum(N * H, axis=-1), 0.0, 1.0)
+    NoLm = np.maximum(np.clip(np.sum(N * Lm, axis=-1), 0.0, 1.0), 1e-4)
+    NoV = np.maximum(np.clip(np.sum(N * V, axis=-1), 0.0, 1.0), 1e-4)
+    return _f(base_color) * (D_GGX(NoH, a) * V_SmithGGXCorrelated(NoLm, NoV, a))[..., None]

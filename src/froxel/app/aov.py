@@ -2,22 +2,40 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
-from froxel.io import write_npy, write_png
+from froxel.io import OutputSet, save_npy, save_png
 
 AOV_FILES = (
     "depth",
+    "distance",
     "position",
     "normal",
+    "normal_camera",
     "base_color",
     "metallic",
     "roughness",
     "occlusion",
+    "alpha",
+    "uv",
     "shadow",
 )
+# uint32 outputs (scene/semantics.py numbering, 0 = background) and their colourised PNGs.
+ID_FILES = ("instance_id", "mesh_id", "material_id", "semantic_id")
+GBUFFER_LAYERS = ("albedo", "normal", "metal_rough", "depth", "emissive")
+# Every file name the two folders can receive (checked before rendering).
+AOV_FILE_NAMES = tuple(f"{n}.{ext}" for n in (*AOV_FILES, *ID_FILES) for ext in ("npy", "png"))
+DEBUG_VIEW_FILE_NAMES = (
+    *(f"gbuffer_{n}.png" for n in GBUFFER_LAYERS),
+    "light_count.npy",
+    "light_count.png",
+    "gbuffer.png",
+    "shadow_cascades.png",
+)
+Writer = Callable[[Path], None]
 
 
 def _to_u8(values: np.ndarray) -> np.ndarray:
@@ -27,7 +45,7 @@ def _to_u8(values: np.ndarray) -> np.ndarray:
 def preview(name: str, values: np.ndarray, coverage: np.ndarray) -> np.ndarray:
     """An 8-bit picture of one AOV: depth near = bright, position normalised to the covered
     bounds, normals as 0.5 + 0.5 n, base colour sRGB-encoded, scalars as grey."""
-    if name == "depth":
+    if name in ("depth", "distance"):
         d = np.where(coverage, values, np.nan)
         lo, hi = (np.nanmin(d), np.nanmax(d)) if coverage.any() else (0.0, 1.0)
         img = np.where(coverage, 1.0 - (values - lo) / max(hi - lo, 1e-12), 0.0)
@@ -35,8 +53,11 @@ def preview(name: str, values: np.ndarray, coverage: np.ndarray) -> np.ndarray:
         p = values[coverage] if coverage.any() else np.zeros((1, 3))
         lo, hi = p.min(axis=0), p.max(axis=0)
         img = np.where(coverage[..., None], (values - lo) / np.maximum(hi - lo, 1e-12), 0.0)
-    elif name == "normal":
+    elif name in ("normal", "normal_camera"):
         img = np.where(coverage[..., None], values * 0.5 + 0.5, 0.0)
+    elif name == "uv":
+        rg = np.where(coverage[..., None], values - np.floor(values), 0.0)
+        img = np.concatenate([rg, np.zeros((*values.shape[:2], 1))], axis=-1)
     elif name == "base_color":
         c = np.clip(values, 0.0, 1.0)
         img = np.where(c <= 0.0031308, c * 12.92, 1.055 * np.power(c, 1 / 2.4) - 0.055)
@@ -45,13 +66,50 @@ def preview(name: str, values: np.ndarray, coverage: np.ndarray) -> np.ndarray:
     return _to_u8(img)
 
 
-def write_aovs(directory: Path, aovs: dict[str, np.ndarray]) -> list[Path]:
+def _npy(values: np.ndarray) -> Writer:
+    return lambda p: save_npy(p, values)
+
+
+def _png(image: np.ndarray) -> Writer:
+    return lambda p: save_png(p, image)
+
+
+def id_colors(ids: np.ndarray) -> np.ndarray:
+    """A distinct colour per id (a hash of it), black for 0 (the background)."""
+    x = ids.astype(np.uint64)
+    x = (x * np.uint64(0x9E3779B1)) & np.uint64(0xFFFFFFFF)
+    x ^= x >> np.uint64(15)
+    rgb = np.stack([(x >> np.uint64(s)) & np.uint64(255) for s in (0, 8, 16)], axis=-1)
+    rgb = (rgb.astype(np.uint16) * 3 // 4 + 64).astype(np.uint8)  # no near-black ids
+    return np.where((ids > 0)[..., None], rgb, 0).astype(np.uint8)
+
+
+def aov_files(aovs: dict[str, np.ndarray]) -> dict[str, Writer]:
+    """File name -> writer of each AOV file (float32 .npy and its PNG preview; the ids as
+    uint32 .npy and a colourised PNG)."""
     coverage = aovs["coverage"]
-    written = []
+    files: dict[str, Writer] = {}
     for name in AOV_FILES:
-        written.append(write_npy(directory / f"{name}.npy", aovs[name].astype(np.float32)))
-        written.append(write_png(directory / f"{name}.png", preview(name, aovs[name], coverage)))
-    return written
+        files[f"{name}.npy"] = _npy(aovs[name].astype(np.float32))
+        files[f"{name}.png"] = _png(preview(name, aovs[name], coverage))
+    for name in ID_FILES:
+        ids = aovs[name].astype(np.uint32)
+        files[f"{name}.npy"] = _npy(ids)
+        files[f"{name}.png"] = _png(id_colors(ids))
+    return files
+
+
+def write_aovs(directory: Path, aovs: dict[str, np.ndarray]) -> list[Path]:
+    """Write the AOV files into ``directory``, all or none."""
+    return _write_all(directory, aov_files(aovs))
+
+
+def _write_all(directory: Path, files: dict[str, Writer]) -> list[Path]:
+    out = OutputSet()
+    for name, write in files.items():
+        out.add(directory / name, write)
+    out.commit()
+    return [directory / name for name in files]
 
 
 # Mikhailov 2019, "Turbo, An Improved Rainbow Colormap for Visualization": polynomial fit.
@@ -72,11 +130,12 @@ def heat_map(counts: np.ndarray, peak: float) -> np.ndarray:
     return _to_u8(np.where((counts > 0)[..., None], rgb, 0.0))
 
 
-def write_debug_views(directory: Path, debug: dict[str, np.ndarray]) -> list[Path]:
-    """PNG views of the G-buffer layers (albedo, normal, metallic/roughness, depth, emissive),
-    the light-count heat map and the shadow cascades (one colour per cascade, darker in the
-    light's shadow), plus gbuffer.png with the layers side by side."""
-    written: list[Path] = []
+def debug_view_files(debug: dict[str, np.ndarray]) -> dict[str, Writer]:
+    """File name -> writer of each debug view: the G-buffer layers (albedo, normal,
+    metallic/roughness, depth, emissive), the light-count heat map, gbuffer.png with the
+    views side by side, and the shadow cascades (one colour per cascade, darker in the light's
+    shadow)."""
+    files: dict[str, Writer] = {}
     views: list[np.ndarray] = []
     if "gbuffer.albedo_metallic" in debug:
         am = debug["gbuffer.albedo_metallic"]
@@ -101,18 +160,24 @@ def write_debug_views(directory: Path, debug: dict[str, np.ndarray]) -> list[Pat
             ),
         }
         for name, image in layers.items():
-            written.append(write_png(directory / f"gbuffer_{name}.png", image))
+            files[f"gbuffer_{name}.png"] = _png(image)
             views.append(image)
     if "light_count" in debug:
         counts = debug["light_count"][..., 0]
-        written.append(write_npy(directory / "light_count.npy", counts.astype(np.float32)))
+        files["light_count.npy"] = _npy(counts.astype(np.float32))
         image = heat_map(counts, float(counts.max()))
-        written.append(write_png(directory / "light_count.png", image))
+        files["light_count.png"] = _png(image)
         views.append(image)
     if views:
-        written.append(write_png(directory / "gbuffer.png", np.concatenate(views, axis=1)))
+        files["gbuffer.png"] = _png(np.concatenate(views, axis=1))
     if "shadow_cascades" in debug:
         colors = debug["shadow_cascades"][..., :3].astype(np.float32)
-        image = preview("base_color", colors, np.ones(colors.shape[:2], bool))
-        written.append(write_png(directory / "shadow_cascades.png", image))
-    return written
+        files["shadow_cascades.png"] = _png(
+            preview("base_color", colors, np.ones(colors.shape[:2], bool))
+        )
+    return files
+
+
+def write_debug_views(directory: Path, debug: dict[str, np.ndarray]) -> list[Path]:
+    """Write the debug views into ``directory``, all or none."""
+    return _write_all(directory, debug_view_files(debug))

@@ -8,26 +8,41 @@ on the CPU instead and the report says so. CPU time is the encoding and submissi
 
 from __future__ import annotations
 
+import itertools
 import math
 import statistics
+import sys
 import time
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 from tqdm import tqdm
 
-from froxel.render import TECHNIQUES, DrawnFrame, Renderer, ShadowSettings
+from froxel.render import TECHNIQUES, TRANSPARENCY_MODES, DrawnFrame, Renderer, ShadowSettings
 from froxel.scene.builtin import lights as lights_hall
 from froxel.scene.builtin import load_builtin
-from froxel.scene.types import Scene
+from froxel.scene.camera import orthonormalize
+from froxel.scene.types import CameraView, LightType, Material, Scene
 
 # Passes that build surfaces (or shadow maps) rather than light them; everything else but
 # post-processing counts as lighting + culling. In forward techniques the forward pass does
 # both (raster and lighting) and is counted as lighting.
 GEOMETRY_PASSES = frozenset({"gbuffer", "depth_prepass", "shadow_maps"})
 POST_PASSES = frozenset({"tonemap", "surface_aov", "shadow_aov", "background"})
+# What transparent surfaces add to the opaque frame (render/techniques.py _transparent).
+TRANSPARENCY_PASSES = frozenset(
+    {
+        "transparent_clusters",
+        "transparent_light_cull",
+        "transmission_copy",
+        "transmission_mips",
+        "transparent",
+        "transparent_composite",
+    }
+)
 GBUFFER_PASSES = frozenset({"gbuffer"})
 BATCH = 8  # frames in flight between waits (the timer's ring must hold them)
 
@@ -56,10 +71,18 @@ class BenchResult:
     gbuffer_bytes: int
     transient_bytes: int
     cull_stats: dict[str, int] = field(default_factory=dict)
+    transparency: str = "sorted"
+    transparency_ms: Stat = field(default_factory=lambda: Stat(0.0, 0.0))
+    transparency_stats: dict[str, int] = field(default_factory=dict)
 
 
 def _lighting_culling(times: dict[str, float]) -> float:
-    return sum(v for k, v in times.items() if k not in GEOMETRY_PASSES | POST_PASSES)
+    skip = GEOMETRY_PASSES | POST_PASSES | TRANSPARENCY_PASSES
+    return sum(v for k, v in times.items() if k not in skip)
+
+
+def _transparency(times: dict[str, float]) -> float:
+    return sum(v for k, v in times.items() if k in TRANSPARENCY_PASSES)
 
 
 def bench_scene(scene_spec: str, lights: int) -> Scene:
@@ -84,29 +107,49 @@ def run_bench(
     animate: bool = False,
     progress: bool = True,
     max_seconds: float = 30.0,
+    transparency: Sequence[str] = ("sorted",),
     shadows: str = "off",
 ) -> tuple[list[BenchResult], dict[str, Any]]:
     """``max_seconds`` bounds each combination's measured frames (at least 3 are kept), so a
-    brute-force technique at 65,536 lights does not take the whole run."""
+    brute-force technique at 65,536 lights does not take the whole run. ``transparency``: the
+    modes to time each technique with (scenes with transparent surfaces). With ``progress`` a
+    terminal gets a progress bar; a log (stderr not a terminal) gets one line per combination
+    instead of a bar's carriage returns."""
     unknown = [t for t in techniques if t not in TECHNIQUES]
     if unknown:
         raise ValueError(f"unknown technique(s) {', '.join(unknown)}; have {', '.join(TECHNIQUES)}")
+    modes = [m for m in transparency if m not in TRANSPARENCY_MODES]
+    if modes or not transparency:
+        raise ValueError(
+            f"transparency modes must be some of {', '.join(TRANSPARENCY_MODES)}, not "
+            f"{', '.join(modes) or 'none'}"
+        )
     renderer = Renderer(size=size, tonemap="aces", shadows=shadows)
     results: list[BenchResult] = []
     bar = tqdm(
-        total=len(light_counts) * len(techniques) * (frames + warmup),
+        total=len(light_counts) * len(techniques) * len(transparency) * (frames + warmup),
         unit="frame",
-        disable=not progress,
+        disable=None if progress else True,  # None: only on a terminal
         desc="bench",
     )
+    log_lines = progress and bar.disable
     for n in light_counts:
         scene = bench_scene(scene_spec, n)
-        for technique in techniques:
+        for technique, mode in itertools.product(techniques, transparency):
             renderer.technique = technique
-            results.append(measure(renderer, scene, n, frames, warmup, animate, max_seconds, bar))
+            renderer.transparency = mode
+            result = measure(renderer, scene, n, frames, warmup, animate, max_seconds, bar)
+            if log_lines:
+                print(
+                    f"bench: {technique}, {n} lights: {result.frames} frames, "
+                    f"{result.gpu_total_ms.median:.3f} ms",
+                    file=sys.stderr,
+                    flush=True,
+                )
+            results.append(result)
     bar.close()
     meta = _meta(renderer, size, frames, warmup, max_seconds)
-    meta.update(scene=scene_spec, animate=animate, shadows=shadows)
+    meta.update(scene=scene_spec, animate=animate, transparency=list(transparency), shadows=shadows)
     return results, meta
 
 
@@ -143,6 +186,7 @@ def measure(
     camera = renderer.camera_for(scene, None)
     gpu_totals: list[float] = []
     lc: list[float] = []
+    tr: list[float] = []
     cpu: list[float] = []
     per_pass: dict[str, list[float]] = {}
     started = time.perf_counter()
@@ -174,11 +218,13 @@ def measure(
             )
         for drawn in batch:
             renderer.collect(drawn)
-            if drawn.cull_stats.get("overflow"):  # moving lights outgrew the lists
-                renderer.light_list_capacity = 1 << drawn.cull_stats["total"].bit_length()
+            needed = drawn.list_overflow
+            if needed is not None:  # moving lights outgrew the lists
+                renderer.light_list_capacity = 1 << needed.bit_length()
             times = drawn.gpu_times_ms if has_timestamps else {"frame": drawn.cpu_time_ms}
             gpu_totals.append(sum(times.values()))
             lc.append(_lighting_culling(times))
+            tr.append(_transparency(times))
             cpu.append(drawn.cpu_time_ms)
             for k, v in times.items():
                 per_pass.setdefault(k, []).append(v)
@@ -200,6 +246,9 @@ def measure(
         gbuffer_bytes=gbuffer,
         transient_bytes=drawn.compiled.allocated_bytes,
         cull_stats=drawn.cull_stats,
+        transparency=renderer.transparency,
+        transparency_ms=Stat.of(tr),
+        transparency_stats=drawn.transparency_stats,
     )
 
 
@@ -277,7 +326,11 @@ def run_shadow_bench(
     cases: Sequence[ShadowCase] | None = None,
 ) -> tuple[list[ShadowBenchResult], dict[str, Any]]:
     cases = list(shadow_cases() if cases is None else cases)
-    bar = tqdm(total=len(cases) * (frames + warmup), unit="frame", disable=not progress)
+    bar = tqdm(
+        total=len(cases) * (frames + warmup),
+        unit="frame",
+        disable=None if progress else True,  # None: only on a terminal
+    )
     out = []
     renderer = None
     for case in cases:
@@ -326,8 +379,11 @@ def format_shadow_table(results: list[ShadowBenchResult], meta: dict[str, Any]) 
 
 
 def ratios(results: list[BenchResult], baseline: str = "deferred") -> dict[str, dict[str, float]]:
-    """Lighting+culling speed-up of each technique over ``baseline``, per light count."""
+    """Lighting+culling speed-up of each technique over ``baseline``, per light count (with the
+    first transparency mode timed)."""
     out: dict[str, dict[str, float]] = {}
+    first = results[0].transparency if results else "sorted"
+    results = [r for r in results if r.transparency == first]
     for n in sorted({r.lights for r in results}):
         base = next((r for r in results if r.lights == n and r.technique == baseline), None)
         if base is None:
@@ -340,22 +396,42 @@ def ratios(results: list[BenchResult], baseline: str = "deferred") -> dict[str, 
     return out
 
 
+def transparency_costs(results: list[BenchResult]) -> list[str]:
+    """Per technique and light count, each transparency mode's GPU ms against the rest of the
+    frame (the opaque frame and post-processing)."""
+    lines = []
+    for r in results:
+        t = r.transparency_ms.median
+        if t > 0:
+            opaque = r.gpu_total_ms.median - t
+            lines.append(
+                f"  {r.technique:<18}{r.lights:>7} lights  {r.transparency:<7}{t:9.3f} ms "
+                f"= {t / opaque:6.2f} x the opaque frame ({opaque:.3f} ms)"
+            )
+    return lines
+
+
 def format_table(results: list[BenchResult], meta: dict[str, Any]) -> str:
     w, h = meta["size"]
     lines = [
         f"froxel bench: {meta['scene']} at {w}x{h} on {meta['adapter']} ({meta['backend']}), "
         f"up to {meta['frames']} frames after {meta['warmup']} warm-up; {meta['timing']}",
-        f"{'technique':<18}{'lights':>7}{'frames':>7}{'GPU ms':>10}{'p95':>10}{'light+cull':>11}"
-        f"{'CPU ms':>8}{'G-buf MB':>9}  per pass (median ms)",
+        f"{'technique':<18}{'transp.':<8}{'lights':>7}{'frames':>7}{'GPU ms':>10}{'p95':>10}"
+        f"{'light+cull':>11}{'CPU ms':>8}{'G-buf MB':>9}  per pass (median ms)",
     ]
     for r in results:
         passes = ", ".join(f"{k} {v.median:.3f}" for k, v in r.passes_ms.items())
         lines.append(
-            f"{r.technique:<18}{r.lights:>7}{r.frames:>7}{r.gpu_total_ms.median:>10.3f}"
+            f"{r.technique:<18}{r.transparency:<8}{r.lights:>7}{r.frames:>7}"
+            f"{r.gpu_total_ms.median:>10.3f}"
             f"{r.gpu_total_ms.p95:>10.3f}"
             f"{r.lighting_culling_ms.median:>11.3f}{r.cpu_encode_ms.median:>8.2f}"
             f"{r.gbuffer_bytes / 1e6:>9.1f}  {passes}"
         )
+    costs = transparency_costs(results)
+    if costs:
+        lines.append("transparent surfaces (all transparency passes) against the opaque frame:")
+        lines += costs
     rat = ratios(results)
     if rat:
         lines.append("lighting+culling speed-up over deferred:")
@@ -366,3 +442,146 @@ def format_table(results: list[BenchResult], meta: dict[str, Any]) -> str:
 
 def to_json(results: list[BenchResult], meta: dict[str, Any]) -> dict[str, Any]:
     return {"meta": meta, "results": [asdict(r) for r in results], "ratios": ratios(results)}
+
+
+# --- froxel bench --batch ---------------------------------------------------------------------
+PYRENDER_SCRIPT = Path(__file__).resolve().parents[3] / "benchmarks" / "pyrender_bench.py"
+PYRENDER_PYTHON = PYRENDER_SCRIPT.parent / ".venv-pyrender" / "bin" / "python"
+
+
+@dataclass
+class BatchRate:
+    name: str
+    frames: int
+    seconds: float
+
+    @property
+    def fps(self) -> float:
+        return self.frames / self.seconds if self.seconds > 0 else math.nan
+
+
+def orbit_views(scene: Scene, size: tuple[int, int], count: int) -> list[CameraView]:
+    """``count`` views around the scene, as a batch job's orbit entry makes them."""
+    from froxel.batch.job import Lens, OrbitCameras
+    from froxel.batch.plan import entry_views
+
+    entry = OrbitCameras(count, 20.0, 0.0, None, None, Lens(yfov_deg=40.0))
+    return entry_views(entry, scene, size, np.random.default_rng(0))
+
+
+def export_for_pyrender(scene: Scene, views: list[CameraView], size: tuple[int, int]) -> dict:
+    """The scene as arrays pyrender_bench.py rebuilds: every mesh instance's primitives with
+    their world poses and material factors, the directional lights and the camera poses."""
+    out: dict[str, Any] = {"size": np.array(size), "meshes": 0}
+    k = 0
+    for inst in scene.mesh_instances():
+        mesh = scene.meshes[scene.nodes[inst.node].mesh]  # type: ignore[index]
+        for prim in mesh.primitives:
+            m = scene.materials[prim.material] if prim.material is not None else Material()
+            normals = prim.normals if prim.normals is not None else np.zeros_like(prim.positions)
+            out |= {
+                f"positions_{k}": prim.positions,
+                f"normals_{k}": normals,
+                f"indices_{k}": prim.indices,
+                f"pose_{k}": inst.world,
+                f"color_{k}": np.array(m.base_color_factor),
+                f"metallic_{k}": m.metallic_factor,
+                f"roughness_{k}": m.roughness_factor,
+            }
+            k += 1
+    out["meshes"] = k
+    suns = [(lt, w) for lt, w in scene.light_instances() if lt.type == LightType.DIRECTIONAL]
+    out["sun_poses"] = np.array([w for _, w in suns]).reshape(-1, 4, 4)
+    out["sun_intensity"] = np.array([lt.intensity for lt, _ in suns])
+    out["sun_color"] = np.array([lt.color for lt, _ in suns]).reshape(-1, 3)
+    out["camera_poses"] = np.array([orthonormalize(v.world) for v in views])
+    out["yfov"], out["znear"] = views[0].camera.yfov, views[0].camera.znear
+    return out
+
+
+def _pyrender_rate(
+    scene: Scene, views: list[CameraView], size: tuple[int, int], frames: int, python: Path
+) -> tuple[BatchRate | None, str]:
+    """pyrender in its own interpreter (its pins clash with froxel's); the reason if not run."""
+    import json
+    import subprocess
+    import tempfile
+
+    if not python.exists() or not PYRENDER_SCRIPT.exists():
+        return None, f"pyrender not run: no {python} (make it with benchmarks/pyrender_env.sh)"
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "scene.npz"
+        np.savez(path, **export_for_pyrender(scene, views, size))
+        done = subprocess.run(
+            [str(python), str(PYRENDER_SCRIPT), str(path), "--frames", str(frames)],
+            capture_output=True,
+            text=True,
+            timeout=3600,
+        )
+    if done.returncode != 0:
+        tail = (done.stderr.strip().splitlines() or ["no output"])[-1]
+        return None, f"pyrender failed: {tail}"
+    report = json.loads(done.stdout.strip().splitlines()[-1])
+    return BatchRate(report["renderer"], report["frames"], report["seconds"]), ""
+
+
+def run_batch_bench(
+    scene_spec: str = "builtin:spheres",
+    size: tuple[int, int] = (640, 480),
+    frames: int = 100,
+    warmup: int = 5,
+    views: int = 24,
+    pyrender_python: Path | None = None,
+) -> tuple[list[BatchRate], dict[str, Any]]:
+    """Frames per second of colour + depth with readback: froxel.batch's pipeline, froxel one
+    frame at a time, and pyrender on the same scene and camera poses (direct lights only, no
+    environment, as pyrender has)."""
+    from froxel.app.scenes import load_scene
+    from froxel.batch.pipeline import render_views
+
+    scene = load_scene(scene_spec)
+    assert isinstance(scene, Scene)
+    cameras = orbit_views(scene, size, views)
+    # pyrender draws no shadows unless asked: neither does froxel here.
+    renderer = Renderer(size=size, env=None, shadows="off")
+    sequence = [cameras[i % len(cameras)] for i in range(frames)]
+    for frame in render_views(renderer, scene, sequence[:warmup], aovs=["depth"]):
+        assert frame.aovs["depth"].shape == (size[1], size[0])
+    rates = []
+    started = time.perf_counter()
+    for _ in render_views(renderer, scene, sequence, aovs=["depth"]):
+        pass
+    rates.append(
+        BatchRate("froxel, pipelined (froxel.batch)", frames, time.perf_counter() - started)
+    )
+    started = time.perf_counter()
+    for camera in sequence:
+        renderer.render(scene, camera=camera, aovs=True)
+    rates.append(BatchRate("froxel, one frame at a time", frames, time.perf_counter() - started))
+    rate, note = _pyrender_rate(scene, cameras, size, frames, pyrender_python or PYRENDER_PYTHON)
+    if rate is not None:
+        rates.append(rate)
+    meta = {
+        "adapter": renderer.gpu.describe()["adapter"],
+        "backend": renderer.gpu.describe()["backend"],
+        "scene": scene_spec,
+        "size": list(size),
+        "frames": frames,
+        "outputs": "colour (8-bit) + depth (float32), read back every frame",
+        "note": note,
+    }
+    return rates, meta
+
+
+def format_batch(rates: list[BatchRate], meta: dict[str, Any]) -> str:
+    w, h = meta["size"]
+    lines = [
+        f"froxel bench --batch: {meta['scene']} at {w}x{h}, {meta['outputs']}, "
+        f"{meta['frames']} frames on {meta['adapter']} ({meta['backend']})"
+    ]
+    lines += [f"  {r.name:<40}{r.fps:9.2f} frames/s" for r in rates]
+    if len(rates) > 2:
+        lines.append(f"  froxel pipelined / {rates[2].name}: {rates[0].fps / rates[2].fps:.2f}x")
+    if meta["note"]:
+        lines.append(f"  ({meta['note']})")
+    return "\n".join(lines)

@@ -133,7 +133,13 @@ CONSTANTS: dict[str, int] = {
     "TEXTURE_NORMAL": 2,
     "TEXTURE_OCCLUSION": 3,
     "TEXTURE_EMISSIVE": 4,
-    "MATERIAL_TEXTURE_COUNT": 5,
+    "TEXTURE_TRANSMISSION": 5,  # KHR_materials_transmission (R)
+    "TEXTURE_THICKNESS": 6,  # KHR_materials_volume (G)
+    "MATERIAL_TEXTURE_COUNT": 7,
+    # MaterialParams.lobes bits: which extension lobes a material has (its parameters are the
+    # grouped fields of MaterialParams; a lobe without its bit is never evaluated).
+    "MATERIAL_LOBE_TRANSMISSION": 1,
+    "MATERIAL_LOBE_VOLUME": 2,
     # Material textures live in texture arrays ("buckets" of one size, colour space and
     # sampler); TextureTransform.texture = bucket * TEXTURE_LAYER_RANGE + layer.
     "TEXTURE_BUCKETS": 8,
@@ -168,9 +174,11 @@ CONSTANTS: dict[str, int] = {
     "BACKGROUND_TRANSPARENT": 2,
     "CUBE_FACES": 6,
     # Shadows (docs/shadows.md). SHADOW_MODE overrides: the shading library's hook
-    # shadow_visibility() returns 1 when off, and reads the light's maps otherwise.
+    # shadow_visibility() returns 1 when off, reads the light's maps, or traces a shadow ray
+    # against the scene's BVH (docs/raytracing.md).
     "SHADOW_MODE_OFF": 0,
     "SHADOW_MODE_MAPS": 1,
+    "SHADOW_MODE_RT": 2,
     # Light.shadow of a light without maps.
     "SHADOW_NONE": 0xFFFFFFFF,
     # ShadowParams.kind: how a light's views cover it.
@@ -187,6 +195,25 @@ CONSTANTS: dict[str, int] = {
     "SHADOW_BLOCKER_GRID": 5,
     "SHADOW_PCSS_TAPS": 24,
     "SHADOW_MAX_FILTER_TEXELS": 12,
+    # Exact transparency (per-pixel linked lists, docs/transparency.md): the nearest
+    # TRANSPARENCY_LAYERS fragments of a pixel are composited in depth order, the others
+    # order-independently behind them. Slots of its statistics buffer:
+    "TRANSPARENCY_LAYERS": 16,
+    "TRANSPARENCY_STAT_FRAGMENTS": 0,  # fragments that asked for a node (the pool's counter)
+    "TRANSPARENCY_STAT_TAIL_PIXELS": 1,  # pixels with more than TRANSPARENCY_LAYERS fragments
+    "TRANSPARENCY_STAT_TAIL_FRAGMENTS": 2,  # fragments composited beyond those layers
+    "TRANSPARENCY_STAT_COUNT": 4,
+    # Ray tracing (render/scene_gpu/bvh.py, shaders/ray_tracing.wgsl). A BvhNode child
+    # reference with BVH_LEAF set names a leaf: a triangle slot of bvh_triangles (bottom
+    # level) or an instance (top level); BVH_NONE names nothing (an empty child, a miss).
+    "BVH_LEAF": 0x80000000,
+    "BVH_NONE": 0xFFFFFFFF,
+    "BVH_STACK_SIZE": 64,  # traversal stack entries (LBVH depth <= 32 key bits + ties)
+    "BVH_WORKGROUP": 256,  # build kernels, and the keys one radix-sort workgroup ranks
+    "RADIX_BITS": 4,  # bits of the key sorted per radix pass
+    "RADIX_BUCKETS": 16,
+    "ENV_SAMPLING_WIDTH": 64,  # cells of the environment's sampling grid in azimuth
+    "ENV_SAMPLING_HEIGHT": 32,  # and in cos(polar angle) (equal solid angle per cell)
 }
 
 # --- Schemas --------------------------------------------------------------------------------
@@ -266,6 +293,12 @@ LIGHT = Struct(
         Field("spot_offset", "f32", doc="-cos(outer) * spot_scale"),
         Field("influence_radius", "f32", doc="distance beyond which the light adds nothing"),
         Field("shadow", "u32", doc="index into the ShadowParams array, or SHADOW_NONE"),
+        Field(
+            "source_radius",
+            "f32",
+            doc="ray-traced soft shadows: sphere radius (m), or angular radius (rad) of a "
+            "directional light; 0 = a point",
+        ),
     ),
     doc="A punctual light in KHR_lights_punctual units.",
 )
@@ -348,10 +381,11 @@ INSTANCE = Struct(
         Field("mesh", "u32", doc="glTF mesh index"),
         Field("node", "u32", doc="glTF node index"),
         Field("primitive", "u32", doc="primitive index within the mesh"),
+        Field("semantic", "u32", doc="semantic id (scene/semantics.py); 0 = none"),
         Field("_pad0", "u32"),
-        Field("_pad1", "u32"),
     ),
-    doc="One drawn primitive (node x primitive); its index is the draw's first_instance.",
+    doc="One drawn primitive (node x primitive); its index is the draw's first_instance and "
+    "its instance id (AOV) index + 1.",
 )
 
 TEXTURE_TRANSFORM = Struct(
@@ -376,11 +410,29 @@ MATERIAL = Struct(
         Field("alpha_cutoff", "f32"),
         Field("alpha_mode", "u32"),
         Field("texture_mask", "u32", doc="bit TEXTURE_* set when that texture is present"),
-        Field("_pad0", "u32"),
+        Field("lobes", "u32", doc="MATERIAL_LOBE_* bits of the extension lobes below"),
+        Field("ior", "f32", doc="KHR_materials_ior (1.5 without it)"),
+        # --- extension lobes, one group each (their textures are TEXTURE_* slots) ----------
+        # KHR_materials_transmission and KHR_materials_volume.
+        Field("attenuation_color", "vec3f", doc="volume: linear colour at attenuation_distance"),
+        Field("transmission", "f32", doc="transmissionFactor"),
+        Field("thickness", "f32", doc="volume: thicknessFactor, object-space units"),
+        Field("attenuation_distance", "f32", doc="volume: distance; 0 = infinite (no tint)"),
+        Field("specular", "f32", doc="KHR_materials_specular specularFactor (1 without it)"),
         Field("_pad1", "u32"),
         Field("uv", TEXTURE_TRANSFORM, count=CONSTANTS["MATERIAL_TEXTURE_COUNT"]),
     ),
-    doc="glTF metallic-roughness material; indexed by Instance.material.",
+    doc="glTF metallic-roughness material and its extension lobes; indexed by Instance.material.",
+)
+
+FRAGMENT_NODE = Struct(
+    "FragmentNode",
+    (
+        Field("color", "vec2u", doc="premultiplied pre-exposed RGBA, pack2x16float x 2"),
+        Field("view_depth", "f32", doc="view-space distance along the view axis"),
+        Field("next", "u32", doc="index + 1 of the pixel's next fragment; 0 ends the list"),
+    ),
+    doc="One transparent fragment of a per-pixel linked list (exact transparency).",
 )
 
 LIGHT_BOUNDS = Struct(
@@ -481,6 +533,105 @@ ATMOSPHERE = Struct(
     doc="A single-scattering atmosphere (Bruneton 2017, Hillaire 2020 parameters).",
 )
 
+BVH_NODE = Struct(
+    "BvhNode",
+    (
+        Field("lo_a", "vec3f", doc="bounds of child a"),
+        Field("child_a", "u32", doc="node index, or BVH_LEAF | leaf, or BVH_NONE"),
+        Field("hi_a", "vec3f"),
+        Field("child_b", "u32"),
+        Field("lo_b", "vec3f", doc="bounds of child b"),
+        Field("_pad0", "u32"),
+        Field("hi_b", "vec3f"),
+        Field("_pad1", "u32"),
+    ),
+    doc="An interior node of a binary BVH holding both children's boxes (one fetch tests both).",
+)
+
+BVH_TRIANGLE = Struct(
+    "BvhTriangle",
+    (
+        Field("p0", "vec3f", doc="object-space corners"),
+        Field("triangle", "u32", doc="the triangle's index in its primitive"),
+        Field("p1", "vec3f"),
+        Field("_pad0", "u32"),
+        Field("p2", "vec3f"),
+        Field("_pad1", "u32"),
+    ),
+    doc="A bottom-level leaf: one triangle, in leaf order (a contiguous load per test).",
+)
+
+BVH_SEGMENT = Struct(
+    "BvhSegment",
+    (
+        Field("bounds_min", "vec3f", doc="box of the leaves' centroids (Morton-code frame)"),
+        Field("leaf_offset", "u32", doc="first leaf; also the segment's root node"),
+        Field("bounds_max", "vec3f"),
+        Field("leaf_count", "u32"),
+        Field("first_index", "u32", doc="bottom level: the primitive's range in the stores"),
+        Field("base_vertex", "u32"),
+        Field("_pad0", "u32"),
+        Field("_pad1", "u32"),
+    ),
+    doc="One BVH built in a batch: a bottom-level BVH per primitive, or the top level.",
+)
+
+BVH_BUILD = Struct(
+    "BvhBuildParams",
+    (
+        Field("leaf_count", "u32", doc="leaves of every segment of the batch"),
+        Field("block_count", "u32", doc="radix-sort workgroups"),
+        Field("shift", "u32", doc="radix pass: first key bit"),
+        Field("digit_source", "u32", doc="radix pass: 0 Morton code, 1 segment index"),
+        Field("_pad0", "u32"),
+        Field("_pad1", "u32"),
+        Field("_pad2", "u32"),
+        Field("_pad3", "u32"),
+    ),
+    doc="Constants of one dispatch of the BVH builder (a record every 256 bytes).",
+)
+
+EMISSIVE_TRIANGLE = Struct(
+    "EmissiveTriangle",
+    (
+        Field("instance", "u32"),
+        Field("triangle", "u32"),
+        Field("cdf", "f32", doc="probability of choosing this or an earlier triangle"),
+        Field("pdf", "f32", doc="probability of choosing this triangle"),
+    ),
+    doc="A triangle of an emissive material, chosen by emitted power for light sampling.",
+)
+
+PATH_TRACE = Struct(
+    "PathTraceParams",
+    (
+        Field("sample_offset", "u32", doc="samples accumulated before this frame"),
+        Field("samples", "u32", doc="samples per pixel this frame"),
+        Field("max_bounces", "u32", doc="surface scatterings (1 = direct light only)"),
+        Field("emissive_count", "u32", doc="entries of emissive_triangles"),
+        Field("seed", "u32"),
+        Field("emissive_total", "f32", doc="sum of the emissive triangles' weights (pdf scale)"),
+        Field("reset", "u32", doc="1: start the accumulation over"),
+        Field("_pad0", "u32"),
+    ),
+    doc="One frame of the progressive path tracer.",
+)
+
+HYBRID = Struct(
+    "HybridParams",
+    (
+        Field("ao_rays", "u32"),
+        Field("ao_radius", "f32", doc="metres: occluders further away do not count"),
+        Field("reflection_roughness", "f32", doc="perceptual roughness above which IBL takes over"),
+        Field("step", "u32", doc="a-trous: pixel step of this iteration (1, 2, 4, ...)"),
+        Field("temporal_alpha", "f32", doc="smallest weight of the new frame"),
+        Field("reset", "u32", doc="1: drop the history"),
+        Field("_pad0", "u32"),
+        Field("_pad1", "u32"),
+    ),
+    doc="Constants of the hybrid ray-traced effects and their denoiser.",
+)
+
 STRUCTS: tuple[Struct, ...] = (
     VIEW,
     FRAME,
@@ -493,6 +644,7 @@ STRUCTS: tuple[Struct, ...] = (
     INSTANCE,
     TEXTURE_TRANSFORM,
     MATERIAL,
+    FRAGMENT_NODE,
     LIGHT_BOUNDS,
     CLUSTER_BOUNDS,
     COLUMN_PLANES,
@@ -500,6 +652,13 @@ STRUCTS: tuple[Struct, ...] = (
     ENVIRONMENT,
     PREFILTER_LEVEL,
     ATMOSPHERE,
+    BVH_NODE,
+    BVH_TRIANGLE,
+    BVH_SEGMENT,
+    BVH_BUILD,
+    EMISSIVE_TRIANGLE,
+    PATH_TRACE,
+    HYBRID,
 )
 
 GENERATED_WGSL = Path(__file__).resolve().parent.parent / "shaders" / "generated" / "layouts.wgsl"

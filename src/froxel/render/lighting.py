@@ -125,6 +125,7 @@ def pack_lights(lights: list[LightInstance], cutoff_lux: float) -> np.ndarray:
     out["intensity"] = [lt.intensity for lt, _ in ordered]
     out["spot_scale"] = scale
     out["spot_offset"] = -cos_outer * scale
+    out["source_radius"] = [max(lt.source_radius, 0.0) for lt, _ in ordered]
     out["influence_radius"] = np.minimum(
         [light_influence_radius(lt, cutoff_lux) for lt, _ in ordered], 3.0e38
     )

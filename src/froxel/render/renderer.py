@@ -7,13 +7,14 @@ import math
 import time
 import warnings
 from collections import OrderedDict
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from froxel.gpu.context import GpuContext, get_context, gpu_operation
-from froxel.gpu.layouts import CONSTANTS
+from froxel.gpu.layouts import CONSTANTS, FRAGMENT_NODE
 from froxel.gpu.resources import read_buffer, read_texture
 from froxel.gpu.timers import GpuTimer
 from froxel.render.frame import FrameContext
@@ -22,7 +23,9 @@ from froxel.render.ibl import EnvironmentCache, GpuEnvironment, IblSettings, env
 from froxel.render.lighting import DefaultLight, frame_lights
 from froxel.render.passes.cluster_bounds import ClusterOptions
 from froxel.render.passes.options import ShadingOptions
+from froxel.render.passes.path_trace import MAX_BOUNCES
 from froxel.render.passes.tonemap import TONEMAPPERS
+from froxel.render.passes.transparent import TransparencyOptions
 from froxel.render.present import DEBUG_VIEWS, DebugViewRunner, Presenter
 from froxel.render.scene_gpu import GpuScene
 from froxel.render.scene_gpu.shadow_maps import ShadowMaps
@@ -34,7 +37,13 @@ from froxel.render.shadows import (
     plan_shadows,
 )
 from froxel.render.shared import SharedResources, shared_resources
-from froxel.render.techniques import TECHNIQUES, GraphSettings, build_graph
+from froxel.render.techniques import (
+    RAY_TRACED_TECHNIQUES,
+    TECHNIQUES,
+    GraphSettings,
+    build_graph,
+    needs_bvh,
+)
 from froxel.render.view import View, ViewSet
 from froxel.scene.camera import frame_scene
 from froxel.scene.environment import Background, Environment
@@ -42,6 +51,14 @@ from froxel.scene.types import CameraView, Scene
 
 CULL_STATS = CONSTANTS["CULL_STAT_COUNT"]
 GRAPH_CACHE = 4  # compiled graphs kept per renderer (each holds its transient textures)
+# The path tracer adds at most this many samples per pixel in one frame (one submission), so
+# that no single dispatch runs long enough for a driver to call the GPU hung.
+PATH_SAMPLES_PER_FRAME = 16
+
+
+# EV100 from a moonless night to a sun-lit disk; beyond it, pre-exposed radiance loses precision
+# in float16 (the default target) and reaches the limits of float32.
+EXPOSURE_RANGE = (-32.0, 32.0)
 
 
 def exposure_scale(ev100: float) -> float:
@@ -63,6 +80,17 @@ class DrawnFrame:
     cull_stats: dict[str, int]  # light-list totals of culled techniques (else empty)
     cpu_time_ms: float  # the whole draw() call (waiting for the GPU included when sync)
     timer_ticket: int | None = None
+    # The light lists of transparent surfaces, where the technique has no clusters of its own.
+    transparent_cull_stats: dict[str, int] = field(default_factory=dict)
+    transparency_stats: dict[str, int] = field(default_factory=dict)  # exact mode's node pool
+
+    @property
+    def list_overflow(self) -> int | None:
+        """When some light list was too short: the entries the longest one needed."""
+        stats = [s for s in (self.cull_stats, self.transparent_cull_stats) if s]
+        if not any(s["overflow"] > 0 for s in stats):
+            return None
+        return max(s["total"] for s in stats)
 
     def texture(self, name: str) -> Any:
         return self.compiled.output(name)
@@ -80,6 +108,9 @@ class Frame:
     cpu_time_ms: float = 0.0
     cull_stats: dict[str, int] = field(default_factory=dict)
     debug: dict[str, np.ndarray] = field(default_factory=dict)
+    # Exact transparency: fragments, node capacity, fragments the pool could not hold, pixels
+    # and fragments past TRANSPARENCY_LAYERS (both composited by the fallback).
+    transparency_stats: dict[str, int] = field(default_factory=dict)
 
     def __array__(self, dtype: Any = None, copy: bool | None = None) -> np.ndarray:
         return self.image if dtype is None else self.image.astype(dtype)
@@ -94,10 +125,21 @@ class Renderer:
     ``env_rotation`` turns it about +Y (degrees). Its maps are precomputed once and cached.
 
     ``shadows`` is ``"maps"`` (default: shadow maps, docs/shadows.md), ``"off"``, or ``"rt"``
-    (ray-traced, refused until the ray-tracing feature lands); ``shadow_settings`` holds the
-    budget, cascades, filtering and biases; ``shadow_aov_light`` picks the light whose
-    visibility the ``shadow`` AOV shows (an index into the frame's lights: the scene's, then
-    the default light, then the sky's sun; None: the strongest light at each pixel).
+    (a shadow ray per light and pixel against the scene's BVH, docs/raytracing.md);
+    ``shadow_settings`` holds the maps' budget, cascades, filtering and biases;
+    ``shadow_aov_light`` picks the light whose visibility the ``shadow`` AOV shows (an index
+    into the frame's lights: the scene's, then the default light, then the sky's sun; None:
+    the strongest light at each pixel).
+
+    Transparent surfaces (alpha BLEND, KHR_materials_transmission) are composited by
+    ``transparency``: ``"sorted"`` (back to front per object; ``sort_triangles`` also per
+    triangle), ``"oit"`` (weighted blended) or ``"exact"`` (per-pixel linked lists of at most
+    ``transparency_nodes`` nodes a pixel on average); docs/transparency.md.
+
+    Ray tracing: ``technique="pathtrace"`` renders ``spp`` samples per pixel of paths of up to
+    ``max_bounces`` scatterings; ``shadows="rt"`` traces shadow rays in every technique, and
+    ``ao``, ``reflections``, ``gi`` = ``"rt"`` add ray-traced effects to the indirect light of
+    the raster techniques (``denoise`` filters them over space and time).
 
     >>> r = Renderer(size=(256, 256), brdf="gltf-ms", env="sky")
     >>> frame = r.render(load_builtin("spheres"), hdr=True)
@@ -115,6 +157,7 @@ class Renderer:
         hdr_format: str = "rgba16float",
         default_light: DefaultLight = "auto",
         light_cutoff: float = 1e-4,
+        semantic_classes: Mapping[str, int] | None = None,
         light_list_capacity: int = 1 << 16,
         clusters: ClusterOptions | None = None,
         env: Environment | str | None = "sky",
@@ -122,9 +165,18 @@ class Renderer:
         env_rotation: float = 0.0,
         background: Background | str = "env",
         ibl: IblSettings | None = None,
+        transparency: str = "sorted",
+        sort_triangles: bool = False,
+        transparency_nodes: int = 4,
+        spp: int = 64,
+        max_bounces: int = 8,
         shadows: str = "maps",
         shadow_settings: ShadowSettings | None = None,
         shadow_aov_light: int | None = None,
+        ao: str = "off",
+        reflections: str = "off",
+        gi: str = "off",
+        denoise: bool = True,
         gpu: GpuContext | None = None,
     ) -> None:
         self.gpu = gpu or get_context()
@@ -138,11 +190,15 @@ class Renderer:
         self.hdr_format = hdr_format
         self.default_light = default_light
         self.light_cutoff = light_cutoff
+        # Semantic id of each class name (scene/semantics.py class_table); others follow it.
+        self.semantic_classes: Mapping[str, int] = dict(semantic_classes or {})
         self.env = env  # the setter parses specs
         self.env_intensity = env_intensity
         self.env_rotation = env_rotation
         self.background = background
         self.ibl = ibl or IblSettings()
+        self.spp = spp
+        self.max_bounces = max_bounces
         self.shadows = shadows
         self.shadow_settings = shadow_settings or ShadowSettings()
         self.shadow_aov_light = shadow_aov_light
@@ -151,6 +207,10 @@ class Renderer:
         self.shadow_plan: ShadowPlan | None = None  # the last frame's (render/shadows.py)
         self._plan_key = b""  # what the last plan was made from
         self._budget_warned: set[int] = set()  # scenes already told of lights over budget
+        self.ao = ao
+        self.reflections = reflections
+        self.gi = gi
+        self.denoise = denoise
         self.environments = EnvironmentCache(self.shared)
         self.timer = GpuTimer(self.gpu.device) if self.gpu.has_timestamps else None
         self._graphs: OrderedDict[tuple[Any, ...], RenderGraph] = OrderedDict()
@@ -165,6 +225,9 @@ class Renderer:
         self.light_list_capacity = light_list_capacity
         # The froxel grid of clustered techniques: square screen tiles x depth slices.
         self.clusters = clusters or ClusterOptions()
+        self.transparency = transparency
+        self.sort_triangles = sort_triangles
+        self.transparency_nodes = transparency_nodes
         self._validate()
 
     @property
@@ -200,20 +263,38 @@ class Renderer:
             raise ValueError(f"env_intensity must be finite and >= 0, not {self.env_intensity}")
         if not math.isfinite(self.env_rotation):
             raise ValueError("env_rotation must be finite")
+        lo, hi = EXPOSURE_RANGE
+        if not lo <= self.exposure <= hi:  # NaN fails too
+            raise ValueError(f"exposure must be an EV100 in {lo:g}..{hi:g}, not {self.exposure}")
         w, h = self.size
         limit = self.gpu.limits.get("max-texture-dimension-2d", 8192)
         if not (1 <= w <= limit and 1 <= h <= limit):
             raise ValueError(f"size {w}x{h} is outside 1..{limit}")
-        self._shading_options()
+        self._shading()
         if not isinstance(self.shadow_settings, ShadowSettings):
             raise ValueError("shadow_settings must be a froxel.render.ShadowSettings")
+        self.transparency_options()
+        if not (isinstance(self.spp, int) and self.spp >= 1):
+            raise ValueError(f"spp must be an integer >= 1, not {self.spp!r}")
+        if not (isinstance(self.max_bounces, int) and 1 <= self.max_bounces <= MAX_BOUNCES):
+            raise ValueError(f"max_bounces must be in 1..{MAX_BOUNCES}, not {self.max_bounces!r}")
 
-    def _shading_options(self) -> ShadingOptions:
+    def transparency_options(self) -> TransparencyOptions:
+        return TransparencyOptions(
+            self.transparency,  # type: ignore[arg-type]
+            sort_triangles=self.sort_triangles,
+            nodes_per_pixel=self.transparency_nodes,
+        )
+
+    def _shading(self, hdr_format: str | None = None) -> ShadingOptions:
         return ShadingOptions(
             self.brdf,  # type: ignore[arg-type]
             self.diffuse,  # type: ignore[arg-type]
-            self.hdr_format,  # type: ignore[arg-type]
+            hdr_format or self.hdr_format,  # type: ignore[arg-type]
             self.shadows,  # type: ignore[arg-type]
+            self.ao,  # type: ignore[arg-type]
+            self.reflections,  # type: ignore[arg-type]
+            self.gi,  # type: ignore[arg-type]
         )
 
     # --- scene upload --------------------------------------------------------------------
@@ -225,20 +306,33 @@ class Renderer:
             or cached.scene is not scene
             or cached.version != scene.version
             or cached.light_cutoff != self.light_cutoff
+            or cached.semantic_classes != dict(self.semantic_classes)
         ):
-            cached = GpuScene(self.shared, scene, light_cutoff=self.light_cutoff)
+            cached = GpuScene(
+                self.shared,
+                scene,
+                light_cutoff=self.light_cutoff,
+                semantic_classes=self.semantic_classes,
+            )
             self._gpu_scene = cached
             if self._shadow_maps is not None:
                 self._shadow_maps.signatures.clear()  # its tiles show the old upload
         return cached
 
-    def graph(self, aovs: bool = False, debug: bool = False) -> RenderGraph:
-        settings = GraphSettings(
-            self._shading_options(),
-            tonemap=self.tonemap,
-            with_aovs=aovs,
-            with_debug=debug,
-            clusters=self.clusters,
+    def graph(
+        self,
+        aovs: bool = False,
+        debug: bool = False,
+        *,
+        transparent: bool = False,
+        transmission: bool = False,
+        hdr_format: str | None = None,
+    ) -> RenderGraph:
+        """The render graph of the current settings; ``transparent`` adds the transparent
+        passes (the scene has alpha-blended or transmissive surfaces), ``transmission`` the
+        opaque frame's mip chain they refract; ``hdr_format`` overrides the radiance target's."""
+        settings = self.graph_settings(
+            aovs, debug, transparent=transparent, transmission=transmission, hdr_format=hdr_format
         )
         key = (self.technique, settings)
         if key in self._graphs:
@@ -249,6 +343,29 @@ class Renderer:
                 _, evicted = self._graphs.popitem(last=False)
                 evicted.release()  # its textures and buffers go now, not at exit
         return self._graphs[key]
+
+    def graph_settings(
+        self,
+        aovs: bool = False,
+        debug: bool = False,
+        *,
+        transparent: bool = False,
+        transmission: bool = False,
+        hdr_format: str | None = None,
+    ) -> GraphSettings:
+        blendable = "float32-blendable" in self.gpu.features
+        return GraphSettings(
+            self._shading(hdr_format),
+            tonemap=self.tonemap,
+            with_aovs=aovs,
+            with_debug=debug,
+            clusters=self.clusters,
+            transparency=self.transparency_options() if transparent else None,
+            transmission=transparent and transmission,
+            accum_format="rgba32float" if blendable else "rgba16float",
+            max_bounces=self.max_bounces,
+            denoise=self.denoise,
+        )
 
     @property
     def cached_graphs(self) -> int:
@@ -276,15 +393,23 @@ class Renderer:
         time_s: float = 0.0,
         update_lights: bool = True,
         sync: bool = True,
+        samples: int = 1,
+        restart: bool = False,
+        hdr_format: str | None = None,
     ) -> DrawnFrame:
         """Encode and submit one frame without reading pixels back (viewers present
         ``drawn.texture("ldr")`` themselves). ``update_lights`` False keeps the lights of the
         previous frame of this scene (benchmarks of static lights). With ``sync`` False the
         call returns without waiting for the GPU; :meth:`collect` reads the frame's timings
-        later (light lists are then not grown for that frame). GPU failures (out of memory,
-        device lost) raise GpuError."""
+        later (light lists are then not grown for that frame). The path tracer adds
+        ``samples`` samples per pixel to its accumulation, which starts over on ``restart``
+        or when the camera or scene changed. ``hdr_format`` overrides the renderer's radiance
+        target for this frame. GPU failures (out of memory, device lost) raise GpuError."""
         with gpu_operation(self.gpu, f"drawing {scene.name or 'a scene'}"):
-            return self._draw(scene, camera, aovs, debug, time_s, update_lights, sync)
+            return self._draw(
+                scene, camera, aovs, debug, time_s, update_lights, sync, samples, restart,
+                hdr_format,
+            )  # fmt: skip
 
     def _draw(
         self,
@@ -295,6 +420,9 @@ class Renderer:
         time_s: float,
         update_lights: bool,
         sync: bool,
+        samples: int = 1,
+        restart: bool = False,
+        hdr_format: str | None = None,
     ) -> DrawnFrame:
         self._validate()
         t0 = time.perf_counter()
@@ -331,7 +459,13 @@ class Renderer:
         gscene.write_frame(exposure=exposure, frame_index=self._frame_index, time=time_s)
         self._views.write([view, *plan.views], [self._previous_view])
         self._previous_view = view
-        graph = self.graph(aovs, debug)
+        graph = self.graph(
+            aovs,
+            debug,
+            transparent=gscene.has_transparency,
+            transmission=gscene.has_transmission,
+            hdr_format=hdr_format,
+        )
         while True:
             sizes = Sizes(
                 w,
@@ -340,7 +474,10 @@ class Renderer:
                 light_list=self.light_list_capacity,
             )
             compiled = graph.compile(self.gpu.device, sizes, self.shared)
-            ticket, cpu_ms = self._encode_and_submit(gscene, graph, compiled, sizes)
+            ticket, cpu_ms = self._encode_and_submit(
+                gscene, graph, compiled, sizes, needs_bvh(self.technique, self.graph_settings()),
+                samples, restart,
+            )  # fmt: skip
             drawn = DrawnFrame(
                 compiled,
                 cam,
@@ -356,15 +493,18 @@ class Renderer:
                 return drawn
             self.collect(drawn)
             # Light lists too short for this frame: grow them and draw it again.
-            if drawn.cull_stats and drawn.cull_stats["overflow"] > 0:
-                self.light_list_capacity = _pow2(drawn.cull_stats["total"])
+            needed = drawn.list_overflow
+            if needed is not None:
+                self.light_list_capacity = _pow2(needed)
                 continue
             drawn.cpu_time_ms = (time.perf_counter() - t0) * 1e3
             return drawn
 
     def _shadows(self, scene: Scene, gscene: GpuScene, view: View) -> ShadowPlan:
-        """Plan the frame's shadow maps and hand them to the GPU scene (render/shadows.py)."""
-        if self.shadows == "off":
+        """Plan the frame's shadow maps and hand them to the GPU scene (render/shadows.py).
+        Without maps (``off``, ``rt``, or the path tracer, which traces its own shadow rays)
+        every light reads no map."""
+        if self.shadows != "maps" or self.technique in RAY_TRACED_TECHNIQUES:
             plan = ShadowPlan.empty(gscene.light_count)
             maps = self.shared.no_shadow_maps
         else:
@@ -493,7 +633,11 @@ class Renderer:
         statistics. Frames must be collected before ``timer.ring`` newer ones are drawn."""
         if self.timer is not None and drawn.timer_ticket is not None:
             drawn.gpu_times_ms = self.timer.read(drawn.timer_ticket)
-        drawn.cull_stats = _read_cull_stats(self.gpu.device, drawn.compiled)
+        drawn.cull_stats = _read_cull_stats(self.gpu.device, drawn.compiled, "cull_stats")
+        drawn.transparent_cull_stats = _read_cull_stats(
+            self.gpu.device, drawn.compiled, "transparent_cull_stats"
+        )
+        drawn.transparency_stats = _read_transparency_stats(self.gpu.device, drawn.compiled)
         return drawn
 
     def render(
@@ -509,10 +653,31 @@ class Renderer:
         """Render one frame and read it back: the sRGB image, and on request linear HDR
         radiance (scene units, before exposure), the surface AOVs, and ``debug`` views (the
         decoded G-buffer layers and per-pixel light-list lengths, where the technique has
-        them)."""
-        drawn = self.draw(scene, camera=camera, aovs=aovs, debug=debug, time_s=time_s)
+        them). With ``hdr`` the frame renders into an rgba32float target, so the radiance read
+        back does not clip or lose precision at any exposure."""
+        fmt = self.full_range_hdr_format() if hdr else None
+        first = min(self.spp, PATH_SAMPLES_PER_FRAME)
+        drawn = self.draw(scene, camera=camera, aovs=aovs, debug=debug, time_s=time_s,
+                          samples=first, restart=True, hdr_format=fmt)  # fmt: skip
+        if self.technique == "pathtrace":
+            done = first
+            while done < self.spp:
+                n = min(self.spp - done, PATH_SAMPLES_PER_FRAME)
+                drawn = self.draw(
+                    scene, camera=camera, aovs=aovs, debug=debug, time_s=time_s, samples=n,
+                    hdr_format=fmt,
+                )  # fmt: skip
+                done += n
         with gpu_operation(self.gpu, "reading the frame back"):
             return self._read_back(drawn, hdr=hdr, aovs=aovs, debug=debug)
+
+    def full_range_hdr_format(self) -> str:
+        """The radiance target that HDR readback uses: rgba32float, unless the adapter cannot
+        blend float32 (deferred light volumes and sorted transparency blend into it; then the
+        renderer's own)."""
+        if "float32-blendable" not in self.gpu.features:
+            return self.hdr_format
+        return "rgba32float"
 
     def _read_back(self, drawn: DrawnFrame, *, hdr: bool, aovs: bool, debug: bool) -> Frame:
         device = self.gpu.device
@@ -522,12 +687,13 @@ class Renderer:
             gpu_times_ms=drawn.gpu_times_ms,
             cpu_time_ms=drawn.cpu_time_ms,
             cull_stats=drawn.cull_stats,
+            transparency_stats=drawn.transparency_stats,
         )
         if hdr:
             radiance = read_texture(device, drawn.texture("radiance")).astype(np.float32)
             frame.hdr = radiance[..., :3] / drawn.exposure
         if aovs:
-            frame.aovs = read_aovs(device, drawn.compiled)
+            frame.aovs = read_aovs(device, drawn.compiled, drawn.camera)
         if debug:
             frame.debug = {
                 name: read_texture(device, drawn.texture(name))
@@ -537,17 +703,34 @@ class Renderer:
         return frame
 
     def _encode_and_submit(
-        self, gscene: GpuScene, graph: RenderGraph, compiled: CompiledGraph, sizes: Sizes
+        self,
+        gscene: GpuScene,
+        graph: RenderGraph,
+        compiled: CompiledGraph,
+        sizes: Sizes,
+        trace_rays: bool = False,
+        samples: int = 1,
+        restart: bool = False,
     ) -> tuple[int | None, float]:
-        """Encode the graph and submit it; returns the frame's timer ticket and the CPU ms spent
-        encoding and submitting."""
+        """Encode the graph (after the scene's BVH, when the graph traces rays) and submit it;
+        returns the frame's timer ticket and the CPU ms spent encoding and submitting."""
         t0 = time.perf_counter()
         device = self.gpu.device
         encoder = device.create_command_encoder(label=f"frame {self._frame_index}")
         ctx = FrameContext(
-            device, encoder, self.shared, sizes, scene=gscene, views=self._views, timer=self.timer
+            device,
+            encoder,
+            self.shared,
+            sizes,
+            scene=gscene,
+            views=self._views,
+            timer=self.timer,
+            path_samples=samples,
+            restart=restart,
         )
         ticket = self.timer.begin_frame() if self.timer is not None else None
+        if trace_rays:
+            gscene.update_bvh(encoder, self.timer)
         graph.execute(ctx, compiled)
         if self.timer is not None:
             self.timer.resolve(encoder)
@@ -561,33 +744,106 @@ def _pow2(n: int) -> int:
     return 1 << max(0, math.ceil(math.log2(max(n, 1))))
 
 
-def _read_cull_stats(device: Any, compiled: CompiledGraph) -> dict[str, int]:
-    if "cull_stats" not in compiled.outputs:
+def _read_cull_stats(device: Any, compiled: CompiledGraph, output: str) -> dict[str, int]:
+    if output not in compiled.outputs:
         return {}
-    raw = read_buffer(device, compiled.output("cull_stats"), np.uint32, CULL_STATS)
+    raw = read_buffer(device, compiled.output(output), np.uint32, CULL_STATS)
+    return decode_cull_stats(raw)
+
+
+def decode_cull_stats(raw: np.ndarray) -> dict[str, int]:
+    """Light-list totals from the ``cull_stats`` buffer's uint32 words."""
     return {
         name: int(raw[CONSTANTS[f"CULL_STAT_{name.upper()}"]])
         for name in ("total", "max", "overflow", "cells")
     }
 
 
-def read_aovs(device: Any, compiled: CompiledGraph) -> dict[str, np.ndarray]:
-    pd = read_texture(device, compiled.output("position_depth"))
-    normal = read_texture(device, compiled.output("normal"))
-    base = read_texture(device, compiled.output("base_color"))
-    mat = read_texture(device, compiled.output("material"))
-    covered = normal[..., 3] > 0.5
-    depth = np.where(covered, pd[..., 3], np.inf).astype(np.float32)
-    out = {
-        "depth": depth,
-        "position": pd[..., :3],
-        "normal": normal[..., :3],
-        "base_color": base[..., :3],
-        "metallic": mat[..., 0],
-        "roughness": mat[..., 1],
-        "occlusion": mat[..., 2],
-        "coverage": covered,
+def _read_transparency_stats(device: Any, compiled: CompiledGraph) -> dict[str, int]:
+    if "transparency_stats" not in compiled.outputs:
+        return {}
+    raw = read_buffer(device, compiled.output("transparency_stats"), np.uint32)
+    capacity = int(compiled.output("transparency_nodes").size) // FRAGMENT_NODE.size
+    fragments = int(raw[CONSTANTS["TRANSPARENCY_STAT_FRAGMENTS"]])
+    return {
+        "fragments": fragments,
+        "capacity": capacity,
+        "overflow": max(0, fragments - capacity),
+        "tail_pixels": int(raw[CONSTANTS["TRANSPARENCY_STAT_TAIL_PIXELS"]]),
+        "tail_fragments": int(raw[CONSTANTS["TRANSPARENCY_STAT_TAIL_FRAGMENTS"]]),
     }
-    if "shadow" in compiled.outputs:
-        out["shadow"] = read_texture(device, compiled.output("shadow"))[..., 0]
+
+
+# Which graph output (texture) each surface AOV is decoded from; "normal" also holds coverage.
+AOV_SOURCES: dict[str, str] = {
+    "depth": "position_depth",
+    "distance": "position_depth",
+    "position": "position_depth",
+    "normal": "normal",
+    "normal_camera": "normal",
+    "coverage": "normal",
+    "base_color": "base_color",
+    "metallic": "material",
+    "roughness": "material",
+    "occlusion": "material",
+    "alpha": "material",
+    "instance_id": "ids",
+    "mesh_id": "ids",
+    "material_id": "ids",
+    "semantic_id": "ids",
+    "uv": "uv",
+    "shadow": "shadow",
+}
+AOV_TEXTURES = tuple(dict.fromkeys(AOV_SOURCES.values()))
+_IDS = ("instance_id", "mesh_id", "material_id", "semantic_id")
+
+
+def read_aovs(
+    device: Any, compiled: CompiledGraph, camera: CameraView | None = None
+) -> dict[str, np.ndarray]:
+    textures = {name: read_texture(device, compiled.output(name)) for name in AOV_TEXTURES}
+    return decode_aovs(textures, camera)
+
+
+def decode_aovs(
+    textures: dict[str, np.ndarray], camera: CameraView | None = None
+) -> dict[str, np.ndarray]:
+    """The named AOVs (AOV_SOURCES) from read-back AOV textures; "normal" (which holds the
+    coverage) is needed, the others are optional (pipelined readback fetches only what it
+    needs). ``camera`` adds the camera-relative ones: ``distance`` (along the pixel's ray) and
+    ``normal_camera`` (camera axes: x right, y up, z towards the viewer)."""
+    normal = textures["normal"]
+    covered = normal[..., 3] > 0.5
+    out = {"normal": normal[..., :3], "coverage": covered}
+    if "position_depth" in textures:
+        pd = textures["position_depth"]
+        out["depth"] = np.where(covered, pd[..., 3], np.inf).astype(np.float32)
+        out["position"] = pd[..., :3]
+        if camera is not None:
+            if camera.camera.type == "orthographic":
+                distance = pd[..., 3]  # parallel rays start on the camera's plane
+            else:
+                distance = np.linalg.norm(pd[..., :3] - camera.position.astype(np.float32), axis=-1)
+            out["distance"] = np.where(covered, distance, np.inf).astype(np.float32)
+    if camera is not None:
+        rotation = camera.world[:3, :3].astype(np.float32)
+        unit = rotation / np.linalg.norm(rotation, axis=0, keepdims=True)
+        out["normal_camera"] = (normal[..., :3] @ unit).astype(np.float32)
+    if "base_color" in textures:
+        out["base_color"] = textures["base_color"][..., :3]
+    if "material" in textures:
+        mat = textures["material"]
+        out |= {
+            "metallic": mat[..., 0],
+            "roughness": mat[..., 1],
+            "occlusion": mat[..., 2],
+            "alpha": np.where(covered, mat[..., 3], 0.0).astype(np.float32),
+        }
+    if "ids" in textures:
+        ids = textures["ids"]
+        out |= {name: np.ascontiguousarray(ids[..., k]) for k, name in enumerate(_IDS)}
+    if "uv" in textures:
+        out["uv"] = np.ascontiguousarray(textures["uv"][..., :2])
+    if "shadow" in textures:
+        out["shadow"] = np.ascontiguousarray(textures["shadow"][..., 0])
     return out

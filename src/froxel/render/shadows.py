@@ -36,7 +36,6 @@ from froxel.scene.types import LightType
 MAX_CASCADES = CONSTANTS["SHADOW_MAX_CASCADES"]
 MAX_FILTER = CONSTANTS["SHADOW_MAX_FILTER_TEXELS"]
 NONE = CONSTANTS["SHADOW_NONE"]
-CASTS = CONSTANTS["INSTANCE_CASTS_SHADOWS"]
 # Directional lights with cascades; any more stay unshadowed (with the budget's warning).
 MAX_DIRECTIONAL = 4
 # Spot cones wider than this are covered by six faces, like a point light.
@@ -293,14 +292,17 @@ class _Planner:
         bounds: tuple[np.ndarray, np.ndarray],
     ) -> None:
         self.s, self.camera, self.instances = settings, camera, instances
-        self.draws = [d for d in draws if d.casts_shadows]
+        # Transparent surfaces (BLEND, transmission) cast no shadow maps (docs/transparency.md):
+        # a map holds one opaque depth, and most of their light goes through.
+        self.draws = [d for d in draws if d.casts_shadows and not d.transparent]
         self.lo = instances["bounds_min"].astype(np.float64)
         self.hi = instances["bounds_max"].astype(np.float64)
-        self.casts = (instances["flags"] & CASTS) != 0
         self.scene_lo, self.scene_hi = (np.asarray(b, np.float64) for b in bounds)
         self.scene_size = float(np.linalg.norm(self.scene_hi - self.scene_lo))
         # The draw items' instances, to pick each view's casters.
         self.draw_instances = np.array([d.instance for d in self.draws], np.int64)
+        self.casts = np.zeros(len(instances), np.bool_)
+        self.casts[self.draw_instances] = True
         self.views: list[View] = []
         self.rows: list[tuple[object, ...]] = []  # per view: the ShadowView fields but matrices
         self.tiles: list[ShadowTile] = []

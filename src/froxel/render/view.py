@@ -1,8 +1,8 @@
 """Views: a camera (or any view and projection matrix) and its viewport, with no scene data.
 
 A frame renders any number of views (the main camera, shadow cascades, cube faces, probes).
-Their uniforms live in one uniform buffer, a record every 256 bytes, bound at group 1 with a
-dynamic offset: a pass chooses its view by index (``ctx.bind_view(encoder_pass, index)``).
+Their uniforms live in one read-only storage buffer, a record every 256 bytes, bound at group 1
+with a dynamic offset: a pass chooses its view by index (``ctx.bind_view(encoder_pass, index)``).
 """
 
 from __future__ import annotations
@@ -24,7 +24,9 @@ from froxel.scene.types import CameraView
 _ALIGN = 256
 VIEW_STRIDE = (VIEW.size + _ALIGN - 1) // _ALIGN * _ALIGN
 
-VIEW_TABLE = (Binding("view", "uniform", VIEW.name, dynamic_offset=True),)
+# Read-only storage, not uniform (render/graph.py SlotKind.UNIFORM: lavapipe leaks shaders that
+# branch on uniform values).
+VIEW_TABLE = (Binding("view", "storage", VIEW.name, dynamic_offset=True),)
 
 
 def view_bindings_source() -> tuple[str, str]:
@@ -128,7 +130,7 @@ class ViewSet:
         self.buffer = create_buffer(
             self.device,
             self.label,
-            BufferUsage.UNIFORM | BufferUsage.COPY_DST,
+            BufferUsage.STORAGE | BufferUsage.COPY_DST,
             size=VIEW_STRIDE * capacity,
         )
         self.bind_group = self.device.create_bind_group(

@@ -67,6 +67,7 @@ from froxel.scene.gltf_materials import (
 )
 from froxel.scene.images import MIME_TYPES, decode_image
 from froxel.scene.limits import DEFAULT_LIMITS, Limits
+from froxel.scene.semantics import SEMANTIC_KEY, parse_class
 from froxel.scene.transforms import trs
 from froxel.scene.types import (
     TRS,
@@ -144,6 +145,9 @@ class LoadContext:
     _warned_once: set[str] = field(default_factory=set)
     # Compression extensions this load decodes (froxel.scene.gltf_compressed).
     decoders: set[str] = field(default_factory=set)
+    files: list[Path] = field(default_factory=list)  # every file read (outputs must spare them)
+    input_bytes: int = 0  # bytes of those files (the geometry budget is relative to them)
+    zero_filled: int = 0  # elements of accessors without a bufferView so far
 
     def error(
         self, message: str, pointer: str | None = None, offset: int | None = None
@@ -428,6 +432,7 @@ def _parse_json(ctx: LoadContext, data: bytes | memoryview, offset: int = 0) -> 
     raw = bytes(data)
     if raw.startswith(b"\xef\xbb\xbf"):  # tolerated though glTF forbids a BOM
         raw, offset = raw[3:], offset + 3
+    _check_json_size(ctx, raw, offset)
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -447,6 +452,38 @@ def _parse_json(ctx: LoadContext, data: bytes | memoryview, offset: int = 0) -> 
     if not isinstance(root, dict):
         raise ctx.error(f"the glTF document must be a JSON object, not {_json_type(root)}")
     return JsonNode(ctx, root, "")
+
+
+# A JSON string, escapes included (the unrolled form: linear time, no backtracking).
+_JSON_STRING = re.compile(rb'"[^"\\]*(?:\\.[^"\\]*)*"', re.S)
+
+
+def _check_json_size(ctx: LoadContext, raw: bytes, offset: int) -> None:
+    """Containers and values of the document, counted on its text before parsing: brackets
+    and commas, which bound them from above (strings are removed first only when the quick
+    count of the raw text is over a limit)."""
+    lim = ctx.limits
+
+    def counts(text: bytes) -> tuple[int, int]:
+        containers = text.count(b"[") + text.count(b"{")
+        return containers, containers + text.count(b",") + 1
+
+    containers, values = counts(raw)
+    if containers > lim.max_json_containers or values > lim.max_json_values:
+        containers, values = counts(_JSON_STRING.sub(b'""', raw))
+    where = offset if offset else None
+    if containers > lim.max_json_containers:
+        raise ctx.error(
+            f"JSON has {containers} arrays and objects; the limit is {lim.max_json_containers} "
+            "(Limits.max_json_containers)",
+            offset=where,
+        )
+    if values > lim.max_json_values:
+        raise ctx.error(
+            f"JSON has about {values} values; the limit is {lim.max_json_values} "
+            "(Limits.max_json_values)",
+            offset=where,
+        )
 
 
 def _check_depth(ctx: LoadContext, root: Any) -> None:
@@ -488,6 +525,7 @@ def read_regular_file(
         info = os.fstat(fd)
         if not stat.S_ISREG(info.st_mode):
             raise ctx.error(f"{path} is not a regular file", pointer)
+        ctx.files.append(path)
         if info.st_size > max_bytes and not prefix:
             raise ctx.error(f"{path} is {info.st_size} bytes; the limit is {max_bytes}", pointer)
         # One byte more than allowed tells a file that grew while being read.
@@ -505,6 +543,7 @@ def read_regular_file(
     data = b"".join(chunks)
     if len(data) > max_bytes:
         raise ctx.error(f"{path} grew beyond {max_bytes} bytes while being read", pointer)
+    ctx.input_bytes += len(data)
     return data
 
 
@@ -624,6 +663,7 @@ class BufferStore:
         self._data: dict[int, memoryview] = {}
         self._decoded: dict[str, memoryview] = {}  # meshopt views, by JSON pointer
         self.lengths: list[int] = []
+        self.loaded_bytes = 0  # of buffers read from URIs (files and data: URIs)
         total = 0
         for i, b in enumerate(buffers):
             length = b.integer("byteLength", lo=1)
@@ -694,6 +734,8 @@ class BufferStore:
                 f"byteLength declares {length} bytes but {source} holds only {len(data)}",
                 "byteLength",
             )
+        if node.has("uri"):  # a GLB's BIN chunk is already in ctx.input_bytes
+            self.loaded_bytes += length
         return data[:length]
 
 
@@ -829,6 +871,15 @@ class AccessorReader:
         if view is None:
             if offset:
                 raise node.error("byteOffset needs a bufferView", "byteOffset")
+            self.ctx.zero_filled += info.count
+            limit = self.ctx.limits.max_zero_filled_elements
+            if self.ctx.zero_filled > limit:
+                raise node.error(
+                    f"accessors without a bufferView (all zeros but their sparse values) reach "
+                    f"{self.ctx.zero_filled} elements; the limit is {limit} "
+                    "(Limits.max_zero_filled_elements)",
+                    "count",
+                )
             data = np.zeros(shape, dtype)  # glTF 3.6.2.3: no bufferView means zeros
         else:
             data = self._view_slice(view, offset, shape, dtype, node.pointer, strided=True)
@@ -973,12 +1024,6 @@ class MaterialReader:
         m.alpha_cutoff = _clamped(node, "alphaCutoff", (0.5,))[0]
         m.double_sided = node.boolean("doubleSided", False)
         read_material_extensions(node, m, self)
-        if m.alpha_mode == AlphaMode.BLEND:
-            node.warn(
-                "alphaMode BLEND renders as opaque until froxel has transparency",
-                "alphaMode",
-                once="blend",
-            )
         return m
 
     def texture_ref(
@@ -1114,6 +1159,7 @@ class GeometryBudget:
     primitives: int = 0
     vertices: int = 0
     indices: int = 0
+    decoded_bytes: int = 0
 
     def add(self, node: JsonNode, vertices: int, indices: int, primitives: int = 1) -> None:
         """Counts a primitive (``primitives`` 0: only more vertices, e.g. morph targets)."""
@@ -1127,6 +1173,19 @@ class GeometryBudget:
         ):
             if total > limit:
                 raise node.error(f"the scene exceeds Limits.{name} = {limit}")
+
+    def decoded(self, node: JsonNode, prim: Primitive, input_bytes: int) -> None:
+        """Charge a decoded primitive's arrays against the geometry budget: at most
+        max_geometry_ratio times the bytes read, plus max_geometry_base_bytes."""
+        arrays = [prim.positions, prim.indices, prim.normals, prim.tangents, prim.colors]
+        self.decoded_bytes += sum(a.nbytes for a in [*arrays, *prim.texcoords] if a is not None)
+        allowed = self.limits.max_geometry_ratio * input_bytes + self.limits.max_geometry_base_bytes
+        if self.decoded_bytes > allowed:
+            raise node.error(
+                f"decoded geometry reaches {self.decoded_bytes} bytes from {input_bytes} bytes "
+                f"of files; the budget is {allowed} (Limits.max_geometry_ratio x input + "
+                "Limits.max_geometry_base_bytes)"
+            )
 
 
 class MeshReader:
@@ -1280,6 +1339,7 @@ class MeshReader:
                 prim = split_tangents(prim, uv_set)
             else:
                 node.warn(f"the normal texture uses TEXCOORD_{uv_set}, which the primitive lacks")
+        self.budget.decoded(node, prim, self.ctx.input_bytes + self.accessors.buffers.loaded_bytes)
         return prim
 
 
@@ -1421,6 +1481,12 @@ class NodeReader:
         lights = node.extension("KHR_lights_punctual")
         if lights is not None:
             out.light = lights.index("light", self.counts["lights"], "lights", required=True)
+        extras = node.value.get("extras")
+        if isinstance(extras, dict) and SEMANTIC_KEY in extras:
+            try:
+                out.semantic_class = parse_class(extras[SEMANTIC_KEY])
+            except ValueError as exc:
+                node.warn(f"{exc}; the node gets no semantic class", "extras")
         return out
 
     def _check_forest(self, children: list[list[int]]) -> None:
@@ -1463,12 +1529,20 @@ class NodeReader:
             )
 
     def check_world_matrices(self, scene: Scene) -> None:
-        """Finite local matrices can still multiply to an overflow; the GPU gets float32."""
+        """Finite local matrices can still multiply to an overflow; the GPU gets float32. A
+        camera's frame must have three independent axes (a scale of 0 collapses it), since
+        its view matrix is the inverse."""
         for inst in scene.walk():
             if not np.all(np.abs(inst.world) <= FLOAT32_MAX):
                 raise self.ctx.error(
                     "the world matrix overflows float32 (its ancestors' transforms multiply to "
                     "a value beyond 3.4e38)",
+                    self.json[inst.node].pointer,
+                )
+            if scene.nodes[inst.node].camera is not None and not _has_frame(inst.world):
+                raise self.ctx.error(
+                    "the camera's world matrix is singular (a scale of 0 on it or an ancestor): "
+                    "it has no view direction",
                     self.json[inst.node].pointer,
                 )
 
@@ -1501,6 +1575,16 @@ def node_trs(node: JsonNode) -> TRS | None:
     r = node.numbers("rotation", 4, (0.0, 0.0, 0.0, 1.0))
     s = node.numbers("scale", 3, (1.0, 1.0, 1.0))
     return TRS((t[0], t[1], t[2]), (r[0], r[1], r[2], r[3]), (s[0], s[1], s[2]))
+
+
+def _has_frame(world: np.ndarray) -> bool:
+    """Whether the 3x3 part of ``world`` has three independent axes once each is normalised
+    (a camera ignores scale, so only its directions must survive)."""
+    axes = world[:3, :3].astype(np.float64)
+    norms = np.linalg.norm(axes, axis=0)
+    if not np.all(norms > 0.0):
+        return False
+    return bool(abs(np.linalg.det(axes / norms)) > 1e-6)
 
 
 def node_matrix(node: JsonNode) -> np.ndarray:
@@ -1643,4 +1727,5 @@ def load_gltf(
             "appear in their bind pose and base shape",
             once="bind-pose",
         )
+    scene.inputs = list(ctx.files)
     return scene

@@ -126,7 +126,8 @@ class Anisotropy:
 
 @dataclass
 class Transmission:
-    """KHR_materials_transmission (data only until froxel has transparency)."""
+    """KHR_materials_transmission: the fraction of light the dielectric base lets through
+    (refracting the opaque frame behind it: docs/transparency.md)."""
 
     factor: float = 0.0
     texture: TextureRef | None = None  # R
@@ -134,7 +135,8 @@ class Transmission:
 
 @dataclass
 class Volume:
-    """KHR_materials_volume (data only until froxel has transparency)."""
+    """KHR_materials_volume: the thickness (object-space units; 0 = thin-walled) light travels
+    through a transmissive material, and its Beer-Lambert attenuation."""
 
     thickness_factor: float = 0.0
     thickness_texture: TextureRef | None = None  # G
@@ -227,8 +229,9 @@ class Light:
     The light shines down its node's -Z axis; ``range`` None means no range was given.
     ``casts_shadows`` and ``source_radius`` are froxel's (glTF says nothing of shadows: every
     light casts, within the renderer's shadow budget). ``source_radius`` sizes the emitter for
-    contact-hardening soft shadows (PCSS): metres for point and spot lights, the angular radius
-    in radians for directional ones; 0 keeps the punctual light's hard shadows.
+    soft shadows (contact-hardening PCSS with maps, sampled over frames with ``rt``): a sphere's
+    radius in metres for point and spot lights, the angular radius in radians for directional
+    ones; 0 keeps the punctual light's hard shadows.
     """
 
     type: LightType
@@ -273,6 +276,9 @@ class Node:
     # and whether shadows fall on it.
     casts_shadows: bool = True
     receives_shadows: bool = True
+    # Semantic class (glTF node extras "class", or scene.semantics.label_nodes): a name looked
+    # up in a class table, or the semantic id itself; None inherits the parent's.
+    semantic_class: str | int | None = None
 
 
 @dataclass
@@ -316,6 +322,7 @@ class Scene:
     lights: list[Light] = field(default_factory=list)
     name: str = ""
     source: Path | None = None
+    inputs: list[Path] = field(default_factory=list)  # the files it was read from
     # Changes whenever geometry or materials change, so a GPU upload knows to redo itself.
     version: int = 0
     # Optional procedural animation: sets node transforms for a time in seconds.

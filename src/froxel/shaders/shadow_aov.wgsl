@@ -64,7 +64,9 @@ fn cs_shadow_aov(@builtin(global_invocation_id) id: vec3u) {
         light = strongest_light(P, N);
     }
     var visibility = 1.0;
-    let receives = textureLoad(material, texel, 0).w > 0.5;
+    let instance = textureLoad(ids, texel, 0).x;
+    let receives = instance > 0u
+        && (instances[instance - 1u].flags & INSTANCE_RECEIVES_SHADOWS) != 0u;
     if (light < frame.light_count && receives) {
         visibility = shadow_visibility(light, P, N);
     }

@@ -1,8 +1,15 @@
-// Shadows of punctual lights: the shading library's one hook, shadow_visibility(), which
-// shade_light() (shading.wgsl) multiplies into each light's contribution. SHADOW_MODE picks
-// the method (render/passes/options.py): off, or maps, the light's views that the shadow-map
-// pass rendered (render/shadows.py plans them; docs/shadows.md has the methods and biases).
-// Every technique calls it with the same arguments, so they give the same image.
+// Shadows of punctual lights: the shading library's one hook, shadow_visibility(), the
+// visibility of light `light_index` from surface point P, which shade_light_shadowed()
+// (shading.wgsl) multiplies into each light's contribution. SHADOW_MODE picks the method
+// (render/passes/options.py): SHADOW_MODE_OFF (lit everywhere), SHADOW_MODE_MAPS (the light's
+// views that the shadow-map pass rendered: render/shadows.py plans them, docs/shadows.md has
+// the methods and biases) or SHADOW_MODE_RT (one shadow ray against the scene's BVH,
+// ray_tracing.wgsl, docs/raytracing.md). Every technique calls it with the same arguments, so
+// they give the same image.
+//
+// Ray-traced shadows are hard for point, spot and directional lights of no size, and soft
+// for lights with a source radius: each evaluation aims at one point of the light's sphere
+// (or of the sun's cone), chosen per pixel and frame, so penumbrae are sampled over frames.
 
 override SHADOW_MODE: u32 = SHADOW_MODE_MAPS;
 
@@ -189,13 +196,68 @@ fn cube_face(d: vec3f) -> u32 {
     return select(5u, 4u, d.z > 0.0);
 }
 
-// The hook: the fraction of light `light_index` that reaches world point P, whose shading
-// normal is N (the normal every technique has; the G-buffer keeps no other). 1 = unoccluded.
-// At most two views are read (a cascade and the next, where they blend), through one call.
-fn shadow_visibility(light_index: u32, P: vec3f, N: vec3f) -> f32 {
-    if (SHADOW_MODE == SHADOW_MODE_OFF) {
-        return 1.0;
+// --- ray-traced shadows ------------------------------------------------------------------
+
+// A point of a light as seen from P: direction and distance of the shadow ray.
+struct ShadowRay {
+    direction: vec3f,
+    distance: f32,
+}
+
+fn shadow_ray(light: Light, P: vec3f, u: vec2f) -> ShadowRay {
+    if (light.kind == LIGHT_DIRECTIONAL) {
+        var L = -light.direction;
+        if (light.source_radius > 0.0) {
+            L = sample_cone(L, cos(light.source_radius), u);
+        }
+        return ShadowRay(L, RAY_FAR);
     }
+    var aim = light.position;
+    if (light.source_radius > 0.0) {
+        // A uniform point of the light's disk facing P (its silhouette).
+        let axis = normalize(P - light.position);
+        let d = sample_disk(u) * light.source_radius;
+        let basis = orthonormal_basis(axis);
+        aim += basis[0] * d.x + basis[1] * d.y;
+    }
+    let to_light = aim - P;
+    let distance = length(to_light);
+    return ShadowRay(to_light / max(distance, 1e-30), distance);
+}
+
+// Stratification of the soft-shadow samples: a pixel's sequence differs per light and frame.
+fn shadow_random(light_index: u32, P: vec3f) -> vec2f {
+    var rng = Rng(pcg_hash(bitcast<u32>(P.x) ^ pcg_hash(bitcast<u32>(P.y)
+        ^ pcg_hash(bitcast<u32>(P.z) ^ pcg_hash(light_index ^ (frame.frame_index << 16u))))));
+    return rng_next2(&rng);
+}
+
+fn ray_traced_visibility(light_index: u32, P: vec3f, N_geometric: vec3f) -> f32 {
+    let light = lights[light_index];
+    let r = shadow_ray(light, P, shadow_random(light_index, P));
+    let n = select(-N_geometric, N_geometric, dot(N_geometric, r.direction) >= 0.0);
+    let origin = offset_ray_origin(P, n);
+    // Shorten the ray by a hair so that it does not hit the surface of the light itself.
+    let t_max = select(r.distance * (1.0 - 1e-4), RAY_FAR, r.distance >= RAY_FAR);
+    return select(1.0, 0.0, trace_occluded(origin, r.direction, t_max));
+}
+
+// The hook: the fraction of light `light_index` that reaches world point P, whose normal is N
+// (the shading normal, which every technique has: the G-buffer keeps no other). 1 = unoccluded.
+fn shadow_visibility(light_index: u32, P: vec3f, N: vec3f) -> f32 {
+    if (SHADOW_MODE == SHADOW_MODE_RT) {
+        return ray_traced_visibility(light_index, P, N);
+    }
+    if (SHADOW_MODE == SHADOW_MODE_MAPS) {
+        return map_visibility(light_index, P, N);
+    }
+    return 1.0;
+}
+
+// Shadow maps: at most two views are read (a cascade and the next, where they blend), through
+// one call. N is turned towards the light, so that light a transmissive surface lets through
+// from behind is biased like light in front.
+fn map_visibility(light_index: u32, P: vec3f, N_surface: vec3f) -> f32 {
     let light = lights[light_index];
     if (light.shadow == SHADOW_NONE) {
         return 1.0;
@@ -222,6 +284,7 @@ fn shadow_visibility(light_index: u32, P: vec3f, N: vec3f) -> f32 {
             first += cube_face(-to_light);
         }
     }
+    let N = select(-N_surface, N_surface, dot(N_surface, L) >= 0.0);
     var visibility = 1.0 - weights.x - weights.y;
     for (var k = 0u; k < 2u; k++) {
         if (weights[k] > 0.0) {

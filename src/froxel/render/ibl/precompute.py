@@ -31,6 +31,7 @@ from froxel.gpu.resources import (
 from froxel.gpu.timers import GpuTimer
 from froxel.render.frame import FrameContext
 from froxel.render.graph import Pass, RenderGraph, Sizes, Slot, SlotKind
+from froxel.render.ibl.checks import equirect_mean
 from froxel.render.ibl.maps import GpuEnvironment
 from froxel.render.passes.cube_mips import CubeMipPass
 from froxel.render.passes.equirect_to_cube import CUBE_FORMAT, EquirectToCubePass
@@ -113,6 +114,7 @@ class PrecomputeJob:
     source: Any  # the source cube and its box-filtered mips (kept for tests and debugging)
     irradiance: Any
     prefiltered: Any
+    source_mean: np.ndarray | None  # mean radiance of an equirect source (a cache check)
 
 
 class IblPrecompute:
@@ -134,9 +136,9 @@ class IblPrecompute:
     def job(self, environment: Environment, settings: IblSettings) -> PrecomputeJob:
         """The graph that builds ``environment``'s maps, with its cubes created and imported."""
         device = self.device
-        equirect = (
-            None if environment.kind == "sky" else fit_equirect(environment.equirect(), self.shared)
-        )
+        # A map wider than the device's textures is reduced (2x2 means) while it is read.
+        limit = int(self.shared.gpu.limits.get("max-texture-dimension-2d", 8192))
+        equirect = None if environment.kind == "sky" else environment.equirect(max_width=limit)
         size = settings.face_size(environment, None if equirect is None else equirect.shape[1])
         storage = TextureUsage.STORAGE_BINDING | TextureUsage.TEXTURE_BINDING
         copy = TextureUsage.COPY_SRC | TextureUsage.COPY_DST
@@ -176,7 +178,7 @@ class IblPrecompute:
             params = create_buffer(
                 device,
                 "atmosphere",
-                BufferUsage.UNIFORM,
+                BufferUsage.STORAGE,
                 data=pack_atmosphere(environment.sky_model),
             )
             g.import_resource(
@@ -223,7 +225,8 @@ class IblPrecompute:
             g.add(f"prefilter/{level}", prefilter, source=cube, prefiltered=out)
             out = f"prefilter/{level}.prefiltered"
         g.output("prefiltered", out)
-        return PrecomputeJob(g, source, irradiance, prefiltered)
+        source_mean = None if equirect is None else equirect_mean(equirect)
+        return PrecomputeJob(g, source, irradiance, prefiltered, source_mean)
 
     def build(
         self, environment: Environment, settings: IblSettings, key: str = ""
@@ -245,7 +248,8 @@ class IblPrecompute:
                 read_buffer(self.device, self._fence, np.uint32)  # waits for the pass
                 bar.update()
         job.graph.release()
-        return GpuEnvironment(job.irradiance, job.prefiltered, key or environment.source_key())
+        key = key or environment.source_key()
+        return GpuEnvironment(job.irradiance, job.prefiltered, key, job.source_mean)
 
     def run(
         self, job: PrecomputeJob, timer: GpuTimer | None = None, only: str | None = None
@@ -261,28 +265,24 @@ class IblPrecompute:
         self.device.queue.submit([encoder.finish()])
 
 
-def upload_equirect(device: Any, equirect: np.ndarray, name: str) -> Any:
+def upload_equirect(device: Any, equirect: np.ndarray, name: str, rows: int = 256) -> Any:
+    """(H, W, 3) float32 into an rgba32float texture, a band of rows at a time: no RGBA copy
+    of a whole (possibly 8192-wide) map."""
     h, w = equirect.shape[:2]
     usage = TextureUsage.TEXTURE_BINDING | TextureUsage.COPY_DST
     tex = create_texture(device, f"equirect {name}", (w, h), "rgba32float", usage)
-    rgba = np.concatenate([equirect, np.ones((h, w, 1), np.float32)], axis=-1)
-    device.queue.write_texture(
-        {"texture": tex, "mip_level": 0, "origin": (0, 0, 0)},
-        np.ascontiguousarray(rgba, dtype=np.float32),
-        {"offset": 0, "bytes_per_row": w * 16, "rows_per_image": h},
-        (w, h, 1),
-    )
+    for y in range(0, h, rows):
+        band = equirect[y : y + rows]
+        rgba = np.empty((band.shape[0], w, 4), np.float32)
+        rgba[..., :3] = band
+        rgba[..., 3] = 1.0
+        device.queue.write_texture(
+            {"texture": tex, "mip_level": 0, "origin": (0, y, 0)},
+            rgba,
+            {"offset": 0, "bytes_per_row": w * 16, "rows_per_image": band.shape[0]},
+            (w, band.shape[0], 1),
+        )
     return tex
-
-
-def fit_equirect(pixels: np.ndarray, shared: SharedResources) -> np.ndarray:
-    """Halve a map (2x2 mean) until the device can hold it as a texture."""
-    limit = int(shared.gpu.limits.get("max-texture-dimension-2d", 8192))
-    out = np.asarray(pixels, dtype=np.float32)
-    while out.shape[1] > limit:
-        h, w = out.shape[0] // 2 * 2, out.shape[1] // 2 * 2
-        out = out[:h, :w].reshape(h // 2, 2, w // 2, 2, 3).mean(axis=(1, 3))
-    return out
 
 
 def synthetic_equirect(height: int) -> np.ndarray:

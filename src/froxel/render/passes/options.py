@@ -1,5 +1,5 @@
-"""Options shared by every pass that shades: BRDF model, diffuse model, HDR target format,
-shadow method."""
+"""Options shared by every pass that shades: BRDF model, diffuse model, HDR target format, and
+how direct light is shadowed (shaders/shadows.wgsl)."""
 
 from __future__ import annotations
 
@@ -12,10 +12,14 @@ from froxel.render.graph import PassOptions
 BRDF_MODELS = {"seed": 0, "gltf": 1, "gltf-ms": 2}
 DIFFUSE_MODELS = {"lambert": 0, "burley": 1}
 HDR_FORMATS = ("rgba16float", "rgba32float")
-# shadow_visibility() in shaders/shadows.wgsl; "rt" (ray-traced) comes with the ray-tracing
-# feature and is refused until then.
-SHADOW_MODES = {"off": CONSTANTS["SHADOW_MODE_OFF"], "maps": CONSTANTS["SHADOW_MODE_MAPS"]}
-SHADOW_CHOICES = ("off", "maps", "rt")
+# shadow_visibility() in shaders/shadows.wgsl: none, shadow maps (render/shadows.py) or one
+# shadow ray per light against the scene's BVH (docs/raytracing.md).
+SHADOW_MODES = {
+    "off": CONSTANTS["SHADOW_MODE_OFF"],
+    "maps": CONSTANTS["SHADOW_MODE_MAPS"],
+    "rt": CONSTANTS["SHADOW_MODE_RT"],
+}
+EFFECT_MODES = ("off", "rt")
 
 
 @dataclass(frozen=True)
@@ -23,22 +27,38 @@ class ShadingOptions(PassOptions):
     brdf: Literal["seed", "gltf", "gltf-ms"] = "gltf-ms"
     diffuse: Literal["lambert", "burley"] = "lambert"
     hdr_format: Literal["rgba16float", "rgba32float"] = "rgba16float"
-    shadows: Literal["off", "maps"] = "maps"
+    shadows: Literal["off", "maps", "rt"] = "maps"
+    # Ray-traced effects on the indirect light (passes/rt_effects.py, shaders/indirect_rt.wgsl).
+    ao: Literal["off", "rt"] = "off"
+    reflections: Literal["off", "rt"] = "off"
+    gi: Literal["off", "rt"] = "off"
 
     def __post_init__(self) -> None:
-        if self.shadows == "rt":
-            raise ValueError(
-                "shadows 'rt' needs the ray-tracing feature (GPU BVH), which this build does "
-                "not have yet; use 'maps' or 'off'"
-            )
         for name, value, allowed in (
             ("brdf", self.brdf, BRDF_MODELS),
             ("diffuse", self.diffuse, DIFFUSE_MODELS),
             ("hdr_format", self.hdr_format, HDR_FORMATS),
             ("shadows", self.shadows, SHADOW_MODES),
+            ("ao", self.ao, EFFECT_MODES),
+            ("reflections", self.reflections, EFFECT_MODES),
+            ("gi", self.gi, EFFECT_MODES),
         ):
             if value not in allowed:
                 raise ValueError(f"{name} must be one of {', '.join(allowed)}, not {value!r}")
+
+    @property
+    def has_effects(self) -> bool:
+        """Whether indirect light takes ray-traced AO, reflections or GI."""
+        return "rt" in (self.ao, self.reflections, self.gi)
+
+    @property
+    def effect_constants(self) -> dict[str, bool]:
+        """The overrides of shaders/indirect_rt.wgsl and rt_effects.wgsl."""
+        return {
+            "RT_AO": self.ao == "rt",
+            "RT_REFLECTIONS": self.reflections == "rt",
+            "RT_GI": self.gi == "rt",
+        }
 
     @property
     def constants(self) -> dict[str, int]:

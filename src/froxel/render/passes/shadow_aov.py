@@ -24,7 +24,12 @@ class ShadowAovPass(Pass):
     inputs = (
         Slot("position_depth", SlotKind.SAMPLED, "world xyz, view depth", format=_F32),
         Slot("normal", SlotKind.SAMPLED, "world shading normal, w = coverage", format=_F32),
-        Slot("material", SlotKind.SAMPLED, "w = receives shadows", format=_F32),
+        Slot(
+            "ids",
+            SlotKind.SAMPLED,
+            "x = instance id (its index + 1, 0: none): whether it receives shadows",
+            format="rgba32uint",
+        ),
     )
     outputs = (
         Slot(
