@@ -624,6 +624,13 @@ def test_maps_are_cached_until_their_casters_move() -> None:
         assert drawn_views(fresh) == list(range(12))
     np.testing.assert_array_equal(moved, reference)
     assert not np.array_equal(moved, first)
+    # Its vertices moved in place (GpuScene.update_positions, no new transform): the same face.
+    mesh = scene.nodes[1].mesh
+    assert mesh is not None
+    positions = scene.meshes[mesh].primitives[0].positions + np.array([0.1, 0.0, 0.0])
+    renderer.gpu_scene(scene).update_positions(mesh, 0, positions)
+    renderer.render(scene, camera=LAMPS_CAMERA)
+    assert drawn_views(renderer) == [first_view + 3]
 
 
 # --- techniques -----------------------------------------------------------------------------

@@ -429,6 +429,8 @@ class Renderer:
         cam = self.camera_for(scene, camera)
         fresh = self._gpu_scene is None or self._gpu_scene.scene is not scene
         gscene = self.gpu_scene(scene)
+        if gscene.transforms_version != scene.transforms_version:  # posed (Scene.set_time)
+            gscene.update_transforms()
         maps = self.environment_maps()
         gscene.set_environment(
             maps,
@@ -518,6 +520,7 @@ class Renderer:
                     gscene.packed_lights,
                     gscene.lights_array,
                     gscene.instances,
+                    gscene.vertex_versions(),
                     gscene.draws,
                     gscene.bounds,
                 )
@@ -553,7 +556,7 @@ class Renderer:
 
     def _shadow_inputs(self, gscene: GpuScene, view: View) -> bytes:
         """A digest of everything a shadow plan depends on: settings, camera, lights and their
-        shadow flags, instance transforms and flags, and the scene upload."""
+        shadow flags, instance transforms, flags and vertex versions, and the scene upload."""
         h = hashlib.blake2b(repr(self.shadow_settings).encode(), digest_size=16)
         h.update(repr((id(gscene), view.width, view.height, view.near, view.far)).encode())
         h.update(view.world.tobytes())
@@ -566,6 +569,7 @@ class Renderer:
         )
         h.update(gscene.instances["model"].tobytes())
         h.update(gscene.instances["flags"].tobytes())
+        h.update(gscene.vertex_versions().tobytes())
         return h.digest()
 
     def _maps_for(self, plan: ShadowPlan) -> ShadowMaps:
@@ -712,7 +716,8 @@ class Renderer:
         samples: int = 1,
         restart: bool = False,
     ) -> tuple[int | None, float]:
-        """Encode the graph (after the scene's BVH, when the graph traces rays) and submit it;
+        """Encode the graph (after the deformation of skinned and morphed meshes, when the
+        pose changed, and then the scene's BVH, when the graph traces rays) and submit it;
         returns the frame's timer ticket and the CPU ms spent encoding and submitting."""
         t0 = time.perf_counter()
         device = self.gpu.device
@@ -729,6 +734,7 @@ class Renderer:
             restart=restart,
         )
         ticket = self.timer.begin_frame() if self.timer is not None else None
+        gscene.deform(encoder, self.timer)  # before the BVH: it refits to the new pose
         if trace_rays:
             gscene.update_bvh(encoder, self.timer)
         graph.execute(ctx, compiled)

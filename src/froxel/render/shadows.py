@@ -13,7 +13,9 @@ packed lights, the instance table and the camera into a :class:`ShadowPlan`:
   by the light's size on screen. At most ``budget`` local lights get maps, the most important
   by estimated screen contribution; the rest stay unshadowed.
 - Every view draws only the casters whose bounds meet it, and each tile carries a signature of
-  its light, view and casters: a tile drawn earlier with the same signature is kept.
+  its light, view and casters (their transforms, flags and vertex versions: a new pose of a
+  skinned or morphed mesh, or moved vertices): a tile drawn earlier with the same signature is
+  kept.
 """
 
 from __future__ import annotations
@@ -288,10 +290,12 @@ class _Planner:
         settings: ShadowSettings,
         camera: View,
         instances: np.ndarray,
+        vertex_versions: np.ndarray,
         draws: list[DrawItem],
         bounds: tuple[np.ndarray, np.ndarray],
     ) -> None:
         self.s, self.camera, self.instances = settings, camera, instances
+        self.vertex_versions = vertex_versions
         # Transparent surfaces (BLEND, transmission) cast no shadow maps (docs/transparency.md):
         # a map holds one opaque depth, and most of their light goes through.
         self.draws = [d for d in draws if d.casts_shadows and not d.transparent]
@@ -334,6 +338,7 @@ class _Planner:
             h.update(idx.astype(np.uint32).tobytes())
             h.update(self.instances["model"][idx].tobytes())
             h.update(self.instances["flags"][idx].tobytes())
+            h.update(self.vertex_versions[idx].tobytes())
             texture, layer, x, y, size = tile
             self.tiles.append(
                 ShadowTile(texture, layer, x, y, size, len(self.views), items, h.digest())
@@ -504,15 +509,17 @@ def plan_shadows(
     lights: Sequence[LightInstance],
     packed: np.ndarray,
     instances: np.ndarray,
+    vertex_versions: np.ndarray,
     draws: list[DrawItem],
     bounds: tuple[np.ndarray, np.ndarray] | None,
 ) -> ShadowPlan:
     """Every shadow view of a frame (see the module docstring). ``lights`` and ``packed`` are
-    in GPU order (render/lighting.py)."""
+    in GPU order (render/lighting.py); ``vertex_versions`` (one integer per instance) changes
+    when an instance's vertices do."""
     plan = ShadowPlan.empty(len(packed))
     if bounds is None or not len(packed):
         return plan
-    planner = _Planner(settings, camera, instances, draws, bounds)
+    planner = _Planner(settings, camera, instances, vertex_versions, draws, bounds)
     frame = (camera.width, camera.height)
     cascade_size = settings.cascade_size(frame)
     kinds = packed["kind"]
