@@ -130,6 +130,7 @@ def test_cli_render_writes_every_aov(tmp_path, gpu):
 
     assert Image.open(out).size == (24, 16)
     channels = {"position": 3, "normal": 3, "normal_camera": 3, "base_color": 3, "uv": 2}
+    channels["velocity"] = 2
     for name in AOV_FILES:
         values = np.load(aov_dir / f"{name}.npy")
         shape = (16, 24, channels[name]) if name in channels else (16, 24)

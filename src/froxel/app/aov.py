@@ -22,6 +22,7 @@ AOV_FILES = (
     "alpha",
     "uv",
     "shadow",
+    "velocity",
 )
 # uint32 outputs (scene/semantics.py numbering, 0 = background) and their colourised PNGs.
 ID_FILES = ("instance_id", "mesh_id", "material_id", "semantic_id")
@@ -44,7 +45,8 @@ def _to_u8(values: np.ndarray) -> np.ndarray:
 
 def preview(name: str, values: np.ndarray, coverage: np.ndarray) -> np.ndarray:
     """An 8-bit picture of one AOV: depth near = bright, position normalised to the covered
-    bounds, normals as 0.5 + 0.5 n, base colour sRGB-encoded, scalars as grey."""
+    bounds, normals as 0.5 + 0.5 n, base colour sRGB-encoded, velocity's x and y in red and
+    green around grey, scalars as grey."""
     if name in ("depth", "distance"):
         d = np.where(coverage, values, np.nan)
         lo, hi = (np.nanmin(d), np.nanmax(d)) if coverage.any() else (0.0, 1.0)
@@ -61,6 +63,11 @@ def preview(name: str, values: np.ndarray, coverage: np.ndarray) -> np.ndarray:
     elif name == "base_color":
         c = np.clip(values, 0.0, 1.0)
         img = np.where(c <= 0.0031308, c * 12.92, 1.055 * np.power(c, 1 / 2.4) - 0.055)
+    elif name == "velocity":
+        # x in red, y in green around mid grey, the largest motion at the extremes.
+        peak = max(float(np.abs(values).max()), 1e-6)
+        rg = 0.5 + 0.5 * values / peak
+        img = np.concatenate([rg, np.full((*values.shape[:2], 1), 0.5)], axis=-1)
     else:
         img = values
     return _to_u8(img)

@@ -85,9 +85,88 @@ def add_gpu_options(p: argparse.ArgumentParser) -> None:
     )
 
 
+def add_camera_options(p: argparse.ArgumentParser) -> None:
+    """The camera pipeline's options (docs/camera.md), shared by ``render`` and ``view``."""
+    from froxel.render import AA_MODES, AGX_LOOKS
+    from froxel.render.renderer import AO_RADIUS_RANGE, EXPOSURE_COMPENSATION_RANGE
+
+    p.add_argument(
+        "--aa",
+        choices=list(AA_MODES),
+        default=None,
+        help="antialiasing (default: render: --spp jittered frames; view: taa); none gives the "
+        "single-sample image aligned with the AOVs",
+    )
+    p.add_argument(
+        "--msaa",
+        type=validate.integer(2, 8),
+        choices=[2, 4, 8],
+        default=4,
+        metavar="N",
+        help="samples per pixel of --aa msaa: 2, 4 or 8 (forward techniques)",
+    )
+    p.add_argument(
+        "--bloom",
+        type=validate.real(0.0, 1.0),
+        nargs="?",
+        const=0.04,
+        default=0.0,
+        metavar="STRENGTH",
+        help="energy-conserving bloom mixed in at STRENGTH, 0..1 (0.04 when given alone; "
+        "default 0: off)",
+    )
+    lo, hi = EXPOSURE_COMPENSATION_RANGE
+    p.add_argument(
+        "--exposure-compensation",
+        type=validate.real(lo, hi),
+        default=0.0,
+        metavar="EV",
+        help=f"with --exposure auto: brighten (> 0) or darken the metered exposure by EV stops, "
+        f"{lo:g}..{hi:g}",
+    )
+    p.add_argument(
+        "--look",
+        choices=list(AGX_LOOKS),
+        default="base",
+        help="the look of --tonemap agx",
+    )
+    p.add_argument(
+        "--lut",
+        default=None,
+        metavar="FILE.cube",
+        help="colour-grading 3D LUT applied to the display image (Adobe/Resolve .cube, "
+        "LUT_3D_SIZE 2..256, a regular file of at most 1 GiB)",
+    )
+    lo, hi = AO_RADIUS_RANGE
+    p.add_argument(
+        "--ao-radius",
+        type=validate.real(lo, hi),
+        default=0.5,
+        metavar="M",
+        help=f"distance within which --ao gtao counts occluders, scene units {lo:g}..{hi:g}",
+    )
+
+
+def samples_per_pixel(args: argparse.Namespace) -> int | None:
+    """The --spp of ``render``: the path tracer's samples per pixel (None: the renderer's
+    default), or the jittered frames a raster technique averages (default 4 with the default
+    --aa, 16 TAA frames with taa, 1 with fxaa, smaa or msaa; --aa none takes only 1)."""
+    spp: int | None = args.spp
+    if args.technique == "pathtrace":
+        return spp
+    if args.aa == "none":
+        if spp not in (None, 1):
+            raise UsageError("--aa none is the single-sample image: it takes no --spp")
+        return 1
+    if spp is not None:
+        return spp
+    return {None: 4, "taa": 16}.get(args.aa, 1)
+
+
 def add_render_options(p: argparse.ArgumentParser) -> None:
     """Options shared by ``render`` and ``view``."""
     from froxel.render import (
+        AO_MODES,
         BRDF_MODELS,
         DIFFUSE_MODELS,
         EFFECT_MODES,
@@ -118,10 +197,11 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
     lo, hi = EXPOSURE_RANGE
     p.add_argument(
         "--exposure",
-        type=validate.real(lo, hi, what="an EV100"),
+        type=validate.real_or("auto", lo, hi, what="an EV100"),
         default=0.0,
-        metavar="EV",
-        help=f"EV100 in {lo:g}..{hi:g}: the image is scaled by 1 / (1.2 * 2^EV)",
+        metavar="EV|auto",
+        help=f"EV100 in {lo:g}..{hi:g}: the image is scaled by 1 / (1.2 * 2^EV); auto: metered "
+        "from a luminance histogram, adapting over time in the viewer",
     )
     p.add_argument("--tonemap", choices=list(TONEMAPPERS), default="aces", help="tonemapping curve")
     p.add_argument(
@@ -231,9 +311,11 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--spp",
         type=validate.integer(1, 1 << 20),
-        default=64,
+        default=None,
         metavar="N",
-        help="pathtrace: samples per pixel of `render` (the viewer accumulates while still)",
+        help="samples per pixel of `render`: pathtrace's paths (default 64; the viewer "
+        "accumulates while still); raster techniques average N jittered frames into an exact "
+        "supersampled image (default 4; 1 with --aa fxaa, smaa or msaa, 16 frames with taa)",
     )
     p.add_argument(
         "--max-bounces",
@@ -245,9 +327,10 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
     add_shadow_options(p)
     p.add_argument(
         "--ao",
-        choices=list(EFFECT_MODES),
+        choices=list(AO_MODES),
         default="off",
-        help="rt: ray-traced ambient occlusion of the indirect light",
+        help="ambient occlusion of the indirect light: gtao (screen space, docs/camera.md) or "
+        "rt (ray traced)",
     )
     p.add_argument(
         "--reflections",
@@ -267,6 +350,7 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
         default="on",
         help="temporal + a-trous filtering of the ray-traced effects",
     )
+    add_camera_options(p)
     add_gpu_options(p)
     p.add_argument("--debug", action="store_true", help="show Python tracebacks")
 
@@ -363,12 +447,30 @@ def environment(args: argparse.Namespace) -> object:
         raise UsageError(f"--env {args.env}: {exc}") from None
 
 
-def _renderer(args: argparse.Namespace, env: object | None = None) -> object:
+def read_lut(args: argparse.Namespace) -> object | None:
+    """The --lut file, read before any other work: a malformed or hostile file is one line
+    naming it and the line (docs/camera.md)."""
+    from froxel.scene.color_lut import read_cube
+
+    return None if args.lut is None else read_cube(args.lut)
+
+
+def _renderer(
+    args: argparse.Namespace,
+    env: object | None = None,
+    lut: object | None = None,
+    *,
+    aa: str,
+    spp: int | None = None,
+) -> object:
     from froxel.render import ClusterOptions, Renderer
+    from froxel.scene.color_lut import ColorLut
     from froxel.scene.environment import Environment
 
     spec = env if env is not None else environment(args)
     assert isinstance(spec, Environment)
+    grading = lut if lut is not None else read_lut(args)
+    assert grading is None or isinstance(grading, ColorLut)
     return Renderer(
         size=args.size,
         technique=args.technique,
@@ -376,6 +478,13 @@ def _renderer(args: argparse.Namespace, env: object | None = None) -> object:
         diffuse=args.diffuse,
         tonemap=args.tonemap,
         exposure=args.exposure,
+        aa=aa,
+        msaa_samples=args.msaa,
+        bloom=args.bloom,
+        exposure_compensation=args.exposure_compensation,
+        look=args.look,
+        color_lut=grading,
+        ao_radius=args.ao_radius,
         default_light=args.default_light,
         env=spec,
         env_intensity=args.env_intensity,
@@ -385,7 +494,7 @@ def _renderer(args: argparse.Namespace, env: object | None = None) -> object:
         transparency=args.transparency,
         sort_triangles=args.sort_triangles,
         transparency_nodes=args.transparency_nodes,
-        spp=args.spp,
+        spp=spp,
         max_bounces=args.max_bounces,
         shadows=args.shadows,
         shadow_settings=shadow_settings(args),
@@ -408,6 +517,8 @@ def render_outputs(args: argparse.Namespace) -> tuple[Any, Path, Path | None]:
         plan.protect([args.scene], "scene")
     if Path(args.env).suffix.lower() in (".hdr", ".exr"):
         plan.protect([args.env], "environment map")
+    if args.lut is not None:
+        plan.protect([args.lut], "colour-grading LUT")
     image = plan.file("-o", args.output, tuple(IMAGE_FORMATS))
     if image.suffix.lower() != ".png" and args.background.mode == "transparent":
         raise UsageError(
@@ -429,12 +540,14 @@ def cmd_render(args: argparse.Namespace) -> int:
     from froxel.render import Renderer
 
     plan, image_path, hdr_path = render_outputs(args)
+    spp = samples_per_pixel(args)
     env = environment(args)
+    lut = read_lut(args)
     scene = load_scene(args.scene, args.lights, args.allow_path)
     plan.protect(scene.inputs, "scene's file")
     pose_scene(scene, args.time, args.animation, args.variant)
     size_lights(scene, args.light_radius, args.light_angle)
-    renderer = _renderer(args, env)
+    renderer = _renderer(args, env, lut, aa=args.aa or "none", spp=spp)
     assert isinstance(renderer, Renderer)
     frame = renderer.render(
         scene,
@@ -484,10 +597,13 @@ def cmd_view(args: argparse.Namespace) -> int:
         plan = OutputPlan()
         if not args.scene.startswith("builtin:"):
             plan.protect([args.scene], "scene")
+        if args.lut is not None:
+            plan.protect([args.lut], "colour-grading LUT")
         plan.file("--screenshot", args.screenshot, (".png",))
         if args.hdr_screenshot:
             plan.file("--screenshot", str(Path(args.screenshot).with_suffix(".npy")), (".npy",))
-    renderer = _renderer(args)
+    # The viewer draws frames (TAA by default), never render()'s supersampled stills.
+    renderer = _renderer(args, aa=args.aa or "taa")
     assert isinstance(renderer, Renderer)
     options = ViewerOptions(
         camera=args.camera,
@@ -577,6 +693,28 @@ def cmd_bench(args: argparse.Namespace) -> int:
                 args.json, {"meta": meta, "rates": [r.__dict__ | {"fps": r.fps} for r in rates]}
             )
         print(format_batch(rates, meta))
+        return 0
+    if args.camera_pipeline:
+        from froxel.app.bench import format_camera, run_camera_bench
+
+        stats, sky, meta = run_camera_bench(
+            args.scene or "builtin:spheres",
+            args.size or (1920, 1080),
+            frames=args.frames,
+            warmup=args.warmup,
+        )
+        if args.json:
+            write_json(
+                args.json,
+                {
+                    "meta": meta,
+                    "configs": {
+                        label: {k: v.__dict__ for k, v in s.items()} for label, s in stats.items()
+                    },
+                    "sky_ms": sky,
+                },
+            )
+        print(format_camera(stats, sky, meta))
         return 0
     if args.ibl:
         from froxel.render import benchmark_precompute
@@ -673,8 +811,9 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="DIR",
         default=None,
         help="also write the surface AOVs (depth, distance, position, normals, base colour, "
-        "metallic, roughness, occlusion, alpha, uv, shadow) as float32 .npy plus PNG previews, "
-        "and instance / mesh / material / semantic ids as uint32 .npy plus colourised PNGs",
+        "metallic, roughness, occlusion, alpha, uv, velocity, shadow) as float32 .npy plus PNG "
+        "previews, and instance / mesh / material / semantic ids as uint32 .npy plus colourised "
+        "PNGs",
     )
     render.add_argument(
         "--camera-json",
@@ -763,6 +902,13 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="time the shadow cases instead: the sun's 4 cascades of 2048^2 and 64 shadowed "
         "point lights (caching off and on), builtin:lights at 1024 lights with shadows",
+    )
+    bench.add_argument(
+        "--camera",
+        dest="camera_pipeline",
+        action="store_true",
+        help="time the camera pipeline instead: TAA, bloom, auto-exposure, GTAO, FXAA, SMAA, "
+        "MSAA per pass (default builtin:spheres at 1920x1080), and the sky's rebuild",
     )
     bench.add_argument(
         "--ibl-map",

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from froxel.batch.job import Job, load_job, parse_job
-from froxel.batch.outputs import OUTPUTS, PENDING
+from froxel.batch.outputs import OUTPUTS
 from froxel.batch.pipeline import DrawCall, render_pipelined, render_views
 from froxel.batch.plan import FrameSpec, Plan, make_plan
 from froxel.batch.run import Summary, run_job
@@ -58,7 +58,6 @@ def frames(
 
 __all__ = [
     "OUTPUTS",
-    "PENDING",
     "BatchFrame",
     "DrawCall",
     "FrameSpec",

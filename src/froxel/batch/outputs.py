@@ -1,8 +1,5 @@
-"""The outputs a batch job can name: which renderer results each needs and the file it writes.
-
-Outputs of the GPU id / motion pass (PENDING) are accepted names that fail with a clear error
-until that pass lands; it then adds entries to OUTPUTS under the same names.
-"""
+"""The outputs a batch job can name: which renderer results each needs and the file it writes
+(docs/data.md)."""
 
 from __future__ import annotations
 
@@ -16,8 +13,6 @@ from froxel.io import write_hdr, write_npy, write_png
 from froxel.render.renderer import Frame
 
 HDR_FORMATS = ("exr", "npy")
-# Names reserved for outputs that have not landed yet (docs/data.md).
-PENDING = ("velocity",)
 
 
 @dataclass(frozen=True)
@@ -75,6 +70,8 @@ _AOV_DOCS = {
     "uv": "TEXCOORD_0, float32 HxWx2",
     "shadow": "visibility of the light adding the most illuminance, float32 0..1 "
     "(1 where nothing was drawn)",
+    "velocity": "pixels each surface moved since the camera entry's previous view (x right, "
+    "y down), float32 HxWx2, 0 where nothing was drawn",
 }
 _ID_DOCS = {
     "instance_id": "node x primitive id, uint32, 0 = background",
@@ -94,11 +91,6 @@ OUTPUTS |= {
 
 def check_outputs(names: Sequence[str]) -> None:
     for i, name in enumerate(names):
-        if name in PENDING and name not in OUTPUTS:
-            raise ValueError(
-                f"output {name!r} is not available yet: it comes with motion vectors "
-                f"(have: {', '.join(OUTPUTS)})"
-            )
         if name not in OUTPUTS:
             raise ValueError(f"unknown output {name!r} (have: {', '.join(OUTPUTS)})")
         if name in names[:i]:

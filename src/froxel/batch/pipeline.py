@@ -37,11 +37,13 @@ Aovs = bool | Collection[str]  # all surface AOVs, or these names (fewer texture
 
 @dataclass
 class DrawCall:
-    """What to draw for one item: the scene, its camera and the time."""
+    """What to draw for one item: the scene, its camera and the time; ``previous`` is the
+    camera motion (the velocity AOV) is measured from (None: the frame drawn before)."""
 
     scene: Scene
     camera: CameraView | int | None = None
     time_s: float = 0.0
+    previous: CameraView | None = None
 
 
 Prepare = Callable[[T], AbstractContextManager[DrawCall]]
@@ -116,6 +118,7 @@ def _submit(
             time_s=call.time_s,
             sync=False,
             hdr_format=renderer.full_range_hdr_format() if hdr else None,
+            previous_camera=call.previous,
         )
     names = _texture_names(hdr, aovs)
     sources: list[Any] = [drawn.texture(n) for n in names]
@@ -142,7 +145,12 @@ def _collect(
             )
             with prepare(flight.item) as call:
                 frame = renderer.render(
-                    call.scene, camera=call.camera, hdr=hdr, aovs=bool(aovs), time_s=call.time_s
+                    call.scene,
+                    camera=call.camera,
+                    hdr=hdr,
+                    aovs=bool(aovs),
+                    time_s=call.time_s,
+                    previous_camera=call.previous,
                 )
             return flight.item, frame
     drawn = flight.drawn

@@ -76,6 +76,15 @@ class Plan:
         lights, env = divmod(r, len(job.environments))
         return FrameSpec(index, s, view, env, lights, time)
 
+    def previous_view(self, spec: FrameSpec) -> CameraView:
+        """The view a frame's velocity is measured from: the one before it in its camera entry
+        (an orbit's previous azimuth, say), or the frame's own for an entry's first view."""
+        views = self.views[spec.scene]
+        k = spec.view
+        if k > 0 and views[k - 1].entry == views[k].entry:
+            k -= 1
+        return views[k].view
+
     def folder(self, index: int) -> Path:
         width = max(6, len(str(self.total - 1)))
         return self.job.output / "frames" / f"{index:0{width}d}"

@@ -121,7 +121,8 @@ class FrameRenderer:
         if scene.animate is not None:
             scene.animate(time_s)
         with light_setup(scene, setup):
-            yield DrawCall(scene, self.plan.views[spec.scene][spec.view].view, time_s)
+            view = self.plan.views[spec.scene][spec.view].view
+            yield DrawCall(scene, view, time_s, previous=self.plan.previous_view(spec))
 
     def frames(self, specs: Iterable[FrameSpec]) -> Iterator[tuple[FrameSpec, Frame]]:
         hdr, aovs = needs(self.plan.job.outputs)

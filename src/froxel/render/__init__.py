@@ -5,19 +5,30 @@ them are the architecture of docs/architecture.md.
 """
 
 from froxel.render.ibl import IblSettings
-from froxel.render.ibl.benchmark import benchmark_precompute
+from froxel.render.ibl.benchmark import benchmark_precompute, benchmark_sky
 from froxel.render.passes.cluster_bounds import ClusterOptions
 from froxel.render.passes.options import BRDF_MODELS, DIFFUSE_MODELS, EFFECT_MODES, SHADOW_MODES
 from froxel.render.passes.path_trace import read_stats as read_path_stats
-from froxel.render.passes.tonemap import TONEMAPPERS
+from froxel.render.passes.tonemap import AGX_LOOKS, TONEMAPPERS
 from froxel.render.passes.transparent import TRANSPARENCY_MODES
 from froxel.render.present import DEBUG_VIEWS
-from froxel.render.renderer import EXPOSURE_RANGE, DrawnFrame, Frame, Renderer, exposure_scale
+from froxel.render.renderer import (
+    AO_MODES,
+    EXPOSURE_RANGE,
+    AutoExposure,
+    DrawnFrame,
+    Frame,
+    Renderer,
+    exposure_scale,
+)
 from froxel.render.shadows import ShadowSettings
-from froxel.render.techniques import AOV_OUTPUTS, RASTER_TECHNIQUES, TECHNIQUES
+from froxel.render.techniques import AA_MODES, AOV_OUTPUTS, RASTER_TECHNIQUES, TECHNIQUES
 
 __all__ = [
+    "AA_MODES",
+    "AGX_LOOKS",
     "AOV_OUTPUTS",
+    "AO_MODES",
     "BRDF_MODELS",
     "DEBUG_VIEWS",
     "DIFFUSE_MODELS",
@@ -28,6 +39,7 @@ __all__ = [
     "TECHNIQUES",
     "TONEMAPPERS",
     "TRANSPARENCY_MODES",
+    "AutoExposure",
     "ClusterOptions",
     "DrawnFrame",
     "Frame",
@@ -35,6 +47,7 @@ __all__ = [
     "Renderer",
     "ShadowSettings",
     "benchmark_precompute",
+    "benchmark_sky",
     "exposure_scale",
     "read_path_stats",
 ]

@@ -213,6 +213,9 @@ class GpuScene:
         self._previous_models = records["model"].copy()
         self.instances = records
         self.instance_buffer.write(records if len(records) else INSTANCE.zeros(1))
+        # Instances whose transform changed: the velocity pass draws only these.
+        self.moving = np.any(records["model"] != records["previous_model"], axis=(1, 2))
+        self._transforms_updated = True
         drawn = records[records["index_count"] > 0] if len(records) else records
         self.bounds = (
             (drawn["bounds_min"].min(axis=0), drawn["bounds_max"].max(axis=0))
@@ -369,6 +372,19 @@ class GpuScene:
             versions[posed] = self.pose_generation
         return versions
 
+    def begin_frame(self, *, at_rest: bool = False) -> None:
+        """Before drawing a frame: transforms not updated since the last frame (every one, with
+        ``at_rest``) are at rest, so their previous_model becomes their model (a motion is
+        reported for one frame)."""
+        if (at_rest or not self._transforms_updated) and self.moving.any():
+            self.instances["previous_model"] = self.instances["model"]
+            self.instance_buffer.write(self.instances)
+            self.moving = np.zeros(len(self.instances), bool)
+
+    def end_frame(self) -> None:
+        """A frame was drawn with the transforms as they are."""
+        self._transforms_updated = False
+
     def set_environment(self, environment: GpuEnvironment, uniforms: np.ndarray) -> None:
         """Light the scene with precomputed environment maps (render/environment_maps.py);
         ``uniforms`` is the frame's EnvironmentUniforms record."""
@@ -414,6 +430,7 @@ class GpuScene:
             self.environment_buffer,
             self.environment.irradiance_view,
             self.environment.prefiltered_view,
+            self.environment.aerial_view or shared.black_environment.aerial_view,
             *self.textures.views,
             *self.textures.samplers,
             self.shadow_buffer.buffer,
