@@ -177,7 +177,7 @@ def test_pipelined_frames_equal_renderer_render() -> None:
             np.testing.assert_array_equal(frame.image, ref.image)
             assert frame.hdr is not None and ref.hdr is not None
             np.testing.assert_array_equal(frame.hdr, ref.hdr)
-            for name in ("depth", "position", "normal", "base_color"):
+            for name in ("depth", "position", "normal", "base_color", "shadow"):
                 np.testing.assert_array_equal(frame.aovs[name], ref.aovs[name])
         # The views differ, so equal frames mean each read its own frame.
         assert not np.array_equal(piped[0].image, piped[1].image)
@@ -314,7 +314,7 @@ def test_velocity_output_is_the_motion_from_the_entrys_previous_view(tmp_path: P
     """A job's velocity: view k of a camera entry against view k-1 of the same entry (an
     orbit's previous azimuth), computed here in numpy from the position output and both
     cameras' projections; an entry's first view, and a lone look_at, report no motion. Frames
-    rendered alone or out of order give the same values."""
+    rendered alone or out of order give the same values. The shadow AOV comes out next to it."""
     from froxel.render.view import View
 
     size = (40, 30)
@@ -328,7 +328,7 @@ def test_velocity_output_is_the_motion_from_the_entrys_previous_view(tmp_path: P
             {"type": "orbit", "count": 12, "elevation": 20},
             {"type": "look_at", "eye": [0, 1, 6], "target": [0, 0, 0]},
         ],
-        outputs=["position", "velocity", "depth"],
+        outputs=["position", "velocity", "shadow", "depth"],
     )
     loaded = load_job(write_job(tmp_path, job))
     plan = make_plan(loaded)
@@ -338,6 +338,7 @@ def test_velocity_output_is_the_motion_from_the_entrys_previous_view(tmp_path: P
     for k in (3, 1):
         (alone,) = frames(loaded, indices=[k])
         np.testing.assert_allclose(alone.arrays["velocity"], got[k]["velocity"], atol=1e-4)
+        np.testing.assert_array_equal(alone.arrays["shadow"], got[k]["shadow"])
 
     def pixels(cam: CameraView, points: np.ndarray) -> np.ndarray:
         clip = np.c_[points, np.ones(len(points))] @ View.from_camera(cam, size).view_proj.T
@@ -355,5 +356,8 @@ def test_velocity_output_is_the_motion_from_the_entrys_previous_view(tmp_path: P
         assert np.abs(expected).max() > 2.0  # 30 degrees of orbit move pixels
         np.testing.assert_allclose(velocity[covered], expected, atol=2e-3)
         assert np.all(velocity[~covered] == 0.0)
+        shadow = arrays["shadow"]
+        assert shadow.shape == (30, 40) and shadow.dtype == np.float32
+        assert np.all((shadow >= 0.0) & (shadow <= 1.0)) and np.all(shadow[~covered] == 1.0)
     for first in (0, 12):  # the orbit's first view; the look_at entry's only one
         np.testing.assert_allclose(got[first]["velocity"], 0.0, atol=1e-4)

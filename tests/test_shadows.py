@@ -103,11 +103,14 @@ def check_against_ray_cast(
     lut: np.ndarray,
     *,
     min_blocked: int = 100,
+    footprint: bool = False,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Render ``scene`` (one light) and compare every pixel outside the penumbra band with the
     ray cast: blocked pixels are dark (<= 2 % of the unshadowed twin), unblocked ones match the
-    twin within 1 %; each holds for >= 99 % of its class. Returns the radiance and the judged
-    pixels."""
+    twin within 1 %; each holds for >= 99 % of its class. ``footprint``: the image averages
+    jittered samples across each pixel, so an unblocked pixel may also differ from the twin at
+    its centre by the twin's range over its 3x3 neighbourhood (edges, fast falloffs), which
+    stays tiny where acne would show. Returns the radiance and the judged pixels."""
     frame = renderer.render(scene, camera=camera, hdr=True, aovs=True)
     assert frame.hdr is not None
     aov = frame.aovs
@@ -122,7 +125,13 @@ def check_against_ray_cast(
     lit = covered & (NoL > 0.1) & (E.max(axis=-1) > 1e-3 * E.max())
     judged = lit & ~band(blocked, covered)
     dark = np.all(frame.hdr <= 0.02 * twin + 1e-7, axis=-1)
-    close = np.all(np.abs(frame.hdr - twin) <= 0.01 * twin + 1e-7, axis=-1)
+    slack = 0.0
+    if footprint:
+        windows = np.lib.stride_tricks.sliding_window_view(
+            np.pad(twin, ((1, 1), (1, 1), (0, 0)), mode="edge"), (3, 3), axis=(0, 1)
+        )
+        slack = windows.max(axis=(-2, -1)) - windows.min(axis=(-2, -1))
+    close = np.all(np.abs(frame.hdr - twin) <= 0.01 * twin + slack + 1e-7, axis=-1)
     in_shadow, in_light = judged & blocked, judged & ~blocked
     assert in_shadow.sum() >= min_blocked and in_light.sum() >= 500
     fractions = {
@@ -708,6 +717,28 @@ def test_ray_traced_shadows_in_every_raster_technique(
     scale = np.maximum(hdr, forward_traced)
     close = np.all(np.abs(hdr - forward_traced) <= 0.01 * scale + 1e-6, axis=-1)
     assert close.mean() >= 0.995, (~close).sum()
+
+
+@pytest.mark.parametrize(
+    ("kind", "aa", "technique"),
+    [
+        ("directional", "taa", "forward"),
+        ("spot", "taa", "deferred"),
+        ("point", "msaa", "forward"),
+        ("directional", "msaa", "clustered-forward"),
+    ],
+)
+def test_shadows_through_the_camera_pipeline(kind, aa, technique, lut) -> None:
+    """TAA's jittered receivers (16 frames resolved) and MSAA's multisampled targets still
+    match the ray cast outside the penumbra band: no acne where the light reaches, dark where
+    it is blocked; the maps are planned from the unjittered view, so all the frames share
+    them."""
+    spp = 16 if aa == "taa" else 1
+    fmt = "rgba16float" if aa == "msaa" else "rgba32float"  # float32 cannot be multisampled
+    renderer = make_renderer(aa=aa, spp=spp, technique=technique, hdr_format=fmt)
+    scene = lit_scene(LIGHTS[kind])
+    check_against_ray_cast(renderer, scene, CAMERA, lut, footprint=aa == "taa")
+    assert renderer.shadow_plan is not None and renderer.shadow_plan.views
 
 
 def test_unknown_shadow_methods_are_refused() -> None:
