@@ -11,6 +11,7 @@ import math
 import numpy as np
 import pytest
 
+from froxel.render.frame import CameraFrame
 from froxel.render.graph import RenderGraph
 from froxel.render.passes.gbuffer import GBufferPass
 from froxel.render.passes.rt_effects import RtEffectsPass
@@ -61,12 +62,14 @@ def test_rt_shadows_of_a_point_light_are_hard_and_where_rays_say(gpu) -> None:
     agree = (ratio > 0.5) == expected
     # Disagreement only where a pixel straddles the shadow's edge.
     assert agree.mean() > 0.99, (~agree).sum()
-    # Forward shading traces the same rays from its fragment shader.
-    kw["technique"] = "forward"
-    forward = Renderer(shadows="rt", **kw).render(scene, camera=CAMERA, hdr=True).hdr
-    assert forward is not None
+    # Forward shading traces the same rays from its fragment shader, the visibility resolve
+    # from compute.
     inner = eroded(floor, 1)
-    np.testing.assert_allclose(forward[inner], shadowed.hdr[inner], rtol=2e-3, atol=1e-5)
+    for technique in ("forward", "visibility"):
+        kw["technique"] = technique
+        other = Renderer(shadows="rt", **kw).render(scene, camera=CAMERA, hdr=True).hdr
+        assert other is not None
+        np.testing.assert_allclose(other[inner], shadowed.hdr[inner], rtol=2e-3, atol=1e-5)
 
 
 def test_rt_ao_matches_brute_force(shared) -> None:
@@ -78,13 +81,13 @@ def test_rt_ao_matches_brute_force(shared) -> None:
     radius = 0.8
     g = RenderGraph()
     g.add("gbuffer", GBufferPass())
-    g.add("rt_effects", RtEffectsPass({"ao": "rt", "ao_rays": 256, "ao_radius": radius}),
+    g.add("rt_effects", RtEffectsPass({"ao": "rt", "ao_rays": 256}),
           depth="gbuffer.depth", gbuffer="gbuffer.gbuffer")  # fmt: skip
     g.output("ao", "rt_effects.ao")
     g.output("depth", "gbuffer.depth")
     from froxel.gpu.resources import read_texture
 
-    compiled = run_graph(shared, g, gscene, CAMERA, (48, 48))
+    compiled = run_graph(shared, g, gscene, CAMERA, (48, 48), CameraFrame(ao_radius=radius))
     ao = read_texture(shared.device, compiled.output("ao"))[..., 0]
     r = Renderer(size=(48, 48), env=None, gpu=shared.gpu)
     aov = r.render(scene, camera=CAMERA, aovs=True).aovs

@@ -7,6 +7,7 @@ agreeing with the maps and the ray cast on hard shadows."""
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 import warnings
 
@@ -341,7 +342,7 @@ def test_budget_leaves_the_least_important_light_unshadowed_with_one_warning() -
         warnings.simplefilter("error")
         renderer.render(scene, camera=LAMPS_CAMERA)  # told once
     gscene = renderer.gpu_scene(scene)
-    names = [lt.name for lt, _ in gscene.packed_lights]
+    names = [lt.name for lt in gscene.packed_lights]
     shadow = dict(zip(names, gscene.lights_array["shadow"], strict=True))
     assert shadow["lamp 1"] == NONE and shadow["lamp 0"] != NONE and shadow["lamp 2"] != NONE
     # The shadow AOV of each lamp: posts shadow the floor only under the shadowed lamps.
@@ -642,6 +643,65 @@ def test_maps_are_cached_until_their_casters_move() -> None:
     assert drawn_views(renderer) == [first_view + 3]
 
 
+def outside_clip(lo: np.ndarray, hi: np.ndarray, view_proj: np.ndarray) -> np.ndarray:
+    """float64 twin of shaders/cull_box.wgsl outside_clip for boxes (N, 3): all 8 corners
+    beyond one plane of the reversed-Z clip volume."""
+    corners = np.stack(
+        [np.where([(c >> k) & 1 for k in range(3)], hi, lo) for c in range(8)], axis=1
+    )  # (N, 8, 3)
+    p = np.c_[corners.reshape(-1, 3), np.ones(len(corners) * 8)] @ view_proj.T
+    p = p.reshape(len(lo), 8, 4)
+    x, y, z, w = (p[..., k] for k in range(4))
+    margin = 1e-4 * np.abs(w) + 1e-7
+    planes = (x < -(w + margin), x > w + margin, y < -(w + margin), y > w + margin,
+              z > w + margin, z < -margin)  # fmt: skip
+    return np.any([np.all(t, axis=1) for t in planes], axis=0)
+
+
+def test_shadow_views_are_culled_on_the_gpu() -> None:
+    """Each drawn shadow view's draw records (shaders/shadow_cull.wgsl) hold exactly the casting
+    opaque instances whose box meets that view (a float64 twin of the test), so cube faces that
+    look away from the scene draw less; and the maps equal those of drawing every caster in
+    every view (drawing="direct", no GPU lists)."""
+    from froxel.gpu.resources import read_buffer
+
+    scene = two_lamp_scene()
+    scene.nodes[1].casts_shadows = False  # the first lamp's box casts nothing
+    scene.version += 1
+    renderer = make_renderer()
+    drawn = renderer.draw(scene, camera=CAMERA)
+    renderer.collect(drawn)
+    gscene = renderer.gpu_scene(scene)
+    plan = renderer.shadow_plan
+    assert plan is not None
+    slots = [t.view for layer in gscene.shadow_layers for t in layer.tiles]
+    assert len(slots) == 12  # two cube maps, nothing cached yet
+    device = renderer.gpu.device
+    records = read_buffer(device, drawn.compiled.resource("shadow_maps.draw_args"), np.uint32)
+    lists = read_buffer(device, drawn.compiled.resource("shadow_maps.draw_instances"), np.uint32)
+    groups, n = gscene.groups, len(gscene.instances)
+    g = len(groups)
+    records = records[: len(slots) * g * 5].reshape(len(slots), g, 5)
+    casters = gscene.table.casters()
+    assert casters.sum() == 2  # the ground and the second box
+    lo = gscene.instances["bounds_min"].astype(np.float64)
+    hi = gscene.instances["bounds_max"].astype(np.float64)
+    counts = []
+    for slot, view in enumerate(slots):
+        expected = casters & ~outside_clip(lo, hi, plan.views[view].view_proj)
+        got = set()
+        for k in range(g):
+            count, first = int(records[slot, k, 1]), int(records[slot, k, 4])
+            assert first == n * (1 + slot) + int(groups.first[k])
+            got |= set(lists[first : first + count].tolist())
+        assert got == set(np.flatnonzero(expected).tolist()), slot
+        counts.append(len(got))
+    assert min(counts) < casters.sum()  # some faces see less than every caster
+    culled = renderer.render(scene, camera=CAMERA, hdr=True).hdr
+    everything = make_renderer(drawing="direct").render(scene, camera=CAMERA, hdr=True).hdr
+    np.testing.assert_array_equal(culled, everything)
+
+
 # --- techniques -----------------------------------------------------------------------------
 
 
@@ -851,15 +911,18 @@ def test_atlas_tiles_never_overlap_and_fit_the_memory_budget() -> None:
 
 
 def test_every_technique_draws_the_shadow_maps_first() -> None:
+    """Before any pass that shades: only the camera's instance culling may come earlier."""
+    from froxel.render.passes.instance_cull import InstanceCullPass
     from froxel.render.passes.options import ShadingOptions
     from froxel.render.passes.shadow_maps import ShadowMapPass
     from froxel.render.techniques import GraphSettings, build_graph
 
-    for technique in RASTER_TECHNIQUES:
-        graph = build_graph(technique, GraphSettings(ShadingOptions()))
-        first, *rest = graph.passes.values()
-        assert isinstance(first, ShadowMapPass) and first.side_effect
-        assert not any(isinstance(p, ShadowMapPass) for p in rest)
+    for technique, culling in itertools.product(RASTER_TECHNIQUES, ("off", "frustum")):
+        graph = build_graph(technique, GraphSettings(ShadingOptions(), culling=culling))
+        passes = list(graph.passes.values())
+        maps = [i for i, p in enumerate(passes) if isinstance(p, ShadowMapPass)]
+        assert len(maps) == 1 and passes[maps[0]].side_effect
+        assert all(isinstance(p, InstanceCullPass) for p in passes[: maps[0]]), technique
     # The path tracer traces its own shadow rays.
     for technique in RAY_TRACED_TECHNIQUES:
         graph = build_graph(technique, GraphSettings(ShadingOptions()))
@@ -924,9 +987,9 @@ def test_a_drawn_tile_invalidates_the_cached_tiles_it_overwrites() -> None:
         return p
 
     maps = SimpleNamespace(signatures={}, cascade_size=1, page_size=512)
-    a = ShadowTile("atlas", 0, 64, 0, 64, 0, [], b"light A")
-    b = ShadowTile("atlas", 0, 0, 0, 128, 0, [], b"light B")
-    elsewhere = ShadowTile("atlas", 1, 64, 0, 64, 1, [], b"light C")
+    a = ShadowTile("atlas", 0, 64, 0, 64, 0, b"light A")
+    b = ShadowTile("atlas", 0, 0, 0, 128, 0, b"light B")
+    elsewhere = ShadowTile("atlas", 1, 64, 0, 64, 1, b"light C")
 
     def drawn(p: ShadowPlan) -> list[bytes]:
         return [t.signature for layer in layers_to_draw(p, maps, True) for t in layer.tiles]

@@ -30,9 +30,11 @@ from froxel.render import (
     AO_MODES,
     AOV_OUTPUTS,
     BRDF_MODELS,
+    CULLING,
     DEBUG_VIEWS,
     DIFFUSE_MODELS,
     EFFECT_MODES,
+    RASTERS,
     SHADOW_MODES,
     TECHNIQUES,
     TONEMAPPERS,
@@ -300,6 +302,8 @@ SETTING_CHOICES: dict[str, Callable[[], list[str]]] = {
     "brdf": lambda: list(BRDF_MODELS),
     "diffuse": lambda: list(DIFFUSE_MODELS),
     "tonemap": lambda: list(TONEMAPPERS),
+    "culling": lambda: list(CULLING),
+    "raster": lambda: list(RASTERS),
     "look": lambda: list(AGX_LOOKS),
     "aa": lambda: list(AA_MODES),
     "shadows": lambda: list(SHADOW_MODES),
@@ -791,7 +795,7 @@ class Overlay:
             )
             if changed:
                 v.set_setting("exposure_compensation", ev)
-        if r.ao == "gtao":
+        if r.ao != "off":
             changed, radius = imgui.slider_float("AO radius", r.ao_radius, 0.05, 5.0, "%.2f")
             if changed:
                 v.set_setting("ao_radius", radius)
@@ -878,11 +882,13 @@ def _loader(
     lights: int | None = None,
     allow_paths: Sequence[str] = (),
     light_sizes: tuple[float | None, float | None] = (None, None),
+    objects: int | None = None,
 ) -> SceneLoader:
     from froxel.app.scenes import load_scene, size_lights
 
     def load(spec: str) -> Scene:
-        scene = load_scene(spec, lights, allow_paths)
+        # --objects sizes builtin:city only; other scenes opened in the window ignore it.
+        scene = load_scene(spec, lights, allow_paths, objects if spec == "builtin:city" else None)
         assert isinstance(scene, Scene)
         size_lights(scene, *light_sizes)
         return scene
@@ -899,14 +905,16 @@ def run_window(
     lights: int | None = None,
     allow_paths: Sequence[str] = (),
     light_sizes: tuple[float | None, float | None] = (None, None),
+    objects: int | None = None,
 ) -> int:
     """``froxel view``: a glfw window until Esc, the window's close button or ``frames``.
     ``lights`` is the --lights option (builtin:lights count, or lights scattered over any
-    scene), ``light_sizes`` --light-radius and --light-angle."""
+    scene), ``light_sizes`` --light-radius and --light-angle, ``objects`` --objects
+    (builtin:city's size)."""
     _require_display()
     from rendercanvas.glfw import RenderCanvas, loop
 
-    loader = _loader(lights, allow_paths, light_sizes)
+    loader = _loader(lights, allow_paths, light_sizes, objects)
     error = None
     try:
         scene = loader(spec)

@@ -13,12 +13,20 @@ import wgpu
 from froxel.errors import GpuError
 
 # Features froxel uses when the adapter has them; none is required. The adapter-specific
-# format features allow MSAA at the sample counts the GPU has besides WebGPU's 4.
+# format features allow MSAA at the sample counts the GPU has besides WebGPU's 4. The last
+# five serve GPU-driven drawing (docs/scale.md): indirect draws with a first instance and a
+# GPU-written count, the triangle index of visibility-buffer raster, and 64-bit atomics for
+# the compute rasteriser.
 OPTIONAL_FEATURES = (
     "timestamp-query",
     "float32-filterable",
     "float32-blendable",
     "texture-adapter-specific-format-features",
+    "indirect-first-instance",
+    "multi-draw-indirect-count",
+    "primitive-index",
+    "shader-int64",
+    "shader-int64-atomic-min-max",
 )
 
 # Limits raised to the adapter's maximum: many-light buffers and G-buffer passes need them.

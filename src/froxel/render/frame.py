@@ -11,6 +11,7 @@ from froxel.render.graph import Sizes
 
 if TYPE_CHECKING:
     from froxel.gpu.timers import GpuTimer
+    from froxel.render.draw_list import DrawList
     from froxel.render.scene_gpu import GpuScene
     from froxel.render.shared import SharedResources
     from froxel.render.view import View, ViewSet
@@ -31,7 +32,7 @@ class CameraFrame:
     exposure_speed: tuple[float, float] = (3.0, 1.0)  # 1/s towards brighter, darker scenes
     exposure_percentiles: tuple[float, float] = (0.5, 0.95)
     pre_exposure: float = 1.0  # the radiance targets' exposure (FrameUniforms.exposure)
-    gtao_radius: float = 0.5  # world units
+    ao_radius: float = 0.5  # world units: occluders further away do not darken (GTAO, rt AO)
 
 
 @dataclass
@@ -44,6 +45,14 @@ class FrameContext:
     views: ViewSet | None = None  # view 0 is the main camera
     timer: GpuTimer | None = None
     node: str = ""  # the render-graph node being encoded, for timings
+    # Drawing (render/draw_list.py): the static lists draw from indirect records (else with
+    # direct draws), unless a culling pass set this frame's list of a view.
+    indirect: bool = False
+    draw_lists: dict[int, DrawList] = field(default_factory=dict)
+    draw_calls: int = 0  # draw commands encoded (a multi-draw counts once)
+    # The bind groups set on the current GPU pass (set_bind_group skips repeats).
+    _bound_pass: Any = None
+    _bound: dict[int, tuple[Any, tuple[int, ...]]] = field(default_factory=dict)
     camera: CameraFrame = field(default_factory=CameraFrame)
     # Progressive passes (the path tracer): samples per pixel to add this frame, and whether
     # to drop what was accumulated.
@@ -66,6 +75,26 @@ class FrameContext:
             raise RuntimeError(f"pass {self.node!r} needs a view, but this graph has none")
         return self.views.views[0]
 
+    def draws(self, view: int = 0) -> DrawList:
+        """What raster passes draw for ``view`` this frame."""
+        if view in self.draw_lists:
+            return self.draw_lists[view]
+        static = self.require_scene().static_draws
+        return static.indirect if self.indirect else static.direct
+
+    def set_bind_group(
+        self, encoder_pass: Any, group: int, bind_group: Any, offsets: tuple[int, ...] = ()
+    ) -> None:
+        """Set a bind group on a compute or render pass unless that pass has it already (a
+        frame of many dispatches would otherwise set the scene and view again for each)."""
+        if encoder_pass is not self._bound_pass:
+            self._bound_pass, self._bound = encoder_pass, {}
+        # The objects themselves are kept (and compared): an id could be reused.
+        bound = self._bound.get(group)
+        if bound is None or bound[0] is not bind_group or bound[1] != offsets:
+            encoder_pass.set_bind_group(group, bind_group, list(offsets))
+            self._bound[group] = (bind_group, offsets)
+
     @property
     def unjittered_view(self) -> int:
         """Index of the main view without its sub-pixel jitter (AOVs are sampled at pixel
@@ -75,22 +104,30 @@ class FrameContext:
     def bind_view(self, encoder_pass: Any, index: int = 0) -> None:
         if self.views is None:
             raise RuntimeError(f"pass {self.node!r} needs a view, but this graph has none")
-        encoder_pass.set_bind_group(VIEW_GROUP, self.views.bind_group, [self.views.offset(index)])
+        self.set_bind_group(
+            encoder_pass, VIEW_GROUP, self.views.bind_group, (self.views.offset(index),)
+        )
 
-    def render_pass(self, **descriptor: Any) -> Any:
-        """Begin a raster pass, timed and labelled as the current node."""
+    def _timed_name(self, part: str) -> str:
+        return f"{self.node}.{part}" if part else self.node
+
+    def render_pass(self, *, part: str = "", **descriptor: Any) -> Any:
+        """Begin a raster pass, timed and labelled as the current node (or its ``part``: timed
+        as "node.part")."""
+        name = self._timed_name(part)
         if self.timer is not None:
-            writes = self.timer.writes(self.node)
+            writes = self.timer.writes(name)
             if writes is not None:
                 descriptor["timestamp_writes"] = writes
-        descriptor.setdefault("label", self.node)
+        descriptor.setdefault("label", name)
         return self.encoder.begin_render_pass(**descriptor)
 
-    def compute_pass(self) -> Any:
-        """Begin a compute pass, timed and labelled as the current node."""
-        descriptor: dict[str, Any] = {"label": self.node}
+    def compute_pass(self, part: str = "") -> Any:
+        """Begin a compute pass, timed and labelled as the current node (or its ``part``)."""
+        name = self._timed_name(part)
+        descriptor: dict[str, Any] = {"label": name}
         if self.timer is not None:
-            writes = self.timer.writes(self.node)
+            writes = self.timer.writes(name)
             if writes is not None:
                 descriptor["timestamp_writes"] = writes
         return self.encoder.begin_compute_pass(**descriptor)

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from froxel.gpu.context import GpuContext, get_context, gpu_operation
+from froxel.gpu.draws import FIRST_INSTANCE_FEATURE
 from froxel.gpu.layouts import CONSTANTS, FRAGMENT_NODE, TONEMAP
 from froxel.gpu.resources import (
     BufferUsage,
@@ -29,9 +30,19 @@ from froxel.gpu.timers import GpuTimer
 from froxel.render.frame import CameraFrame, FrameContext
 from froxel.render.graph import CompiledGraph, RenderGraph, Sizes
 from froxel.render.ibl import EnvironmentCache, GpuEnvironment, IblSettings, environment_uniforms
-from froxel.render.lighting import DefaultLight, frame_lights
+from froxel.render.lighting import (
+    DefaultLight,
+    SceneLights,
+    frame_light_arrays,
+    pack_light_arrays,
+)
 from froxel.render.passes.bloom import bloom_levels
 from froxel.render.passes.cluster_bounds import ClusterOptions
+from froxel.render.passes.instance_cull import (
+    COMPUTE_RASTER_FEATURES,
+    RASTER_MODES,
+    decode_instance_stats,
+)
 from froxel.render.passes.options import ShadingOptions
 from froxel.render.passes.path_trace import MAX_BOUNCES
 from froxel.render.passes.taa import supersample_offsets, taa_jitter
@@ -47,6 +58,7 @@ from froxel.render.passes.tonemap import (
 from froxel.render.passes.transparent import TransparencyOptions
 from froxel.render.present import DEBUG_VIEWS, DebugViewRunner, Presenter
 from froxel.render.scene_gpu import GpuScene
+from froxel.render.scene_gpu.budget import parse_bytes
 from froxel.render.scene_gpu.shadow_maps import ShadowMaps
 from froxel.render.shadows import (
     MAX_DIRECTIONAL,
@@ -60,11 +72,13 @@ from froxel.render.techniques import (
     AA_MODES,
     RAY_TRACED_TECHNIQUES,
     TECHNIQUES,
+    VISIBILITY_TECHNIQUES,
     CameraOptions,
     GraphSettings,
     build_graph,
     needs_bvh,
 )
+from froxel.render.techniques import CULLING as CULLING_MODES
 from froxel.render.view import View, ViewSet
 from froxel.scene.camera import frame_scene
 from froxel.scene.color_lut import ColorLut, read_cube
@@ -72,6 +86,9 @@ from froxel.scene.environment import Background, Environment
 from froxel.scene.types import CameraView, Scene
 
 CULL_STATS = CONSTANTS["CULL_STAT_COUNT"]
+DRAWING = ("auto", "direct", "indirect")
+RASTERS = RASTER_MODES
+CULLING = ("auto", *CULLING_MODES)
 GRAPH_CACHE = 4  # compiled graphs kept per renderer (each holds its transient textures)
 # --ao: screen-space (GTAO, the camera pipeline) or ray-traced (an rt effect).
 AO_MODES = ("off", "gtao", "rt")
@@ -132,6 +149,13 @@ class DrawnFrame:
     cull_stats: dict[str, int]  # light-list totals of culled techniques (else empty)
     cpu_time_ms: float  # the whole draw() call (waiting for the GPU included when sync)
     timer_ticket: int | None = None
+    draw_calls: int = 0  # draw commands encoded (a multi-draw counts once)
+    # CPU time of the calling thread in draw(): the frame's cost on the CPU, without the time
+    # it slept waiting for the GPU (or, on a software adapter, for the adapter's threads).
+    cpu_thread_ms: float = 0.0
+    # Instance culling (culling on): instances, frustum_culled, occlusion_culled, culled,
+    # drawn_first, drawn_second, drawn; filled in by collect().
+    instance_stats: dict[str, int] = field(default_factory=dict)
     # The light lists of transparent surfaces, where the technique has no clusters of its own.
     transparent_cull_stats: dict[str, int] = field(default_factory=dict)
     transparency_stats: dict[str, int] = field(default_factory=dict)  # exact mode's node pool
@@ -160,6 +184,7 @@ class Frame:
     cpu_time_ms: float = 0.0
     cull_stats: dict[str, int] = field(default_factory=dict)
     debug: dict[str, np.ndarray] = field(default_factory=dict)
+    instance_stats: dict[str, int] = field(default_factory=dict)
     # Exact transparency: fragments, node capacity, fragments the pool could not hold, pixels
     # and fragments past TRANSPARENCY_LAYERS (both composited by the fallback).
     transparency_stats: dict[str, int] = field(default_factory=dict)
@@ -182,6 +207,10 @@ class Renderer:
     ``shadow_aov_light`` picks the light whose visibility the ``shadow`` AOV shows (an index
     into the frame's lights: the scene's, then the default light, then the sky's sun; None:
     the strongest light at each pixel).
+    ``drawing`` is ``"indirect"`` (one multi-draw per pipeline state from indirect records),
+    ``"direct"`` (a draw per draw group from the CPU), or ``"auto"`` (indirect where the adapter
+    has ``indirect-first-instance``); instances of one primitive and material are drawn
+    instanced either way (docs/scale.md).
 
     Transparent surfaces (alpha BLEND, KHR_materials_transmission) are composited by
     ``transparency``: ``"sorted"`` (back to front per object; ``sort_triangles`` also per
@@ -234,6 +263,10 @@ class Renderer:
         env_rotation: float = 0.0,
         background: Background | str = "env",
         ibl: IblSettings | None = None,
+        drawing: str = "auto",
+        culling: str = "auto",
+        raster: str = "hardware",
+        memory_budget: int | str | None = None,
         transparency: str = "sorted",
         sort_triangles: bool = False,
         transparency_nodes: int = 4,
@@ -277,6 +310,14 @@ class Renderer:
         self.env_rotation = env_rotation
         self.background = background
         self.ibl = ibl or IblSettings()
+        self.drawing = drawing
+        self.culling = culling
+        self.raster = raster
+        self._raster_warned = False
+        # Bytes a scene's upload may take (None: only the adapter's limits); "4GiB" is fine.
+        self.memory_budget = (
+            parse_bytes(memory_budget) if isinstance(memory_budget, str) else memory_budget
+        )
         self.spp = spp
         self.max_bounces = max_bounces
         self.shadows = shadows
@@ -297,6 +338,12 @@ class Renderer:
         self._gpu_scene: GpuScene | None = None
         self._views = ViewSet(self.gpu.device, self.shared.view_layout, label="camera view")
         self._previous_view: View | None = None
+        # The camera of a scene without an explicit one, and its lights: found again only when
+        # the scene changes (resolving walks every node).
+        self._camera_key: tuple[Any, ...] | None = None
+        self._camera: CameraView | None = None
+        self._camera_scene: Scene | None = None
+        self._scene_lights = SceneLights()
         self._taa_frame = 0
         self._reset_history = True
         self._presenter: Presenter | None = None
@@ -362,6 +409,26 @@ class Renderer:
             )
         if self.tonemap not in TONEMAPPERS:
             raise ValueError(f"tonemap must be one of {', '.join(TONEMAPPERS)}")
+        if self.drawing not in DRAWING:
+            raise ValueError(f"drawing must be one of {', '.join(DRAWING)}, not {self.drawing!r}")
+        if self.drawing == "indirect" and not self.can_draw_indirect:
+            raise ValueError(
+                f"drawing='indirect' needs the adapter feature {FIRST_INSTANCE_FEATURE}, which "
+                f"{self.gpu.name} lacks (froxel info lists the features)"
+            )
+        if self.culling not in CULLING:
+            raise ValueError(f"culling must be one of {', '.join(CULLING)}, not {self.culling!r}")
+        if self.culling not in ("auto", "off") and not self.indirect:
+            raise ValueError(
+                f"culling={self.culling!r} needs indirect drawing (drawing='indirect')"
+            )
+        if self.technique in VISIBILITY_TECHNIQUES and not self.indirect:
+            raise ValueError(
+                f"technique {self.technique!r} draws GPU-driven: it needs indirect drawing and "
+                f"the adapter feature {FIRST_INSTANCE_FEATURE}"
+            )
+        if self.raster not in RASTERS:
+            raise ValueError(f"raster must be one of {', '.join(RASTERS)}, not {self.raster!r}")
         if self.default_light not in ("auto", "on", "off"):
             raise ValueError("default_light must be auto, on or off")
         if not (math.isfinite(self.env_intensity) and self.env_intensity >= 0.0):
@@ -406,6 +473,44 @@ class Renderer:
             self.reflections,  # type: ignore[arg-type]
             self.gi,  # type: ignore[arg-type]
         )
+
+    @property
+    def can_draw_indirect(self) -> bool:
+        return FIRST_INSTANCE_FEATURE in self.gpu.features
+
+    @property
+    def indirect(self) -> bool:
+        """Whether frames draw from indirect records (``drawing``, resolved)."""
+        return self.drawing == "indirect" or (self.drawing == "auto" and self.can_draw_indirect)
+
+    @property
+    def culling_mode(self) -> str:
+        """``culling``, resolved: off, frustum or occlusion."""
+        if self.technique in RAY_TRACED_TECHNIQUES:
+            return "off"  # rays see every instance: nothing is culled
+        if self.culling == "auto":
+            if not self.indirect:
+                return "off"
+            # The visibility raster is culling's own: its two phases cost no extra pass.
+            return "occlusion" if self.technique in VISIBILITY_TECHNIQUES else "frustum"
+        return self.culling
+
+    @property
+    def raster_mode(self) -> str:
+        """``raster``, resolved: compute or hybrid only where the adapter has 64-bit atomics."""
+        if self.raster == "hardware":
+            return "hardware"
+        missing = [f for f in COMPUTE_RASTER_FEATURES if f not in self.gpu.features]
+        if not missing:
+            return self.raster
+        if not self._raster_warned:
+            self._raster_warned = True
+            warnings.warn(
+                f"froxel: {self.gpu.name} lacks {', '.join(missing)}: rasterising with "
+                "hardware instead of the compute rasteriser",
+                stacklevel=3,
+            )
+        return "hardware"
 
     def _validate_camera(self) -> None:
         if self.aa not in AA_MODES:
@@ -480,7 +585,7 @@ class Renderer:
             exposure_speed=(a.speed_up, a.speed_down),
             exposure_percentiles=(a.low_percent, a.high_percent),
             pre_exposure=self.pre_exposure,
-            gtao_radius=self.ao_radius,
+            ao_radius=self.ao_radius,
         )
 
     def _import_lut(self, graph: RenderGraph) -> None:
@@ -519,16 +624,60 @@ class Renderer:
             or cached.light_cutoff != self.light_cutoff
             or cached.semantic_classes != dict(self.semantic_classes)
         ):
+            if cached is not None:
+                cached.release()  # the old upload goes before the new one is made
+                self._gpu_scene = None
             cached = GpuScene(
                 self.shared,
                 scene,
                 light_cutoff=self.light_cutoff,
+                memory_budget=self.memory_budget,
                 semantic_classes=self.semantic_classes,
             )
             self._gpu_scene = cached
             if self._shadow_maps is not None:
                 self._shadow_maps.signatures.clear()  # its tiles show the old upload
+        elif cached.transforms_version != scene.transforms_version:
+            cached.update_transforms()
         return cached
+
+    def scene_info(self, scene: Scene) -> dict[str, Any]:
+        """What the scene is on the GPU (uploading it if needed): objects, triangles, draws,
+        materials, textures, lights, and GPU memory in bytes (``froxel info SCENE``)."""
+        t0 = time.perf_counter()
+        fresh = self._gpu_scene is None or self._gpu_scene.scene is not scene
+        gscene = self.gpu_scene(scene)
+        upload_s = time.perf_counter() - t0 if fresh else None
+        groups = gscene.groups
+        return {
+            "name": scene.name,
+            "nodes": len(scene.nodes),
+            "instances": len(gscene.instances),
+            "triangles": gscene.triangle_count,
+            "stored_triangles": gscene.geometry.triangle_count,
+            "vertices": gscene.vertex_count,
+            "draw_groups": len(groups),
+            "instanced_groups": int((groups.count > 1).sum()),
+            "pipeline_states": len(groups.buckets),
+            # Draw commands an opaque raster pass encodes: one multi-draw per state, or one per
+            # group (the transparent pass draws its items one by one).
+            "draw_calls": len(groups.opaque_buckets)
+            if self.indirect
+            else sum(not item.transparent for item in groups.items),
+            "materials": len(scene.materials),
+            "textures": len(gscene.textures.location),
+            "texture_arrays": len(gscene.textures.arrays),
+            "lights": len(scene.lights),
+            "gpu_bytes": {
+                "geometry": gscene.geometry.bytes,
+                "textures": gscene.textures_bytes,
+                "instances": int(
+                    gscene.instance_buffer.buffer.size + gscene.group_buffer.buffer.size
+                ),
+                "lights": int(gscene.light_buffer.buffer.size),
+            },
+            "upload_s": upload_s,
+        }
 
     def graph(
         self,
@@ -580,6 +729,8 @@ class Renderer:
             accum_format="rgba32float" if blendable else "rgba16float",
             max_bounces=self.max_bounces,
             denoise=self.denoise,
+            culling=self.culling_mode,
+            raster=self.raster_mode,
             camera=self.camera_options(),
         )
 
@@ -588,8 +739,27 @@ class Renderer:
         return len(self._graphs)
 
     def camera_for(self, scene: Scene, camera: int | CameraView | None) -> CameraView:
+        """``camera`` itself, the scene's glTF camera of that index, or (None) its first camera
+        else an automatic framing; resolved again only when the scene, its versions or the
+        image size change."""
         if isinstance(camera, CameraView):
             return camera
+        # The scene object by identity (Scene's dataclass equality compares its arrays).
+        key = (
+            id(scene),
+            scene.version,
+            scene.transforms_version,
+            len(scene.nodes),
+            camera,
+            self.size,
+        )
+        if self._camera is None or self._camera_scene is not scene or self._camera_key != key:
+            self._camera_scene = scene
+            self._camera = self._resolve_camera(scene, camera)
+            self._camera_key = key
+        return self._camera
+
+    def _resolve_camera(self, scene: Scene, camera: int | None) -> CameraView:
         views = scene.camera_views()
         if camera is not None:
             if not 0 <= camera < len(views):
@@ -656,7 +826,7 @@ class Renderer:
         transforms as the "previous" ones, so the velocity AOV reports the motion since the
         frame before the still."""
         self._validate()
-        t0 = time.perf_counter()
+        t0, thread0 = time.perf_counter(), time.thread_time()
         cam = self.camera_for(scene, camera)
         fresh = self._gpu_scene is None or self._gpu_scene.scene is not scene
         gscene = self.gpu_scene(scene)
@@ -677,16 +847,15 @@ class Renderer:
             ),
         )
         if update_lights or fresh:
-            gscene.set_lights(
-                frame_lights(
-                    scene,
-                    cam,
-                    self.env,
-                    default=self.default_light,
-                    env_rotation=self.env_rotation,
-                    env_intensity=self.env_intensity,
-                )
+            lights, worlds = frame_light_arrays(
+                self._scene_lights.gather(scene),
+                cam,
+                self.env,
+                default=self.default_light,
+                env_rotation=self.env_rotation,
+                env_intensity=self.env_intensity,
             )
+            gscene.set_packed_lights(pack_light_arrays(lights, worlds, self.light_cutoff), lights)
         w, h = self.size
         exposure = self.pre_exposure
         traced = self.technique in RAY_TRACED_TECHNIQUES
@@ -731,9 +900,14 @@ class Renderer:
                 h,
                 local_lights=_pow2(max(gscene.local_light_count, 64)),
                 light_list=self.light_list_capacity,
+                instances=_pow2(len(gscene.instances)),
+                draw_groups=_pow2(len(gscene.groups)),
+                triangles=_pow2(gscene.triangle_count),
+                raster_chunks=_pow2(gscene.raster_chunks),
+                shadow_views=_pow2(sum(len(layer.tiles) for layer in gscene.shadow_layers)),
             )
             compiled = graph.compile(self.gpu.device, sizes, self.shared)
-            ticket, cpu_ms = self._encode_and_submit(
+            ticket, cpu_ms, draw_calls = self._encode_and_submit(
                 gscene, graph, compiled, sizes, camera_frame,
                 needs_bvh(self.technique, self.graph_settings()), samples, restart, advance,
             )  # fmt: skip
@@ -747,6 +921,8 @@ class Renderer:
                 {},
                 (time.perf_counter() - t0) * 1e3,
                 ticket,
+                draw_calls,
+                (time.thread_time() - thread0) * 1e3,
             )
             if not sync:
                 return drawn
@@ -757,6 +933,7 @@ class Renderer:
                 self.light_list_capacity = _pow2(needed)
                 continue
             drawn.cpu_time_ms = (time.perf_counter() - t0) * 1e3
+            drawn.cpu_thread_ms = (time.thread_time() - thread0) * 1e3
             return drawn
 
     def _shadows(self, scene: Scene, gscene: GpuScene, view: View) -> ShadowPlan:
@@ -778,7 +955,7 @@ class Renderer:
                     gscene.lights_array,
                     gscene.instances,
                     gscene.vertex_versions(),
-                    gscene.draws,
+                    gscene.table.casters(),
                     gscene.bounds,
                 )
                 self._plan_key = key
@@ -822,7 +999,7 @@ class Renderer:
         lights["shadow"] = 0  # what the plan writes
         h.update(lights.tobytes())
         h.update(
-            repr([(lt.casts_shadows, lt.source_radius) for lt, _ in gscene.packed_lights]).encode()
+            repr([(lt.casts_shadows, lt.source_radius) for lt in gscene.packed_lights]).encode()
         )
         h.update(gscene.instances["model"].tobytes())
         h.update(gscene.instances["flags"].tobytes())
@@ -899,6 +1076,9 @@ class Renderer:
             self.gpu.device, drawn.compiled, "transparent_cull_stats"
         )
         drawn.transparency_stats = _read_transparency_stats(self.gpu.device, drawn.compiled)
+        if "instance_stats" in drawn.compiled.outputs and self._gpu_scene is not None:
+            raw = read_buffer(self.gpu.device, drawn.compiled.output("instance_stats"), np.uint32)
+            drawn.instance_stats = decode_instance_stats(raw, len(self._gpu_scene.instances))
         return drawn
 
     def render(
@@ -969,6 +1149,7 @@ class Renderer:
             gpu_times_ms=drawn.gpu_times_ms,
             cpu_time_ms=drawn.cpu_time_ms,
             cull_stats=drawn.cull_stats,
+            instance_stats=drawn.instance_stats,
             transparency_stats=drawn.transparency_stats,
         )
         if hdr:
@@ -995,10 +1176,11 @@ class Renderer:
         samples: int = 1,
         restart: bool = False,
         advance: bool = True,
-    ) -> tuple[int | None, float]:
+    ) -> tuple[int | None, float, int]:
         """Encode the graph (after the deformation of skinned and morphed meshes, when the
         pose changed, and then the scene's BVH, when the graph traces rays) and submit it;
-        returns the frame's timer ticket and the CPU ms spent encoding and submitting."""
+        returns the frame's timer ticket, the CPU ms spent encoding and submitting, and the
+        draw commands encoded."""
         t0 = time.perf_counter()
         device = self.gpu.device
         encoder = device.create_command_encoder(label=f"frame {self._frame_index}")
@@ -1010,6 +1192,7 @@ class Renderer:
             scene=gscene,
             views=self._views,
             timer=self.timer,
+            indirect=self.indirect,
             camera=camera,
             path_samples=samples,
             restart=restart,
@@ -1026,7 +1209,7 @@ class Renderer:
             gscene.end_frame()
         cpu_ms = (time.perf_counter() - t0) * 1e3
         self._frame_index += 1
-        return ticket, cpu_ms
+        return ticket, cpu_ms, ctx.draw_calls
 
 
 def _pow2(n: int) -> int:

@@ -12,10 +12,10 @@ packed lights, the instance table and the camera into a :class:`ShadowPlan`:
   lights** six 90-degree cube faces; each view is one square tile in the atlas, its size chosen
   by the light's size on screen. At most ``budget`` local lights get maps, the most important
   by estimated screen contribution; the rest stay unshadowed.
-- Every view draws only the casters whose bounds meet it, and each tile carries a signature of
-  its light, view and casters (their transforms, flags and vertex versions: a new pose of a
-  skinned or morphed mesh, or moved vertices): a tile drawn earlier with the same signature is
-  kept.
+- Each tile carries a signature of its light, view and the casters whose bounds meet the
+  view (their transforms, flags and vertex versions: a new pose of a skinned or morphed mesh,
+  or moved vertices): a tile drawn earlier with the same signature is kept. The views are
+  culled again on the GPU when their tiles are drawn (render/passes/shadow_maps.py).
 """
 
 from __future__ import annotations
@@ -28,12 +28,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from froxel.gpu.layouts import CONSTANTS, SHADOW, SHADOW_VIEW
-from froxel.render.lighting import LightInstance
-from froxel.render.scene_gpu.instances import DrawItem
 from froxel.render.scene_gpu.shadow_maps import ShadowMaps, TileKey
 from froxel.render.view import View
 from froxel.scene.camera import orthographic, perspective
-from froxel.scene.types import LightType
+from froxel.scene.types import Light, LightType
 
 MAX_CASCADES = CONSTANTS["SHADOW_MAX_CASCADES"]
 MAX_FILTER = CONSTANTS["SHADOW_MAX_FILTER_TEXELS"]
@@ -137,7 +135,6 @@ class ShadowTile:
     y: int
     size: int
     view: int  # index in ShadowPlan.views (the frame's view set holds it at 1 + view)
-    items: list[DrawItem]
     signature: bytes
 
     @property
@@ -291,22 +288,18 @@ class _Planner:
         camera: View,
         instances: np.ndarray,
         vertex_versions: np.ndarray,
-        draws: list[DrawItem],
+        casters: np.ndarray,
         bounds: tuple[np.ndarray, np.ndarray],
     ) -> None:
         self.s, self.camera, self.instances = settings, camera, instances
         self.vertex_versions = vertex_versions
-        # Transparent surfaces (BLEND, transmission) cast no shadow maps (docs/transparency.md):
-        # a map holds one opaque depth, and most of their light goes through.
-        self.draws = [d for d in draws if d.casts_shadows and not d.transparent]
         self.lo = instances["bounds_min"].astype(np.float64)
         self.hi = instances["bounds_max"].astype(np.float64)
         self.scene_lo, self.scene_hi = (np.asarray(b, np.float64) for b in bounds)
         self.scene_size = float(np.linalg.norm(self.scene_hi - self.scene_lo))
-        # The draw items' instances, to pick each view's casters.
-        self.draw_instances = np.array([d.instance for d in self.draws], np.int64)
-        self.casts = np.zeros(len(instances), np.bool_)
-        self.casts[self.draw_instances] = True
+        # Transparent surfaces (BLEND, transmission) cast no shadow maps (docs/transparency.md):
+        # a map holds one opaque depth, and most of their light goes through.
+        self.casts = casters
         self.views: list[View] = []
         self.rows: list[tuple[object, ...]] = []  # per view: the ShadowView fields but matrices
         self.tiles: list[ShadowTile] = []
@@ -332,7 +325,6 @@ class _Planner:
         for view, tile, meets, size_texel in zip(views, tiles, inside, texel, strict=True):
             casters = mask & meets & self.casts
             idx = np.flatnonzero(casters)
-            items = [self.draws[j] for j in np.flatnonzero(casters[self.draw_instances])]
             h = hashlib.blake2b(repr(tile).encode(), digest_size=16)
             h.update(np.asarray(view.view_proj, np.float32).tobytes())
             h.update(idx.astype(np.uint32).tobytes())
@@ -340,9 +332,7 @@ class _Planner:
             h.update(self.instances["flags"][idx].tobytes())
             h.update(self.vertex_versions[idx].tobytes())
             texture, layer, x, y, size = tile
-            self.tiles.append(
-                ShadowTile(texture, layer, x, y, size, len(self.views), items, h.digest())
-            )
+            self.tiles.append(ShadowTile(texture, layer, x, y, size, len(self.views), h.digest()))
             self.views.append(view)
             self.rows.append(
                 (
@@ -506,31 +496,32 @@ def pack_tiles(sizes: Sequence[int], page: int, unit: int) -> list[tuple[int, in
 def plan_shadows(
     settings: ShadowSettings,
     camera: View,
-    lights: Sequence[LightInstance],
+    lights: Sequence[Light],
     packed: np.ndarray,
     instances: np.ndarray,
     vertex_versions: np.ndarray,
-    draws: list[DrawItem],
+    casters: np.ndarray,
     bounds: tuple[np.ndarray, np.ndarray] | None,
 ) -> ShadowPlan:
     """Every shadow view of a frame (see the module docstring). ``lights`` and ``packed`` are
     in GPU order (render/lighting.py); ``vertex_versions`` (one integer per instance) changes
-    when an instance's vertices do."""
+    when an instance's vertices do; ``casters`` says which instances the maps draw
+    (InstanceTable.casters)."""
     plan = ShadowPlan.empty(len(packed))
     if bounds is None or not len(packed):
         return plan
-    planner = _Planner(settings, camera, instances, vertex_versions, draws, bounds)
+    planner = _Planner(settings, camera, instances, vertex_versions, casters, bounds)
     frame = (camera.width, camera.height)
     cascade_size = settings.cascade_size(frame)
     kinds = packed["kind"]
     directional = [
         int(i)
         for i in np.flatnonzero(kinds == CONSTANTS["LIGHT_DIRECTIONAL"])
-        if lights[int(i)][0].casts_shadows and packed["intensity"][i] > 0
+        if lights[int(i)].casts_shadows and packed["intensity"][i] > 0
     ]
     local = np.flatnonzero(kinds != CONSTANTS["LIGHT_DIRECTIONAL"])
     importance, px = local_importance(camera, packed[local])
-    casts = np.array([lights[int(i)][0].casts_shadows for i in local], dtype=np.bool_)
+    casts = np.array([lights[int(i)].casts_shadows for i in local], dtype=np.bool_)
     order = np.argsort(-importance, kind="stable")
     casting = order[(importance[order] > 0) & casts[order]]
     chosen = [int(k) for k in casting[: settings.budget]]
@@ -542,7 +533,7 @@ def plan_shadows(
     page = 4 * largest
     spots, faces = [], []
     for k in chosen:
-        light = lights[int(local[k])][0]
+        light = lights[int(local[k])]
         spot = light.type == LightType.SPOT and light.outer_cone_angle <= WIDE_SPOT
         spots.append(2.0 * px[k] * (math.tan(light.outer_cone_angle) if spot else 1.0))
         faces.append(1 if spot else 6)
@@ -553,7 +544,7 @@ def plan_shadows(
     params: list[np.ndarray] = []
 
     def record(kind: str, first: int, count: int, light_index: int) -> None:
-        light = lights[light_index][0]
+        light = lights[light_index]
         p = SHADOW.zeros()
         p["kind"] = CONSTANTS[kind]
         p["first_view"] = first
@@ -572,7 +563,7 @@ def plan_shadows(
 
     layers = 0
     for i in directional:
-        soft = lights[i][0].source_radius > 0
+        soft = lights[i].source_radius > 0
         made = planner.directional(
             packed["direction"][i].astype(np.float64), soft, layers, cascade_size
         )
@@ -588,7 +579,7 @@ def plan_shadows(
     at = 0
     for k, size, n in zip(chosen, spots, faces, strict=True):
         i = int(local[k])
-        light, _ = lights[i]
+        light = lights[i]
         soft = light.source_radius > 0
         spot = n == 1
         margin = _filter_margin(settings, soft, size)

@@ -207,6 +207,7 @@ class Deformer:
             geometry.position_buffer,
             geometry.attribute_buffer,
         ]
+        self._owned = buffers[:-2]  # the vertex store is the geometry's
         self.kernel = deform_kernel(shared)
         self.bind_group = device.create_bind_group(
             label="deform",
@@ -284,6 +285,11 @@ class Deformer:
         for job in self.jobs:
             poses.setdefault(job.node, []).append(found[job.node, job.primitive])
         return poses
+
+    def release(self) -> None:
+        """Free its buffers now (GpuScene.release)."""
+        for buffer in self._owned:
+            buffer.destroy()
 
     def encode(self, encoder: Any, timer: GpuTimer | None = None, again: bool = False) -> bool:
         """Encode the deformation if the pose changed since the last one (or ``again``);

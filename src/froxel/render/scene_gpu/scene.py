@@ -10,7 +10,7 @@ it, and the renderer calls it before every frame's graph.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -18,6 +18,7 @@ import numpy as np
 from froxel.gpu.bindings import bind_group
 from froxel.gpu.layouts import (
     CONSTANTS,
+    DRAW_GROUP,
     EMISSIVE_TRIANGLE,
     ENVIRONMENT,
     FRAME,
@@ -28,11 +29,13 @@ from froxel.gpu.layouts import (
     VERTEX_POSITION,
 )
 from froxel.gpu.resources import BufferUsage, GrowableBuffer, create_buffer
+from froxel.render.draw_list import StaticDraws
 from froxel.render.lighting import LightInstance, kind_counts, pack_lights, packed_order
+from froxel.render.scene_gpu.budget import check_fits
 from froxel.render.scene_gpu.bvh import SceneBvh
 from froxel.render.scene_gpu.deform import Deformer, PrimitivePose
 from froxel.render.scene_gpu.geometry import GeometryStore
-from froxel.render.scene_gpu.instances import DrawItem, build_instances
+from froxel.render.scene_gpu.instances import DrawGroups, DrawItem, InstanceTable, build_instances
 from froxel.render.scene_gpu.materials import (
     SRGB_TEXTURES,
     pack_material,
@@ -40,8 +43,9 @@ from froxel.render.scene_gpu.materials import (
 )
 from froxel.render.scene_gpu.textures import MaterialTextures, TextureRequest
 from froxel.scene.animation import deformed_nodes
-from froxel.scene.semantics import instance_table
-from froxel.scene.types import DEFAULT_MATERIAL, Scene, TextureRef
+from froxel.scene.flat import FlatScene, flatten
+from froxel.scene.semantics import class_table, node_semantic_ids
+from froxel.scene.types import DEFAULT_MATERIAL, Light, Scene, TextureRef
 
 SHADOW_NONE = CONSTANTS["SHADOW_NONE"]
 
@@ -62,8 +66,11 @@ class GpuScene:
         scene: Scene,
         *,
         light_cutoff: float = 1e-4,
+        memory_budget: int | None = None,
         semantic_classes: Mapping[str, int] | None = None,
     ) -> None:
+        # Checked before anything is allocated: a scene too large fails whole (budget.py).
+        self.needed = check_fits(scene, shared.gpu.limits, memory_budget)
         self.shared = shared
         self.scene = scene
         self.version = scene.version
@@ -93,15 +100,17 @@ class GpuScene:
         # The tiles the shadow-map pass draws this frame (render/shadows.py).
         self.shadow_layers: list[ShadowLayer] = []
         self.shadow_aov_light = SHADOW_NONE  # whose visibility the shadow AOV shows
+        self.group_buffer = GrowableBuffer(device, "draw groups", storage, DRAW_GROUP.size * 16)
         self.geometry = GeometryStore(device, scene, deformed_nodes(scene))
         self.deformer = Deformer(shared, scene, self.geometry) if self.geometry.deformed else None
         self._upload_materials()
         self.light_count = self.directional_count = self.point_count = self.spot_count = 0
         self.lights_array = LIGHT.zeros(0)
         self._lights_dirty = False
-        self.packed_lights: list[LightInstance] = []  # the lights in GPU order
+        self.packed_lights: list[Light] = []  # the lights in GPU order
         self.update_lights()
         self._previous_models: np.ndarray | None = None
+        self._static_draws: StaticDraws | None = None
         # The deformed nodes' primitive poses (bounds, handedness), counted up at each upload.
         self.poses: dict[int, list[PrimitivePose]] = {}
         self.pose_generation = 0
@@ -163,12 +172,16 @@ class GpuScene:
         self.set_lights(self.scene.light_instances())
 
     def set_lights(self, lights: list[LightInstance]) -> None:
-        packed = pack_lights(lights, self.light_cutoff)
-        self._lights_dirty = True  # uploaded with the frame (or the shadows)
+        self.set_packed_lights(pack_lights(lights, self.light_cutoff), [lt for lt, _ in lights])
+
+    def set_packed_lights(self, packed: np.ndarray, lights: Sequence[Light]) -> None:
+        """A packed ``Light`` array (render/lighting.py pack_light_arrays) of ``lights``, in
+        their order before packing; uploaded with the frame (or the shadows)."""
+        self._lights_dirty = True
         self.light_count = len(packed)
         self.directional_count, self.point_count, self.spot_count = kind_counts(packed)
         self.lights_array = packed
-        self.light_order = packed_order(lights)  # packed index -> index in ``lights``
+        self.light_order = packed_order(lights).tolist()  # packed index -> index in ``lights``
         self.packed_lights = [lights[i] for i in self.light_order]
 
     def set_shadows(
@@ -197,35 +210,56 @@ class GpuScene:
         return self.light_count - self.directional_count
 
     def update_transforms(self) -> None:
-        """Re-read node transforms into the instance table and rebuild the draw list; the
+        """Re-read node transforms into the instance table and rebuild the draw groups; the
         previous transforms become each instance's ``previous_model``. A new pose of skins and
         morph targets is uploaded too, and applied by the next :meth:`deform`."""
-        semantic = instance_table(self.scene, self.semantic_classes)["semantic_id"]
+        self.flat: FlatScene = flatten(self.scene)
+        self.transforms_version = self.scene.transforms_version
         if self.deformer is not None:
             self.poses = self.deformer.pose()
             self.pose_generation += 1
             self._posed = {}
-        records, draws = build_instances(
-            self.scene, self.geometry, self.materials, self.default_material, semantic, self.poses
+        table = build_instances(
+            self.scene,
+            self.flat,
+            self.geometry,
+            self.materials,
+            self.default_material,
+            node_semantic_ids(
+                self.scene, class_table(self.scene, self.semantic_classes), self.flat
+            ),
+            self.poses,
         )
+        records = table.records
         if self._previous_models is not None and len(self._previous_models) == len(records):
             records["previous_model"] = self._previous_models
         self._previous_models = records["model"].copy()
+        self.table: InstanceTable = table
         self.instances = records
         self.instance_buffer.write(records if len(records) else INSTANCE.zeros(1))
-        # Instances whose transform changed: the velocity pass draws only these.
+        # Instances whose transform changed: the velocity pass draws only their groups.
         self.moving = np.any(records["model"] != records["previous_model"], axis=(1, 2))
         self._transforms_updated = True
-        drawn = records[records["index_count"] > 0] if len(records) else records
-        self.bounds = (
-            (drawn["bounds_min"].min(axis=0), drawn["bounds_max"].max(axis=0))
-            if len(drawn)
-            else None
-        )
-        self.draws: list[DrawItem] = draws
-        self.opaque_draws = [d for d in draws if not d.transparent]
-        self.transparent_draws = [d for d in draws if d.transparent]
-        self.transforms_version = self.scene.transforms_version
+        self.group_buffer.write(table.groups.records())
+        self.bounds = _union(records, self.table.columns["index_count"] > 0)
+        self._items: list[DrawItem] | None = None
+        triangles = table.columns["index_count"] // 3
+        # Triangles drawn (every instance's): the visibility ids; and the compute rasteriser's
+        # workgroups (64 triangles each) when every instance is drawn.
+        self.triangle_count = int(triangles.sum())
+        self.raster_chunks = int((-(-triangles // 64)).sum())
+        # A pose change rarely changes the groups (only a transform that starts or stops
+        # mirroring does): keep the static draw lists then, instead of new buffers per frame.
+        old = self._static_draws
+        if old is not None and old.direct.groups.same_as(table.groups):
+            table.groups = old.direct.groups
+        else:
+            if old is not None:
+                old.release()
+            self._static_draws = StaticDraws(
+                self.shared.device, self.shared.draw_layout, table.groups
+            )
+        self.transparent_draws: list[DrawItem] = table.transparent_items()
         self._update_emissive()
 
     def deform(self, encoder: Any, timer: GpuTimer | None = None, again: bool = False) -> bool:
@@ -261,6 +295,30 @@ class GpuScene:
             positions = np.frombuffer(raw, VERTEX_POSITION.dtype)[: r.vertex_count]["position"]
             self._posed[node, primitive] = positions.copy()
         return self._posed[node, primitive]
+
+    @property
+    def moving_groups(self) -> np.ndarray:
+        """(G,) bool: the draw groups with an instance whose transform changed."""
+        out = np.zeros(len(self.groups), bool)
+        out[self.groups.group_of[self.moving]] = True
+        return out
+
+    @property
+    def groups(self) -> DrawGroups:
+        """The draw groups: instances of one primitive, material and pipeline state."""
+        return self.table.groups
+
+    @property
+    def draws(self) -> list[DrawItem]:
+        """One item per instance, sorted by pipeline state, then material."""
+        if self._items is None:
+            self._items = self.table.items()
+        return self._items
+
+    @property
+    def static_draws(self) -> StaticDraws:
+        assert self._static_draws is not None
+        return self._static_draws
 
     @property
     def has_transparency(self) -> bool:
@@ -340,7 +398,8 @@ class GpuScene:
 
     def update_positions(self, mesh: int, primitive: int, positions: np.ndarray) -> None:
         """Move the vertices of one primitive in place (same count, same triangles): the
-        vertex store is rewritten and the BVH refits on its next update."""
+        vertex store is rewritten and the BVH refits on its next update. Primitives stored
+        once for sharing its arrays (geometry.py array_identity) move with it."""
         drawn_by = [n for n in self.geometry.deformed if self.scene.nodes[n].mesh == mesh]
         if drawn_by:
             raise ValueError(
@@ -372,6 +431,32 @@ class GpuScene:
             versions[posed] = self.pose_generation
         return versions
 
+    def release(self) -> None:
+        """Free this upload's buffers and textures now, not when it is collected (a renderer
+        does before uploading another scene, so two large scenes never coexist)."""
+        g = self.geometry
+        owned = [
+            self.frame_buffer,
+            self.environment_buffer,
+            self.light_buffer.buffer,
+            self.instance_buffer.buffer,
+            self.group_buffer.buffer,
+            self.material_buffer,
+            g.position_buffer,
+            g.attribute_buffer,
+            g.index_buffer,
+            *self.textures.arrays,
+            self.emissive_buffer.buffer,
+            self.bvh_placeholder,
+        ]
+        if self._bvh is not None:
+            self._bvh.release()
+        if self.deformer is not None:
+            self.deformer.release()
+        for obj in owned:
+            obj.destroy()
+        self.static_draws.release()
+
     def begin_frame(self, *, at_rest: bool = False) -> None:
         """Before drawing a frame: transforms not updated since the last frame (every one, with
         ``at_rest``) are at rest, so their previous_model becomes their model (a motion is
@@ -402,6 +487,7 @@ class GpuScene:
         generation = (
             self.light_buffer.generation,
             self.instance_buffer.generation,
+            self.group_buffer.generation,
             self._environment_generation,
             self.shadow_buffer.generation,
             self.shadow_view_buffer.generation,
@@ -421,6 +507,7 @@ class GpuScene:
             self.frame_buffer,
             self.light_buffer.buffer,
             self.instance_buffer.buffer,
+            self.group_buffer.buffer,
             self.material_buffer,
             g.position_buffer,
             g.attribute_buffer,
@@ -466,3 +553,12 @@ class GpuScene:
         u["instance_count"] = len(self.instances)
         self.shared.device.queue.write_buffer(self.frame_buffer, 0, u.tobytes())
         return u
+
+
+def _union(records: np.ndarray, drawn: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """World AABB of the drawn instances' boxes (None when nothing is drawn)."""
+    if not drawn.any():
+        return None
+    lo = records["bounds_min"][drawn].min(axis=0).astype(np.float64)
+    hi = records["bounds_max"][drawn].max(axis=0).astype(np.float64)
+    return lo, hi
