@@ -82,12 +82,13 @@ BATCH = 8  # frames in flight between waits (the timer's ring must hold them)
 # The frame split of G-buffer against visibility paths (docs/scale.md): raster (the G-buffer
 # or visibility raster, and forward's raster-and-shade), resolve (material evaluation from the
 # visibility buffer, with its lighting), lighting (deferred lighting, light lists), culling
-# (instance culling and depth pyramids); the rest is post-processing.
+# (instance culling and depth pyramids, the shadow views' culling); the rest is
+# post-processing.
 SPLIT = {
     "raster": GEOMETRY_PASSES | {"forward"},
     "resolve": frozenset({"visibility_resolve"}),
     "culling": frozenset({"instance_cull", "instance_cull.cull1", "instance_cull.cull2",
-                          "instance_cull.hiz"}),
+                          "instance_cull.hiz", "shadow_maps.cull"}),
 }  # fmt: skip
 
 
