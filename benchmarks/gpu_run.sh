@@ -24,6 +24,10 @@ python3 -m froxel bench --scene builtin:glass --size 1920x1080 --lights 48 \
     --transparency sorted,oit,exact \
     --frames ${FRAMES:-60} --warmup 10 --max-seconds ${MAX_SECONDS:-12} \
     --json "$OUT/glass.json" 2>>"$OUT/bench.log" | tee "$OUT/glass.txt"
+python3 -m froxel bench --scene builtin:materials --size 1920x1080 --lights 64,1024 \
+    --techniques forward,deferred,tiled,clustered,clustered-forward,visibility-clustered \
+    --frames ${FRAMES:-60} --warmup 10 --max-seconds ${MAX_SECONDS:-12} \
+    --json "$OUT/materials.json" 2>>"$OUT/bench.log" | tee "$OUT/materials.txt"
 python3 -m froxel bench --scene builtin:skinned --animate --size 1920x1080 --lights 1,1024 \
     --techniques forward,deferred,clustered,pathtrace --frames 60 --warmup 10 --max-seconds 12 \
     --json "$OUT/skinned.json" 2>>"$OUT/bench.log" | tee "$OUT/skinned.txt"

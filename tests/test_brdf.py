@@ -53,15 +53,15 @@ MODELS: tuple[str, str] = (
     "test_brdf_models.wgsl",
     """\
 // a: NoV, NoL, NoH, VoH; b: LoH, perceptual roughness, metallic, E_ss; c.xyz: base colour,
-// c.w: dielectric F0; d.x: diffuse weight
+// c.w: dielectric F90; d.xyz: dielectric F0; d.w: diffuse weight
 fn under_test(x: HarnessArgs) -> HarnessResult {
     var r: HarnessResult;
-    r.a = vec4f(brdf(x.c.xyz, x.b.z, 1.0, x.b.y, x.a.x, x.a.y, x.a.z, x.a.w, x.b.x, x.b.w,
-                     x.c.w, x.d.x), 0.0);
+    r.a = vec4f(brdf(x.c.xyz, x.b.z, x.b.y, x.a.x, x.a.y, x.a.z, x.a.w, x.b.x, x.b.w,
+                     x.d.xyz, x.c.w, x.d.w), 0.0);
     r.b = vec4f(brdf_seed(x.c.xyz, x.b.z, x.b.y, x.a.x, x.a.y, x.a.z, x.a.w, x.b.x,
-                          x.c.w, x.d.x), 0.0);
-    r.c = vec4f(brdf_gltf(x.c.xyz, x.b.z, 1.0, x.b.y, x.a.x, x.a.y, x.a.z, x.a.w, x.b.x, x.b.w,
-                          x.c.w, x.d.x), 0.0);
+                          x.d.xyz, x.c.w, x.d.w), 0.0);
+    r.c = vec4f(brdf_gltf(x.c.xyz, x.b.z, x.b.y, x.a.x, x.a.y, x.a.z, x.a.w, x.b.x, x.b.w,
+                          x.d.xyz, x.c.w, x.d.w), 0.0);
     r.d = vec4f(energy_compensation(x.c.xyz, x.b.w), diffuse(x.a.x, x.a.y, x.b.x, x.b.y));
     return r;
 }
@@ -120,9 +120,12 @@ def material_rows(lut: np.ndarray) -> dict[str, np.ndarray]:
     rows["metallic"] = f32([c[2] for c in combos])
     rows["base_color"] = f32([c[3] for c in combos])
     rows["E_ss"] = f32(ref.E_ss_from_lut(lut, rows["NoV"], rows["roughness"]))
-    # KHR_materials_ior's dielectric F0 (0.04 is IOR 1.5, 0 IOR 1, 1 IOR 0) and the diffuse
-    # weight of KHR_materials_transmission, cycled over the rows.
-    rows["F0"] = f32(np.resize([0.04, 0.0, 0.25, 1.0], len(combos)))
+    # KHR_materials_ior's dielectric F0 (0.04 is IOR 1.5, 0 IOR 1, 1 IOR 0; a colour with
+    # KHR_materials_specular) times its F90 (specularFactor) and the diffuse weight of
+    # KHR_materials_transmission, cycled over the rows with co-prime periods.
+    f0 = [(0.04,) * 3, (0.0,) * 3, (0.25,) * 3, (1.0,) * 3, (0.12, 0.04, 0.02)]
+    rows["F90"] = f32(np.resize([1.0, 0.6], len(combos)))
+    rows["F0"] = f32(np.resize(np.array(f0), (len(combos), 3)) * rows["F90"][:, None])
     rows["diffuse_weight"] = f32(np.resize([1.0, 0.5, 0.0], len(combos)))
     return rows
 
@@ -180,6 +183,7 @@ def test_models_match_twins(shared, lut, model: str, diffuse_model: str) -> None
             r["metallic"],
             r["E_ss"],
             r["base_color"],
+            r["F90"],
             r["F0"],
             r["diffuse_weight"],
         ]
@@ -189,7 +193,7 @@ def test_models_match_twins(shared, lut, model: str, diffuse_model: str) -> None
     geometry = (r["NoV"], r["NoL"], r["NoH"], r["VoH"], r["VoH"])
     material = (r["base_color"], r["metallic"], r["roughness"])
     kw = {"diffuse_model": diffuse_model}
-    layers = (r["F0"], r["diffuse_weight"])
+    layers = (r["F0"], r["F90"], r["diffuse_weight"])
     seed = ref.brdf_seed(*material, *geometry, *layers, **kw)
     gltf_model = "gltf-ms" if model == "gltf-ms" else "gltf"
     gltf = ref.brdf_gltf(*material, *geometry, r["E_ss"], *layers, model=gltf_model, **kw)
@@ -311,10 +315,11 @@ def directional_albedo(
     weight = np.where(ok, 1.0 / (NoL.size * np.where(ok, pdf, 1.0)), 0.0)
     n = NoL.size
     if on_gpu:
-        args = np.zeros((n, 13), np.float32)
+        args = np.zeros((n, 16), np.float32)
         args[:, 0], args[:, 1], args[:, 2], args[:, 3], args[:, 4] = NoV32, NoL, NoH, VoH, VoH
         args[:, 5], args[:, 6], args[:, 7], args[:, 8:11] = pr32, 1.0, E_ss, 1.0
-        args[:, 11], args[:, 12] = 0.04, 1.0  # the core's IOR 1.5, no transmission
+        # the core's IOR 1.5 (F0 0.04, F90 1), no transmission
+        args[:, 11], args[:, 12:15], args[:, 15] = 1.0, 0.04, 1.0
         constants = {"BRDF_MODEL": BRDF_MODELS[model], "DIFFUSE_MODEL": 0}
         f = map_rows(shared, SHADING_LIBRARY, MODELS, args, constants=constants)[:, 0]
         f = f.astype(np.float64)

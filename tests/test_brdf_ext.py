@@ -282,6 +282,46 @@ def test_anisotropy_matches_twins(shared):
     )
 
 
+BENT = (
+    "test_bent_normal.wgsl",
+    """\
+// a.xyz: N, a.w: anisotropy; b.xyz: V, b.w: perceptual roughness; c.xyz: T; c.w: ior;
+// d.x: dispersion
+fn under_test(x: HarnessArgs) -> HarnessResult {
+    var r: HarnessResult;
+    r.a = vec4f(anisotropic_bent_normal(x.a.xyz, x.b.xyz, x.c.xyz, x.a.w, x.b.w),
+                dispersion_ior_spread(x.c.w, x.d.x));
+    return r;
+}
+""",
+)
+
+
+def test_bent_normal_and_dispersion_match_twins(shared):
+    """anisotropic_bent_normal on random frames (tilted N, T perpendicular to it, grazing V),
+    strengths 0..1 and roughness 0..1; dispersion_ior_spread over IORs and dispersions."""
+    g = _frames(60, seed=3)
+    rng = np.random.default_rng(4)
+    N = _unit(np.array([0.0, 0.0, 1.0]) + 0.3 * rng.normal(size=(60, 3)))
+    T = _unit(np.cross(N, rng.normal(size=(60, 3))))
+    rows = []
+    for k, (s, r) in itertools.product(
+        range(60), itertools.product((0.0, 0.5, 1.0), (0.0, 0.4, 1.0))
+    ):
+        V = _unit(g["V"][k] + N[k] * 0.2)
+        ior, d = (1.0, 1.33, 1.5, 2.4)[k % 4], (0.0, 0.3, 1.0, 5.0)[k % 4 - 1]
+        rows.append([*N[k], s, *V, r, *T[k], ior, d])
+    x = f32(np.array(rows))
+    out = map_rows(shared, LIBRARY, BENT, x).astype(np.float64)
+    want = ref.anisotropic_bent_normal(x[:, 0:3], x[:, 4:7], x[:, 8:11], x[:, 3:4], x[:, 7:8])
+    # The twin's form assumes B = N x T of unit length: float32 N and T are unit to 1e-7.
+    np.testing.assert_allclose(out[:, 0:3], want, atol=1e-5)
+    # Strength 0 or roughness 1 leave N unbent.
+    unbent = (x[:, 3] == 0.0) | (x[:, 7] == 1.0)
+    np.testing.assert_allclose(out[unbent, 0:3], x[unbent, 0:3], atol=2e-6)
+    np.testing.assert_allclose(out[:, 3], ref.dispersion_ior_spread(x[:, 11], x[:, 12]), rtol=RTOL)
+
+
 def test_anisotropic_terms_reduce_to_isotropic(shared):
     """Strength 0 gives at = ab = a: D and V equal brdf.wgsl's isotropic D_GGX and V."""
     g = _frames(200, seed=9)
@@ -437,18 +477,22 @@ def test_gltf_dielectric_exceeds_one_at_grazing_views_recorded():
 
 def test_sheen_lut_texels_hold_the_albedo(shared):
     """render/passes/sheen_lut.py: texel (i, j) holds E at NoV = (i + 0.5) / 16 and sheen
-    roughness (j + 0.5) / 16 (float16 storage: rtol 2e-3)."""
+    roughness (j + 0.5) / 16, clamped to 1 (float16 storage: rtol 2e-3); and the clamp
+    bites: the fitted Lambda's albedo passes 1 at grazing views of smooth sheens."""
     from froxel.gpu.resources import read_texture
     from froxel.render.passes.sheen_lut import compute_sheen_lut
 
     lut = read_texture(shared.device, compute_sheen_lut(shared, 16, sample_grid=32))
     lut = np.asarray(lut, np.float64)
     assert lut.shape == (16, 16, 4)
+    above = 0
     for j in range(0, 16, 3):
         for i in range(0, 16, 3):
             NoV, r = f32((i + 0.5) / 16), f32((j + 0.5) / 16)
-            expected = ref.sheen_directional_albedo(NoV, r, 32)
-            assert lut[j, i, 0] == pytest.approx(expected, rel=2e-3, abs=1e-4), (i, j)
+            E = ref.sheen_directional_albedo(NoV, r, 32)
+            above += E > 1.0
+            assert lut[j, i, 0] == pytest.approx(min(E, 1.0), rel=2e-3, abs=1e-4), (i, j)
+    assert above > 0
     np.testing.assert_array_equal(lut[..., 1:], 0.0)
 
 
@@ -456,8 +500,8 @@ LAYERED = (
     "test_layered.wgsl",
     """\
 // a.x: material index (bits); b: V.xyz; c: L.xyz, c.w: E_ss; d: Nc.xyz, d.w: E_sheen at NoV
-// Materials: 6 vec4f each, base_color metallic | roughness ior specular - |
-// specular_color - | sheen_color sheen_roughness | clearcoat clearcoat_roughness anisotropy
+// Materials: 6 vec4f each, base_color metallic | roughness transmission specular - |
+// f0 - | sheen_color sheen_roughness | clearcoat clearcoat_roughness anisotropy
 // iridescence | iridescence_ior iridescence_thickness - -
 @group(2) @binding(2) var<storage, read> materials: array<vec4f>;
 
@@ -467,9 +511,9 @@ fn under_test(x: HarnessArgs) -> HarnessResult {
     m.base_color = materials[k].xyz;
     m.metallic = materials[k].w;
     m.roughness = materials[k + 1u].x;
-    m.ior = materials[k + 1u].y;
+    m.transmission = materials[k + 1u].y;
     m.specular = materials[k + 1u].z;
-    m.specular_color = materials[k + 2u].xyz;
+    m.f0 = materials[k + 2u].xyz;
     m.sheen_color = materials[k + 3u].xyz;
     m.sheen_roughness = materials[k + 3u].w;
     m.clearcoat = materials[k + 4u].x;
@@ -493,8 +537,8 @@ def _pack(m: ref.LayeredMaterial) -> np.ndarray:
     return np.array(
         [
             [*m.base_color, m.metallic],
-            [m.roughness, m.ior, m.specular, 0.0],
-            [*m.specular_color, 0.0],
+            [m.roughness, m.transmission, m.specular, 0.0],
+            [*m.f0, 0.0],
             [*sheen, m.sheen_roughness],
             [m.clearcoat, m.clearcoat_roughness, m.anisotropy, m.iridescence],
             [m.iridescence_ior, m.iridescence_thickness, 0.0, 0.0],
@@ -510,6 +554,9 @@ LAYERED_MATERIALS = [
         np.array([0.2, 0.5, 0.8]), 0.3, 0.7, ior=2.0, specular=0.6, specular_color=(2.0, 0.5, 1.0)
     ),
     ref.LayeredMaterial(
+        np.array([0.9, 0.8, 0.7]), 0.0, 0.3, transmission=0.6, clearcoat=0.5, specular=0.8
+    ),
+    ref.LayeredMaterial(
         np.array([0.1, 0.1, 0.6]), 0.0, 0.6, sheen_color=(0.9, 0.4, 0.7), sheen_roughness=0.4
     ),
     ref.LayeredMaterial(
@@ -523,6 +570,20 @@ LAYERED_MATERIALS = [
         iridescence=0.9,
         iridescence_ior=1.6,
         iridescence_thickness=450,
+    ),
+    ref.LayeredMaterial(
+        np.array([0.6, 0.6, 0.3]),
+        0.4,
+        0.35,
+        specular=0.5,
+        specular_color=(1.5, 1.0, 0.6),
+        iridescence=0.7,
+        iridescence_thickness=300,
+        sheen_color=(0.3, 0.5, 0.2),
+        sheen_roughness=0.6,
+        clearcoat=0.4,
+        clearcoat_roughness=0.2,
+        anisotropy=0.5,
     ),
 ]
 

@@ -72,6 +72,13 @@ def F_Schlick(VoH: np.ndarray, F0: np.ndarray) -> np.ndarray:
     return F0 + (1.0 - F0) * w[..., None]
 
 
+def F_Schlick_F90(VoH: np.ndarray, F0: np.ndarray, F90: np.ndarray | float) -> np.ndarray:
+    """Schlick 1994 with an explicit grazing reflectance: F0 + (F90 - F0)(1 - VoH)^5."""
+    w = ((1.0 - np.asarray(VoH, np.float64)) ** 5)[..., None]
+    F0 = np.asarray(F0, np.float64)
+    return F0 + (np.asarray(F90, np.float64)[..., None] - F0) * w
+
+
 def Fd_Lambert() -> float:
     """Lambert: a perfectly diffuse surface reflects albedo / pi (without the albedo)."""
     return 1.0 / np.pi
@@ -104,6 +111,37 @@ def diffuse(
     return np.full(np.broadcast(NoV, NoL).shape, Fd_Lambert())
 
 
+def _dielectric_fresnel_terms(
+    base_color: np.ndarray, F0_dielectric: np.ndarray | float, F90_dielectric: np.ndarray | float
+) -> tuple[np.ndarray, np.ndarray]:
+    """F0 (..., 3) and F90 (..., 1) of the dielectric lobe, broadcast to the base colour."""
+    F0 = np.asarray(F0_dielectric, np.float64)
+    if F0.shape[-1:] != (3,):
+        F0 = F0[..., None]
+    F0 = np.broadcast_to(F0, base_color.shape)
+    F90 = np.asarray(F90_dielectric, np.float64)[..., None]
+    return F0, F90
+
+
+def fresnel_mix_metal(
+    diffuse_brdf: np.ndarray,
+    specular: np.ndarray,
+    F_dielectric: np.ndarray,
+    F_metal: np.ndarray,
+    metallic: np.ndarray,
+    ec_dielectric: np.ndarray,
+    ec_metal: np.ndarray,
+) -> np.ndarray:
+    """glTF Appendix B.3.5 with KHR_materials_specular's fresnel_mix: the dielectric
+    (1 - max(F_d)) diffuse + F_d specular, mixed by metallic with the metal F_m specular."""
+    spec = np.asarray(specular, np.float64)[..., None]
+    F_d = np.asarray(F_dielectric, np.float64)
+    m = np.asarray(metallic, np.float64)[..., None]
+    dielectric = (1.0 - F_d.max(axis=-1, keepdims=True)) * diffuse_brdf + F_d * spec * ec_dielectric
+    metal = np.asarray(F_metal, np.float64) * spec * ec_metal
+    return dielectric * (1.0 - m) + metal * m
+
+
 def brdf_seed(
     base_color: np.ndarray,
     metallic: np.ndarray,
@@ -114,20 +152,21 @@ def brdf_seed(
     VoH: np.ndarray,
     LoH: np.ndarray,
     F0_dielectric: np.ndarray | float = 0.04,
+    F90_dielectric: np.ndarray | float = 1.0,
     diffuse_weight: np.ndarray | float = 1.0,
     *,
     diffuse_model: str = "lambert",
 ) -> np.ndarray:
     """DESIGN.md "seed": kD c_diff f_d + D F G / max(4 NoV NoL, 0.001) with
     F0 = mix(0.04, albedo, metalness), kD = (1 - F)(1 - metalness), a = roughness^2; the
-    dielectric 0.04 is ``F0_dielectric`` (KHR_materials_ior), and kD is scaled by
-    ``diffuse_weight`` (1 - transmission)."""
+    dielectric 0.04 is ``F0_dielectric`` (KHR_materials_ior, _specular: grey or a colour) and
+    its grazing 1 ``F90_dielectric`` (specularFactor), and kD is scaled by ``diffuse_weight``
+    (1 - transmission)."""
     base_color = np.asarray(base_color, np.float64)
     m = np.asarray(metallic, np.float64)[..., None]
     pr = np.asarray(perceptual_roughness, np.float64)
-    F0_d = np.asarray(F0_dielectric, np.float64)[..., None]
-    F0 = F0_d * (1.0 - m) + base_color * m
-    F = F_Schlick(VoH, F0)
+    F0_d, F90_d = _dielectric_fresnel_terms(base_color, F0_dielectric, F90_dielectric)
+    F = F_Schlick_F90(VoH, F0_d * (1.0 - m) + base_color * m, (F90_d * (1.0 - m) + m)[..., 0])
     D = D_GGX(NoH, pr * pr)
     G = G_Smith(NoV, NoL, pr)
     denominator = np.maximum(4.0 * np.asarray(NoV) * np.asarray(NoL), 0.001)
@@ -156,46 +195,43 @@ def brdf_gltf(
     LoH: np.ndarray,
     E_ss: np.ndarray,
     F0_dielectric: np.ndarray | float = ((1.0 - 1.5) / (1.0 + 1.5)) ** 2,
+    F90_dielectric: np.ndarray | float = 1.0,
     diffuse_weight: np.ndarray | float = 1.0,
     *,
     model: str = "gltf",
     diffuse_model: str = "lambert",
-    specular_factor: float = 1.0,
 ) -> np.ndarray:
     """glTF 2.0 Appendix B.3.5:
         metal_brdf = specular_brdf * conductor_fresnel(f0 = baseColor)
         dielectric_brdf = fresnel_mix(ior = 1.5, base = diffuse_brdf, layer = specular_brdf)
         material = mix(dielectric_brdf, metal_brdf, metallic)
     with specular_brdf = V D (B.3.2) and fresnel_mix's F0 = ((1 - ior) / (1 + ior))^2 = 0.04
-    by default, or the given F0 (KHR_materials_ior); the diffuse lobe is scaled by
+    by default, or the given F0 (KHR_materials_ior); KHR_materials_specular's fresnel_mix,
+    (1 - max(F)) base + F layer, with F = Schlick(F0_dielectric, F90_dielectric) (its weight s
+    gives F0 = s min(F0(ior) colour, 1) and F90 = s); the diffuse lobe is scaled by
     ``diffuse_weight`` (1 - transmission). ``model = "gltf-ms"`` scales each specular lobe by
-    its energy_compensation. KHR_materials_specular's ``specular_factor`` s gives the dielectric
-    F0 s and F90 = s."""
+    its energy_compensation."""
     base_color = np.asarray(base_color, np.float64)
     m = np.asarray(metallic, np.float64)[..., None]
     pr = np.asarray(perceptual_roughness, np.float64)
     a = pr * pr
-    specular = (V_SmithGGXCorrelated(NoV, NoL, a) * D_GGX(NoH, a))[..., None]
+    specular = V_SmithGGXCorrelated(NoV, NoL, a) * D_GGX(NoH, a)
     weight = np.asarray(diffuse_weight, np.float64)[..., None]
     fd = diffuse(NoV, NoL, LoH, pr, diffuse_model=diffuse_model)[..., None]
     diffuse_brdf = base_color * fd * weight
-    F0_dielectric = np.broadcast_to(
-        np.asarray(F0_dielectric, np.float64)[..., None] * specular_factor, base_color.shape
-    )
+    F0_d, F90_d = _dielectric_fresnel_terms(base_color, F0_dielectric, F90_dielectric)
     if model == "gltf-ms":
-        ec_dielectric = energy_compensation(F0_dielectric, E_ss)
+        ec_dielectric = energy_compensation(F0_d, E_ss)
         ec_metal = energy_compensation(base_color, E_ss)
     elif model == "gltf":
         ec_dielectric = ec_metal = np.ones_like(base_color)
     else:
         raise ValueError(model)
-    F_dielectric = (
-        F0_dielectric
-        + (specular_factor - F0_dielectric) * ((1.0 - np.asarray(VoH, np.float64)) ** 5)[..., None]
+    F_dielectric = F_Schlick_F90(VoH, F0_d, F90_d[..., 0])
+    F_metal = F_Schlick(VoH, base_color)
+    return fresnel_mix_metal(
+        diffuse_brdf, specular, F_dielectric, F_metal, m[..., 0], ec_dielectric, ec_metal
     )
-    dielectric = diffuse_brdf * (1.0 - F_dielectric) + specular * ec_dielectric * F_dielectric
-    metal = specular * ec_metal * F_Schlick(VoH, base_color)
-    return dielectric * (1.0 - m) + metal * m
 
 
 def brdf(
@@ -210,13 +246,12 @@ def brdf(
     LoH: np.ndarray,
     E_ss: np.ndarray,
     F0_dielectric: np.ndarray | float = 0.04,
+    F90_dielectric: np.ndarray | float = 1.0,
     diffuse_weight: np.ndarray | float = 1.0,
     *,
     diffuse_model: str = "lambert",
-    specular_factor: float = 1.0,
 ) -> np.ndarray:
-    """The BRDF of ``model`` (seed, gltf, gltf-ms), without the NoL cosine (the seed model has
-    no specularFactor)."""
+    """The BRDF of ``model`` (seed, gltf, gltf-ms), without the NoL cosine."""
     if model == "seed":
         return brdf_seed(
             base_color,
@@ -228,6 +263,7 @@ def brdf(
             VoH,
             LoH,
             F0_dielectric,
+            F90_dielectric,
             diffuse_weight,
             diffuse_model=diffuse_model,
         )
@@ -242,10 +278,10 @@ def brdf(
         LoH,
         E_ss,
         F0_dielectric,
+        F90_dielectric,
         diffuse_weight,
         model=model,
         diffuse_model=diffuse_model,
-        specular_factor=specular_factor,
     )
 
 

@@ -19,8 +19,10 @@ import numpy as np
 from tests.reference.brdf import (
     D_GGX,
     MIN_PERCEPTUAL_ROUGHNESS,
+    F_Schlick_F90,
     V_SmithGGXCorrelated,
     energy_compensation,
+    sample_bilinear,
 )
 
 
@@ -42,11 +44,6 @@ def dielectric_specular_F0(
 ) -> np.ndarray:
     f0 = F0_from_ior(ior, 1.0)[..., None] * _f(specular_color)
     return np.minimum(f0, 1.0) * _f(specular)[..., None]
-
-
-def F_Schlick_F90(VoH: np.ndarray, F0: np.ndarray, F90: np.ndarray) -> np.ndarray:
-    w = ((1.0 - _f(VoH)) ** 5)[..., None]
-    return _f(F0) + (_f(F90)[..., None] - _f(F0)) * w
 
 
 def fresnel_mix_specular(
@@ -194,6 +191,20 @@ def V_GGX_anisotropic(
     return 1.0 / (1.0 + lv + ll) / (4.0 * _f(NoV) * _f(NoL))
 
 
+def anisotropic_bent_normal(
+    N: np.ndarray, V: np.ndarray, T: np.ndarray, anisotropy: float, perceptual_roughness: float
+) -> np.ndarray:
+    """The Sample Renderer's bent normal, with N_a written as V less its component along
+    B = N x T (what cross(cross(B, V), B) is for a unit B), mixed with N by
+    (1 - strength (1 - r))^4 and normalised."""
+    N, V, T = _f(N), _f(V), _f(T)
+    B = np.cross(N, T)
+    n_a = V - B * np.sum(B * V, axis=-1, keepdims=True)
+    w = (1.0 - anisotropy * (1.0 - perceptual_roughness)) ** 4
+    bent = n_a * (1.0 - w) + N * w
+    return bent / np.linalg.norm(bent, axis=-1, keepdims=True)
+
+
 # --- KHR_materials_iridescence -----------------------------------------------------------------
 XYZ_TO_REC709 = np.array(
     [
@@ -290,6 +301,13 @@ class LayeredMaterial:
     iridescence: float = 0.0
     iridescence_ior: float = 1.3
     iridescence_thickness: float = 400.0  # nm
+    transmission: float = 0.0  # the diffuse lobe keeps 1 - transmission
+
+    @property
+    def f0(self) -> np.ndarray:
+        """The WGSL struct's f0: min(F0(ior) specular_color, 1), before the specular weight."""
+        color = np.asarray(self.specular_color, np.float64)
+        return np.minimum(F0_from_ior(np.array(self.ior), 1.0) * color, 1.0)
 
 
 def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -316,9 +334,10 @@ def shade_layered(
 
     The composition, as the extensions specify (each in the order they layer):
       specular lobe      GGX, anisotropic with alpha_t, alpha_b along T and cross(N, T)
-      dielectric         fresnel_mix_specular(VoH, ior, specular colour, specular, diffuse,
-                         specular lobe x energy compensation), Fresnel replaced by
-                         mix(Schlick, eval_iridescence, iridescence) when iridescent
+      dielectric         fresnel_mix_specular(VoH, ior, specular colour, specular, diffuse x
+                         (1 - transmission), specular lobe x energy compensation), Fresnel
+                         replaced by mix(Schlick, eval_iridescence over f0, iridescence)
+                         when iridescent
       metal              specular lobe x Schlick(base colour) (or the iridescent mix)
       base               mix(dielectric, metal, metallic)
       sheen              brdf_sheen + base x sheen_albedo_scaling
@@ -346,13 +365,14 @@ def shade_layered(
     c = np.asarray(m.base_color, np.float64)
     spec_color = np.asarray(m.specular_color, np.float64)
     F0_d = dielectric_specular_F0(np.array(m.ior), spec_color, np.array(m.specular))
-    diffuse = np.broadcast_to(c / np.pi, (*NoL.shape, 3))
+    diffuse = np.broadcast_to(c / np.pi * (1.0 - m.transmission), (*NoL.shape, 3))
     spec_d = lobe[..., None] * energy_compensation(F0_d, np.array(E_ss))
     spec_m = lobe[..., None] * energy_compensation(c, np.array(E_ss))
     if m.iridescence > 0.0:
-        I_d = eval_iridescence(1.0, m.iridescence_ior, VoH, m.iridescence_thickness, F0_d)
+        # The film lies over the dielectric's own F0 (the specular weight scales its result).
+        f0 = m.f0
+        I_d = eval_iridescence(1.0, m.iridescence_ior, VoH, m.iridescence_thickness, f0)
         I_m = eval_iridescence(1.0, m.iridescence_ior, VoH, m.iridescence_thickness, c)
-        f0 = np.minimum(F0_from_ior(m.ior, 1.0) * spec_color, 1.0)
         fr = F_Schlick_F90(VoH, f0, np.ones_like(VoH))
         fr = fr + (I_d - fr) * m.iridescence
         w = m.specular
@@ -370,7 +390,7 @@ def shade_layered(
         sheen_color = np.asarray(m.sheen_color, np.float64)
         sheen = brdf_sheen(sheen_color, np.array(m.sheen_roughness), NoV, safe_NoL, NoH)
         scale = sheen_albedo_scaling(sheen_color, np.array(E_sheen_V), np.array(E_sheen_L))
-        f = sheen + f * scale
+        f = sheen + f * np.asarray(scale)[..., None]
     radiance = f * NoL[..., None]
     if m.clearcoat > 0.0:
         NcoV = np.clip(_dot(Nc, V), 1e-4, 1.0)
@@ -379,6 +399,72 @@ def shade_layered(
         coat = brdf_clearcoat(NcoV, np.maximum(NcoL, 1e-6), NcoH, m.clearcoat_roughness) * NcoL
         radiance = fresnel_coat(NcoV, np.array(m.clearcoat), radiance, coat)
     return np.where((NoL > 0.0)[..., None] | (m.clearcoat > 0.0), radiance, 0.0)
+
+
+def sheen_albedo_from_lut(
+    lut: np.ndarray, NoX: np.ndarray, sheen_roughness: np.ndarray
+) -> np.ndarray:
+    """The sheen LUT's r at (NoX, roughness), filtered as shading.wgsl's sheen_albedo does."""
+    return sample_bilinear(lut, NoX, sheen_roughness)[..., 0]
+
+
+def _split_sum_albedo(
+    F0: np.ndarray, F90: np.ndarray, A: float, B: float, multiple_scattering: bool
+) -> tuple[np.ndarray, np.ndarray]:
+    """(single, multiple) directional albedo of a GGX lobe of Fresnel Schlick(F0, F90):
+    Fdez-Aguera 2019 (Favg = F0 + (F90 - F0) / 21) for gltf-ms, single scattering for gltf."""
+    single = F0 * A + F90 * B
+    if not multiple_scattering:
+        return single, np.zeros_like(single)
+    e_ms = 1.0 - (A + B)
+    f_avg = F0 + (F90 - F0) / 21.0
+    return single, single * f_avg * e_ms / (1.0 - e_ms * f_avg)
+
+
+def ibl_layered_uniform(
+    m: LayeredMaterial, NoV: float, radiance: float = 1.0, *, model: str = "gltf-ms"
+) -> np.ndarray:
+    """ibl.wgsl's layered image-based light (ibl_weights, then indirect_reflected) of a surface
+    in a constant environment of ``radiance`` (every prefiltered lookup sees it, the irradiance
+    is pi times it), seen at NoV (the clearcoat normal is the base's): the split sums from a
+    float64 quadrature (dfg_integrate), the sheen albedo from its own (sheen_directional_albedo)
+    at the roughness the shader clamps it to."""
+    from tests.reference.ibl import dfg_integrate
+
+    ms = model == "gltf-ms"
+    c = np.asarray(m.base_color, np.float64)
+    A, B = dfg_integrate(NoV, m.roughness)[:2]
+    d = _split_sum_albedo(m.f0 * m.specular, np.full(3, m.specular), A, B, ms)
+    mt = _split_sum_albedo(c, np.ones(3), A, B, ms)
+    if m.iridescence > 0.0:
+        t = m.iridescence
+        film = (m.iridescence_ior, NoV, m.iridescence_thickness)
+        I_d = m.specular * eval_iridescence(1.0, *film, m.f0)
+        I_m = eval_iridescence(1.0, *film, c)
+        di = _split_sum_albedo(I_d, I_d, A, B, ms)
+        mi = _split_sum_albedo(I_m, I_m, A, B, ms)
+        d = (d[0] + (di[0] - d[0]) * t, d[1] + (di[1] - d[1]) * t)
+        mt = (mt[0] + (mi[0] - mt[0]) * t, mt[1] + (mi[1] - mt[1]) * t)
+    metal = m.metallic
+    specular = d[0] * (1 - metal) + mt[0] * metal
+    white_diffuse = d[1] * (1 - metal) + mt[1] * metal
+    base = (1.0 - np.max(d[0] + d[1])) * (1.0 - metal)
+    out = specular + white_diffuse + base * c * (1.0 - m.transmission)
+    if m.sheen_color is not None:
+        sheen = np.asarray(m.sheen_color, np.float64)
+        r = max(m.sheen_roughness, MIN_PERCEPTUAL_ROUGHNESS)
+        E = min(sheen_directional_albedo(NoV, r, 256), 1.0)  # as the LUT clamps it
+        out = sheen * E + out * (1.0 - sheen.max() * E)
+    if m.clearcoat > 0.0:
+        Ac, Bc = dfg_integrate(NoV, m.clearcoat_roughness)[:2]
+        w = m.clearcoat * float(clearcoat_fresnel(NoV))
+        out = out * (1.0 - w) + (Ac + Bc) * w
+    return radiance * out
+
+
+def dispersion_ior_spread(ior: np.ndarray, dispersion: np.ndarray) -> np.ndarray:
+    """KHR_materials_dispersion as the Sample Renderer spreads it: (ior - 1) 0.025 dispersion."""
+    return (_f(ior) - 1.0) * 0.025 * _f(dispersion)
 
 
 # --- KHR_materials_transmission, KHR_materials_volume --------------------------------------------

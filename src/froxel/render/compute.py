@@ -26,10 +26,11 @@ SCENE_LIBRARY: tuple[Source, ...] = (
     "scene.wgsl",
 )
 
-# What shading kernels add on top: BRDF, lights, surfaces (surface_at), the scene's triangles
-# from compute (fetch, interpolation, ray-differential UV gradients), ray tracing against the
-# scene's BVH, and the shadow hook of direct light (which may trace rays). WGSL declarations
-# may come in any order, so each file can call the ones after it.
+# What shading kernels add on top: BRDF (with the extensions' lobes), lights, surfaces
+# (surface_at), the scene's triangles from compute (fetch, interpolation, ray-differential UV
+# gradients), ray tracing against the scene's BVH, and the shadow hook of direct light (which
+# may trace rays). WGSL declarations may come in any order, so each file can call the ones
+# after it.
 SHADING_LIBRARY: tuple[Source, ...] = (
     *SCENE_LIBRARY,
     "brdf.wgsl",

@@ -70,6 +70,7 @@ from froxel.render.shadows import (
 from froxel.render.shared import SharedResources, shared_resources
 from froxel.render.techniques import (
     AA_MODES,
+    DEFERRED_TECHNIQUES,
     RAY_TRACED_TECHNIQUES,
     TECHNIQUES,
     VISIBILITY_TECHNIQUES,
@@ -686,13 +687,21 @@ class Renderer:
         *,
         transparent: bool = False,
         transmission: bool = False,
+        layered: bool = False,
         hdr_format: str | None = None,
     ) -> RenderGraph:
         """The render graph of the current settings; ``transparent`` adds the transparent
         passes (the scene has alpha-blended or transmissive surfaces), ``transmission`` the
-        opaque frame's mip chain they refract; ``hdr_format`` overrides the radiance target's."""
+        opaque frame's mip chain they refract, ``layered`` the forward pass of deferred
+        techniques for surfaces with lobes the G-buffer does not hold; ``hdr_format``
+        overrides the radiance target's."""
         settings = self.graph_settings(
-            aovs, debug, transparent=transparent, transmission=transmission, hdr_format=hdr_format
+            aovs,
+            debug,
+            transparent=transparent,
+            transmission=transmission,
+            layered=layered,
+            hdr_format=hdr_format,
         )
         # A new LUT is a new graph: its import is part of the graph.
         key = (self.technique, settings, id(self._color_lut))
@@ -715,6 +724,7 @@ class Renderer:
         *,
         transparent: bool = False,
         transmission: bool = False,
+        layered: bool = False,
         hdr_format: str | None = None,
     ) -> GraphSettings:
         blendable = "float32-blendable" in self.gpu.features
@@ -732,6 +742,7 @@ class Renderer:
             culling=self.culling_mode,
             raster=self.raster_mode,
             camera=self.camera_options(),
+            layered=layered and self.technique in DEFERRED_TECHNIQUES,
         )
 
     @property
@@ -892,6 +903,7 @@ class Renderer:
             debug,
             transparent=gscene.has_transparency,
             transmission=gscene.has_transmission,
+            layered=gscene.has_layered,
             hdr_format=hdr_format,
         )
         while True:

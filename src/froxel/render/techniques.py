@@ -6,11 +6,13 @@ culled techniques add ``cull_stats`` and their light lists; ``with_aovs`` adds t
 full-precision surface outputs, the velocity and the ``shadow`` visibility, ``with_debug`` the
 decoded G-buffer and the light-count heat map; both add the shadow cascades in colour. Scenes
 with transparent surfaces get the same transparent passes after the opaque frame in every
-technique (``_transparent``). With ``culling`` a raster graph starts with instance culling
-(render/passes/instance_cull.py), whose draw list every raster pass of the frame then draws,
-and adds ``instance_stats``. The camera pipeline (``CameraOptions``, docs/camera.md) adds
-ambient occlusion before lighting, aerial perspective, temporal antialiasing or
-supersampling, bloom, auto-exposure and post-filter antialiasing around the tone mapper.
+technique (``_transparent``); in deferred techniques, surfaces whose material extensions the
+G-buffer cannot hold are shaded again forward (``_layered``). With ``culling`` a raster graph
+starts with instance culling (render/passes/instance_cull.py), whose draw list every raster
+pass of the frame then draws, and adds ``instance_stats``. The camera pipeline
+(``CameraOptions``, docs/camera.md) adds ambient occlusion before lighting, aerial
+perspective, temporal antialiasing or supersampling, bloom, auto-exposure and post-filter
+antialiasing around the tone mapper.
 """
 
 from __future__ import annotations
@@ -67,6 +69,9 @@ AA_MODES = ("none", "fxaa", "smaa", "taa", "msaa")
 SCREEN_AO_MODES = ("off", "gtao")
 # Techniques whose surfaces are shaded in a raster pass: MSAA needs one.
 FORWARD_TECHNIQUES = ("forward", "forward-plus", "clustered-forward")
+# Techniques that shade opaque surfaces from the G-buffer: only their graphs have a layered
+# forward pass (GraphSettings.layered), the others shade every material forward already.
+DEFERRED_TECHNIQUES = frozenset({"deferred", "deferred-volumes", "tiled", "clustered"})
 
 
 @dataclass(frozen=True)
@@ -127,6 +132,9 @@ class GraphSettings:
     max_bounces: int = 8  # the path tracer's
     denoise: bool = True  # temporal + a-trous filtering of the ray-traced effects
     camera: CameraOptions = field(default_factory=CameraOptions)
+    # Opaque surfaces with lobes the G-buffer does not hold (GpuScene.has_layered): deferred
+    # techniques shade them again in a forward pass (``_layered``).
+    layered: bool = False
 
 
 def _graph(s: GraphSettings, *, ids: bool = False) -> RenderGraph:
@@ -311,26 +319,63 @@ def _lighting_inputs(g: RenderGraph, s: GraphSettings, surface: dict[str, str]) 
     return {**surface, "ao": ao} if ao else surface
 
 
+def _layered(
+    g: RenderGraph,
+    s: GraphSettings,
+    radiance: str,
+    lighting: dict[str, str],
+    effects: dict[str, str],
+    lists: str | None = None,
+) -> str:
+    """Deferred techniques: the surfaces whose material has lobes the G-buffer does not hold
+    (MATERIAL_LOBES_LAYERED) shaded again by a forward pass over ``radiance``, against the
+    G-buffer's depth, with the technique's light lists (or every light), its screen-space AO
+    (from ``lighting``, the lighting pass's edges) and effects; returns the radiance edge
+    (unchanged when the scene has no such surface)."""
+    if not s.layered:
+        return radiance
+    options = {
+        **_shading(s),
+        "lights": "all" if lists is None else "culled",
+        "layered": True,
+        "ambient_occlusion": "ao" in lighting,
+    }
+    ao = {"ao": lighting["ao"]} if "ao" in lighting else {}
+    g.add(
+        "layered",
+        ForwardPass(options),
+        depth=lighting["depth"],
+        radiance=radiance,
+        **ao,
+        **({} if lists is None else _lists(lists)),
+        **effects,
+    )
+    return "layered.radiance"
+
+
 def deferred(s: GraphSettings) -> RenderGraph:
     g = _graph(s)
     surface = _gbuffer(g)
+    lighting, effects = _lighting_inputs(g, s, surface), _effects(g, s)
     g.add(
         "deferred_lighting",
         DeferredLightingPass(_deferred_options(s, "all")),
-        **_lighting_inputs(g, s, surface),
-        **_effects(g, s),
+        **lighting,
+        **effects,
     )
-    return _finish(g, s, "deferred_lighting.radiance", "gbuffer.depth", gbuffer=surface)
+    radiance = _layered(g, s, "deferred_lighting.radiance", lighting, effects)
+    return _finish(g, s, radiance, "gbuffer.depth", gbuffer=surface)
 
 
 def deferred_volumes(s: GraphSettings) -> RenderGraph:
     g = _graph(s)
     surface = _gbuffer(g)
+    lighting, effects = _lighting_inputs(g, s, surface), _effects(g, s)
     g.add(
         "directional_lighting",
         DeferredLightingPass(_deferred_options(s, "directional")),
-        **_lighting_inputs(g, s, surface),
-        **_effects(g, s),
+        **lighting,
+        **effects,
     )
     g.add(
         "light_volumes",
@@ -339,44 +384,40 @@ def deferred_volumes(s: GraphSettings) -> RenderGraph:
         radiance="directional_lighting.radiance",
         **surface,
     )
-    return _finish(g, s, "light_volumes.radiance", "gbuffer.depth", gbuffer=surface)
+    radiance = _layered(g, s, "light_volumes.radiance", lighting, effects)
+    return _finish(g, s, radiance, "gbuffer.depth", gbuffer=surface)
 
 
 def tiled(s: GraphSettings) -> RenderGraph:
     g = _graph(s)
     surface = _gbuffer(g)
     _tiles(g, "gbuffer.depth")
+    lighting, effects = _lighting_inputs(g, s, surface), _effects(g, s)
     g.add(
         "deferred_lighting",
         DeferredLightingPass(_deferred_options(s, "culled")),
-        **_lighting_inputs(g, s, surface),
+        **lighting,
         **_lists("tile_bounds"),
-        **_effects(g, s),
+        **effects,
     )
-    return _finish(
-        g, s, "deferred_lighting.radiance", "gbuffer.depth", gbuffer=surface, lists="tile_bounds"
-    )
+    radiance = _layered(g, s, "deferred_lighting.radiance", lighting, effects, "tile_bounds")
+    return _finish(g, s, radiance, "gbuffer.depth", gbuffer=surface, lists="tile_bounds")
 
 
 def clustered(s: GraphSettings) -> RenderGraph:
     g = _graph(s)
     surface = _gbuffer(g)
     _clusters(g, s)
+    lighting, effects = _lighting_inputs(g, s, surface), _effects(g, s)
     g.add(
         "deferred_lighting",
         DeferredLightingPass(_deferred_options(s, "culled")),
-        **_lighting_inputs(g, s, surface),
+        **lighting,
         **_lists("cluster_bounds"),
-        **_effects(g, s),
+        **effects,
     )
-    return _finish(
-        g,
-        s,
-        "deferred_lighting.radiance",
-        "gbuffer.depth",
-        gbuffer=surface,
-        lists="cluster_bounds",
-    )
+    radiance = _layered(g, s, "deferred_lighting.radiance", lighting, effects, "cluster_bounds")
+    return _finish(g, s, radiance, "gbuffer.depth", gbuffer=surface, lists="cluster_bounds")
 
 
 def _needs_depth_texture(s: GraphSettings) -> bool:

@@ -5,7 +5,9 @@
 //      then 8 bits of the dielectric's reflectance:
 //      sqrt(F0 s) in 7 bits (x 125, so IOR 1.5's 0.04 is exact) and one bit "F90 = 1"; else
 //      F90 = F0 s / 0.04 (KHR_materials_specular's s < 1 at IOR 1.5, and s = 0: exact; s < 1
-//      at another IOR is not representable: its F90 comes out too high)
+//      at another IOR is not representable: its F90 comes out too high). Grey: a specular
+//      colour is one of the layered lobes, which deferred techniques shade again forward
+//      (MATERIAL_LOBES_LAYERED); the G-buffer of such a pixel holds its green F0.
 //   w: emitted radiance, shared-exponent RGB9E5
 // World position is reconstructed from depth. docs/deferred.md compares the layout's bytes with
 // the seed's.
@@ -44,7 +46,7 @@ fn unpack_dielectric(s: ptr<function, Surface>, v: u32) {
         f90 = saturate(f0_s / 0.04);
     }
     (*s).specular = f90;
-    (*s).f0 = select(0.04, f0_s / f90, f90 > 0.0);
+    (*s).f0 = vec3f(select(0.04, f0_s / f90, f90 > 0.0));
 }
 
 fn gbuffer_encode(s: Surface) -> vec4u {
@@ -54,7 +56,7 @@ fn gbuffer_encode(s: Surface) -> vec4u {
         u32(round(saturate(s.perceptual_roughness) * 32767.0))
             | (u32(s.receives_shadows) << 15u)
             | (u32(round(saturate(s.occlusion) * 255.0)) << 16u)
-            | (pack_dielectric(s.f0, s.specular) << 24u),
+            | (pack_dielectric(s.f0.g, s.specular) << 24u),
         pack_rgb9e5(s.emissive),
     );
 }

@@ -9,8 +9,8 @@ fn indirect_light(s: Surface, c: ShadingContext, pixel: vec2f) -> vec3f {
     }
     let gtao = textureLoad(ao, vec2i(pixel), 0);
     let bent = select(s.N, normalize(gtao.xyz), dot(gtao.xyz, gtao.xyz) > 1e-6);
-    let diffuse_radiance = sample_irradiance(bent) * INV_PI;
-    let specular_radiance = sample_prefiltered(reflect(-s.V, s.N), s.perceptual_roughness);
+    var l = environment_light(s);
+    l.diffuse = sample_irradiance(bent) * INV_PI;
     let occlusion = s.occlusion * saturate(gtao.w);
-    return indirect_reflected(s, c, diffuse_radiance, specular_radiance) * occlusion;
+    return indirect_reflected(s, c, l) * occlusion;
 }

@@ -140,8 +140,8 @@ fn sample_environment(u: vec2f, v: vec2f) -> DirectionSample {
 
 // Probability of sampling the specular lobe: its Fresnel-weighted share of the albedo.
 fn specular_probability(s: Surface, c: ShadingContext) -> f32 {
-    let F0 = mix(vec3f(0.04 * s.specular), s.base_color, s.metallic);
-    let spec = luminance(F_Schlick90(c.NoV, F0, mix(s.specular, 1.0, s.metallic)));
+    let F0 = mix(dielectric_f0(s), s.base_color, s.metallic);
+    let spec = luminance(F_Schlick_F90(c.NoV, F0, mix(s.specular, 1.0, s.metallic)));
     let diff = luminance(s.base_color) * (1.0 - s.metallic);
     if (spec <= 0.0) {
         return 0.0;

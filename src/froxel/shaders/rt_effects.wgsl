@@ -97,7 +97,8 @@ fn cs_rt_effects(@builtin(global_invocation_id) id: vec3u) {
     if (RT_REFLECTIONS && s.perceptual_roughness < params.reflection_roughness) {
         let limit = params.reflection_roughness;
         let weight = 1.0 - smoothstep(0.5 * limit, limit, s.perceptual_roughness);
-        let a = s.perceptual_roughness * s.perceptual_roughness;
+        let r = analytic_roughness(s.perceptual_roughness);  // a finite lobe to sample
+        let a = r * r;
         let H = sample_ggx_vndf(orthonormal_basis(s.N), s.V, a, rng_next2(&rng));
         let L = reflect(-s.V, H);
         var radiance = vec3f(0.0);

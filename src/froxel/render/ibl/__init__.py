@@ -3,7 +3,12 @@ as GPU textures with their per-frame uniforms (``maps``), and cached in memory a
 (``cache``, checked by ``checks``). See docs/ibl.md."""
 
 from froxel.cache import cache_dir
-from froxel.render.ibl.cache import EnvironmentCache, dfg_lut_cache_key, load_or_compute_dfg_lut
+from froxel.render.ibl.cache import (
+    EnvironmentCache,
+    dfg_lut_cache_key,
+    load_or_compute_dfg_lut,
+    load_or_compute_sheen_lut,
+)
 from froxel.render.ibl.maps import GpuEnvironment, environment_uniforms, read_cube
 from froxel.render.ibl.precompute import IblPrecompute, IblSettings, synthetic_equirect
 
@@ -16,6 +21,7 @@ __all__ = [
     "dfg_lut_cache_key",
     "environment_uniforms",
     "load_or_compute_dfg_lut",
+    "load_or_compute_sheen_lut",
     "read_cube",
     "synthetic_equirect",
 ]

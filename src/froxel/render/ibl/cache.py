@@ -1,6 +1,6 @@
-"""Caches of precomputed IBL data: the split-sum LUT and environments' maps, in memory per
-renderer (the last few) and on disk (files and skies) through froxel's validated cache
-(froxel/cache.py), keyed and checked by ``checks``."""
+"""Caches of precomputed IBL data: the split-sum and sheen LUTs and environments' maps, in
+memory per renderer (the last few) and on disk (files and skies) through froxel's validated
+cache (froxel/cache.py), keyed and checked by ``checks``."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from froxel.gpu.resources import TextureUsage, create_texture, read_texture
 from froxel.render.ibl import checks
 from froxel.render.ibl.maps import GpuEnvironment, write_layers
 from froxel.render.ibl.precompute import PRECOMPUTE_SHADERS, IblPrecompute, IblSettings
-from froxel.render.passes import dfg_lut
+from froxel.render.passes import dfg_lut, sheen_lut
 from froxel.render.passes.sky import LUT_FORMAT
 from froxel.scene.environment import Environment
 
@@ -22,7 +22,7 @@ if TYPE_CHECKING:
     from froxel.render.shared import SharedResources
 
 
-# --- the split-sum LUT ----------------------------------------------------------------------
+# --- look-up tables: the split-sum LUT and the sheen LUT --------------------------------------
 def dfg_lut_cache_key(shared: SharedResources, size: int, sample_count: int) -> CacheKey:
     return checks.lut_key(shared.gpu, dfg_lut.SOURCES, size, sample_count)
 
@@ -36,9 +36,32 @@ def load_or_compute_dfg_lut(shared: SharedResources, size: int, sample_count: in
         lut = dfg_lut.compute_dfg_lut(shared, size, sample_count)
         checks.store_lut(shared.gpu, key, read_texture(device, lut))
         return lut
+    return _cached_table(shared, "dfg lut (cached)", data)
+
+
+def sheen_lut_cache_key(shared: SharedResources, size: int, sample_grid: int) -> CacheKey:
+    return checks.lut_key(shared.gpu, sheen_lut.SOURCES, size, sample_grid, kind="sheen_lut")
+
+
+def load_or_compute_sheen_lut(shared: SharedResources, size: int, sample_grid: int = 64) -> Any:
+    """The sheen albedo LUT of KHR_materials_sheen from the disk cache, or computed on the GPU
+    (and then cached)."""
+    key = sheen_lut_cache_key(shared, size, sample_grid)
+    data = checks.load_lut(key, size, checks.check_sheen_lut)
+    if data is None:
+        lut = sheen_lut.compute_sheen_lut(shared, size, sample_grid)
+        table = read_texture(shared.device, lut)
+        checks.store_lut(shared.gpu, key, table, "the sheen LUT", checks.check_sheen_lut)
+        return lut
+    return _cached_table(shared, "sheen lut (cached)", data)
+
+
+def _cached_table(shared: SharedResources, label: str, data: np.ndarray) -> Any:
+    """A LUT texture filled from its cache entry."""
+    size = data.shape[0]
     usage = TextureUsage.TEXTURE_BINDING | TextureUsage.COPY_DST | TextureUsage.COPY_SRC
-    lut = create_texture(device, "dfg lut (cached)", (size, size), dfg_lut.LUT_FORMAT, usage)
-    device.queue.write_texture(
+    lut = create_texture(shared.device, label, (size, size), dfg_lut.LUT_FORMAT, usage)
+    shared.device.queue.write_texture(
         {"texture": lut, "mip_level": 0, "origin": (0, 0, 0)},
         np.ascontiguousarray(data),
         {"offset": 0, "bytes_per_row": size * 8, "rows_per_image": size},

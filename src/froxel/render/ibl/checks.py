@@ -1,5 +1,5 @@
 """Keys and plausibility checks of the image-based-lighting entries of froxel's disk cache
-(froxel/cache.py): the split-sum LUT and precomputed environment maps.
+(froxel/cache.py): the split-sum and sheen LUTs and precomputed environment maps.
 
 A key holds everything that produced an entry: the shader text, the adapter with its backend
 and driver (a broken driver's maps never reach another), the settings and the source. Entries
@@ -7,7 +7,8 @@ are checked on load and before they are stored, against properties the maps must
 whatever the environment:
 
 - LUT: values in 0..1, each lobe's A + B (a directional albedo) at most 1, and near 1 for a
-  smooth surface seen head-on.
+  smooth surface seen head-on; the sheen LUT: its albedo in 0..1, larger for a rough sheen
+  than for a smooth one seen head-on.
 - maps: of the cube format's dtype, finite, within what that format stores; the mean
   irradiance is pi times the mean radiance (for every environment: the mean over normals of
   the cosine-weighted integral); for a map read from a file, the mean radiance matches the
@@ -20,7 +21,7 @@ from __future__ import annotations
 import hashlib
 import math
 import warnings
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -62,10 +63,15 @@ def _not_cached(gpu: GpuContext, what: str, why: str) -> None:
     )
 
 
-# --- the split-sum LUT ------------------------------------------------------------------------
-def lut_key(gpu: GpuContext, sources: tuple[str, ...], size: int, samples: int) -> CacheKey:
+# --- the split-sum LUT and the sheen LUT ------------------------------------------------------
+LutCheck = Callable[[Mapping[str, np.ndarray], int], "str | None"]
+
+
+def lut_key(
+    gpu: GpuContext, sources: tuple[str, ...], size: int, samples: int, *, kind: str = "dfg_lut"
+) -> CacheKey:
     return CacheKey.of(
-        "dfg_lut",
+        kind,
         shaders=shader_digest(sources),
         size=size,
         samples=samples,
@@ -74,10 +80,17 @@ def lut_key(gpu: GpuContext, sources: tuple[str, ...], size: int, samples: int) 
     )
 
 
-def check_lut(arrays: Mapping[str, np.ndarray], size: int) -> str | None:
+def _lut_array(arrays: Mapping[str, np.ndarray], size: int) -> np.ndarray | str:
     lut = arrays.get("lut")
     if lut is None or lut.shape != (size, size, 4) or lut.dtype != np.float16:
         return "not a LUT of this size"
+    return lut
+
+
+def check_lut(arrays: Mapping[str, np.ndarray], size: int) -> str | None:
+    lut = _lut_array(arrays, size)
+    if isinstance(lut, str):
+        return lut
     bad = cache.finite_within(arrays, 0.0, 1.01)  # float16 rounds 1 up to 1.001
     if bad:
         return bad
@@ -90,15 +103,39 @@ def check_lut(arrays: Mapping[str, np.ndarray], size: int) -> str | None:
     return None
 
 
-def load_lut(key: CacheKey, size: int) -> np.ndarray | None:
-    arrays = cache.load(key, lambda a: check_lut(a, size))
+def check_sheen_lut(arrays: Mapping[str, np.ndarray], size: int) -> str | None:
+    """The sheen albedo E(NoV, roughness) in r: in 0..1 (clamped there, sheen_lut.wgsl), gba
+    0, and a rough sheen reflects more than a smooth one seen head-on (its lobe lies at grazing
+    angles)."""
+    lut = _lut_array(arrays, size)
+    if isinstance(lut, str):
+        return lut
+    bad = cache.finite_within(arrays, 0.0, 1.0)
+    if bad:
+        return bad
+    v = lut.astype(np.float32)
+    if np.any(v[..., 1:] != 0.0):
+        return "values outside the r channel"
+    if not v[-1, -1, 0] > v[0, -1, 0]:
+        return "a smooth sheen reflects as much as a rough one"
+    return None
+
+
+def load_lut(key: CacheKey, size: int, check: LutCheck = check_lut) -> np.ndarray | None:
+    arrays = cache.load(key, lambda a: check(a, size))
     return None if arrays is None else arrays["lut"]
 
 
-def store_lut(gpu: GpuContext, key: CacheKey, lut: np.ndarray) -> None:
-    why = check_lut({"lut": lut}, lut.shape[0])
+def store_lut(
+    gpu: GpuContext,
+    key: CacheKey,
+    lut: np.ndarray,
+    what: str = "the split-sum LUT",
+    check: LutCheck = check_lut,
+) -> None:
+    why = check({"lut": lut}, lut.shape[0])
     if why is not None:
-        _not_cached(gpu, "the split-sum LUT", why)
+        _not_cached(gpu, what, why)
     else:
         cache.store(key, {"lut": lut})
 

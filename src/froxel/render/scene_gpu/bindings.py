@@ -20,6 +20,7 @@ SCENE_TABLE: tuple[Binding, ...] = (
     Binding("vertex_attributes", "storage", "array<VertexAttributes>"),
     Binding("vertex_indices", "storage", "array<u32>"),
     Binding("dfg_lut", "texture", format="rgba16float"),
+    Binding("sheen_lut", "texture", format="rgba16float"),
     Binding("clamp_sampler", "sampler"),
     Binding("environment", "storage", "EnvironmentUniforms"),
     # Environment cubes: rgba32float where the device filters it, else rgba16float

@@ -14,7 +14,7 @@ import numpy as np
 from froxel.gpu.layouts import CONSTANTS, DRAW_GROUP, INSTANCE
 from froxel.render.scene_gpu.deform import PrimitivePose
 from froxel.render.scene_gpu.geometry import GeometryStore
-from froxel.render.scene_gpu.materials import is_transmissive
+from froxel.render.scene_gpu.materials import is_layered, is_transmissive
 from froxel.scene.flat import FlatScene
 from froxel.scene.types import AlphaMode, Material, Scene
 
@@ -54,6 +54,9 @@ class DrawItem:
     blend: bool  # alpha mode BLEND
     transmissive: bool  # KHR_materials_transmission: refracts the opaque frame behind it
     casts_shadows: bool  # drawn into shadow maps (Node.casts_shadows)
+    # Lobes the G-buffer does not hold (MATERIAL_LOBES_LAYERED): deferred techniques shade the
+    # item again in their layered forward pass.
+    layered: bool = False
 
     @property
     def transparent(self) -> bool:
@@ -64,7 +67,7 @@ class DrawItem:
 # The per-instance columns a DrawItem is made of; every one but ``instance`` is part of the
 # draw-group key, so a filter over items gives the same answer for all members of a group.
 ITEM_COLUMNS = ("first_index", "index_count", "base_vertex", "material", "double_sided",
-                "mirrored", "masked", "blend", "transmissive", "casts_shadows")  # fmt: skip
+                "mirrored", "masked", "blend", "transmissive", "casts_shadows", "layered")  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -172,6 +175,7 @@ def _item(c: dict[str, np.ndarray], i: int) -> DrawItem:
         bool(c["blend"][i]),
         bool(c["transmissive"][i]),
         bool(c["casts_shadows"][i]),
+        bool(c["layered"][i]),
     )
 
 
@@ -226,6 +230,7 @@ def build_instances(
     m_masked = np.array([m.alpha_mode == AlphaMode.MASK for m in materials], bool)
     m_blend = np.array([m.alpha_mode == AlphaMode.BLEND for m in materials], bool)
     m_transmissive = np.array([is_transmissive(m) for m in materials], bool)
+    m_layered = np.array([is_layered(m) for m in materials], bool)
 
     # Instances: each mesh node expanded to its primitives, in walk order.
     positions = flat.meshes
@@ -297,6 +302,7 @@ def build_instances(
         "blend": blend,
         "transmissive": m_transmissive[material],
         "casts_shadows": casts,
+        "layered": m_layered[material],
     }
     groups = draw_groups(columns)
     records["group"] = groups.group_of

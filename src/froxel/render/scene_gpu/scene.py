@@ -329,6 +329,12 @@ class GpuScene:
     def has_transmission(self) -> bool:
         return any(d.transmissive for d in self.transparent_draws)
 
+    @property
+    def has_layered(self) -> bool:
+        """Whether an opaque draw group has lobes the G-buffer does not hold (deferred
+        techniques then shade those again in a forward pass)."""
+        return any(d.layered and not d.transparent for d in self.groups.items)
+
     def _update_emissive(self) -> None:
         """The emissive-triangle table for light sampling: every triangle of an instance with
         an emissive material, chosen in proportion to its world area (a skinned or morphed
@@ -513,6 +519,7 @@ class GpuScene:
             g.attribute_buffer,
             g.index_buffer,
             shared.dfg_lut.create_view(),
+            shared.sheen_lut.create_view(),
             shared.clamp_sampler,
             self.environment_buffer,
             self.environment.irradiance_view,
