@@ -2,7 +2,8 @@
 for every light type, cascades across their boundaries and under sub-texel camera moves, the six
 cube faces, the budget, alpha cut-outs, double-sided and per-node casters, soft shadows, caching,
 the same shadowed image from every raster technique, and ray-traced shadows (--shadows rt)
-agreeing with the maps and the ray cast on hard shadows."""
+agreeing with the maps and the ray cast on hard shadows; layered materials (the material
+extensions) cast and receive both kinds in every technique."""
 
 from __future__ import annotations
 
@@ -22,7 +23,20 @@ from froxel.render.techniques import RASTER_TECHNIQUES, RAY_TRACED_TECHNIQUES
 from froxel.scene.camera import look_at
 from froxel.scene.geometry import box, plane, uv_sphere
 from froxel.scene.transforms import translation, trs
-from froxel.scene.types import AlphaMode, Camera, CameraView, Light, LightType, Material, Scene
+from froxel.scene.types import (
+    AlphaMode,
+    Anisotropy,
+    Camera,
+    CameraView,
+    Clearcoat,
+    Iridescence,
+    Light,
+    LightType,
+    Material,
+    Scene,
+    Sheen,
+    Specular,
+)
 from tests.harness import add_light, add_mesh, eroded, light_matrix, orthographic_view
 from tests.reference import lights as ref
 from tests.reference import raycast
@@ -56,20 +70,41 @@ LIGHTS: dict[str, tuple[Light, np.ndarray]] = {
 # silhouette) are the penumbra band: filtering and biases move the edge by about two shadow
 # texels, under two pixels at these sizes.
 BAND = 3
+# The occluders' materials: plain, or layered (lobes the G-buffer does not hold, so deferred
+# techniques shade them in their layered forward pass): a coated, sheened ground, a plain box,
+# an anisotropic iridescent sphere with a specular colour and a double-sided coated wall.
+PLAIN = (GROUND, GREY, GREY, GREY)
+LAYERED = (
+    dataclasses.replace(
+        GROUND,
+        clearcoat=Clearcoat(factor=0.8, roughness_factor=0.3),
+        sheen=Sheen(color_factor=(0.3, 0.2, 0.1), roughness_factor=0.5),
+    ),
+    GREY,
+    dataclasses.replace(
+        GREY,
+        roughness_factor=0.4,
+        anisotropy=Anisotropy(strength=0.6, rotation=0.5),
+        iridescence=Iridescence(factor=1.0, thickness_maximum=500.0),
+        specular=Specular(factor=0.8, color_factor=(1.0, 0.7, 0.5)),
+    ),
+    dataclasses.replace(GREY, double_sided=True, clearcoat=Clearcoat(factor=1.0)),
+)
 
 
-def occluders(scene: Scene) -> None:
+def occluders(scene: Scene, materials: tuple[Material, ...] = PLAIN) -> None:
     """A ground, a box standing on it, a floating sphere and a thin wall: contact shadows,
     detached ones and a thin caster."""
-    add_mesh(scene, plane(8.0, 8.0), GROUND, np.eye(4))
-    add_mesh(scene, box((0.8, 0.8, 0.8)), GREY, trs(t=(-0.9, 0.4, 0.0), r=(0, 0.199, 0, 0.980)))
-    add_mesh(scene, uv_sphere(0.45, 32, 16), GREY, translation((0.9, 0.95, 0.3)))
-    add_mesh(scene, box((0.08, 1.2, 1.0)), GREY, translation((0.15, 0.6, -1.3)))
+    ground, block, ball, wall = materials
+    add_mesh(scene, plane(8.0, 8.0), ground, np.eye(4))
+    add_mesh(scene, box((0.8, 0.8, 0.8)), block, trs(t=(-0.9, 0.4, 0.0), r=(0, 0.199, 0, 0.980)))
+    add_mesh(scene, uv_sphere(0.45, 32, 16), ball, translation((0.9, 0.95, 0.3)))
+    add_mesh(scene, box((0.08, 1.2, 1.0)), wall, translation((0.15, 0.6, -1.3)))
 
 
-def lit_scene(*lights: tuple[Light, np.ndarray]) -> Scene:
+def lit_scene(*lights: tuple[Light, np.ndarray], materials: tuple[Material, ...] = PLAIN) -> Scene:
     scene = Scene(name="shadow test")
-    occluders(scene)
+    occluders(scene, materials)
     for light in lights:
         add_light(scene, *light)
     return scene
@@ -105,18 +140,21 @@ def check_against_ray_cast(
     *,
     min_blocked: int = 100,
     footprint: bool = False,
+    unshadowed: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Render ``scene`` (one light) and compare every pixel outside the penumbra band with the
     ray cast: blocked pixels are dark (<= 2 % of the unshadowed twin), unblocked ones match the
     twin within 1 %; each holds for >= 99 % of its class. ``footprint``: the image averages
     jittered samples across each pixel, so an unblocked pixel may also differ from the twin at
     its centre by the twin's range over its 3x3 neighbourhood (edges, fast falloffs), which
-    stays tiny where acne would show. Returns the radiance and the judged pixels."""
+    stays tiny where acne would show. ``unshadowed``: the same frame rendered without shadows,
+    the twin for materials the core BRDF's twin does not model (the layered lobes). Returns
+    the radiance and the judged pixels."""
     frame = renderer.render(scene, camera=camera, hdr=True, aovs=True)
     assert frame.hdr is not None
     aov = frame.aovs
     covered = aov["coverage"]
-    twin = twin_radiance(scene, aov, camera, renderer, lut)
+    twin = twin_radiance(scene, aov, camera, renderer, lut) if unshadowed is None else unshadowed
     (light,) = [ref.PunctualLight.from_scene(lt, w) for lt, w in scene.light_instances()]
     L, E = ref.sample_light(light, aov["position"])
     NoL = np.sum(L * aov["normal"], axis=-1)
@@ -359,8 +397,8 @@ def test_budget_leaves_the_least_important_light_unshadowed_with_one_warning() -
 
 def test_node_and_light_flags(lut) -> None:
     """A node that casts no shadow is absent from the ray cast and from the maps; a ground that
-    receives none is lit everywhere (forward and through the G-buffer); a light that casts none
-    gets no maps."""
+    receives none is lit everywhere (forward, through the G-buffer and in the visibility
+    resolve); a light that casts none gets no maps."""
     scene = lit_scene(LIGHTS["point"])
     sphere = next(i for i, n in enumerate(scene.nodes) if n.mesh == 2)
     scene.nodes[sphere].casts_shadows = False
@@ -368,7 +406,7 @@ def test_node_and_light_flags(lut) -> None:
 
     scene = lit_scene(LIGHTS["point"])
     scene.nodes[0].receives_shadows = False
-    for technique in ("forward", "deferred"):
+    for technique in ("forward", "deferred", "visibility"):
         frame = make_renderer(technique=technique).render(scene, camera=CAMERA, hdr=True, aovs=True)
         twin = twin_radiance(scene, frame.aovs, CAMERA, make_renderer(), lut)
         ground = frame.aovs["coverage"] & (np.abs(frame.aovs["position"][..., 1]) < 1e-4)
@@ -466,10 +504,11 @@ def test_transparent_surfaces_receive_shadows(shadows) -> None:
     np.testing.assert_allclose(render(False, shadows), plain, rtol=1e-4, atol=1e-6)
 
 
-def test_alpha_mask_cuts_shadows_at_the_cutoff() -> None:
+@pytest.mark.parametrize("layered", [False, True], ids=["plain", "clearcoat"])
+def test_alpha_mask_cuts_shadows_at_the_cutoff(layered) -> None:
     """A MASK card with a 4x4 checker of alpha 0.2 and 0.8 (cutoff 0.5) over the ground, under
     a light from straight above: the ground is dark under the opaque cells and lit under the
-    cut-out ones."""
+    cut-out ones, whether the double-sided card is plain or layered (clearcoat)."""
     from froxel.scene.types import AlphaMode, Image, Sampler, Texture, TextureRef
 
     cells = (np.indices((4, 4)).sum(axis=0) % 2).astype(bool)
@@ -485,6 +524,7 @@ def test_alpha_mask_cuts_shadows_at_the_cutoff() -> None:
         alpha_mode=AlphaMode.MASK,
         alpha_cutoff=0.5,
         double_sided=True,
+        clearcoat=Clearcoat(factor=1.0) if layered else None,
     )
     add_mesh(scene, plane(6.0, 6.0), GROUND, np.eye(4))
     add_mesh(scene, plane(2.0, 2.0), card, translation((0.0, 0.5, 0.0)))
@@ -709,7 +749,7 @@ def test_shadow_views_are_culled_on_the_gpu() -> None:
 def all_lights_scene() -> Scene:
     point, world = LIGHTS["point"]
     soft = (Light(point.type, intensity=9.0, range=14.0, source_radius=0.08), world)
-    return lit_scene(LIGHTS["directional"], soft, LIGHTS["spot"])
+    return lit_scene(LIGHTS["directional"], soft, LIGHTS["spot"], materials=LAYERED)
 
 
 @pytest.fixture(scope="module")
@@ -723,6 +763,8 @@ def forward_shadowed(all_lights_scene) -> np.ndarray:
 def test_every_technique_gives_the_same_shadowed_image(
     technique, all_lights_scene, forward_shadowed
 ) -> None:
+    """Every light type's maps through every technique's light loop, the layered forward pass
+    of the deferred ones included (the scene's occluders are LAYERED): forward's image."""
     renderer = make_renderer(technique=technique)
     hdr = renderer.render(all_lights_scene, camera=CAMERA, hdr=True).hdr
     assert hdr is not None
@@ -747,9 +789,22 @@ def test_ray_traced_and_mapped_hard_shadows_agree(kind, lut) -> None:
     assert close[judged].mean() >= 0.99
 
 
+@pytest.mark.parametrize(("kind", "shadows"), [("spot", "maps"), ("point", "rt")])
+def test_layered_receivers_and_casters_match_the_ray_cast(kind, shadows, lut) -> None:
+    """Layered materials under maps and rays: where the ray cast says a point is blocked, the
+    layered receiver is dark; elsewhere it is the unshadowed frame's (the layered lobes' own
+    twins are tests/test_material_extensions_render.py's). Deferred's layered pass with maps,
+    forward with rays."""
+    scene = lit_scene(LIGHTS[kind], materials=LAYERED)
+    technique = "deferred" if shadows == "maps" else "forward"
+    plain = make_renderer(technique=technique, shadows="off").render(scene, camera=CAMERA, hdr=True)
+    renderer = make_renderer(technique=technique, shadows=shadows)
+    check_against_ray_cast(renderer, scene, CAMERA, lut, unshadowed=plain.hdr)
+
+
 @pytest.fixture(scope="module")
 def hard_lights_scene() -> Scene:
-    return lit_scene(*LIGHTS.values())
+    return lit_scene(*LIGHTS.values(), materials=LAYERED)
 
 
 @pytest.fixture(scope="module")
@@ -766,8 +821,9 @@ def forward_traced(hard_lights_scene) -> np.ndarray:
 def test_ray_traced_shadows_in_every_raster_technique(
     technique, hard_lights_scene, forward_traced
 ) -> None:
-    """--shadows rt through every technique's light loop: forward's image, pixel by pixel
-    within 1 % (a ray that grazes an edge may go the other way from a G-buffer position)."""
+    """--shadows rt through every technique's light loop (the layered pass's too: LAYERED
+    occluders): forward's image, pixel by pixel within 1 % (a ray that grazes an edge may go
+    the other way from a G-buffer position)."""
     hdr = (
         make_renderer(technique=technique, shadows="rt")
         .render(hard_lights_scene, camera=CAMERA, hdr=True)

@@ -27,7 +27,8 @@ fn cs_visibility_resolve(@builtin(global_invocation_id) id: vec3u) {
     let ray = pixel_ray(pixel);
     let bary = pixel_barycentrics(t, pixel);
     let a = triangle_attributes(instance, t, bary, faces_viewer(instance, t, ray.direction));
-    let s = surface_at(instances[instance].material, a, pixel_uv_gradients(t, pixel));
+    var s = surface_at(instances[instance].material, a, pixel_uv_gradients(t, pixel));
+    s.receives_shadows = (instances[instance].flags & INSTANCE_RECEIVES_SHADOWS) != 0u;
     let c = shading_context(s);
     let view_depth = -(view.view * vec4f(s.P, 1.0)).z;
     let radiance = s.emissive + indirect_light(s, c, pixel)

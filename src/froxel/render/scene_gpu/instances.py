@@ -67,7 +67,8 @@ class DrawItem:
 # The per-instance columns a DrawItem is made of; every one but ``instance`` is part of the
 # draw-group key, so a filter over items gives the same answer for all members of a group.
 ITEM_COLUMNS = ("first_index", "index_count", "base_vertex", "material", "double_sided",
-                "mirrored", "masked", "blend", "transmissive", "casts_shadows", "layered")  # fmt: skip
+                "mirrored", "masked", "blend", "transmissive", "casts_shadows",
+                "layered")  # fmt: skip
 
 
 @dataclass(frozen=True)
