@@ -241,8 +241,9 @@ def test_instanced_draws_equal_unique_copies(gpu) -> None:
     images, groups, calls = {}, {}, {}
     for copies in (False, True):
         scene = occluder_scene(copies=copies)
+        # Shadows off: the count is the forward pass's (shadow maps draw per view).
         r = Renderer(size=SIZE, env=None, drawing="direct", culling="off",
-                     hdr_format="rgba32float")  # fmt: skip
+                     hdr_format="rgba32float", shadows="off")  # fmt: skip
         drawn = r.draw(scene, camera=cam)
         images[copies] = read_texture(gpu.device, drawn.texture("radiance"))
         groups[copies] = len(r.gpu_scene(scene).groups)
@@ -258,7 +259,7 @@ def test_indirect_drawing_is_one_call_per_pipeline_state(gpu) -> None:
     scene = occluder_scene(copies=True)
     scene.materials[1].double_sided = True  # boxes and balls: a second pipeline state
     scene.version += 1
-    r = Renderer(size=SIZE, env=None, drawing="indirect", culling="frustum")
+    r = Renderer(size=SIZE, env=None, drawing="indirect", culling="frustum", shadows="off")
     drawn = r.draw(scene, camera=camera_path()[0])
     assert len(r.gpu_scene(scene).groups.buckets) == 2
     # The forward pass draws two multi-draws, whatever the number of objects.

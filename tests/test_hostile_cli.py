@@ -56,6 +56,16 @@ OPTIONS: list[tuple[list[str], str, list[str]]] = [
     (RENDER, "--background", ["color:nan,0,0", "color:inf,1,1", "color:-1,0,0"]),
     (RENDER, "--background", ["color:1e39,0,0", "color:1,2", "colour:1,1,1", "sky"]),
     (RENDER, "--backend", ["opengl", "webgpu"]),
+    (RENDER, "--shadows", ["soft", "", "MAPS"]),
+    (RENDER, "--shadow-budget", _numbers(0, 4096, whole=True)),
+    (RENDER, "--shadow-pcf", [*_numbers(1, 9, whole=True), "2", "4"]),
+    (RENDER, "--shadow-resolution", [*_numbers(32, 8192, whole=True), "100", "33"]),
+    (RENDER, "--shadow-cascades", _numbers(1, 4, whole=True)),
+    (RENDER, "--shadow-lambda", _numbers(0.0, 1.0)),
+    (RENDER, "--light-radius", _numbers(0.0, 1000.0)),
+    (RENDER, "--light-angle", _numbers(0.0, 20.0)),
+    (VIEW, "--shadow-pcf", ["8", "nan"]),
+    (BENCH, "--shadows", ["soft"]),
     (BENCH, "--frames", _numbers(1, 100000, whole=True)),
     (BENCH, "--warmup", _numbers(0, 10000, whole=True)),
     (BENCH, "--max-seconds", [*_numbers(0.001, 86400.0), "0"]),
@@ -153,10 +163,12 @@ def test_values_at_the_ends_of_the_ranges_are_accepted():
     lo, hi = EXPOSURE_RANGE
     parser = build_parser()
     ends = ["--env-rotation=-360", "--lights=65536", "--size=16384x4096", "--clusters=4,256"]
+    ends += ["--shadow-pcf=9", "--shadow-resolution=8192", "--shadow-budget=0", "--light-angle=20"]
     args = parser.parse_args(
         ["render", "x.glb", "-o", "o.png", f"--exposure={lo}", "--env-intensity=0", *ends]
     )
     assert args.exposure == lo and args.lights == 65536 and args.size == (16384, 4096)
+    assert (args.shadow_pcf, args.shadow_resolution, args.shadow_budget) == (9, 8192, 0)
     assert parser.parse_args(["render", "x", "-o", "o.png", f"--exposure={hi}"]).exposure == hi
     b = parser.parse_args(["bench", "--frames=1", "--warmup=0", "--max-seconds=0.001"])
     assert (b.frames, b.warmup, b.max_seconds) == (1, 0, 0.001)

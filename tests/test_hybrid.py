@@ -44,7 +44,7 @@ def test_rt_shadows_of_a_point_light_are_hard_and_where_rays_say(gpu) -> None:
     )
     kw = dict(size=(64, 64), env=None, default_light="off", technique="deferred",
               hdr_format="rgba32float", gpu=gpu)  # fmt: skip
-    lit = Renderer(**kw).render(scene, camera=CAMERA, hdr=True, aovs=True)
+    lit = Renderer(shadows="off", **kw).render(scene, camera=CAMERA, hdr=True, aovs=True)
     shadowed = Renderer(shadows="rt", **kw).render(scene, camera=CAMERA, hdr=True)
     assert lit.hdr is not None and shadowed.hdr is not None
     aov = lit.aovs
@@ -158,7 +158,7 @@ def test_rt_soft_shadows_of_a_sun_with_an_angular_radius(gpu) -> None:
     scene = box_scene(sun, light_matrix((0, 0, 0), direction))
     kw = dict(size=(40, 40), env=None, default_light="off", technique="deferred",
               hdr_format="rgba32float", gpu=gpu)  # fmt: skip
-    lit = Renderer(**kw).render(scene, camera=CAMERA, hdr=True, aovs=True)
+    lit = Renderer(shadows="off", **kw).render(scene, camera=CAMERA, hdr=True, aovs=True)
     soft = Renderer(shadows="rt", **kw)
     frames = 96
     mean = sum(soft.render(scene, camera=CAMERA, hdr=True).hdr for _ in range(frames)) / frames

@@ -185,6 +185,31 @@ def test_light_units_follow_pyrender() -> None:
     assert 146 <= int(np.median(color[..., 1])) <= 156
 
 
+def test_shadow_flags_cast_shadows_of_their_light_types() -> None:
+    """As in pyrender, no shadows without a SHADOWS_* flag; SHADOWS_DIRECTIONAL gives the
+    directional light shadow maps, so a floating box darkens the plane under it, and a flag of
+    another light type changes nothing."""
+    scene = pyrender.Scene(bg_color=[0, 0, 0])
+    scene.add(pyrender.Mesh.from_trimesh(trimesh.creation.box(extents=(4, 4, 0.01))))
+    block = np.eye(4)
+    block[2, 3] = 0.6
+    scene.add(pyrender.Mesh.from_trimesh(trimesh.creation.box(extents=(0.6, 0.6, 0.6))), pose=block)
+    eye = np.eye(4)
+    eye[2, 3] = 4.0
+    scene.add(pyrender.PerspectiveCamera(yfov=0.9), pose=eye)
+    sun = trimesh.transformations.rotation_matrix(0.5, [1, 0, 0])
+    scene.add(pyrender.DirectionalLight(intensity=3.0), pose=sun)
+    r = pyrender.OffscreenRenderer(64, 64)
+    flags = pyrender.RenderFlags
+    plain = r.render(scene)[0].astype(np.int64)
+    shadowed = r.render(scene, flags.SHADOWS_DIRECTIONAL)[0].astype(np.int64)
+    others = r.render(scene, flags.SHADOWS_POINT | flags.SHADOWS_SPOT)[0].astype(np.int64)
+    darker = shadowed.sum(axis=-1) < 0.5 * plain.sum(axis=-1)
+    assert darker.sum() > 40  # the box's shadow on the plane
+    assert np.all(shadowed <= plain + 1)  # and nothing gets brighter
+    np.testing.assert_array_equal(others, plain)
+
+
 def test_instances_lists_and_scene_api() -> None:
     spheres = [trimesh.creation.icosphere(2, radius=0.2) for _ in range(2)]
     poses = np.tile(np.eye(4), (3, 1, 1))
@@ -241,8 +266,6 @@ def test_not_covered_says_so() -> None:
     r = pyrender.OffscreenRenderer(8, 8)
     with pytest.raises(NotImplementedError, match="wireframes"):
         r.render(scene, pyrender.RenderFlags.ALL_WIREFRAME)
-    with pytest.warns(UserWarning, match="no shadows"):
-        r.render(scene, pyrender.RenderFlags.SHADOWS_DIRECTIONAL)
     with pytest.raises(NotImplementedError, match="triangles"):
         pyrender.Primitive(positions=np.zeros((3, 3)), mode=pyrender.GLTF.POINTS)
     with pytest.raises(ValueError, match="without a camera"):

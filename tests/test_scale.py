@@ -36,17 +36,21 @@ SIZE = (64, 48)
 
 def test_draw_commands_do_not_grow_with_the_objects(gpu) -> None:
     """Indirect drawing encodes one multi-draw per pipeline state whatever the city's size;
-    direct drawing one draw per draw group."""
+    direct drawing one draw per draw group. The shadow maps (GPU-culled views) add one
+    multi-draw per view and pipeline state, whatever the size too."""
     calls = {}
     for objects in (60, 600):
         scene = load_builtin("city", objects=objects, lights=4)
-        for drawing in ("indirect", "direct"):
-            culling = "frustum" if drawing == "indirect" else "off"
-            r = Renderer(size=SIZE, technique="deferred", drawing=drawing, culling=culling)
+        for drawing in ("indirect", "direct", "shadowed"):
+            culling = "off" if drawing == "direct" else "frustum"
+            r = Renderer(size=SIZE, technique="deferred", culling=culling,
+                         drawing="direct" if drawing == "direct" else "indirect",
+                         shadows="maps" if drawing == "shadowed" else "off")  # fmt: skip
             calls[(objects, drawing)] = r.draw(scene).draw_calls
             groups = len(r.gpu_scene(scene).groups)
     assert calls[(60, "indirect")] == calls[(600, "indirect")] == 1
     assert calls[(600, "direct")] == groups > calls[(60, "direct")]
+    assert calls[(60, "shadowed")] == calls[(600, "shadowed")] > 1
 
 
 def test_camera_is_resolved_once_per_scene_change(gpu, monkeypatch) -> None:
@@ -135,7 +139,7 @@ def test_gpu_instancing_extension_draws_instanced(gpu, tmp_path) -> None:
     }
     b.use_extension("EXT_mesh_gpu_instancing", required=True)
     scene = load_gltf(b.write_gltf(tmp_path / "instanced.gltf"))
-    r = Renderer(size=SIZE, drawing="direct", culling="off")
+    r = Renderer(size=SIZE, drawing="direct", culling="off", shadows="off")
     drawn = r.draw(scene)
     groups = r.gpu_scene(scene).groups
     assert len(r.gpu_scene(scene).instances) == 40

@@ -119,6 +119,25 @@ def test_ray_tracing_sees_the_posed_mesh(tmp_path, gpu, technique, options):
     assert np.all(p >= lo - 1e-4) and np.all(p <= hi + 1e-4)
 
 
+def test_shadow_maps_follow_the_pose(tmp_path, gpu):
+    """Shadow maps (the default) of the posed mesh: drawn at FIRST, then at SECOND by the same
+    renderer (its cached tiles of the first pose among them), the frame equals the reference's
+    vertices drawn static at SECOND (PSNR >= 60 dB in linear HDR); a tile kept from the first
+    pose would leave the shadow where the ribbon was."""
+    scene, rig = lit_rig(tmp_path)
+    kw = dict(size=SIZE, env=None, default_light="off", hdr_format="rgba32float")
+    r = Renderer(**kw)
+    scene.set_time(FIRST)
+    first = r.render(scene, camera=VIEW, hdr=True).hdr
+    scene.set_time(SECOND)
+    posed = r.render(scene, camera=VIEW, hdr=True).hdr
+    static = cpu_deformed(scene, rig, animated_weights(SECOND))
+    reference = Renderer(**kw).render(static, camera=VIEW, hdr=True).hdr
+    assert first is not None and posed is not None and reference is not None
+    assert psnr(posed, reference) >= 60.0
+    assert psnr(first, reference) < 40.0
+
+
 def test_path_tracer_accumulation_restarts_on_a_new_pose(tmp_path, gpu):
     """A pose change that leaves every node transform of the instances as it was (only joints
     move) still starts the viewer's progressive sum over."""

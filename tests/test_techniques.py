@@ -294,7 +294,8 @@ def test_gbuffer_round_trip(gpu, lights_scene) -> None:
     # 16-bit octahedral cells are about 3e-5 rad across; allow a little float32 noise on top.
     assert np.degrees(np.arcsin(np.clip(sin[covered], 0, 1))).max() < 0.01
     rough = frame.debug["gbuffer.normal_roughness"][..., 3]
-    assert np.abs(rough - frame.aovs["roughness"])[covered].max() <= 1.0 / 65535 + 1e-6
+    # 15 bits (the sixteenth is the receives-shadows flag): half a step of 1 / 32767.
+    assert np.abs(rough - frame.aovs["roughness"])[covered].max() <= 0.5 / 32767 + 1e-6
 
     def srgb(c: np.ndarray) -> np.ndarray:
         return np.where(c <= 0.0031308, c * 12.92, 1.055 * np.power(c, 1 / 2.4) - 0.055)

@@ -338,6 +338,46 @@ def test_debug_views_show_aovs(make_viewer):
     assert "debug_view" in v.stats.gpu_ms or not v.gpu.has_timestamps
 
 
+def test_shadow_views_and_controls(make_viewer):
+    v = make_viewer()
+    bitmap(v.canvas)
+    assert {"shadow (strongest light)", "shadow cascades"} <= set(v.debug_views())
+    v.debug_view = "shadow cascades"
+    shown = bitmap(v.canvas).astype(np.float64) / 255
+    drawn = v.renderer.draw(v.scene, camera=v.last.camera, aovs=True)
+    cascades = read_texture(v.gpu.device, drawn.texture("shadow_cascades")).astype(np.float64)
+    np.testing.assert_allclose(shown, debug_color(cascades, "color", 0, 1.0), atol=1.0 / 255 + 1e-3)
+    v.debug_view = None
+    shadowed = bitmap(v.canvas).astype(np.float64)
+    v.set_shadow_option("budget", 3)
+    v.set_shadow_option("pcf", 5)
+    bitmap(v.canvas)
+    assert (v.renderer.shadow_settings.budget, v.renderer.shadow_settings.pcf) == (3, 5)
+    v.set_setting("shadows", "off")
+    unshadowed = bitmap(v.canvas).astype(np.float64).mean()
+    assert unshadowed > shadowed.mean()
+    v.set_setting("shadows", "rt")  # ray-traced: shadowed again
+    assert bitmap(v.canvas).astype(np.float64).mean() < unshadowed
+    with pytest.raises(ValueError, match="shadows must be one of"):
+        v.set_setting("shadows", "soft")
+
+
+def test_overlay_shadow_panel_draws(make_viewer):
+    """The Shadows panel's widgets run (the panel is collapsed by default)."""
+    v = make_viewer(overlay=True, size=(200, 160))
+    imgui = v.overlay.imgui
+
+    def panel():
+        imgui.begin("shadows")
+        v.overlay._shadows()
+        imgui.end()
+
+    v.overlay.renderer.set_gui(panel)
+    bitmap(v.canvas)
+    bitmap(v.canvas)
+    assert v.renderer.shadow_plan is not None
+
+
 def test_technique_switch_reuses_the_scene_upload(make_viewer, monkeypatch):
     built = []
 

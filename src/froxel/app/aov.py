@@ -21,6 +21,7 @@ AOV_FILES = (
     "occlusion",
     "alpha",
     "uv",
+    "shadow",
     "velocity",
 )
 # uint32 outputs (scene/semantics.py numbering, 0 = background) and their colourised PNGs.
@@ -33,6 +34,7 @@ DEBUG_VIEW_FILE_NAMES = (
     "light_count.npy",
     "light_count.png",
     "gbuffer.png",
+    "shadow_cascades.png",
 )
 Writer = Callable[[Path], None]
 
@@ -137,8 +139,9 @@ def heat_map(counts: np.ndarray, peak: float) -> np.ndarray:
 
 def debug_view_files(debug: dict[str, np.ndarray]) -> dict[str, Writer]:
     """File name -> writer of each debug view: the G-buffer layers (albedo, normal,
-    metallic/roughness, depth, emissive), the light-count heat map, and gbuffer.png with the
-    views side by side."""
+    metallic/roughness, depth, emissive), the light-count heat map, gbuffer.png with the
+    views side by side, and the shadow cascades (one colour per cascade, darker in the light's
+    shadow)."""
     files: dict[str, Writer] = {}
     views: list[np.ndarray] = []
     if "gbuffer.albedo_metallic" in debug:
@@ -174,6 +177,11 @@ def debug_view_files(debug: dict[str, np.ndarray]) -> dict[str, Writer]:
         views.append(image)
     if views:
         files["gbuffer.png"] = _png(np.concatenate(views, axis=1))
+    if "shadow_cascades" in debug:
+        colors = debug["shadow_cascades"][..., :3].astype(np.float32)
+        files["shadow_cascades.png"] = _png(
+            preview("base_color", colors, np.ones(colors.shape[:2], bool))
+        )
     return files
 
 

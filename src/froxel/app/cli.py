@@ -16,11 +16,14 @@ from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 from types import FrameType
-from typing import Any, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
 from froxel.app import validate
-from froxel.app.scenes import load_scene, pose_scene
+from froxel.app.scenes import load_scene, pose_scene, size_lights
 from froxel.errors import FroxelError, UsageError
+
+if TYPE_CHECKING:
+    from froxel.render import ShadowSettings
 
 EXIT_USAGE = 2
 
@@ -168,7 +171,6 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
         DIFFUSE_MODELS,
         EFFECT_MODES,
         EXPOSURE_RANGE,
-        SHADOW_MODES,
         TECHNIQUES,
         TONEMAPPERS,
         TRANSPARENCY_MODES,
@@ -323,12 +325,7 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
         metavar="N",
         help="pathtrace: surface scatterings per path (1 = direct light only)",
     )
-    p.add_argument(
-        "--shadows",
-        choices=list(SHADOW_MODES),
-        default="off",
-        help="rt: ray-traced shadows (soft for lights with a source radius, the sun)",
-    )
+    add_shadow_options(p)
     p.add_argument(
         "--ao",
         choices=list(AO_MODES),
@@ -358,6 +355,88 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
     add_camera_options(p)
     add_gpu_options(p)
     p.add_argument("--debug", action="store_true", help="show Python tracebacks")
+
+
+def add_shadow_options(p: argparse.ArgumentParser, default: str = "maps") -> None:
+    """Shadow options of ``render``, ``view`` and ``bench`` (docs/shadows.md)."""
+    from froxel.render import SHADOW_MODES
+
+    p.add_argument(
+        "--shadows",
+        choices=list(SHADOW_MODES),
+        default=default,
+        help="shadows of lights: maps (shadow maps, PCSS for lights with a source radius), "
+        "off, or rt (ray-traced against the scene's BVH, soft for lights with a source radius "
+        "and the sun)",
+    )
+    p.add_argument(
+        "--shadow-budget",
+        type=validate.integer(0, 4096),
+        default=64,
+        metavar="N",
+        help="point and spot lights with shadow maps, 0..4096, the most important on screen; "
+        "the others stay unshadowed",
+    )
+    p.add_argument(
+        "--shadow-pcf",
+        type=validate.odd(1, 9),
+        default=3,
+        metavar="K",
+        help="PCF filter width in taps, odd, 1..9",
+    )
+    p.add_argument(
+        "--shadow-resolution",
+        type=validate.power_of_two(32, 8192),
+        default=None,
+        metavar="N",
+        help="texels across a cascade and the largest atlas tile, a power of two in 32..8192 "
+        "(default: "
+        "twice the image's larger side, cascades at most 2048, tiles at most 1024)",
+    )
+    p.add_argument(
+        "--shadow-cascades",
+        type=validate.integer(1, 4),
+        default=4,
+        metavar="N",
+        help="cascades per directional light, 1..4",
+    )
+    p.add_argument(
+        "--shadow-lambda",
+        type=validate.real(0.0, 1.0),
+        default=0.75,
+        metavar="X",
+        help="cascade splits: 0 uniform .. 1 logarithmic",
+    )
+    p.add_argument(
+        "--light-radius",
+        type=validate.real(0.0, 1000.0),
+        default=None,
+        metavar="M",
+        help="source radius of the scene's point and spot lights in metres, 0..1000: soft "
+        "shadows that harden at contact (default: 0, hard)",
+    )
+    p.add_argument(
+        "--light-angle",
+        type=validate.real(0.0, 20.0),
+        default=None,
+        metavar="DEG",
+        help="angular radius of the scene's directional lights in degrees, 0..20, for soft "
+        "shadows (default 0; the sky's sun always has its real 0.27)",
+    )
+
+
+def shadow_settings(args: argparse.Namespace) -> ShadowSettings:
+    from froxel.render import ShadowSettings
+
+    resolution = args.shadow_resolution
+    return ShadowSettings(
+        budget=args.shadow_budget,
+        pcf=args.shadow_pcf,
+        cascade_resolution=resolution,
+        local_resolution=None if resolution is None else min(resolution, 1024),
+        cascades=args.shadow_cascades,
+        split_lambda=args.shadow_lambda,
+    )
 
 
 def add_scale_options(p: argparse.ArgumentParser) -> None:
@@ -487,6 +566,7 @@ def _renderer(
         spp=spp,
         max_bounces=args.max_bounces,
         shadows=args.shadows,
+        shadow_settings=shadow_settings(args),
         ao=args.ao,
         reflections=args.reflections,
         gi=args.gi,
@@ -539,6 +619,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     scene = load_scene(args.scene, args.lights, args.allow_path, args.objects)
     plan.protect(scene.inputs, "scene's file")
     pose_scene(scene, args.time, args.animation, args.variant)
+    size_lights(scene, args.light_radius, args.light_angle)
     renderer = _renderer(args, env, lut, aa=args.aa or "none", spp=spp)
     assert isinstance(renderer, Renderer)
     frame = renderer.render(
@@ -574,8 +655,6 @@ def cmd_render(args: argparse.Namespace) -> int:
             plan.add(Path(folder) / name, write, str(Path(folder) / name))
     for path in plan.write():
         print(f"wrote {path}{notes.get(path, '')}")
-    if args.debug_views is not None and not folders[-1][1]:
-        print(f"{args.technique} has no G-buffer or light lists to show")
     if args.debug_views is not None and "light_count" in frame.debug:
         peak = int(frame.debug["light_count"].max())
         print(f"light_count.png: black = 0 lights, red = {peak} lights per pixel")
@@ -616,6 +695,7 @@ def cmd_view(args: argparse.Namespace) -> int:
         lights=args.lights,
         objects=args.objects,
         allow_paths=args.allow_path,
+        light_sizes=(args.light_radius, args.light_angle),
     )
 
 
@@ -769,6 +849,21 @@ def cmd_bench(args: argparse.Namespace) -> int:
         for stage, value in ms.items():
             print(f"  {stage:<18}{value:9.3f}")
         return 0
+    if args.shadow_cases:
+        from dataclasses import asdict
+
+        from froxel.app.bench import format_shadow_table, run_shadow_bench
+
+        size = args.size or (1920, 1080)
+        shadow_results, meta = run_shadow_bench(
+            size, frames=args.frames, warmup=args.warmup, max_seconds=args.max_seconds
+        )
+        if args.json:
+            write_json(
+                args.json, {"meta": meta, "shadow_cases": [asdict(r) for r in shadow_results]}
+            )
+        print(format_shadow_table(shadow_results, meta))
+        return 0
     if args.rt:
         from froxel.app.bench_rt import format_rt, run_rt_bench
 
@@ -786,6 +881,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         warmup=args.warmup,
         animate=args.animate,
         max_seconds=args.max_seconds,
+        shadows=args.shadows,
         objects=args.objects,
         drawing=args.drawing,
         culling=args.culling,
@@ -840,9 +936,9 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="DIR",
         default=None,
         help="also write the surface AOVs (depth, distance, position, normals, base colour, "
-        "metallic, roughness, occlusion, alpha, uv, velocity) as float32 .npy plus PNG previews, "
-        "and "
-        "instance / mesh / material / semantic ids as uint32 .npy plus colourised PNGs",
+        "metallic, roughness, occlusion, alpha, uv, velocity, shadow) as float32 .npy plus PNG "
+        "previews, and instance / mesh / material / semantic ids as uint32 .npy plus colourised "
+        "PNGs",
     )
     render.add_argument(
         "--camera-json",
@@ -855,11 +951,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--debug-views",
         metavar="DIR",
         default=None,
-        help="also write the technique's G-buffer layers (deferred techniques) and "
-        "light-count heat map (tiled/clustered) as PNGs",
+        help="also write the technique's G-buffer layers (deferred techniques), "
+        "light-count heat map (tiled/clustered) and the shadow cascades as PNGs",
     )
 
-    from froxel.render import RASTER_TECHNIQUES, TECHNIQUES, TRANSPARENCY_MODES
+    from froxel.render import RASTER_TECHNIQUES, SHADOW_MODES, TECHNIQUES, TRANSPARENCY_MODES
 
     bench = sub.add_parser("bench", help="time every technique x light count on the GPU")
     bench.add_argument(
@@ -920,6 +1016,19 @@ def build_parser() -> argparse.ArgumentParser:
     )
     bench.add_argument(
         "--ibl", action="store_true", help="time the image-based-lighting precomputation instead"
+    )
+    bench.add_argument(
+        "--shadows",
+        choices=list(SHADOW_MODES),
+        default="off",
+        help="shadows in the technique x lights runs: maps or rt (default off, comparable "
+        "with earlier results)",
+    )
+    bench.add_argument(
+        "--shadow-cases",
+        action="store_true",
+        help="time the shadow cases instead: the sun's 4 cascades of 2048^2 and 64 shadowed "
+        "point lights (caching off and on), builtin:lights at 1024 lights with shadows",
     )
     bench.add_argument(
         "--camera",

@@ -80,6 +80,34 @@ def integer(lo: int, hi: int, *, what: str = "a whole number") -> Callable[[str]
     return convert
 
 
+def odd(lo: int, hi: int) -> Callable[[str], int]:
+    """An odd int in lo..hi (a filter kernel's width in taps)."""
+    whole = integer(lo, hi, what="an odd number")
+
+    def convert(text: str) -> int:
+        value = whole(text)
+        if value % 2 == 0:
+            raise _fail(f"must be an odd number in {lo}..{hi}, not {value}")
+        return value
+
+    convert.__name__ = "integer"
+    return convert
+
+
+def power_of_two(lo: int, hi: int) -> Callable[[str], int]:
+    """A power of two in lo..hi (a texture's side)."""
+    whole = integer(lo, hi, what="a power of two")
+
+    def convert(text: str) -> int:
+        value = whole(text)
+        if value & (value - 1):
+            raise _fail(f"must be a power of two in {lo}..{hi}, not {value}")
+        return value
+
+    convert.__name__ = "integer"
+    return convert
+
+
 def integers(lo: int, hi: int, *, max_items: int = 64) -> Callable[[str], list[int]]:
     """A comma-separated list of ints in lo..hi, like ``1,64,1024``."""
     one = integer(lo, hi)

@@ -311,6 +311,7 @@ SETTING_CHOICES: dict[str, Callable[[], list[str]]] = {
     "reflections": lambda: list(EFFECT_MODES),
     "gi": lambda: list(EFFECT_MODES),
 }
+PCF_KERNELS = [1, 3, 5, 7, 9]
 # The camera pipeline's other settings (docs/camera.md): the overlay's "Camera" section.
 CAMERA_SETTINGS = frozenset(
     {
@@ -462,7 +463,7 @@ class Viewer:
         if name in SETTING_CHOICES and value not in SETTING_CHOICES[name]():
             raise ValueError(f"{name} must be one of {', '.join(SETTING_CHOICES[name]())}")
         known = name in SETTING_CHOICES or name in OPTIONAL_SETTINGS or name in CAMERA_SETTINGS
-        if not known and name != "exposure":
+        if not known and name not in ("exposure", "shadow_settings"):
             raise ValueError(f"the viewer has no setting {name!r}")
         if not hasattr(self.renderer, name):
             raise ValueError(f"this renderer has no setting {name!r}")
@@ -484,6 +485,11 @@ class Viewer:
         self.renderer.persist_environments = False
         moved = dataclasses.replace(sky, sun_elevation=elevation, sun_azimuth=azimuth)
         self.set_setting("env", Environment.sky(moved))
+
+    def set_shadow_option(self, name: str, value: Any) -> None:
+        """One field of the renderer's ShadowSettings (budget, pcf, ...), as a setting."""
+        settings = dataclasses.replace(self.renderer.shadow_settings, **{name: value})
+        self.set_setting("shadow_settings", settings)
 
     def debug_views(self) -> list[str]:
         """The debug views the current technique's graph can show."""
@@ -663,6 +669,8 @@ class Overlay:
                 self._shading()
             if imgui.collapsing_header("Camera"):
                 self._camera()
+            if imgui.collapsing_header("Shadows"):
+                self._shadows()
             if imgui.collapsing_header("Debug view"):
                 self._debug_view()
             imgui.text_disabled(
@@ -803,6 +811,28 @@ class Overlay:
             if changed:
                 v.set_setting("aerial_perspective", on)
 
+    def _shadows(self) -> None:
+        imgui, v = self.imgui, self.viewer
+        settings = v.renderer.shadow_settings
+        # The method (off, maps, rt) is the Shading panel's "shadows"; these tune the maps.
+        imgui.text(f"method: {v.renderer.shadows}")
+        changed, budget = imgui.slider_int("budget (point/spot)", settings.budget, 0, 256)
+        if changed:
+            v.set_shadow_option("budget", budget)
+        labels = [f"{k}x{k}" for k in PCF_KERNELS]
+        changed, index = imgui.combo("PCF", PCF_KERNELS.index(settings.pcf), labels)
+        if changed:
+            v.set_shadow_option("pcf", PCF_KERNELS[index])
+        changed, cascades = imgui.slider_int("cascades", settings.cascades, 1, 4)
+        if changed:
+            v.set_shadow_option("cascades", cascades)
+        changed, cache = imgui.checkbox("cache static maps", settings.cache)
+        if changed:
+            v.set_shadow_option("cache", cache)
+        plan = v.renderer.shadow_plan
+        if plan is not None:
+            imgui.text(f"{len(plan.shadowed)} lights shadowed, {plan.dropped} over budget")
+
     def _optional(self, name: str, label: str, span: tuple[float, float] | None) -> None:
         imgui, v = self.imgui, self.viewer
         value = getattr(v.renderer, name)
@@ -849,14 +879,18 @@ def view(
 
 
 def _loader(
-    lights: int | None = None, allow_paths: Sequence[str] = (), objects: int | None = None
+    lights: int | None = None,
+    allow_paths: Sequence[str] = (),
+    light_sizes: tuple[float | None, float | None] = (None, None),
+    objects: int | None = None,
 ) -> SceneLoader:
-    from froxel.app.scenes import load_scene
+    from froxel.app.scenes import load_scene, size_lights
 
     def load(spec: str) -> Scene:
         # --objects sizes builtin:city only; other scenes opened in the window ignore it.
         scene = load_scene(spec, lights, allow_paths, objects if spec == "builtin:city" else None)
         assert isinstance(scene, Scene)
+        size_lights(scene, *light_sizes)
         return scene
 
     return load
@@ -870,15 +904,17 @@ def run_window(
     vsync: bool = True,
     lights: int | None = None,
     allow_paths: Sequence[str] = (),
+    light_sizes: tuple[float | None, float | None] = (None, None),
     objects: int | None = None,
 ) -> int:
     """``froxel view``: a glfw window until Esc, the window's close button or ``frames``.
     ``lights`` is the --lights option (builtin:lights count, or lights scattered over any
-    scene), ``objects`` --objects (builtin:city's size)."""
+    scene), ``light_sizes`` --light-radius and --light-angle, ``objects`` --objects
+    (builtin:city's size)."""
     _require_display()
     from rendercanvas.glfw import RenderCanvas, loop
 
-    loader = _loader(lights, allow_paths, objects)
+    loader = _loader(lights, allow_paths, light_sizes, objects)
     error = None
     try:
         scene = loader(spec)

@@ -23,7 +23,7 @@ MAX_JOB_BYTES = 16 << 20
 MAX_FRAMES = 10_000_000
 MAX_VIEWS = 1_000_000  # views one camera entry may generate
 MAX_SIZE = 16384
-RENDERER_KEYS = ("technique", "brdf", "diffuse", "tonemap", "exposure", "background")
+RENDERER_KEYS = ("technique", "brdf", "diffuse", "tonemap", "shadows", "exposure", "background")
 
 
 # --- parsed job ---------------------------------------------------------------------------------
@@ -587,7 +587,7 @@ def _default_light(node: _At) -> str:
 
 
 def _renderer(node: _At) -> tuple[tuple[str, Any], ...]:
-    from froxel.render import BRDF_MODELS, DIFFUSE_MODELS, TECHNIQUES, TONEMAPPERS
+    from froxel.render import BRDF_MODELS, DIFFUSE_MODELS, SHADOW_MODES, TECHNIQUES, TONEMAPPERS
     from froxel.scene.environment import Background
 
     if not node.present:
@@ -599,6 +599,7 @@ def _renderer(node: _At) -> tuple[tuple[str, Any], ...]:
         ("brdf", BRDF_MODELS),
         ("diffuse", DIFFUSE_MODELS),
         ("tonemap", TONEMAPPERS),
+        ("shadows", SHADOW_MODES),
     ):
         if node.at(key).present:
             out.append((key, node.at(key).choice(list(choices))))

@@ -68,6 +68,8 @@ _AOV_DOCS = {
     "normal_camera": "shading normal in camera axes (x right, y up, z back), float32 HxWx3",
     "alpha": "coverage alpha of the material, float32 (0 where nothing was drawn)",
     "uv": "TEXCOORD_0, float32 HxWx2",
+    "shadow": "visibility of the light adding the most illuminance, float32 0..1 "
+    "(1 where nothing was drawn)",
     "velocity": "pixels each surface moved since the camera entry's previous view (x right, "
     "y down), float32 HxWx2, 0 where nothing was drawn",
 }

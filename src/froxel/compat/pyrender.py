@@ -16,7 +16,6 @@ from __future__ import annotations
 import copy
 import dataclasses
 import math
-import warnings
 from collections.abc import Iterable, Sequence
 from enum import IntFlag
 from typing import Any
@@ -93,7 +92,12 @@ _UNSUPPORTED_FLAGS = {
     RenderFlags.FACE_NORMALS: "normal visualisation",
     RenderFlags.FLAT: "flat shading",
 }
-_warned_shadows = False
+# pyrender's shadow flags: which light types cast shadow maps (froxel's --shadows maps).
+_SHADOW_FLAGS = {
+    fx.LightType.DIRECTIONAL: RenderFlags.SHADOWS_DIRECTIONAL,
+    fx.LightType.POINT: RenderFlags.SHADOWS_POINT,
+    fx.LightType.SPOT: RenderFlags.SHADOWS_SPOT,
+}
 
 
 def format_color(value: Any, length: int) -> np.ndarray:
@@ -1018,16 +1022,10 @@ class OffscreenRenderer:
     def render(self, scene: Scene, flags: int = RenderFlags.NONE, seg_node_map: Any = None) -> Any:
         """``(color, depth)``: (H, W, 3) uint8 (RGBA with RenderFlags.RGBA) and (H, W) float32
         camera-space depth, 0 where nothing was drawn; depth only with DEPTH_ONLY."""
-        global _warned_shadows
         flags = RenderFlags(flags)
         for flag, what in _UNSUPPORTED_FLAGS.items():
             if flags & flag:
                 raise NotImplementedError(f"froxel's pyrender shim has no {what} ({flag.name})")
-        if flags & RenderFlags.SHADOWS_ALL and not _warned_shadows:
-            _warned_shadows = True
-            warnings.warn(
-                "froxel renders no shadows yet: SHADOWS_* flags are ignored", stacklevel=2
-            )
         camera_node = scene.main_camera_node
         if camera_node is None or camera_node.camera is None:
             raise ValueError("Cannot render scene without a camera")
@@ -1043,6 +1041,10 @@ class OffscreenRenderer:
             self._converted = {id(scene): converted}
         elif converted.sync_poses(scene):
             r.gpu_scene(converted.scene).update_transforms()
+        # As in pyrender, no shadows unless a SHADOWS_* flag asks for those of a light type.
+        r.shadows = "maps" if flags & RenderFlags.SHADOWS_ALL else "off"
+        for light in converted.scene.lights:
+            light.casts_shadows = bool(flags & _SHADOW_FLAGS[light.type])
         w, h = self.viewport_width, self.viewport_height
         camera = fx.CameraView(camera_node.camera._froxel(w, h), scene.get_pose(camera_node))
         ambient = scene.ambient_light

@@ -25,6 +25,7 @@ from froxel.render.renderer import (
     exposure_scale,
 )
 from froxel.render.scene_gpu.budget import parse_bytes
+from froxel.render.shadows import ShadowSettings
 from froxel.render.techniques import AA_MODES, AOV_OUTPUTS, RASTER_TECHNIQUES, TECHNIQUES
 
 __all__ = [
@@ -51,6 +52,7 @@ __all__ = [
     "Frame",
     "IblSettings",
     "Renderer",
+    "ShadowSettings",
     "benchmark_precompute",
     "benchmark_sky",
     "exposure_scale",

@@ -94,6 +94,7 @@ class Sizes(Extent):
     draw_groups: int = 1  # draw groups per-group buffers are sized for
     triangles: int = 1  # drawn triangles (visibility ids) of the compute rasteriser's list
     raster_chunks: int = 1  # its workgroups: 64-triangle chunks of the instances
+    shadow_views: int = 1  # shadow views drawn in one frame (their GPU culling's lists)
 
     @property
     def extent(self) -> Extent:
@@ -397,12 +398,17 @@ class Pass:
             self._bind_cache[key] = group
         return group
 
+    def scene_bind_group(self, ctx: FrameContext) -> Any:
+        """Group 0 as this pass binds it (a pass that draws the shadow maps binds the scene
+        without them: a texture may not be sampled where it is rendered)."""
+        return ctx.require_scene().bind_group
+
     def bind(self, encoder_pass: Any, ctx: FrameContext, res: Resources, view: int = 0) -> None:
         """Set groups 0-2 on a compute or render pass encoder (``view``: index in the frame's
         view set)."""
         shared = ctx.shared
         if self.uses_scene:
-            ctx.set_bind_group(encoder_pass, SCENE_GROUP, ctx.require_scene().bind_group)
+            ctx.set_bind_group(encoder_pass, SCENE_GROUP, self.scene_bind_group(ctx))
         else:
             ctx.set_bind_group(encoder_pass, SCENE_GROUP, shared.empty_bind_group)
         if self.uses_view:

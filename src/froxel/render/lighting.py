@@ -56,7 +56,8 @@ def sun_light_direction(environment: Environment, rotation: float) -> np.ndarray
 
 
 def sun_light(environment: Environment, rotation: float, intensity: float) -> LightInstance | None:
-    """The sky's sun as a directional light, or None (no sky, no sun, below the horizon)."""
+    """The sky's sun as a directional light, or None (no sky, no sun, below the horizon); its
+    shadows are as soft as the real sun's disk (angular radius 0.27 degrees)."""
     towards = sun_light_direction(environment, rotation)
     sky = environment.sky_model
     if towards is None or sky is None:
@@ -185,7 +186,7 @@ def pack_light_arrays(lights: Sequence[Light], worlds: np.ndarray, cutoff_lux: f
         np.float64,
     )  # fmt: skip
     kind = rows[:, 0].astype(np.uint32)
-    order = np.argsort(kind, kind="stable")  # LIGHT_ORDER: the codes ascend in that order
+    order = packed_order(lights)
     rows, worlds = rows[order], np.asarray(worlds, np.float64)[order]
     kind = kind[order]
     direction = -worlds[:, :3, 2]
@@ -207,7 +208,15 @@ def pack_light_arrays(lights: Sequence[Light], worlds: np.ndarray, cutoff_lux: f
         influence_radii(kind, light_range, rows[:, 2:5].max(axis=1) * rows[:, 5], cutoff_lux),
         3.0e38,
     )
+    out["shadow"] = CONSTANTS["SHADOW_NONE"]  # render/shadows.py gives maps to some
     return out
+
+
+def packed_order(lights: Sequence[Light]) -> np.ndarray:
+    """The index in ``lights`` of each packed light: stably by kind, in LIGHT_ORDER (whose
+    codes ascend in that order)."""
+    kinds = np.fromiter((LIGHT_KIND[lt.type] for lt in lights), np.int64, len(lights))
+    return np.argsort(kinds, kind="stable")
 
 
 def influence_radii(

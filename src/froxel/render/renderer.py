@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import math
 import time
 import warnings
@@ -58,6 +59,14 @@ from froxel.render.passes.transparent import TransparencyOptions
 from froxel.render.present import DEBUG_VIEWS, DebugViewRunner, Presenter
 from froxel.render.scene_gpu import GpuScene
 from froxel.render.scene_gpu.budget import parse_bytes
+from froxel.render.scene_gpu.shadow_maps import ShadowMaps
+from froxel.render.shadows import (
+    MAX_DIRECTIONAL,
+    ShadowPlan,
+    ShadowSettings,
+    layers_to_draw,
+    plan_shadows,
+)
 from froxel.render.shared import SharedResources, shared_resources
 from froxel.render.techniques import (
     AA_MODES,
@@ -193,6 +202,12 @@ class Renderer:
     ``background="env"``, is drawn behind it; ``env_intensity`` scales its radiance and
     ``env_rotation`` turns it about +Y (degrees). Its maps are precomputed once and cached.
 
+    ``shadows`` is ``"maps"`` (default: shadow maps, docs/shadows.md), ``"off"``, or ``"rt"``
+    (a shadow ray per light and pixel against the scene's BVH, docs/raytracing.md);
+    ``shadow_settings`` holds the maps' budget, cascades, filtering and biases;
+    ``shadow_aov_light`` picks the light whose visibility the ``shadow`` AOV shows (an index
+    into the frame's lights: the scene's, then the default light, then the sky's sun; None:
+    the strongest light at each pixel).
     ``drawing`` is ``"indirect"`` (one multi-draw per pipeline state from indirect records),
     ``"direct"`` (a draw per draw group from the CPU), or ``"auto"`` (indirect where the adapter
     has ``indirect-first-instance``); instances of one primitive and material are drawn
@@ -258,7 +273,9 @@ class Renderer:
         transparency_nodes: int = 4,
         spp: int | None = None,
         max_bounces: int = 8,
-        shadows: str = "off",
+        shadows: str = "maps",
+        shadow_settings: ShadowSettings | None = None,
+        shadow_aov_light: int | None = None,
         ao: str = "off",
         reflections: str = "off",
         gi: str = "off",
@@ -305,6 +322,13 @@ class Renderer:
         self.spp = spp
         self.max_bounces = max_bounces
         self.shadows = shadows
+        self.shadow_settings = shadow_settings or ShadowSettings()
+        self.shadow_aov_light = shadow_aov_light
+        # Shared by every graph of this renderer, so cached maps survive technique switches.
+        self._shadow_maps: ShadowMaps | None = None
+        self.shadow_plan: ShadowPlan | None = None  # the last frame's (render/shadows.py)
+        self._plan_key = b""  # what the last plan was made from
+        self._budget_warned: set[int] = set()  # scenes already told of lights over budget
         self.ao = ao
         self.reflections = reflections
         self.gi = gi
@@ -425,6 +449,8 @@ class Renderer:
         if not (1 <= w <= limit and 1 <= h <= limit):
             raise ValueError(f"size {w}x{h} is outside 1..{limit}")
         self._shading()
+        if not isinstance(self.shadow_settings, ShadowSettings):
+            raise ValueError("shadow_settings must be a froxel.render.ShadowSettings")
         self.transparency_options()
         if not (self.spp is None or (isinstance(self.spp, int) and self.spp >= 1)):
             raise ValueError(f"spp must be None or an integer >= 1, not {self.spp!r}")
@@ -610,6 +636,8 @@ class Renderer:
                 semantic_classes=self.semantic_classes,
             )
             self._gpu_scene = cached
+            if self._shadow_maps is not None:
+                self._shadow_maps.signatures.clear()  # its tiles show the old upload
         elif cached.transforms_version != scene.transforms_version:
             cached.update_transforms()
         return cached
@@ -838,25 +866,34 @@ class Renderer:
                 env_rotation=self.env_rotation,
                 env_intensity=self.env_intensity,
             )
-            gscene.set_packed_lights(pack_light_arrays(lights, worlds, self.light_cutoff))
+            gscene.set_packed_lights(pack_light_arrays(lights, worlds, self.light_cutoff), lights)
         w, h = self.size
         exposure = self.pre_exposure
-        gscene.write_frame(exposure=exposure, frame_index=self._frame_index, time=time_s)
         traced = self.technique in RAY_TRACED_TECHNIQUES
         if jitter is None and self.aa == "taa" and not traced:
             jitter = taa_jitter(self._taa_frame, TAA_PERIOD)
             self._taa_frame += 1
         view = View.from_camera(cam, (w, h))
+        # Shadows first: they set each light's shadow record before the lights are uploaded.
+        # They are planned from the unjittered view, so that TAA's jitter moves no cascade.
+        plan = self._shadows(scene, gscene, view)
+        gscene.write_frame(exposure=exposure, frame_index=self._frame_index, time=time_s)
         previous = self._previous_view
         if previous_camera is not None:
             previous = View.from_camera(previous_camera, (w, h))
+        # View 0 is the camera, the shadow views follow it (passes/shadow_maps.py); with a
+        # jitter, the same camera without it comes last: AOVs are drawn through it.
+        shadow_previous = [None] * len(plan.views)
         if jitter is not None and jitter != (0.0, 0.0) and not traced:
-            # View 1 is the same camera without the jitter: AOVs are drawn through it.
             jittered = dataclasses.replace(view, jitter=(float(jitter[0]), float(jitter[1])))
-            self._views.write([jittered, view], [previous, previous], unjittered=1)
+            self._views.write(
+                [jittered, *plan.views, view],
+                [previous, *shadow_previous, previous],
+                unjittered=1 + len(plan.views),
+            )
             view = jittered
         else:
-            self._views.write([view], [previous])
+            self._views.write([view, *plan.views], [previous, *shadow_previous])
         if advance:
             self._previous_view = view
         reset, self._reset_history = self._reset_history, False
@@ -879,6 +916,7 @@ class Renderer:
                 draw_groups=_pow2(len(gscene.groups)),
                 triangles=_pow2(gscene.triangle_count),
                 raster_chunks=_pow2(gscene.raster_chunks),
+                shadow_views=_pow2(sum(len(layer.tiles) for layer in gscene.shadow_layers)),
             )
             compiled = graph.compile(self.gpu.device, sizes, self.shared)
             ticket, cpu_ms, draw_calls = self._encode_and_submit(
@@ -909,6 +947,103 @@ class Renderer:
             drawn.cpu_time_ms = (time.perf_counter() - t0) * 1e3
             drawn.cpu_thread_ms = (time.thread_time() - thread0) * 1e3
             return drawn
+
+    def _shadows(self, scene: Scene, gscene: GpuScene, view: View) -> ShadowPlan:
+        """Plan the frame's shadow maps and hand them to the GPU scene (render/shadows.py).
+        Without maps (``off``, ``rt``, or the path tracer, which traces its own shadow rays)
+        every light reads no map."""
+        if self.shadows != "maps" or self.technique in RAY_TRACED_TECHNIQUES:
+            plan = ShadowPlan.empty(gscene.light_count)
+            maps = self.shared.no_shadow_maps
+        else:
+            key = self._shadow_inputs(gscene, view)
+            if key == self._plan_key and self.shadow_plan is not None:
+                plan = self.shadow_plan  # nothing it depends on changed
+            else:
+                plan = plan_shadows(
+                    self.shadow_settings,
+                    view,
+                    gscene.packed_lights,
+                    gscene.lights_array,
+                    gscene.instances,
+                    gscene.vertex_versions(),
+                    gscene.table.casters(),
+                    gscene.bounds,
+                )
+                self._plan_key = key
+            maps = self._maps_for(plan)
+            if plan.dropped and id(scene) not in self._budget_warned:
+                self._budget_warned.add(id(scene))
+                warnings.warn(
+                    f"froxel: {plan.dropped} shadow-casting light(s) of {scene.name or 'the scene'}"
+                    f" are beyond the shadow budget ({self.shadow_settings.budget} point/spot, "
+                    f"{MAX_DIRECTIONAL} directional) and stay unshadowed: the least important "
+                    "by screen contribution (docs/shadows.md)",
+                    stacklevel=4,
+                )
+        aov_light = CONSTANTS["SHADOW_NONE"]
+        if self.shadow_aov_light is not None:
+            if not 0 <= self.shadow_aov_light < gscene.light_count:
+                raise ValueError(
+                    f"shadow_aov_light {self.shadow_aov_light}: the frame has "
+                    f"{gscene.light_count} light(s)"
+                )
+            aov_light = gscene.light_order.index(self.shadow_aov_light)
+        gscene.set_shadows(
+            maps,
+            plan.light_shadow,
+            plan.params,
+            plan.records,
+            layers_to_draw(plan, maps, self.shadow_settings.cache),
+            aov_light,
+        )
+        self.shadow_plan = plan
+        return plan
+
+    def _shadow_inputs(self, gscene: GpuScene, view: View) -> bytes:
+        """A digest of everything a shadow plan depends on: settings, camera, lights and their
+        shadow flags, instance transforms, flags and vertex versions, and the scene upload."""
+        h = hashlib.blake2b(repr(self.shadow_settings).encode(), digest_size=16)
+        h.update(repr((id(gscene), view.width, view.height, view.near, view.far)).encode())
+        h.update(view.world.tobytes())
+        h.update(view.jittered_proj.tobytes())
+        lights = gscene.lights_array.copy()
+        lights["shadow"] = 0  # what the plan writes
+        h.update(lights.tobytes())
+        h.update(
+            repr([(lt.casts_shadows, lt.source_radius) for lt in gscene.packed_lights]).encode()
+        )
+        h.update(gscene.instances["model"].tobytes())
+        h.update(gscene.instances["flags"].tobytes())
+        h.update(gscene.vertex_versions().tobytes())
+        return h.digest()
+
+    def _maps_for(self, plan: ShadowPlan) -> ShadowMaps:
+        """The renderer's shadow textures, grown (never shrunk) to hold ``plan``: atlas pages
+        in powers of two, within the atlas memory bound."""
+        old = self._shadow_maps
+        c_size, c_layers = (
+            (plan.cascade_size, plan.cascade_layers) if plan.cascade_layers else (1, 1)
+        )
+        p_size, pages = (plan.page_size, plan.pages) if plan.pages else (1, 1)
+        if plan.pages:
+            bound = -(-self.shadow_settings.atlas_texels // (p_size * p_size))
+            pages = min(_pow2(pages), max(pages, bound))
+        if old is not None:
+            if not plan.cascade_layers or c_size == old.cascade_size:
+                c_size, c_layers = old.cascade_size, max(c_layers, old.cascade_layers)
+            if not plan.pages or p_size == old.page_size:
+                p_size, pages = old.page_size, max(pages, old.pages)
+            if old.fits(c_size, c_layers, p_size, pages):
+                return old
+            old.destroy()
+        self._shadow_maps = ShadowMaps(self.gpu.device, c_size, c_layers, p_size, pages)
+        return self._shadow_maps
+
+    @property
+    def shadow_maps(self) -> ShadowMaps | None:
+        """The shadow textures of the last frame (None before one was drawn with shadows)."""
+        return self._shadow_maps
 
     def present(
         self,
@@ -1038,7 +1173,7 @@ class Renderer:
             frame.debug = {
                 name: read_texture(device, drawn.texture(name))
                 for name in drawn.compiled.outputs
-                if name.startswith("gbuffer.") or name == "light_count"
+                if name.startswith("gbuffer.") or name in ("light_count", "shadow_cascades")
             }
         return frame
 
@@ -1141,6 +1276,7 @@ AOV_SOURCES: dict[str, str] = {
     "material_id": "ids",
     "semantic_id": "ids",
     "uv": "uv",
+    "shadow": "shadow",
     "velocity": "velocity",
 }
 AOV_TEXTURES = tuple(dict.fromkeys(AOV_SOURCES.values()))
@@ -1193,6 +1329,8 @@ def decode_aovs(
         out |= {name: np.ascontiguousarray(ids[..., k]) for k, name in enumerate(_IDS)}
     if "uv" in textures:
         out["uv"] = np.ascontiguousarray(textures["uv"][..., :2])
+    if "shadow" in textures:
+        out["shadow"] = np.ascontiguousarray(textures["shadow"][..., 0])
     if "velocity" in textures:
         # Pixels moved since the last frame (x right, y down), 0 where nothing was drawn.
         velocity = np.where(covered[..., None], textures["velocity"][..., :2], 0.0)

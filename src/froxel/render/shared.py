@@ -18,6 +18,7 @@ from froxel.render.draw_list import draw_layout
 from froxel.render.ibl.cache import load_or_compute_dfg_lut, load_or_compute_sheen_lut
 from froxel.render.ibl.maps import GpuEnvironment
 from froxel.render.scene_gpu.bindings import SCENE_TABLE
+from froxel.render.scene_gpu.shadow_maps import ShadowMaps
 from froxel.render.view import view_layout
 from froxel.scene.types import Sampler
 
@@ -54,6 +55,17 @@ class SharedResources:
         self.dfg_lut = load_or_compute_dfg_lut(self, DFG_LUT_SIZE)
         self.sheen_lut = load_or_compute_sheen_lut(self, SHEEN_LUT_SIZE)
         self.black_environment = GpuEnvironment.black(self.device)
+        # Bound where a scene has no shadow maps, and while its maps are being drawn.
+        self.no_shadow_maps = ShadowMaps.empty(self.device)
+        # Hardware 2x2 PCF: bilinear weights of four reversed-Z depth comparisons.
+        self.shadow_sampler = self.device.create_sampler(
+            label="shadow comparison",
+            min_filter="linear",
+            mag_filter="linear",
+            compare="greater-equal",
+            address_mode_u="clamp-to-edge",
+            address_mode_v="clamp-to-edge",
+        )
 
     def msaa_supported(self, samples: int) -> bool:
         """Whether the device multisamples depth32float and rgba16float targets (what MSAA

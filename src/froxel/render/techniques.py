@@ -1,14 +1,15 @@
 """Techniques: each is a short graph wired from the same passes.
 
-Every graph produces the outputs ``radiance`` (pre-exposed HDR, with the background where no
-surface is) and ``ldr`` (tonemapped sRGB); culled techniques add ``cull_stats`` and their
-light lists; ``with_aovs`` adds the full-precision surface outputs, ``with_debug`` the decoded
-G-buffer and light-count heat map. Scenes with transparent surfaces get the same transparent
-passes after the opaque frame in every technique (``_transparent``); in deferred techniques,
-surfaces whose material extensions the G-buffer cannot hold are shaded again forward
-(``_layered``). With ``culling`` a raster graph starts with instance culling
-(render/passes/instance_cull.py), whose draw list every raster pass of the frame then draws,
-and adds ``instance_stats``. The camera pipeline
+Every raster graph starts with the shadow maps and produces the outputs ``radiance``
+(pre-exposed HDR, with the background where no surface is) and ``ldr`` (tonemapped sRGB);
+culled techniques add ``cull_stats`` and their light lists; ``with_aovs`` adds the
+full-precision surface outputs, the velocity and the ``shadow`` visibility, ``with_debug`` the
+decoded G-buffer and the light-count heat map; both add the shadow cascades in colour. Scenes
+with transparent surfaces get the same transparent passes after the opaque frame in every
+technique (``_transparent``); in deferred techniques, surfaces whose material extensions the
+G-buffer cannot hold are shaded again forward (``_layered``). With ``culling`` a raster graph
+starts with instance culling (render/passes/instance_cull.py), whose draw list every raster
+pass of the frame then draws, and adds ``instance_stats``. The camera pipeline
 (``CameraOptions``, docs/camera.md) adds ambient occlusion before lighting, aerial
 perspective, temporal antialiasing or supersampling, bloom, auto-exposure and post-filter
 antialiasing around the tone mapper.
@@ -44,6 +45,8 @@ from froxel.render.passes.light_volumes import LightVolumesPass
 from froxel.render.passes.options import ShadingOptions
 from froxel.render.passes.path_trace import PathTracePass
 from froxel.render.passes.rt_effects import EFFECTS, RtEffectsPass
+from froxel.render.passes.shadow_aov import ShadowAovPass
+from froxel.render.passes.shadow_maps import ShadowMapPass
 from froxel.render.passes.smaa import SmaaBlendPass, SmaaEdgesPass, SmaaWeightsPass
 from froxel.render.passes.surface_aov import SurfaceAovPass
 from froxel.render.passes.taa import TaaPass
@@ -55,8 +58,12 @@ from froxel.render.passes.transparent_composite import TransparentCompositePass
 from froxel.render.passes.velocity import CameraVelocityPass, ObjectVelocityPass
 from froxel.render.passes.visibility_resolve import VisibilityResolvePass
 
-# The surface AOV pass's outputs, then the velocity passes' (drawn through the unjittered view).
-AOV_OUTPUTS = ("position_depth", "normal", "base_color", "material", "ids", "uv", "velocity")
+# The surface AOV pass's outputs.
+SURFACE_AOVS = ("position_depth", "normal", "base_color", "material", "ids", "uv")
+# What ``with_aovs`` adds: the surface outputs, the velocity passes' (drawn through the
+# unjittered view), the visibility of the strongest light and the shadow cascades in colour
+# (render/passes/shadow_aov.py).
+AOV_OUTPUTS = (*SURFACE_AOVS, "velocity", "shadow", "shadow_cascades")
 CULLING = ("off", "frustum", "occlusion")
 AA_MODES = ("none", "fxaa", "smaa", "taa", "msaa")
 SCREEN_AO_MODES = ("off", "gtao")
@@ -131,9 +138,9 @@ class GraphSettings:
 
 
 def _graph(s: GraphSettings, *, ids: bool = False) -> RenderGraph:
-    """An empty graph, or one that starts with the camera view's instance culling (which with
-    ``ids`` rasterises the visibility buffer, culling or not): added first and needing nothing
-    of this frame, it runs before every pass that draws."""
+    """A graph that starts with the camera view's instance culling (which with ``ids``
+    rasterises the visibility buffer, culling or not) when there is any, then the shadow maps:
+    added first and needing nothing of this frame, they run before every pass that draws."""
     g = RenderGraph()
     if s.culling != "off" or ids:
         options = {
@@ -144,6 +151,9 @@ def _graph(s: GraphSettings, *, ids: bool = False) -> RenderGraph:
         }
         g.add("instance_cull", InstanceCullPass(options), hiz_prev="instance_cull.hiz@prev")
         g.output("instance_stats", "instance_cull.instance_stats")
+    # The frame's shadow maps: every shading pass after them reads them through bind group 0
+    # (render/passes/shadow_maps.py), so they come before any.
+    g.add("shadow_maps", ShadowMapPass())
     return g
 
 
@@ -505,10 +515,20 @@ def _finish(
         radiance = _temporal(g, s, radiance, texture)
     g.output("radiance", radiance)
     g.output("ldr", _post_aa(g, s, _tonemap(g, s, _lens(g, s, radiance))))
-    if s.with_aovs:
+    if s.with_aovs or s.with_debug:
         g.add("surface_aov", SurfaceAovPass())
-        for name in AOV_OUTPUTS[:-1]:
+        g.add(
+            "shadow_aov",
+            ShadowAovPass(_shading(s)),
+            position_depth="surface_aov.position_depth",
+            normal="surface_aov.normal",
+            ids="surface_aov.ids",
+        )
+        g.output("shadow_cascades", "shadow_aov.cascades")
+    if s.with_aovs:
+        for name in SURFACE_AOVS:
             g.output(name, f"surface_aov.{name}")
+        g.output("shadow", "shadow_aov.shadow")
         unjittered = {"unjittered": True}
         g.add("aov_velocity", CameraVelocityPass(unjittered), depth="surface_aov.depth")
         g.add(

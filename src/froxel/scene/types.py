@@ -227,6 +227,11 @@ class Light:
     """KHR_lights_punctual: intensity in candela (point, spot) or lux (directional).
 
     The light shines down its node's -Z axis; ``range`` None means no range was given.
+    ``casts_shadows`` and ``source_radius`` are froxel's (glTF says nothing of shadows: every
+    light casts, within the renderer's shadow budget). ``source_radius`` sizes the emitter for
+    soft shadows (contact-hardening PCSS with maps, sampled over frames with ``rt``): a sphere's
+    radius in metres for point and spot lights, the angular radius in radians for directional
+    ones; 0 keeps the punctual light's hard shadows.
     """
 
     type: LightType
@@ -236,8 +241,7 @@ class Light:
     inner_cone_angle: float = 0.0
     outer_cone_angle: float = np.pi / 4
     name: str = ""
-    # Not glTF: the size of the emitter for ray-traced soft shadows (--shadows rt): a sphere's
-    # radius in metres (point, spot), or an angular radius in radians (directional); 0 = a point.
+    casts_shadows: bool = True
     source_radius: float = 0.0
 
 
@@ -268,6 +272,10 @@ class Node:
     trs: TRS | None = None
     skin: int | None = None
     weights: np.ndarray | None = None  # morph weights of this node's mesh (None: the mesh's)
+    # Shadows of the mesh this node places (froxel's, not glTF's): whether it occludes lights,
+    # and whether shadows fall on it.
+    casts_shadows: bool = True
+    receives_shadows: bool = True
     # Semantic class (glTF node extras "class", or scene.semantics.label_nodes): a name looked
     # up in a class table, or the semantic id itself; None inherits the parent's.
     semantic_class: str | int | None = None

@@ -1,7 +1,8 @@
 // The G-buffer: one rgba32uint texel (16 bytes) per pixel, next to reversed-Z depth32float.
 //   x: base colour, sRGB-encoded 8:8:8, then metallic 8   (pack4x8unorm)
 //   y: octahedral normal 16:16                              (pack2x16unorm)
-//   z: perceptual roughness 16, occlusion 8, then 8 bits of the dielectric's reflectance:
+//   z: perceptual roughness 15, receives shadows 1 (Surface.receives_shadows), occlusion 8,
+//      then 8 bits of the dielectric's reflectance:
 //      sqrt(F0 s) in 7 bits (x 125, so IOR 1.5's 0.04 is exact) and one bit "F90 = 1"; else
 //      F90 = F0 s / 0.04 (KHR_materials_specular's s < 1 at IOR 1.5, and s = 0: exact; s < 1
 //      at another IOR is not representable: its F90 comes out too high). Grey: a specular
@@ -52,7 +53,8 @@ fn gbuffer_encode(s: Surface) -> vec4u {
     return vec4u(
         pack4x8unorm(vec4f(linear_to_srgb(saturate3(s.base_color)), s.metallic)),
         pack2x16unorm(oct_encode(s.N)),
-        (pack2x16unorm(vec2f(s.perceptual_roughness, 0.0)) & 0xffffu)
+        u32(round(saturate(s.perceptual_roughness) * 32767.0))
+            | (u32(s.receives_shadows) << 15u)
             | (u32(round(saturate(s.occlusion) * 255.0)) << 16u)
             | (pack_dielectric(s.f0.g, s.specular) << 24u),
         pack_rgb9e5(s.emissive),
@@ -66,7 +68,8 @@ fn gbuffer_decode(g: vec4u, P: vec3f) -> Surface {
     s.base_color = srgb_to_linear(c.rgb);
     s.metallic = c.a;
     s.N = oct_decode(unpack2x16unorm(g.y));
-    s.perceptual_roughness = unpack2x16unorm(g.z & 0xffffu).x;
+    s.perceptual_roughness = f32(g.z & 0x7fffu) / 32767.0;
+    s.receives_shadows = (g.z & 0x8000u) != 0u;
     s.occlusion = f32((g.z >> 16u) & 255u) / 255.0;
     unpack_dielectric(&s, g.z >> 24u);
     s.emissive = unpack_rgb9e5(g.w);

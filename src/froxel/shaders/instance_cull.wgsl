@@ -17,32 +17,12 @@ override ARGS: u32 = 0u;
 override RASTER_CHUNKS: bool = false;
 const CHUNK_TRIANGLES: u32 = 64u;
 
-const RECORD_WORDS: u32 = 5u;
-
 fn add_stat(slot: u32) {
     atomicAdd(&instance_stats[slot], 1u);
 }
 
-// Is the world box outside one plane of the clip volume (with a margin for rounding)?
 fn outside_frustum(lo: vec3f, hi: vec3f) -> bool {
-    var out_l = true;
-    var out_r = true;
-    var out_b = true;
-    var out_t = true;
-    var out_n = true;
-    var out_f = true;
-    for (var c = 0u; c < 8u; c++) {
-        let corner = select(lo, hi, vec3<bool>((c & 1u) != 0u, (c & 2u) != 0u, (c & 4u) != 0u));
-        let p = view.view_proj * vec4f(corner, 1.0);
-        let w = p.w + 1e-4 * abs(p.w) + 1e-7;
-        out_l = out_l && p.x < -w;
-        out_r = out_r && p.x > w;
-        out_b = out_b && p.y < -w;
-        out_t = out_t && p.y > w;
-        out_n = out_n && p.z > w;  // reversed Z: the near plane is z = w
-        out_f = out_f && p.z < -(1e-4 * abs(p.w) + 1e-7);
-    }
-    return out_l || out_r || out_b || out_t || out_n || out_f;
+    return outside_clip(lo, hi, view.view_proj);  // cull_box.wgsl
 }
 
 fn pyramid_texel(level: u32, xy: vec2u, size: vec2u) -> f32 {
@@ -122,15 +102,6 @@ fn cs_cull(@builtin(global_invocation_id) id: vec3u) {
             raster_chunks[at + c] = vec2u(i, c * CHUNK_TRIANGLES);
         }
     }
-}
-
-fn write_record(at: u32, g: DrawGroup, instance_count: u32, first_instance: u32) {
-    let base = at * RECORD_WORDS;
-    draw_args[base] = g.index_count;
-    draw_args[base + 1u] = instance_count;
-    draw_args[base + 2u] = g.first_index;
-    draw_args[base + 3u] = g.base_vertex;
-    draw_args[base + 4u] = first_instance;
 }
 
 // Records of one record set (phase 1, phase 2, the frame's): fixed, one per group at

@@ -10,6 +10,7 @@ struct Surface {
     perceptual_roughness: f32, // as the material gives it (lights clamp it: analytic_roughness)
     occlusion: f32,
     emissive: vec3f,           // emitted radiance
+    receives_shadows: bool,    // INSTANCE_RECEIVES_SHADOWS of the surface's instance
     // The dielectric's Fresnel is specular x Schlick(f0, 1) (KHR_materials_ior, _specular):
     f0: vec3f,                 // min(F0(ior) specular colour, 1); 0.04 at the core's IOR 1.5
     specular: f32,             // specularFactor (1 without KHR_materials_specular)
@@ -176,10 +177,12 @@ fn shade_light_transmitted(s: Surface, c: ShadingContext, light: Light) -> vec3f
     return weight * f * ls.illuminance * NoLm * layer_transmittance(s, c);
 }
 
-// shade_light times the light's visibility (shadows.wgsl), for light `index` of the lights.
+// shade_light times the light's visibility (shadows.wgsl), for light `index` of the lights,
+// where the surface receives shadows. Every technique's light loop and the transparent
+// surfaces reach the lights through it.
 fn shade_light_shadowed(s: Surface, c: ShadingContext, index: u32) -> vec3f {
     let radiance = shade_light(s, c, lights[index]);
-    if (max3(radiance) <= 0.0) {
+    if (!s.receives_shadows || max3(radiance) <= 0.0) {
         return radiance;
     }
     return radiance * shadow_visibility(index, s.P, s.N);

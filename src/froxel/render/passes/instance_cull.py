@@ -245,7 +245,7 @@ class InstanceCullPass(Pass):
                 raise ValueError(
                     f"the compute rasteriser needs the adapter feature(s) {', '.join(missing)}"
                 )
-        library = [*SCENE_LIBRARY, "hiz.wgsl", "instance_cull.wgsl"]
+        library = [*SCENE_LIBRARY, "hiz.wgsl", "cull_box.wgsl", "instance_cull.wgsl"]
         consts = {"FRUSTUM": o.frustum, "OCCLUSION": o.occlusion, "RASTER_CHUNKS": compute}
         culler = _Rows(
             self._rows("hiz", "instance_stats", "cull", "draw_args", "bucket_counts",
@@ -431,9 +431,9 @@ class InstanceCullPass(Pass):
         cp = ctx.compute_pass(part=f"cull{phase + 1}")
         view = self.options.view
         if n:
-            groups_x, groups_y = _grid((n + 63) // 64)
+            groups_x, groups_y = workgroup_grid((n + 63) // 64)
             self.cull[phase].dispatch(cp, ctx, res, groups_x, groups_y, view=view)
-        groups_x, groups_y = _grid((g + 63) // 64)
+        groups_x, groups_y = workgroup_grid((g + 63) // 64)
         self.args[phase].dispatch(cp, ctx, res, groups_x, groups_y, view=view)
         if self.compute_raster:
             self.raster_args[phase].dispatch(cp, ctx, res, 1, view=view)
@@ -537,7 +537,7 @@ def _list_pipeline(shared: SharedResources, rows: Pass) -> Any:
     )
 
 
-def _grid(groups: int) -> tuple[int, int]:
+def workgroup_grid(groups: int) -> tuple[int, int]:
     """A dispatch of ``groups`` workgroups in rows of at most 65535 (kernels index
     x + y * 65535 * 64)."""
     return min(max(groups, 1), MAX_GROUPS), max(1, -(-groups // MAX_GROUPS))

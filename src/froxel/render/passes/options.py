@@ -6,13 +6,19 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
+from froxel.gpu.layouts import CONSTANTS
 from froxel.render.graph import PassOptions
 
 BRDF_MODELS = {"seed": 0, "gltf": 1, "gltf-ms": 2}
 DIFFUSE_MODELS = {"lambert": 0, "burley": 1}
 HDR_FORMATS = ("rgba16float", "rgba32float")
-# shaders/shadows.wgsl SHADOW_MODE ("maps" comes with shadow maps, issue 10).
-SHADOW_MODES = {"off": 0, "rt": 2}
+# shadow_visibility() in shaders/shadows.wgsl: none, shadow maps (render/shadows.py) or one
+# shadow ray per light against the scene's BVH (docs/raytracing.md).
+SHADOW_MODES = {
+    "off": CONSTANTS["SHADOW_MODE_OFF"],
+    "maps": CONSTANTS["SHADOW_MODE_MAPS"],
+    "rt": CONSTANTS["SHADOW_MODE_RT"],
+}
 EFFECT_MODES = ("off", "rt")
 
 
@@ -21,7 +27,7 @@ class ShadingOptions(PassOptions):
     brdf: Literal["seed", "gltf", "gltf-ms"] = "gltf-ms"
     diffuse: Literal["lambert", "burley"] = "lambert"
     hdr_format: Literal["rgba16float", "rgba32float"] = "rgba16float"
-    shadows: Literal["off", "rt"] = "off"
+    shadows: Literal["off", "maps", "rt"] = "maps"
     # Ray-traced effects on the indirect light (passes/rt_effects.py, shaders/indirect_rt.wgsl).
     ao: Literal["off", "rt"] = "off"
     reflections: Literal["off", "rt"] = "off"

@@ -34,6 +34,14 @@ SCENE_TABLE: tuple[Binding, ...] = (
         for b in range(BUCKETS)
     ),
     *(Binding(f"material_samplers_{b}", "sampler") for b in range(BUCKETS)),
+    # Shadows (render/shadows.py, shaders/shadows.wgsl): per-light records, their views, the
+    # directional cascades and the local lights' atlas (depth texture arrays), and a
+    # comparison sampler (greater-equal: reversed Z, lit where the receiver is nearer).
+    Binding("shadows", "storage", "array<ShadowParams>"),
+    Binding("shadow_views", "storage", "array<ShadowView>"),
+    Binding("shadow_cascades", "texture", format="depth32float", dimension="2d-array"),
+    Binding("shadow_atlas", "texture", format="depth32float", dimension="2d-array"),
+    Binding("shadow_sampler", "sampler", sampler="comparison"),
     # Ray tracing (render/scene_gpu/bvh.py; placeholders until a technique traces rays).
     Binding("bvh_nodes", "storage", "array<BvhNode>"),
     Binding("bvh_triangles", "storage", "array<BvhTriangle>"),

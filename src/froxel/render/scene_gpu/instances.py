@@ -53,6 +53,7 @@ class DrawItem:
     state: MaterialState
     blend: bool  # alpha mode BLEND
     transmissive: bool  # KHR_materials_transmission: refracts the opaque frame behind it
+    casts_shadows: bool  # drawn into shadow maps (Node.casts_shadows)
     # Lobes the G-buffer does not hold (MATERIAL_LOBES_LAYERED): deferred techniques shade the
     # item again in their layered forward pass.
     layered: bool = False
@@ -66,7 +67,8 @@ class DrawItem:
 # The per-instance columns a DrawItem is made of; every one but ``instance`` is part of the
 # draw-group key, so a filter over items gives the same answer for all members of a group.
 ITEM_COLUMNS = ("first_index", "index_count", "base_vertex", "material", "double_sided",
-                "mirrored", "masked", "blend", "transmissive", "layered")  # fmt: skip
+                "mirrored", "masked", "blend", "transmissive", "casts_shadows",
+                "layered")  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -148,6 +150,12 @@ class InstanceTable:
         """One DrawItem per instance, in the group order (sorted by state, then material)."""
         return [_item(self.columns, int(i)) for i in self.groups.order]
 
+    def casters(self) -> np.ndarray:
+        """Per instance: drawn into shadow maps (its node casts shadows and it is opaque:
+        transparent surfaces cast no maps, docs/shadows.md)."""
+        c = self.columns
+        return c["casts_shadows"] & ~(c["blend"] | c["transmissive"])
+
     def transparent_items(self) -> list[DrawItem]:
         """The items of the transparent pass (alpha BLEND or transmission), in group order."""
         c = self.columns
@@ -167,6 +175,7 @@ def _item(c: dict[str, np.ndarray], i: int) -> DrawItem:
         state,
         bool(c["blend"][i]),
         bool(c["transmissive"][i]),
+        bool(c["casts_shadows"][i]),
         bool(c["layered"][i]),
     )
 
@@ -255,7 +264,11 @@ def build_instances(
                 hi[rows] = [q.bounds_max for q in pose]
                 mirrored[rows] ^= np.array([q.mirrors for q in pose], bool)
     double, masked, blend = m_double[material], m_masked[material], m_blend[material]
-    flags = np.full(n, CASTS_SHADOWS | RECEIVES_SHADOWS, np.uint32)
+    # Node.casts_shadows and receives_shadows (docs/shadows.md) of each instance's node.
+    casts = np.array([nd.casts_shadows for nd in scene.nodes], bool)[nodes]
+    receives = np.array([nd.receives_shadows for nd in scene.nodes], bool)[nodes]
+    flags = np.where(casts, CASTS_SHADOWS, 0).astype(np.uint32)
+    flags |= np.where(receives, RECEIVES_SHADOWS, 0).astype(np.uint32)
     flags |= np.where(mirrored, MIRRORED, 0).astype(np.uint32)
     flags |= np.where(double, DOUBLE_SIDED, 0).astype(np.uint32)
     flags |= np.where(masked, MASKED, 0).astype(np.uint32)
@@ -289,6 +302,7 @@ def build_instances(
         "masked": masked,
         "blend": blend,
         "transmissive": m_transmissive[material],
+        "casts_shadows": casts,
         "layered": m_layered[material],
     }
     groups = draw_groups(columns)
@@ -303,7 +317,7 @@ def draw_groups(columns: dict[str, np.ndarray]) -> DrawGroups:
     # Most significant first: opaque before transparent, the state (as the CPU draw list always
     # sorted), the material, then the rest; np.lexsort takes its primary key last.
     priority = ("double_sided", "mirrored", "masked", "material", "blend", "transmissive",
-                "first_index", "index_count", "base_vertex")  # fmt: skip
+                "first_index", "index_count", "base_vertex", "casts_shadows")  # fmt: skip
     transparent = columns["blend"] | columns["transmissive"]
     keys_last_first = [columns[k] for k in reversed(priority)]
     order = np.lexsort([*keys_last_first, transparent]) if n else np.zeros(0, np.int64)

@@ -1,6 +1,6 @@
 """A Scene uploaded to the GPU, in a form raster and compute passes both read (bind group 0):
 frame constants, lights, the instance table, the material table and texture arrays, the vertex
-and index stores, and the environment's maps.
+and index stores, the environment's maps, and the shadow records and maps.
 
 Uploading happens once per scene version; per frame only the frame constants change, and
 lights or transforms when asked (they never rebuild pipelines). Skinned and morphed meshes are
@@ -10,24 +10,27 @@ it, and the renderer calls it before every frame's graph.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from froxel.gpu.bindings import bind_group
 from froxel.gpu.layouts import (
+    CONSTANTS,
     DRAW_GROUP,
     EMISSIVE_TRIANGLE,
     ENVIRONMENT,
     FRAME,
     INSTANCE,
     LIGHT,
+    SHADOW,
+    SHADOW_VIEW,
     VERTEX_POSITION,
 )
 from froxel.gpu.resources import BufferUsage, GrowableBuffer, create_buffer
 from froxel.render.draw_list import StaticDraws
-from froxel.render.lighting import LightInstance, kind_counts, pack_lights
+from froxel.render.lighting import LightInstance, kind_counts, pack_lights, packed_order
 from froxel.render.scene_gpu.budget import check_fits
 from froxel.render.scene_gpu.bvh import SceneBvh
 from froxel.render.scene_gpu.deform import Deformer, PrimitivePose
@@ -42,11 +45,15 @@ from froxel.render.scene_gpu.textures import MaterialTextures, TextureRequest
 from froxel.scene.animation import deformed_nodes
 from froxel.scene.flat import FlatScene, flatten
 from froxel.scene.semantics import class_table, node_semantic_ids
-from froxel.scene.types import DEFAULT_MATERIAL, Scene, TextureRef
+from froxel.scene.types import DEFAULT_MATERIAL, Light, Scene, TextureRef
+
+SHADOW_NONE = CONSTANTS["SHADOW_NONE"]
 
 if TYPE_CHECKING:
     from froxel.gpu.timers import GpuTimer
     from froxel.render.ibl.maps import GpuEnvironment
+    from froxel.render.scene_gpu.shadow_maps import ShadowMaps
+    from froxel.render.shadows import ShadowLayer
     from froxel.render.shared import SharedResources
 
 
@@ -85,18 +92,29 @@ class GpuScene:
         storage = BufferUsage.STORAGE | BufferUsage.COPY_DST
         self.light_buffer = GrowableBuffer(device, "lights", storage, LIGHT.size * 16)
         self.instance_buffer = GrowableBuffer(device, "instances", storage, INSTANCE.size * 16)
+        self.shadow_buffer = GrowableBuffer(device, "shadows", storage, SHADOW.size * 4)
+        self.shadow_view_buffer = GrowableBuffer(
+            device, "shadow views", storage, SHADOW_VIEW.size * 8
+        )
+        self.shadow_maps: ShadowMaps = shared.no_shadow_maps
+        # The tiles the shadow-map pass draws this frame (render/shadows.py).
+        self.shadow_layers: list[ShadowLayer] = []
+        self.shadow_aov_light = SHADOW_NONE  # whose visibility the shadow AOV shows
         self.group_buffer = GrowableBuffer(device, "draw groups", storage, DRAW_GROUP.size * 16)
         self.geometry = GeometryStore(device, scene, deformed_nodes(scene))
         self.deformer = Deformer(shared, scene, self.geometry) if self.geometry.deformed else None
         self._upload_materials()
         self.light_count = self.directional_count = self.point_count = self.spot_count = 0
         self.lights_array = LIGHT.zeros(0)
+        self._lights_dirty = False
+        self.packed_lights: list[Light] = []  # the lights in GPU order
         self.update_lights()
         self._previous_models: np.ndarray | None = None
         self._static_draws: StaticDraws | None = None
         # The deformed nodes' primitive poses (bounds, handedness), counted up at each upload.
         self.poses: dict[int, list[PrimitivePose]] = {}
         self.pose_generation = 0
+        self._moved_meshes: dict[int, int] = {}  # mesh -> update_positions calls
         self._posed: dict[tuple[int, int], np.ndarray] = {}  # read back for this pose
         self.emissive_buffer = GrowableBuffer(
             device, "emissive triangles", storage, EMISSIVE_TRIANGLE.size * 16
@@ -108,6 +126,7 @@ class GpuScene:
         self.update_transforms()
         self._bind_generation: tuple[int, ...] = ()
         self.bind_group: Any = None
+        self.caster_bind_group: Any = None  # the same, with empty shadow maps
         self._rebind()
 
     # --- upload ------------------------------------------------------------------------------
@@ -153,14 +172,38 @@ class GpuScene:
         self.set_lights(self.scene.light_instances())
 
     def set_lights(self, lights: list[LightInstance]) -> None:
-        self.set_packed_lights(pack_lights(lights, self.light_cutoff))
+        self.set_packed_lights(pack_lights(lights, self.light_cutoff), [lt for lt, _ in lights])
 
-    def set_packed_lights(self, packed: np.ndarray) -> None:
-        """Upload a packed ``Light`` array (render/lighting.py pack_light_arrays)."""
-        self.light_buffer.write(packed)
+    def set_packed_lights(self, packed: np.ndarray, lights: Sequence[Light]) -> None:
+        """A packed ``Light`` array (render/lighting.py pack_light_arrays) of ``lights``, in
+        their order before packing; uploaded with the frame (or the shadows)."""
+        self._lights_dirty = True
         self.light_count = len(packed)
         self.directional_count, self.point_count, self.spot_count = kind_counts(packed)
         self.lights_array = packed
+        self.light_order = packed_order(lights).tolist()  # packed index -> index in ``lights``
+        self.packed_lights = [lights[i] for i in self.light_order]
+
+    def set_shadows(
+        self,
+        maps: ShadowMaps,
+        light_shadow: np.ndarray,
+        params: np.ndarray,
+        views: np.ndarray,
+        layers: list[ShadowLayer],
+        aov_light: int = SHADOW_NONE,
+    ) -> None:
+        """The frame's shadows (render/shadows.py): which record each light reads
+        (``Light.shadow``), the records and views, the maps, the tiles to draw, and the
+        packed light the shadow AOV shows (SHADOW_NONE: the strongest at each pixel)."""
+        if not np.array_equal(self.lights_array["shadow"], light_shadow):
+            self.lights_array["shadow"] = light_shadow
+            self._lights_dirty = True
+        self.shadow_buffer.write(params if len(params) else SHADOW.zeros(1))
+        self.shadow_view_buffer.write(views if len(views) else SHADOW_VIEW.zeros(1))
+        self.shadow_maps = maps
+        self.shadow_layers = layers
+        self.shadow_aov_light = aov_light
 
     @property
     def local_light_count(self) -> int:
@@ -379,6 +422,20 @@ class GpuScene:
         )
         if self._bvh is not None:
             self._bvh.mark_moved_vertices()
+        self._moved_meshes[mesh] = self._moved_meshes.get(mesh, 0) + 1
+
+    def vertex_versions(self) -> np.ndarray:
+        """Per instance, a number that changes whenever its vertices do: the pose generation
+        of skinned and morphed nodes, else how often its mesh's vertices were moved (cached
+        shadow maps are redrawn when their casters' versions change)."""
+        records = self.instances
+        versions = np.zeros(len(records), np.uint32)
+        for mesh, count in self._moved_meshes.items():
+            versions[records["mesh"] == mesh] = count
+        if self.geometry.deformed:
+            posed = np.isin(records["node"], list(self.geometry.deformed))
+            versions[posed] = self.pose_generation
+        return versions
 
     def release(self) -> None:
         """Free this upload's buffers and textures now, not when it is collected (a renderer
@@ -429,18 +486,28 @@ class GpuScene:
         self.shared.device.queue.write_buffer(self.environment_buffer, 0, uniforms.tobytes())
 
     def _rebind(self) -> None:
+        if self._lights_dirty:
+            self.light_buffer.write(self.lights_array)
+            self._lights_dirty = False
         bvh = self._bvh
         generation = (
             self.light_buffer.generation,
             self.instance_buffer.generation,
             self.group_buffer.generation,
             self._environment_generation,
+            self.shadow_buffer.generation,
+            self.shadow_view_buffer.generation,
+            self.shadow_maps.generation,
             self.emissive_buffer.generation,
             -1 if bvh is None else bvh.generation,
         )
         if generation == self._bind_generation:
             return
         self._bind_generation = generation
+        self.bind_group = self._bind(self.shadow_maps)
+        self.caster_bind_group = self._bind(self.shared.no_shadow_maps)
+
+    def _bind(self, maps: ShadowMaps) -> Any:
         shared, g = self.shared, self.geometry
         resources = [
             self.frame_buffer,
@@ -460,12 +527,15 @@ class GpuScene:
             self.environment.aerial_view or shared.black_environment.aerial_view,
             *self.textures.views,
             *self.textures.samplers,
+            self.shadow_buffer.buffer,
+            self.shadow_view_buffer.buffer,
+            maps.views["cascades"],
+            maps.views["atlas"],
+            shared.shadow_sampler,
             *self.bvh_bindings(),
             self.emissive_buffer.buffer,
         ]
-        self.bind_group = bind_group(
-            shared.device, shared.scene_layout, "scene (group 0)", resources
-        )
+        return bind_group(shared.device, shared.scene_layout, "scene (group 0)", resources)
 
     def bvh_bindings(self) -> list[Any]:
         bvh = self._bvh
