@@ -34,3 +34,7 @@ python3 -m froxel bench --scene builtin:skinned --animate --size 1920x1080 --lig
 python3 -m froxel bench --camera --size 1920x1080 --frames ${FRAMES:-60} --warmup 10 \
     --json "$OUT/camera.json" 2>>"$OUT/bench.log" | tee "$OUT/camera.txt"
 nvidia-smi --query-gpu=clocks.sm,power.draw,temperature.gpu --format=csv | tee -a "$OUT/nvidia-smi.txt"
+python3 -m froxel bench --rt --size 1920x1080 --frames 20 --triangles 1000000 \
+    --json "$OUT/rt.json" 2>>"$OUT/bench.log" | tee "$OUT/rt.txt"
+python3 -m froxel bench --batch --size 640x480 --frames 300 \
+    --json "$OUT/batch.json" 2>>"$OUT/bench.log" | tee "$OUT/batch.txt"
