@@ -264,7 +264,7 @@ def test_version(capsys):
     assert capsys.readouterr().out.strip() == f"froxel {froxel.__version__}"
 
 
-@pytest.mark.parametrize("command", ["render", "view", "bench", "info"])
+@pytest.mark.parametrize("command", ["render", "view", "bench", "info", "batch"])
 def test_every_option_has_help_and_shows_its_default(command, capsys):
     parser = build_parser()
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
@@ -280,6 +280,7 @@ def test_every_option_has_help_and_shows_its_default(command, capsys):
         "view": ["(default: 640x480)", "(default: gltf-ms)"],
         "bench": ["(default: 1920x1080)", "(default: 60)", "(default: 1,64,1024,16384,65536)"],
         "info": [],
+        "batch": ["(default: one per GPU"],
     }[command]
     for default in expected:
         assert default in text, default

@@ -360,7 +360,10 @@ def test_a_failed_write_leaves_every_file_as_it_was(name, tmp_path, capsys, monk
     assert snapshot(tmp_path) == before  # no PNG, no EXR, no AOV folder, no temporary file
 
 
-def test_sigterm_while_writing_leaves_no_temporary_file(tmp_path, capsys, monkeypatch, gpu):
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGHUP])
+def test_a_signal_while_writing_leaves_no_temporary_file(
+    tmp_path, capsys, monkeypatch, gpu, signum
+):
     import OpenEXR
 
     class File:
@@ -375,19 +378,17 @@ def test_sigterm_while_writing_leaves_no_temporary_file(tmp_path, capsys, monkey
 
         def write(self, path: str) -> None:
             Path(path).write_bytes(b"half an EXR")
-            os.kill(os.getpid(), signal.SIGTERM)
+            os.kill(os.getpid(), signum)
 
     monkeypatch.setattr(OpenEXR, "File", File)
     (tmp_path / "o.png").write_bytes(OLD)
     before = snapshot(tmp_path)
     argv = render("-o", str(tmp_path / "o.png"), "--hdr-out", str(tmp_path / "h.exr"))
     code, line = run(argv, capsys)
-    assert code == 128 + signal.SIGTERM
+    assert code == 128 + signum
     assert "terminated" in line
     assert snapshot(tmp_path) == before
-    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL or callable(
-        signal.getsignal(signal.SIGTERM)
-    )
+    assert signal.getsignal(signum) is signal.SIG_DFL or callable(signal.getsignal(signum))
 
 
 def test_bench_json_written_after_a_good_run(tmp_path, capsys, gpu):
