@@ -218,6 +218,39 @@ def test_velocity_aov_follows_a_gltf_pose():
     np.testing.assert_allclose(at_rest.aovs["velocity"], 0.0, atol=1e-4)
 
 
+@pytest.mark.parametrize("technique", ["forward", "deferred", "visibility"])
+def test_velocity_aov_follows_morphed_vertices(technique: str):
+    """Vertices a morph target moves, under a node at rest: each pixel moves by the target's
+    displacement times the change of weight, which differs across the quad (a shear). Skins
+    take the same path (the deformed vertices before the pose, deform.py). A frame without a
+    new pose has no motion left."""
+    from froxel.scene.types import MorphTarget
+
+    size = (64, 64)
+    px_per_unit = size[1] / (2 * HALF)
+    scene = Scene()
+    quad = quad_xy(1.0, 1.0)
+    x = quad.positions[:, 0].astype(np.float64)
+    shear = np.stack([0.4 + 0.0 * x, 0.6 * x, 0.0 * x], axis=1)  # dx 0.4, dy 0.6 x
+    quad.targets = [MorphTarget(positions=shear.astype(np.float32))]
+    node = add_mesh(scene, quad, emissive(), np.eye(4))
+    scene.nodes[node].weights = np.array([0.0])
+    r = renderer(size, technique=technique)
+    r.render(scene, camera=CAMERA)
+    scene.nodes[node].weights = np.array([0.5])
+    scene.transforms_version += 1
+    frame = r.render(scene, camera=CAMERA, aovs=True)
+    covered = frame.aovs["coverage"]
+    assert covered.sum() > 200
+    # A pixel's surface point now (position AOV) came from x (the shear keeps x - 0.2).
+    px = frame.aovs["position"][..., 0].astype(np.float64)[covered]
+    rest_x = px - 0.5 * 0.4
+    expected = np.stack([np.full_like(rest_x, 0.2), -0.3 * rest_x], axis=1) * px_per_unit
+    np.testing.assert_allclose(frame.aovs["velocity"][covered], expected, atol=2e-2)
+    still = r.render(scene, camera=CAMERA, aovs=True)
+    np.testing.assert_allclose(still.aovs["velocity"], 0.0, atol=1e-4)
+
+
 @RASTERS
 def test_velocity_buffer_of_a_moving_camera_removes_the_jitter(raster: dict[str, str]):
     """A perspective camera that moves: every pixel's velocity is where its surface point

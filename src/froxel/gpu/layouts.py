@@ -180,6 +180,9 @@ CONSTANTS: dict[str, int] = {
     "INSTANCE_BLEND": 8,  # alpha mode BLEND
     "INSTANCE_CASTS_SHADOWS": 16,
     "INSTANCE_RECEIVES_SHADOWS": 32,
+    # A deformed node whose pose changed since the last frame: its previous vertices are in
+    # previous_vertex_positions (the object-velocity pass reads them).
+    "INSTANCE_DEFORMED_MOTION": 64,
     # Slots of the light-culling statistics buffer (array<atomic<u32>, CULL_STAT_COUNT>).
     "CULL_STAT_TOTAL": 0,  # light references in all cells (the list length needed)
     "CULL_STAT_MAX": 1,  # most lights in one cell
@@ -958,7 +961,11 @@ def vertex_input_wgsl() -> str:
     for stream in VERTEX_STREAMS:
         for f in stream.fields:
             lines.append(f"    @location({f.location}) {f.name}: {_VECTOR_TYPES[f.count]},")
-    lines += ["    @builtin(instance_index) instance: u32,", "}"]
+    lines += [
+        "    @builtin(instance_index) instance: u32,",
+        "    @builtin(vertex_index) vertex: u32,  // includes the draw's base vertex",
+        "}",
+    ]
     return "\n".join(lines)
 
 

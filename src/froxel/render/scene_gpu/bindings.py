@@ -19,6 +19,9 @@ SCENE_TABLE: tuple[Binding, ...] = (
     Binding("vertex_positions", "storage", "array<VertexPosition>"),
     Binding("vertex_attributes", "storage", "array<VertexAttributes>"),
     Binding("vertex_indices", "storage", "array<u32>"),
+    # The deformed vertices as they were before the last pose (deform.py; the object-velocity
+    # pass's motion of skins and morph targets), indexed like vertex_positions.
+    Binding("previous_vertex_positions", "storage", "array<VertexPosition>"),
     Binding("dfg_lut", "texture", format="rgba16float"),
     Binding("sheen_lut", "texture", format="rgba16float"),
     Binding("clamp_sampler", "sampler"),

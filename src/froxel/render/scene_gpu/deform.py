@@ -9,6 +9,8 @@ the joint matrices of each skinned node (``joint_matrices``: relative to the nod
 matrix the instance table still applies) and each node's morph weights, and conservative
 bounds of the deformed primitives; :meth:`Deformer.encode` then rewrites every copy with one
 compute dispatch. Every pass, raster or compute, reads the deformed vertices without knowing.
+Before it, the copies' positions are copied to ``previous_positions`` (indexed like the vertex
+store), so the object-velocity pass can measure each vertex's motion since the last pose.
 
 Bounds (conservative): a morphed vertex lies in the rest box grown by the weighted boxes of
 the targets' displacements. Skinned vertices are grouped by their heaviest joint d; a vertex p
@@ -34,6 +36,7 @@ from froxel.gpu.layouts import (
     MORPH_DELTA,
     REST_VERTEX,
     SKIN_INFLUENCES,
+    VERTEX_POSITION,
     Struct,
 )
 from froxel.gpu.pipelines import create_compute_pipeline
@@ -207,7 +210,22 @@ class Deformer:
             geometry.position_buffer,
             geometry.attribute_buffer,
         ]
-        self._owned = buffers[:-2]  # the vertex store is the geometry's
+        # The deformed copies are the vertex store's last vertices (geometry.py): before each
+        # new pose they are copied to the same offsets of a buffer as large as the store.
+        self.positions = geometry.position_buffer
+        first = min(r.base_vertex for ranges in geometry.deformed.values() for r in ranges)
+        self._previous_range = (
+            first * VERTEX_POSITION.size,
+            (geometry.vertex_count - first) * VERTEX_POSITION.size,
+        )
+        self.previous_positions = create_buffer(
+            device,
+            "previous deformed positions",
+            BufferUsage.STORAGE | BufferUsage.COPY_DST,
+            size=max(16, geometry.vertex_count * VERTEX_POSITION.size),
+        )
+        self.deformed_once = False  # the vertex store holds a pose this deformer wrote
+        self._owned = [*buffers[:-2], self.previous_positions]  # the store is the geometry's
         self.kernel = deform_kernel(shared)
         self.bind_group = device.create_bind_group(
             label="deform",
@@ -300,12 +318,19 @@ class Deformer:
         writes = timer.writes("deform") if timer is not None else None
         if writes is not None:
             descriptor["timestamp_writes"] = writes
+        offset, size = self._previous_range
+        if self.dirty and size:
+            # A new pose: keep the one being replaced (an `again` rewrites the same pose).
+            encoder.copy_buffer_to_buffer(
+                self.positions, offset, self.previous_positions, offset, size
+            )
         cp = encoder.begin_compute_pass(**descriptor)
         cp.set_pipeline(self.kernel.pipeline)
         cp.set_bind_group(0, self.bind_group)
         cp.dispatch_workgroups(*self.groups)
         cp.end()
         self.dirty = False
+        self.deformed_once = True
         return True
 
 

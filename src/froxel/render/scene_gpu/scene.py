@@ -48,6 +48,7 @@ from froxel.scene.semantics import class_table, node_semantic_ids
 from froxel.scene.types import DEFAULT_MATERIAL, Light, Scene, TextureRef
 
 SHADOW_NONE = CONSTANTS["SHADOW_NONE"]
+DEFORMED_MOTION = CONSTANTS["INSTANCE_DEFORMED_MOTION"]
 
 if TYPE_CHECKING:
     from froxel.gpu.timers import GpuTimer
@@ -236,9 +237,15 @@ class GpuScene:
         self._previous_models = records["model"].copy()
         self.table: InstanceTable = table
         self.instances = records
-        self.instance_buffer.write(records if len(records) else INSTANCE.zeros(1))
-        # Instances whose transform changed: the velocity pass draws only their groups.
+        # Instances whose transform changed: the velocity pass draws only their groups; with
+        # them the deformed nodes once a pose is in the vertex store (the next deform keeps it
+        # as their previous vertices).
         self.moving = np.any(records["model"] != records["previous_model"], axis=(1, 2))
+        if self.deformer is not None and self.deformer.deformed_once:
+            posed = np.isin(records["node"], np.fromiter(self.geometry.deformed, np.int64))
+            records["flags"][posed] |= DEFORMED_MOTION
+            self.moving |= posed
+        self.instance_buffer.write(records if len(records) else INSTANCE.zeros(1))
         self._transforms_updated = True
         self.group_buffer.write(table.groups.records())
         self.bounds = _union(records, self.table.columns["index_count"] > 0)
@@ -518,6 +525,7 @@ class GpuScene:
             g.position_buffer,
             g.attribute_buffer,
             g.index_buffer,
+            self.bvh_placeholder if self.deformer is None else self.deformer.previous_positions,
             shared.dfg_lut.create_view(),
             shared.sheen_lut.create_view(),
             shared.clamp_sampler,

@@ -42,6 +42,7 @@ const INSTANCE_MASKED: u32 = 4u;
 const INSTANCE_BLEND: u32 = 8u;
 const INSTANCE_CASTS_SHADOWS: u32 = 16u;
 const INSTANCE_RECEIVES_SHADOWS: u32 = 32u;
+const INSTANCE_DEFORMED_MOTION: u32 = 64u;
 const CULL_STAT_TOTAL: u32 = 0u;
 const CULL_STAT_MAX: u32 = 1u;
 const CULL_STAT_OVERFLOW: u32 = 2u;
@@ -560,4 +561,5 @@ struct VertexIn {
     @location(4) uv1: vec2f,
     @location(5) color: vec4f,
     @builtin(instance_index) instance: u32,
+    @builtin(vertex_index) vertex: u32,  // includes the draw's base vertex
 }
