@@ -251,6 +251,38 @@ def test_velocity_aov_follows_morphed_vertices(technique: str):
     np.testing.assert_allclose(still.aovs["velocity"], 0.0, atol=1e-4)
 
 
+def test_velocity_aov_follows_skinned_vertices():
+    """A quad skinned to one joint, its own node at rest: moving the joint by (dx, dy) moves
+    every pixel by (dx, -dy) * pixels per unit; the next frame without a new pose is still."""
+    from froxel.scene.animation import Skin
+    from froxel.scene.types import Node
+
+    size = (64, 64)
+    px_per_unit = size[1] / (2 * HALF)
+    scene = Scene()
+    quad = quad_xy(1.0, 1.0)
+    n = len(quad.positions)
+    quad.joints = [np.tile(np.uint16([0, 0, 0, 0]), (n, 1))]
+    quad.joint_weights = [np.tile(np.float32([1, 0, 0, 0]), (n, 1))]
+    joint = scene.add_node(Node(matrix=np.eye(4)))
+    node = add_mesh(scene, quad, emissive(), np.eye(4))
+    scene.skins.append(Skin([joint], np.eye(4)[None]))
+    scene.nodes[node].skin = 0
+    r = renderer(size)
+    r.render(scene, camera=CAMERA)
+    scene.nodes[joint].matrix = translation((0.4, 0.2, 0.0))
+    scene.transforms_version += 1
+    frame = r.render(scene, camera=CAMERA, aovs=True)
+    covered = frame.aovs["coverage"]
+    assert covered.sum() > 200
+    v = frame.aovs["velocity"][covered]
+    np.testing.assert_allclose(
+        v, np.broadcast_to((0.4 * px_per_unit, -0.2 * px_per_unit), v.shape), atol=1e-3
+    )
+    still = r.render(scene, camera=CAMERA, aovs=True)
+    np.testing.assert_allclose(still.aovs["velocity"], 0.0, atol=1e-4)
+
+
 @RASTERS
 def test_velocity_buffer_of_a_moving_camera_removes_the_jitter(raster: dict[str, str]):
     """A perspective camera that moves: every pixel's velocity is where its surface point
