@@ -19,11 +19,14 @@ FLOW = """
     node [shape=box style="rounded,filled" fillcolor="#eef3fb" fontname=Helvetica fontsize=10];
     n_file [label="glTF file / builtin:NAME"];
     n_scene [label="Scene\\nscene/ (numpy, no GPU)"];
-    n_gpuscene [label="GpuScene  (bind group 0)\\nrender/scene_gpu/\\nvertex + index stores,\\ninstance table, material table,\\ntexture arrays, lights, environment,\\nshadow records and maps"];
+    n_gpuscene [label="GpuScene  (bind group 0)\\nrender/scene_gpu/\\nvertex + index stores,\\n\
+instance table, material table,\\ntexture arrays, lights, environment,\\n\
+shadow records and maps"];
     n_views [label="ViewSet  (bind group 1)\\nrender/view.py\\ncamera, cascades, cube faces"];
     n_graph [label="RenderGraph\\nrender/graph.py\\nordered, pruned, aliased, timed"];
     n_passes [label="passes  (bind group 2 from each I/O table)\\nrender/passes/"];
-    n_wgsl [label="WGSL\\nshaders/ libraries + generated declarations\\nsurface_at(), BRDF, lights, IBL"];
+    n_wgsl [label="WGSL\\nshaders/ libraries + generated declarations\\n\
+surface_at(), BRDF, lights, IBL"];
     n_out [label="linear HDR -> tonemap\\n-> PNG / EXR / AOVs / window"];
     n_file -> n_scene -> n_gpuscene -> n_graph; n_views -> n_graph;
     n_graph -> n_passes -> n_wgsl -> n_out;

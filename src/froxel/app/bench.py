@@ -17,7 +17,7 @@ import math
 import statistics
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -578,8 +578,13 @@ def format_camera(
     return "\n".join(lines)
 
 
-def ratios(results: list[BenchResult], baseline: str = "deferred") -> dict[str, dict[str, float]]:
-    """Lighting+culling speed-up of each technique over ``baseline``, per light count (with the
+def _speedups(
+    results: list[BenchResult],
+    baseline: str,
+    median: Callable[[BenchResult], float],
+    with_baseline: bool,
+) -> dict[str, dict[str, float]]:
+    """Speed-up of each technique over ``baseline`` in ``median``, per light count (with the
     first transparency mode timed)."""
     out: dict[str, dict[str, float]] = {}
     first = results[0].transparency if results else "sorted"
@@ -589,30 +594,22 @@ def ratios(results: list[BenchResult], baseline: str = "deferred") -> dict[str, 
         if base is None:
             continue
         out[str(n)] = {
-            r.technique: base.lighting_culling_ms.median / r.lighting_culling_ms.median
+            r.technique: median(base) / median(r)
             for r in results
-            if r.lights == n and r.lighting_culling_ms.median > 0
+            if r.lights == n and (with_baseline or r.technique != baseline) and median(r) > 0
         }
     return out
+
+
+def ratios(results: list[BenchResult], baseline: str = "deferred") -> dict[str, dict[str, float]]:
+    """Lighting+culling speed-up of each technique over ``baseline``, per light count."""
+    return _speedups(results, baseline, lambda r: r.lighting_culling_ms.median, True)
 
 
 def frame_ratios(results: list[BenchResult], baseline: str = "clustered") -> dict[str, dict]:
     """Whole-frame GPU speed-up of each technique over ``baseline`` (the G-buffer path), per
-    light count (with the first transparency mode timed): the visibility paths' target is >=
-    3x."""
-    out: dict[str, dict[str, float]] = {}
-    first = results[0].transparency if results else "sorted"
-    results = [r for r in results if r.transparency == first]
-    for n in sorted({r.lights for r in results}):
-        base = next((r for r in results if r.lights == n and r.technique == baseline), None)
-        if base is None:
-            continue
-        out[str(n)] = {
-            r.technique: base.gpu_total_ms.median / r.gpu_total_ms.median
-            for r in results
-            if r.lights == n and r.technique != baseline and r.gpu_total_ms.median > 0
-        }
-    return out
+    light count: the visibility paths' target is >= 3x."""
+    return _speedups(results, baseline, lambda r: r.gpu_total_ms.median, False)
 
 
 def transparency_costs(results: list[BenchResult]) -> list[str]:

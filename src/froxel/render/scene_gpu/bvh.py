@@ -148,7 +148,7 @@ class SceneBvh:
         self._needs_refit = False
         self._rebuild = False
         self.instance_roots = np.zeros(0, np.uint32)
-        self._dummy = gscene.bvh_placeholder
+        self._dummy = gscene.empty_storage
         self.blas_nodes: Any = self._dummy
         self.triangles: Any = self._dummy
         self.tlas_nodes: Any = self._dummy

@@ -225,6 +225,7 @@ class Deformer:
             size=max(16, geometry.vertex_count * VERTEX_POSITION.size),
         )
         self.deformed_once = False  # the vertex store holds a pose this deformer wrote
+        self.nodes = np.fromiter(geometry.deformed, np.int64)  # the deformed nodes
         self._owned = [*buffers[:-2], self.previous_positions]  # the store is the geometry's
         self.kernel = deform_kernel(shared)
         self.bind_group = device.create_bind_group(

@@ -123,7 +123,8 @@ class GpuScene:
         self.emissive_count = 0
         self.environment_uniforms = ENVIRONMENT.zeros()
         self._bvh: SceneBvh | None = None
-        self.bvh_placeholder = create_buffer(device, "no bvh", storage, size=256)
+        # Bound where a table is absent: no BVH yet, no deformed vertices.
+        self.empty_storage = create_buffer(device, "empty storage", storage, size=256)
         self.update_transforms()
         self._bind_generation: tuple[int, ...] = ()
         self.bind_group: Any = None
@@ -242,7 +243,7 @@ class GpuScene:
         # as their previous vertices).
         self.moving = np.any(records["model"] != records["previous_model"], axis=(1, 2))
         if self.deformer is not None and self.deformer.deformed_once:
-            posed = np.isin(records["node"], np.fromiter(self.geometry.deformed, np.int64))
+            posed = np.isin(records["node"], self.deformer.nodes)
             records["flags"][posed] |= DEFORMED_MOTION
             self.moving |= posed
         self.instance_buffer.write(records if len(records) else INSTANCE.zeros(1))
@@ -460,7 +461,7 @@ class GpuScene:
             g.index_buffer,
             *self.textures.arrays,
             self.emissive_buffer.buffer,
-            self.bvh_placeholder,
+            self.empty_storage,
         ]
         if self._bvh is not None:
             self._bvh.release()
@@ -525,7 +526,7 @@ class GpuScene:
             g.position_buffer,
             g.attribute_buffer,
             g.index_buffer,
-            self.bvh_placeholder if self.deformer is None else self.deformer.previous_positions,
+            self.empty_storage if self.deformer is None else self.deformer.previous_positions,
             shared.dfg_lut.create_view(),
             shared.sheen_lut.create_view(),
             shared.clamp_sampler,
@@ -548,7 +549,7 @@ class GpuScene:
     def bvh_bindings(self) -> list[Any]:
         bvh = self._bvh
         if bvh is None:
-            return [self.bvh_placeholder] * 4
+            return [self.empty_storage] * 4
         return [bvh.blas_nodes, bvh.triangles, bvh.instance_blas, bvh.tlas_nodes]
 
     def write_frame(
